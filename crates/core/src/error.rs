@@ -1,0 +1,109 @@
+//! Typed errors of the core. Each names the value or field at fault.
+
+use thiserror::Error;
+
+/// A bad vehicle parameter.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ModelError {
+    /// The track width is not a finite positive length.
+    #[error("track width must be a finite length above 0 m, got {0}")]
+    TrackWidth(f64),
+}
+
+/// A discretisation that cannot be carried out.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum DiscretizeError {
+    /// The sampling period is not finite and positive.
+    #[error("sampling period must be a finite time above 0 s, got {0}")]
+    Period(f64),
+    /// A matrix entry (or the matrix exponential) is not finite.
+    #[error("system matrices must be finite")]
+    NonFinite,
+}
+
+/// An LQR problem that has no valid answer.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LqrError {
+    /// A weight matrix is not symmetric.
+    #[error("{name} must be symmetric (largest asymmetry {asymmetry:e})")]
+    NotSymmetric {
+        /// `"Q"` or `"R"`.
+        name: &'static str,
+        /// `max |M − Mᵀ|`.
+        asymmetry: f64,
+    },
+    /// Q has a negative eigenvalue.
+    #[error("Q must be positive semi-definite (smallest eigenvalue {min_eigenvalue:e})")]
+    QNotPositiveSemiDefinite {
+        /// The smallest eigenvalue of Q.
+        min_eigenvalue: f64,
+    },
+    /// R is not positive definite.
+    #[error("R must be positive definite (smallest eigenvalue {min_eigenvalue:e})")]
+    RNotPositiveDefinite {
+        /// The smallest eigenvalue of R.
+        min_eigenvalue: f64,
+    },
+    /// A matrix entry is NaN or infinite.
+    #[error("{name} must be finite")]
+    NonFinite {
+        /// Which matrix.
+        name: &'static str,
+    },
+    /// The horizon is zero.
+    #[error("horizon must be at least 1 step")]
+    ZeroHorizon,
+    /// `R + BᵀPB` lost positive definiteness (numerical breakdown).
+    #[error("R + BᵀPB is not positive definite at step {step}")]
+    Breakdown {
+        /// Riccati step at which it happened.
+        step: usize,
+    },
+    /// Some unstable or marginal mode cannot be moved by the input: the infinite-horizon
+    /// DARE has no stabilising solution (SPEC §3).
+    #[error(
+        "the pair (A, B) is not stabilisable: the mode with eigenvalue {eigenvalue_re}{eigenvalue_im:+}i \
+         (|λ| = {modulus}) cannot be controlled, so the infinite-horizon DARE has no stabilising \
+         solution; use the finite-horizon LQR"
+    )]
+    NotStabilisable {
+        /// Real part of the uncontrollable eigenvalue.
+        eigenvalue_re: f64,
+        /// Imaginary part of the uncontrollable eigenvalue.
+        eigenvalue_im: f64,
+        /// Its modulus (≥ 1).
+        modulus: f64,
+    },
+    /// The converged Riccati solution does not stabilise the closed loop (e.g. `Q` does not
+    /// observe an unstable mode).
+    #[error("the DARE solution does not stabilise A − BK (spectral radius {spectral_radius})")]
+    NotStabilising {
+        /// Largest `|λ|` of `A − BK`.
+        spectral_radius: f64,
+    },
+    /// The Riccati iteration did not converge in the allotted steps.
+    #[error("the Riccati iteration did not converge in {iterations} steps")]
+    NoConvergence {
+        /// Steps tried.
+        iterations: usize,
+    },
+}
+
+/// A configuration value outside its allowed range.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{field} = {value} is out of range: allowed {allowed}")]
+pub struct ConfigError {
+    /// Dotted path of the field, as written in the TOML file (e.g. `ratio.f_threshold_hz`).
+    pub field: String,
+    /// The rejected value, as text.
+    pub value: String,
+    /// The allowed range or set, in words.
+    pub allowed: String,
+}
+
+impl ConfigError {
+    /// A rejection of `field`, whose value was `value`, with the `allowed` range.
+    pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
+        Self { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    }
+}

@@ -1,0 +1,314 @@
+//! The high-frequency content ratio (paper §4.1–4.2, eq. 5; SPEC §5) as a streaming meter.
+//!
+//! Samples arrive one at a time at `f_s`. Every `N = f_s·Δt_win` samples form a window; for
+//! each signal `i` the one-sided power spectrum `α⁽ⁱ⁾[j] = |DFT(a⁽ⁱ⁾)[j]|²` on the DFT bins
+//! `f_j = j·f_s/N`, `j = 0…⌊N/2⌋`, is computed, the spectra are combined as
+//! `α = Σ βᵢ α⁽ⁱ⁾`, and `r = Σ_{f_j ≥ f_th} α[j] / Σ_j α[j]`, a fraction in `[0, 1]`.
+//! A window with no power at all (a signal identically zero) has `r = 0`.
+
+use std::sync::Arc;
+
+use realfft::num_complex::Complex;
+use realfft::{RealFftPlanner, RealToComplex};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+
+/// Relative slack for "`f_j ≥ f_th`", so that a bin computed as 4.999999999999 Hz from a
+/// measured sampling rate still counts as the 5 Hz bin.
+const BIN_EDGE_TOL: f64 = 1e-9;
+
+/// Taper applied to each window before the DFT.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WindowFunction {
+    /// No taper (the paper's choice).
+    #[default]
+    Rectangular,
+    /// Periodic Hann, `w[i] = ½(1 − cos(2πi/N))` (scipy's `hann(N, sym=False)`).
+    Hann,
+}
+
+/// How the ratio is scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RatioScaling {
+    /// The fraction of power at or above `f_th`, in `[0, 1]` (SPEC §5's default).
+    #[default]
+    Fraction,
+    /// Eq. 5 as printed: the fraction times `f_s / (2(N − 1))`. Not bounded by 1.
+    LiteralEq5,
+}
+
+/// Window and spectrum settings of the meter (SPEC §5, §8 defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RatioConfig {
+    /// IMU sampling rate `f_s`, Hz.
+    pub fs_hz: f64,
+    /// Window duration `Δt_win`, s; `f_s·Δt_win` must be a whole number of samples.
+    pub window_s: f64,
+    /// Threshold frequency `f_th`, Hz, in `(0, f_s/2)`.
+    pub f_threshold_hz: f64,
+    /// Subtract each window's mean before the DFT (removes gravity's DC).
+    pub remove_mean: bool,
+    /// Taper applied before the DFT.
+    pub window: WindowFunction,
+    /// Fraction (default) or eq. 5's literal scaling.
+    pub scaling: RatioScaling,
+}
+
+impl Default for RatioConfig {
+    fn default() -> Self {
+        Self {
+            fs_hz: 60.0,
+            window_s: 1.0,
+            f_threshold_hz: 5.0,
+            remove_mean: false,
+            window: WindowFunction::Rectangular,
+            scaling: RatioScaling::Fraction,
+        }
+    }
+}
+
+impl RatioConfig {
+    /// Samples per window, `N = f_s·Δt_win`, once validated.
+    pub fn window_samples(&self) -> usize {
+        (self.fs_hz * self.window_s).round() as usize
+    }
+
+    /// Checks every field; `prefix` is the table the fields sit in (e.g. `"ratio"`).
+    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        let field = |name: &str| format!("{prefix}{}{name}", if prefix.is_empty() { "" } else { "." });
+        if !(self.fs_hz.is_finite() && self.fs_hz > 0.0) {
+            return Err(ConfigError::new(field("fs_hz"), self.fs_hz, "a finite rate above 0 Hz"));
+        }
+        if !(self.window_s.is_finite() && self.window_s > 0.0) {
+            return Err(ConfigError::new(field("window_s"), self.window_s, "a finite duration above 0 s"));
+        }
+        let n = self.fs_hz * self.window_s;
+        if (n - n.round()).abs() > 1e-6 * n.max(1.0) || n.round() < 4.0 || n > 1e7 {
+            return Err(ConfigError::new(
+                field("window_s"),
+                self.window_s,
+                format!(
+                    "a duration holding a whole number of samples from 4 to 10⁷ at fs_hz = {} (f_s·Δt_win = {n})",
+                    self.fs_hz
+                ),
+            ));
+        }
+        let nyquist = self.fs_hz / 2.0;
+        if !(self.f_threshold_hz.is_finite() && self.f_threshold_hz > 0.0 && self.f_threshold_hz < nyquist) {
+            return Err(ConfigError::new(
+                field("f_threshold_hz"),
+                self.f_threshold_hz,
+                format!("(0, f_s/2) = (0, {nyquist}) Hz"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Checks the spectrum weights `βᵢ`: each finite and positive, summing to 1 (within 10⁻⁶).
+pub fn validate_weights(weights: &[f64], field: &str) -> Result<(), ConfigError> {
+    if weights.is_empty() {
+        return Err(ConfigError::new(field, "[]", "at least one signal"));
+    }
+    if let Some(&bad) = weights.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+        return Err(ConfigError::new(field, bad, "weights above 0"));
+    }
+    let sum: f64 = weights.iter().sum();
+    if (sum - 1.0).abs() > 1e-6 {
+        return Err(ConfigError::new(field, format!("{weights:?} (sum {sum})"), "weights summing to 1"));
+    }
+    Ok(())
+}
+
+/// What became of a window when its last slot was filled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WindowEnd {
+    /// Every sample was good: the window's ratio.
+    Ratio(f64),
+    /// Some samples were rejected or lost: no ratio, the regulator holds.
+    Discarded,
+}
+
+/// Counters of a meter's life, for status reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MeterCounts {
+    /// Samples rejected (non-finite or of the wrong width).
+    pub rejected_samples: u64,
+    /// Windows that produced a ratio.
+    pub completed_windows: u64,
+    /// Windows thrown away because samples were rejected or lost.
+    pub discarded_windows: u64,
+}
+
+/// Streaming high-frequency content ratio over one or more signals.
+///
+/// All buffers and the FFT plan are made in [`RatioMeter::new`]; [`RatioMeter::push`]
+/// allocates nothing.
+pub struct RatioMeter {
+    config: RatioConfig,
+    weights: Vec<f64>,
+    n: usize,
+    threshold_bin: usize,
+    /// Signal-major: signal `i`'s window is `samples[i*n .. (i+1)*n]`.
+    samples: Vec<f64>,
+    filled: usize,
+    tainted: bool,
+    taper: Vec<f64>,
+    fft: Arc<dyn RealToComplex<f64>>,
+    fft_in: Vec<f64>,
+    fft_out: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+    power: Vec<f64>,
+    counts: MeterCounts,
+}
+
+impl std::fmt::Debug for RatioMeter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RatioMeter")
+            .field("config", &self.config)
+            .field("weights", &self.weights)
+            .field("filled", &self.filled)
+            .field("counts", &self.counts)
+            .finish_non_exhaustive()
+    }
+}
+
+impl RatioMeter {
+    /// A meter over `weights.len()` signals with spectrum weights `βᵢ`.
+    pub fn new(config: &RatioConfig, weights: &[f64]) -> Result<Self, ConfigError> {
+        config.validate("")?;
+        validate_weights(weights, "weights")?;
+        let n = config.window_samples();
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+        let taper = (0..n)
+            .map(|i| match config.window {
+                WindowFunction::Rectangular => 1.0,
+                WindowFunction::Hann => 0.5 * (1.0 - (std::f64::consts::TAU * i as f64 / n as f64).cos()),
+            })
+            .collect();
+        let threshold_bin =
+            (config.f_threshold_hz * n as f64 / config.fs_hz - BIN_EDGE_TOL).ceil().max(0.0) as usize;
+        Ok(Self {
+            config: config.clone(),
+            weights: weights.to_vec(),
+            n,
+            threshold_bin,
+            samples: vec![0.0; n * weights.len()],
+            filled: 0,
+            tainted: false,
+            taper,
+            fft_in: fft.make_input_vec(),
+            fft_out: fft.make_output_vec(),
+            scratch: fft.make_scratch_vec(),
+            power: vec![0.0; n / 2 + 1],
+            fft,
+            counts: MeterCounts::default(),
+        })
+    }
+
+    /// The settings the meter was made with.
+    pub fn config(&self) -> &RatioConfig {
+        &self.config
+    }
+
+    /// Samples per window, `N`.
+    pub fn window_samples(&self) -> usize {
+        self.n
+    }
+
+    /// Number of signals per sample.
+    pub fn signal_count(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// Index of the first bin counted as high frequency (`f_j ≥ f_th`).
+    pub fn threshold_bin(&self) -> usize {
+        self.threshold_bin
+    }
+
+    /// Samples already in the current window.
+    pub fn filled(&self) -> usize {
+        self.filled
+    }
+
+    /// Counters since construction.
+    pub fn counts(&self) -> MeterCounts {
+        self.counts
+    }
+
+    /// The combined spectrum `α[j] = Σ βᵢ|DFT(a⁽ⁱ⁾)[j]|²` of the last completed window.
+    pub fn power_spectrum(&self) -> &[f64] {
+        &self.power
+    }
+
+    /// Adds one sample (one value per signal). A sample that is not finite, or has the wrong
+    /// number of values, is rejected and counted: it still takes its slot in time, and the
+    /// window it falls in is discarded. Returns what became of the window if this sample
+    /// completed it.
+    pub fn push(&mut self, sample: &[f64]) -> Option<WindowEnd> {
+        if sample.len() == self.weights.len() && sample.iter().all(|v| v.is_finite()) {
+            for (i, &v) in sample.iter().enumerate() {
+                self.samples[i * self.n + self.filled] = v;
+            }
+        } else {
+            self.counts.rejected_samples += 1;
+            self.tainted = true;
+        }
+        self.filled += 1;
+        if self.filled < self.n {
+            return None;
+        }
+        self.filled = 0;
+        if std::mem::take(&mut self.tainted) {
+            self.counts.discarded_windows += 1;
+            return Some(WindowEnd::Discarded);
+        }
+        match self.compute_ratio() {
+            Some(r) => {
+                self.counts.completed_windows += 1;
+                Some(WindowEnd::Ratio(r))
+            }
+            None => {
+                self.counts.discarded_windows += 1;
+                Some(WindowEnd::Discarded)
+            }
+        }
+    }
+
+    /// Drops the current partial window (after a gap in the samples, say); the next sample
+    /// starts a new window. A partial window with samples in it counts as discarded.
+    pub fn restart(&mut self) {
+        if self.filled > 0 {
+            self.counts.discarded_windows += 1;
+        }
+        self.filled = 0;
+        self.tainted = false;
+    }
+
+    fn compute_ratio(&mut self) -> Option<f64> {
+        self.power.fill(0.0);
+        for (i, &beta) in self.weights.iter().enumerate() {
+            let window = &self.samples[i * self.n..(i + 1) * self.n];
+            let mean = if self.config.remove_mean { window.iter().sum::<f64>() / self.n as f64 } else { 0.0 };
+            for ((dst, &src), &w) in self.fft_in.iter_mut().zip(window).zip(&self.taper) {
+                *dst = (src - mean) * w;
+            }
+            self.fft.process_with_scratch(&mut self.fft_in, &mut self.fft_out, &mut self.scratch).ok()?;
+            for (p, c) in self.power.iter_mut().zip(&self.fft_out) {
+                *p += beta * c.norm_sqr();
+            }
+        }
+        let total: f64 = self.power.iter().sum();
+        let high: f64 = self.power.iter().skip(self.threshold_bin).sum();
+        let fraction = if total > 0.0 { (high / total).clamp(0.0, 1.0) } else { 0.0 };
+        let r = match self.config.scaling {
+            RatioScaling::Fraction => fraction,
+            RatioScaling::LiteralEq5 => fraction * self.config.fs_hz / (2.0 * (self.n as f64 - 1.0)),
+        };
+        r.is_finite().then_some(r)
+    }
+}

@@ -1,0 +1,174 @@
+//! The gain schedule: relinearise eq. 3 about the current heading, discretise it, and
+//! recompute the finite-horizon gain every `relinearize_period_s` (paper §3.2; SPEC §3).
+
+use nalgebra::{Matrix2, Matrix2x3, Matrix3};
+use serde::{Deserialize, Serialize};
+
+use crate::discretize::c2d_zoh;
+use crate::error::{ConfigError, LqrError};
+use crate::lqr::{LqrWeights, finite_horizon_lqr};
+use crate::model::DiffDrive;
+
+/// LQR weights, horizon and schedule (eq. 4 defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LqrConfig {
+    /// State weight `Q` (rows x, y, θ), symmetric positive semi-definite.
+    pub q: [[f64; 3]; 3],
+    /// Input weight `R` (rows v_L, v_R), symmetric positive definite.
+    pub r: [[f64; 2]; 2],
+    /// Riccati steps of the finite-horizon LQR.
+    pub horizon: usize,
+    /// Discretisation period `Δt`, s: the controller's tick period.
+    pub dt_s: f64,
+    /// Time between relinearisations, s; 0 relinearises at every tick.
+    pub relinearize_period_s: f64,
+}
+
+impl Default for LqrConfig {
+    fn default() -> Self {
+        Self {
+            q: [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 0.5]],
+            r: [[1.0, 0.0], [0.0, 1.0]],
+            horizon: 50,
+            dt_s: 0.01,
+            relinearize_period_s: 5.0,
+        }
+    }
+}
+
+/// Largest horizon accepted: far past where the gain has converged, and still bounded work.
+pub const MAX_HORIZON: usize = 100_000;
+
+impl LqrConfig {
+    /// Validated weights.
+    pub fn weights(&self, prefix: &str) -> Result<LqrWeights<3, 2>, ConfigError> {
+        let q = Matrix3::from_fn(|i, j| self.q[i][j]);
+        let r = Matrix2::from_fn(|i, j| self.r[i][j]);
+        LqrWeights::new(q, r).map_err(|e| {
+            let (name, allowed) = match e {
+                LqrError::NotSymmetric { name: "R", .. } | LqrError::NonFinite { name: "R" } => {
+                    ("r", "a finite symmetric matrix")
+                }
+                LqrError::RNotPositiveDefinite { .. } => ("r", "a positive definite matrix"),
+                LqrError::QNotPositiveSemiDefinite { .. } => ("q", "a positive semi-definite matrix"),
+                _ => ("q", "a finite symmetric matrix"),
+            };
+            let value = if name == "q" { format!("{:?}", self.q) } else { format!("{:?}", self.r) };
+            ConfigError::new(join(prefix, name), format!("{value} ({e})"), allowed)
+        })
+    }
+
+    /// Checks every field; `prefix` is the table the fields sit in.
+    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        self.weights(prefix)?;
+        if !(1..=MAX_HORIZON).contains(&self.horizon) {
+            return Err(ConfigError::new(
+                join(prefix, "horizon"),
+                self.horizon,
+                format!("1 to {MAX_HORIZON} steps"),
+            ));
+        }
+        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 10.0) {
+            return Err(ConfigError::new(join(prefix, "dt_s"), self.dt_s, "(0, 10] s"));
+        }
+        if !(self.relinearize_period_s.is_finite() && self.relinearize_period_s >= 0.0) {
+            return Err(ConfigError::new(
+                join(prefix, "relinearize_period_s"),
+                self.relinearize_period_s,
+                "a finite time of at least 0 s (0 = every tick)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn join(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() { name.to_owned() } else { format!("{prefix}.{name}") }
+}
+
+/// The gain in use and when it was computed. Recomputing allocates nothing.
+#[derive(Debug, Clone)]
+pub struct GainSchedule {
+    model: DiffDrive,
+    weights: LqrWeights<3, 2>,
+    horizon: usize,
+    dt_s: f64,
+    period_s: f64,
+    current: Option<ScheduledGain>,
+    recomputations: u64,
+}
+
+/// A gain and its linearisation point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScheduledGain {
+    /// `K`, rows v_L, v_R; columns x, y, θ.
+    pub k: Matrix2x3<f64>,
+    /// Heading `θ0` it was linearised about, rad.
+    pub theta0_rad: f64,
+    /// Time it was computed, s.
+    pub computed_at_s: f64,
+}
+
+impl GainSchedule {
+    /// A schedule for `model` with validated settings.
+    pub fn new(model: DiffDrive, config: &LqrConfig) -> Result<Self, ConfigError> {
+        config.validate("")?;
+        Ok(Self {
+            model,
+            weights: config.weights("")?,
+            horizon: config.horizon,
+            dt_s: config.dt_s,
+            period_s: config.relinearize_period_s,
+            current: None,
+            recomputations: 0,
+        })
+    }
+
+    /// The gain for heading `theta_rad` at time `t_s`: the one in use, or a fresh one if the
+    /// period has elapsed, the clock went backwards, or there is none yet.
+    pub fn gain_at(&mut self, t_s: f64, theta_rad: f64) -> Result<ScheduledGain, LqrError> {
+        if let Some(g) = self.current {
+            let age = t_s - g.computed_at_s;
+            if self.period_s > 0.0 && (0.0..self.period_s).contains(&age) {
+                return Ok(g);
+            }
+        }
+        let g = ScheduledGain {
+            k: gain_for(&self.model, &self.weights, self.horizon, self.dt_s, theta_rad)?,
+            theta0_rad: theta_rad,
+            computed_at_s: t_s,
+        };
+        self.current = Some(g);
+        self.recomputations += 1;
+        Ok(g)
+    }
+
+    /// The gain in use, if any.
+    pub fn current(&self) -> Option<&ScheduledGain> {
+        self.current.as_ref()
+    }
+
+    /// How many gains were computed.
+    pub fn recomputations(&self) -> u64 {
+        self.recomputations
+    }
+
+    /// Forgets the gain in use, so the next call recomputes.
+    pub fn invalidate(&mut self) {
+        self.current = None;
+    }
+}
+
+/// Linearise about `θ0` (eq. 3), discretise (ZOH, `Δt`), and run the finite-horizon LQR.
+pub fn gain_for(
+    model: &DiffDrive,
+    weights: &LqrWeights<3, 2>,
+    horizon: usize,
+    dt_s: f64,
+    theta0_rad: f64,
+) -> Result<Matrix2x3<f64>, LqrError> {
+    let (a, b) = model.frozen_heading(theta0_rad);
+    let sys = c2d_zoh::<3, 2, 5>(&a, &b, dt_s).map_err(|_| LqrError::NonFinite { name: "A_d, B_d" })?;
+    Ok(finite_horizon_lqr(&sys, weights, horizon)?.k)
+}
