@@ -14,6 +14,15 @@ fn matrix<const R: usize, const C: usize>(m: &[[f64; C]; R]) -> String {
 }
 
 pub(crate) fn commented_toml(c: &ControllerConfig) -> String {
+    let waypoints = format!(
+        "[{}]",
+        c.tracking
+            .waypoints
+            .iter()
+            .map(|w| format!("[{:?}, {:?}]", w[0], w[1]))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     let mut s = String::new();
     // Writing to a String cannot fail.
     let _ = write!(
@@ -88,15 +97,7 @@ imu_timeout_s = {ito:?}
         horizon = c.lqr.horizon,
         dt = c.lqr.dt_s,
         relin = c.lqr.relinearize_period_s,
-        waypoints = format!(
-            "[{}]",
-            c.tracking
-                .waypoints
-                .iter()
-                .map(|w| format!("[{:?}, {:?}]", w[0], w[1]))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
+        waypoints = waypoints,
         tol = c.tracking.reach_tolerance_m,
         fs = c.ratio.fs_hz,
         win = c.ratio.window_s,

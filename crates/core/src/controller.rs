@@ -115,7 +115,10 @@ pub struct LqriController {
     meter: RatioMeter,
     regulator: SpeedRegulator,
     pose: Option<(f64, Pose2)>,
-    last_imu_s: Option<f64>,
+    /// Stamp of the last IMU sample taken into the window, good or not.
+    last_imu_stamp_s: Option<f64>,
+    /// Stamp of the last IMU sample whose values were all finite (for the watchdog).
+    last_good_imu_s: Option<f64>,
     last_ratio: Option<f64>,
     rejected_imu: u64,
     rejected_pose: u64,
@@ -142,7 +145,8 @@ impl LqriController {
             meter: RatioMeter::new(&config.ratio, &weights)?,
             regulator: SpeedRegulator::new(&config.regulator, config.ratio.window_s)?,
             pose: None,
-            last_imu_s: None,
+            last_imu_stamp_s: None,
+            last_good_imu_s: None,
             last_ratio: None,
             rejected_imu: 0,
             rejected_pose: 0,
@@ -177,21 +181,22 @@ impl LqriController {
     /// after the previous one is rejected and counted; a gap longer than 1.5 sample periods
     /// drops the partial window (counted) and starts a new one with this sample.
     pub fn push_imu(&mut self, t_s: f64, accel_mps2: [f64; 3]) -> Option<WindowEnd> {
-        if !t_s.is_finite() || self.last_imu_s.is_some_and(|last| t_s <= last) {
+        if !t_s.is_finite() || self.last_imu_stamp_s.is_some_and(|last| t_s <= last) {
             self.rejected_imu += 1;
             return None;
         }
-        if self.last_imu_s.is_some_and(|last| t_s - last > self.imu_gap_s) {
+        if self.last_imu_stamp_s.is_some_and(|last| t_s - last > self.imu_gap_s) {
             self.imu_gaps += 1;
             self.meter.restart();
         }
+        self.last_imu_stamp_s = Some(t_s);
         let mut values = [0.0; 3];
         for (v, s) in values.iter_mut().zip(&self.signals) {
             *v = accel_mps2[s.axis.index()];
         }
         let values = &values[..self.signals.len()];
         if values.iter().all(|v| v.is_finite()) {
-            self.last_imu_s = Some(t_s);
+            self.last_good_imu_s = Some(t_s);
         } else {
             self.rejected_imu += 1;
         }
@@ -264,7 +269,9 @@ impl LqriController {
         if t_s - pose_t > self.pose_timeout_s {
             return Err(StopReason::PoseStale);
         }
-        if self.mode == Mode::ClosedLoop && !self.last_imu_s.is_some_and(|t| t_s - t <= self.imu_timeout_s) {
+        if self.mode == Mode::ClosedLoop
+            && !self.last_good_imu_s.is_some_and(|t| t_s - t <= self.imu_timeout_s)
+        {
             return Err(StopReason::ImuStale);
         }
         let Some(waypoint) = self.tracker.advance(&pose) else {

@@ -22,6 +22,8 @@
 //! # Ok::<(), lqri_core::ConfigError>(())
 //! ```
 
+#![forbid(unsafe_code)]
+
 pub mod config;
 mod config_text;
 pub mod controller;

@@ -1,0 +1,213 @@
+//! The composed LQR-I controller: invariants on arbitrary input, rejection of bad samples,
+//! the watchdog, and closed-loop behaviour on a kinematic plant with speed-dependent vibration.
+
+use lqri_core::config::{ControllerConfig, Mode};
+use lqri_core::controller::{DriveState, LqriController, StopReason};
+use lqri_core::model::{Pose2, WheelSpeeds};
+use lqri_core::ratio::WindowEnd;
+use proptest::prelude::*;
+use std::f64::consts::TAU;
+
+const G: f64 = 9.81;
+
+/// A kinematic robot (eq. 2, Euler at 1 kHz) whose IMU reads gravity plus a 15 Hz vibration
+/// of amplitude `vib_per_mps`·speed, sampled at 60 Hz; the controller ticks at 100 Hz.
+struct Plant {
+    pose: Pose2,
+    speed_mps: f64,
+    vib_per_mps: f64,
+}
+
+struct Run {
+    reached_at_s: Option<f64>,
+    ratios: Vec<(f64, f64)>,
+    max_cmd_over_vmax: f64,
+    mean_speed_mps: f64,
+}
+
+fn drive(config: &ControllerConfig, vib_per_mps: f64, t_end_s: f64) -> Run {
+    let mut ctl = LqriController::new(config).unwrap();
+    let mut plant = Plant { pose: Pose2::default(), speed_mps: 0.0, vib_per_mps };
+    let mut wheels = WheelSpeeds::ZERO;
+    let mut run = Run { reached_at_s: None, ratios: vec![], max_cmd_over_vmax: 0.0, mean_speed_mps: 0.0 };
+    let (mut dist, mut moving_s) = (0.0, 0.0);
+    for ms in 0..(t_end_s * 1000.0) as u64 {
+        let t = ms as f64 / 1000.0;
+        if ms % 10 == 0 {
+            ctl.update_pose(t, plant.pose);
+            let cmd = ctl.tick(t);
+            wheels = cmd.wheels;
+            run.max_cmd_over_vmax = run.max_cmd_over_vmax.max(wheels.body_speed_mps() - cmd.status.v_max_mps);
+            if cmd.status.state == DriveState::Arrived && run.reached_at_s.is_none() {
+                run.reached_at_s = Some(t);
+            }
+        }
+        // IMU at 60 Hz: sample k at k/60 s.
+        if (ms * 60) % 1000 < 60 {
+            let vib = plant.vib_per_mps * plant.speed_mps * (TAU * 15.0 * t).sin();
+            if let Some(WindowEnd::Ratio(r)) = ctl.push_imu(t, [0.0, 0.0, G + vib]) {
+                run.ratios.push((t, r));
+            }
+        }
+        let d = ctl.model().state_derivative(plant.pose.theta_rad, wheels);
+        plant.pose.x_m += d[0] * 1e-3;
+        plant.pose.y_m += d[1] * 1e-3;
+        plant.pose.theta_rad += d[2] * 1e-3;
+        plant.speed_mps = wheels.body_speed_mps();
+        if run.reached_at_s.is_none() {
+            dist += plant.speed_mps * 1e-3;
+            moving_s += 1e-3;
+        }
+    }
+    run.mean_speed_mps = dist / moving_s;
+    run
+}
+
+#[test]
+fn closed_loop_holds_r_near_r0_and_arrives() {
+    // Amplitude 8 m/s² per m/s: r = r0 = 0.1 at about 0.82 m/s (gravity's DC in the window).
+    let run = drive(&ControllerConfig::default(), 8.0, 40.0);
+    let reached = run.reached_at_s.expect("reaches the waypoint");
+    let settled: Vec<f64> =
+        run.ratios.iter().filter(|(t, _)| *t > 8.0 && *t < reached - 3.0).map(|(_, r)| *r).collect();
+    assert!(settled.len() >= 5, "{} settled windows", settled.len());
+    let mean = settled.iter().sum::<f64>() / settled.len() as f64;
+    assert!((mean - 0.1).abs() < 0.03, "mean r after settling {mean}");
+    assert!(run.mean_speed_mps < 1.0 && run.mean_speed_mps > 0.6, "mean speed {}", run.mean_speed_mps);
+    assert!(run.max_cmd_over_vmax <= 1e-12);
+}
+
+#[test]
+fn open_loop_follows_v0() {
+    let config = ControllerConfig { mode: Mode::OpenLoop, ..Default::default() };
+    let run = drive(&config, 8.0, 30.0);
+    let reached = run.reached_at_s.expect("reaches the waypoint");
+    // 15 m at 1 m/s, slowing only in the last few decimetres.
+    assert!((15.0..17.5).contains(&reached), "reached at {reached} s");
+    // r is above r0 in every window while cruising at 1 m/s.
+    assert!(run.ratios.iter().filter(|(t, _)| *t > 2.0 && *t < 14.0).all(|(_, r)| *r > 0.1));
+}
+
+#[test]
+fn watchdog_stops_without_fresh_data() {
+    let mut ctl = LqriController::new(&ControllerConfig::default()).unwrap();
+    assert_eq!(ctl.tick(0.0).status.state, DriveState::Stopped(StopReason::NoPose));
+    ctl.update_pose(0.0, Pose2::default());
+    assert_eq!(ctl.tick(0.0).status.state, DriveState::Stopped(StopReason::ImuStale));
+    ctl.push_imu(0.0, [0.0, 0.0, G]);
+    let cmd = ctl.tick(0.01);
+    assert_eq!(cmd.status.state, DriveState::Tracking);
+    assert!(cmd.wheels.body_speed_mps() > 0.9);
+    let cmd = ctl.tick(0.6);
+    assert_eq!(cmd.status.state, DriveState::Stopped(StopReason::PoseStale));
+    assert_eq!(cmd.wheels, WheelSpeeds::ZERO);
+    ctl.update_pose(0.6, Pose2::default());
+    assert_eq!(ctl.tick(0.6).status.state, DriveState::Stopped(StopReason::ImuStale));
+    ctl.push_imu(0.6, [0.0, 0.0, G]);
+    assert_eq!(ctl.tick(0.61).status.state, DriveState::Tracking);
+}
+
+#[test]
+fn bad_samples_are_rejected_counted_and_never_reach_the_command() {
+    let mut ctl = LqriController::new(&ControllerConfig::default()).unwrap();
+    assert!(ctl.update_pose(0.0, Pose2::default()));
+    assert!(!ctl.update_pose(0.01, Pose2::new(f64::NAN, 0.0, 0.0)));
+    assert!(!ctl.update_pose(f64::INFINITY, Pose2::default()));
+    // A full window with one NaN: discarded, V_max holds at V0.
+    let mut ends = vec![];
+    for k in 0..60 {
+        let az = if k == 10 { f64::NAN } else { G + 5.0 * (TAU * 15.0 * k as f64 / 60.0).sin() };
+        ends.extend(ctl.push_imu(k as f64 / 60.0, [0.0, 0.0, az]));
+    }
+    assert_eq!(ends, vec![WindowEnd::Discarded]);
+    // Duplicate and backwards stamps are rejected without consuming a slot.
+    ctl.push_imu(59.0 / 60.0, [0.0, 0.0, G]);
+    ctl.push_imu(0.5, [0.0, 0.0, G]);
+    let cmd = ctl.tick(1.0);
+    assert_eq!(cmd.status.v_max_mps, 1.0);
+    assert_eq!(cmd.status.last_ratio, None);
+    let c = cmd.status.counts;
+    assert_eq!((c.rejected_pose, c.rejected_imu, c.discarded_windows, c.completed_windows), (2, 3, 1, 0));
+    assert!(cmd.wheels.left_mps.is_finite() && cmd.wheels.right_mps.is_finite());
+}
+
+#[test]
+fn imu_gap_restarts_the_window() {
+    let mut ctl = LqriController::new(&ControllerConfig::default()).unwrap();
+    for k in 0..30 {
+        assert_eq!(ctl.push_imu(k as f64 / 60.0, [0.0, 0.0, G]), None);
+    }
+    // A 0.1 s gap: the 30-sample partial window is dropped; 60 more complete a new one.
+    let mut ends = vec![];
+    for k in 0..60 {
+        ends.extend(ctl.push_imu(0.6 + k as f64 / 60.0, [0.0, 0.0, G]));
+    }
+    assert!(matches!(ends[..], [WindowEnd::Ratio(_)]), "{ends:?}");
+    let c = ctl.status(DriveState::Arrived).counts;
+    assert_eq!((c.imu_gaps, c.discarded_windows, c.completed_windows), (1, 1, 1));
+}
+
+#[test]
+fn reaches_several_waypoints_in_turn() {
+    let mut config = ControllerConfig::default();
+    config.tracking.waypoints = vec![[2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+    config.lqr.relinearize_period_s = 0.0;
+    let run = drive(&config, 0.0, 40.0);
+    assert!(run.reached_at_s.is_some());
+}
+
+#[derive(Debug, Clone)]
+enum Input {
+    Imu(f64, [f64; 3]),
+    Pose(f64, Pose2),
+    Tick(f64),
+}
+
+fn wild() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        8 => -1e3..1e3f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => -1e300..1e300f64,
+    ]
+}
+
+fn input() -> impl Strategy<Value = Input> {
+    let dt = 0.0..0.05f64;
+    prop_oneof![
+        (dt.clone(), [wild(), wild(), wild()]).prop_map(|(dt, a)| Input::Imu(dt, a)),
+        (dt.clone(), wild(), wild(), wild()).prop_map(|(dt, x, y, t)| Input::Pose(dt, Pose2::new(x, y, t))),
+        dt.prop_map(Input::Tick),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(99), ..ProptestConfig::default() })]
+
+    /// Whatever arrives, every command is finite and its speed ≤ V_max ≤ V_lim.
+    #[test]
+    fn commands_are_finite_and_bounded(inputs in proptest::collection::vec(input(), 1..400), open in any::<bool>(), ki in 0.1..50.0f64) {
+        let mut config = ControllerConfig::default();
+        config.regulator.ki = ki;
+        if open { config.mode = Mode::OpenLoop; }
+        let mut ctl = LqriController::new(&config).unwrap();
+        let mut t = 0.0;
+        for i in inputs {
+            match i {
+                Input::Imu(dt, a) => { t += dt; ctl.push_imu(t, a); }
+                Input::Pose(dt, p) => { t += dt; ctl.update_pose(t, p); }
+                Input::Tick(dt) => {
+                    t += dt;
+                    let c = ctl.tick(t);
+                    let s = c.status;
+                    prop_assert!(c.wheels.left_mps.is_finite() && c.wheels.right_mps.is_finite());
+                    prop_assert!(c.twist.linear_mps.is_finite() && c.twist.angular_radps.is_finite());
+                    prop_assert!(c.wheels.body_speed_mps() <= s.v_max_mps * (1.0 + 1e-12));
+                    prop_assert!((0.0..=2.0).contains(&s.v_max_mps));
+                    if let Some(r) = s.last_ratio { prop_assert!((0.0..=1.0).contains(&r)); }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,65 @@
+//! A tick allocates nothing once the controller is built: counted by a global allocator over
+//! many ticks that complete windows, update the regulator, recompute gains, change waypoints'
+//! progress and hit the watchdog.
+
+use lqri_alloc_counter::{CountingAllocator, allocations};
+use lqri_core::config::{Axis, ControllerConfig, SignalConfig};
+use lqri_core::controller::LqriController;
+use lqri_core::model::Pose2;
+use lqri_core::ratio::WindowFunction;
+
+#[global_allocator]
+static ALLOC: CountingAllocator = CountingAllocator;
+
+fn exercise(config: &ControllerConfig) -> u64 {
+    let mut ctl = LqriController::new(config).unwrap();
+    let mut pose = Pose2::default();
+    let before = allocations();
+    let mut windows = 0;
+    for k in 0..20_000u32 {
+        let t = f64::from(k) * 0.01;
+        if k % 5 != 4 {
+            // ~60 Hz IMU with a bad sample now and then, and a long gap once.
+            let az = if k % 997 == 0 { f64::NAN } else { 9.81 + (f64::from(k) * 1.3).sin() * 3.0 };
+            if !(9000..9100).contains(&k) {
+                windows += u32::from(ctl.push_imu(t, [0.1, -0.2, az]).is_some());
+            }
+        }
+        if k % 2 == 0 {
+            ctl.update_pose(t, if k % 1500 == 0 { Pose2::new(f64::NAN, 0.0, 0.0) } else { pose });
+        }
+        let cmd = ctl.tick(t);
+        let d = ctl.model().state_derivative(pose.theta_rad, cmd.wheels);
+        pose.x_m += d[0] * 0.01;
+        pose.y_m += d[1] * 0.01;
+        pose.theta_rad += d[2] * 0.01;
+    }
+    let made = allocations() - before;
+    let counts = ctl.status(lqri_core::DriveState::Arrived).counts;
+    assert!(windows > 100 && counts.gain_updates > 10 && counts.rejected_imu > 5, "{counts:?}");
+    made
+}
+
+#[test]
+fn ticks_do_not_allocate() {
+    // The counter sees allocations at all (so a zero below means something).
+    let before = allocations();
+    let probe = std::hint::black_box(vec![1u8; 16]);
+    assert!(allocations() > before);
+    drop(probe);
+
+    let mut config = ControllerConfig::default();
+    config.tracking.waypoints = vec![[5.0, 0.0], [5.0, 5.0], [0.0, 5.0], [0.0, 0.0]];
+    config.lqr.relinearize_period_s = 0.5;
+    assert_eq!(exercise(&config), 0, "allocations during ticks (default ratio)");
+
+    config.lqr.relinearize_period_s = 0.0;
+    config.ratio.window = WindowFunction::Hann;
+    config.ratio.remove_mean = true;
+    config.imu.signals = vec![
+        SignalConfig { axis: Axis::X, weight: 0.2 },
+        SignalConfig { axis: Axis::Y, weight: 0.2 },
+        SignalConfig { axis: Axis::Z, weight: 0.6 },
+    ];
+    assert_eq!(exercise(&config), 0, "allocations during ticks (three signals, Hann, every-tick gains)");
+}
