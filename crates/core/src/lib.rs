@@ -23,6 +23,8 @@
 //! ```
 
 #![forbid(unsafe_code)]
+// The control path reports every failure; only tests may unwrap.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod config;
 mod config_text;

@@ -115,8 +115,10 @@ fn rejected_sample_discards_its_window_only() {
 #[test]
 fn literal_eq5_scales_the_fraction() {
     let x = tone(60, 60.0, 12.0, 0.5, 0.3, 9.81);
-    let frac =
-        ratio_of(run_window(&mut RatioMeter::new(&RatioConfig::default(), &[1.0]).unwrap(), &[x.clone()]));
+    let frac = ratio_of(run_window(
+        &mut RatioMeter::new(&RatioConfig::default(), &[1.0]).unwrap(),
+        std::slice::from_ref(&x),
+    ));
     let c = RatioConfig { scaling: RatioScaling::LiteralEq5, ..Default::default() };
     let lit = ratio_of(run_window(&mut RatioMeter::new(&c, &[1.0]).unwrap(), &[x]));
     assert!((lit - frac * 60.0 / 118.0).abs() < 1e-15);
@@ -202,7 +204,7 @@ proptest! {
         let a: Vec<f64> = (0..60).map(|i| (i as f64 * 0.37 + seed as f64).sin() * 3.0).collect();
         let b: Vec<f64> = (0..60).map(|i| (i as f64 * 2.1 + seed as f64 * 0.5).cos() + 9.81).collect();
         let c = RatioConfig::default();
-        let single = |x: &Vec<f64>| { let mut m = RatioMeter::new(&c, &[1.0]).unwrap(); run_window(&mut m, &[x.clone()]); m.power_spectrum().to_vec() };
+        let single = |x: &Vec<f64>| { let mut m = RatioMeter::new(&c, &[1.0]).unwrap(); run_window(&mut m, std::slice::from_ref(x)); m.power_spectrum().to_vec() };
         let (pa, pb) = (single(&a), single(&b));
         let mut m = RatioMeter::new(&c, &[beta, 1.0 - beta]).unwrap();
         let r = ratio_of(run_window(&mut m, &[a, b]));
