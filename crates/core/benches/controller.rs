@@ -1,1 +1,46 @@
-fn main() {}
+//! Criterion benchmarks of the control path: one tick, one window's ratio, one gain.
+//! Buffers and controllers are built outside the timed closures.
+
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use lqri_core::lqr::LqrWeights;
+use lqri_core::ratio::{RatioConfig, RatioMeter};
+use lqri_core::schedule::gain_for;
+use lqri_core::{ControllerConfig, DiffDrive, LqriController, Pose2};
+use nalgebra::{Matrix2, Matrix3};
+
+fn tick(c: &mut Criterion) {
+    let mut ctl = LqriController::new(&ControllerConfig::default()).expect("default config");
+    ctl.push_imu(0.0, [0.0, 0.0, 9.81]);
+    let mut t = 0.0;
+    c.bench_function("tick", |b| {
+        b.iter(|| {
+            t += 1e-6;
+            ctl.update_pose(t, Pose2::new(1.0, 0.2, 0.1));
+            black_box(ctl.tick(t))
+        })
+    });
+}
+
+fn window(c: &mut Criterion) {
+    let mut meter = RatioMeter::new(&RatioConfig::default(), &[1.0]).expect("default config");
+    let samples: Vec<f64> = (0..60).map(|i| 9.81 + (i as f64 * 1.7).sin()).collect();
+    c.bench_function("window_60_samples", |b| {
+        b.iter(|| {
+            let mut end = None;
+            for s in &samples {
+                end = meter.push(std::slice::from_ref(s));
+            }
+            black_box(end)
+        })
+    });
+}
+
+fn gain(c: &mut Criterion) {
+    let model = DiffDrive::new(0.4).expect("valid width");
+    let w =
+        LqrWeights::new(Matrix3::from_diagonal(&[5.0, 5.0, 0.5].into()), Matrix2::identity()).expect("valid");
+    c.bench_function("gain_horizon_50", |b| b.iter(|| gain_for(&model, &w, 50, 0.01, black_box(0.3))));
+}
+
+criterion_group!(benches, tick, window, gain);
+criterion_main!(benches);

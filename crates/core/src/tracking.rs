@@ -28,15 +28,7 @@ impl Default for TrackingConfig {
 impl TrackingConfig {
     /// Checks every field; `prefix` is the table the fields sit in.
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
-        if let Some((i, w)) =
-            self.waypoints.iter().enumerate().find(|(_, w)| !w.iter().all(|v| v.is_finite()))
-        {
-            return Err(ConfigError::new(
-                join(prefix, &format!("waypoints[{i}]")),
-                format!("{w:?}"),
-                "finite coordinates in m",
-            ));
-        }
+        validate_waypoints(&self.waypoints, prefix)?;
         if !(self.reach_tolerance_m.is_finite() && self.reach_tolerance_m > 0.0) {
             return Err(ConfigError::new(
                 join(prefix, "reach_tolerance_m"),
@@ -45,6 +37,17 @@ impl TrackingConfig {
             ));
         }
         Ok(())
+    }
+}
+
+fn validate_waypoints(waypoints: &[[f64; 2]], prefix: &str) -> Result<(), ConfigError> {
+    match waypoints.iter().position(|w| !w.iter().all(|v| v.is_finite())) {
+        Some(i) => Err(ConfigError::new(
+            join(prefix, &format!("waypoints[{i}]")),
+            format!("{:?}", waypoints[i]),
+            "finite coordinates in m",
+        )),
+        None => Ok(()),
     }
 }
 
@@ -67,11 +70,10 @@ impl WaypointTracker {
         })
     }
 
-    /// Replaces the path and starts again at its first waypoint (a new goal). Reuses the
-    /// tracker's storage where it can.
+    /// Replaces the path and starts again at its first waypoint (a new goal). Allocates only
+    /// when the new path is longer than any before.
     pub fn set_waypoints(&mut self, waypoints: &[[f64; 2]]) -> Result<(), ConfigError> {
-        TrackingConfig { waypoints: waypoints.to_vec(), reach_tolerance_m: self.reach_tolerance_m }
-            .validate("")?;
+        validate_waypoints(waypoints, "")?;
         self.waypoints.clear();
         self.waypoints.extend_from_slice(waypoints);
         self.index = 0;

@@ -1,0 +1,111 @@
+//! Reading numeric columns of a CSV log with a header row (BorealTC's `imu_XX.csv` and
+//! `pro_XX.csv` as they are).
+
+use std::io::Read;
+
+use crate::error::LogError;
+
+/// The columns read from a CSV log, row-aligned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvColumns {
+    /// Name of the source (a file path), for messages.
+    pub source: String,
+    /// The time column, s. A cell that reads as NaN or infinity is kept as it is.
+    pub time_s: Vec<f64>,
+    /// The requested signal columns, in the order asked for.
+    pub signals: Vec<Vec<f64>>,
+    /// The signal columns' names.
+    pub signal_names: Vec<String>,
+}
+
+impl CsvColumns {
+    /// Number of data rows.
+    pub fn len(&self) -> usize {
+        self.time_s.len()
+    }
+
+    /// True when there are no data rows.
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
+    }
+}
+
+/// Reads `time_column` and `signal_columns` from CSV text with a header row.
+///
+/// Every row must have as many fields as the header, and every requested cell must be a
+/// number; `nan`, `inf` and the like are numbers here (non-finite samples are rejected and
+/// counted downstream, not here). Errors name `source` and the line.
+pub fn read_csv<R: Read>(
+    reader: R,
+    source: &str,
+    time_column: &str,
+    signal_columns: &[&str],
+) -> Result<CsvColumns, LogError> {
+    let mut csv = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(reader);
+    let header = csv.byte_headers().map_err(|e| csv_error(source, &e))?.clone();
+    if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
+        return Err(LogError::Empty { file: source.to_owned() });
+    }
+    let names: Vec<String> = header.iter().map(|h| String::from_utf8_lossy(h).into_owned()).collect();
+    let find = |col: &str| {
+        names.iter().position(|n| n == col).ok_or_else(|| LogError::MissingColumn {
+            file: source.to_owned(),
+            column: col.to_owned(),
+            available: names.join(", "),
+        })
+    };
+    let time_idx = find(time_column)?;
+    let signal_idx: Vec<usize> = signal_columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
+
+    let mut out = CsvColumns {
+        source: source.to_owned(),
+        time_s: Vec::new(),
+        signals: vec![Vec::new(); signal_columns.len()],
+        signal_names: signal_columns.iter().map(|s| (*s).to_owned()).collect(),
+    };
+    let mut record = csv::ByteRecord::new();
+    loop {
+        match csv.read_byte_record(&mut record) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => return Err(csv_error(source, &e)),
+        }
+        let line = record.position().map_or(0, |p| p.line());
+        let cell = |idx: usize, name: &str| -> Result<f64, LogError> {
+            let raw = record.get(idx).unwrap_or_default();
+            let text = std::str::from_utf8(raw).map_err(|_| LogError::BadNumber {
+                file: source.to_owned(),
+                line,
+                column: name.to_owned(),
+                text: String::from_utf8_lossy(raw).into_owned(),
+            })?;
+            text.parse::<f64>().map_err(|_| LogError::BadNumber {
+                file: source.to_owned(),
+                line,
+                column: name.to_owned(),
+                text: text.chars().take(40).collect(),
+            })
+        };
+        out.time_s.push(cell(time_idx, time_column)?);
+        for ((col, &idx), name) in out.signals.iter_mut().zip(&signal_idx).zip(signal_columns) {
+            col.push(cell(idx, name)?);
+        }
+    }
+    if out.time_s.is_empty() {
+        return Err(LogError::NoRows { file: source.to_owned() });
+    }
+    Ok(out)
+}
+
+fn csv_error(source: &str, e: &csv::Error) -> LogError {
+    let line = e.position().map(|p| p.line());
+    let message = match e.kind() {
+        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+            format!("expected {expected_len} fields as in the header, found {len}")
+        }
+        csv::ErrorKind::Utf8 { .. } => "not valid UTF-8 text".to_owned(),
+        csv::ErrorKind::Io(io) => format!("read failed: {io}"),
+        _ => e.to_string(),
+    };
+    LogError::Csv { file: source.to_owned(), line, message }
+}

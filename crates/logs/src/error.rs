@@ -1,0 +1,79 @@
+//! Errors reading and analysing logs. Each names the source and, where there is one, the line.
+
+use lqri_core::ConfigError;
+use thiserror::Error;
+
+/// A log that cannot be read or analysed.
+#[derive(Debug, Error)]
+pub enum LogError {
+    /// The file could not be opened or read.
+    #[error("{file}: {error}")]
+    Io {
+        /// The path.
+        file: String,
+        /// What the operating system said.
+        error: std::io::Error,
+    },
+    /// Nothing at all, not even a header row.
+    #[error("{file}: empty file: expected a header row such as `time,wx,wy,wz,ax,ay,az`")]
+    Empty {
+        /// The file.
+        file: String,
+    },
+    /// A header but no data.
+    #[error("{file}: no data rows after the header")]
+    NoRows {
+        /// The file.
+        file: String,
+    },
+    /// A requested column is not in the header.
+    #[error("{file}: no column `{column}` in the header (columns: {available})")]
+    MissingColumn {
+        /// The file.
+        file: String,
+        /// The column asked for.
+        column: String,
+        /// The header's columns.
+        available: String,
+    },
+    /// A cell that is not a number.
+    #[error("{file} line {line}, column `{column}`: `{text}` is not a number")]
+    BadNumber {
+        /// The file.
+        file: String,
+        /// 1-based line number.
+        line: u64,
+        /// The column's name.
+        column: String,
+        /// The cell's text (shortened).
+        text: String,
+    },
+    /// The CSV structure is broken.
+    #[error("{file}{}: {message}", line.map(|l| format!(" line {l}")).unwrap_or_default())]
+    Csv {
+        /// The file.
+        file: String,
+        /// 1-based line number, when known.
+        line: Option<u64>,
+        /// What is wrong.
+        message: String,
+    },
+    /// The time column does not give a sampling rate.
+    #[error("{file}: {message}")]
+    Timing {
+        /// The file.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Analysis settings out of range.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+}
+
+impl LogError {
+    /// True for errors in the settings (usage) rather than in the data.
+    pub fn is_config(&self) -> bool {
+        matches!(self, LogError::Config(_))
+    }
+}

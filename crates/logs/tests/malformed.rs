@@ -1,0 +1,97 @@
+//! Malformed CSV input: each gets a clear error naming the file and line, never a panic.
+
+use lqri_core::ratio::RatioConfig;
+use lqri_logs::{LogError, analyze, read_csv};
+use proptest::prelude::*;
+
+fn read(text: &[u8]) -> Result<lqri_logs::CsvColumns, LogError> {
+    read_csv(text, "log.csv", "time", &["az"])
+}
+
+#[test]
+fn empty_file() {
+    let e = read(b"").unwrap_err();
+    assert!(matches!(e, LogError::Empty { .. }), "{e:?}");
+    assert!(e.to_string().starts_with("log.csv: empty file"));
+}
+
+#[test]
+fn header_only() {
+    assert!(matches!(read(b"time,az\n").unwrap_err(), LogError::NoRows { .. }));
+}
+
+#[test]
+fn missing_column_lists_the_header() {
+    let e = read(b"time,ax\n0,1\n").unwrap_err().to_string();
+    assert_eq!(e, "log.csv: no column `az` in the header (columns: time, ax)");
+}
+
+#[test]
+fn text_in_a_number_field_names_line_and_column() {
+    let e = read(b"time,az\n0.0,9.8\n0.01,abc\n").unwrap_err().to_string();
+    assert_eq!(e, "log.csv line 3, column `az`: `abc` is not a number");
+    let e = read(b"time,az\n0.0,9.8\n,9.8\n").unwrap_err().to_string();
+    assert_eq!(e, "log.csv line 3, column `time`: `` is not a number");
+}
+
+#[test]
+fn ragged_row_names_line() {
+    let e = read(b"time,az\n0.0,9.8\n0.01\n").unwrap_err().to_string();
+    assert_eq!(e, "log.csv line 3: expected 2 fields as in the header, found 1");
+}
+
+#[test]
+fn binary_garbage() {
+    let garbage: Vec<u8> = (0..4096u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect();
+    let e = read(&garbage).unwrap_err();
+    assert!(!e.to_string().is_empty());
+}
+
+#[test]
+fn non_finite_samples_are_rejected_and_counted() {
+    let mut text = String::from("time,az\n");
+    for i in 0..250 {
+        let az = if i == 42 { "nan".to_owned() } else { format!("{}", 9.81 + (i as f64).sin()) };
+        text += &format!("{},{az}\n", i as f64 * 0.01);
+    }
+    let cols = read(text.as_bytes()).unwrap();
+    let a = analyze(&cols, &[1.0], &RatioConfig::default(), None).unwrap();
+    assert_eq!(a.window_samples, 100);
+    assert_eq!((a.windows.len(), a.rejected_samples, a.discarded_windows), (1, 1, 1));
+    assert!((a.windows[0].t_start_s - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn time_that_does_not_advance() {
+    let cols = read(b"time,az\n1,9.8\n1,9.8\n1,9.8\n").unwrap();
+    let e = analyze(&cols, &[1.0], &RatioConfig::default(), None).unwrap_err().to_string();
+    assert!(e.contains("sampling rate"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, rng_seed: proptest::test_runner::RngSeed::Fixed(3), ..ProptestConfig::default() })]
+
+    /// Arbitrary bytes never panic; an error always names the file.
+    #[test]
+    fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+        if let Err(e) = read(&bytes) {
+            prop_assert!(e.to_string().starts_with("log.csv"));
+        }
+    }
+
+    /// Mutations of a valid log never panic, and analysis of what parses never panics.
+    #[test]
+    fn mutated_logs_never_panic(flips in proptest::collection::vec((0usize..2000, any::<u8>()), 0..8)) {
+        let mut text: Vec<u8> = String::from("time,wx,az\n").into_bytes();
+        for i in 0..120 {
+            text.extend(format!("{},{},{}\n", i as f64 * 0.01, 0.1, 9.81 + (i as f64).cos()).bytes());
+        }
+        for (pos, b) in flips {
+            let n = text.len();
+            text[pos % n] = b;
+        }
+        if let Ok(cols) = read_csv(&text[..], "log.csv", "time", &["az"]) {
+            let _ = analyze(&cols, &[1.0], &RatioConfig::default(), None);
+        }
+    }
+}
