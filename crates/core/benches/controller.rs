@@ -1,12 +1,13 @@
 //! Criterion benchmarks of the control path: one tick, one window's ratio, one gain.
 //! Buffers and controllers are built outside the timed closures.
 
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 use lqri_core::lqr::LqrWeights;
 use lqri_core::ratio::{RatioConfig, RatioMeter};
 use lqri_core::schedule::gain_for;
 use lqri_core::{ControllerConfig, DiffDrive, LqriController, Pose2};
 use nalgebra::{Matrix2, Matrix3};
+use std::hint::black_box;
 
 fn tick(c: &mut Criterion) {
     let mut ctl = LqriController::new(&ControllerConfig::default()).expect("default config");
