@@ -86,8 +86,8 @@ fn dare_solves_a_stabilisable_system() {
     let p_want = [[17.83493132218894, 10.012492197250374], [10.012492197250374, 17.856586460328806]];
     for j in 0..2 {
         assert!((g.k[j] - k_want[j]).abs() < 1e-9, "K[{j}] = {}", g.k[j]);
-        for i in 0..2 {
-            assert!((g.p[(i, j)] - p_want[i][j]).abs() < 1e-9 * p_want[i][j], "P[{i}][{j}]");
+        for (i, row) in p_want.iter().enumerate() {
+            assert!((g.p[(i, j)] - row[j]).abs() < 1e-9 * row[j], "P[{i}][{j}]");
         }
     }
 }
