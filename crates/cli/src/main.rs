@@ -1,1 +1,57 @@
-fn main() {}
+//! `lqri`: the LQR-I vibration-aware speed controller on the command line.
+
+mod cmd;
+mod config_file;
+mod failure;
+mod parse;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use lqri_alloc_counter::CountingAllocator;
+
+use failure::Failure;
+
+// Counts heap allocations so that `lqri bench` can show the control path makes none.
+#[global_allocator]
+static ALLOC: CountingAllocator = CountingAllocator;
+
+/// LQR-I: vibration-aware speed control for unmanned ground vehicles.
+#[derive(Debug, Parser)]
+#[command(name = "lqri", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print A_d, B_d and the finite-horizon LQR gain K for one heading.
+    Gain(cmd::gain::GainArgs),
+    /// Compute the high-frequency content ratio per window of a CSV log.
+    Analyze(cmd::analyze::AnalyzeArgs),
+    /// Measure the controller's cost per tick, per window and per gain.
+    Bench(cmd::bench::BenchArgs),
+    /// Print the default configuration, or check a configuration file.
+    Config(cmd::config::ConfigArgs),
+}
+
+fn run(cli: &Cli) -> Result<(), Failure> {
+    match &cli.command {
+        Command::Gain(a) => cmd::gain::run(a),
+        Command::Analyze(a) => cmd::analyze::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
+        Command::Config(a) => cmd::config::run(a),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            eprintln!("lqri: {failure}");
+            ExitCode::from(failure.code)
+        }
+    }
+}

@@ -25,7 +25,7 @@ pub enum DiscretizeError {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum LqrError {
     /// A weight matrix is not symmetric.
-    #[error("{name} must be symmetric (largest asymmetry {asymmetry:e})")]
+    #[error("{name} must be symmetric (largest asymmetry {asymmetry})")]
     NotSymmetric {
         /// `"Q"` or `"R"`.
         name: &'static str,
@@ -33,13 +33,13 @@ pub enum LqrError {
         asymmetry: f64,
     },
     /// Q has a negative eigenvalue.
-    #[error("Q must be positive semi-definite (smallest eigenvalue {min_eigenvalue:e})")]
+    #[error("Q must be positive semi-definite (smallest eigenvalue {min_eigenvalue})")]
     QNotPositiveSemiDefinite {
         /// The smallest eigenvalue of Q.
         min_eigenvalue: f64,
     },
     /// R is not positive definite.
-    #[error("R must be positive definite (smallest eigenvalue {min_eigenvalue:e})")]
+    #[error("R must be positive definite (smallest eigenvalue {min_eigenvalue})")]
     RNotPositiveDefinite {
         /// The smallest eigenvalue of R.
         min_eigenvalue: f64,

@@ -51,7 +51,7 @@ pub fn read_csv<R: Read>(
         names.iter().position(|n| n == col).ok_or_else(|| LogError::MissingColumn {
             file: source.to_owned(),
             column: col.to_owned(),
-            available: names.join(", "),
+            available: printable(&names.join(", ")),
         })
     };
     let time_idx = find(time_column)?;
@@ -108,4 +108,13 @@ fn csv_error(source: &str, e: &csv::Error) -> LogError {
         _ => e.to_string(),
     };
     LogError::Csv { file: source.to_owned(), line, message }
+}
+
+/// Header text fit for a one-line message: control characters escaped, at most 200 characters.
+fn printable(text: &str) -> String {
+    let mut out: String = text.chars().flat_map(char::escape_debug).take(200).collect();
+    if out.chars().count() == 200 {
+        out.push('…');
+    }
+    out
 }

@@ -1,0 +1,194 @@
+//! `lqri analyze`: the high-frequency content ratio per window of a CSV log.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use lqri_core::ConfigError;
+use lqri_core::ratio::{RatioScaling, WindowFunction};
+use lqri_logs::{Analysis, analyze, read_csv_file};
+use serde::Serialize;
+
+use crate::config_file;
+use crate::failure::{Classify, Failure};
+use crate::parse::parse_numbers;
+
+/// Taper before the DFT.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum WindowArg {
+    /// No taper (the paper's).
+    Rectangular,
+    /// Periodic Hann.
+    Hann,
+}
+
+/// Scaling of the ratio.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ScalingArg {
+    /// Share of power at or above f_th, in [0, 1].
+    Fraction,
+    /// Eq. 5 as printed: the share times f_s/(2(N−1)).
+    LiteralEq5,
+}
+
+/// Flags of `lqri analyze`.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// CSV log with a header row (BorealTC's imu_XX.csv works as it is).
+    file: PathBuf,
+    /// Signal column(s), comma-separated; several are combined by their spectra.
+    #[arg(long, default_value = "az")]
+    signal: String,
+    /// Spectrum weights β, one per signal, summing to 1 [default: equal].
+    #[arg(long)]
+    weights: Option<String>,
+    /// Name of the time column, s.
+    #[arg(long, default_value = "time")]
+    time_column: String,
+    /// Sampling rate, Hz [default: from the median time step].
+    #[arg(long, allow_negative_numbers = true)]
+    fs: Option<f64>,
+    /// Window duration, s [default: 1.0, or the configuration's].
+    #[arg(long, allow_negative_numbers = true)]
+    window_s: Option<f64>,
+    /// Threshold frequency f_th, Hz [default: 5, or the configuration's].
+    #[arg(long, allow_negative_numbers = true)]
+    f_threshold_hz: Option<f64>,
+    /// Subtract each window's mean (gravity's DC) before the DFT.
+    #[arg(long)]
+    remove_mean: bool,
+    /// Taper [default: rectangular, or the configuration's].
+    #[arg(long, value_enum)]
+    window: Option<WindowArg>,
+    /// Ratio scaling [default: fraction, or the configuration's].
+    #[arg(long, value_enum)]
+    scaling: Option<ScalingArg>,
+    /// Controller configuration (TOML) whose [ratio] table gives the defaults.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct WindowJson {
+    t_start_s: f64,
+    r: f64,
+}
+
+#[derive(Serialize)]
+struct AnalysisJson {
+    fs_hz: f64,
+    window_samples: usize,
+    windows: Vec<WindowJson>,
+    rejected_samples: u64,
+    discarded_windows: u64,
+    samples: usize,
+}
+
+/// Runs `lqri analyze`.
+pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
+    let mut ratio = config_file::load(args.config.as_deref())?.ratio;
+    if let Some(w) = args.window_s {
+        ratio.window_s = w;
+    }
+    if let Some(f) = args.f_threshold_hz {
+        ratio.f_threshold_hz = f;
+    }
+    ratio.remove_mean |= args.remove_mean;
+    if let Some(w) = args.window {
+        ratio.window = match w {
+            WindowArg::Rectangular => WindowFunction::Rectangular,
+            WindowArg::Hann => WindowFunction::Hann,
+        };
+    }
+    if let Some(s) = args.scaling {
+        ratio.scaling = match s {
+            ScalingArg::Fraction => RatioScaling::Fraction,
+            ScalingArg::LiteralEq5 => RatioScaling::LiteralEq5,
+        };
+    }
+    if let Some(fs) = args.fs
+        && !(fs.is_finite() && fs > 0.0)
+    {
+        return Err(ConfigError::new("--fs", fs, "a finite rate above 0 Hz")).usage();
+    }
+    let signals: Vec<&str> = args.signal.split(',').map(str::trim).collect();
+    if signals.iter().any(|s| s.is_empty()) {
+        return Err(ConfigError::new("--signal", &args.signal, "comma-separated column names")).usage();
+    }
+    let weights = match &args.weights {
+        Some(w) => parse_numbers(w, "--weights")?,
+        None => vec![1.0 / signals.len() as f64; signals.len()],
+    };
+    if weights.len() != signals.len() {
+        return Err(ConfigError::new(
+            "--weights",
+            args.weights.as_deref().unwrap_or_default(),
+            format!("one weight per signal ({} signals)", signals.len()),
+        ))
+        .usage();
+    }
+    let columns = read_csv_file(&args.file, &args.time_column, &signals).data()?;
+    let analysis = analyze(&columns, &weights, &ratio, args.fs).map_err(|e| {
+        let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
+        Failure { code, error: rename_fields(e).into() }
+    })?;
+    if args.json {
+        let out = AnalysisJson {
+            fs_hz: analysis.fs_hz,
+            window_samples: analysis.window_samples,
+            windows: analysis.windows.iter().map(|w| WindowJson { t_start_s: w.t_start_s, r: w.r }).collect(),
+            rejected_samples: analysis.rejected_samples,
+            discarded_windows: analysis.discarded_windows,
+            samples: analysis.samples,
+        };
+        println!("{}", serde_json::to_string(&out).data()?);
+    } else {
+        print_table(&args.file, &analysis);
+    }
+    Ok(())
+}
+
+/// Names the flag a user typed rather than the meter's internal field.
+fn rename_fields(e: lqri_logs::LogError) -> lqri_logs::LogError {
+    match e {
+        lqri_logs::LogError::Config(c) => {
+            let field = match c.field.as_str() {
+                "fs_hz" => "--fs".to_owned(),
+                "window_s" => "--window-s".to_owned(),
+                "f_threshold_hz" => "--f-threshold-hz".to_owned(),
+                "weights" => "--weights".to_owned(),
+                other => other.to_owned(),
+            };
+            lqri_logs::LogError::Config(ConfigError { field, ..c })
+        }
+        other => other,
+    }
+}
+
+fn print_table(file: &std::path::Path, a: &Analysis) {
+    println!(
+        "{}: {} samples at {:.6} Hz, windows of {} samples",
+        file.display(),
+        a.samples,
+        a.fs_hz,
+        a.window_samples
+    );
+    println!("{:>7} {:>12} {:>12}", "window", "t_start_s", "r");
+    for (i, w) in a.windows.iter().enumerate() {
+        println!("{i:>7} {:>12.3} {:>12.6}", w.t_start_s, w.r);
+    }
+    match a.summary() {
+        Some((median, min, max)) => {
+            println!("{} windows: median r {median:.6}, min {min:.6}, max {max:.6}", a.windows.len())
+        }
+        None => println!("no complete window: {} samples, {} needed", a.samples, a.window_samples),
+    }
+    if a.rejected_samples > 0 || a.discarded_windows > 0 {
+        println!(
+            "{} non-finite samples rejected; {} windows discarded",
+            a.rejected_samples, a.discarded_windows
+        );
+    }
+}

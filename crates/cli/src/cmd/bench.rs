@@ -1,0 +1,203 @@
+//! `lqri bench`: the controller's cost per tick, per completed window and per gain, on
+//! synthetic input (a robot driving to a 15 m waypoint whose 60 Hz IMU carries a 15 Hz
+//! vibration growing with speed).
+//!
+//! A shadow controller drives the synthetic robot one second at a time; the measured
+//! controller then replays that second's 60 IMU samples (each timed; the one that completes
+//! a window gives `window_ns`) and 100 pose updates and ticks (timed as one batch; the median
+//! batch over 100 gives `tick_ns`). Buffers are sized at start-up, so the number of heap
+//! allocations does not depend on `--ticks`; the run counts them to show it.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use lqri_alloc_counter::allocations;
+use lqri_core::model::Pose2;
+use lqri_core::ratio::WindowEnd;
+use lqri_core::schedule::gain_for;
+use lqri_core::{ConfigError, ControllerConfig, DriveState, LqriController, WheelSpeeds};
+use serde::Serialize;
+
+use crate::config_file;
+use crate::failure::{Classify, Failure};
+
+const TICKS_PER_S: usize = 100;
+const IMU_PER_S: usize = 60;
+const GAIN_SAMPLES: usize = 2000;
+
+/// Flags of `lqri bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Controller ticks to run (at 100 Hz of synthetic time).
+    #[arg(long, default_value_t = 1_000_000)]
+    ticks: u64,
+    /// Controller configuration (TOML); the waypoint is replaced by the 15 m run.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct BenchJson {
+    tick_ns: f64,
+    window_ns: f64,
+    gain_us: f64,
+    ticks: u64,
+    windows: usize,
+    gain_updates: u64,
+    allocations_during_run: u64,
+}
+
+/// The synthetic robot: eq. 2 integrated at the tick rate, and its IMU.
+struct Robot {
+    pose: Pose2,
+    speed_mps: f64,
+    noise_state: u64,
+}
+
+impl Robot {
+    fn new() -> Self {
+        Self { pose: Pose2::default(), speed_mps: 0.0, noise_state: 0x9e37_79b9_7f4a_7c15 }
+    }
+
+    fn az(&mut self, t_s: f64) -> f64 {
+        // xorshift64: deterministic small sensor noise without an RNG crate.
+        self.noise_state ^= self.noise_state << 13;
+        self.noise_state ^= self.noise_state >> 7;
+        self.noise_state ^= self.noise_state << 17;
+        let noise = (self.noise_state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        9.81 + 8.0 * self.speed_mps * (std::f64::consts::TAU * 15.0 * t_s).sin() + 0.1 * noise
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+/// Runs `lqri bench`.
+pub fn run(args: &BenchArgs) -> Result<(), Failure> {
+    if args.ticks == 0 {
+        return Err(ConfigError::new("--ticks", 0, "at least 1 tick")).usage();
+    }
+    let mut config: ControllerConfig = config_file::load(args.config.as_deref())?;
+    config.tracking.waypoints = vec![[15.0, 0.0]];
+    config.ratio.fs_hz = IMU_PER_S as f64;
+    config.validate().map_err(|e| anyhow::anyhow!("the benchmark needs a 60 Hz IMU: {e}")).usage()?;
+    let waypoints = config.tracking.waypoints.clone();
+    let mut shadow = LqriController::new(&config).usage()?;
+    let mut measured = LqriController::new(&config).usage()?;
+    let seconds = args.ticks.div_ceil(TICKS_PER_S as u64) as usize;
+    let mut batch_ns = Vec::with_capacity(seconds);
+    let mut window_ns = Vec::with_capacity(seconds);
+    let mut poses = [(0.0, Pose2::default()); TICKS_PER_S];
+    let mut imu = [(0.0, 0.0); IMU_PER_S];
+    let mut robot = Robot::new();
+    let dt = 1.0 / TICKS_PER_S as f64;
+    let mut ticks_left = args.ticks;
+
+    let allocations_before = allocations();
+    for second in 0..seconds {
+        let batch = ticks_left.min(TICKS_PER_S as u64) as usize;
+        ticks_left -= batch as u64;
+        // The shadow drives the synthetic robot for one second (untimed).
+        let mut next_imu = 0;
+        let mut restart_at = None;
+        for (k, slot) in poses.iter_mut().enumerate().take(batch) {
+            let t = (second * TICKS_PER_S + k) as f64 * dt;
+            while next_imu < IMU_PER_S && (second * IMU_PER_S + next_imu) as f64 / IMU_PER_S as f64 <= t {
+                let ti = (second * IMU_PER_S + next_imu) as f64 / IMU_PER_S as f64;
+                imu[next_imu] = (ti, robot.az(ti));
+                shadow.push_imu(ti, [0.0, 0.0, imu[next_imu].1]);
+                next_imu += 1;
+            }
+            *slot = (t, robot.pose);
+            shadow.update_pose(t, robot.pose);
+            let cmd = shadow.tick(t);
+            let wheels = if cmd.status.state == DriveState::Arrived {
+                // Back to the start for another run, without allocating.
+                robot.pose = Pose2::default();
+                shadow.set_waypoints(&waypoints).usage()?;
+                restart_at = Some(k);
+                WheelSpeeds::ZERO
+            } else {
+                cmd.wheels
+            };
+            let d = shadow.model().state_derivative(robot.pose.theta_rad, wheels);
+            robot.pose.x_m += d[0] * dt;
+            robot.pose.y_m += d[1] * dt;
+            robot.pose.theta_rad += d[2] * dt;
+            robot.speed_mps = wheels.body_speed_mps();
+        }
+        // The measured controller replays it.
+        for &(t, az) in &imu[..next_imu] {
+            let start = Instant::now();
+            let end = measured.push_imu(t, [0.0, 0.0, az]);
+            let ns = start.elapsed().as_nanos() as f64;
+            if matches!(end, Some(WindowEnd::Ratio(_))) {
+                window_ns.push(ns);
+            }
+        }
+        let start = Instant::now();
+        for (k, &(t, pose)) in poses[..batch].iter().enumerate() {
+            measured.update_pose(t, pose);
+            black_box(measured.tick(t));
+            if restart_at == Some(k) {
+                measured.set_waypoints(&waypoints).usage()?;
+            }
+        }
+        let ns = start.elapsed().as_nanos() as f64;
+        if batch == TICKS_PER_S || batch_ns.is_empty() {
+            batch_ns.push(ns / batch as f64);
+        }
+    }
+    let allocations_during_run = allocations() - allocations_before;
+    let gain_updates = measured.status(DriveState::Arrived).counts.gain_updates;
+
+    let model = *measured.model();
+    let weights = config.lqr.weights("lqr").usage()?;
+    let mut gain_us = Vec::with_capacity(GAIN_SAMPLES);
+    for i in 0..GAIN_SAMPLES {
+        let theta = (i as f64 * 0.7).sin() * 3.0;
+        let start = Instant::now();
+        black_box(gain_for(&model, &weights, config.lqr.horizon, config.lqr.dt_s, black_box(theta)).data()?);
+        gain_us.push(start.elapsed().as_nanos() as f64 / 1000.0);
+    }
+
+    let out = BenchJson {
+        tick_ns: median(&mut batch_ns),
+        window_ns: median(&mut window_ns),
+        gain_us: median(&mut gain_us),
+        ticks: args.ticks,
+        windows: window_ns.len(),
+        gain_updates,
+        allocations_during_run,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&out).data()?);
+    } else {
+        println!(
+            "{} ticks ({} s of synthetic driving), {} windows, {} gain updates",
+            out.ticks, seconds, out.windows, out.gain_updates
+        );
+        println!("median tick:            {:>10.1} ns  (pose update + tick, batches of 100)", out.tick_ns);
+        println!(
+            "median completed window:{:>10.1} ns  (the IMU sample that ends a window: FFT + regulator)",
+            out.window_ns
+        );
+        println!(
+            "median gain:            {:>10.2} µs  (eq. 3 + ZOH + {}-step Riccati)",
+            out.gain_us, config.lqr.horizon
+        );
+        println!("heap allocations during the run: {}", out.allocations_during_run);
+    }
+    Ok(())
+}

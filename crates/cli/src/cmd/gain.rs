@@ -1,0 +1,123 @@
+//! `lqri gain`: A_d, B_d and K for one linearisation point.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use lqri_core::discretize::c2d_zoh;
+use lqri_core::lqr::finite_horizon_lqr;
+use lqri_core::{ConfigError, DiffDrive};
+use nalgebra::SMatrix;
+use serde::Serialize;
+
+use crate::config_file;
+use crate::failure::{Classify, Failure};
+use crate::parse::parse_list;
+
+/// Flags of `lqri gain`.
+#[derive(Debug, Args)]
+pub struct GainArgs {
+    /// Heading θ0 to linearise about, rad.
+    #[arg(long, allow_negative_numbers = true)]
+    theta: f64,
+    /// Track width w, m [default: 0.4, or the configuration's].
+    #[arg(long, allow_negative_numbers = true)]
+    track_width: Option<f64>,
+    /// Discretisation period Δt, s [default: 0.01].
+    #[arg(long, allow_negative_numbers = true)]
+    dt: Option<f64>,
+    /// Riccati steps of the finite-horizon LQR [default: 50].
+    #[arg(long, allow_negative_numbers = true)]
+    horizon: Option<usize>,
+    /// Diagonal of Q as A,B,C (x, y, θ) [default: 5,5,0.5].
+    #[arg(long, allow_negative_numbers = true)]
+    q: Option<String>,
+    /// Diagonal of R as A,B (v_L, v_R) [default: 1,1].
+    #[arg(long, allow_negative_numbers = true)]
+    r: Option<String>,
+    /// Controller configuration (TOML) for the defaults of the flags above.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// One JSON object on stdout, every number at full precision.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct GainJson {
+    theta: f64,
+    #[serde(rename = "Ad")]
+    ad: Vec<Vec<f64>>,
+    #[serde(rename = "Bd")]
+    bd: Vec<Vec<f64>>,
+    #[serde(rename = "K")]
+    k: Vec<Vec<f64>>,
+}
+
+fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
+    (0..R).map(|i| (0..C).map(|j| m[(i, j)]).collect()).collect()
+}
+
+/// Runs `lqri gain`.
+pub fn run(args: &GainArgs) -> Result<(), Failure> {
+    let config = config_file::load(args.config.as_deref())?;
+    if !args.theta.is_finite() {
+        return Err(ConfigError::new("--theta", args.theta, "a finite angle in rad")).usage();
+    }
+    let mut lqr = config.lqr;
+    if let Some(dt) = args.dt {
+        lqr.dt_s = dt;
+    }
+    if let Some(h) = args.horizon {
+        lqr.horizon = h;
+    }
+    if let Some(q) = &args.q {
+        let d: [f64; 3] = parse_list(q, "--q")?;
+        lqr.q = [[d[0], 0.0, 0.0], [0.0, d[1], 0.0], [0.0, 0.0, d[2]]];
+    }
+    if let Some(r) = &args.r {
+        let d: [f64; 2] = parse_list(r, "--r")?;
+        lqr.r = [[d[0], 0.0], [0.0, d[1]]];
+    }
+    let flag = |field: String| {
+        match field.as_str() {
+            "dt_s" => "--dt",
+            "horizon" => "--horizon",
+            "q" => "--q",
+            "r" => "--r",
+            _ => "lqr",
+        }
+        .to_owned()
+    };
+    lqr.validate("").map_err(|e| ConfigError { field: flag(e.field.clone()), ..e }).usage()?;
+    let width = args.track_width.unwrap_or(config.vehicle.track_width_m);
+    let model = DiffDrive::new(width)
+        .map_err(|_| ConfigError::new("--track-width", width, "a finite length above 0 m"))
+        .usage()?;
+    let weights = lqr.weights("").usage()?;
+    let (a, b) = model.frozen_heading(args.theta);
+    let sys = c2d_zoh::<3, 2, 5>(&a, &b, lqr.dt_s).usage()?;
+    let gain = finite_horizon_lqr(&sys, &weights, lqr.horizon).data()?;
+    if args.json {
+        let out = GainJson { theta: args.theta, ad: rows(&sys.a), bd: rows(&sys.b), k: rows(&gain.k) };
+        println!("{}", serde_json::to_string(&out).data()?);
+    } else {
+        println!(
+            "theta0 = {} rad, w = {} m, dt = {} s, horizon = {}",
+            args.theta, width, lqr.dt_s, lqr.horizon
+        );
+        print_matrix("A_d", &rows(&sys.a), &["x", "y", "θ"], &["x", "y", "θ"]);
+        print_matrix("B_d", &rows(&sys.b), &["x", "y", "θ"], &["v_L", "v_R"]);
+        print_matrix("K", &rows(&gain.k), &["v_L", "v_R"], &["x", "y", "θ"]);
+    }
+    Ok(())
+}
+
+fn print_matrix(name: &str, m: &[Vec<f64>], row_names: &[&str], col_names: &[&str]) {
+    println!("\n{name}:");
+    let header: String = col_names.iter().map(|c| format!("{c:>16}")).collect();
+    println!("{:>5}{header}", "");
+    for (row, label) in m.iter().zip(row_names) {
+        let cells: String = row.iter().map(|v| format!("{v:>16.9}")).collect();
+        println!("{label:>5}{cells}");
+    }
+}

@@ -1,0 +1,47 @@
+//! How the command fails: one sentence on stderr and an exit code that says whose fault it is.
+
+use std::fmt;
+
+/// Exit code for usage and configuration errors (as clap uses for bad flags).
+pub const EXIT_USAGE: u8 = 2;
+/// Exit code for data errors: a file that cannot be read or makes no sense.
+pub const EXIT_DATA: u8 = 1;
+
+/// An error with the exit code it should end the process with.
+#[derive(Debug)]
+pub struct Failure {
+    /// [`EXIT_USAGE`] or [`EXIT_DATA`].
+    pub code: u8,
+    /// What went wrong, with its context.
+    pub error: anyhow::Error,
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // `{:#}` prints the context chain on one line: "outer: inner".
+        write!(f, "{:#}", self.error)
+    }
+}
+
+/// Tags a result's error as a usage/configuration or a data error.
+pub trait Classify<T> {
+    /// A usage or configuration error (exit 2).
+    fn usage(self) -> Result<T, Failure>;
+    /// A data error (exit 1).
+    fn data(self) -> Result<T, Failure>;
+}
+
+impl<T, E: Into<anyhow::Error>> Classify<T> for Result<T, E> {
+    fn usage(self) -> Result<T, Failure> {
+        self.map_err(|e| Failure { code: EXIT_USAGE, error: e.into() })
+    }
+
+    fn data(self) -> Result<T, Failure> {
+        self.map_err(|e| Failure { code: EXIT_DATA, error: e.into() })
+    }
+}
+
+/// A usage error from a message.
+pub fn usage_error(message: impl fmt::Display) -> Failure {
+    Failure { code: EXIT_USAGE, error: anyhow::anyhow!("{message}") }
+}

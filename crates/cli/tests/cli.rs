@@ -1,0 +1,263 @@
+//! The `lqri` command end to end: output contracts, exit codes, and one clear sentence for
+//! every malformed input (never a panic).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn lqri(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lqri")).args(args).output().expect("runs lqri")
+}
+
+fn stdout_json(out: &Output) -> Value {
+    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+/// Exit code and stderr of a run that must fail cleanly.
+fn failure(args: &[&str]) -> (i32, String) {
+    let out = lqri(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!err.contains("panicked"), "panic: {err}");
+    assert!(out.stdout.is_empty(), "stdout on failure: {}", String::from_utf8_lossy(&out.stdout));
+    (out.status.code().expect("exit code"), err)
+}
+
+fn fixture() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../logs/tests/fixtures/borealtc/sandy_loam_imu_06_excerpt.csv")
+}
+
+fn temp(name: &str, contents: &[u8]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lqri-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, contents).unwrap();
+    p
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn gain_json_matches_spec_reference() {
+    let v = stdout_json(&lqri(&["gain", "--theta", "0.3", "--json"]));
+    assert_eq!(v["theta"], 0.3);
+    let k = v["K"].as_array().unwrap();
+    let want = [[1.003073801, 0.310287088, -0.423014311], [1.003073801, 0.310287088, 0.423014311]];
+    for (row, want_row) in k.iter().zip(want) {
+        for (x, w) in row.as_array().unwrap().iter().zip(want_row) {
+            assert!((x.as_f64().unwrap() - w).abs() < 1e-9);
+        }
+    }
+    assert_eq!(v["Ad"][2][2], 1.0);
+    assert!((v["Bd"][0][0].as_f64().unwrap() - 0.00477668).abs() < 1e-8);
+    assert_eq!(v["Bd"][2][0], -0.025);
+    // Negative headings need no `=`.
+    let v = stdout_json(&lqri(&[
+        "gain",
+        "--theta",
+        "-2.0",
+        "--json",
+        "--horizon",
+        "80",
+        "--q",
+        "1,2,3",
+        "--r",
+        "2,2",
+    ]));
+    assert_eq!(v["K"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn gain_rejects_bad_flags_naming_them() {
+    for (args, field) in [
+        (&["gain", "--theta", "nan"][..], "--theta"),
+        (&["gain", "--theta", "0", "--q", "1,2"], "--q"),
+        (&["gain", "--theta", "0", "--q", "1,x,3"], "--q"),
+        (&["gain", "--theta", "0", "--q", "1,-2,3"], "--q"),
+        (&["gain", "--theta", "0", "--r", "1,0"], "--r"),
+        (&["gain", "--theta", "0", "--horizon", "0"], "--horizon"),
+        (&["gain", "--theta", "0", "--dt", "-1"], "--dt"),
+        (&["gain", "--theta", "0", "--track-width", "0"], "--track-width"),
+    ] {
+        let (code, err) = failure(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.starts_with(&format!("lqri: {field}")), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    }
+    assert_eq!(failure(&["gain"]).0, 2);
+    assert_eq!(failure(&["gain", "--theta"]).0, 2);
+    assert_eq!(failure(&[]).0, 2);
+}
+
+#[test]
+fn analyze_json_contract() {
+    let v = stdout_json(&lqri(&["analyze", s(&fixture()), "--json"]));
+    assert!((v["fs_hz"].as_f64().unwrap() - 100.0).abs() < 1e-9);
+    assert_eq!(v["window_samples"], 100);
+    assert_eq!(v["rejected_samples"], 0);
+    let w = v["windows"].as_array().unwrap();
+    assert_eq!(w.len(), 12);
+    assert_eq!(w[0]["t_start_s"], 10.0);
+    // numpy (fixtures/borealtc/expected_az.json), first window.
+    assert!((w[0]["r"].as_f64().unwrap() - 0.004012776251283702).abs() < 1e-12);
+    let v = stdout_json(&lqri(&[
+        "analyze",
+        s(&fixture()),
+        "--signal",
+        "ax,ay,az",
+        "--weights",
+        "0.2,0.3,0.5",
+        "--f-threshold-hz",
+        "10",
+        "--json",
+    ]));
+    assert_eq!(v["windows"].as_array().unwrap().len(), 12);
+    let v = stdout_json(&lqri(&[
+        "analyze",
+        s(&fixture()),
+        "--fs",
+        "50",
+        "--window-s",
+        "2",
+        "--remove-mean",
+        "--json",
+    ]));
+    assert_eq!(v["window_samples"], 100);
+    assert_eq!(v["fs_hz"], 50.0);
+}
+
+#[test]
+fn analyze_table_has_summary() {
+    let out = lqri(&["analyze", s(&fixture())]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("12 windows: median r 0.0106"), "{text}");
+}
+
+#[test]
+fn analyze_malformed_inputs_are_data_errors() {
+    let cases: Vec<(PathBuf, &str)> = vec![
+        (temp("empty.csv", b""), "empty file"),
+        (temp("header.csv", b"time,az\n"), "no data rows"),
+        (temp("nocol.csv", b"time,ax\n0,1\n"), "no column `az`"),
+        (temp("text.csv", b"time,az\n0,9.8\n0.01,nine\n"), "line 3, column `az`: `nine` is not a number"),
+        (temp("ragged.csv", b"time,az\n0,9.8\n0.01,9.8,1\n"), "line 3: expected 2 fields"),
+        (
+            temp(
+                "binary.csv",
+                &(0..3000u32).map(|i| (i.wrapping_mul(2654435761) >> 7) as u8).collect::<Vec<_>>(),
+            ),
+            "binary.csv",
+        ),
+        (temp("latin1.csv", b"time,az\n0,9.8\n0.01,9\xe9\n"), "line 3"),
+        (temp("stuck.csv", b"time,az\n1,9.8\n1,9.8\n"), "sampling rate"),
+        (PathBuf::from("/nonexistent/imu.csv"), "imu.csv"),
+    ];
+    for (path, needle) in cases {
+        let (code, err) = failure(&["analyze", s(&path)]);
+        assert_eq!(code, 1, "{}: {err}", path.display());
+        assert!(err.contains(needle), "{}: {err}", path.display());
+        assert!(err.contains(path.file_name().unwrap().to_str().unwrap()), "names the file: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    }
+}
+
+#[test]
+fn analyze_bad_settings_are_usage_errors() {
+    let f = fixture();
+    for (args, field) in [
+        (vec!["--f-threshold-hz", "60"], "--f-threshold-hz"),
+        (vec!["--f-threshold-hz", "-1"], "--f-threshold-hz"),
+        (vec!["--fs", "0"], "--fs"),
+        (vec!["--window-s", "0.01"], "--window-s"),
+        (vec!["--signal", "ax,az", "--weights", "1"], "--weights"),
+        (vec!["--signal", "ax,az", "--weights", "0.5,0.6"], "--weights"),
+        (vec!["--signal", "az,"], "--signal"),
+    ] {
+        let mut all = vec!["analyze", s(&f)];
+        all.extend(args.iter());
+        let (code, err) = failure(&all);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(field), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn analyze_counts_non_finite_samples() {
+    let mut text = String::from("time,az\n");
+    for i in 0..300 {
+        let az = if i == 150 { "NaN".to_owned() } else { format!("{}", 9.81 + (i as f64 * 2.0).sin()) };
+        text += &format!("{},{az}\n", i as f64 / 100.0);
+    }
+    let v = stdout_json(&lqri(&["analyze", s(&temp("nan.csv", text.as_bytes())), "--json"]));
+    assert_eq!(v["rejected_samples"], 1);
+    assert_eq!(v["discarded_windows"], 1);
+    assert_eq!(v["windows"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn analyze_huge_file() {
+    // 400 000 rows (about 9 MB) in one pass.
+    let mut text = String::with_capacity(10_000_000);
+    text.push_str("time,az\n");
+    for i in 0..400_000u32 {
+        text += &format!("{:.2},{:.6}\n", f64::from(i) / 100.0, 9.81 + (f64::from(i) * 0.9).sin());
+    }
+    let v = stdout_json(&lqri(&["analyze", s(&temp("huge.csv", text.as_bytes())), "--json"]));
+    assert_eq!(v["windows"].as_array().unwrap().len(), 4000);
+}
+
+#[test]
+fn config_round_trip_and_errors() {
+    let out = lqri(&["config", "--print-default"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("ki = 4.0") && text.contains("# "), "{text}");
+    let path = temp("default.toml", text.as_bytes());
+    let again = lqri(&["config", "--config", s(&path)]);
+    assert_eq!(String::from_utf8(again.stdout).unwrap(), text);
+
+    let (code, err) =
+        failure(&["config", "--config", s(&temp("unknown.toml", b"[regulator]\nki = 2.0\nkj = 1.0\n"))]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unknown.toml line 3") && err.contains("unknown field `kj`"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    let (code, err) =
+        failure(&["config", "--config", s(&temp("range.toml", b"[ratio]\nf_threshold_hz = 40.0\n"))]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("ratio.f_threshold_hz = 40 is out of range: allowed (0, f_s/2) = (0, 30) Hz"),
+        "{err}"
+    );
+    let (code, err) =
+        failure(&["config", "--config", s(&temp("type.toml", b"[lqr]\nhorizon = \"fifty\"\n"))]);
+    assert_eq!(code, 2);
+    assert!(err.contains("type.toml line 2"), "{err}");
+    let (code, _) =
+        failure(&["gain", "--theta", "0", "--config", s(&temp("garbage.toml", &[0xff, 0xfe, 0x00, 0x41]))]);
+    assert_eq!(code, 2);
+    assert_eq!(failure(&["config"]).0, 2);
+}
+
+#[test]
+fn config_sets_gain_defaults() {
+    let path = temp("wide.toml", b"[vehicle]\ntrack_width_m = 0.555\n");
+    let v = stdout_json(&lqri(&["gain", "--theta", "0", "--config", s(&path), "--json"]));
+    assert!((v["Bd"][2][1].as_f64().unwrap() - 0.01 / 0.555).abs() < 1e-15);
+}
+
+#[test]
+fn bench_allocations_do_not_grow_with_ticks() {
+    for ticks in ["500", "5000"] {
+        let v = stdout_json(&lqri(&["bench", "--ticks", ticks, "--json"]));
+        assert_eq!(v["allocations_during_run"], 0, "{v}");
+        for key in ["tick_ns", "window_ns", "gain_us"] {
+            assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
+        }
+    }
+    assert_eq!(failure(&["bench", "--ticks", "0"]).0, 2);
+}
