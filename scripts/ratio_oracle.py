@@ -8,7 +8,8 @@ spectrum, and the threshold is applied on numpy.fft.rfftfreq's bins.
         [--window-s 1.0] [--f-threshold-hz 5] [--remove-mean] [--hann]
 
 prints the same JSON object as `lqri analyze --json` (fs_hz, window_samples, windows,
-rejected_samples). Windows holding a non-finite sample are left out and counted.
+rejected_samples). Windows holding a non-finite sample are left out; every non-finite
+sample is counted.
 """
 import argparse
 import json
@@ -26,12 +27,14 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
     freqs = np.fft.rfftfreq(n, d=1.0 / fs)
     high = freqs >= f_th * (1 - 1e-9)
     taper = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n) if hann else np.ones(n)
-    windows, rejected = [], 0
+    windows = []
+    everything = np.array(signals)
+    # Every sample with a non-finite value or stamp is rejected, in a window or in the tail.
+    rejected = int((~np.isfinite(everything).all(axis=0) | ~np.isfinite(t)).sum())
     for k in range(len(t) // n):
         sl = slice(k * n, (k + 1) * n)
         seg = np.array([s[sl] for s in signals])
         bad = ~np.isfinite(seg).all(axis=0) | ~np.isfinite(t[sl])
-        rejected += int(bad.sum())
         if bad.any():
             continue
         alpha = np.zeros(n // 2 + 1)
@@ -42,8 +45,6 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
         total = alpha.sum()
         r = alpha[high].sum() / total if total > 0 else 0.0
         windows.append({"t_start_s": float(t[k * n]), "r": float(r)})
-    tail = t[(len(t) // n) * n:]
-    rejected += int((~np.isfinite(tail)).sum())
     return {"fs_hz": float(fs), "window_samples": n, "windows": windows, "rejected_samples": rejected}
 
 
