@@ -43,3 +43,8 @@ pub use controller::{Command, DriveState, LqriController, Status, StopReason};
 pub use error::{ConfigError, LqrError};
 pub use model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 pub use ratio::{RatioConfig, RatioMeter, WindowEnd};
+
+// The README's Rust example is compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctests;
