@@ -1,5 +1,13 @@
 //! `lqri`: the LQR-I vibration-aware speed controller on the command line.
 
+/// Appends a line to a `String` of output (formatting into a `String` cannot fail).
+macro_rules! outln {
+    ($out:expr, $($arg:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($out, $($arg)*);
+    }};
+}
+
 mod cmd;
 mod config_file;
 mod failure;
@@ -36,7 +44,7 @@ enum Command {
     Config(cmd::config::ConfigArgs),
 }
 
-fn run(cli: &Cli) -> Result<(), Failure> {
+fn run(cli: &Cli) -> Result<String, Failure> {
     match &cli.command {
         Command::Gain(a) => cmd::gain::run(a),
         Command::Analyze(a) => cmd::analyze::run(a),
@@ -48,10 +56,24 @@ fn run(cli: &Cli) -> Result<(), Failure> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(&cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(text) => write_stdout(&text),
         Err(failure) => {
             eprintln!("lqri: {failure}");
             ExitCode::from(failure.code)
+        }
+    }
+}
+
+/// Writes the output; a reader that went away (`lqri analyze … | head`) is not an error.
+fn write_stdout(text: &str) -> ExitCode {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("lqri: cannot write the output: {e}");
+            ExitCode::from(failure::EXIT_DATA)
         }
     }
 }

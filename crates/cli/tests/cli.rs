@@ -261,3 +261,18 @@ fn bench_allocations_do_not_grow_with_ticks() {
     }
     assert_eq!(failure(&["bench", "--ticks", "0"]).0, 2);
 }
+
+#[test]
+fn closed_stdout_is_not_a_panic() {
+    // `lqri analyze big.csv | head -1`: the reader goes away before the output is written.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lqri"))
+        .args(["analyze", s(&fixture())])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+}

@@ -87,7 +87,8 @@ struct AnalysisJson {
 }
 
 /// Runs `lqri analyze`.
-pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
+pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
+    let mut out = String::new();
     let mut ratio = config_file::load(args.config.as_deref())?.ratio;
     if let Some(w) = args.window_s {
         ratio.window_s = w;
@@ -135,7 +136,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
         Failure { code, error: rename_fields(e).into() }
     })?;
     if args.json {
-        let out = AnalysisJson {
+        let json = AnalysisJson {
             fs_hz: analysis.fs_hz,
             window_samples: analysis.window_samples,
             windows: analysis.windows.iter().map(|w| WindowJson { t_start_s: w.t_start_s, r: w.r }).collect(),
@@ -143,11 +144,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
             discarded_windows: analysis.discarded_windows,
             samples: analysis.samples,
         };
-        println!("{}", serde_json::to_string(&out).data()?);
+        outln!(out, "{}", serde_json::to_string(&json).data()?);
     } else {
-        print_table(&args.file, &analysis);
+        print_table(&mut out, &args.file, &analysis);
     }
-    Ok(())
+    Ok(out)
 }
 
 /// Names the flag a user typed rather than the meter's internal field.
@@ -167,28 +168,31 @@ fn rename_fields(e: lqri_logs::LogError) -> lqri_logs::LogError {
     }
 }
 
-fn print_table(file: &std::path::Path, a: &Analysis) {
-    println!(
+fn print_table(out: &mut String, file: &std::path::Path, a: &Analysis) {
+    outln!(
+        out,
         "{}: {} samples at {:.6} Hz, windows of {} samples",
         file.display(),
         a.samples,
         a.fs_hz,
         a.window_samples
     );
-    println!("{:>7} {:>12} {:>12}", "window", "t_start_s", "r");
+    outln!(out, "{:>7} {:>12} {:>12}", "window", "t_start_s", "r");
     for (i, w) in a.windows.iter().enumerate() {
-        println!("{i:>7} {:>12.3} {:>12.6}", w.t_start_s, w.r);
+        outln!(out, "{i:>7} {:>12.3} {:>12.6}", w.t_start_s, w.r);
     }
     match a.summary() {
         Some((median, min, max)) => {
-            println!("{} windows: median r {median:.6}, min {min:.6}, max {max:.6}", a.windows.len())
+            outln!(out, "{} windows: median r {median:.6}, min {min:.6}, max {max:.6}", a.windows.len())
         }
-        None => println!("no complete window: {} samples, {} needed", a.samples, a.window_samples),
+        None => outln!(out, "no complete window: {} samples, {} needed", a.samples, a.window_samples),
     }
     if a.rejected_samples > 0 || a.discarded_windows > 0 {
-        println!(
+        outln!(
+            out,
             "{} non-finite samples rejected; {} windows discarded",
-            a.rejected_samples, a.discarded_windows
+            a.rejected_samples,
+            a.discarded_windows
         );
     }
 }

@@ -84,7 +84,8 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 /// Runs `lqri bench`.
-pub fn run(args: &BenchArgs) -> Result<(), Failure> {
+pub fn run(args: &BenchArgs) -> Result<String, Failure> {
+    let mut out = String::new();
     if args.ticks == 0 {
         return Err(ConfigError::new("--ticks", 0, "at least 1 tick")).usage();
     }
@@ -172,7 +173,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         gain_us.push(start.elapsed().as_nanos() as f64 / 1000.0);
     }
 
-    let out = BenchJson {
+    let json = BenchJson {
         tick_ns: median(&mut batch_ns),
         window_ns: median(&mut window_ns),
         gain_us: median(&mut gain_us),
@@ -182,22 +183,33 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         allocations_during_run,
     };
     if args.json {
-        println!("{}", serde_json::to_string(&out).data()?);
+        outln!(out, "{}", serde_json::to_string(&json).data()?);
     } else {
-        println!(
+        outln!(
+            out,
             "{} ticks ({} s of synthetic driving), {} windows, {} gain updates",
-            out.ticks, seconds, out.windows, out.gain_updates
+            json.ticks,
+            seconds,
+            json.windows,
+            json.gain_updates
         );
-        println!("median tick:            {:>10.1} ns  (pose update + tick, batches of 100)", out.tick_ns);
-        println!(
+        outln!(
+            out,
+            "median tick:            {:>10.1} ns  (pose update + tick, batches of 100)",
+            json.tick_ns
+        );
+        outln!(
+            out,
             "median completed window:{:>10.1} ns  (the IMU sample that ends a window: FFT + regulator)",
-            out.window_ns
+            json.window_ns
         );
-        println!(
+        outln!(
+            out,
             "median gain:            {:>10.2} µs  (eq. 3 + ZOH + {}-step Riccati)",
-            out.gain_us, config.lqr.horizon
+            json.gain_us,
+            config.lqr.horizon
         );
-        println!("heap allocations during the run: {}", out.allocations_during_run);
+        outln!(out, "heap allocations during the run: {}", json.allocations_during_run);
     }
-    Ok(())
+    Ok(out)
 }

@@ -19,10 +19,11 @@ pub struct ConfigArgs {
 }
 
 /// Runs `lqri config`.
-pub fn run(args: &ConfigArgs) -> Result<(), Failure> {
+pub fn run(args: &ConfigArgs) -> Result<String, Failure> {
+    let mut out = String::new();
     if !args.print_default && args.config.is_none() {
         return Err(usage_error("say --print-default, or --config FILE to check a file"));
     }
-    print!("{}", config_file::load(args.config.as_deref())?.to_commented_toml());
-    Ok(())
+    out.push_str(&config_file::load(args.config.as_deref())?.to_commented_toml());
+    Ok(out)
 }

@@ -58,7 +58,8 @@ fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Vec<f64>>
 }
 
 /// Runs `lqri gain`.
-pub fn run(args: &GainArgs) -> Result<(), Failure> {
+pub fn run(args: &GainArgs) -> Result<String, Failure> {
+    let mut out = String::new();
     let config = config_file::load(args.config.as_deref())?;
     if !args.theta.is_finite() {
         return Err(ConfigError::new("--theta", args.theta, "a finite angle in rad")).usage();
@@ -98,26 +99,30 @@ pub fn run(args: &GainArgs) -> Result<(), Failure> {
     let sys = c2d_zoh::<3, 2, 5>(&a, &b, lqr.dt_s).usage()?;
     let gain = finite_horizon_lqr(&sys, &weights, lqr.horizon).data()?;
     if args.json {
-        let out = GainJson { theta: args.theta, ad: rows(&sys.a), bd: rows(&sys.b), k: rows(&gain.k) };
-        println!("{}", serde_json::to_string(&out).data()?);
+        let json = GainJson { theta: args.theta, ad: rows(&sys.a), bd: rows(&sys.b), k: rows(&gain.k) };
+        outln!(out, "{}", serde_json::to_string(&json).data()?);
     } else {
-        println!(
+        outln!(
+            out,
             "theta0 = {} rad, w = {} m, dt = {} s, horizon = {}",
-            args.theta, width, lqr.dt_s, lqr.horizon
+            args.theta,
+            width,
+            lqr.dt_s,
+            lqr.horizon
         );
-        print_matrix("A_d", &rows(&sys.a), &["x", "y", "θ"], &["x", "y", "θ"]);
-        print_matrix("B_d", &rows(&sys.b), &["x", "y", "θ"], &["v_L", "v_R"]);
-        print_matrix("K", &rows(&gain.k), &["v_L", "v_R"], &["x", "y", "θ"]);
+        print_matrix(&mut out, "A_d", &rows(&sys.a), &["x", "y", "θ"], &["x", "y", "θ"]);
+        print_matrix(&mut out, "B_d", &rows(&sys.b), &["x", "y", "θ"], &["v_L", "v_R"]);
+        print_matrix(&mut out, "K", &rows(&gain.k), &["v_L", "v_R"], &["x", "y", "θ"]);
     }
-    Ok(())
+    Ok(out)
 }
 
-fn print_matrix(name: &str, m: &[Vec<f64>], row_names: &[&str], col_names: &[&str]) {
-    println!("\n{name}:");
+fn print_matrix(out: &mut String, name: &str, m: &[Vec<f64>], row_names: &[&str], col_names: &[&str]) {
+    outln!(out, "\n{name}:");
     let header: String = col_names.iter().map(|c| format!("{c:>16}")).collect();
-    println!("{:>5}{header}", "");
+    outln!(out, "{:>5}{header}", "");
     for (row, label) in m.iter().zip(row_names) {
         let cells: String = row.iter().map(|v| format!("{v:>16.9}")).collect();
-        println!("{label:>5}{cells}");
+        outln!(out, "{label:>5}{cells}");
     }
 }

@@ -1,0 +1,113 @@
+//! Median ratio against constant speed on one surface, and the oracle speed at which it
+//! equals the set point.
+
+use lqri_core::ratio::RatioMeter;
+use lqri_core::{ControllerConfig, Mode};
+
+use crate::error::SimError;
+use crate::run::{Driver, run_with};
+use crate::scenario::{Scenario, SurfaceRef, TerrainSegment, VehicleRef};
+
+/// Median `r` at one constant speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurvePoint {
+    /// The speed, m/s.
+    pub speed_mps: f64,
+    /// Median `r` over the windows once at speed.
+    pub r_median: f64,
+    /// 10th percentile of `r`: the window-to-window scatter at constant speed.
+    pub r_p10: f64,
+    /// 90th percentile of `r`.
+    pub r_p90: f64,
+    /// Windows behind the statistics.
+    pub windows: usize,
+}
+
+/// Settings of a curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurveSettings {
+    /// Simulated time per speed, s (the first windows, before the speed is reached, are dropped).
+    pub duration_s: f64,
+    /// Seed of the terrain and the IMU.
+    pub seed: u64,
+    /// Ratio settings (`fs_hz` is the vehicle's IMU rate).
+    pub controller: ControllerConfig,
+}
+
+impl Default for CurveSettings {
+    fn default() -> Self {
+        Self { duration_s: 60.0, seed: 1, controller: ControllerConfig::default() }
+    }
+}
+
+/// Median `r` of `surface` on `vehicle` at `speed_mps`, driving straight.
+pub fn median_ratio(
+    vehicle: &VehicleRef,
+    surface: &SurfaceRef,
+    speed_mps: f64,
+    settings: &CurveSettings,
+) -> Result<CurvePoint, SimError> {
+    let mut controller = settings.controller.clone();
+    controller.mode = Mode::OpenLoop;
+    let scenario = Scenario {
+        name: "curve".into(),
+        seed: settings.seed,
+        time_limit_s: settings.duration_s,
+        after_arrival_s: 0.0,
+        physics_hz: 1000.0,
+        vehicle: vehicle.clone(),
+        terrain: vec![TerrainSegment { from_m: 0.0, surface: surface.clone() }],
+        controller,
+    };
+    let resolved = scenario.resolve_with_imu_rate()?;
+    let meter = RatioMeter::new(&resolved.scenario.controller.ratio, &[1.0])?;
+    let run = run_with(&resolved, Driver::Constant { speed_mps, meter: Box::new(meter) })?;
+    // Drop the windows while the wheels spin up.
+    let settle_s = 1.0
+        + speed_mps / resolved.vehicle.wheel_accel_limit_mps2
+        + 5.0 * resolved.vehicle.wheel_time_constant_s;
+    let mut r: Vec<f64> = run.windows.iter().filter(|w| w.t_s > settle_s + 1.0).map(|w| w.r).collect();
+    r.sort_by(f64::total_cmp);
+    Ok(CurvePoint {
+        speed_mps,
+        r_median: quantile(&r, 0.5),
+        r_p10: quantile(&r, 0.1),
+        r_p90: quantile(&r, 0.9),
+        windows: r.len(),
+    })
+}
+
+/// Linear-interpolated quantile `q` of sorted values (NaN if empty).
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    match sorted.len() {
+        0 => f64::NAN,
+        n => {
+            let x = q * (n - 1) as f64;
+            let (i, f) = (x.floor() as usize, x - x.floor());
+            let next = sorted[(i + 1).min(n - 1)];
+            sorted[i] + f * (next - sorted[i])
+        }
+    }
+}
+
+/// The curve at `speeds`.
+pub fn curve(
+    vehicle: &VehicleRef,
+    surface: &SurfaceRef,
+    speeds: &[f64],
+    settings: &CurveSettings,
+) -> Result<Vec<CurvePoint>, SimError> {
+    speeds.iter().map(|&v| median_ratio(vehicle, surface, v, settings)).collect()
+}
+
+/// The speed at which the curve first reaches `r0`, by linear interpolation between the
+/// bracketing points; `None` if it never does (the oracle may then go flat out).
+pub fn oracle_speed(points: &[CurvePoint], r0: f64) -> Option<f64> {
+    if points.first().is_some_and(|p| p.r_median >= r0) {
+        return points.first().map(|p| p.speed_mps);
+    }
+    points.windows(2).find(|w| w[0].r_median < r0 && w[1].r_median >= r0).map(|w| {
+        let f = (r0 - w[0].r_median) / (w[1].r_median - w[0].r_median);
+        w[0].speed_mps + f * (w[1].speed_mps - w[0].speed_mps)
+    })
+}

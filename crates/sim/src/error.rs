@@ -1,0 +1,52 @@
+//! Errors of the simulator: a scenario field out of range, or a bad scenario file.
+
+use lqri_core::ConfigError;
+use thiserror::Error;
+
+/// A scenario that cannot be simulated.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    /// A field out of its allowed range.
+    #[error("{field} = {value} is out of range: allowed {allowed}")]
+    Range {
+        /// Dotted path of the field.
+        field: String,
+        /// The value, as text.
+        value: String,
+        /// The allowed range, in words.
+        allowed: String,
+    },
+    /// A field missing or contradictory.
+    #[error("{field}: expected {expected}")]
+    Field {
+        /// Dotted path of the field.
+        field: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// The controller's configuration is invalid.
+    #[error("controller.{0}")]
+    Controller(#[from] ConfigError),
+    /// A name that is not a preset.
+    #[error("unknown {kind} `{name}`: known are {known}")]
+    UnknownPreset {
+        /// "terrain" or "vehicle".
+        kind: &'static str,
+        /// The name given.
+        name: String,
+        /// The presets there are.
+        known: String,
+    },
+}
+
+impl SimError {
+    /// A value outside its range.
+    pub fn range(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
+        SimError::Range { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    }
+
+    /// A field missing or contradictory.
+    pub fn field(field: impl Into<String>, expected: impl Into<String>) -> Self {
+        SimError::Field { field: field.into(), expected: expected.into() }
+    }
+}

@@ -1,0 +1,23 @@
+//! A terrain, vehicle and IMU simulator in which the paper's physics happens, so that the
+//! LQR-I controller can run here exactly as on a robot.
+//!
+//! - [`terrain`]: ISO 8608 roughness, joints, stones and roots, surface sequences, the
+//!   contact-patch low-pass;
+//! - [`vehicle`]: differential drive with lagging wheels, a rigid body on its tyres (heave and
+//!   pitch, no suspension), presets `jackal` and `husky`;
+//! - [`run`]: physics, IMU and controller on their own clocks;
+//! - [`scenario`]: the TOML scenario a run is a pure function of;
+//! - [`curve`]: median `r` against constant speed, and the oracle speed.
+#![forbid(unsafe_code)]
+
+pub mod curve;
+pub mod error;
+pub mod presets;
+pub mod run;
+pub mod scenario;
+pub mod terrain;
+pub mod vehicle;
+
+pub use error::SimError;
+pub use run::{Row, RunResult, WindowRecord, simulate};
+pub use scenario::{Resolved, Scenario};

@@ -1,0 +1,440 @@
+//! Terrain as a vertical profile `z(s)` along the travelled distance `s` (SPEC §10): ISO 8608
+//! random roughness, discrete features (tile joints, stones and roots), a sequence of surfaces,
+//! and the spatial low-pass of the tyre's contact patch. Left and right wheels get independent
+//! roughness; joints span both.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Exp, Poisson};
+use realfft::RealFftPlanner;
+use realfft::num_complex::Complex;
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+
+/// ISO 8608's reference spatial frequency `n0`, cycles/m.
+pub const ISO_N0_CYCLES_PER_M: f64 = 0.1;
+
+/// ISO 8608 road classes, by their displacement PSD level `G_d(n0)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub enum IsoClass {
+    A,
+    B,
+    C,
+    D,
+    E,
+    F,
+    G,
+    H,
+}
+
+impl IsoClass {
+    /// Every class, A to H.
+    pub const ALL: [IsoClass; 8] = [
+        IsoClass::A,
+        IsoClass::B,
+        IsoClass::C,
+        IsoClass::D,
+        IsoClass::E,
+        IsoClass::F,
+        IsoClass::G,
+        IsoClass::H,
+    ];
+
+    /// `G_d(n0)`, m³ (ISO 8608 class means: 16·4^k × 10⁻⁶).
+    pub fn gd_n0_m3(self) -> f64 {
+        16e-6 * 4f64.powi(self as i32)
+    }
+
+    /// The class letter.
+    pub fn letter(self) -> char {
+        (b'A' + self as u8) as char
+    }
+}
+
+/// Random roughness: `G_d(n) = G_d(n0)·(n/n0)^−w`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Roughness {
+    /// An ISO 8608 class; or give `gd_n0_m3`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub class: Option<IsoClass>,
+    /// `G_d(n0)`, m³, explicitly; or give `class`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gd_n0_m3: Option<f64>,
+    /// Waviness `w` of the PSD slope (ISO 8608: 2).
+    #[serde(default = "default_waviness")]
+    pub waviness: f64,
+}
+
+fn default_waviness() -> f64 {
+    2.0
+}
+
+impl Roughness {
+    /// An ISO class with the standard waviness.
+    pub fn iso(class: IsoClass) -> Self {
+        Self { class: Some(class), gd_n0_m3: None, waviness: 2.0 }
+    }
+
+    /// An explicit level with the standard waviness.
+    pub fn level(gd_n0_m3: f64) -> Self {
+        Self { class: None, gd_n0_m3: Some(gd_n0_m3), waviness: 2.0 }
+    }
+
+    /// `G_d(n0)`, m³, once validated.
+    pub fn gd_n0(&self) -> f64 {
+        self.gd_n0_m3.or(self.class.map(IsoClass::gd_n0_m3)).unwrap_or(0.0)
+    }
+
+    /// The displacement PSD `G_d(n)`, m³, at spatial frequency `n` (cycles/m).
+    pub fn psd(&self, n_cycles_per_m: f64) -> f64 {
+        self.gd_n0() * (n_cycles_per_m / ISO_N0_CYCLES_PER_M).powf(-self.waviness)
+    }
+
+    fn validate(&self, field: &str) -> Result<(), SimError> {
+        match (self.class, self.gd_n0_m3) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err(SimError::field(field, "exactly one of `class` and `gd_n0_m3`"));
+            }
+            (None, Some(g)) if !(g.is_finite() && (0.0..=1.0).contains(&g)) => {
+                return Err(SimError::range(format!("{field}.gd_n0_m3"), g, "[0, 1] m³"));
+            }
+            _ => {}
+        }
+        if !(self.waviness.is_finite() && (0.5..=4.0).contains(&self.waviness)) {
+            return Err(SimError::range(format!("{field}.waviness"), self.waviness, "[0.5, 4]"));
+        }
+        Ok(())
+    }
+}
+
+/// A discrete feature of a surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Feature {
+    /// Grooves across the path at a fixed spacing (tile or slab joints), on both wheels.
+    Joints {
+        /// Distance between joints, m.
+        spacing_m: f64,
+        /// Width of a joint, m.
+        width_m: f64,
+        /// Depth of a joint, m.
+        depth_m: f64,
+    },
+    /// Random half-cosine bumps (stones, roots), independently on each wheel: a Poisson process
+    /// along the path, exponentially distributed heights, uniformly distributed lengths.
+    Bumps {
+        /// Mean number of bumps per metre per wheel.
+        rate_per_m: f64,
+        /// Mean height, m.
+        mean_height_m: f64,
+        /// Shortest bump, m.
+        min_length_m: f64,
+        /// Longest bump, m.
+        max_length_m: f64,
+    },
+}
+
+impl Feature {
+    fn validate(&self, field: &str) -> Result<(), SimError> {
+        let positive = |name: &str, v: f64, max: f64| {
+            if v.is_finite() && v > 0.0 && v <= max {
+                Ok(())
+            } else {
+                Err(SimError::range(format!("{field}.{name}"), v, format!("(0, {max}]")))
+            }
+        };
+        match *self {
+            Feature::Joints { spacing_m, width_m, depth_m } => {
+                positive("spacing_m", spacing_m, 100.0)?;
+                positive("width_m", width_m, spacing_m)?;
+                positive("depth_m", depth_m, 0.5)
+            }
+            Feature::Bumps { rate_per_m, mean_height_m, min_length_m, max_length_m } => {
+                positive("rate_per_m", rate_per_m, 100.0)?;
+                positive("mean_height_m", mean_height_m, 0.5)?;
+                positive("min_length_m", min_length_m, 10.0)?;
+                positive("max_length_m", max_length_m, 10.0)?;
+                if max_length_m < min_length_m {
+                    return Err(SimError::range(
+                        format!("{field}.max_length_m"),
+                        max_length_m,
+                        format!("at least min_length_m = {min_length_m}"),
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// A surface: random roughness plus features.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Surface {
+    /// Name shown in outputs.
+    pub name: String,
+    /// Random roughness.
+    pub roughness: Roughness,
+    /// Discrete features.
+    #[serde(default)]
+    pub features: Vec<Feature>,
+}
+
+impl Surface {
+    /// Checks every field; `field` names the surface in messages.
+    pub fn validate(&self, field: &str) -> Result<(), SimError> {
+        self.roughness.validate(&format!("{field}.roughness"))?;
+        for (i, f) in self.features.iter().enumerate() {
+            f.validate(&format!("{field}.features[{i}]"))?;
+        }
+        Ok(())
+    }
+}
+
+/// Which wheel track.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// Left wheels.
+    Left = 0,
+    /// Right wheels.
+    Right = 1,
+}
+
+/// Length over which one surface blends into the next, m.
+const TRANSITION_M: f64 = 0.1;
+/// Profile before `s = 0` (rear wheels start behind the body's reference point), m.
+const MARGIN_M: f64 = 2.0;
+
+/// A generated, contact-filtered road profile for both wheel tracks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoadProfile {
+    dx_m: f64,
+    z_m: [Vec<f64>; 2],
+    segment_starts_m: Vec<f64>,
+    segment_names: Vec<String>,
+}
+
+impl RoadProfile {
+    /// Generates the profile of `segments` (start distance, surface; the first must start at
+    /// 0 and the starts must increase) over `length_m`, on a grid of `dx_m`, filtered by a
+    /// contact patch of `patch_m` (0 for none). A pure function of its arguments and `seed`.
+    /// Beyond its length the profile repeats.
+    pub fn generate(
+        segments: &[(f64, Surface)],
+        length_m: f64,
+        dx_m: f64,
+        patch_m: f64,
+        seed: u64,
+    ) -> Result<Self, SimError> {
+        validate_segments(segments)?;
+        if !(dx_m.is_finite() && dx_m > 0.0 && dx_m <= 0.05) {
+            return Err(SimError::range("terrain grid dx_m", dx_m, "(0, 0.05] m"));
+        }
+        if !(length_m.is_finite() && length_m > 0.0 && length_m <= 20_000.0) {
+            return Err(SimError::range("terrain length_m", length_m, "(0, 20000] m"));
+        }
+        if !(patch_m.is_finite() && (0.0..=1.0).contains(&patch_m)) {
+            return Err(SimError::range("vehicle.contact_patch_m", patch_m, "[0, 1] m"));
+        }
+        let points = ((length_m + 2.0 * MARGIN_M) / dx_m).ceil() as usize;
+        let m = points.next_power_of_two().max(64);
+        let mut z = [vec![0.0; m], vec![0.0; m]];
+        let s_of = |i: usize| i as f64 * dx_m - MARGIN_M;
+        for (k, (start, surface)) in segments.iter().enumerate() {
+            let end = segments.get(k + 1).map_or(f64::INFINITY, |(s, _)| *s);
+            let mut layers = [vec![0.0; m], vec![0.0; m]];
+            for (side, layer) in layers.iter_mut().enumerate() {
+                let mut rng = stream(seed, k, side);
+                random_profile(&surface.roughness, dx_m, &mut rng, layer);
+            }
+            for (f, feature) in surface.features.iter().enumerate() {
+                match *feature {
+                    Feature::Joints { spacing_m, width_m, depth_m } => {
+                        for layer in &mut layers {
+                            for (i, z) in layer.iter_mut().enumerate() {
+                                if (s_of(i) - start).rem_euclid(spacing_m) < width_m {
+                                    *z -= depth_m;
+                                }
+                            }
+                        }
+                    }
+                    Feature::Bumps { rate_per_m, mean_height_m, min_length_m, max_length_m } => {
+                        for (side, layer) in layers.iter_mut().enumerate() {
+                            let mut rng = stream(seed, k, 2 + 2 * f + side);
+                            add_bumps(
+                                layer,
+                                dx_m,
+                                rate_per_m,
+                                mean_height_m,
+                                (min_length_m, max_length_m),
+                                &mut rng,
+                            );
+                        }
+                    }
+                }
+            }
+            // Blend this segment in over [start − T/2, end + T/2] with linear ramps.
+            for (total, layer) in z.iter_mut().zip(&layers) {
+                for (i, (zt, zl)) in total.iter_mut().zip(layer).enumerate() {
+                    let s = s_of(i);
+                    let rise = if k == 0 { 1.0 } else { ramp((s - start) / TRANSITION_M + 0.5) };
+                    let fall = if end.is_finite() { 1.0 - ramp((s - end) / TRANSITION_M + 0.5) } else { 1.0 };
+                    *zt += rise * fall * zl;
+                }
+            }
+        }
+        let taps = (patch_m / dx_m).round() as usize;
+        for side in &mut z {
+            patch_filter(side, taps);
+        }
+        Ok(Self {
+            dx_m,
+            z_m: z,
+            segment_starts_m: segments.iter().map(|(s, _)| *s).collect(),
+            segment_names: segments.iter().map(|(_, surf)| surf.name.clone()).collect(),
+        })
+    }
+
+    /// Grid spacing, m.
+    pub fn dx_m(&self) -> f64 {
+        self.dx_m
+    }
+
+    /// The profile samples of one side (grid starts at `s = −2 m`).
+    pub fn samples(&self, side: Side) -> &[f64] {
+        &self.z_m[side as usize]
+    }
+
+    /// Height `z(s)` and slope `dz/ds` of one wheel track at distance `s_m`, by linear
+    /// interpolation on the grid.
+    pub fn height_and_slope(&self, side: Side, s_m: f64) -> (f64, f64) {
+        let z = &self.z_m[side as usize];
+        let m = z.len();
+        let x = (s_m + MARGIN_M) / self.dx_m;
+        let floor = x.floor();
+        let frac = x - floor;
+        let i = (floor as i64).rem_euclid(m as i64) as usize;
+        let j = if i + 1 == m { 0 } else { i + 1 };
+        let (a, b) = (z[i], z[j]);
+        (a + (b - a) * frac, (b - a) / self.dx_m)
+    }
+
+    /// Index of the surface at distance `s_m`.
+    pub fn surface_index(&self, s_m: f64) -> usize {
+        self.segment_starts_m.iter().rposition(|start| s_m >= *start).unwrap_or(0)
+    }
+
+    /// Names of the surfaces, in order.
+    pub fn surface_names(&self) -> &[String] {
+        &self.segment_names
+    }
+
+    /// Start distances of the surfaces, m.
+    pub fn surface_starts_m(&self) -> &[f64] {
+        &self.segment_starts_m
+    }
+}
+
+fn validate_segments(segments: &[(f64, Surface)]) -> Result<(), SimError> {
+    let Some((first, _)) = segments.first() else {
+        return Err(SimError::field("terrain", "at least one surface"));
+    };
+    if *first != 0.0 {
+        return Err(SimError::range("terrain[0].from_m", first, "0 (the first surface starts at the start)"));
+    }
+    for (i, pair) in segments.windows(2).enumerate() {
+        if !(pair[1].0.is_finite() && pair[1].0 > pair[0].0) {
+            return Err(SimError::range(
+                format!("terrain[{}].from_m", i + 1),
+                pair[1].0,
+                format!("a finite distance after terrain[{i}].from_m = {}", pair[0].0),
+            ));
+        }
+    }
+    for (i, (_, surface)) in segments.iter().enumerate() {
+        surface.validate(&format!("terrain[{i}]"))?;
+    }
+    Ok(())
+}
+
+fn ramp(x: f64) -> f64 {
+    x.clamp(0.0, 1.0)
+}
+
+/// An independent, reproducible random stream for (seed, segment, purpose).
+fn stream(seed: u64, segment: usize, purpose: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(((segment as u64) << 32) | purpose as u64);
+    rng
+}
+
+/// Harmonic superposition on the FFT grid: `z(s) = Σ_k √(2 G_d(n_k) Δn) cos(2π n_k s + φ_k)`,
+/// `n_k = k/(M·dx)`, uniform random phases, `k = 1 … M/2 − 1`.
+fn random_profile(roughness: &Roughness, dx_m: f64, rng: &mut ChaCha8Rng, out: &mut [f64]) {
+    let m = out.len();
+    let dn = 1.0 / (m as f64 * dx_m);
+    let mut spectrum = vec![Complex::new(0.0, 0.0); m / 2 + 1];
+    for (k, bin) in spectrum.iter_mut().enumerate().take(m / 2).skip(1) {
+        let amplitude = (2.0 * roughness.psd(k as f64 * dn) * dn).sqrt();
+        let phase: f64 = rng.random::<f64>() * std::f64::consts::TAU;
+        // realfft's inverse sums X_k e^{+iθ} over both halves: X_k = A/2·e^{iφ} gives A·cos.
+        *bin = Complex::from_polar(amplitude / 2.0, phase);
+    }
+    let ifft = RealFftPlanner::<f64>::new().plan_fft_inverse(m);
+    // Lengths match the plan by construction, so the transform cannot fail.
+    if ifft.process(&mut spectrum, out).is_err() {
+        out.fill(0.0);
+    }
+}
+
+fn add_bumps(
+    layer: &mut [f64],
+    dx_m: f64,
+    rate_per_m: f64,
+    mean_height_m: f64,
+    (min_len, max_len): (f64, f64),
+    rng: &mut ChaCha8Rng,
+) {
+    let length = layer.len() as f64 * dx_m;
+    let count = Poisson::new(rate_per_m * length).map_or(0.0, |p| p.sample(rng)) as usize;
+    let heights = Exp::new(1.0 / mean_height_m).ok();
+    for _ in 0..count {
+        let start = rng.random::<f64>() * length;
+        let len = min_len + (max_len - min_len) * rng.random::<f64>();
+        let h = heights.map_or(mean_height_m, |d| d.sample(rng)).min(5.0 * mean_height_m);
+        let first = (start / dx_m) as usize;
+        let n = (len / dx_m).ceil() as usize;
+        for j in 0..n {
+            let s = j as f64 * dx_m / len;
+            let i = (first + j) % layer.len();
+            layer[i] += h * 0.5 * (1.0 - (std::f64::consts::TAU * s).cos());
+        }
+    }
+}
+
+/// The tyre's contact patch: a periodic weighted average over `taps` samples with a Hann
+/// (raised-cosine) weight, the shape of a tyre's contact pressure: zero at the patch's edges,
+/// highest at its centre. Unlike a flat average it has no spectral nulls at multiples of
+/// 1/patch, which would make the ratio's rise with speed artificially abrupt.
+fn patch_filter(z: &mut [f64], taps: usize) {
+    if taps <= 1 {
+        return;
+    }
+    let m = z.len();
+    let weights: Vec<f64> = (0..taps)
+        .map(|j| 0.5 - 0.5 * (std::f64::consts::TAU * (j as f64 + 0.5) / taps as f64).cos())
+        .collect();
+    let norm: f64 = weights.iter().sum();
+    let original = z.to_vec();
+    let half = taps / 2;
+    for (i, out) in z.iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for (j, w) in weights.iter().enumerate() {
+            acc += w * original[(i + m + j - half) % m];
+        }
+        *out = acc / norm;
+    }
+}

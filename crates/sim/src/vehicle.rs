@@ -1,0 +1,268 @@
+//! The vehicle: differential-drive kinematics with lagging, acceleration-limited wheels, and a
+//! rigid body on its tyres (no suspension) with heave and pitch (SPEC §10).
+//!
+//! Body model, small angles, heights from static equilibrium, `a = wheelbase/2`:
+//!
+//! ```text
+//! F_f = k(u_f − z − aφ) + c(u̇_f − ż − aφ̇)      front axle: both front tyres
+//! F_r = k(u_r − z + aφ) + c(u̇_r − ż + aφ̇)      rear axle
+//! m z̈ = F_f + F_r
+//! I φ̈ = a(F_f − F_r) + m·h·a_x                  longitudinal acceleration pitches the body
+//! ```
+//!
+//! `u_f`, `u_r` are the axles' road heights (mean of left and right). The pitch term is what
+//! makes abrupt speed changes shake the body (controller-induced vibration, paper §4.3).
+
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+use lqri_core::discretize::c2d_zoh;
+
+use crate::error::SimError;
+
+/// Physical parameters of a vehicle. Presets: [`VehicleParams::jackal`], [`VehicleParams::husky`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleParams {
+    /// Name shown in outputs.
+    pub name: String,
+    /// Track width `w`, m.
+    pub track_width_m: f64,
+    /// Wheelbase (front to rear axle), m.
+    pub wheelbase_m: f64,
+    /// Wheel radius, m.
+    pub wheel_radius_m: f64,
+    /// Total mass, kg.
+    pub mass_kg: f64,
+    /// Pitch moment of inertia about the centre of mass, kg·m².
+    pub pitch_inertia_kgm2: f64,
+    /// Height of the centre of mass above the axles, m.
+    pub cg_height_m: f64,
+    /// Vertical stiffness of one axle (two tyres), N/m.
+    pub axle_stiffness_n_per_m: f64,
+    /// Vertical damping of one axle (two tyres), N·s/m.
+    pub axle_damping_ns_per_m: f64,
+    /// Length of a tyre's contact patch along the path, m: the terrain is averaged over it.
+    pub contact_patch_m: f64,
+    /// Wheel speed time constant, s.
+    pub wheel_time_constant_s: f64,
+    /// Wheel acceleration limit, m/s².
+    pub wheel_accel_limit_mps2: f64,
+    /// Top speed, m/s.
+    pub max_speed_mps: f64,
+    /// IMU position ahead of the centre of mass, m.
+    pub imu_offset_x_m: f64,
+    /// The IMU.
+    pub imu: ImuParams,
+}
+
+/// A body-mounted accelerometer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImuParams {
+    /// Sampling rate, Hz.
+    pub rate_hz: f64,
+    /// White noise standard deviation per sample and axis, m/s².
+    pub noise_std_mps2: f64,
+    /// Standard deviation of the constant bias drawn per run and axis, m/s².
+    pub bias_std_mps2: f64,
+    /// A first-order anti-aliasing low-pass at 0.4·rate before sampling (cheap IMUs have none).
+    #[serde(default)]
+    pub anti_alias: bool,
+}
+
+impl VehicleParams {
+    /// Clearpath Jackal with the paper's 60 Hz IMU board. Track width 0.4 m and top speed
+    /// 2 m/s from the paper; mass 17 kg and wheelbase 0.262 m from Clearpath's data sheet;
+    /// axle stiffness and damping chosen for a 15 Hz heave mode with 10 % damping (SPEC §10's
+    /// 10–25 Hz range for a Jackal-sized robot); pitch inertia of a 0.51 × 0.25 m box.
+    pub fn jackal() -> Self {
+        let mass = 17.0;
+        let (k, c) = axle_for_mode(mass, 15.0, 0.10);
+        Self {
+            name: "jackal".into(),
+            track_width_m: 0.4,
+            wheelbase_m: 0.262,
+            wheel_radius_m: 0.098,
+            mass_kg: mass,
+            pitch_inertia_kgm2: mass * (0.51f64.powi(2) + 0.25f64.powi(2)) / 12.0,
+            cg_height_m: 0.1,
+            axle_stiffness_n_per_m: k,
+            axle_damping_ns_per_m: c,
+            contact_patch_m: 0.04,
+            wheel_time_constant_s: 0.15,
+            wheel_accel_limit_mps2: 3.0,
+            max_speed_mps: 2.0,
+            imu_offset_x_m: 0.1,
+            imu: ImuParams { rate_hz: 60.0, noise_std_mps2: 0.05, bias_std_mps2: 0.02, anti_alias: false },
+        }
+    }
+
+    /// Clearpath Husky A200: track 0.555 m, wheel radius 0.165 m, wheelbase 0.512 m, about
+    /// 50 kg, top speed 1.0 m/s (Clearpath's data sheet); IMU at 100 Hz as in BorealTC. The
+    /// 13-inch pneumatic tyres are softer than the Jackal's: a 9 Hz heave mode with 15 %
+    /// damping (to be calibrated against BorealTC).
+    pub fn husky() -> Self {
+        let mass = 50.0;
+        let (k, c) = axle_for_mode(mass, 9.0, 0.15);
+        Self {
+            name: "husky".into(),
+            track_width_m: 0.555,
+            wheelbase_m: 0.512,
+            wheel_radius_m: 0.165,
+            mass_kg: mass,
+            pitch_inertia_kgm2: mass * (0.99f64.powi(2) + 0.39f64.powi(2)) / 12.0,
+            cg_height_m: 0.15,
+            axle_stiffness_n_per_m: k,
+            axle_damping_ns_per_m: c,
+            contact_patch_m: 0.08,
+            wheel_time_constant_s: 0.2,
+            wheel_accel_limit_mps2: 2.0,
+            max_speed_mps: 1.0,
+            imu_offset_x_m: 0.0,
+            imu: ImuParams { rate_hz: 100.0, noise_std_mps2: 0.02, bias_std_mps2: 0.02, anti_alias: false },
+        }
+    }
+
+    /// A preset by name (`jackal`, `husky`).
+    pub fn preset(name: &str) -> Result<Self, SimError> {
+        match name {
+            "jackal" => Ok(Self::jackal()),
+            "husky" => Ok(Self::husky()),
+            _ => Err(SimError::UnknownPreset {
+                kind: "vehicle",
+                name: name.into(),
+                known: "jackal, husky".into(),
+            }),
+        }
+    }
+
+    /// Heave natural frequency `√(2k/m)/2π`, Hz.
+    pub fn heave_frequency_hz(&self) -> f64 {
+        (2.0 * self.axle_stiffness_n_per_m / self.mass_kg).sqrt() / std::f64::consts::TAU
+    }
+
+    /// Checks every field; `prefix` names the table in messages.
+    pub fn validate(&self, prefix: &str) -> Result<(), SimError> {
+        let check = |name: &str, v: f64, lo: f64, hi: f64, open_lo: bool| {
+            let ok = v.is_finite() && if open_lo { v > lo } else { v >= lo } && v <= hi;
+            if ok {
+                Ok(())
+            } else {
+                let bracket = if open_lo { "(" } else { "[" };
+                Err(SimError::range(format!("{prefix}.{name}"), v, format!("{bracket}{lo}, {hi}]")))
+            }
+        };
+        check("track_width_m", self.track_width_m, 0.0, 10.0, true)?;
+        check("wheelbase_m", self.wheelbase_m, 0.0, 10.0, true)?;
+        check("wheel_radius_m", self.wheel_radius_m, 0.0, 2.0, true)?;
+        check("mass_kg", self.mass_kg, 0.0, 1e5, true)?;
+        check("pitch_inertia_kgm2", self.pitch_inertia_kgm2, 0.0, 1e6, true)?;
+        check("cg_height_m", self.cg_height_m, 0.0, 5.0, false)?;
+        check("axle_stiffness_n_per_m", self.axle_stiffness_n_per_m, 0.0, 1e9, true)?;
+        check("axle_damping_ns_per_m", self.axle_damping_ns_per_m, 0.0, 1e7, false)?;
+        check("contact_patch_m", self.contact_patch_m, 0.0, 1.0, false)?;
+        check("wheel_time_constant_s", self.wheel_time_constant_s, 0.0, 10.0, true)?;
+        check("wheel_accel_limit_mps2", self.wheel_accel_limit_mps2, 0.0, 100.0, true)?;
+        check("max_speed_mps", self.max_speed_mps, 0.0, 50.0, true)?;
+        check("imu_offset_x_m", self.imu_offset_x_m, -10.0, 10.0, false)?;
+        check("imu.rate_hz", self.imu.rate_hz, 1.0, 10_000.0, false)?;
+        check("imu.noise_std_mps2", self.imu.noise_std_mps2, 0.0, 10.0, false)?;
+        check("imu.bias_std_mps2", self.imu.bias_std_mps2, 0.0, 10.0, false)?;
+        Ok(())
+    }
+}
+
+/// Axle stiffness and damping giving a heave mode of `f_hz` with damping ratio `zeta` for a
+/// body of `mass_kg` on two axles.
+pub fn axle_for_mode(mass_kg: f64, f_hz: f64, zeta: f64) -> (f64, f64) {
+    let omega = std::f64::consts::TAU * f_hz;
+    let k_total = mass_kg * omega * omega;
+    let c_total = 2.0 * zeta * (k_total * mass_kg).sqrt();
+    (k_total / 2.0, c_total / 2.0)
+}
+
+/// Body state `[z, ż, φ, φ̇]` (m, m/s, rad, rad/s).
+pub type BodyState = SVector<f64, 4>;
+/// Body inputs `[u_f, u̇_f, u_r, u̇_r, a_x]` (m, m/s, m, m/s, m/s²).
+pub type BodyInput = SVector<f64, 5>;
+
+/// The body's linear model, continuous and discretised.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyModel {
+    a_c: SMatrix<f64, 4, 4>,
+    b_c: SMatrix<f64, 4, 5>,
+    a_d: SMatrix<f64, 4, 4>,
+    b_d: SMatrix<f64, 4, 5>,
+}
+
+impl BodyModel {
+    /// The model of `v`, discretised with a zero-order hold of `dt_s` (inputs held at the
+    /// step's mean).
+    pub fn new(v: &VehicleParams, dt_s: f64) -> Result<Self, SimError> {
+        let (m, i, k, c, a, h) = (
+            v.mass_kg,
+            v.pitch_inertia_kgm2,
+            v.axle_stiffness_n_per_m,
+            v.axle_damping_ns_per_m,
+            v.wheelbase_m / 2.0,
+            v.cg_height_m,
+        );
+        #[rustfmt::skip]
+        let a_c = SMatrix::<f64, 4, 4>::new(
+            0.0, 1.0, 0.0, 0.0,
+            -2.0 * k / m, -2.0 * c / m, 0.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            0.0, 0.0, -2.0 * k * a * a / i, -2.0 * c * a * a / i,
+        );
+        #[rustfmt::skip]
+        let b_c = SMatrix::<f64, 4, 5>::new(
+            0.0, 0.0, 0.0, 0.0, 0.0,
+            k / m, c / m, k / m, c / m, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0,
+            a * k / i, a * c / i, -a * k / i, -a * c / i, m * h / i,
+        );
+        let d = c2d_zoh::<4, 5, 9>(&a_c, &b_c, dt_s)
+            .map_err(|e| SimError::field("vehicle", format!("a body model that can be discretised ({e})")))?;
+        Ok(Self { a_c, b_c, a_d: d.a, b_d: d.b })
+    }
+
+    /// One step: `x ← A_d x + B_d w`, with `w` the inputs' mean over the step.
+    pub fn step(&self, x: &BodyState, w_mean: &BodyInput) -> BodyState {
+        self.a_d * x + self.b_d * w_mean
+    }
+
+    /// `[z̈, φ̈]` at state `x` and inputs `w`, m/s² and rad/s².
+    pub fn accelerations(&self, x: &BodyState, w: &BodyInput) -> (f64, f64) {
+        let d = self.a_c * x + self.b_c * w;
+        (d[1], d[3])
+    }
+
+    /// The state at rest on inputs `w` (static equilibrium, no transient).
+    pub fn equilibrium(&self, w: &BodyInput, wheelbase_m: f64) -> BodyState {
+        let (uf, ur) = (w[0], w[2]);
+        BodyState::new(0.5 * (uf + ur), 0.0, (uf - ur) / wheelbase_m, 0.0)
+    }
+}
+
+/// One wheel's speed: a first-order lag towards its command, with an acceleration limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelDrive {
+    alpha: f64,
+    max_step_mps: f64,
+}
+
+impl WheelDrive {
+    /// The drive of `v` stepped every `dt_s`.
+    pub fn new(v: &VehicleParams, dt_s: f64) -> Self {
+        Self {
+            alpha: 1.0 - (-dt_s / v.wheel_time_constant_s).exp(),
+            max_step_mps: v.wheel_accel_limit_mps2 * dt_s,
+        }
+    }
+
+    /// The speed after one step from `speed` towards `command`, m/s.
+    pub fn step(&self, speed_mps: f64, command_mps: f64) -> f64 {
+        speed_mps + ((command_mps - speed_mps) * self.alpha).clamp(-self.max_step_mps, self.max_step_mps)
+    }
+}
