@@ -47,6 +47,24 @@ pub fn median_ratio(
     speed_mps: f64,
     settings: &CurveSettings,
 ) -> Result<CurvePoint, SimError> {
+    let r = constant_speed_ratios(vehicle, surface, speed_mps, settings)?;
+    Ok(CurvePoint {
+        speed_mps,
+        r_median: quantile(&r, 0.5),
+        r_p10: quantile(&r, 0.1),
+        r_p90: quantile(&r, 0.9),
+        windows: r.len(),
+    })
+}
+
+/// The ratios, sorted, of every window once at `speed_mps` on `surface`, driving straight for
+/// `settings.duration_s`.
+pub fn constant_speed_ratios(
+    vehicle: &VehicleRef,
+    surface: &SurfaceRef,
+    speed_mps: f64,
+    settings: &CurveSettings,
+) -> Result<Vec<f64>, SimError> {
     let mut controller = settings.controller.clone();
     controller.mode = Mode::OpenLoop;
     let scenario = Scenario {
@@ -68,13 +86,7 @@ pub fn median_ratio(
         + 5.0 * resolved.vehicle.wheel_time_constant_s;
     let mut r: Vec<f64> = run.windows.iter().filter(|w| w.t_s > settle_s + 1.0).map(|w| w.r).collect();
     r.sort_by(f64::total_cmp);
-    Ok(CurvePoint {
-        speed_mps,
-        r_median: quantile(&r, 0.5),
-        r_p10: quantile(&r, 0.1),
-        r_p90: quantile(&r, 0.9),
-        windows: r.len(),
-    })
+    Ok(r)
 }
 
 /// Linear-interpolated quantile `q` of sorted values (NaN if empty).

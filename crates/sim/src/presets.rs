@@ -15,28 +15,18 @@ pub fn surface(name: &str) -> Result<Surface, SimError> {
     Ok(match name {
         // Tiled concrete: fine roughness and a shallow joint every 0.6 m.
         "concrete" => s(
-            Roughness::level(150e-6),
-            vec![Feature::Joints { spacing_m: 0.6, width_m: 0.012, depth_m: 0.003 }],
+            Roughness::level(800e-6),
+            vec![Feature::Joints { spacing_m: 0.6, width_m: 0.01, depth_m: 0.0025 }],
         ),
-        // Grass: rougher ground with tufts and small hidden lumps.
+        // Grass: rougher ground with dense small tufts.
         "grass" => s(
-            Roughness::level(500e-6),
-            vec![Feature::Bumps {
-                rate_per_m: 3.0,
-                mean_height_m: 0.004,
-                min_length_m: 0.05,
-                max_length_m: 0.2,
-            }],
+            Roughness::level(1000e-6),
+            vec![Feature::Bumps { rate_per_m: 15.0, mean_height_m: 0.0025, min_length_m: 0.06, max_length_m: 0.12 }],
         ),
-        // Mulch: loose wood chips over stones and roots.
+        // Mulch: loose wood chips.
         "mulch" => s(
-            Roughness::level(1200e-6),
-            vec![Feature::Bumps {
-                rate_per_m: 4.0,
-                mean_height_m: 0.008,
-                min_length_m: 0.04,
-                max_length_m: 0.15,
-            }],
+            Roughness::level(1300e-6),
+            vec![Feature::Bumps { rate_per_m: 15.0, mean_height_m: 0.0035, min_length_m: 0.05, max_length_m: 0.10 }],
         ),
         _ => {
             let class = name.strip_prefix("iso-").and_then(|c| {

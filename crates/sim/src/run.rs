@@ -13,10 +13,9 @@ use crate::scenario::Resolved;
 use crate::terrain::{RoadProfile, Side};
 use crate::vehicle::{BodyInput, BodyModel, BodyState, VehicleParams, WheelDrive};
 
-/// Standard gravity, m/s².
-pub const G_MPS2: f64 = 9.80665;
+pub use crate::vehicle::G_MPS2;
 /// Terrain grid spacing, m.
-const DX_M: f64 = 0.005;
+const DX_M: f64 = 0.002;
 
 /// One controller tick of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,7 +155,7 @@ impl World {
         let mut w_old = self.w;
         w_old[4] = a_x;
         self.w = self.road_input(v, a_x);
-        self.x = self.body.step(&self.x, &((w_old + self.w) * 0.5));
+        self.x = self.body.step(&self.x, &w_old, &self.w);
         let (z_dd, phi_dd) = self.body.accelerations(&self.x, &self.w);
         let phi = self.x[2];
         let raw = [a_x - G_MPS2 * phi, v * omega, G_MPS2 + z_dd + self.imu_x_m * phi_dd];

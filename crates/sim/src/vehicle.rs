@@ -12,6 +12,11 @@
 //!
 //! `u_f`, `u_r` are the axles' road heights (mean of left and right). The pitch term is what
 //! makes abrupt speed changes shake the body (controller-induced vibration, paper §4.3).
+//!
+//! A tyre can push but not pull: an axle's force relative to equilibrium is bounded below by
+//! minus its static load, `−m·g/2` (the wheel leaves the ground). While both axles are loaded
+//! the model is linear and stepped exactly (zero-order hold); a step in which an axle would
+//! lift is integrated in substeps with the forces clamped.
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -78,7 +83,7 @@ impl VehicleParams {
     /// 10–25 Hz range for a Jackal-sized robot); pitch inertia of a 0.51 × 0.25 m box.
     pub fn jackal() -> Self {
         let mass = 17.0;
-        let (k, c) = axle_for_mode(mass, 15.0, 0.10);
+        let (k, c) = axle_for_mode(mass, 15.0, 0.25);
         Self {
             name: "jackal".into(),
             track_width_m: 0.4,
@@ -89,9 +94,9 @@ impl VehicleParams {
             cg_height_m: 0.1,
             axle_stiffness_n_per_m: k,
             axle_damping_ns_per_m: c,
-            contact_patch_m: 0.04,
-            wheel_time_constant_s: 0.15,
-            wheel_accel_limit_mps2: 3.0,
+            contact_patch_m: 0.02,
+            wheel_time_constant_s: 0.08,
+            wheel_accel_limit_mps2: 6.0,
             max_speed_mps: 2.0,
             imu_offset_x_m: 0.1,
             imu: ImuParams { rate_hz: 60.0, noise_std_mps2: 0.05, bias_std_mps2: 0.02, anti_alias: false },
@@ -187,14 +192,28 @@ pub type BodyState = SVector<f64, 4>;
 /// Body inputs `[u_f, u̇_f, u_r, u̇_r, a_x]` (m, m/s, m, m/s, m/s²).
 pub type BodyInput = SVector<f64, 5>;
 
-/// The body's linear model, continuous and discretised.
+/// The body's model: linear while the tyres are loaded, discretised exactly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyModel {
     a_c: SMatrix<f64, 4, 4>,
     b_c: SMatrix<f64, 4, 5>,
     a_d: SMatrix<f64, 4, 4>,
     b_d: SMatrix<f64, 4, 5>,
+    dt_s: f64,
+    mass_kg: f64,
+    inertia_kgm2: f64,
+    half_base_m: f64,
+    cg_height_m: f64,
+    stiffness: f64,
+    damping: f64,
+    /// Static load of one axle, N.
+    axle_load_n: f64,
 }
+
+/// Standard gravity, m/s².
+pub const G_MPS2: f64 = 9.80665;
+/// Substeps of a step in which a wheel leaves the ground.
+const LIFT_SUBSTEPS: usize = 8;
 
 impl BodyModel {
     /// The model of `v`, discretised with a zero-order hold of `dt_s` (inputs held at the
@@ -224,18 +243,69 @@ impl BodyModel {
         );
         let d = c2d_zoh::<4, 5, 9>(&a_c, &b_c, dt_s)
             .map_err(|e| SimError::field("vehicle", format!("a body model that can be discretised ({e})")))?;
-        Ok(Self { a_c, b_c, a_d: d.a, b_d: d.b })
+        Ok(Self {
+            a_c,
+            b_c,
+            a_d: d.a,
+            b_d: d.b,
+            dt_s,
+            mass_kg: m,
+            inertia_kgm2: i,
+            half_base_m: a,
+            cg_height_m: h,
+            stiffness: k,
+            damping: c,
+            axle_load_n: m * G_MPS2 / 2.0,
+        })
     }
 
-    /// One step: `x ← A_d x + B_d w`, with `w` the inputs' mean over the step.
-    pub fn step(&self, x: &BodyState, w_mean: &BodyInput) -> BodyState {
-        self.a_d * x + self.b_d * w_mean
+    /// The continuous linear model `(A_c, B_c)`: `ẋ = A_c x + B_c w` while both axles are loaded.
+    pub fn continuous(&self) -> (&SMatrix<f64, 4, 4>, &SMatrix<f64, 4, 5>) {
+        (&self.a_c, &self.b_c)
     }
 
-    /// `[z̈, φ̈]` at state `x` and inputs `w`, m/s² and rad/s².
+    /// One step from inputs `w0` to `w1` (linear in between).
+    pub fn step(&self, x: &BodyState, w0: &BodyInput, w1: &BodyInput) -> BodyState {
+        let linear = self.a_d * x + self.b_d * ((w0 + w1) * 0.5);
+        if self.loaded(x, w0) && self.loaded(&linear, w1) {
+            return linear;
+        }
+        let h = self.dt_s / LIFT_SUBSTEPS as f64;
+        let mut x = *x;
+        for j in 0..LIFT_SUBSTEPS {
+            let f = (j as f64 + 0.5) / LIFT_SUBSTEPS as f64;
+            let w = w0 + (w1 - w0) * f;
+            // Semi-implicit Euler: velocities first, positions with the new velocities.
+            let (z_dd, phi_dd) = self.accelerations(&x, &w);
+            x[1] += z_dd * h;
+            x[3] += phi_dd * h;
+            x[0] += x[1] * h;
+            x[2] += x[3] * h;
+        }
+        x
+    }
+
+    /// Axle forces relative to equilibrium, front and rear, N (unclamped).
+    fn axle_forces(&self, x: &BodyState, w: &BodyInput) -> (f64, f64) {
+        let (k, c, a) = (self.stiffness, self.damping, self.half_base_m);
+        let front = k * (w[0] - x[0] - a * x[2]) + c * (w[1] - x[1] - a * x[3]);
+        let rear = k * (w[2] - x[0] + a * x[2]) + c * (w[3] - x[1] + a * x[3]);
+        (front, rear)
+    }
+
+    fn loaded(&self, x: &BodyState, w: &BodyInput) -> bool {
+        let (f, r) = self.axle_forces(x, w);
+        f > -self.axle_load_n && r > -self.axle_load_n
+    }
+
+    /// `[z̈, φ̈]` at state `x` and inputs `w`, m/s² and rad/s², with each axle's force no lower
+    /// than minus its static load.
     pub fn accelerations(&self, x: &BodyState, w: &BodyInput) -> (f64, f64) {
-        let d = self.a_c * x + self.b_c * w;
-        (d[1], d[3])
+        let (f, r) = self.axle_forces(x, w);
+        let (f, r) = (f.max(-self.axle_load_n), r.max(-self.axle_load_n));
+        let z_dd = (f + r) / self.mass_kg;
+        let phi_dd = (self.half_base_m * (f - r) + self.mass_kg * self.cg_height_m * w[4]) / self.inertia_kgm2;
+        (z_dd, phi_dd)
     }
 
     /// The state at rest on inputs `w` (static equilibrium, no transient).

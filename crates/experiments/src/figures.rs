@@ -1,0 +1,152 @@
+//! Figures in the style of the paper's figures 4–9: the ratio per window with the `r0` line
+//! above; commanded speed, measured speed and `V_max` below; a dashed red line at each surface
+//! transition. SVG and PNG, with a bundled font (no system font library needed).
+
+use std::path::Path;
+use std::sync::Once;
+
+use lqri_sim::RunResult;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() {
+    REGISTER.call_once(|| {
+        // The bundled font is valid; a failure would only mean text is not drawn.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// An error drawing or writing a figure.
+#[derive(Debug, thiserror::Error)]
+#[error("figure {path}: {message}")]
+pub struct FigureError {
+    /// The file.
+    pub path: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// Writes `stem.svg` and `stem.png` for `run`, with set point `r0` and limit `v_lim_mps`.
+pub fn write_run_figure(stem: &Path, run: &RunResult, r0: f64, v_lim_mps: f64) -> Result<(), FigureError> {
+    register_font();
+    let svg = stem.with_extension("svg");
+    let png = stem.with_extension("png");
+    let err = |p: &Path| {
+        let path = p.display().to_string();
+        move |e: Box<dyn std::error::Error>| FigureError { path: path.clone(), message: e.to_string() }
+    };
+    {
+        let root = SVGBackend::new(&svg, (1000, 640)).into_drawing_area();
+        draw(&root, run, r0, v_lim_mps).map_err(err(&svg))?;
+        root.present().map_err(|e| err(&svg)(Box::new(e)))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, (1000, 640)).into_drawing_area();
+        draw(&root, run, r0, v_lim_mps).map_err(err(&png))?;
+        root.present().map_err(|e| err(&png)(Box::new(e)))?;
+    }
+    Ok(())
+}
+
+/// Times at which the distance travelled crosses each surface start after the first.
+fn transition_times(run: &RunResult) -> Vec<f64> {
+    run.surface_starts_m
+        .iter()
+        .skip(1)
+        .filter_map(|start| run.rows.iter().find(|r| r.distance_m >= *start).map(|r| r.t_s))
+        .collect()
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    run: &RunResult,
+    r0: f64,
+    v_lim_mps: f64,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let t_end = run.rows.last().map_or(1.0, |r| r.t_s).max(1.0);
+    let title = format!(
+        "{} — {}{}",
+        run.name,
+        run.mode.as_str(),
+        if run.mode == lqri_core::Mode::ClosedLoop { format!(", K_i = {}", run.ki) } else { String::new() }
+    );
+    let root = root.titled(&title, ("sans-serif", 22))?;
+    let (top, bottom) = root.split_vertically(290);
+    let transitions = transition_times(run);
+
+    let r_max = run.windows.iter().map(|w| w.r).fold(2.0 * r0, f64::max) * 1.1;
+    let mut chart = ChartBuilder::on(&top)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_end, 0.0..r_max)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("ratio r_k")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    chart
+        .draw_series(LineSeries::new(run.windows.iter().map(|w| (w.t_s, w.r)), BLUE.stroke_width(2)))?
+        .label("r_k (1 s windows)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
+    chart.draw_series(run.windows.iter().map(|w| Circle::new((w.t_s, w.r), 3, BLUE.filled())))?;
+    chart
+        .draw_series(DashedLineSeries::new(vec![(0.0, r0), (t_end, r0)], 8, 5, BLACK.stroke_width(1)))?
+        .label(format!("r0 = {r0}"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+    for &t in &transitions {
+        chart.draw_series(DashedLineSeries::new(vec![(t, 0.0), (t, r_max)], 6, 4, RED.stroke_width(2)))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+
+    let v_top = v_lim_mps.max(run.rows.iter().map(|r| r.speed_mps.max(r.cmd_speed_mps)).fold(0.0, f64::max)) * 1.1;
+    let mut chart = ChartBuilder::on(&bottom)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_end, 0.0..v_top)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("speed (m/s)")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    let green = RGBColor(0, 140, 60);
+    let orange = RGBColor(230, 120, 0);
+    chart
+        .draw_series(LineSeries::new(run.rows.iter().map(|r| (r.t_s, r.v_max_mps)), orange.stroke_width(2)))?
+        .label("V_max")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], orange.stroke_width(2)));
+    chart
+        .draw_series(LineSeries::new(run.rows.iter().map(|r| (r.t_s, r.cmd_speed_mps)), BLUE.stroke_width(1)))?
+        .label("commanded ẋ_cmd")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    chart
+        .draw_series(LineSeries::new(run.rows.iter().map(|r| (r.t_s, r.speed_mps)), green.stroke_width(2)))?
+        .label("measured ẋ")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], green.stroke_width(2)));
+    for &t in &transitions {
+        chart.draw_series(DashedLineSeries::new(vec![(t, 0.0), (t, v_top)], 6, 4, RED.stroke_width(2)))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    Ok(())
+}

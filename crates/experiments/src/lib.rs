@@ -1,0 +1,130 @@
+//! The paper's experiments (§5) on the simulator: the runs, the oracle speed of each surface,
+//! the claims C1–C7 checked with their numbers, figures in the style of figures 4–9, CSV
+//! series and a Markdown report.
+
+pub mod claims;
+pub mod definitions;
+pub mod figures;
+pub mod metrics;
+pub mod output;
+
+use std::collections::BTreeMap;
+
+use lqri_core::Mode;
+use lqri_sim::curve::{CurveSettings, constant_speed_ratios, curve, oracle_speed};
+use lqri_sim::scenario::{SurfaceRef, VehicleRef};
+use lqri_sim::{RunResult, Scenario, SimError, simulate};
+use rayon::prelude::*;
+
+pub use claims::{Claim, Setting};
+pub use definitions::{Experiment, RunSpec};
+pub use metrics::{RunMetrics, metrics};
+
+/// Speeds of the oracle's curve: 0.1 m/s steps from 0.1 to `V_lim`.
+pub fn curve_speeds(v_lim_mps: f64) -> Vec<f64> {
+    (1..=(v_lim_mps / 0.05).round() as usize).map(|i| i as f64 * 0.05).filter(|v| *v >= 0.1 - 1e-9).collect()
+}
+
+/// The best constant speed on one surface and how it does on the paper's path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Oracle {
+    /// The surface.
+    pub terrain: String,
+    /// Constant speed at which the median `r` equals `r0`, m/s (`V_lim` if it never does).
+    pub speed_mps: f64,
+    /// The open-loop run at that speed.
+    pub run: RunResult,
+    /// Its metrics.
+    pub metrics: RunMetrics,
+    /// Share of windows with `r > 1.2·r0` at the oracle speed, over a long straight run
+    /// (`ORACLE_SHARE_S`): the oracle's own scatter, measured with far more windows than the
+    /// 15 m path has.
+    pub exceed_fraction: f64,
+}
+
+/// Length of the constant-speed run that measures the oracle's exceedance share, s.
+pub const ORACLE_SHARE_S: f64 = 300.0;
+
+/// A run with its metrics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutcome {
+    /// What was run.
+    pub spec: RunSpec,
+    /// The time series.
+    pub result: RunResult,
+    /// Its summary.
+    pub metrics: RunMetrics,
+}
+
+/// Everything an experiment produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Which experiment.
+    pub experiment: Experiment,
+    /// Its seed.
+    pub seed: u64,
+    /// Set point and speeds.
+    pub setting: Setting,
+    /// The runs, in definition order.
+    pub runs: Vec<RunOutcome>,
+    /// The oracle of each single surface.
+    pub oracles: Vec<Oracle>,
+    /// The claims the runs allow checking.
+    pub claims: Vec<Claim>,
+}
+
+/// Runs `experiment` with `seed`, on all cores; `progress` is called after each run finishes
+/// with the number done and the total.
+pub fn run(experiment: Experiment, seed: u64, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Outcome, SimError> {
+    let mut specs = experiment.runs(seed);
+    if experiment == Experiment::ConcreteMulch {
+        // C5 compares with concrete alone.
+        specs.extend(Experiment::Concrete.runs(seed).into_iter().filter(|s| s.scenario.controller.mode == Mode::ClosedLoop));
+    }
+    let terrains = experiment.oracle_terrains();
+    let total = specs.len() + terrains.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let tick = || progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
+    let runs: Vec<RunOutcome> = specs
+        .par_iter()
+        .map(|spec| {
+            let result = simulate(&spec.scenario.resolve()?)?;
+            let metrics = metrics(&result, spec.scenario.controller.regulator.r0);
+            tick();
+            Ok(RunOutcome { spec: spec.clone(), result, metrics })
+        })
+        .collect::<Result<_, SimError>>()?;
+    let oracles = terrains
+        .par_iter()
+        .map(|terrain| {
+            let o = oracle(terrain, seed);
+            tick();
+            o
+        })
+        .collect::<Result<Vec<_>, SimError>>()?;
+    let base = &specs[0].scenario.controller.regulator;
+    let setting = Setting { r0: base.r0, v0_mps: base.v0_mps, v_lim_mps: base.v_lim_mps };
+    let by_name: BTreeMap<String, RunResult> =
+        runs.iter().map(|r| (r.spec.name.clone(), r.result.clone())).collect();
+    let claims = claims::evaluate(&by_name, setting);
+    Ok(Outcome { experiment, seed, setting, runs, oracles, claims })
+}
+
+/// The oracle of `terrain`: its curve, the crossing speed, and an open-loop run at it.
+pub fn oracle(terrain: &str, seed: u64) -> Result<Oracle, SimError> {
+    let paper = Scenario::paper("oracle", &[(0.0, terrain)], Mode::OpenLoop, 4.0, seed);
+    let v_lim = paper.controller.regulator.v_lim_mps;
+    let (vehicle, surface) = (VehicleRef::Preset("jackal".into()), SurfaceRef::Preset(terrain.into()));
+    let settings = CurveSettings { seed, ..CurveSettings::default() };
+    let points = curve(&vehicle, &surface, &curve_speeds(v_lim), &settings)?;
+    let r0 = paper.controller.regulator.r0;
+    let speed = oracle_speed(&points, r0).unwrap_or(v_lim);
+    let long = CurveSettings { duration_s: ORACLE_SHARE_S, ..settings };
+    let ratios = constant_speed_ratios(&vehicle, &surface, speed, &long)?;
+    let exceed_fraction = metrics::share(&ratios, |r| *r > metrics::EXCEED_FACTOR * r0);
+    let mut scenario = Scenario { name: format!("{terrain}-oracle"), ..paper };
+    scenario.controller.regulator.v0_mps = speed;
+    let run = simulate(&scenario.resolve()?)?;
+    let metrics = metrics(&run, scenario.controller.regulator.r0);
+    Ok(Oracle { terrain: terrain.into(), speed_mps: speed, run, metrics, exceed_fraction })
+}
