@@ -6,7 +6,9 @@ use std::collections::BTreeMap;
 use lqri_sim::RunResult;
 use serde::Serialize;
 
-use crate::metrics::{APPROACH_M, START_UP_S, cruise_windows, dominant_frequency_hz, median, share, stop_count};
+use crate::metrics::{
+    APPROACH_M, START_UP_S, cruise_windows, dominant_frequency_hz, median, share, stop_count,
+};
 
 /// Length of the paper's path, m.
 pub const PATH_M: f64 = 15.0;
@@ -101,12 +103,13 @@ fn c2(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     let first_below = run.windows.iter().find(|w| w.r < s.r0).map(|w| w.t_s);
     c.require(
         first_below.is_some_and(|t| t <= 7.0),
-        format!("r first below r0 at {} (≤ 7 s: \"about 5 s\")", first_below.map_or("never".into(), |t| format!("{t:.1} s"))),
+        format!(
+            "r first below r0 at {} (≤ 7 s: \"about 5 s\")",
+            first_below.map_or("never".into(), |t| format!("{t:.1} s"))
+        ),
     );
-    let after: Vec<_> = cruise_windows(run, PATH_M)
-        .into_iter()
-        .filter(|w| first_below.is_some_and(|t| w.t_s > t))
-        .collect();
+    let after: Vec<_> =
+        cruise_windows(run, PATH_M).into_iter().filter(|w| first_below.is_some_and(|t| w.t_s > t)).collect();
     let m = median(after.iter().map(|w| w.r));
     let above = share(&after, |w| w.r > s.r0);
     c.require(
@@ -117,7 +120,10 @@ fn c2(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
             after.len()
         ),
     );
-    Some(c.done("C2", "Closed loop on concrete (K_i = 4): r below r0 within about 5 s, then oscillates about r0"))
+    Some(c.done(
+        "C2",
+        "Closed loop on concrete (K_i = 4): r below r0 within about 5 s, then oscillates about r0",
+    ))
 }
 
 fn closed_single(runs: &BTreeMap<String, RunResult>) -> Vec<(&'static str, &RunResult)> {
@@ -140,7 +146,8 @@ fn c3(runs: &BTreeMap<String, RunResult>, _s: Setting) -> Option<Claim> {
             .iter()
             .filter(|r| r.t_s > START_UP_S && r.t_s <= end && r.distance_m < PATH_M - APPROACH_M)
             .collect();
-        let err = cruise.iter().map(|r| (r.speed_mps - r.cmd_speed_mps).abs()).sum::<f64>() / cruise.len().max(1) as f64;
+        let err = cruise.iter().map(|r| (r.speed_mps - r.cmd_speed_mps).abs()).sum::<f64>()
+            / cruise.len().max(1) as f64;
         let at_limit = share(&cruise, |r| r.cmd_speed_mps >= 0.98 * r.v_max_mps);
         c.require(
             err <= 0.08 && at_limit >= 0.95,
@@ -165,7 +172,8 @@ fn c4(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
             continue;
         };
         let cruise_speed = median(cruise_windows(run, PATH_M).iter().map(|w| w.speed_mps));
-        let at_arrival = run.rows.iter().take_while(|r| r.t_s <= arrival).last().map_or(f64::NAN, |r| r.speed_mps);
+        let at_arrival =
+            run.rows.iter().take_while(|r| r.t_s <= arrival).last().map_or(f64::NAN, |r| r.speed_mps);
         let last_r = run.windows.last().map_or(f64::NAN, |w| w.r);
         let v_max_end = run.rows.last().map_or(0.0, |r| r.v_max_mps);
         c.require(
@@ -186,7 +194,10 @@ fn c5(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     let mut c = Check::new();
     let cruise = cruise_windows(open, PATH_M);
     let below = cruise.iter().filter(|w| w.r < s.r0).count();
-    c.require(below == 0, format!("open loop: {below} of {} cruise windows with r < r0 (none)", cruise.len()));
+    c.require(
+        below == 0,
+        format!("open loop: {below} of {} cruise windows with r < r0 (none)", cruise.len()),
+    );
     for (index, name) in closed.surfaces.iter().enumerate() {
         let w: Vec<_> = cruise_windows(closed, PATH_M).into_iter().filter(|w| w.surface == index).collect();
         let m = median(w.iter().map(|w| w.r));
@@ -197,10 +208,7 @@ fn c5(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     }
     if let Some(concrete) = runs.get("concrete-closed-loop") {
         let (mixed, alone) = (mean_speed(closed), mean_speed(concrete));
-        c.require(
-            mixed < alone,
-            format!("mean speed {mixed:.3} m/s, below concrete alone {alone:.3} m/s"),
-        );
+        c.require(mixed < alone, format!("mean speed {mixed:.3} m/s, below concrete alone {alone:.3} m/s"));
     }
     Some(c.done("C5", "Concrete→mulch (K_i = 2): open loop never below r0; closed loop keeps r near r0 on both, slower than on concrete"))
 }
@@ -228,11 +236,16 @@ fn c6(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     let stops_low = stop_count(&v_low, 0.3 * s.v0_mps, 0.1 * s.v0_mps);
     c.require(
         f.is_some_and(|f| (0.4..=0.6).contains(&f)),
-        format!("K_i = 32: dominant speed oscillation at {} (0.5 ± 0.1 Hz = 1/(2Δt_win))", f.map_or("—".into(), |f| format!("{f:.2} Hz"))),
+        format!(
+            "K_i = 32: dominant speed oscillation at {} (0.5 ± 0.1 Hz = 1/(2Δt_win))",
+            f.map_or("—".into(), |f| format!("{f:.2} Hz"))
+        ),
     );
     c.require(
         stops_high >= 3 && stops_low <= 1,
-        format!("start/stop cycles while cruising: {stops_high} at K_i = 32 (≥ 3), {stops_low} at K_i = 2 (≤ 1)"),
+        format!(
+            "start/stop cycles while cruising: {stops_high} at K_i = 32 (≥ 3), {stops_low} at K_i = 2 (≤ 1)"
+        ),
     );
     Some(c.done("C6", "A large K_i produces start/stop oscillation at 1/(2Δt_win) = 0.5 Hz"))
 }
@@ -241,11 +254,17 @@ fn c7(runs: &BTreeMap<String, RunResult>) -> Option<Claim> {
     if runs.is_empty() {
         return None;
     }
-    let missed: Vec<&str> = runs.iter().filter(|(_, r)| r.reached_at_s.is_none()).map(|(n, _)| n.as_str()).collect();
+    let missed: Vec<&str> =
+        runs.iter().filter(|(_, r)| r.reached_at_s.is_none()).map(|(n, _)| n.as_str()).collect();
     let detail = if missed.is_empty() {
         format!("all {} runs reach the waypoint", runs.len())
     } else {
         format!("NOT reached by {}", missed.join(", "))
     };
-    Some(Claim { id: "C7", statement: "Both controllers reach the waypoint", pass: missed.is_empty(), detail })
+    Some(Claim {
+        id: "C7",
+        statement: "Both controllers reach the waypoint",
+        pass: missed.is_empty(),
+        detail,
+    })
 }

@@ -58,7 +58,13 @@ impl Experiment {
         let pair = |surface: &'static str, ki: f64| {
             vec![
                 RunSpec::new(&format!("{surface}-open-loop"), &[(0.0, surface)], Mode::OpenLoop, ki, seed),
-                RunSpec::new(&format!("{surface}-closed-loop"), &[(0.0, surface)], Mode::ClosedLoop, ki, seed),
+                RunSpec::new(
+                    &format!("{surface}-closed-loop"),
+                    &[(0.0, surface)],
+                    Mode::ClosedLoop,
+                    ki,
+                    seed,
+                ),
             ]
         };
         match self {
@@ -74,7 +80,15 @@ impl Experiment {
             }
             Experiment::KiSweep => KI_SWEEP
                 .iter()
-                .map(|&ki| RunSpec::new(&format!("ki-sweep-ki{ki}"), &[(0.0, "concrete")], Mode::ClosedLoop, ki, seed))
+                .map(|&ki| {
+                    RunSpec::new(
+                        &format!("ki-sweep-ki{ki}"),
+                        &[(0.0, "concrete")],
+                        Mode::ClosedLoop,
+                        ki,
+                        seed,
+                    )
+                })
                 .collect(),
             Experiment::Paper => Self::ALL[..5].iter().flat_map(|e| e.runs(seed)).collect(),
         }

@@ -88,12 +88,7 @@ where
         .x_label_area_size(35)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..t_end, 0.0..r_max)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("ratio r_k")
-        .label_style(("sans-serif", 14))
-        .draw()?;
+    chart.configure_mesh().x_desc("time (s)").y_desc("ratio r_k").label_style(("sans-serif", 14)).draw()?;
     chart
         .draw_series(LineSeries::new(run.windows.iter().map(|w| (w.t_s, w.r)), BLUE.stroke_width(2)))?
         .label("r_k (1 s windows)")
@@ -113,18 +108,14 @@ where
         .label_font(("sans-serif", 14))
         .draw()?;
 
-    let v_top = v_lim_mps.max(run.rows.iter().map(|r| r.speed_mps.max(r.cmd_speed_mps)).fold(0.0, f64::max)) * 1.1;
+    let v_top =
+        v_lim_mps.max(run.rows.iter().map(|r| r.speed_mps.max(r.cmd_speed_mps)).fold(0.0, f64::max)) * 1.1;
     let mut chart = ChartBuilder::on(&bottom)
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..t_end, 0.0..v_top)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("speed (m/s)")
-        .label_style(("sans-serif", 14))
-        .draw()?;
+    chart.configure_mesh().x_desc("time (s)").y_desc("speed (m/s)").label_style(("sans-serif", 14)).draw()?;
     let green = RGBColor(0, 140, 60);
     let orange = RGBColor(230, 120, 0);
     chart
@@ -132,7 +123,10 @@ where
         .label("V_max")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], orange.stroke_width(2)));
     chart
-        .draw_series(LineSeries::new(run.rows.iter().map(|r| (r.t_s, r.cmd_speed_mps)), BLUE.stroke_width(1)))?
+        .draw_series(LineSeries::new(
+            run.rows.iter().map(|r| (r.t_s, r.cmd_speed_mps)),
+            BLUE.stroke_width(1),
+        ))?
         .label("commanded ẋ_cmd")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
     chart

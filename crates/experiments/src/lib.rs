@@ -75,11 +75,20 @@ pub struct Outcome {
 
 /// Runs `experiment` with `seed`, on all cores; `progress` is called after each run finishes
 /// with the number done and the total.
-pub fn run(experiment: Experiment, seed: u64, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Outcome, SimError> {
+pub fn run(
+    experiment: Experiment,
+    seed: u64,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Outcome, SimError> {
     let mut specs = experiment.runs(seed);
     if experiment == Experiment::ConcreteMulch {
         // C5 compares with concrete alone.
-        specs.extend(Experiment::Concrete.runs(seed).into_iter().filter(|s| s.scenario.controller.mode == Mode::ClosedLoop));
+        specs.extend(
+            Experiment::Concrete
+                .runs(seed)
+                .into_iter()
+                .filter(|s| s.scenario.controller.mode == Mode::ClosedLoop),
+        );
     }
     let terrains = experiment.oracle_terrains();
     let total = specs.len() + terrains.len();

@@ -43,7 +43,8 @@ pub fn metrics(run: &RunResult, r0: f64) -> RunMetrics {
 /// Share of windows after the first 5 s and up to arrival whose `r` exceeds `1.2·r0`.
 pub fn exceed_fraction(run: &RunResult, r0: f64) -> f64 {
     let end = run.reached_at_s.unwrap_or(f64::INFINITY);
-    let w: Vec<&WindowRecord> = run.windows.iter().filter(|w| w.t_s > EXCEED_AFTER_S && w.t_s <= end).collect();
+    let w: Vec<&WindowRecord> =
+        run.windows.iter().filter(|w| w.t_s > EXCEED_AFTER_S && w.t_s <= end).collect();
     share(&w, |w| w.r > EXCEED_FACTOR * r0)
 }
 

@@ -62,7 +62,8 @@ fn write(path: &Path, text: &str) -> Result<(), OutputError> {
 
 /// Writes every run's CSV and figure, and `report.md`, into `dir`.
 pub fn write_all(outcome: &Outcome, dir: &Path) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(|error| OutputError::Io { path: dir.display().to_string(), error })?;
+    std::fs::create_dir_all(dir)
+        .map_err(|error| OutputError::Io { path: dir.display().to_string(), error })?;
     let s = outcome.setting;
     for run in outcome.runs.iter().map(|r| &r.result).chain(outcome.oracles.iter().map(|o| &o.run)) {
         write(&dir.join(format!("{}.csv", run.name)), &series_csv(run))?;
@@ -137,7 +138,14 @@ pub fn claims_table(outcome: &Outcome) -> String {
         outcome.claims.len()
     );
     for c in &outcome.claims {
-        let _ = writeln!(s, "{:<3} {:<4}  {}\n          {}", c.id, if c.pass { "PASS" } else { "FAIL" }, c.statement, c.detail);
+        let _ = writeln!(
+            s,
+            "{:<3} {:<4}  {}\n          {}",
+            c.id,
+            if c.pass { "PASS" } else { "FAIL" },
+            c.statement,
+            c.detail
+        );
     }
     for o in oracle_comparisons(outcome) {
         let _ = writeln!(
@@ -173,7 +181,14 @@ pub fn report_markdown(outcome: &Outcome) -> String {
         outcome.seed
     );
     for c in &outcome.claims {
-        let _ = writeln!(md, "| {} | **{}** | {} | {} |", c.id, if c.pass { "PASS" } else { "FAIL" }, c.statement, c.detail);
+        let _ = writeln!(
+            md,
+            "| {} | **{}** | {} | {} |",
+            c.id,
+            if c.pass { "PASS" } else { "FAIL" },
+            c.statement,
+            c.detail
+        );
     }
     let comparisons = oracle_comparisons(outcome);
     if !comparisons.is_empty() {

@@ -21,12 +21,22 @@ pub fn surface(name: &str) -> Result<Surface, SimError> {
         // Grass: rougher ground with dense small tufts.
         "grass" => s(
             Roughness::level(1000e-6),
-            vec![Feature::Bumps { rate_per_m: 15.0, mean_height_m: 0.0025, min_length_m: 0.06, max_length_m: 0.12 }],
+            vec![Feature::Bumps {
+                rate_per_m: 15.0,
+                mean_height_m: 0.0025,
+                min_length_m: 0.06,
+                max_length_m: 0.12,
+            }],
         ),
         // Mulch: loose wood chips.
         "mulch" => s(
             Roughness::level(1300e-6),
-            vec![Feature::Bumps { rate_per_m: 15.0, mean_height_m: 0.0035, min_length_m: 0.05, max_length_m: 0.10 }],
+            vec![Feature::Bumps {
+                rate_per_m: 15.0,
+                mean_height_m: 0.0035,
+                min_length_m: 0.05,
+                max_length_m: 0.10,
+            }],
         ),
         _ => {
             let class = name.strip_prefix("iso-").and_then(|c| {

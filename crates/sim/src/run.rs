@@ -10,12 +10,12 @@ use rand_distr::{Distribution, Normal};
 
 use crate::error::SimError;
 use crate::scenario::Resolved;
-use crate::terrain::{RoadProfile, Side};
-use crate::vehicle::{BodyInput, BodyModel, BodyState, VehicleParams, WheelDrive};
+use crate::terrain::RoadProfile;
+use crate::vehicle::{BodyInput, BodyModel, BodyState, Contact, VehicleParams, WheelDrive};
 
 pub use crate::vehicle::G_MPS2;
 /// Terrain grid spacing, m.
-const DX_M: f64 = 0.002;
+const DX_M: f64 = 0.0025;
 
 /// One controller tick of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,8 +88,11 @@ struct World {
     imu_x_m: f64,
     dt_s: f64,
     x: BodyState,
+    contact: Contact,
     w: BodyInput,
     pose: Pose2,
+    /// `(cos θ, sin θ)`, advanced by rotation rather than recomputed each step.
+    heading: (f64, f64),
     distance_m: f64,
     wheels: WheelSpeeds,
     accel: [f64; 3],
@@ -109,8 +112,10 @@ impl World {
             imu_x_m: vehicle.imu_offset_x_m,
             dt_s,
             x: BodyState::zeros(),
+            contact: Contact::BOTH,
             w: BodyInput::zeros(),
             pose: Pose2::default(),
+            heading: (1.0, 0.0),
             distance_m: 0.0,
             wheels: WheelSpeeds::ZERO,
             accel: [0.0, 0.0, G_MPS2],
@@ -129,9 +134,8 @@ impl World {
     /// Axle heights and their rates at body speed `v` (mean of left and right tracks).
     fn road_input(&self, v_mps: f64, a_x: f64) -> BodyInput {
         let axle = |s: f64| {
-            let (zl, gl) = self.profile.height_and_slope(Side::Left, s);
-            let (zr, gr) = self.profile.height_and_slope(Side::Right, s);
-            (0.5 * (zl + zr), 0.5 * (gl + gr) * v_mps)
+            let (z, slope) = self.profile.axle_height_and_slope(s);
+            (z, slope * v_mps)
         };
         let (uf, duf) = axle(self.distance_m + self.half_base_m);
         let (ur, dur) = axle(self.distance_m - self.half_base_m);
@@ -147,16 +151,19 @@ impl World {
         let v = 0.5 * (self.wheels.left_mps + self.wheels.right_mps);
         let omega = (self.wheels.right_mps - self.wheels.left_mps) / self.track_m;
         let a_x = (v - v_old) / self.dt_s;
-        let heading_mid = self.pose.theta_rad + 0.5 * omega * self.dt_s;
-        self.pose.x_m += v * heading_mid.cos() * self.dt_s;
-        self.pose.y_m += v * heading_mid.sin() * self.dt_s;
-        self.pose.theta_rad += omega * self.dt_s;
+        let turn = omega * self.dt_s;
+        let (cos_mid, sin_mid) = rotate(self.heading, 0.5 * turn);
+        self.pose.x_m += v * cos_mid * self.dt_s;
+        self.pose.y_m += v * sin_mid * self.dt_s;
+        self.pose.theta_rad += turn;
+        self.heading = rotate(self.heading, turn);
         self.distance_m += v * self.dt_s;
         let mut w_old = self.w;
         w_old[4] = a_x;
         self.w = self.road_input(v, a_x);
-        self.x = self.body.step(&self.x, &w_old, &self.w);
-        let (z_dd, phi_dd) = self.body.accelerations(&self.x, &self.w);
+        let step = self.body.step(&self.x, self.contact, &w_old, &self.w);
+        (self.x, self.contact) = (step.x, step.contact);
+        let (z_dd, phi_dd) = (step.z_dd_mps2, step.phi_dd_radps2);
         let phi = self.x[2];
         let raw = [a_x - G_MPS2 * phi, v * omega, G_MPS2 + z_dd + self.imu_x_m * phi_dd];
         self.prev_accel = self.accel;
@@ -173,6 +180,21 @@ impl World {
     fn speed_mps(&self) -> f64 {
         0.5 * (self.wheels.left_mps + self.wheels.right_mps)
     }
+}
+
+/// `(cos, sin)` of an angle advanced by `delta` rad: a short series for the small steps of a
+/// physics tick (error below 1e-16 for |δ| < 0.01), a full evaluation otherwise.
+fn rotate((c, s): (f64, f64), delta: f64) -> (f64, f64) {
+    let (sd, cd) = if delta.abs() < 0.01 {
+        let d2 = delta * delta;
+        (delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0)), 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0))
+    } else {
+        delta.sin_cos()
+    };
+    let (c2, s2) = (c * cd - s * sd, s * cd + c * sd);
+    // Keep the pair on the unit circle against slow rounding drift.
+    let norm = 1.5 - 0.5 * (c2 * c2 + s2 * s2);
+    (c2 * norm, s2 * norm)
 }
 
 /// The IMU's sampling: interpolation between physics steps, then bias and white noise.

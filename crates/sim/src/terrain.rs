@@ -90,7 +90,10 @@ impl Roughness {
 
     /// The displacement PSD `G_d(n)`, m³, at spatial frequency `n` (cycles/m).
     pub fn psd(&self, n_cycles_per_m: f64) -> f64 {
-        self.gd_n0() * (n_cycles_per_m / ISO_N0_CYCLES_PER_M).powf(-self.waviness)
+        let x = ISO_N0_CYCLES_PER_M / n_cycles_per_m;
+        // ISO 8608's own waviness is 2: skip the general power, which dominates generation.
+        let shape = if self.waviness == 2.0 { x * x } else { x.powf(self.waviness) };
+        self.gd_n0() * shape
     }
 
     fn validate(&self, field: &str) -> Result<(), SimError> {
@@ -213,6 +216,8 @@ const MARGIN_M: f64 = 2.0;
 pub struct RoadProfile {
     dx_m: f64,
     z_m: [Vec<f64>; 2],
+    /// Mean of the two tracks: what a rigid axle follows.
+    z_axle_m: Vec<f64>,
     segment_starts_m: Vec<f64>,
     segment_names: Vec<String>,
 }
@@ -240,22 +245,29 @@ impl RoadProfile {
             return Err(SimError::range("vehicle.contact_patch_m", patch_m, "[0, 1] m"));
         }
         let points = ((length_m + 2.0 * MARGIN_M) / dx_m).ceil() as usize;
-        let m = points.next_power_of_two().max(64);
+        let m = smooth_size(points.max(64));
         let mut z = [vec![0.0; m], vec![0.0; m]];
+        let ifft = RealFftPlanner::<f64>::new().plan_fft_inverse(m);
         let s_of = |i: usize| i as f64 * dx_m - MARGIN_M;
         for (k, (start, surface)) in segments.iter().enumerate() {
             let end = segments.get(k + 1).map_or(f64::INFINITY, |(s, _)| *s);
             let mut layers = [vec![0.0; m], vec![0.0; m]];
             for (side, layer) in layers.iter_mut().enumerate() {
                 let mut rng = stream(seed, k, side);
-                random_profile(&surface.roughness, dx_m, &mut rng, layer);
+                random_profile(&surface.roughness, dx_m, &mut rng, ifft.as_ref(), layer);
             }
             for (f, feature) in surface.features.iter().enumerate() {
                 match *feature {
                     Feature::Joints { spacing_m, width_m, depth_m } => {
-                        for layer in &mut layers {
-                            for (i, z) in layer.iter_mut().enumerate() {
-                                if (s_of(i) - start).rem_euclid(spacing_m) < width_m {
+                        // Joints at start + j·spacing, over the whole grid (it repeats).
+                        let first = ((-MARGIN_M - start) / spacing_m).floor() as i64;
+                        let last = ((m as f64 * dx_m - MARGIN_M - start) / spacing_m).ceil() as i64;
+                        for j in first..=last {
+                            let s0 = start + j as f64 * spacing_m;
+                            let i0 = ((s0 + MARGIN_M) / dx_m).ceil().max(0.0) as usize;
+                            let i1 = (((s0 + width_m + MARGIN_M) / dx_m).ceil().max(0.0) as usize).min(m);
+                            for layer in &mut layers {
+                                for z in layer.iter_mut().take(i1).skip(i0) {
                                     *z -= depth_m;
                                 }
                             }
@@ -276,6 +288,10 @@ impl RoadProfile {
                     }
                 }
             }
+            if segments.len() == 1 {
+                z = layers;
+                break;
+            }
             // Blend this segment in over [start − T/2, end + T/2] with linear ramps.
             for (total, layer) in z.iter_mut().zip(&layers) {
                 for (i, (zt, zl)) in total.iter_mut().zip(layer).enumerate() {
@@ -290,8 +306,10 @@ impl RoadProfile {
         for side in &mut z {
             patch_filter(side, taps);
         }
+        let z_axle_m = z[0].iter().zip(&z[1]).map(|(l, r)| 0.5 * (l + r)).collect();
         Ok(Self {
             dx_m,
+            z_axle_m,
             z_m: z,
             segment_starts_m: segments.iter().map(|(s, _)| *s).collect(),
             segment_names: segments.iter().map(|(_, surf)| surf.name.clone()).collect(),
@@ -311,15 +329,12 @@ impl RoadProfile {
     /// Height `z(s)` and slope `dz/ds` of one wheel track at distance `s_m`, by linear
     /// interpolation on the grid.
     pub fn height_and_slope(&self, side: Side, s_m: f64) -> (f64, f64) {
-        let z = &self.z_m[side as usize];
-        let m = z.len();
-        let x = (s_m + MARGIN_M) / self.dx_m;
-        let floor = x.floor();
-        let frac = x - floor;
-        let i = (floor as i64).rem_euclid(m as i64) as usize;
-        let j = if i + 1 == m { 0 } else { i + 1 };
-        let (a, b) = (z[i], z[j]);
-        (a + (b - a) * frac, (b - a) / self.dx_m)
+        interpolate(&self.z_m[side as usize], self.dx_m, s_m)
+    }
+
+    /// Height and slope of an axle (the mean of both tracks) at distance `s_m`.
+    pub fn axle_height_and_slope(&self, s_m: f64) -> (f64, f64) {
+        interpolate(&self.z_axle_m, self.dx_m, s_m)
     }
 
     /// Index of the surface at distance `s_m`.
@@ -336,6 +351,35 @@ impl RoadProfile {
     pub fn surface_starts_m(&self) -> &[f64] {
         &self.segment_starts_m
     }
+}
+
+/// The smallest `2^a·3^b ≥ n` (an FFT size that transforms fast).
+fn smooth_size(n: usize) -> usize {
+    let mut best = n.next_power_of_two();
+    let mut three = 1;
+    while three < best {
+        let mut size = three;
+        while size < n {
+            size *= 2;
+        }
+        best = best.min(size);
+        three *= 3;
+    }
+    best
+}
+
+/// Linear interpolation on a periodic grid starting at `−MARGIN_M`: value and slope.
+fn interpolate(z: &[f64], dx_m: f64, s_m: f64) -> (f64, f64) {
+    let m = z.len();
+    let x = (s_m + MARGIN_M) / dx_m;
+    let floor = x.floor();
+    let frac = x - floor;
+    let k = floor as i64;
+    // The common case needs no modulo.
+    let i = if (0..m as i64 - 1).contains(&k) { k as usize } else { k.rem_euclid(m as i64) as usize };
+    let j = if i + 1 == m { 0 } else { i + 1 };
+    let (a, b) = (z[i], z[j]);
+    (a + (b - a) * frac, (b - a) / dx_m)
 }
 
 fn validate_segments(segments: &[(f64, Surface)]) -> Result<(), SimError> {
@@ -373,20 +417,36 @@ fn stream(seed: u64, segment: usize, purpose: usize) -> ChaCha8Rng {
 
 /// Harmonic superposition on the FFT grid: `z(s) = Σ_k √(2 G_d(n_k) Δn) cos(2π n_k s + φ_k)`,
 /// `n_k = k/(M·dx)`, uniform random phases, `k = 1 … M/2 − 1`.
-fn random_profile(roughness: &Roughness, dx_m: f64, rng: &mut ChaCha8Rng, out: &mut [f64]) {
+fn random_profile(
+    roughness: &Roughness,
+    dx_m: f64,
+    rng: &mut ChaCha8Rng,
+    ifft: &dyn realfft::ComplexToReal<f64>,
+    out: &mut [f64],
+) {
     let m = out.len();
     let dn = 1.0 / (m as f64 * dx_m);
     let mut spectrum = vec![Complex::new(0.0, 0.0); m / 2 + 1];
     for (k, bin) in spectrum.iter_mut().enumerate().take(m / 2).skip(1) {
         let amplitude = (2.0 * roughness.psd(k as f64 * dn) * dn).sqrt();
-        let phase: f64 = rng.random::<f64>() * std::f64::consts::TAU;
         // realfft's inverse sums X_k e^{+iθ} over both halves: X_k = A/2·e^{iφ} gives A·cos.
-        *bin = Complex::from_polar(amplitude / 2.0, phase);
+        *bin = random_unit(rng) * (amplitude / 2.0);
     }
-    let ifft = RealFftPlanner::<f64>::new().plan_fft_inverse(m);
     // Lengths match the plan by construction, so the transform cannot fail.
     if ifft.process(&mut spectrum, out).is_err() {
         out.fill(0.0);
+    }
+}
+
+/// `e^{iφ}` with `φ` uniform on [0, 2π), by rejection from the square (no trigonometry).
+fn random_unit(rng: &mut ChaCha8Rng) -> Complex<f64> {
+    loop {
+        let (x, y) = (2.0 * rng.random::<f64>() - 1.0, 2.0 * rng.random::<f64>() - 1.0);
+        let r2 = x * x + y * y;
+        if r2 > 1e-12 && r2 <= 1.0 {
+            let inv = r2.sqrt().recip();
+            return Complex::new(x * inv, y * inv);
+        }
     }
 }
 

@@ -191,15 +191,51 @@ pub fn axle_for_mode(mass_kg: f64, f_hz: f64, zeta: f64) -> (f64, f64) {
 pub type BodyState = SVector<f64, 4>;
 /// Body inputs `[u_f, u̇_f, u_r, u̇_r, a_x]` (m, m/s, m, m/s, m/s²).
 pub type BodyInput = SVector<f64, 5>;
+/// Inputs of one contact regime: the body inputs and a constant 1 (for the weight of an
+/// airborne axle).
+type RegimeInput = SVector<f64, 6>;
 
-/// The body's model: linear while the tyres are loaded, discretised exactly.
+/// Standard gravity, m/s².
+pub const G_MPS2: f64 = 9.80665;
+
+/// Which axles touch the ground.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Contact {
+    /// Front axle in contact.
+    pub front: bool,
+    /// Rear axle in contact.
+    pub rear: bool,
+}
+
+impl Contact {
+    /// Both axles on the ground.
+    pub const BOTH: Self = Self { front: true, rear: true };
+
+    fn index(self) -> usize {
+        usize::from(self.front) | (usize::from(self.rear) << 1)
+    }
+}
+
+/// The outcome of one body step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyStep {
+    /// The new state.
+    pub x: BodyState,
+    /// Heave acceleration at its end, m/s².
+    pub z_dd_mps2: f64,
+    /// Pitch acceleration at its end, rad/s².
+    pub phi_dd_radps2: f64,
+    /// Which axles are in contact at its end (the next step's regime).
+    pub contact: Contact,
+}
+
+/// The body's model, discretised exactly in each of the four contact regimes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyModel {
     a_c: SMatrix<f64, 4, 4>,
     b_c: SMatrix<f64, 4, 5>,
-    a_d: SMatrix<f64, 4, 4>,
-    b_d: SMatrix<f64, 4, 5>,
-    dt_s: f64,
+    /// `(A_d, B_d)` by regime: index bit 0 = front axle in contact, bit 1 = rear.
+    regimes: [(SMatrix<f64, 4, 4>, SMatrix<f64, 4, 6>); 4],
     mass_kg: f64,
     inertia_kgm2: f64,
     half_base_m: f64,
@@ -209,11 +245,6 @@ pub struct BodyModel {
     /// Static load of one axle, N.
     axle_load_n: f64,
 }
-
-/// Standard gravity, m/s².
-pub const G_MPS2: f64 = 9.80665;
-/// Substeps of a step in which a wheel leaves the ground.
-const LIFT_SUBSTEPS: usize = 8;
 
 impl BodyModel {
     /// The model of `v`, discretised with a zero-order hold of `dt_s` (inputs held at the
@@ -227,65 +258,71 @@ impl BodyModel {
             v.wheelbase_m / 2.0,
             v.cg_height_m,
         );
-        #[rustfmt::skip]
-        let a_c = SMatrix::<f64, 4, 4>::new(
-            0.0, 1.0, 0.0, 0.0,
-            -2.0 * k / m, -2.0 * c / m, 0.0, 0.0,
-            0.0, 0.0, 0.0, 1.0,
-            0.0, 0.0, -2.0 * k * a * a / i, -2.0 * c * a * a / i,
-        );
-        #[rustfmt::skip]
-        let b_c = SMatrix::<f64, 4, 5>::new(
-            0.0, 0.0, 0.0, 0.0, 0.0,
-            k / m, c / m, k / m, c / m, 0.0,
-            0.0, 0.0, 0.0, 0.0, 0.0,
-            a * k / i, a * c / i, -a * k / i, -a * c / i, m * h / i,
-        );
-        let d = c2d_zoh::<4, 5, 9>(&a_c, &b_c, dt_s)
-            .map_err(|e| SimError::field("vehicle", format!("a body model that can be discretised ({e})")))?;
+        let load = m * G_MPS2 / 2.0;
+        let regime = |front: bool, rear: bool| {
+            let (kf, cf) = if front { (k, c) } else { (0.0, 0.0) };
+            let (kr, cr) = if rear { (k, c) } else { (0.0, 0.0) };
+            // An airborne axle no longer carries its static load.
+            let (ff, fr) = (if front { 0.0 } else { -load }, if rear { 0.0 } else { -load });
+            #[rustfmt::skip]
+            let a_c = SMatrix::<f64, 4, 4>::new(
+                0.0, 1.0, 0.0, 0.0,
+                -(kf + kr) / m, -(cf + cr) / m, -(kf - kr) * a / m, -(cf - cr) * a / m,
+                0.0, 0.0, 0.0, 1.0,
+                -(kf - kr) * a / i, -(cf - cr) * a / i, -(kf + kr) * a * a / i, -(cf + cr) * a * a / i,
+            );
+            #[rustfmt::skip]
+            let b_c = SMatrix::<f64, 4, 6>::new(
+                0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                kf / m, cf / m, kr / m, cr / m, 0.0, (ff + fr) / m,
+                0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                a * kf / i, a * cf / i, -a * kr / i, -a * cr / i, m * h / i, a * (ff - fr) / i,
+            );
+            (a_c, b_c)
+        };
+        let mut regimes = [(SMatrix::zeros(), SMatrix::zeros()); 4];
+        for (index, slot) in regimes.iter_mut().enumerate() {
+            let (a_c, b_c) = regime(index & 1 == 1, index & 2 == 2);
+            let d = c2d_zoh::<4, 6, 10>(&a_c, &b_c, dt_s).map_err(|e| {
+                SimError::field("vehicle", format!("a body model that can be discretised ({e})"))
+            })?;
+            *slot = (d.a, d.b);
+        }
+        let (a_c, b_c6) = regime(true, true);
         Ok(Self {
             a_c,
-            b_c,
-            a_d: d.a,
-            b_d: d.b,
-            dt_s,
+            b_c: b_c6.fixed_view::<4, 5>(0, 0).into_owned(),
+            regimes,
             mass_kg: m,
             inertia_kgm2: i,
             half_base_m: a,
             cg_height_m: h,
             stiffness: k,
             damping: c,
-            axle_load_n: m * G_MPS2 / 2.0,
+            axle_load_n: load,
         })
     }
 
-    /// The continuous linear model `(A_c, B_c)`: `ẋ = A_c x + B_c w` while both axles are loaded.
+    /// The continuous linear model `(A_c, B_c)`, `ẋ = A_c x + B_c w`, with both axles loaded.
     pub fn continuous(&self) -> (&SMatrix<f64, 4, 4>, &SMatrix<f64, 4, 5>) {
         (&self.a_c, &self.b_c)
     }
 
-    /// One step from inputs `w0` to `w1` (linear in between).
-    pub fn step(&self, x: &BodyState, w0: &BodyInput, w1: &BodyInput) -> BodyState {
-        let linear = self.a_d * x + self.b_d * ((w0 + w1) * 0.5);
-        if self.loaded(x, w0) && self.loaded(&linear, w1) {
-            return linear;
-        }
-        let h = self.dt_s / LIFT_SUBSTEPS as f64;
-        let mut x = *x;
-        for j in 0..LIFT_SUBSTEPS {
-            let f = (j as f64 + 0.5) / LIFT_SUBSTEPS as f64;
-            let w = w0 + (w1 - w0) * f;
-            // Semi-implicit Euler: velocities first, positions with the new velocities.
-            let (z_dd, phi_dd) = self.accelerations(&x, &w);
-            x[1] += z_dd * h;
-            x[3] += phi_dd * h;
-            x[0] += x[1] * h;
-            x[2] += x[3] * h;
-        }
-        x
+    /// One step from inputs `w0` to `w1` (held at their mean) in the regime `contact` found at
+    /// the end of the previous step.
+    pub fn step(&self, x: &BodyState, contact: Contact, w0: &BodyInput, w1: &BodyInput) -> BodyStep {
+        let mean = (w0 + w1) * 0.5;
+        let w = RegimeInput::new(mean[0], mean[1], mean[2], mean[3], mean[4], 1.0);
+        let (a_d, b_d) = &self.regimes[contact.index()];
+        let x = a_d * x + b_d * w;
+        let (front, rear) = self.axle_forces(&x, w1);
+        let contact = Contact { front: front > -self.axle_load_n, rear: rear > -self.axle_load_n };
+        let (z_dd_mps2, phi_dd_radps2) = self.accelerations_from(front, rear, w1[4]);
+        BodyStep { x, z_dd_mps2, phi_dd_radps2, contact }
     }
 
-    /// Axle forces relative to equilibrium, front and rear, N (unclamped).
+    /// Axle forces relative to equilibrium, front and rear, N, as the tyres would give them
+    /// (before the no-pull limit).
     fn axle_forces(&self, x: &BodyState, w: &BodyInput) -> (f64, f64) {
         let (k, c, a) = (self.stiffness, self.damping, self.half_base_m);
         let front = k * (w[0] - x[0] - a * x[2]) + c * (w[1] - x[1] - a * x[3]);
@@ -293,19 +330,18 @@ impl BodyModel {
         (front, rear)
     }
 
-    fn loaded(&self, x: &BodyState, w: &BodyInput) -> bool {
-        let (f, r) = self.axle_forces(x, w);
-        f > -self.axle_load_n && r > -self.axle_load_n
+    fn accelerations_from(&self, front: f64, rear: f64, a_x: f64) -> (f64, f64) {
+        let (f, r) = (front.max(-self.axle_load_n), rear.max(-self.axle_load_n));
+        let z_dd = (f + r) / self.mass_kg;
+        let phi_dd = (self.half_base_m * (f - r) + self.mass_kg * self.cg_height_m * a_x) / self.inertia_kgm2;
+        (z_dd, phi_dd)
     }
 
-    /// `[z̈, φ̈]` at state `x` and inputs `w`, m/s² and rad/s², with each axle's force no lower
-    /// than minus its static load.
+    /// `[z̈, φ̈]` at state `x` and inputs `w`, m/s² and rad/s², each axle's force bounded below
+    /// by minus its static load.
     pub fn accelerations(&self, x: &BodyState, w: &BodyInput) -> (f64, f64) {
-        let (f, r) = self.axle_forces(x, w);
-        let (f, r) = (f.max(-self.axle_load_n), r.max(-self.axle_load_n));
-        let z_dd = (f + r) / self.mass_kg;
-        let phi_dd = (self.half_base_m * (f - r) + self.mass_kg * self.cg_height_m * w[4]) / self.inertia_kgm2;
-        (z_dd, phi_dd)
+        let (front, rear) = self.axle_forces(x, w);
+        self.accelerations_from(front, rear, w[4])
     }
 
     /// The state at rest on inputs `w` (static equilibrium, no transient).
