@@ -23,7 +23,7 @@ pub fn load(path: Option<&Path>) -> Result<ControllerConfig, Failure> {
 
 /// toml's messages quote the offending line over several lines; keep the position and the
 /// reason on one.
-fn one_line(e: &toml::de::Error, text: &str) -> String {
+pub fn one_line(e: &toml::de::Error, text: &str) -> String {
     let reason = e.message().trim().trim_end_matches('.').replace('\n', " ");
     match e.span() {
         Some(span) => {

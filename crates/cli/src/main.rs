@@ -42,6 +42,13 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// Print the default configuration, or check a configuration file.
     Config(cmd::config::ConfigArgs),
+    /// Run one scenario on the simulator: CSV series and a figure.
+    Simulate(cmd::simulate::SimulateArgs),
+    /// Terrain tools: the ratio against speed and the oracle speed.
+    #[command(subcommand)]
+    Terrain(cmd::terrain::TerrainCommand),
+    /// Reproduce the paper's experiments on the simulator, with figures and the claims C1–C7.
+    Experiment(cmd::experiment::ExperimentArgs),
 }
 
 fn run(cli: &Cli) -> Result<String, Failure> {
@@ -50,6 +57,9 @@ fn run(cli: &Cli) -> Result<String, Failure> {
         Command::Analyze(a) => cmd::analyze::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Config(a) => cmd::config::run(a),
+        Command::Simulate(a) => cmd::simulate::run(a),
+        Command::Terrain(c) => cmd::terrain::run(c),
+        Command::Experiment(a) => cmd::experiment::run(a),
     }
 }
 

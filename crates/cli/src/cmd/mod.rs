@@ -3,4 +3,7 @@
 pub mod analyze;
 pub mod bench;
 pub mod config;
+pub mod experiment;
 pub mod gain;
+pub mod simulate;
+pub mod terrain;

@@ -1,0 +1,88 @@
+//! `lqri simulate`: one scenario on the simulator, its time series and a figure.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use lqri_core::Mode;
+use lqri_experiments::figures::write_run_figure;
+use lqri_experiments::metrics::metrics;
+use lqri_experiments::output::series_csv;
+use lqri_sim::{Scenario, simulate};
+
+use crate::failure::{Classify, Failure, usage_error};
+
+/// Flags of `lqri simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Scenario (TOML) [default: the paper's closed-loop run on concrete].
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Folder for the CSV series and the figure.
+    #[arg(long, required_unless_present = "print_scenario")]
+    out: Option<PathBuf>,
+    /// Print the default scenario as commented TOML and stop.
+    #[arg(long)]
+    print_scenario: bool,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+}
+
+/// The paper's concrete run in closed loop, K_i = 4.
+pub fn default_scenario() -> Scenario {
+    Scenario::paper("concrete-closed-loop", &[(0.0, "concrete")], Mode::ClosedLoop, 4.0, 1)
+}
+
+/// Reads and parses a scenario file.
+pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, Failure> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display())).usage()?;
+    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}{}", path.display(), crate::config_file::one_line(&e, &text))).usage()
+}
+
+/// Runs `lqri simulate`.
+pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
+    let mut out = String::new();
+    if args.print_scenario {
+        out.push_str(&default_scenario().to_commented_toml().data()?);
+        return Ok(out);
+    }
+    let mut scenario = match &args.scenario {
+        Some(path) => load_scenario(path)?,
+        None => default_scenario(),
+    };
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let label = args.scenario.as_ref().map_or("the default scenario".to_owned(), |p| p.display().to_string());
+    let resolved = scenario.resolve().with_context(|| label.clone()).usage()?;
+    let run = simulate(&resolved).with_context(|| label.clone()).usage()?;
+    let dir = args.out.as_ref().ok_or_else(|| usage_error("--out DIR is required"))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display())).data()?;
+    let csv = dir.join(format!("{}.csv", run.name));
+    std::fs::write(&csv, series_csv(&run)).with_context(|| format!("{}: cannot write", csv.display())).data()?;
+    let reg = &resolved.scenario.controller.regulator;
+    write_run_figure(&dir.join(&run.name), &run, reg.r0, reg.v_lim_mps).data()?;
+    let m = metrics(&run, reg.r0);
+    outln!(
+        out,
+        "{}: {} on {}, seed {}",
+        run.name,
+        run.mode.as_str(),
+        run.surfaces.join(" → "),
+        resolved.scenario.seed
+    );
+    match m.time_s {
+        Some(t) => outln!(out, "reached the last waypoint at {t:.2} s; mean speed {:.3} m/s", m.mean_speed_mps),
+        None => outln!(out, "did NOT reach the last waypoint within {} s", resolved.scenario.time_limit_s),
+    }
+    outln!(
+        out,
+        "{} windows; {:.0} % above 1.2·r0 after 5 s; max speed {:.3} m/s",
+        run.windows.len(),
+        100.0 * m.exceed_fraction,
+        m.max_speed_mps
+    );
+    outln!(out, "wrote {} and {}.svg/.png", csv.display(), dir.join(&run.name).display());
+    Ok(out)
+}

@@ -1,0 +1,136 @@
+//! `lqri terrain curve`: median ratio against constant speed, and the oracle speed.
+
+use std::path::Path;
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use lqri_experiments::curve_speeds;
+use lqri_sim::curve::{CurveSettings, curve, oracle_speed};
+use lqri_sim::presets;
+use lqri_sim::scenario::{SurfaceRef, VehicleRef};
+use lqri_sim::vehicle::VehicleParams;
+use serde::Serialize;
+
+use crate::failure::{Classify, Failure};
+
+/// `lqri terrain …`.
+#[derive(Debug, Subcommand)]
+pub enum TerrainCommand {
+    /// Median r against constant speed (0.1 … V_lim) and the oracle speed where it equals r0.
+    Curve(CurveArgs),
+}
+
+/// Flags of `lqri terrain curve`.
+#[derive(Debug, Args)]
+pub struct CurveArgs {
+    /// A surface preset (concrete, grass, mulch, iso-a … iso-h) or a TOML file of one.
+    #[arg(long)]
+    terrain: String,
+    /// A vehicle preset (jackal, husky) or a TOML file of one.
+    #[arg(long, default_value = "jackal")]
+    vehicle: String,
+    /// Set point r0 of the oracle speed.
+    #[arg(long, default_value_t = 0.1)]
+    r0: f64,
+    /// Simulated time per speed, s.
+    #[arg(long, default_value_t = 60.0)]
+    duration_s: f64,
+    /// Seed of the terrain and the IMU.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct PointJson {
+    speed_mps: f64,
+    r_median: f64,
+    r_p10: f64,
+    r_p90: f64,
+    windows: usize,
+}
+
+#[derive(Serialize)]
+struct CurveJson {
+    terrain: String,
+    vehicle: String,
+    r0: f64,
+    points: Vec<PointJson>,
+    oracle_speed_mps: Option<f64>,
+}
+
+/// A surface from a preset name or a TOML file.
+pub fn surface_ref(arg: &str) -> Result<SurfaceRef, Failure> {
+    if Path::new(arg).is_file() || arg.ends_with(".toml") {
+        let text = std::fs::read_to_string(arg).with_context(|| format!("{arg}: cannot read")).usage()?;
+        let surface = toml::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("{arg}{}", crate::config_file::one_line(&e, &text)))
+            .usage()?;
+        return Ok(SurfaceRef::Inline(surface));
+    }
+    presets::surface(arg).usage()?;
+    Ok(SurfaceRef::Preset(arg.to_owned()))
+}
+
+/// A vehicle from a preset name or a TOML file.
+pub fn vehicle_ref(arg: &str) -> Result<(VehicleRef, VehicleParams), Failure> {
+    if Path::new(arg).is_file() || arg.ends_with(".toml") {
+        let text = std::fs::read_to_string(arg).with_context(|| format!("{arg}: cannot read")).usage()?;
+        let params: VehicleParams = toml::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("{arg}{}", crate::config_file::one_line(&e, &text)))
+            .usage()?;
+        params.validate("vehicle").with_context(|| arg.to_owned()).usage()?;
+        return Ok((VehicleRef::Params(Box::new(params.clone())), params));
+    }
+    let params = VehicleParams::preset(arg).usage()?;
+    Ok((VehicleRef::Preset(arg.to_owned()), params))
+}
+
+/// Runs `lqri terrain …`.
+pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
+    let TerrainCommand::Curve(args) = command;
+    let mut out = String::new();
+    if !(args.r0.is_finite() && args.r0 > 0.0 && args.r0 < 1.0) {
+        return Err(lqri_core::ConfigError::new("--r0", args.r0, "(0, 1)")).usage();
+    }
+    if !(args.duration_s.is_finite() && (5.0..=3600.0).contains(&args.duration_s)) {
+        return Err(lqri_core::ConfigError::new("--duration-s", args.duration_s, "[5, 3600] s")).usage();
+    }
+    let surface = surface_ref(&args.terrain)?;
+    let (vehicle, params) = vehicle_ref(&args.vehicle)?;
+    let settings = CurveSettings { duration_s: args.duration_s, seed: args.seed, ..CurveSettings::default() };
+    let points = curve(&vehicle, &surface, &curve_speeds(params.max_speed_mps), &settings).usage()?;
+    let oracle = oracle_speed(&points, args.r0);
+    if args.json {
+        let json = CurveJson {
+            terrain: args.terrain.clone(),
+            vehicle: args.vehicle.clone(),
+            r0: args.r0,
+            points: points
+                .iter()
+                .map(|p| PointJson {
+                    speed_mps: p.speed_mps,
+                    r_median: p.r_median,
+                    r_p10: p.r_p10,
+                    r_p90: p.r_p90,
+                    windows: p.windows,
+                })
+                .collect(),
+            oracle_speed_mps: oracle,
+        };
+        outln!(out, "{}", serde_json::to_string(&json).data()?);
+        return Ok(out);
+    }
+    outln!(out, "{} on {} ({} s per speed, seed {})", args.terrain, args.vehicle, args.duration_s, args.seed);
+    outln!(out, "{:>9} {:>9} {:>9} {:>9} {:>8}", "speed_mps", "r_median", "r_p10", "r_p90", "windows");
+    for p in &points {
+        outln!(out, "{:>9.2} {:>9.4} {:>9.4} {:>9.4} {:>8}", p.speed_mps, p.r_median, p.r_p10, p.r_p90, p.windows);
+    }
+    match oracle {
+        Some(v) => outln!(out, "oracle speed (median r = r0 = {}): {v:.3} m/s", args.r0),
+        None => outln!(out, "median r stays below r0 = {} up to {} m/s", args.r0, params.max_speed_mps),
+    }
+    Ok(out)
+}
