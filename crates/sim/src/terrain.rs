@@ -382,7 +382,7 @@ fn interpolate(z: &[f64], dx_m: f64, s_m: f64) -> (f64, f64) {
     (a + (b - a) * frac, (b - a) / dx_m)
 }
 
-fn validate_segments(segments: &[(f64, Surface)]) -> Result<(), SimError> {
+pub(crate) fn validate_segments(segments: &[(f64, Surface)]) -> Result<(), SimError> {
     let Some((first, _)) = segments.first() else {
         return Err(SimError::field("terrain", "at least one surface"));
     };

@@ -36,8 +36,11 @@ pub fn default_scenario() -> Scenario {
 
 /// Reads and parses a scenario file.
 pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, Failure> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display())).usage()?;
-    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}{}", path.display(), crate::config_file::one_line(&e, &text))).usage()
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display())).usage()?;
+    toml::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{}{}", path.display(), crate::config_file::one_line(&e, &text)))
+        .usage()
 }
 
 /// Runs `lqri simulate`.
@@ -60,7 +63,9 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     let dir = args.out.as_ref().ok_or_else(|| usage_error("--out DIR is required"))?;
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display())).data()?;
     let csv = dir.join(format!("{}.csv", run.name));
-    std::fs::write(&csv, series_csv(&run)).with_context(|| format!("{}: cannot write", csv.display())).data()?;
+    std::fs::write(&csv, series_csv(&run))
+        .with_context(|| format!("{}: cannot write", csv.display()))
+        .data()?;
     let reg = &resolved.scenario.controller.regulator;
     write_run_figure(&dir.join(&run.name), &run, reg.r0, reg.v_lim_mps).data()?;
     let m = metrics(&run, reg.r0);
@@ -73,7 +78,9 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         resolved.scenario.seed
     );
     match m.time_s {
-        Some(t) => outln!(out, "reached the last waypoint at {t:.2} s; mean speed {:.3} m/s", m.mean_speed_mps),
+        Some(t) => {
+            outln!(out, "reached the last waypoint at {t:.2} s; mean speed {:.3} m/s", m.mean_speed_mps)
+        }
         None => outln!(out, "did NOT reach the last waypoint within {} s", resolved.scenario.time_limit_s),
     }
     outln!(

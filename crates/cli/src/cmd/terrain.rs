@@ -126,7 +126,15 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
     outln!(out, "{} on {} ({} s per speed, seed {})", args.terrain, args.vehicle, args.duration_s, args.seed);
     outln!(out, "{:>9} {:>9} {:>9} {:>9} {:>8}", "speed_mps", "r_median", "r_p10", "r_p90", "windows");
     for p in &points {
-        outln!(out, "{:>9.2} {:>9.4} {:>9.4} {:>9.4} {:>8}", p.speed_mps, p.r_median, p.r_p10, p.r_p90, p.windows);
+        outln!(
+            out,
+            "{:>9.2} {:>9.4} {:>9.4} {:>9.4} {:>8}",
+            p.speed_mps,
+            p.r_median,
+            p.r_p10,
+            p.r_p90,
+            p.windows
+        );
     }
     match oracle {
         Some(v) => outln!(out, "oracle speed (median r = r0 = {}): {v:.3} m/s", args.r0),

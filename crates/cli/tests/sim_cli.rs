@@ -1,0 +1,170 @@
+//! `lqri simulate`, `lqri terrain curve` and `lqri experiment`: output contracts and errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn lqri(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lqri")).args(args).output().expect("runs lqri")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lqri-sim-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn ok_json(out: &Output) -> Value {
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+#[test]
+fn experiment_json_contract_and_files() {
+    let dir = tmp("exp");
+    let v =
+        ok_json(&lqri(&["experiment", "concrete", "--json", "--seed", "2", "--out", dir.to_str().unwrap()]));
+    assert_eq!(v["experiment"], "concrete");
+    assert_eq!(v["seed"], 2);
+    assert_eq!(v["r0"], 0.1);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for run in runs {
+        for key in
+            ["name", "mode", "ki", "reached", "time_s", "mean_speed_mps", "max_speed_mps", "exceed_fraction"]
+        {
+            assert!(!run[key].is_null(), "{key} in {run}");
+        }
+        let w = &run["windows"][0];
+        for key in ["t_s", "r", "v_max_mps", "speed_mps", "x_m", "surface"] {
+            assert!(!w[key].is_null(), "window {key}");
+        }
+    }
+    assert_eq!(runs[0]["mode"], "open-loop");
+    assert_eq!(runs[1]["mode"], "closed-loop");
+    assert_eq!(v["oracle"][0]["terrain"], "concrete");
+    assert!(v["oracle"][0]["speed_mps"].as_f64().unwrap() > 0.0);
+    let claims = v["claims"].as_array().unwrap();
+    assert!(claims.iter().any(|c| c["id"] == "C2"));
+    assert!(claims.iter().all(|c| c["pass"].is_boolean() && c["detail"].is_string()));
+    for f in ["report.md", "concrete-closed-loop.csv", "concrete-closed-loop.svg", "concrete-closed-loop.png"]
+    {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains("| C2 |") && report.contains("oracle"));
+}
+
+#[test]
+fn experiment_text_table_and_unknown_name() {
+    let dir = tmp("table");
+    let out = lqri(&["experiment", "ki-sweep", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("C6") && (text.contains("PASS") || text.contains("FAIL")), "{text}");
+    let out = lqri(&["experiment", "gravel"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown experiment `gravel`"));
+}
+
+#[test]
+fn simulate_default_and_print_scenario_round_trip() {
+    let out = lqri(&["simulate", "--print-scenario"]);
+    assert!(out.status.success());
+    let dir = tmp("sim");
+    let scenario = dir.join("scenario.toml");
+    std::fs::write(&scenario, &out.stdout).unwrap();
+    let a = lqri(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        dir.join("a").to_str().unwrap(),
+    ]);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let b = lqri(&["simulate", "--out", dir.join("b").to_str().unwrap()]);
+    assert!(b.status.success());
+    let csv_a = std::fs::read(dir.join("a/concrete-closed-loop.csv")).unwrap();
+    let csv_b = std::fs::read(dir.join("b/concrete-closed-loop.csv")).unwrap();
+    assert_eq!(csv_a, csv_b, "the printed scenario is the default one");
+    let header = String::from_utf8_lossy(&csv_a).lines().next().unwrap().to_owned();
+    assert_eq!(
+        header,
+        "t_s,x_m,y_m,theta_rad,cmd_speed_mps,speed_mps,v_max_mps,az_mps2,r,distance_m,surface"
+    );
+    assert!(dir.join("a/concrete-closed-loop.png").is_file());
+}
+
+#[test]
+fn simulate_rejects_bad_scenarios_naming_the_field() {
+    let dir = tmp("bad");
+    for (name, text, needle) in [
+        (
+            "unknown.toml",
+            "terrain = [{ from_m = 0.0, surface = \"concrete\" }]\nspeed = 3\n",
+            "unknown field `speed`",
+        ),
+        ("preset.toml", "terrain = [{ from_m = 0.0, surface = \"lava\" }]\n", "unknown terrain `lava`"),
+        (
+            "order.toml",
+            "terrain = [{ from_m = 0.0, surface = \"concrete\" }, { from_m = 0.0, surface = \"mulch\" }]\n",
+            "terrain[1].from_m",
+        ),
+        (
+            "rate.toml",
+            "terrain = [{ from_m = 0.0, surface = \"concrete\" }]\n[controller.ratio]\nfs_hz = 100.0\n",
+            "controller.ratio.fs_hz",
+        ),
+        (
+            "vehicle.toml",
+            "vehicle = \"tank\"\nterrain = [{ from_m = 0.0, surface = \"concrete\" }]\n",
+            "unknown vehicle `tank`",
+        ),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = lqri(&["simulate", "--scenario", path.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(needle), "{name}: {err}");
+        assert!(!err.contains("panicked"));
+    }
+}
+
+#[test]
+fn terrain_curve_json() {
+    let v = ok_json(&lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        "mulch",
+        "--vehicle",
+        "jackal",
+        "--duration-s",
+        "20",
+        "--json",
+    ]));
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 39);
+    assert_eq!(points[0]["speed_mps"], 0.1);
+    assert_eq!(points.last().unwrap()["speed_mps"], 2.0);
+    let oracle = v["oracle_speed_mps"].as_f64().unwrap();
+    assert!((0.2..1.0).contains(&oracle), "{oracle}");
+    let out = lqri(&["terrain", "curve", "--terrain", "lava"]);
+    assert_eq!(out.status.code(), Some(2));
+    let dir = tmp("surface");
+    let file = dir.join("surface.toml");
+    std::fs::write(&file, "name = \"mine\"\nroughness = { class = \"C\" }\n").unwrap();
+    let v = ok_json(&lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        file.to_str().unwrap(),
+        "--duration-s",
+        "10",
+        "--json",
+    ]));
+    assert_eq!(v["points"].as_array().unwrap().len(), 39);
+}

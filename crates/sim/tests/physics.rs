@@ -1,0 +1,154 @@
+//! The simulator's physics against closed forms: ISO 8608 spectra, the body's transfer
+//! function, the IMU at rest, the ratio's growth with speed, and determinism.
+
+use lqri_core::Mode;
+use lqri_sim::curve::{CurveSettings, median_ratio};
+use lqri_sim::scenario::{SurfaceRef, VehicleRef};
+use lqri_sim::terrain::{IsoClass, RoadProfile, Roughness, Side, Surface};
+use lqri_sim::vehicle::{BodyInput, BodyModel, BodyState, Contact, VehicleParams};
+use lqri_sim::{Scenario, simulate};
+use realfft::RealFftPlanner;
+use std::f64::consts::TAU;
+
+/// Welch estimate of the one-sided PSD (m³ per cycle/m) of `z` sampled every `dx` m.
+fn welch(z: &[f64], dx: f64, segment: usize) -> Vec<(f64, f64)> {
+    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(segment);
+    let w: Vec<f64> = (0..segment).map(|i| 0.5 - 0.5 * (TAU * i as f64 / segment as f64).cos()).collect();
+    let norm: f64 = w.iter().map(|v| v * v).sum::<f64>() / dx;
+    let mut acc = vec![0.0; segment / 2 + 1];
+    let mut count = 0;
+    let mut start = 0;
+    while start + segment <= z.len() {
+        let seg = &z[start..start + segment];
+        let mean = seg.iter().sum::<f64>() / segment as f64;
+        let mut input: Vec<f64> = seg.iter().zip(&w).map(|(v, w)| (v - mean) * w).collect();
+        let mut out = fft.make_output_vec();
+        fft.process(&mut input, &mut out).unwrap();
+        for (a, c) in acc.iter_mut().zip(&out) {
+            *a += 2.0 * c.norm_sqr() / norm;
+        }
+        count += 1;
+        start += segment / 2;
+    }
+    acc.iter()
+        .enumerate()
+        .skip(1)
+        .map(|(k, a)| (k as f64 / (segment as f64 * dx), a / count as f64))
+        .collect()
+}
+
+#[test]
+fn terrain_spectrum_matches_iso_8608_level_and_slope() {
+    for class in [IsoClass::B, IsoClass::D] {
+        let surface = Surface { name: "iso".into(), roughness: Roughness::iso(class), features: vec![] };
+        let profile = RoadProfile::generate(&[(0.0, surface)], 400.0, 0.005, 0.0, 7).unwrap();
+        let psd = welch(profile.samples(Side::Left), profile.dx_m(), 4096);
+        // Band 0.5–20 cycles/m: well inside the grid's resolution and Nyquist (100 cycles/m).
+        let band: Vec<(f64, f64)> = psd.into_iter().filter(|(n, _)| (0.5..=20.0).contains(n)).collect();
+        let (xs, ys): (Vec<f64>, Vec<f64>) = band.iter().map(|(n, g)| (n.ln(), g.ln())).unzip();
+        let (mx, my) = (xs.iter().sum::<f64>() / xs.len() as f64, ys.iter().sum::<f64>() / ys.len() as f64);
+        let slope = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum::<f64>()
+            / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+        // Level: the fitted line at n0 = 0.1 cycles/m against ISO's G_d(n0).
+        let level = (my + slope * (0.1f64.ln() - mx)).exp();
+        let ratio = level / class.gd_n0_m3();
+        assert!((slope + 2.0).abs() < 0.1, "class {class:?}: slope {slope}");
+        assert!((0.75..1.33).contains(&ratio), "class {class:?}: level {level:e} vs {:e}", class.gd_n0_m3());
+    }
+}
+
+#[test]
+fn body_heave_matches_its_transfer_function() {
+    // Both axles driven in phase: pure heave, H(s) = (2cs + 2k) / (ms² + 2cs + 2k) for z/u.
+    let v = VehicleParams::jackal();
+    let dt = 1e-3;
+    let body = BodyModel::new(&v, dt).unwrap();
+    let (m, k, c) = (v.mass_kg, v.axle_stiffness_n_per_m, v.axle_damping_ns_per_m);
+    for f in [2.0, 8.0, v.heave_frequency_hz(), 25.0, 40.0] {
+        let w = TAU * f;
+        let amp = 1e-4; // small enough that no wheel lifts
+        let input = |t: f64| {
+            let (s, co) = (w * t).sin_cos();
+            BodyInput::new(amp * s, amp * w * co, amp * s, amp * w * co, 0.0)
+        };
+        let mut x = BodyState::zeros();
+        let mut contact = Contact::BOTH;
+        let mut peak: f64 = 0.0;
+        let steps = (4.0 / dt) as usize;
+        for i in 0..steps {
+            let step = body.step(&x, contact, &input(i as f64 * dt), &input((i + 1) as f64 * dt));
+            (x, contact) = (step.x, step.contact);
+            if i > steps / 2 {
+                peak = peak.max(step.z_dd_mps2.abs());
+            }
+        }
+        let num = (2.0 * k).hypot(2.0 * c * w);
+        let den = (2.0 * k - m * w * w).hypot(2.0 * c * w);
+        let want = amp * w * w * num / den;
+        assert!((peak / want - 1.0).abs() < 0.02, "{f} Hz: |z̈| {peak} vs {want}");
+    }
+}
+
+#[test]
+fn imu_at_rest_reads_gravity_plus_noise() {
+    let mut s = Scenario::paper("rest", &[(0.0, "concrete")], Mode::ClosedLoop, 4.0, 3);
+    s.controller.tracking.waypoints = vec![];
+    s.after_arrival_s = 20.0;
+    let run = simulate(&s.resolve().unwrap()).unwrap();
+    let v = VehicleParams::jackal();
+    let az: Vec<f64> = run.rows.iter().map(|r| r.az_mps2).collect();
+    let mean = az.iter().sum::<f64>() / az.len() as f64;
+    let sd = (az.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / az.len() as f64).sqrt();
+    assert!((mean - 9.80665).abs() < 4.0 * v.imu.bias_std_mps2, "mean {mean}");
+    assert!((sd / v.imu.noise_std_mps2 - 1.0).abs() < 0.15, "sd {sd}");
+    assert!(run.rows.iter().all(|r| r.speed_mps == 0.0));
+    // At rest the ratio is gravity's DC plus noise: essentially zero.
+    assert!(run.windows.iter().all(|w| w.r < 1e-3));
+}
+
+#[test]
+fn ratio_grows_with_speed_on_every_preset() {
+    let settings = CurveSettings { duration_s: 30.0, ..CurveSettings::default() };
+    for name in ["concrete", "grass", "mulch", "iso-b", "iso-c", "iso-d"] {
+        let r: Vec<f64> = [0.3, 0.6, 1.0, 1.6]
+            .iter()
+            .map(|&v| {
+                median_ratio(
+                    &VehicleRef::Preset("jackal".into()),
+                    &SurfaceRef::Preset(name.into()),
+                    v,
+                    &settings,
+                )
+                .unwrap()
+                .r_median
+            })
+            .collect();
+        assert!(r.windows(2).all(|w| w[1] > w[0]), "{name}: {r:?}");
+    }
+}
+
+#[test]
+fn same_seed_same_run_other_seed_other_run() {
+    let scenario = Scenario::paper("det", &[(0.0, "concrete"), (7.5, "mulch")], Mode::ClosedLoop, 2.0, 11);
+    let a = simulate(&scenario.resolve().unwrap()).unwrap();
+    let b = simulate(&scenario.resolve().unwrap()).unwrap();
+    assert_eq!(a, b);
+    let other = Scenario { seed: 12, ..scenario };
+    assert_ne!(a.windows, simulate(&other.resolve().unwrap()).unwrap().windows);
+}
+
+#[test]
+fn scenario_toml_round_trips_and_is_validated() {
+    let s = Scenario::paper("rt", &[(0.0, "concrete"), (7.5, "mulch")], Mode::OpenLoop, 2.0, 5);
+    let text = s.to_commented_toml().unwrap();
+    let back: Scenario = toml::from_str(&text).unwrap();
+    assert_eq!(back, s);
+    let mut bad = s.clone();
+    bad.controller.ratio.fs_hz = 100.0;
+    bad.controller.ratio.f_threshold_hz = 5.0;
+    let e = bad.resolve().unwrap_err().to_string();
+    assert!(e.contains("controller.ratio.fs_hz") && e.contains("vehicle.imu.rate_hz = 60"), "{e}");
+    let mut bad = s;
+    bad.terrain[1].from_m = -1.0;
+    assert!(bad.resolve().unwrap_err().to_string().contains("terrain[1].from_m"));
+}
