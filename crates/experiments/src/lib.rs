@@ -42,6 +42,10 @@ pub struct Oracle {
     pub exceed_fraction: f64,
 }
 
+/// Simulated time per speed of the oracle's curve, s: long enough that the median of its
+/// windows, and so the oracle speed, does not hang on a handful of them.
+pub const ORACLE_CURVE_S: f64 = 180.0;
+
 /// Length of the constant-speed run that measures the oracle's exceedance share, s.
 pub const ORACLE_SHARE_S: f64 = 300.0;
 
@@ -124,7 +128,7 @@ pub fn oracle(terrain: &str, seed: u64) -> Result<Oracle, SimError> {
     let paper = Scenario::paper("oracle", &[(0.0, terrain)], Mode::OpenLoop, 4.0, seed);
     let v_lim = paper.controller.regulator.v_lim_mps;
     let (vehicle, surface) = (VehicleRef::Preset("jackal".into()), SurfaceRef::Preset(terrain.into()));
-    let settings = CurveSettings { seed, ..CurveSettings::default() };
+    let settings = CurveSettings { seed, duration_s: ORACLE_CURVE_S, ..CurveSettings::default() };
     let points = curve(&vehicle, &surface, &curve_speeds(v_lim), &settings)?;
     let r0 = paper.controller.regulator.r0;
     let speed = oracle_speed(&points, r0).unwrap_or(v_lim);

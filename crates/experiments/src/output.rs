@@ -321,3 +321,77 @@ pub fn to_json(outcome: &Outcome) -> Result<String, serde_json::Error> {
         claims: &outcome.claims,
     })
 }
+
+/// How often each claim and quality bar holds over several seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Robustness {
+    /// The experiment.
+    pub experiment: &'static str,
+    /// The seeds run.
+    pub seeds: Vec<u64>,
+    /// Per claim (or quality bar): how many seeds it held for, and the seeds it failed.
+    pub checks: Vec<CheckCount>,
+}
+
+/// One claim or quality bar over the seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckCount {
+    /// `C1` … `C7`, `time-<terrain>` or `exceed-<terrain>`.
+    pub id: String,
+    /// Seeds for which it held.
+    pub passed: usize,
+    /// Seeds for which it did not.
+    pub failed_seeds: Vec<u64>,
+}
+
+impl Robustness {
+    /// The counts over `outcomes` (one per seed).
+    pub fn new(outcomes: &[Outcome]) -> Self {
+        let mut checks: Vec<CheckCount> = Vec::new();
+        let mut record = |id: String, seed: u64, pass: bool| {
+            let i = checks.iter().position(|c| c.id == id).unwrap_or_else(|| {
+                checks.push(CheckCount { id, passed: 0, failed_seeds: vec![] });
+                checks.len() - 1
+            });
+            if pass {
+                checks[i].passed += 1;
+            } else {
+                checks[i].failed_seeds.push(seed);
+            }
+        };
+        for o in outcomes {
+            for c in &o.claims {
+                record(c.id.to_owned(), o.seed, c.pass);
+            }
+            for c in oracle_comparisons(o) {
+                record(format!("time-{}", c.terrain), o.seed, c.time_ok());
+                record(format!("exceed-{}", c.terrain), o.seed, c.exceed_ok());
+            }
+        }
+        Self {
+            experiment: outcomes.first().map_or("", |o| o.experiment.name()),
+            seeds: outcomes.iter().map(|o| o.seed).collect(),
+            checks,
+        }
+    }
+
+    /// A plain text table.
+    pub fn table(&self) -> String {
+        let mut s = format!("experiment {} over {} seeds:\n", self.experiment, self.seeds.len());
+        for c in &self.checks {
+            let _ = writeln!(
+                s,
+                "{:<16} {:>3}/{:<3} {}",
+                c.id,
+                c.passed,
+                self.seeds.len(),
+                if c.failed_seeds.is_empty() {
+                    String::new()
+                } else {
+                    format!("failed for seeds {:?}", c.failed_seeds)
+                }
+            );
+        }
+        s
+    }
+}

@@ -1,6 +1,5 @@
-//! The paper's claims on the simulator: all of them for the default seed, and all but C6 for
-//! two more seeds. (C6's start/stop period is two windows in some seeds and three in others;
-//! the closing note of the simulator issue gives its pass rate over 20 seeds.)
+//! The paper's claims on the simulator, for the default seed and two more. (`lqri experiment
+//! paper --seeds 20` measures the pass rate over many.)
 
 use lqri_experiments::{Experiment, run};
 
@@ -23,7 +22,7 @@ fn every_claim_holds_for_the_default_seed() {
 
 #[test]
 fn claims_hold_for_other_seeds() {
-    let f: Vec<String> = (2..=3).flat_map(|seed| failures(seed, &["C6"])).collect();
+    let f: Vec<String> = (2..=3).flat_map(|seed| failures(seed, &[])).collect();
     assert!(f.is_empty(), "{f:#?}");
 }
 

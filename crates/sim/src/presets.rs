@@ -15,8 +15,8 @@ pub fn surface(name: &str) -> Result<Surface, SimError> {
     Ok(match name {
         // Tiled concrete: fine roughness and a shallow joint every 0.6 m.
         "concrete" => s(
-            Roughness::level(800e-6),
-            vec![Feature::Joints { spacing_m: 0.6, width_m: 0.01, depth_m: 0.0025 }],
+            Roughness::level(650e-6),
+            vec![Feature::Joints { spacing_m: 0.6, width_m: 0.01, depth_m: 0.003 }],
         ),
         // Grass: rougher ground with dense small tufts.
         "grass" => s(

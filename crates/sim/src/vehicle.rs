@@ -96,7 +96,7 @@ impl VehicleParams {
             axle_damping_ns_per_m: c,
             contact_patch_m: 0.02,
             wheel_time_constant_s: 0.08,
-            wheel_accel_limit_mps2: 6.0,
+            wheel_accel_limit_mps2: 10.0,
             max_speed_mps: 2.0,
             imu_offset_x_m: 0.1,
             imu: ImuParams { rate_hz: 60.0, noise_std_mps2: 0.05, bias_std_mps2: 0.02, anti_alias: false },

@@ -20,6 +20,10 @@ pub struct ExperimentArgs {
     /// Seed of every run.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Run seeds SEED … SEED+N−1 and report how often each claim and quality bar holds
+    /// (writes no figures).
+    #[arg(long, value_name = "N")]
+    seeds: Option<u64>,
     /// One JSON object on stdout instead of the table.
     #[arg(long)]
     json: bool,
@@ -46,6 +50,26 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
             b.set_position(done as u64);
         }
     };
+    if let Some(n) = args.seeds {
+        if !(1..=1000).contains(&n) {
+            return Err(lqri_core::ConfigError::new("--seeds", n, "1 to 1000")).usage();
+        }
+        let seeds: Vec<u64> = (args.seed..args.seed.saturating_add(n)).collect();
+        let mut outcomes = Vec::with_capacity(seeds.len());
+        for (i, &seed) in seeds.iter().enumerate() {
+            outcomes.push(lqri_experiments::run(experiment, seed, &|_, _| {}).usage()?);
+            progress(i + 1, seeds.len());
+        }
+        if let Some(b) = &bar {
+            b.finish_and_clear();
+        }
+        let summary = output::Robustness::new(&outcomes);
+        return if args.json {
+            Ok(format!("{}\n", serde_json::to_string(&summary).data()?))
+        } else {
+            Ok(summary.table())
+        };
+    }
     let outcome = lqri_experiments::run(experiment, args.seed, &progress).usage()?;
     if let Some(b) = &bar {
         b.finish_and_clear();
