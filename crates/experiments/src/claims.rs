@@ -100,7 +100,9 @@ fn c1(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
 fn c2(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     let run = runs.get("concrete-closed-loop")?;
     let mut c = Check::new();
-    let first_below = run.windows.iter().find(|w| w.r < s.r0).map(|w| w.t_s);
+    // The first window holds the start from rest, whose low mean speed says nothing of the
+    // regulator: look from the end of the start-up on.
+    let first_below = run.windows.iter().find(|w| w.t_s > START_UP_S && w.r < s.r0).map(|w| w.t_s);
     c.require(
         first_below.is_some_and(|t| t <= 7.0),
         format!(

@@ -58,6 +58,9 @@ pub struct RunOutcome {
     pub result: RunResult,
     /// Its summary.
     pub metrics: RunMetrics,
+    /// Wall time the simulation took on its thread, s (not part of any output file, which
+    /// must not depend on the machine).
+    pub compute_s: f64,
 }
 
 /// Everything an experiment produced.
@@ -75,6 +78,10 @@ pub struct Outcome {
     pub oracles: Vec<Oracle>,
     /// The claims the runs allow checking.
     pub claims: Vec<Claim>,
+    /// Simulated time of the path runs, s.
+    pub simulated_s: f64,
+    /// Processor time those runs took, summed over threads, s.
+    pub compute_s: f64,
 }
 
 /// Runs `experiment` with `seed`, on all cores; `progress` is called after each run finishes
@@ -101,10 +108,12 @@ pub fn run(
     let runs: Vec<RunOutcome> = specs
         .par_iter()
         .map(|spec| {
+            let start = std::time::Instant::now();
             let result = simulate(&spec.scenario.resolve()?)?;
+            let compute_s = start.elapsed().as_secs_f64();
             let metrics = metrics(&result, spec.scenario.controller.regulator.r0);
             tick();
-            Ok(RunOutcome { spec: spec.clone(), result, metrics })
+            Ok(RunOutcome { spec: spec.clone(), result, metrics, compute_s })
         })
         .collect::<Result<_, SimError>>()?;
     let oracles = terrains
@@ -120,7 +129,9 @@ pub fn run(
     let by_name: BTreeMap<String, RunResult> =
         runs.iter().map(|r| (r.spec.name.clone(), r.result.clone())).collect();
     let claims = claims::evaluate(&by_name, setting);
-    Ok(Outcome { experiment, seed, setting, runs, oracles, claims })
+    let simulated_s = runs.iter().filter_map(|r| r.result.rows.last()).map(|row| row.t_s).sum();
+    let compute_s = runs.iter().map(|r| r.compute_s).sum();
+    Ok(Outcome { experiment, seed, setting, runs, oracles, claims, simulated_s, compute_s })
 }
 
 /// The oracle of `terrain`: its curve, the crossing speed, and an open-loop run at it.

@@ -1,6 +1,17 @@
-//! Named surfaces. The Jackal surfaces (`concrete`, `grass`, `mulch`) are chosen so that, with
-//! the paper's `r0 = 0.1`, the paper's behaviour happens (see `lqri terrain curve` and the
-//! README's calibration note); `iso-a` … `iso-h` are ISO 8608 classes without features.
+//! Named surfaces. `iso-a` … `iso-h` are ISO 8608 classes without features.
+//!
+//! The Jackal surfaces (`concrete`, `grass`, `mulch`) were chosen so that, with the paper's
+//! `r0 = 0.1`, the paper's behaviour happens, and with levels an engineer would find plausible
+//! (between ISO classes B and C, a little rougher than a road at the wavelengths a small robot
+//! feels). They were tuned against `lqri experiment paper --seeds 20`, in this order:
+//! - at 1 m/s open loop, r on concrete stays above r0 in every window (claims C1, C5), and
+//!   grass and mulch are at least 1.25× rougher (C1);
+//! - the oracle speeds (concrete ≈ 0.6, grass ≈ 0.54, mulch ≈ 0.45 m/s) sit where r still
+//!   grows gently with speed: on steeper parts of the curve the paper's K_i = 4 makes the
+//!   regulator oscillate;
+//! - features are many and small (joints every 0.6 m, 15 tufts or chips per metre): a few
+//!   large ones make r heavy-tailed, and the integral regulator, which balances the mean of r
+//!   rather than its median, then drives well below the oracle speed.
 
 use crate::error::SimError;
 use crate::terrain::{Feature, IsoClass, Roughness, Surface};

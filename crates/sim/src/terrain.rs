@@ -206,6 +206,11 @@ pub enum Side {
     Right = 1,
 }
 
+thread_local! {
+    // Plans are cached per size: experiments generate many profiles of the same few sizes.
+    static PLANNER: std::cell::RefCell<RealFftPlanner<f64>> = std::cell::RefCell::new(RealFftPlanner::new());
+}
+
 /// Length over which one surface blends into the next, m.
 const TRANSITION_M: f64 = 0.1;
 /// Profile before `s = 0` (rear wheels start behind the body's reference point), m.
@@ -247,7 +252,7 @@ impl RoadProfile {
         let points = ((length_m + 2.0 * MARGIN_M) / dx_m).ceil() as usize;
         let m = smooth_size(points.max(64));
         let mut z = [vec![0.0; m], vec![0.0; m]];
-        let ifft = RealFftPlanner::<f64>::new().plan_fft_inverse(m);
+        let ifft = PLANNER.with(|p| p.borrow_mut().plan_fft_inverse(m));
         let s_of = |i: usize| i as f64 * dx_m - MARGIN_M;
         for (k, (start, surface)) in segments.iter().enumerate() {
             let end = segments.get(k + 1).map_or(f64::INFINITY, |(s, _)| *s);
@@ -488,13 +493,13 @@ fn patch_filter(z: &mut [f64], taps: usize) {
         .map(|j| 0.5 - 0.5 * (std::f64::consts::TAU * (j as f64 + 0.5) / taps as f64).cos())
         .collect();
     let norm: f64 = weights.iter().sum();
-    let original = z.to_vec();
     let half = taps / 2;
-    for (i, out) in z.iter_mut().enumerate() {
-        let mut acc = 0.0;
-        for (j, w) in weights.iter().enumerate() {
-            acc += w * original[(i + m + j - half) % m];
-        }
-        *out = acc / norm;
+    // The profile is periodic: pad it with its own ends, then convolve without wrapping.
+    let mut padded = Vec::with_capacity(m + taps);
+    padded.extend_from_slice(&z[m - half..]);
+    padded.extend_from_slice(z);
+    padded.extend_from_slice(&z[..taps - half]);
+    for (out, window) in z.iter_mut().zip(padded.windows(taps)) {
+        *out = window.iter().zip(&weights).map(|(v, w)| v * w).sum::<f64>() / norm;
     }
 }

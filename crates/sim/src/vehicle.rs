@@ -77,10 +77,17 @@ pub struct ImuParams {
 }
 
 impl VehicleParams {
-    /// Clearpath Jackal with the paper's 60 Hz IMU board. Track width 0.4 m and top speed
-    /// 2 m/s from the paper; mass 17 kg and wheelbase 0.262 m from Clearpath's data sheet;
-    /// axle stiffness and damping chosen for a 15 Hz heave mode with 10 % damping (SPEC §10's
-    /// 10–25 Hz range for a Jackal-sized robot); pitch inertia of a 0.51 × 0.25 m box.
+    /// Clearpath Jackal with the paper's 60 Hz IMU board. Where each value comes from:
+    /// - track width 0.4 m, top speed 2 m/s, IMU at 60 Hz: the paper (§3.1, §5);
+    /// - mass 17 kg, wheelbase 0.262 m, wheel radius 0.098 m, body 0.51 × 0.43 × 0.25 m:
+    ///   Clearpath's data sheet; pitch inertia of a uniform 0.51 × 0.25 m box; centre of mass
+    ///   0.1 m above the axles; IMU 0.1 m ahead of it (a payload-plate mount);
+    /// - tyres: a 15 Hz heave mode (SPEC §10's 10–25 Hz for a robot this size) with 25 %
+    ///   damping (loaded rubber tyres; with 10 % the window-to-window scatter of r makes the
+    ///   regulator wander far more than the paper's figures show); contact patch 2 cm;
+    /// - wheels: 80 ms speed lag and a 10 m/s² traction limit (friction ≈ 1 on concrete; the
+    ///   Jackal's own velocity controller allows 20 m/s²);
+    /// - IMU noise 0.05 m/s² and bias 0.02 m/s²: a low-cost MEMS board.
     pub fn jackal() -> Self {
         let mass = 17.0;
         let (k, c) = axle_for_mode(mass, 15.0, 0.25);
@@ -106,7 +113,9 @@ impl VehicleParams {
     /// Clearpath Husky A200: track 0.555 m, wheel radius 0.165 m, wheelbase 0.512 m, about
     /// 50 kg, top speed 1.0 m/s (Clearpath's data sheet); IMU at 100 Hz as in BorealTC. The
     /// 13-inch pneumatic tyres are softer than the Jackal's: a 9 Hz heave mode with 15 %
-    /// damping (to be calibrated against BorealTC).
+    /// damping and an 8 cm contact patch, first estimates still to be calibrated against the
+    /// BorealTC logs. A Husky scenario must set `controller.ratio.fs_hz = 100` and a
+    /// `V_lim` of at most 1 m/s.
     pub fn husky() -> Self {
         let mass = 50.0;
         let (k, c) = axle_for_mode(mass, 9.0, 0.15);

@@ -83,6 +83,13 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         });
     }
     let mut out = output::claims_table(&outcome);
+    outln!(
+        out,
+        "simulated {:.0} s of driving in {:.3} s of compute ({:.0}× real time per core)",
+        outcome.simulated_s,
+        outcome.compute_s,
+        outcome.simulated_s / outcome.compute_s.max(1e-9)
+    );
     outln!(out, "wrote figures, CSV series and report.md to {}", dir.display());
     Ok(out)
 }
