@@ -139,7 +139,15 @@ pub fn oracle(terrain: &str, seed: u64) -> Result<Oracle, SimError> {
     let paper = Scenario::paper("oracle", &[(0.0, terrain)], Mode::OpenLoop, 4.0, seed);
     let v_lim = paper.controller.regulator.v_lim_mps;
     let (vehicle, surface) = (VehicleRef::Preset("jackal".into()), SurfaceRef::Preset(terrain.into()));
-    let settings = CurveSettings { seed, duration_s: ORACLE_CURVE_S, ..CurveSettings::default() };
+    // The oracle drives the very ground of the paper's path (looped), so that it is compared
+    // with the closed loop on the same terrain rather than on another random stretch of it.
+    let ground = lqri_sim::run::path_profile_length_m(&paper.resolve()?);
+    let settings = CurveSettings {
+        seed,
+        duration_s: ORACLE_CURVE_S,
+        profile_length_m: Some(ground),
+        ..CurveSettings::default()
+    };
     let points = curve(&vehicle, &surface, &curve_speeds(v_lim), &settings)?;
     let r0 = paper.controller.regulator.r0;
     let speed = oracle_speed(&points, r0).unwrap_or(v_lim);

@@ -32,11 +32,13 @@ pub struct CurveSettings {
     pub seed: u64,
     /// Ratio settings (`fs_hz` is the vehicle's IMU rate).
     pub controller: ControllerConfig,
+    /// Terrain length, m, beyond which it repeats (`None`: a fresh stretch for the whole run).
+    pub profile_length_m: Option<f64>,
 }
 
 impl Default for CurveSettings {
     fn default() -> Self {
-        Self { duration_s: 60.0, seed: 1, controller: ControllerConfig::default() }
+        Self { duration_s: 60.0, seed: 1, controller: ControllerConfig::default(), profile_length_m: None }
     }
 }
 
@@ -79,7 +81,10 @@ pub fn constant_speed_ratios(
     };
     let resolved = scenario.resolve_with_imu_rate()?;
     let meter = RatioMeter::new(&resolved.scenario.controller.ratio, &[1.0])?;
-    let run = run_with(&resolved, Driver::Constant { speed_mps, meter: Box::new(meter) })?;
+    let run = run_with(
+        &resolved,
+        Driver::Constant { speed_mps, meter: Box::new(meter), profile_length_m: settings.profile_length_m },
+    )?;
     // Drop the windows while the wheels spin up.
     let settle_s = 1.0
         + speed_mps / resolved.vehicle.wheel_accel_limit_mps2

@@ -251,6 +251,10 @@ pub enum Driver {
         speed_mps: f64,
         /// The meter.
         meter: Box<RatioMeter>,
+        /// Length of terrain to generate, m; beyond it the terrain repeats. `None`: as long as
+        /// the run needs. Give [`path_profile_length_m`] to drive the very ground a
+        /// controller's run of the same scenario drives, over and over.
+        profile_length_m: Option<f64>,
     },
 }
 
@@ -271,6 +275,11 @@ pub fn profile_for(resolved: &Resolved, length_m: f64) -> Result<RoadProfile, Si
     )
 }
 
+/// Length of terrain generated for a controller's run of `resolved`: its path plus 10 m, m.
+pub fn path_profile_length_m(resolved: &Resolved) -> f64 {
+    (path_length_m(resolved) + 10.0).max(20.0)
+}
+
 fn path_length_m(resolved: &Resolved) -> f64 {
     let mut here = [0.0, 0.0];
     let mut total = 0.0;
@@ -285,10 +294,11 @@ fn path_length_m(resolved: &Resolved) -> f64 {
 pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, SimError> {
     let sc = &resolved.scenario;
     let length = match &driver {
-        Driver::Controller(_) => path_length_m(resolved) + 10.0,
-        Driver::Constant { speed_mps, .. } => speed_mps.abs() * sc.time_limit_s + 5.0,
+        Driver::Controller(_) => path_profile_length_m(resolved),
+        Driver::Constant { profile_length_m: Some(l), .. } => *l,
+        Driver::Constant { speed_mps, .. } => (speed_mps.abs() * sc.time_limit_s + 5.0).max(20.0),
     };
-    let profile = profile_for(resolved, length.max(20.0))?;
+    let profile = profile_for(resolved, length)?;
     let surfaces = profile.surface_names().to_vec();
     let surface_starts_m = profile.surface_starts_m().to_vec();
     let mut world = World::new(&resolved.vehicle, profile, sc.physics_hz)?;
