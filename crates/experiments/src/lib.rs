@@ -36,9 +36,9 @@ pub struct Oracle {
     pub run: RunResult,
     /// Its metrics.
     pub metrics: RunMetrics,
-    /// Share of windows with `r > 1.2·r0` at the oracle speed, over a long straight run
-    /// (`ORACLE_SHARE_S`): the oracle's own scatter, measured with far more windows than the
-    /// 15 m path has.
+    /// Share of windows with `r > 1.2·r0` at the oracle speed over `ORACLE_SHARE_S` on the
+    /// path's ground, looped: the oracle's own scatter, measured with far more windows than
+    /// one pass of the 15 m path has.
     pub exceed_fraction: f64,
 }
 
@@ -134,7 +134,8 @@ pub fn run(
     Ok(Outcome { experiment, seed, setting, runs, oracles, claims, simulated_s, compute_s })
 }
 
-/// The oracle of `terrain`: its curve, the crossing speed, and an open-loop run at it.
+/// The oracle of `terrain` for the paper's path with `seed`: the curve on that path's ground
+/// (looped), the crossing speed, and an open-loop run at it.
 pub fn oracle(terrain: &str, seed: u64) -> Result<Oracle, SimError> {
     let paper = Scenario::paper("oracle", &[(0.0, terrain)], Mode::OpenLoop, 4.0, seed);
     let v_lim = paper.controller.regulator.v_lim_mps;

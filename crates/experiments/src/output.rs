@@ -192,11 +192,12 @@ pub fn report_markdown(outcome: &Outcome) -> String {
     }
     let comparisons = oracle_comparisons(outcome);
     if !comparisons.is_empty() {
-        md += "\n## Closed loop against the oracle\n\nThe oracle drives at the constant speed whose median r equals r0 \
-               (from `lqri terrain curve`). The closed loop should take within 10 % of its time, with a share of \
-               windows above 1.2·r0 (after the first 5 s, until arrival) at most 10 points above the oracle's. The \
-               oracle's share is measured over a 300 s straight run at its speed, so that it is not itself a \
-               handful of windows.\n\n\
+        md += "\n## Closed loop against the oracle\n\nThe oracle drives at the constant speed whose median r equals r0, \
+               found as `lqri terrain curve` does (180 s at each speed) but on the run's own ground, looped, so \
+               that both drive the same terrain. The closed loop should take within 10 % of its time, with a \
+               share of windows above 1.2·r0 (after the first 5 s, until arrival) at most 10 points above the \
+               oracle's. The oracle's share is measured over 300 s at its speed on that ground, so that it is \
+               not itself a handful of windows.\n\n\
                | terrain | oracle speed | oracle time | closed-loop time | difference | oracle above 1.2·r0 | closed loop above 1.2·r0 |\n\
                |---|---|---|---|---|---|---|\n";
         for o in &comparisons {
