@@ -332,6 +332,19 @@ pub struct Robustness {
     pub seeds: Vec<u64>,
     /// Per claim (or quality bar): how many seeds it held for, and the seeds it failed.
     pub checks: Vec<CheckCount>,
+    /// Per surface: the closed loop against its oracle, averaged over the seeds.
+    pub oracle_means: Vec<OracleMean>,
+}
+
+/// A closed loop against its oracle, averaged over seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OracleMean {
+    /// The surface.
+    pub terrain: String,
+    /// Mean of (closed-loop time / oracle time − 1).
+    pub time_difference: f64,
+    /// Mean of (closed-loop share above 1.2·r0 − oracle's share).
+    pub exceed_difference: f64,
 }
 
 /// One claim or quality bar over the seeds.
@@ -369,10 +382,25 @@ impl Robustness {
                 record(format!("exceed-{}", c.terrain), o.seed, c.exceed_ok());
             }
         }
+        let mut oracle_means: Vec<OracleMean> = Vec::new();
+        for c in outcomes.iter().flat_map(oracle_comparisons) {
+            let i = oracle_means.iter().position(|m| m.terrain == c.terrain).unwrap_or_else(|| {
+                oracle_means.push(OracleMean {
+                    terrain: c.terrain.clone(),
+                    time_difference: 0.0,
+                    exceed_difference: 0.0,
+                });
+                oracle_means.len() - 1
+            });
+            let n = outcomes.len() as f64;
+            oracle_means[i].time_difference += (c.closed_time_s / c.oracle_time_s - 1.0) / n;
+            oracle_means[i].exceed_difference += (c.closed_exceed - c.oracle_exceed) / n;
+        }
         Self {
             experiment: outcomes.first().map_or("", |o| o.experiment.name()),
             seeds: outcomes.iter().map(|o| o.seed).collect(),
             checks,
+            oracle_means,
         }
     }
 
@@ -391,6 +419,15 @@ impl Robustness {
                 } else {
                     format!("failed for seeds {:?}", c.failed_seeds)
                 }
+            );
+        }
+        for m in &self.oracle_means {
+            let _ = writeln!(
+                s,
+                "mean over seeds, {}: closed-loop time {:+.1} % of the oracle's, share above 1.2·r0 {:+.1} points",
+                m.terrain,
+                100.0 * m.time_difference,
+                100.0 * m.exceed_difference
             );
         }
         s
