@@ -7,6 +7,7 @@ use std::sync::Once;
 
 use lqri_sim::RunResult;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -61,6 +62,48 @@ fn transition_times(run: &RunResult) -> Vec<f64> {
         .collect()
 }
 
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// One panel over time: axes, grid and labels.
+fn panel<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    t_end: f64,
+    y_max: f64,
+    y_desc: &str,
+) -> Result<Chart<'a, DB>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = ChartBuilder::on(area)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_end, 0.0..y_max)?;
+    chart.configure_mesh().x_desc("time (s)").y_desc(y_desc).label_style(("sans-serif", 14)).draw()?;
+    Ok(chart)
+}
+
+/// The surface transitions as dashed red lines, then the legend.
+fn finish<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    transitions: &[f64],
+    y_max: f64,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    for &t in transitions {
+        chart.draw_series(DashedLineSeries::new(vec![(t, 0.0), (t, y_max)], 6, 4, RED.stroke_width(2)))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    Ok(())
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     run: &RunResult,
@@ -83,12 +126,7 @@ where
     let transitions = transition_times(run);
 
     let r_max = run.windows.iter().map(|w| w.r).fold(2.0 * r0, f64::max) * 1.1;
-    let mut chart = ChartBuilder::on(&top)
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..t_end, 0.0..r_max)?;
-    chart.configure_mesh().x_desc("time (s)").y_desc("ratio r_k").label_style(("sans-serif", 14)).draw()?;
+    let mut chart = panel(&top, t_end, r_max, "ratio r_k")?;
     chart
         .draw_series(LineSeries::new(run.windows.iter().map(|w| (w.t_s, w.r)), BLUE.stroke_width(2)))?
         .label("r_k (1 s windows)")
@@ -98,24 +136,11 @@ where
         .draw_series(DashedLineSeries::new(vec![(0.0, r0), (t_end, r0)], 8, 5, BLACK.stroke_width(1)))?
         .label(format!("r0 = {r0}"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-    for &t in &transitions {
-        chart.draw_series(DashedLineSeries::new(vec![(t, 0.0), (t, r_max)], 6, 4, RED.stroke_width(2)))?;
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()?;
+    finish(&mut chart, &transitions, r_max)?;
 
     let v_top =
         v_lim_mps.max(run.rows.iter().map(|r| r.speed_mps.max(r.cmd_speed_mps)).fold(0.0, f64::max)) * 1.1;
-    let mut chart = ChartBuilder::on(&bottom)
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..t_end, 0.0..v_top)?;
-    chart.configure_mesh().x_desc("time (s)").y_desc("speed (m/s)").label_style(("sans-serif", 14)).draw()?;
+    let mut chart = panel(&bottom, t_end, v_top, "speed (m/s)")?;
     let green = RGBColor(0, 140, 60);
     let orange = RGBColor(230, 120, 0);
     chart
@@ -133,14 +158,6 @@ where
         .draw_series(LineSeries::new(run.rows.iter().map(|r| (r.t_s, r.speed_mps)), green.stroke_width(2)))?
         .label("measured ẋ")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], green.stroke_width(2)));
-    for &t in &transitions {
-        chart.draw_series(DashedLineSeries::new(vec![(t, 0.0), (t, v_top)], 6, 4, RED.stroke_width(2)))?;
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()?;
+    finish(&mut chart, &transitions, v_top)?;
     Ok(())
 }
