@@ -1,0 +1,19 @@
+# The LQR-I controller's state, published with every command (lqri_msgs/msg/Status).
+
+std_msgs/Header header
+# High-frequency content ratio r of the last completed window; NaN before the first.
+float64 ratio
+# Speed limit V_max, m/s.
+float64 v_max
+# "closed-loop" or "open-loop".
+string mode
+# "tracking", "arrived", or "stopped: <reason>" (no-pose, pose-stale, imu-stale, ...).
+string state
+# Surface under the robot when simulated; empty on a robot.
+string surface
+# IMU samples rejected (non-finite, or stamps not after the last).
+uint64 rejected_imu_samples
+# Poses rejected (non-finite, or stamps before the last).
+uint64 rejected_poses
+# Ratio windows discarded because they lost samples.
+uint64 discarded_windows
