@@ -168,3 +168,16 @@ fn terrain_curve_json() {
     ]));
     assert_eq!(v["points"].as_array().unwrap().len(), 39);
 }
+
+#[test]
+fn simulate_writes_mcap() {
+    let dir = tmp("mcap");
+    let file = dir.join("run.mcap");
+    let out = lqri(&["simulate", "--out", dir.to_str().unwrap(), "--mcap", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let bytes = std::fs::read(&file).unwrap();
+    assert_eq!(&bytes[..8], b"\x89MCAP0\r\n");
+    let out = lqri(&["simulate", "--out", dir.to_str().unwrap(), "--mcap", "/nonexistent/dir/run.mcap"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/dir/run.mcap"));
+}

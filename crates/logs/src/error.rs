@@ -66,6 +66,14 @@ pub enum LogError {
         /// What is wrong.
         message: String,
     },
+    /// An MCAP file could not be written or read.
+    #[error("{file}: {message}")]
+    Mcap {
+        /// The file.
+        file: String,
+        /// What went wrong.
+        message: String,
+    },
     /// Analysis settings out of range.
     #[error(transparent)]
     Config(#[from] ConfigError),

@@ -19,5 +19,5 @@ pub mod terrain;
 pub mod vehicle;
 
 pub use error::SimError;
-pub use run::{Row, RunResult, WindowRecord, simulate};
+pub use run::{ImuRecord, Row, RunResult, WindowRecord, simulate};
 pub use scenario::{Resolved, Scenario};

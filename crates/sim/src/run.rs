@@ -14,6 +14,7 @@ use crate::terrain::RoadProfile;
 use crate::vehicle::{BodyInput, BodyModel, BodyState, Contact, VehicleParams, WheelDrive};
 
 pub use crate::vehicle::G_MPS2;
+
 /// Terrain grid spacing, m.
 const DX_M: f64 = 0.0025;
 
@@ -26,8 +27,12 @@ pub struct Row {
     pub pose: Pose2,
     /// Commanded body speed `(v_L + v_R)/2`, m/s.
     pub cmd_speed_mps: f64,
+    /// Commanded yaw rate `(v_R − v_L)/w`, rad/s.
+    pub cmd_yaw_rate_radps: f64,
     /// Measured body speed, m/s.
     pub speed_mps: f64,
+    /// Measured yaw rate, rad/s.
+    pub yaw_rate_radps: f64,
     /// Speed limit `V_max`, m/s.
     pub v_max_mps: f64,
     /// The last IMU sample's vertical acceleration, m/s².
@@ -38,6 +43,17 @@ pub struct Row {
     pub distance_m: f64,
     /// Index of the surface under the vehicle.
     pub surface: usize,
+}
+
+/// One IMU sample as the controller received it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImuRecord {
+    /// Time, s.
+    pub t_s: f64,
+    /// Body-frame linear acceleration `[x, y, z]`, m/s², gravity, noise and bias included.
+    pub accel_mps2: [f64; 3],
+    /// Body-frame angular velocity `[roll, pitch, yaw]` rates, rad/s (no noise modelled).
+    pub gyro_radps: [f64; 3],
 }
 
 /// One completed ratio window.
@@ -70,6 +86,8 @@ pub struct RunResult {
     pub rows: Vec<Row>,
     /// One record per completed window.
     pub windows: Vec<WindowRecord>,
+    /// Every IMU sample.
+    pub imu: Vec<ImuRecord>,
     /// When the last waypoint was reached, s.
     pub reached_at_s: Option<f64>,
     /// Surface names, by index.
@@ -179,6 +197,10 @@ impl World {
 
     fn speed_mps(&self) -> f64 {
         0.5 * (self.wheels.left_mps + self.wheels.right_mps)
+    }
+
+    fn yaw_rate_radps(&self) -> f64 {
+        (self.wheels.right_mps - self.wheels.left_mps) / self.track_m
     }
 }
 
@@ -310,6 +332,7 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
     let steps = (sc.time_limit_s * sc.physics_hz).ceil() as u64;
     let mut rows = Vec::with_capacity((sc.time_limit_s * ctrl_hz) as usize + 1);
     let mut windows = Vec::new();
+    let mut imu_records = Vec::with_capacity((sc.time_limit_s * resolved.vehicle.imu.rate_hz) as usize + 1);
     let mut reached_at_s = None;
     let mut end_s = sc.time_limit_s;
     let (mut last_az, mut pending_r) = (G_MPS2, None);
@@ -331,6 +354,11 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
             if t_imu <= t_tick {
                 let a = imu.sample(t_imu, t0, t1, &world.prev_accel, &world.accel);
                 last_az = a[2];
+                imu_records.push(ImuRecord {
+                    t_s: t_imu,
+                    accel_mps2: a,
+                    gyro_radps: [0.0, world.x[3], world.yaw_rate_radps()],
+                });
                 window_speed_sum += world.speed_mps();
                 window_speed_n += 1;
                 let end = match &mut driver {
@@ -375,7 +403,9 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
                     t_s: t_tick,
                     pose: world.pose,
                     cmd_speed_mps: 0.5 * (cmd.left_mps + cmd.right_mps),
+                    cmd_yaw_rate_radps: (cmd.right_mps - cmd.left_mps) / sc.controller.vehicle.track_width_m,
                     speed_mps: world.speed_mps(),
+                    yaw_rate_radps: world.yaw_rate_radps(),
                     v_max_mps,
                     az_mps2: last_az,
                     r: pending_r.take(),
@@ -386,5 +416,15 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
             }
         }
     }
-    Ok(RunResult { name: sc.name.clone(), mode, ki, rows, windows, reached_at_s, surfaces, surface_starts_m })
+    Ok(RunResult {
+        name: sc.name.clone(),
+        mode,
+        ki,
+        rows,
+        windows,
+        imu: imu_records,
+        reached_at_s,
+        surfaces,
+        surface_starts_m,
+    })
 }

@@ -27,6 +27,9 @@ pub struct ExperimentArgs {
     /// One JSON object on stdout instead of the table.
     #[arg(long)]
     json: bool,
+    /// Also write every run to one ROS 2 MCAP file, each under /<run name> (with `-` as `_`).
+    #[arg(long, value_name = "FILE")]
+    mcap: Option<PathBuf>,
 }
 
 /// Runs `lqri experiment`.
@@ -76,6 +79,10 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
     output::write_all(&outcome, &dir).with_context(|| format!("writing {}", dir.display())).data()?;
+    if let Some(path) = &args.mcap {
+        let runs: Vec<&lqri_sim::RunResult> = outcome.runs.iter().map(|r| &r.result).collect();
+        crate::ros_out::write_file(path, &runs).data()?;
+    }
     if args.json {
         return output::to_json(&outcome).data().map(|mut s| {
             s.push('\n');

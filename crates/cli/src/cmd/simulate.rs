@@ -27,6 +27,9 @@ pub struct SimulateArgs {
     /// Override the scenario's seed.
     #[arg(long)]
     seed: Option<u64>,
+    /// Also write the run as a ROS 2 MCAP file (/imu/data, /odom, /cmd_vel, /lqri/status).
+    #[arg(long, value_name = "FILE")]
+    mcap: Option<PathBuf>,
 }
 
 /// The paper's concrete run in closed loop, K_i = 4.
@@ -68,6 +71,9 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         .data()?;
     let reg = &resolved.scenario.controller.regulator;
     write_run_figure(&dir.join(&run.name), &run, reg.r0, reg.v_lim_mps).data()?;
+    if let Some(path) = &args.mcap {
+        crate::ros_out::write_file(path, &[&run]).data()?;
+    }
     let m = metrics(&run, reg.r0);
     outln!(
         out,

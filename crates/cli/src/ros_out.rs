@@ -1,0 +1,83 @@
+//! A simulated run as ROS 2 messages in an MCAP file: `/imu/data`, `/odom`, `/cmd_vel` and
+//! `/lqri/status`, under an optional topic prefix.
+
+use std::io::{Seek, Write};
+
+use lqri_logs::mcap_out::to_ns;
+use lqri_logs::{LogError, Ros2McapWriter};
+use lqri_msgs::{Header, Imu, Odometry, Quaternion, Status, Time, Twist, Vector3};
+use lqri_sim::RunResult;
+
+fn header(t_s: f64, frame: &str) -> Header {
+    Header { stamp: Time::from_seconds(t_s), frame_id: frame.to_owned() }
+}
+
+/// Writes `run`'s messages, topics under `prefix` (empty, or `/name`).
+pub fn write_run<W: Write + Seek>(
+    mcap: &mut Ros2McapWriter<W>,
+    run: &RunResult,
+    prefix: &str,
+) -> Result<(), LogError> {
+    let imu_topic = mcap.topic::<Imu>(&format!("{prefix}/imu/data"))?;
+    let odom_topic = mcap.topic::<Odometry>(&format!("{prefix}/odom"))?;
+    let cmd_topic = mcap.topic::<Twist>(&format!("{prefix}/cmd_vel"))?;
+    let status_topic = mcap.topic::<Status>(&format!("{prefix}/lqri/status"))?;
+    let (mut i, mut last_r) = (0, f64::NAN);
+    for row in &run.rows {
+        // IMU samples up to this tick first, so the file is in time order.
+        while let Some(s) = run.imu.get(i).filter(|s| s.t_s <= row.t_s) {
+            let mut imu = Imu { header: header(s.t_s, "imu_link"), ..Imu::default() };
+            imu.orientation_covariance[0] = -1.0; // no orientation estimate
+            let [gx, gy, gz] = s.gyro_radps;
+            imu.angular_velocity = Vector3 { x: gx, y: gy, z: gz };
+            let [ax, ay, az] = s.accel_mps2;
+            imu.linear_acceleration = Vector3 { x: ax, y: ay, z: az };
+            mcap.write(imu_topic, to_ns(s.t_s), &imu)?;
+            i += 1;
+        }
+        let t = to_ns(row.t_s);
+        let mut odom = Odometry {
+            header: header(row.t_s, "odom"),
+            child_frame_id: "base_link".into(),
+            ..Odometry::default()
+        };
+        odom.pose.pose.position.x = row.pose.x_m;
+        odom.pose.pose.position.y = row.pose.y_m;
+        odom.pose.pose.orientation = Quaternion::from_yaw(row.pose.theta_rad);
+        odom.twist.twist.linear.x = row.speed_mps;
+        odom.twist.twist.angular.z = row.yaw_rate_radps;
+        mcap.write(odom_topic, t, &odom)?;
+        let cmd = Twist {
+            linear: Vector3 { x: row.cmd_speed_mps, ..Vector3::default() },
+            angular: Vector3 { z: row.cmd_yaw_rate_radps, ..Vector3::default() },
+        };
+        mcap.write(cmd_topic, t, &cmd)?;
+        last_r = row.r.unwrap_or(last_r);
+        let arrived = run.reached_at_s.is_some_and(|a| row.t_s >= a);
+        let status = Status {
+            header: header(row.t_s, ""),
+            ratio: last_r,
+            v_max: row.v_max_mps,
+            mode: run.mode.as_str().into(),
+            state: if arrived { "arrived" } else { "tracking" }.into(),
+            surface: run.surfaces.get(row.surface).cloned().unwrap_or_default(),
+            rejected_imu_samples: 0,
+            rejected_poses: 0,
+            discarded_windows: 0,
+        };
+        mcap.write(status_topic, t, &status)?;
+    }
+    Ok(())
+}
+
+/// Writes `runs` to the MCAP file `path`; with several runs each goes under `/<run name>`.
+pub fn write_file(path: &std::path::Path, runs: &[&RunResult]) -> Result<(), LogError> {
+    let name = path.display().to_string();
+    let file = std::fs::File::create(path).map_err(|error| LogError::Io { file: name.clone(), error })?;
+    let mut mcap = Ros2McapWriter::new(std::io::BufWriter::new(file), &name)?;
+    for run in runs {
+        let prefix = if runs.len() == 1 { String::new() } else { format!("/{}", run.name.replace('-', "_")) };
+        write_run(&mut mcap, run, &prefix)?;
+    }
+    mcap.finish()
+}

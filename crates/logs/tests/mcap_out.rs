@@ -1,0 +1,39 @@
+//! The MCAP writer's output, read back with the mcap crate: profile, schemas, channels, data.
+
+use lqri_logs::Ros2McapWriter;
+use lqri_msgs::{Imu, Message, Status, decode};
+
+#[test]
+fn writes_a_ros2_profile_file_readable_back() {
+    let mut buf = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = Ros2McapWriter::new(&mut buf, "mem.mcap").unwrap();
+        let imu = w.topic::<Imu>("/imu/data").unwrap();
+        let status = w.topic::<Status>("/lqri/status").unwrap();
+        for k in 0..10u64 {
+            let mut m = Imu::default();
+            m.linear_acceleration.z = 9.8 + k as f64;
+            w.write(imu, k * 1_000_000, &m).unwrap();
+        }
+        w.write(status, 5, &Status { v_max: 0.7, ..Status::default() }).unwrap();
+        w.finish().unwrap();
+    }
+    let bytes = buf.into_inner();
+    let mut zs = vec![];
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "ros2msg");
+        assert_eq!(m.channel.message_encoding, "cdr");
+        if m.channel.topic == "/imu/data" {
+            assert_eq!(schema.name, Imu::NAME);
+            assert_eq!(String::from_utf8(schema.data.to_vec()).unwrap(), Imu::definition());
+            zs.push(decode::<Imu>(&m.data).unwrap().linear_acceleration.z);
+        } else {
+            assert_eq!(decode::<Status>(&m.data).unwrap().v_max, 0.7);
+        }
+    }
+    assert_eq!(zs, (0..10).map(|k| 9.8 + k as f64).collect::<Vec<_>>());
+    // The header's profile.
+    assert!(bytes.windows(4).any(|w| w == b"ros2"));
+}
