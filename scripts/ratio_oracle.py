@@ -25,7 +25,7 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
         fs = 1.0 / np.median(dt)
     n = int(round(fs * window_s))
     freqs = np.fft.rfftfreq(n, d=1.0 / fs)
-    high = freqs >= f_th * (1 - 1e-9)
+    high = freqs >= f_th * (1 - 1e-6)
     taper = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n) if hann else np.ones(n)
     windows = []
     everything = np.array(signals)

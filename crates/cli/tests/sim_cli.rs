@@ -181,3 +181,49 @@ fn simulate_writes_mcap() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/dir/run.mcap"));
 }
+
+#[test]
+fn analyze_reads_simulated_mcap_like_the_controller() {
+    let dir = tmp("mcap-analyze");
+    let file = dir.join("run.mcap");
+    assert!(
+        lqri(&["simulate", "--out", dir.to_str().unwrap(), "--mcap", file.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let v = ok_json(&lqri(&["analyze", file.to_str().unwrap(), "--json"]));
+    let csv = std::fs::read_to_string(dir.join("concrete-closed-loop.csv")).unwrap();
+    let from_controller: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(8).filter(|r| !r.is_empty()))
+        .map(|r| r.parse().unwrap())
+        .collect();
+    let from_log: Vec<f64> =
+        v["windows"].as_array().unwrap().iter().map(|w| w["r"].as_f64().unwrap()).collect();
+    assert_eq!(from_log.len(), from_controller.len());
+    for (a, b) in from_log.iter().zip(&from_controller) {
+        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+    }
+    let logtime =
+        ok_json(&lqri(&["analyze", file.to_str().unwrap(), "--time", "log", "--signal", "x,z", "--json"]));
+    assert_eq!(logtime["windows"].as_array().unwrap().len(), from_log.len());
+
+    // Malformed: truncated, wrong topic, a topic of another type, bad axis.
+    let bytes = std::fs::read(&file).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    for (args, code, needle) in [
+        (vec![cut.to_str().unwrap()], 1, "cut.mcap"),
+        (vec![file.to_str().unwrap(), "--topic", "/nope"], 1, "no messages on topic /nope"),
+        (vec![file.to_str().unwrap(), "--topic", "/odom"], 1, "carries nav_msgs/msg/Odometry"),
+        (vec![file.to_str().unwrap(), "--signal", "w"], 2, "--signal"),
+    ] {
+        let mut all = vec!["analyze"];
+        all.extend(args.iter());
+        let out = lqri(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
+        assert!(err.contains(needle) && !err.contains("panicked"), "{args:?}: {err}");
+    }
+}

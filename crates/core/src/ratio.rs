@@ -14,9 +14,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
 
-/// Relative slack for "`f_j ≥ f_th`", so that a bin computed as 4.999999999999 Hz from a
-/// measured sampling rate still counts as the 5 Hz bin.
-const BIN_EDGE_TOL: f64 = 1e-9;
+/// Relative slack for "`f_j ≥ f_th`", so that a bin computed as 4.9999999 Hz from a measured
+/// sampling rate still counts as the 5 Hz bin: ROS stamps are whole nanoseconds, so a 60 Hz
+/// rate measured from them is off by parts in 10⁸.
+const BIN_EDGE_TOL: f64 = 1e-6;
 
 /// Taper applied to each window before the DFT.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

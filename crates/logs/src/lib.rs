@@ -4,11 +4,13 @@
 pub mod analyze;
 pub mod csv_log;
 pub mod error;
+pub mod mcap_in;
 pub mod mcap_out;
 
 pub use analyze::{Analysis, WindowRatio, analyze, median_rate_hz};
 pub use csv_log::{CsvColumns, read_csv};
 pub use error::LogError;
+pub use mcap_in::{TimeSource, is_mcap, read_mcap_imu};
 pub use mcap_out::{Ros2McapWriter, Topic};
 
 /// Reads the named columns of a CSV file on disk.

@@ -37,3 +37,38 @@ fn writes_a_ros2_profile_file_readable_back() {
     // The header's profile.
     assert!(bytes.windows(4).any(|w| w == b"ros2"));
 }
+
+mod fuzz {
+    use lqri_logs::{Ros2McapWriter, TimeSource, read_mcap_imu};
+    use lqri_msgs::Imu;
+    use proptest::prelude::*;
+
+    fn valid() -> Vec<u8> {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        let mut w = Ros2McapWriter::new(&mut buf, "mem").unwrap();
+        let t = w.topic::<Imu>("/imu/data").unwrap();
+        for k in 0..40u64 {
+            w.write(t, k * 10_000_000, &Imu::default()).unwrap();
+        }
+        w.finish().unwrap();
+        buf.into_inner()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, rng_seed: proptest::test_runner::RngSeed::Fixed(5), ..ProptestConfig::default() })]
+
+        /// Truncations and byte flips of a valid file: an error or samples, never a panic.
+        #[test]
+        fn mutated_mcap_never_panics(cut in 0usize..4000, flips in proptest::collection::vec((0usize..4000, any::<u8>()), 0..6)) {
+            let mut bytes = valid();
+            for (pos, b) in flips {
+                let n = bytes.len();
+                bytes[pos % n] = b;
+            }
+            bytes.truncate(cut.min(bytes.len()));
+            if let Err(e) = read_mcap_imu(&bytes, "f.mcap", None, TimeSource::Header, &["z"]) {
+                prop_assert!(e.to_string().starts_with("f.mcap"));
+            }
+        }
+    }
+}

@@ -30,14 +30,31 @@ pub enum ScalingArg {
     LiteralEq5,
 }
 
+/// Which clock stamps an MCAP sample.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum TimeArg {
+    /// The message's header stamp.
+    Header,
+    /// The MCAP log time.
+    Log,
+}
+
 /// Flags of `lqri analyze`.
 #[derive(Debug, Args)]
 pub struct AnalyzeArgs {
-    /// CSV log with a header row (BorealTC's imu_XX.csv works as it is).
+    /// CSV log with a header row (BorealTC's imu_XX.csv works as it is), or a ROS 2 MCAP
+    /// file with sensor_msgs/msg/Imu messages.
     file: PathBuf,
-    /// Signal column(s), comma-separated; several are combined by their spectra.
+    /// Signal column(s), comma-separated; several are combined by their spectra. In an MCAP
+    /// file, axes of linear_acceleration: x, y, z (or ax, ay, az).
     #[arg(long, default_value = "az")]
     signal: String,
+    /// MCAP: the Imu topic [default: the first Imu topic].
+    #[arg(long)]
+    topic: Option<String>,
+    /// MCAP: stamp samples with the header stamp or the log time.
+    #[arg(long, value_enum, default_value = "header")]
+    time: TimeArg,
     /// Spectrum weights β, one per signal, summing to 1 [default: equal].
     #[arg(long)]
     weights: Option<String>,
@@ -130,7 +147,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         ))
         .usage();
     }
-    let columns = read_csv_file(&args.file, &args.time_column, &signals).data()?;
+    let columns = read_log(args, &signals)?;
     let analysis = analyze(&columns, &weights, &ratio, args.fs).map_err(|e| {
         let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
         Failure { code, error: rename_fields(e).into() }
@@ -149,6 +166,31 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         print_table(&mut out, &args.file, &analysis);
     }
     Ok(out)
+}
+
+/// The log's time and signal columns, from CSV or MCAP (told apart by the file's first bytes).
+fn read_log(args: &AnalyzeArgs, signals: &[&str]) -> Result<lqri_logs::CsvColumns, Failure> {
+    use std::io::Read;
+    let name = args.file.display().to_string();
+    let mut head = [0u8; 8];
+    let n = std::fs::File::open(&args.file)
+        .and_then(|mut f| f.read(&mut head))
+        .map_err(|error| lqri_logs::LogError::Io { file: name.clone(), error })
+        .data()?;
+    if !lqri_logs::is_mcap(&head[..n]) {
+        return read_csv_file(&args.file, &args.time_column, signals).data();
+    }
+    let bytes = std::fs::read(&args.file)
+        .map_err(|error| lqri_logs::LogError::Io { file: name.clone(), error })
+        .data()?;
+    let time = match args.time {
+        TimeArg::Header => lqri_logs::TimeSource::Header,
+        TimeArg::Log => lqri_logs::TimeSource::Log,
+    };
+    lqri_logs::read_mcap_imu(&bytes, &name, args.topic.as_deref(), time, signals).map_err(|e| {
+        let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
+        Failure { code, error: e.into() }
+    })
 }
 
 /// Names the flag a user typed rather than the meter's internal field.
