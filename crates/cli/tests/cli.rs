@@ -276,3 +276,22 @@ fn closed_stdout_is_not_a_panic() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn analyze_with_wheel_speeds_and_plot() {
+    let wheels = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../logs/tests/fixtures/borealtc/sandy_loam_pro_06_excerpt.csv");
+    let plot = std::env::temp_dir().join(format!("lqri-plot-{}.png", std::process::id()));
+    let v =
+        stdout_json(&lqri(&["analyze", s(&fixture()), "--wheels", s(&wheels), "--plot", s(&plot), "--json"]));
+    let w = v["windows"].as_array().unwrap();
+    assert_eq!(w.len(), 12);
+    for win in w {
+        let speed = win["speed_mps"].as_f64().unwrap();
+        assert!((0.5..0.6).contains(&speed), "{speed}");
+    }
+    assert_eq!(&std::fs::read(&plot).unwrap()[1..4], b"PNG");
+    let (code, err) = failure(&["analyze", s(&fixture()), "--wheels", s(&fixture())]);
+    assert_eq!(code, 1);
+    assert!(err.contains("no column `velL`"), "{err}");
+}

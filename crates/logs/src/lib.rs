@@ -6,12 +6,14 @@ pub mod csv_log;
 pub mod error;
 pub mod mcap_in;
 pub mod mcap_out;
+pub mod speed;
 
 pub use analyze::{Analysis, WindowRatio, analyze, median_rate_hz};
 pub use csv_log::{CsvColumns, read_csv};
 pub use error::LogError;
 pub use mcap_in::{TimeSource, is_mcap, read_mcap_imu};
 pub use mcap_out::{Ros2McapWriter, Topic};
+pub use speed::{SpeedTrack, read_mcap_odometry, read_wheels_csv};
 
 /// Reads the named columns of a CSV file on disk.
 pub fn read_csv_file(

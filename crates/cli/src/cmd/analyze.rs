@@ -52,6 +52,16 @@ pub struct AnalyzeArgs {
     /// MCAP: the Imu topic [default: the first Imu topic].
     #[arg(long)]
     topic: Option<String>,
+    /// MCAP: odometry topic (nav_msgs/msg/Odometry) giving each window's mean speed.
+    #[arg(long, value_name = "TOPIC")]
+    odom: Option<String>,
+    /// BorealTC wheel file (pro_XX.csv: time,curL,curR,velL,velR) giving each window's mean
+    /// speed.
+    #[arg(long, value_name = "FILE")]
+    wheels: Option<PathBuf>,
+    /// Draw r (and speed) over time to this SVG or PNG file.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// MCAP: stamp samples with the header stamp or the log time.
     #[arg(long, value_enum, default_value = "header")]
     time: TimeArg,
@@ -91,6 +101,8 @@ pub struct AnalyzeArgs {
 struct WindowJson {
     t_start_s: f64,
     r: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speed_mps: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -152,20 +164,73 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
         Failure { code, error: rename_fields(e).into() }
     })?;
+    let speeds = speed_track(args)?.map(|track| {
+        let window_s = analysis.window_samples as f64 / analysis.fs_hz;
+        analysis
+            .windows
+            .iter()
+            .map(|w| track.mean_between(w.t_start_s, w.t_start_s + window_s))
+            .collect::<Vec<_>>()
+    });
+    let speed_of = |i: usize| speeds.as_ref().and_then(|s| s[i]);
+    if let Some(path) = &args.plot {
+        let ratios: Vec<(f64, f64)> = analysis.windows.iter().map(|w| (w.t_start_s, w.r)).collect();
+        let speed_points: Option<Vec<(f64, f64)>> = speeds.as_ref().map(|_| {
+            analysis
+                .windows
+                .iter()
+                .enumerate()
+                .filter_map(|(i, w)| speed_of(i).map(|v| (w.t_start_s, v)))
+                .collect()
+        });
+        lqri_experiments::figures::write_log_figure(
+            path,
+            &format!("{}: high-frequency content ratio", args.file.display()),
+            &ratios,
+            speed_points.as_deref(),
+        )
+        .data()?;
+    }
     if args.json {
         let json = AnalysisJson {
             fs_hz: analysis.fs_hz,
             window_samples: analysis.window_samples,
-            windows: analysis.windows.iter().map(|w| WindowJson { t_start_s: w.t_start_s, r: w.r }).collect(),
+            windows: analysis
+                .windows
+                .iter()
+                .enumerate()
+                .map(|(i, w)| WindowJson { t_start_s: w.t_start_s, r: w.r, speed_mps: speed_of(i) })
+                .collect(),
             rejected_samples: analysis.rejected_samples,
             discarded_windows: analysis.discarded_windows,
             samples: analysis.samples,
         };
         outln!(out, "{}", serde_json::to_string(&json).data()?);
     } else {
-        print_table(&mut out, &args.file, &analysis);
+        print_table(&mut out, &args.file, &analysis, &speeds);
     }
     Ok(out)
+}
+
+/// The second source of speed, if one was given.
+fn speed_track(args: &AnalyzeArgs) -> Result<Option<lqri_logs::SpeedTrack>, Failure> {
+    let read = |path: &std::path::Path| {
+        std::fs::read(path)
+            .map_err(|error| lqri_logs::LogError::Io { file: path.display().to_string(), error })
+            .data()
+    };
+    match (&args.wheels, &args.odom) {
+        (Some(_), Some(_)) => Err(crate::failure::usage_error("give --wheels or --odom, not both")),
+        (Some(path), None) => {
+            let bytes = read(path)?;
+            lqri_logs::read_wheels_csv(&bytes, &path.display().to_string()).data().map(Some)
+        }
+        (None, Some(topic)) => {
+            let bytes = read(&args.file)?;
+            lqri_logs::read_mcap_odometry(&bytes, &args.file.display().to_string(), topic).data().map(Some)
+        }
+        (None, None) => Ok(None),
+    }
 }
 
 /// The log's time and signal columns, from CSV or MCAP (told apart by the file's first bytes).
@@ -210,7 +275,7 @@ fn rename_fields(e: lqri_logs::LogError) -> lqri_logs::LogError {
     }
 }
 
-fn print_table(out: &mut String, file: &std::path::Path, a: &Analysis) {
+fn print_table(out: &mut String, file: &std::path::Path, a: &Analysis, speeds: &Option<Vec<Option<f64>>>) {
     outln!(
         out,
         "{}: {} samples at {:.6} Hz, windows of {} samples",
@@ -219,9 +284,21 @@ fn print_table(out: &mut String, file: &std::path::Path, a: &Analysis) {
         a.fs_hz,
         a.window_samples
     );
-    outln!(out, "{:>7} {:>12} {:>12}", "window", "t_start_s", "r");
+    outln!(
+        out,
+        "{:>7} {:>12} {:>12}{}",
+        "window",
+        "t_start_s",
+        "r",
+        if speeds.is_some() { "    speed_mps" } else { "" }
+    );
     for (i, w) in a.windows.iter().enumerate() {
-        outln!(out, "{i:>7} {:>12.3} {:>12.6}", w.t_start_s, w.r);
+        let speed = match speeds.as_ref().map(|s| s[i]) {
+            Some(Some(v)) => format!(" {v:>12.3}"),
+            Some(None) => format!(" {:>12}", "—"),
+            None => String::new(),
+        };
+        outln!(out, "{i:>7} {:>12.3} {:>12.6}{speed}", w.t_start_s, w.r);
     }
     match a.summary() {
         Some((median, min, max)) => {
