@@ -67,6 +67,7 @@ type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoor
 /// One panel over time: axes, grid and labels.
 fn panel<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
+    t_start: f64,
     t_end: f64,
     y_max: f64,
     y_desc: &str,
@@ -77,8 +78,8 @@ where
     let mut chart = ChartBuilder::on(area)
         .margin(10)
         .x_label_area_size(35)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..t_end, 0.0..y_max)?;
+        .y_label_area_size(70)
+        .build_cartesian_2d(t_start..t_end, 0.0..y_max)?;
     chart.configure_mesh().x_desc("time (s)").y_desc(y_desc).label_style(("sans-serif", 14)).draw()?;
     Ok(chart)
 }
@@ -126,7 +127,7 @@ where
     let transitions = transition_times(run);
 
     let r_max = run.windows.iter().map(|w| w.r).fold(2.0 * r0, f64::max) * 1.1;
-    let mut chart = panel(&top, t_end, r_max, "ratio r_k")?;
+    let mut chart = panel(&top, 0.0, t_end, r_max, "ratio r_k")?;
     chart
         .draw_series(LineSeries::new(run.windows.iter().map(|w| (w.t_s, w.r)), BLUE.stroke_width(2)))?
         .label("r_k (1 s windows)")
@@ -140,7 +141,7 @@ where
 
     let v_top =
         v_lim_mps.max(run.rows.iter().map(|r| r.speed_mps.max(r.cmd_speed_mps)).fold(0.0, f64::max)) * 1.1;
-    let mut chart = panel(&bottom, t_end, v_top, "speed (m/s)")?;
+    let mut chart = panel(&bottom, 0.0, t_end, v_top, "speed (m/s)")?;
     let green = RGBColor(0, 140, 60);
     let orange = RGBColor(230, 120, 0);
     chart
@@ -202,12 +203,7 @@ where
     let t_end = ratios.last().map_or(1.0, |w| w.0 + 1.0).max(t0 + 1.0);
     let areas: Vec<_> = if speeds.is_some() { root.split_evenly((2, 1)) } else { vec![root.clone()] };
     let r_max = ratios.iter().map(|w| w.1).fold(0.0, f64::max).max(1e-6) * 1.1;
-    let mut chart = ChartBuilder::on(&areas[0])
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(70)
-        .build_cartesian_2d(t0..t_end, 0.0..r_max)?;
-    chart.configure_mesh().x_desc("time (s)").y_desc("ratio r_k").label_style(("sans-serif", 14)).draw()?;
+    let mut chart = panel(&areas[0], t0, t_end, r_max, "ratio r_k")?;
     chart.draw_series(LineSeries::new(ratios.iter().copied(), BLUE.stroke_width(2)))?;
     chart.draw_series(ratios.iter().map(|&p| Circle::new(p, 3, BLUE.filled())))?;
     if let (Some(speeds), Some(area)) = (speeds, areas.get(1)) {
