@@ -4,10 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, field_path as join};
 use crate::ratio::{RatioConfig, validate_weights};
 use crate::regulator::RegulatorConfig;
-use crate::schedule::{LqrConfig, join};
+use crate::schedule::LqrConfig;
 use crate::tracking::TrackingConfig;
 
 /// Closed loop (the LQR-I controller) or the paper's open-loop baseline.

@@ -107,3 +107,8 @@ impl ConfigError {
         Self { field: field.into(), value: value.to_string(), allowed: allowed.into() }
     }
 }
+
+/// `prefix.name`, or `name` when there is no prefix: the dotted path of a configuration field.
+pub(crate) fn field_path(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() { name.to_owned() } else { format!("{prefix}.{name}") }
+}

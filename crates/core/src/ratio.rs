@@ -12,7 +12,7 @@ use realfft::num_complex::Complex;
 use realfft::{RealFftPlanner, RealToComplex};
 use serde::{Deserialize, Serialize};
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, field_path};
 
 /// Relative slack for "`f_j ≥ f_th`", so that a bin computed as 4.9999999 Hz from a measured
 /// sampling rate still counts as the 5 Hz bin: ROS stamps are whole nanoseconds, so a 60 Hz
@@ -80,7 +80,7 @@ impl RatioConfig {
 
     /// Checks every field; `prefix` is the table the fields sit in (e.g. `"ratio"`).
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
-        let field = |name: &str| format!("{prefix}{}{name}", if prefix.is_empty() { "" } else { "." });
+        let field = |name: &str| field_path(prefix, name);
         if !(self.fs_hz.is_finite() && self.fs_hz > 0.0) {
             return Err(ConfigError::new(field("fs_hz"), self.fs_hz, "a finite rate above 0 Hz"));
         }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, field_path};
 use crate::model::WheelSpeeds;
 
 /// Gains and limits of the speed regulator (paper defaults, SPEC §6).
@@ -30,7 +30,7 @@ impl Default for RegulatorConfig {
 impl RegulatorConfig {
     /// Checks every field; `prefix` is the table the fields sit in.
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
-        let field = |name: &str| format!("{prefix}{}{name}", if prefix.is_empty() { "" } else { "." });
+        let field = |name: &str| field_path(prefix, name);
         if !(self.v0_mps.is_finite() && self.v0_mps > 0.0) {
             return Err(ConfigError::new(field("v0_mps"), self.v0_mps, "a finite speed above 0 m/s"));
         }

@@ -5,7 +5,7 @@ use nalgebra::{Matrix2, Matrix2x3, Matrix3};
 use serde::{Deserialize, Serialize};
 
 use crate::discretize::c2d_zoh;
-use crate::error::{ConfigError, LqrError};
+use crate::error::{ConfigError, LqrError, field_path as join};
 use crate::lqr::{LqrWeights, finite_horizon_lqr};
 use crate::model::DiffDrive;
 
@@ -81,10 +81,6 @@ impl LqrConfig {
         }
         Ok(())
     }
-}
-
-pub(crate) fn join(prefix: &str, name: &str) -> String {
-    if prefix.is_empty() { name.to_owned() } else { format!("{prefix}.{name}") }
 }
 
 /// The gain in use and when it was computed. Recomputing allocates nothing.

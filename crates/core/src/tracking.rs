@@ -4,9 +4,8 @@
 use nalgebra::{Matrix2x3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, field_path as join};
 use crate::model::{Pose2, WheelSpeeds, wrap_angle};
-use crate::schedule::join;
 
 /// The path: waypoints in the odometry frame and when one counts as reached.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -7,7 +7,7 @@ use lqri_sim::RunResult;
 use serde::Serialize;
 
 use crate::metrics::{
-    APPROACH_M, START_UP_S, cruise_windows, dominant_frequency_hz, median, share, stop_count,
+    APPROACH_M, START_UP_S, cruise_windows, dominant_frequency_hz, mean_speed_mps, median, share, stop_count,
 };
 
 /// Length of the paper's path, m.
@@ -209,14 +209,10 @@ fn c5(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
         );
     }
     if let Some(concrete) = runs.get("concrete-closed-loop") {
-        let (mixed, alone) = (mean_speed(closed), mean_speed(concrete));
+        let (mixed, alone) = (mean_speed_mps(closed), mean_speed_mps(concrete));
         c.require(mixed < alone, format!("mean speed {mixed:.3} m/s, below concrete alone {alone:.3} m/s"));
     }
     Some(c.done("C5", "Concrete→mulch (K_i = 2): open loop never below r0; closed loop keeps r near r0 on both, slower than on concrete"))
-}
-
-fn mean_speed(run: &RunResult) -> f64 {
-    crate::metrics::metrics(run, 0.1).mean_speed_mps
 }
 
 fn c6(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {

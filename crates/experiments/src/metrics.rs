@@ -28,16 +28,21 @@ pub struct RunMetrics {
 
 /// The summary of `run` for set point `r0`.
 pub fn metrics(run: &RunResult, r0: f64) -> RunMetrics {
-    let end = run.reached_at_s.unwrap_or(f64::INFINITY);
-    let distance = run.rows.iter().take_while(|row| row.t_s <= end).last().map_or(0.0, |row| row.distance_m);
-    let time = run.reached_at_s.or(run.rows.last().map(|row| row.t_s)).unwrap_or(0.0);
     RunMetrics {
         reached: run.reached_at_s.is_some(),
         time_s: run.reached_at_s,
-        mean_speed_mps: if time > 0.0 { distance / time } else { 0.0 },
+        mean_speed_mps: mean_speed_mps(run),
         max_speed_mps: run.rows.iter().map(|row| row.speed_mps).fold(0.0, f64::max),
         exceed_fraction: exceed_fraction(run, r0),
     }
+}
+
+/// Distance over time until arrival (or the end of the run), m/s.
+pub fn mean_speed_mps(run: &RunResult) -> f64 {
+    let end = run.reached_at_s.unwrap_or(f64::INFINITY);
+    let distance = run.rows.iter().take_while(|row| row.t_s <= end).last().map_or(0.0, |row| row.distance_m);
+    let time = run.reached_at_s.or(run.rows.last().map(|row| row.t_s)).unwrap_or(0.0);
+    if time > 0.0 { distance / time } else { 0.0 }
 }
 
 /// Share of windows after the first 5 s and up to arrival whose `r` exceeds `1.2·r0`.
@@ -66,11 +71,7 @@ pub fn share<T>(items: &[T], pred: impl Fn(&T) -> bool) -> f64 {
 pub fn median(values: impl IntoIterator<Item = f64>) -> f64 {
     let mut v: Vec<f64> = values.into_iter().collect();
     v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
+    lqri_sim::curve::quantile(&v, 0.5)
 }
 
 /// The frequency, Hz, of the largest spectral peak of `x` sampled at `fs_hz`, mean removed,

@@ -90,9 +90,14 @@ pub struct OracleComparison {
 }
 
 impl OracleComparison {
+    /// Closed-loop time relative to the oracle's: `closed / oracle − 1`.
+    pub fn time_difference(&self) -> f64 {
+        self.closed_time_s / self.oracle_time_s - 1.0
+    }
+
     /// Closed-loop time within ±10 % of the oracle's.
     pub fn time_ok(&self) -> bool {
-        ((self.closed_time_s / self.oracle_time_s) - 1.0).abs() <= ORACLE_TIME_TOLERANCE
+        self.time_difference().abs() <= ORACLE_TIME_TOLERANCE
     }
 
     /// Closed loop's exceedance share at most the oracle's plus 10 points.
@@ -155,7 +160,7 @@ pub fn claims_table(outcome: &Outcome) -> String {
             o.oracle_speed_mps,
             o.oracle_time_s,
             o.closed_time_s,
-            100.0 * (o.closed_time_s / o.oracle_time_s - 1.0),
+            100.0 * o.time_difference(),
             if o.time_ok() { "within 10 %" } else { "OUTSIDE 10 %" },
             100.0 * o.oracle_exceed,
             100.0 * o.closed_exceed,
@@ -208,7 +213,7 @@ pub fn report_markdown(outcome: &Outcome) -> String {
                 o.oracle_speed_mps,
                 o.oracle_time_s,
                 o.closed_time_s,
-                100.0 * (o.closed_time_s / o.oracle_time_s - 1.0),
+                100.0 * o.time_difference(),
                 if o.time_ok() { "✓" } else { "✗" },
                 100.0 * o.oracle_exceed,
                 100.0 * o.closed_exceed,
@@ -393,7 +398,7 @@ impl Robustness {
                 oracle_means.len() - 1
             });
             let n = outcomes.len() as f64;
-            oracle_means[i].time_difference += (c.closed_time_s / c.oracle_time_s - 1.0) / n;
+            oracle_means[i].time_difference += c.time_difference() / n;
             oracle_means[i].exceed_difference += (c.closed_exceed - c.oracle_exceed) / n;
         }
         Self {

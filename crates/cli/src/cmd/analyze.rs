@@ -159,12 +159,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         ))
         .usage();
     }
-    let columns = read_log(args, &signals)?;
+    let (columns, mcap_bytes) = read_log(args, &signals)?;
     let analysis = analyze(&columns, &weights, &ratio, args.fs).map_err(|e| {
         let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
         Failure { code, error: rename_fields(e).into() }
     })?;
-    let speeds = speed_track(args)?.map(|track| {
+    let speeds = speed_track(args, mcap_bytes.as_deref())?.map(|track| {
         let window_s = analysis.window_samples as f64 / analysis.fs_hz;
         analysis
             .windows
@@ -213,7 +213,8 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
 }
 
 /// The second source of speed, if one was given.
-fn speed_track(args: &AnalyzeArgs) -> Result<Option<lqri_logs::SpeedTrack>, Failure> {
+/// `mcap` is the log's own bytes when it is an MCAP file (read once, for both uses).
+fn speed_track(args: &AnalyzeArgs, mcap: Option<&[u8]>) -> Result<Option<lqri_logs::SpeedTrack>, Failure> {
     let read = |path: &std::path::Path| {
         std::fs::read(path)
             .map_err(|error| lqri_logs::LogError::Io { file: path.display().to_string(), error })
@@ -226,15 +227,19 @@ fn speed_track(args: &AnalyzeArgs) -> Result<Option<lqri_logs::SpeedTrack>, Fail
             lqri_logs::read_wheels_csv(&bytes, &path.display().to_string()).data().map(Some)
         }
         (None, Some(topic)) => {
-            let bytes = read(&args.file)?;
-            lqri_logs::read_mcap_odometry(&bytes, &args.file.display().to_string(), topic).data().map(Some)
+            let bytes = mcap.ok_or_else(|| crate::failure::usage_error("--odom needs an MCAP log"))?;
+            lqri_logs::read_mcap_odometry(bytes, &args.file.display().to_string(), topic).data().map(Some)
         }
         (None, None) => Ok(None),
     }
 }
 
 /// The log's time and signal columns, from CSV or MCAP (told apart by the file's first bytes).
-fn read_log(args: &AnalyzeArgs, signals: &[&str]) -> Result<lqri_logs::CsvColumns, Failure> {
+/// Also returns the file's bytes when it is MCAP, for the odometry.
+fn read_log(
+    args: &AnalyzeArgs,
+    signals: &[&str],
+) -> Result<(lqri_logs::CsvColumns, Option<Vec<u8>>), Failure> {
     use std::io::Read;
     let name = args.file.display().to_string();
     let mut head = [0u8; 8];
@@ -243,7 +248,7 @@ fn read_log(args: &AnalyzeArgs, signals: &[&str]) -> Result<lqri_logs::CsvColumn
         .map_err(|error| lqri_logs::LogError::Io { file: name.clone(), error })
         .data()?;
     if !lqri_logs::is_mcap(&head[..n]) {
-        return read_csv_file(&args.file, &args.time_column, signals).data();
+        return read_csv_file(&args.file, &args.time_column, signals).data().map(|c| (c, None));
     }
     let bytes = std::fs::read(&args.file)
         .map_err(|error| lqri_logs::LogError::Io { file: name.clone(), error })
@@ -252,10 +257,12 @@ fn read_log(args: &AnalyzeArgs, signals: &[&str]) -> Result<lqri_logs::CsvColumn
         TimeArg::Header => lqri_logs::TimeSource::Header,
         TimeArg::Log => lqri_logs::TimeSource::Log,
     };
-    lqri_logs::read_mcap_imu(&bytes, &name, args.topic.as_deref(), time, signals).map_err(|e| {
-        let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
-        Failure { code, error: e.into() }
-    })
+    let columns =
+        lqri_logs::read_mcap_imu(&bytes, &name, args.topic.as_deref(), time, signals).map_err(|e| {
+            let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
+            Failure { code, error: e.into() }
+        })?;
+    Ok((columns, Some(bytes)))
 }
 
 /// Names the flag a user typed rather than the meter's internal field.
