@@ -5,6 +5,7 @@
 //!   contact-patch low-pass;
 //! - [`vehicle`]: differential drive with lagging wheels, a rigid body on its tyres (heave and
 //!   pitch, no suspension), presets `jackal` and `husky`;
+//! - [`tread`]: the lugged tyres' own periodic excitation;
 //! - [`run`]: physics, IMU and controller on their own clocks;
 //! - [`scenario`]: the TOML scenario a run is a pure function of;
 //! - [`curve`]: median `r` against constant speed, and the oracle speed.
@@ -16,6 +17,7 @@ pub mod presets;
 pub mod run;
 pub mod scenario;
 pub mod terrain;
+pub mod tread;
 pub mod vehicle;
 
 pub use error::SimError;

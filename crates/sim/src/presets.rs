@@ -22,7 +22,7 @@ pub const SURFACE_PRESETS: [&str; 11] =
 
 /// The surface preset `name`.
 pub fn surface(name: &str) -> Result<Surface, SimError> {
-    let s = |roughness, features| Surface { name: name.to_owned(), roughness, features };
+    let s = |roughness, features| Surface { name: name.to_owned(), roughness, features, lug_relief_m: 0.0 };
     Ok(match name {
         // Tiled concrete: fine roughness and a shallow joint every 0.6 m.
         "concrete" => s(

@@ -11,6 +11,7 @@ use rand_distr::{Distribution, Normal};
 use crate::error::SimError;
 use crate::scenario::Resolved;
 use crate::terrain::RoadProfile;
+use crate::tread::LugTables;
 use crate::vehicle::{BodyInput, BodyModel, BodyState, Contact, VehicleParams, WheelDrive};
 
 pub use crate::vehicle::G_MPS2;
@@ -112,6 +113,9 @@ struct World {
     /// `(cos θ, sin θ)`, advanced by rotation rather than recomputed each step.
     heading: (f64, f64),
     distance_m: f64,
+    /// Distance each side's wheels have rolled (left, right), m: the phase of their lugs.
+    rolled_m: [f64; 2],
+    lugs: Option<LugTables>,
     wheels: WheelSpeeds,
     accel: [f64; 3],
     prev_accel: [f64; 3],
@@ -119,7 +123,12 @@ struct World {
 }
 
 impl World {
-    fn new(vehicle: &VehicleParams, profile: RoadProfile, physics_hz: f64) -> Result<Self, SimError> {
+    fn new(
+        vehicle: &VehicleParams,
+        profile: RoadProfile,
+        physics_hz: f64,
+        seed: u64,
+    ) -> Result<Self, SimError> {
         let dt_s = 1.0 / physics_hz;
         let body = BodyModel::new(vehicle, dt_s)?;
         let mut world = Self {
@@ -135,6 +144,8 @@ impl World {
             pose: Pose2::default(),
             heading: (1.0, 0.0),
             distance_m: 0.0,
+            rolled_m: [0.0; 2],
+            lugs: LugTables::new(&vehicle.tread, seed),
             wheels: WheelSpeeds::ZERO,
             accel: [0.0, 0.0, G_MPS2],
             prev_accel: [0.0, 0.0, G_MPS2],
@@ -155,8 +166,29 @@ impl World {
             let (z, slope) = self.profile.axle_height_and_slope(s);
             (z, slope * v_mps)
         };
-        let (uf, duf) = axle(self.distance_m + self.half_base_m);
-        let (ur, dur) = axle(self.distance_m - self.half_base_m);
+        let (s_f, s_r) = (self.distance_m + self.half_base_m, self.distance_m - self.half_base_m);
+        let (mut uf, mut duf) = axle(s_f);
+        let (mut ur, mut dur) = axle(s_r);
+        if let Some(lugs) = &self.lugs {
+            let speeds = [self.wheels.left_mps, self.wheels.right_mps];
+            // Each axle follows the mean of its two hubs.
+            let hubs = |first: usize| {
+                (0..2).fold((0.0, 0.0), |(z, dz), side| {
+                    let (h, slope) = lugs.at(first + side, self.rolled_m[side]);
+                    (z + 0.5 * h, dz + 0.5 * slope * speeds[side])
+                })
+            };
+            for ((u, du), (s, first)) in
+                [(&mut uf, &mut duf), (&mut ur, &mut dur)].into_iter().zip([(s_f, 0), (s_r, 2)])
+            {
+                let relief = self.profile.lug_relief_m(s);
+                if relief > 0.0 {
+                    let (h, dh) = hubs(first);
+                    *u += relief * h;
+                    *du += relief * dh;
+                }
+            }
+        }
         BodyInput::new(uf, duf, ur, dur, a_x)
     }
 
@@ -176,6 +208,8 @@ impl World {
         self.pose.theta_rad += turn;
         self.heading = rotate(self.heading, turn);
         self.distance_m += v * self.dt_s;
+        self.rolled_m[0] += self.wheels.left_mps * self.dt_s;
+        self.rolled_m[1] += self.wheels.right_mps * self.dt_s;
         let mut w_old = self.w;
         w_old[4] = a_x;
         self.w = self.road_input(v, a_x);
@@ -323,7 +357,7 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
     let profile = profile_for(resolved, length)?;
     let surfaces = profile.surface_names().to_vec();
     let surface_starts_m = profile.surface_starts_m().to_vec();
-    let mut world = World::new(&resolved.vehicle, profile, sc.physics_hz)?;
+    let mut world = World::new(&resolved.vehicle, profile, sc.physics_hz, sc.seed)?;
     let mut imu = Imu::new(&resolved.vehicle, sc.seed);
     let ctrl_hz = 1.0 / sc.controller.lqr.dt_s;
     let (mode, ki) = (sc.controller.mode, sc.controller.regulator.ki);

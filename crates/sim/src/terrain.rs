@@ -184,12 +184,20 @@ pub struct Surface {
     /// Discrete features.
     #[serde(default)]
     pub features: Vec<Feature>,
+    /// Amplitude of the hub's motion at the lug frequency on this surface, m, for a vehicle
+    /// with a lugged tread ([`crate::tread`]): high on hard ground, 0 where the ground fills
+    /// the tread. Vehicles without a tread ignore it.
+    #[serde(default)]
+    pub lug_relief_m: f64,
 }
 
 impl Surface {
     /// Checks every field; `field` names the surface in messages.
     pub fn validate(&self, field: &str) -> Result<(), SimError> {
         self.roughness.validate(&format!("{field}.roughness"))?;
+        if !(self.lug_relief_m.is_finite() && (0.0..=0.05).contains(&self.lug_relief_m)) {
+            return Err(SimError::range(format!("{field}.lug_relief_m"), self.lug_relief_m, "[0, 0.05] m"));
+        }
         for (i, f) in self.features.iter().enumerate() {
             f.validate(&format!("{field}.features[{i}]"))?;
         }
@@ -223,6 +231,8 @@ pub struct RoadProfile {
     z_m: [Vec<f64>; 2],
     /// Mean of the two tracks: what a rigid axle follows.
     z_axle_m: Vec<f64>,
+    /// Lug relief of the surface under each grid point, m (`None` if zero everywhere).
+    lug_relief_m: Option<Vec<f64>>,
     segment_starts_m: Vec<f64>,
     segment_names: Vec<String>,
 }
@@ -252,6 +262,7 @@ impl RoadProfile {
         let points = ((length_m + 2.0 * MARGIN_M) / dx_m).ceil() as usize;
         let m = smooth_size(points.max(64));
         let mut z = [vec![0.0; m], vec![0.0; m]];
+        let mut relief = segments.iter().any(|(_, s)| s.lug_relief_m > 0.0).then(|| vec![0.0; m]);
         let ifft = PLANNER.with(|p| p.borrow_mut().plan_fft_inverse(m));
         let s_of = |i: usize| i as f64 * dx_m - MARGIN_M;
         for (k, (start, surface)) in segments.iter().enumerate() {
@@ -295,15 +306,26 @@ impl RoadProfile {
             }
             if segments.len() == 1 {
                 z = layers;
+                if let Some(relief) = &mut relief {
+                    relief.fill(surface.lug_relief_m);
+                }
                 break;
             }
             // Blend this segment in over [start − T/2, end + T/2] with linear ramps.
+            let weight = |i: usize| {
+                let s = s_of(i);
+                let rise = if k == 0 { 1.0 } else { ramp((s - start) / TRANSITION_M + 0.5) };
+                let fall = if end.is_finite() { 1.0 - ramp((s - end) / TRANSITION_M + 0.5) } else { 1.0 };
+                rise * fall
+            };
             for (total, layer) in z.iter_mut().zip(&layers) {
                 for (i, (zt, zl)) in total.iter_mut().zip(layer).enumerate() {
-                    let s = s_of(i);
-                    let rise = if k == 0 { 1.0 } else { ramp((s - start) / TRANSITION_M + 0.5) };
-                    let fall = if end.is_finite() { 1.0 - ramp((s - end) / TRANSITION_M + 0.5) } else { 1.0 };
-                    *zt += rise * fall * zl;
+                    *zt += weight(i) * zl;
+                }
+            }
+            if let Some(relief) = &mut relief {
+                for (i, r) in relief.iter_mut().enumerate() {
+                    *r += weight(i) * surface.lug_relief_m;
                 }
             }
         }
@@ -316,6 +338,7 @@ impl RoadProfile {
             dx_m,
             z_axle_m,
             z_m: z,
+            lug_relief_m: relief,
             segment_starts_m: segments.iter().map(|(s, _)| *s).collect(),
             segment_names: segments.iter().map(|(_, surf)| surf.name.clone()).collect(),
         })
@@ -340,6 +363,11 @@ impl RoadProfile {
     /// Height and slope of an axle (the mean of both tracks) at distance `s_m`.
     pub fn axle_height_and_slope(&self, s_m: f64) -> (f64, f64) {
         interpolate(&self.z_axle_m, self.dx_m, s_m)
+    }
+
+    /// Lug relief of the surface at distance `s_m`, m.
+    pub fn lug_relief_m(&self, s_m: f64) -> f64 {
+        self.lug_relief_m.as_ref().map_or(0.0, |r| interpolate(r, self.dx_m, s_m).0)
     }
 
     /// Index of the surface at distance `s_m`.

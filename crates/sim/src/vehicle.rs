@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 use lqri_core::discretize::c2d_zoh;
 
 use crate::error::SimError;
+use crate::tread::Tread;
 
 /// Physical parameters of a vehicle. Presets: [`VehicleParams::jackal`], [`VehicleParams::husky`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -59,6 +60,9 @@ pub struct VehicleParams {
     pub imu_offset_x_m: f64,
     /// The IMU.
     pub imu: ImuParams,
+    /// The tyres' tread (none unless given).
+    #[serde(default)]
+    pub tread: Tread,
 }
 
 /// A body-mounted accelerometer.
@@ -107,18 +111,37 @@ impl VehicleParams {
             max_speed_mps: 2.0,
             imu_offset_x_m: 0.1,
             imu: ImuParams { rate_hz: 60.0, noise_std_mps2: 0.05, bias_std_mps2: 0.02, anti_alias: false },
+            tread: Tread::default(),
         }
     }
 
-    /// Clearpath Husky A200: track 0.555 m, wheel radius 0.165 m, wheelbase 0.512 m, about
-    /// 50 kg, top speed 1.0 m/s (Clearpath's data sheet); IMU at 100 Hz as in BorealTC. The
-    /// 13-inch pneumatic tyres are softer than the Jackal's: a 9 Hz heave mode with 15 %
-    /// damping and an 8 cm contact patch, first estimates still to be calibrated against the
-    /// BorealTC logs. A Husky scenario must set `controller.ratio.fs_hz = 100` and a
-    /// `V_lim` of at most 1 m/s.
+    /// Clearpath Husky A200, calibrated on the BorealTC logs (`lqri terrain fit` prints the
+    /// measurements; `scripts/borealtc_fit.sh` reruns them). Where each value comes from:
+    /// - track 0.555 m, wheelbase 0.512 m, 330 mm tyres (radius 0.165 m), 50 kg, body
+    ///   0.99 × 0.67 × 0.39 m, top speed 1.0 m/s: Clearpath's data sheet; pitch inertia of a
+    ///   uniform 0.99 × 0.39 m box;
+    /// - IMU at 100 Hz, no anti-aliasing (a line at 54 Hz appears folded to 46 Hz on asphalt
+    ///   and ice at 0.79 m/s), noise 0.06 m/s² (the standard deviation of `az` in the
+    ///   stationary seconds of ASPHALT/01, FLOORING/03 and SNOW/06: 0.055–0.066), bias
+    ///   0.02 m/s² (their means, 9.776–9.812 m/s², spread about g);
+    /// - tread: on asphalt, flooring, ice and snow the spectrum is a series of lines at
+    ///   multiples of 17.2 ± 0.1 cycles per metre rolled (4.0 Hz at 0.23 m/s, 6.75 at 0.39,
+    ///   9.5 at 0.55, 13.5 at 0.79): a lug pitch of 58 mm, about 18 lugs per turn;
+    /// - tyres: a 13 Hz heave mode. On ICE/03 and ICE/12 the same frequencies are harmonics 2
+    ///   and 4 at 0.39 m/s and 1 and 2 at 0.79 m/s; comparing their powers, the response at
+    ///   13.5 Hz is 2.6 times that at 6.75 Hz and 4 times that at 27 Hz. That is 83 kN/m per
+    ///   tyre, a 1.5 mm static deflection, hence a contact patch of 2√(2Rδ) ≈ 4.5 cm;
+    /// - damping 40 % and harmonic decay 0.75: chosen on a grid (ζ 0.3–0.5, decay 0.25–1.0)
+    ///   so that one lug relief per surface gives the measured rise of r with speed on asphalt
+    ///   (0.19, 0.47, 0.79 m/s) and ice (0.39, 0.79 m/s) to within a factor of 1.25;
+    /// - wheels: a 2 m/s² acceleration limit (the fastest change in the wheel files is
+    ///   1.84 m/s², averaged over their 0.154 s steps) and a 0.2 s lag (an estimate: the wheel
+    ///   files are too coarse to show it).
+    ///
+    /// A Husky scenario must set `controller.ratio.fs_hz = 100` and a `V_lim` of at most 1 m/s.
     pub fn husky() -> Self {
         let mass = 50.0;
-        let (k, c) = axle_for_mode(mass, 9.0, 0.15);
+        let (k, c) = axle_for_mode(mass, 13.0, 0.4);
         Self {
             name: "husky".into(),
             track_width_m: 0.555,
@@ -129,12 +152,13 @@ impl VehicleParams {
             cg_height_m: 0.15,
             axle_stiffness_n_per_m: k,
             axle_damping_ns_per_m: c,
-            contact_patch_m: 0.08,
+            contact_patch_m: 0.045,
             wheel_time_constant_s: 0.2,
             wheel_accel_limit_mps2: 2.0,
             max_speed_mps: 1.0,
             imu_offset_x_m: 0.0,
-            imu: ImuParams { rate_hz: 100.0, noise_std_mps2: 0.02, bias_std_mps2: 0.02, anti_alias: false },
+            imu: ImuParams { rate_hz: 100.0, noise_std_mps2: 0.06, bias_std_mps2: 0.02, anti_alias: false },
+            tread: Tread { lug_pitch_m: 0.058, harmonic_decay: 0.75 },
         }
     }
 
@@ -183,6 +207,8 @@ impl VehicleParams {
         check("imu.rate_hz", self.imu.rate_hz, 1.0, 10_000.0, false)?;
         check("imu.noise_std_mps2", self.imu.noise_std_mps2, 0.0, 10.0, false)?;
         check("imu.bias_std_mps2", self.imu.bias_std_mps2, 0.0, 10.0, false)?;
+        check("tread.lug_pitch_m", self.tread.lug_pitch_m, 0.0, 1.0, false)?;
+        check("tread.harmonic_decay", self.tread.harmonic_decay, 0.0, 4.0, false)?;
         Ok(())
     }
 }

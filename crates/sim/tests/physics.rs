@@ -40,7 +40,12 @@ fn welch(z: &[f64], dx: f64, segment: usize) -> Vec<(f64, f64)> {
 #[test]
 fn terrain_spectrum_matches_iso_8608_level_and_slope() {
     for class in [IsoClass::B, IsoClass::D] {
-        let surface = Surface { name: "iso".into(), roughness: Roughness::iso(class), features: vec![] };
+        let surface = Surface {
+            name: "iso".into(),
+            roughness: Roughness::iso(class),
+            features: vec![],
+            lug_relief_m: 0.0,
+        };
         let profile = RoadProfile::generate(&[(0.0, surface)], 400.0, 0.005, 0.0, 7).unwrap();
         let psd = welch(profile.samples(Side::Left), profile.dx_m(), 4096);
         // Band 0.5–20 cycles/m: well inside the grid's resolution and Nyquist (100 cycles/m).

@@ -1,0 +1,125 @@
+//! The tyres' own periodic excitation. A lugged tyre rolls from lug to lug, so its hub rises
+//! and falls once per lug whatever the ground: a line spectrum at `k·v/pitch` (k = 1, 2, …).
+//! On a Husky this is what shakes the body on hard ground: BorealTC's asphalt, flooring, ice
+//! and snow runs show lines at k × 17.2 cycles per metre of wheel travel at every speed (see
+//! [`crate::vehicle::VehicleParams::husky`]).
+//!
+//! How far the hub moves depends on the ground too (soft ground fills the tread), so the
+//! vehicle gives the lug pitch and the harmonics' shape, and a surface gives the amplitude
+//! ([`crate::terrain::Surface::lug_relief_m`]).
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// The tread of a vehicle's tyres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tread {
+    /// Distance rolled from one lug to the next, m (0: a smooth tyre, no excitation).
+    pub lug_pitch_m: f64,
+    /// Harmonic `k` of the hub's motion has `k^−decay` times the fundamental's amplitude.
+    pub harmonic_decay: f64,
+}
+
+impl Default for Tread {
+    fn default() -> Self {
+        Self { lug_pitch_m: 0.0, harmonic_decay: 1.5 }
+    }
+}
+
+/// Harmonics summed: a lug's pulse is no sharper than 1/24 of the pitch (2.4 mm on a Husky).
+/// Above them the body's response has fallen by two orders of magnitude.
+const HARMONICS: usize = 24;
+/// Table points per lug pitch (85 per cycle of the highest harmonic).
+const POINTS: usize = 2048;
+
+/// One lug period of each wheel's hub motion per unit of fundamental amplitude, tabulated,
+/// with a random mounting phase per wheel. Order: front left, front right, rear left, rear
+/// right.
+#[derive(Debug, Clone)]
+pub(crate) struct LugTables {
+    pitch_m: f64,
+    tables: [Vec<f64>; 4],
+}
+
+impl LugTables {
+    /// `None` for a smooth tyre.
+    pub(crate) fn new(tread: &Tread, seed: u64) -> Option<Self> {
+        if tread.lug_pitch_m <= 0.0 {
+            return None;
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(u64::MAX - 2);
+        let tables = std::array::from_fn(|_| {
+            let phase: f64 = rng.random();
+            // All harmonics in phase at each lug: a pulse per lug, the hub pushed up as the
+            // lug takes the load.
+            (0..=POINTS)
+                .map(|i| {
+                    let u = i as f64 / POINTS as f64 + phase;
+                    (1..=HARMONICS)
+                        .map(|k| {
+                            let k = k as f64;
+                            k.powf(-tread.harmonic_decay) * (std::f64::consts::TAU * k * u).cos()
+                        })
+                        .sum()
+                })
+                .collect()
+        });
+        Some(Self { pitch_m: tread.lug_pitch_m, tables })
+    }
+
+    /// Hub height per unit amplitude, and its derivative per metre rolled, of `wheel` after
+    /// rolling `rolled_m`.
+    pub(crate) fn at(&self, wheel: usize, rolled_m: f64) -> (f64, f64) {
+        let x = (rolled_m / self.pitch_m).rem_euclid(1.0) * POINTS as f64;
+        let i = (x as usize).min(POINTS - 1);
+        let table = &self.tables[wheel];
+        let (a, b) = (table[i], table[i + 1]);
+        (a + (b - a) * (x - i as f64), (b - a) * POINTS as f64 / self.pitch_m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smooth_tyre_has_no_table() {
+        assert!(LugTables::new(&Tread::default(), 1).is_none());
+    }
+
+    #[test]
+    fn the_table_is_periodic_in_the_pitch_and_its_slope_is_consistent() {
+        let tread = Tread { lug_pitch_m: 0.058, harmonic_decay: 1.5 };
+        let lugs = LugTables::new(&tread, 7).unwrap();
+        for wheel in 0..4 {
+            for s in [0.0, 0.0137, 0.3, 2.71] {
+                let (z0, _) = lugs.at(wheel, s);
+                let (z1, _) = lugs.at(wheel, s + 3.0 * tread.lug_pitch_m);
+                assert!((z0 - z1).abs() < 1e-9, "wheel {wheel} at {s}: {z0} vs {z1}");
+                let h = 1e-6;
+                let (zp, slope) = lugs.at(wheel, s + h);
+                assert!(((zp - z0) / h - slope).abs() < 1e-6 * slope.abs().max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn the_fundamental_has_unit_amplitude() {
+        let tread = Tread { lug_pitch_m: 0.05, harmonic_decay: 1.5 };
+        let lugs = LugTables::new(&tread, 3).unwrap();
+        // Project one period onto the fundamental: amplitude 1, whatever the phase.
+        let n = 4096;
+        let (mut c, mut s) = (0.0, 0.0);
+        for i in 0..n {
+            let u = i as f64 / n as f64;
+            let (z, _) = lugs.at(0, u * tread.lug_pitch_m);
+            c += z * (std::f64::consts::TAU * u).cos();
+            s += z * (std::f64::consts::TAU * u).sin();
+        }
+        let amplitude = 2.0 * c.hypot(s) / n as f64;
+        assert!((amplitude - 1.0).abs() < 1e-3, "{amplitude}");
+    }
+}
