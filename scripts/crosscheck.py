@@ -108,7 +108,8 @@ def compare_analysis(lqri, path, label, oracle_kwargs, flags):
     ok = (abs(got["fs_hz"] - want["fs_hz"]) <= 1e-9 * want["fs_hz"]
           and got["window_samples"] == want["window_samples"]
           and len(got["windows"]) == len(want["windows"])
-          and got["rejected_samples"] == want["rejected_samples"])
+          and got["rejected_samples"] == want["rejected_samples"]
+          and all(got["timing"][k] == v for k, v in want["timing"].items()))
     worst = 0.0
     if ok:
         for g, w in zip(got["windows"], want["windows"]):
@@ -149,6 +150,27 @@ def synthetic_logs(rng, folder):
         with open(p, "w") as f:
             f.write("time,ax,ay,az\n")
             for row in zip(t, ax, ay, az):
+                f.write(",".join(repr(float(v)) for v in row) + "\n")
+        paths.append(p)
+    # Irregular stamps: jitter of ±20 % of a period; then rows out of order, duplicated rows,
+    # a 0.4 s gap and non-finite stamps.
+    for k in range(2):
+        fs, n = 100.0, 2500
+        t = (np.arange(n) + rng.uniform(-0.2, 0.2, n)) / fs
+        az = 9.81 + rng.normal(0, 0.3, n) + 2.0 * np.sin(2 * np.pi * 12.0 * t)
+        if k == 1:
+            t = np.round(np.arange(n) / fs, 6)
+            keep = ~((t >= 7.3) & (t < 7.7))
+            t, az = t[keep], az[keep]
+            for i in rng.integers(0, len(t) - 1, 40):
+                t[[i, i + 1]] = t[[i + 1, i]]
+            dup = rng.integers(0, len(t), 30)
+            t, az = np.insert(t, dup, t[dup]), np.insert(az, dup, az[dup] + 1.0)
+            t[rng.integers(0, len(t), 3)] = np.nan
+        p = os.path.join(folder, f"irregular_{k}.csv")
+        with open(p, "w") as f:
+            f.write("time,ax,ay,az\n")
+            for row in zip(t, az, az, az):
                 f.write(",".join(repr(float(v)) for v in row) + "\n")
         paths.append(p)
     return paths

@@ -8,8 +8,11 @@ spectrum, and the threshold is applied on numpy.fft.rfftfreq's bins.
         [--window-s 1.0] [--f-threshold-hz 5] [--remove-mean] [--hann]
 
 prints the same JSON object as `lqri analyze --json` (fs_hz, window_samples, windows,
-rejected_samples). Windows holding a non-finite sample are left out; every non-finite
-sample is counted.
+rejected_samples, timing). Windows are defined by time as the README states: stamps sorted,
+repeated stamps dropped, windows on the grid t0 + j/fs, resampled by linear interpolation
+when the stamps are off it by more than 1 % of a period, skipped when a grid point falls in
+a gap of more than 1.5 periods. Windows holding a non-finite sample are left out; every
+non-finite sample is counted.
 """
 import argparse
 import json
@@ -19,6 +22,7 @@ import numpy as np
 
 
 def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_mean=False, hann=False):
+    t = np.asarray(t, dtype=float)
     if fs is None:
         dt = np.diff(t)
         dt = dt[np.isfinite(dt) & (dt > 0)]
@@ -27,15 +31,42 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
     freqs = np.fft.rfftfreq(n, d=1.0 / fs)
     high = freqs >= f_th * (1 - 1e-6)
     taper = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n) if hann else np.ones(n)
-    windows = []
-    everything = np.array(signals)
-    # Every sample with a non-finite value or stamp is rejected, in a window or in the tail.
-    rejected = int((~np.isfinite(everything).all(axis=0) | ~np.isfinite(t)).sum())
-    for k in range(len(t) // n):
-        sl = slice(k * n, (k + 1) * n)
-        seg = np.array([s[sl] for s in signals])
-        bad = ~np.isfinite(seg).all(axis=0) | ~np.isfinite(t[sl])
-        if bad.any():
+    # Stamps: drop non-finite ones, sort (stably), keep the first of equal stamps.
+    idx = np.nonzero(np.isfinite(t))[0]
+    bad_stamps = len(t) - len(idx)
+    out_of_order = int((np.diff(t[idx]) < 0).sum())
+    idx = idx[np.argsort(t[idx], kind="stable")]
+    keep = np.r_[True, np.diff(t[idx]) != 0]
+    duplicates = int((~keep).sum())
+    idx = idx[keep]
+    ts = t[idx]
+    x_all = np.array([np.asarray(s, dtype=float)[idx] for s in signals])
+    rejected = bad_stamps + int((~np.isfinite(x_all)).any(axis=0).sum())
+    period, tol = 1.0 / fs, 0.01 / fs
+    windows, resampled, skipped = [], 0, 0
+    k = 0
+    while len(ts):
+        grid = ts[0] + (k * n + np.arange(n)) * period
+        k += 1
+        if grid[-1] > ts[-1] + tol:
+            break
+        first = int(np.searchsorted(ts, grid[0] - tol, side="left"))
+        if first + n <= len(ts) and np.all(np.abs(ts[first:first + n] - grid) <= tol):
+            seg, start = x_all[:, first:first + n], ts[first]
+        else:
+            # Resample by linear interpolation; a grid point inside a gap skips the window.
+            j = np.searchsorted(ts, grid + tol, side="right") - 1
+            jc = np.clip(j, 0, len(ts) - 1)
+            jn = np.clip(j + 1, 0, len(ts) - 1)
+            on = (j >= 0) & (np.abs(ts[jc] - grid) <= tol)
+            inside = (j >= 0) & (j + 1 < len(ts)) & (ts[jn] - ts[jc] <= 1.5 * period)
+            if not (on | inside).all():
+                skipped += 1
+                continue
+            resampled += 1
+            seg = np.array([np.where(on, x[jc], np.interp(grid, ts, x)) for x in x_all])
+            start = grid[0]
+        if not np.isfinite(seg).all():
             continue
         alpha = np.zeros(n // 2 + 1)
         for x, beta in zip(seg, weights):
@@ -44,8 +75,17 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
             alpha += beta * np.abs(np.fft.rfft(x * taper)) ** 2
         total = alpha.sum()
         r = alpha[high].sum() / total if total > 0 else 0.0
-        windows.append({"t_start_s": float(t[k * n]), "r": float(r)})
-    return {"fs_hz": float(fs), "window_samples": n, "windows": windows, "rejected_samples": rejected}
+        windows.append({"t_start_s": float(start), "r": float(r)})
+    steps = np.diff(ts)
+    timing = {
+        "out_of_order": out_of_order,
+        "duplicates": duplicates,
+        "gaps": int((steps > 1.5 * period).sum()),
+        "resampled_windows": resampled,
+        "skipped_windows": skipped,
+    }
+    return {"fs_hz": float(fs), "window_samples": n, "windows": windows, "rejected_samples": rejected,
+            "timing": timing}
 
 
 def main():

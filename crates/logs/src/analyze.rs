@@ -1,4 +1,18 @@
 //! The high-frequency content ratio per window over a whole log, with the core's meter.
+//!
+//! Real logs are irregular; this is how each irregularity is handled:
+//! - **out of order**: samples are put in time order (a stable sort); each sample stamped
+//!   before its predecessor in the file is counted;
+//! - **duplicates**: of several samples with the same stamp the first is kept, the others are
+//!   dropped and counted;
+//! - **non-finite**: a sample with a non-finite stamp is dropped; one with a non-finite value
+//!   spoils its window (the meter's rule). Both are counted as rejected;
+//! - **windows are defined by time**: window `k` starts at `t₀ + k·Δt_win` and is sampled on
+//!   the grid `t₀ + k·Δt_win + j/f_s`, `j = 0 … N−1`. Where the stamps sit on that grid
+//!   (within 1 % of a period) the samples are used as they are; otherwise (jitter) the window
+//!   is resampled onto it by linear interpolation between the neighbouring samples;
+//! - **gaps**: a step longer than 1.5 sample periods is a gap: counted, the longest reported,
+//!   and a window that needs a value inside a gap is skipped and counted, never filled in.
 
 use lqri_core::ratio::{RatioConfig, RatioMeter, WindowEnd};
 
@@ -8,10 +22,27 @@ use crate::error::LogError;
 /// A window's result.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowRatio {
-    /// Time stamp of the window's first sample, s.
+    /// Stamp of the window's first sample (of its first grid point if it was resampled), s.
     pub t_start_s: f64,
     /// The ratio `r`.
     pub r: f64,
+}
+
+/// What was irregular in a log's time stamps, and what it cost.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TimingReport {
+    /// Samples stamped before their predecessor in the file (put back in order).
+    pub out_of_order: u64,
+    /// Samples dropped because an earlier one has the same stamp.
+    pub duplicates: u64,
+    /// Steps longer than 1.5 sample periods.
+    pub gaps: u64,
+    /// The longest step, s (0 with fewer than two samples).
+    pub longest_step_s: f64,
+    /// Windows resampled onto the grid because their stamps were off it.
+    pub resampled_windows: u64,
+    /// Windows skipped because they needed a value inside a gap.
+    pub skipped_windows: u64,
 }
 
 /// The ratio of every complete window of a log.
@@ -27,8 +58,10 @@ pub struct Analysis {
     pub windows: Vec<WindowRatio>,
     /// Samples rejected as non-finite (a non-finite time or signal value).
     pub rejected_samples: u64,
-    /// Windows dropped because they held a rejected sample.
+    /// Windows dropped because they held a non-finite value.
     pub discarded_windows: u64,
+    /// Irregular stamps.
+    pub timing: TimingReport,
 }
 
 impl Analysis {
@@ -63,10 +96,14 @@ pub fn median_rate_hz(columns: &CsvColumns) -> Result<f64, LogError> {
     Ok(1.0 / median)
 }
 
-/// Ratio per window. `config.fs_hz` is replaced by the log's median rate unless `fs_hz` is
-/// given. Windows hold `N = round(f_s·Δt_win)` consecutive samples from the first one; a
-/// trailing partial window is dropped; a sample with a non-finite time or value is rejected,
-/// and its window with it.
+/// A step longer than this many sample periods is a gap.
+pub const GAP_PERIODS: f64 = 1.5;
+/// A stamp within this fraction of a period of its grid point counts as on the grid.
+const ON_GRID: f64 = 0.01;
+
+/// Ratio per window, with windows defined by time (see the module's documentation).
+/// `config.fs_hz` is replaced by the log's median rate unless `fs_hz` is given; the window is
+/// snapped to a whole number of samples of that rate.
 pub fn analyze(
     columns: &CsvColumns,
     weights: &[f64],
@@ -85,28 +122,113 @@ pub fn analyze(
     }
     let mut meter = RatioMeter::new(&config, weights)?;
     let n = meter.window_samples();
-    let mut sample = vec![0.0; columns.signals.len()];
-    let mut windows = Vec::with_capacity(columns.len() / n);
-    let t0 = columns.time_s.first().copied().unwrap_or(0.0);
-    for (i, &t) in columns.time_s.iter().enumerate() {
-        for (s, col) in sample.iter_mut().zip(&columns.signals) {
-            // A bad time stamp spoils the sample as a bad value does.
-            *s = if t.is_finite() { col[i] } else { f64::NAN };
+    let (order, mut timing, bad_stamps) = ordered(columns);
+    let period = 1.0 / fs_hz;
+    let stamp = |i: usize| columns.time_s[order[i]];
+    for pair in order.windows(2) {
+        let step = columns.time_s[pair[1]] - columns.time_s[pair[0]];
+        timing.longest_step_s = timing.longest_step_s.max(step);
+        if step > GAP_PERIODS * period {
+            timing.gaps += 1;
         }
-        if let Some(WindowEnd::Ratio(r)) = meter.push(&sample) {
-            let first = i + 1 - n;
-            let stamp = columns.time_s[first];
-            let t_start_s = if stamp.is_finite() { stamp } else { t0 + first as f64 / fs_hz };
-            windows.push(WindowRatio { t_start_s, r });
+    }
+    let mut windows = Vec::new();
+    if let (Some(&first), Some(&last)) = (order.first(), order.last()) {
+        let (t0, t_last) = (columns.time_s[first], columns.time_s[last]);
+        let mut sample = vec![0.0; columns.signals.len()];
+        let mut cursor = 0;
+        for k in 0.. {
+            let grid = |j: usize| t0 + (k * n + j) as f64 * period;
+            if grid(n - 1) > t_last + ON_GRID * period {
+                break;
+            }
+            // The first sample at or after the window's first grid point, less the tolerance.
+            while cursor < order.len() && stamp(cursor) < grid(0) - ON_GRID * period {
+                cursor += 1;
+            }
+            let on_grid = cursor + n <= order.len()
+                && (0..n).all(|j| (stamp(cursor + j) - grid(j)).abs() <= ON_GRID * period);
+            if !on_grid {
+                // Every grid point needs neighbours at most a gap's length apart.
+                let brackets: Option<Vec<(usize, f64)>> =
+                    (0..n).map(|j| bracket(&order, columns, cursor, grid(j), period)).collect();
+                let Some(brackets) = brackets else {
+                    timing.skipped_windows += 1;
+                    continue;
+                };
+                timing.resampled_windows += 1;
+                for &(i, f) in &brackets {
+                    for (s, col) in sample.iter_mut().zip(&columns.signals) {
+                        let (a, b) = (col[order[i]], col[order[(i + 1).min(order.len() - 1)]]);
+                        *s = if f == 0.0 { a } else { a + (b - a) * f };
+                    }
+                    if let Some(WindowEnd::Ratio(r)) = meter.push(&sample) {
+                        windows.push(WindowRatio { t_start_s: grid(0), r });
+                    }
+                }
+                continue;
+            }
+            for j in 0..n {
+                for (s, col) in sample.iter_mut().zip(&columns.signals) {
+                    *s = col[order[cursor + j]];
+                }
+                if let Some(WindowEnd::Ratio(r)) = meter.push(&sample) {
+                    windows.push(WindowRatio { t_start_s: stamp(cursor), r });
+                }
+            }
         }
     }
     let counts = meter.counts();
+    // The meter saw only the samples of complete windows; count every non-finite value.
+    let bad_values =
+        order.iter().filter(|&&i| columns.signals.iter().any(|c| !c[i].is_finite())).count() as u64;
     Ok(Analysis {
         fs_hz,
         window_samples: n,
         samples: columns.len(),
         windows,
-        rejected_samples: counts.rejected_samples,
+        rejected_samples: bad_stamps + bad_values,
         discarded_windows: counts.discarded_windows,
+        timing,
     })
+}
+
+/// Indices of the samples with finite stamps, in time order without repeated stamps; the
+/// counts of out-of-order and duplicated stamps; the number of non-finite stamps.
+fn ordered(columns: &CsvColumns) -> (Vec<usize>, TimingReport, u64) {
+    let t = &columns.time_s;
+    let mut timing = TimingReport::default();
+    let mut order: Vec<usize> = (0..t.len()).filter(|&i| t[i].is_finite()).collect();
+    let bad_stamps = (t.len() - order.len()) as u64;
+    timing.out_of_order = order.windows(2).filter(|p| t[p[1]] < t[p[0]]).count() as u64;
+    if timing.out_of_order > 0 {
+        order.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
+    }
+    let before = order.len();
+    order.dedup_by(|later, earlier| t[*later] == t[*earlier]);
+    timing.duplicates = (before - order.len()) as u64;
+    (order, timing, bad_stamps)
+}
+
+/// The sample `i` at or before `t` (searching from `from`, the window's first candidate) and
+/// the fraction of the way to sample `i + 1`, if both exist and are at most a gap apart.
+/// A sample on `t` (within the grid tolerance) is taken as it is.
+fn bracket(order: &[usize], columns: &CsvColumns, from: usize, t: f64, period: f64) -> Option<(usize, f64)> {
+    let stamp = |i: usize| columns.time_s[order[i]];
+    // `from` may be just after `t` when the window starts in a gap's shadow: step back.
+    let mut i = from.min(order.len() - 1);
+    while i > 0 && stamp(i) > t + ON_GRID * period {
+        i -= 1;
+    }
+    while i + 1 < order.len() && stamp(i + 1) <= t + ON_GRID * period {
+        i += 1;
+    }
+    if (stamp(i) - t).abs() <= ON_GRID * period {
+        return Some((i, 0.0));
+    }
+    if stamp(i) > t || i + 1 >= order.len() {
+        return None;
+    }
+    let (a, b) = (stamp(i), stamp(i + 1));
+    (b - a <= GAP_PERIODS * period).then(|| (i, (t - a) / (b - a)))
 }

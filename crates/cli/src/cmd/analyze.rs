@@ -113,6 +113,17 @@ struct AnalysisJson {
     rejected_samples: u64,
     discarded_windows: u64,
     samples: usize,
+    timing: TimingJson,
+}
+
+#[derive(Serialize)]
+struct TimingJson {
+    out_of_order: u64,
+    duplicates: u64,
+    gaps: u64,
+    longest_step_s: f64,
+    resampled_windows: u64,
+    skipped_windows: u64,
 }
 
 /// Runs `lqri analyze`.
@@ -204,6 +215,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
             rejected_samples: analysis.rejected_samples,
             discarded_windows: analysis.discarded_windows,
             samples: analysis.samples,
+            timing: TimingJson {
+                out_of_order: analysis.timing.out_of_order,
+                duplicates: analysis.timing.duplicates,
+                gaps: analysis.timing.gaps,
+                longest_step_s: analysis.timing.longest_step_s,
+                resampled_windows: analysis.timing.resampled_windows,
+                skipped_windows: analysis.timing.skipped_windows,
+            },
         };
         outln!(out, "{}", serde_json::to_string(&json).data()?);
     } else {
@@ -319,6 +338,21 @@ fn print_table(out: &mut String, file: &std::path::Path, a: &Analysis, speeds: &
             "{} non-finite samples rejected; {} windows discarded",
             a.rejected_samples,
             a.discarded_windows
+        );
+    }
+    let t = &a.timing;
+    if t.out_of_order > 0 || t.duplicates > 0 || t.gaps > 0 || t.resampled_windows > 0 {
+        outln!(
+            out,
+            "stamps: {} out of order (sorted), {} duplicated (dropped), {} gaps over {} periods \
+             (longest step {:.3} s); {} windows resampled onto the grid, {} skipped for gaps",
+            t.out_of_order,
+            t.duplicates,
+            t.gaps,
+            lqri_logs::analyze::GAP_PERIODS,
+            t.longest_step_s,
+            t.resampled_windows,
+            t.skipped_windows
         );
     }
 }

@@ -1,0 +1,139 @@
+//! Irregular stamps: out of order, duplicated, jittered, with gaps. Windows are defined by
+//! time, so what is not lost must come out as from a regular log, and what is lost is counted.
+
+use lqri_core::ratio::RatioConfig;
+use lqri_logs::{Analysis, CsvColumns, analyze};
+use proptest::prelude::*;
+
+const FS: f64 = 100.0;
+
+/// A 100 Hz log of gravity, a 12 Hz tone whose amplitude changes every second, and a slow
+/// wave, sampled at `times`.
+fn log_at(times: &[f64]) -> CsvColumns {
+    let az = times
+        .iter()
+        .map(|&t| {
+            let amp = 0.2 + 0.1 * (t.floor() % 5.0);
+            9.81 + amp * (std::f64::consts::TAU * 12.0 * t).sin()
+                + 0.5 * (std::f64::consts::TAU * 1.3 * t).cos()
+        })
+        .collect();
+    CsvColumns {
+        source: "log.csv".into(),
+        time_s: times.to_vec(),
+        signals: vec![az],
+        signal_names: vec!["az".into()],
+    }
+}
+
+fn regular(n: usize) -> Vec<f64> {
+    (0..n).map(|i| i as f64 / FS).collect()
+}
+
+fn run(columns: &CsvColumns, fs: Option<f64>) -> Analysis {
+    analyze(columns, &[1.0], &RatioConfig::default(), fs).unwrap()
+}
+
+#[test]
+fn shuffled_rows_give_the_regular_result_and_are_counted() {
+    let clean = log_at(&regular(1000));
+    let mut shuffled = clean.clone();
+    // Swap neighbours in every 7th pair: 142 samples stamped before their predecessor.
+    for i in (0..998).step_by(7) {
+        shuffled.time_s.swap(i, i + 1);
+        shuffled.signals[0].swap(i, i + 1);
+    }
+    let (a, b) = (run(&clean, None), run(&shuffled, None));
+    assert_eq!(a.windows.len(), 10);
+    assert_eq!(a.windows, b.windows);
+    assert_eq!(b.timing.out_of_order, 143);
+    assert_eq!(b.timing.duplicates, 0);
+    assert_eq!(a.timing.out_of_order, 0);
+}
+
+#[test]
+fn duplicated_rows_are_dropped_and_counted() {
+    let clean = log_at(&regular(1000));
+    let mut doubled = clean.clone();
+    for i in (0..1000).rev().step_by(10) {
+        doubled.time_s.insert(i, clean.time_s[i]);
+        // The duplicate carries another value: the first one read is kept.
+        doubled.signals[0].insert(i + 1, 1e3);
+    }
+    let b = run(&doubled, None);
+    assert_eq!(b.timing.duplicates, 100);
+    assert_eq!(run(&clean, None).windows.len(), b.windows.len());
+    for (x, y) in run(&clean, None).windows.iter().zip(&b.windows) {
+        assert!((x.r - y.r).abs() < 1e-12, "{x:?} vs {y:?}");
+    }
+}
+
+#[test]
+fn a_gap_is_reported_and_only_the_windows_it_touches_are_skipped() {
+    let full = regular(1000);
+    // Half a second missing in the middle of window 4.
+    let gapped: Vec<f64> = full.iter().copied().filter(|t| !(4.2..4.7).contains(t)).collect();
+    let (a, b) = (run(&log_at(&full), None), run(&log_at(&gapped), None));
+    assert_eq!(b.timing.gaps, 1);
+    assert!((b.timing.longest_step_s - 0.51).abs() < 1e-9, "{}", b.timing.longest_step_s);
+    assert_eq!(b.timing.skipped_windows, 1);
+    let kept: Vec<_> = a.windows.iter().filter(|w| w.t_start_s != 4.0).copied().collect();
+    assert_eq!(kept.len(), b.windows.len());
+    for (x, y) in kept.iter().zip(&b.windows) {
+        assert!((x.t_start_s - y.t_start_s).abs() < 1e-12);
+        assert!((x.r - y.r).abs() < 1e-12, "{x:?} vs {y:?}");
+    }
+}
+
+#[test]
+fn a_missing_sample_is_a_gap_not_an_interpolated_value() {
+    let mut times = regular(500);
+    times.remove(250);
+    let b = run(&log_at(&times), None);
+    assert_eq!((b.timing.gaps, b.timing.skipped_windows, b.windows.len()), (1, 1, 4));
+}
+
+#[test]
+fn jittered_stamps_are_resampled_onto_the_grid() {
+    // Stamps off by up to ±20 % of a period, the samples taken at the true (jittered) times.
+    let times: Vec<f64> =
+        (0..1000).map(|i| (i as f64 + 0.2 * ((i * 7919 % 101) as f64 / 50.0 - 1.0)) / FS).collect();
+    let (a, b) = (run(&log_at(&regular(1000)), None), run(&log_at(&times), Some(FS)));
+    assert_eq!(b.timing.resampled_windows, 10);
+    assert_eq!(b.windows.len(), a.windows.len());
+    for (x, y) in a.windows.iter().zip(&b.windows) {
+        // Linear interpolation low-passes a 12 Hz tone at 100 Hz a little.
+        assert!((y.r / x.r - 1.0).abs() < 0.1, "{x:?} vs {y:?}");
+    }
+}
+
+#[test]
+fn regular_stamps_with_rounding_noise_are_used_as_they_are() {
+    let times: Vec<f64> = (0..1000).map(|i| i as f64 * 0.01 + 1e-13 * (i % 3) as f64).collect();
+    let b = run(&log_at(&times), None);
+    assert_eq!(b.timing.resampled_windows, 0);
+    assert_eq!(b.windows.len(), 10);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Whatever the stamps, no panic; every ratio is in [0, 1]; the counts add up.
+    #[test]
+    fn any_stamps(steps in prop::collection::vec(-0.02f64..0.05, 0..600), nan_every in 0usize..50) {
+        let mut t = 0.0;
+        let mut times = Vec::with_capacity(steps.len());
+        for (i, s) in steps.iter().enumerate() {
+            t += s;
+            times.push(if nan_every > 0 && i % nan_every == 0 { f64::NAN } else { t });
+        }
+        let columns = log_at(&times);
+        if let Ok(a) = analyze(&columns, &[1.0], &RatioConfig::default(), Some(FS)) {
+            prop_assert!(a.windows.iter().all(|w| (0.0..=1.0).contains(&w.r)));
+            let finite = times.iter().filter(|t| t.is_finite()).count() as u64;
+            prop_assert!(a.timing.duplicates <= finite);
+            prop_assert!(a.rejected_samples <= times.len() as u64);
+            prop_assert!(a.windows.windows(2).all(|p| p[1].t_start_s > p[0].t_start_s));
+        }
+    }
+}
