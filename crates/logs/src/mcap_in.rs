@@ -18,6 +18,45 @@ pub enum TimeSource {
     Log,
 }
 
+/// Where an MCAP file's record framing breaks, if it does: each top-level record is an
+/// opcode byte, a little-endian `u64` length and that many bytes, after the 8-byte magic,
+/// and the file ends with the magic again. The reader's own errors do not say where in the
+/// file they happened; this does, for a truncated or overwritten file.
+pub fn framing_fault(bytes: &[u8]) -> Option<String> {
+    let mut pos = MCAP_MAGIC.len();
+    let end = bytes.len();
+    while pos < end {
+        if bytes[pos..].starts_with(MCAP_MAGIC) && pos + MCAP_MAGIC.len() == end {
+            return None;
+        }
+        if end - pos < 9 {
+            return Some(format!(
+                "the file ends at byte {end} inside the record header at byte offset {pos}"
+            ));
+        }
+        let mut len = [0u8; 8];
+        len.copy_from_slice(&bytes[pos + 1..pos + 9]);
+        let len = u64::from_le_bytes(len);
+        let body = pos as u64 + 9;
+        if body.saturating_add(len) > end as u64 {
+            return Some(format!(
+                "the record at byte offset {pos} (opcode 0x{:02x}) claims {len} bytes but the file ends at byte {end}",
+                bytes[pos]
+            ));
+        }
+        pos = (body + len) as usize;
+    }
+    Some(format!("no closing magic: the file ends at byte {end} after its last whole record"))
+}
+
+/// A reader's error with the place its framing breaks, if found.
+pub(crate) fn with_offset(bytes: &[u8], message: String) -> String {
+    match framing_fault(bytes) {
+        Some(place) => format!("{message} ({place})"),
+        None => message,
+    }
+}
+
 /// True when `bytes` start like an MCAP file.
 pub fn is_mcap(bytes: &[u8]) -> bool {
     bytes.starts_with(MCAP_MAGIC)
@@ -48,7 +87,7 @@ pub fn read_mcap_imu(
             }
         })
         .collect::<Result<_, _>>()?;
-    let stream = mcap::MessageStream::new(bytes).map_err(|e| err(e.to_string()))?;
+    let stream = mcap::MessageStream::new(bytes).map_err(|e| err(with_offset(bytes, e.to_string())))?;
     let mut out = CsvColumns {
         source: source.to_owned(),
         time_s: Vec::new(),
@@ -58,7 +97,7 @@ pub fn read_mcap_imu(
     let mut chosen: Option<String> = topic.map(str::to_owned);
     let mut topics_seen: Vec<(String, String)> = Vec::new();
     for (index, message) in stream.enumerate() {
-        let message = message.map_err(|e| err(format!("after message {index}: {e}")))?;
+        let message = message.map_err(|e| err(with_offset(bytes, format!("after message {index}: {e}"))))?;
         let ch = &message.channel;
         let schema = ch.schema.as_ref().map_or("", |s| s.name.as_str());
         if !topics_seen.iter().any(|(t, _)| *t == ch.topic) {

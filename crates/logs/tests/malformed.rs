@@ -69,7 +69,8 @@ fn time_that_does_not_advance() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, rng_seed: proptest::test_runner::RngSeed::Fixed(3), ..ProptestConfig::default() })]
+    // LQRI_FUZZ_CASES and LQRI_FUZZ_SEED run it longer or elsewhere (see the README).
+        #![proptest_config(ProptestConfig { cases: fuzz_cases(2000), rng_seed: fuzz_seed(3), ..ProptestConfig::default() })]
 
     /// Arbitrary bytes never panic; an error always names the file.
     #[test]
@@ -94,4 +95,16 @@ proptest! {
             let _ = analyze(&cols, &[1.0], &RatioConfig::default(), None);
         }
     }
+}
+
+/// Cases of a fuzz test: `LQRI_FUZZ_CASES`, or `default`.
+fn fuzz_cases(default: u32) -> u32 {
+    std::env::var("LQRI_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+/// Seed of a fuzz test: `LQRI_FUZZ_SEED`, or `default` (fixed, so that CI is repeatable).
+fn fuzz_seed(default: u64) -> proptest::test_runner::RngSeed {
+    proptest::test_runner::RngSeed::Fixed(
+        std::env::var("LQRI_FUZZ_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(default),
+    )
 }

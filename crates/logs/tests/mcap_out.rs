@@ -43,6 +43,8 @@ mod fuzz {
     use lqri_msgs::Imu;
     use proptest::prelude::*;
 
+    use super::{fuzz_cases, fuzz_seed};
+
     fn valid() -> Vec<u8> {
         let mut buf = std::io::Cursor::new(Vec::new());
         let mut w = Ros2McapWriter::new(&mut buf, "mem").unwrap();
@@ -54,8 +56,18 @@ mod fuzz {
         buf.into_inner()
     }
 
+    #[test]
+    fn a_truncated_file_names_the_byte_offset_where_it_breaks() {
+        let bytes = valid();
+        let cut = &bytes[..bytes.len() - 100];
+        let e = read_mcap_imu(cut, "f.mcap", None, TimeSource::Header, &["z"]).unwrap_err().to_string();
+        assert!(e.contains("byte offset") && e.contains(&format!("ends at byte {}", cut.len())), "{e}");
+        assert_eq!(lqri_logs::mcap_in::framing_fault(&bytes), None);
+    }
+
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 3000, rng_seed: proptest::test_runner::RngSeed::Fixed(5), ..ProptestConfig::default() })]
+        // LQRI_FUZZ_CASES and LQRI_FUZZ_SEED run it longer or elsewhere (see the README).
+        #![proptest_config(ProptestConfig { cases: fuzz_cases(3000), rng_seed: fuzz_seed(5), ..ProptestConfig::default() })]
 
         /// Truncations and byte flips of a valid file: an error or samples, never a panic.
         #[test]
@@ -71,4 +83,16 @@ mod fuzz {
             }
         }
     }
+}
+
+/// Cases of a fuzz test: `LQRI_FUZZ_CASES`, or `default`.
+fn fuzz_cases(default: u32) -> u32 {
+    std::env::var("LQRI_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+/// Seed of a fuzz test: `LQRI_FUZZ_SEED`, or `default` (fixed, so that CI is repeatable).
+fn fuzz_seed(default: u64) -> proptest::test_runner::RngSeed {
+    proptest::test_runner::RngSeed::Fixed(
+        std::env::var("LQRI_FUZZ_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(default),
+    )
 }

@@ -5,7 +5,7 @@ use lqri_core::ratio::RatioMeter;
 use lqri_core::{ControllerConfig, Mode};
 
 use crate::error::SimError;
-use crate::run::{Driver, run_with};
+use crate::run::{Driver, RunResult, run_with};
 use crate::scenario::{Scenario, SurfaceRef, TerrainSegment, VehicleRef};
 
 /// Median `r` at one constant speed.
@@ -67,6 +67,20 @@ pub fn constant_speed_ratios(
     speed_mps: f64,
     settings: &CurveSettings,
 ) -> Result<Vec<f64>, SimError> {
+    let (run, settle_s) = constant_speed_run(vehicle, surface, speed_mps, settings)?;
+    let mut r: Vec<f64> = run.windows.iter().filter(|w| w.t_s > settle_s + 1.0).map(|w| w.r).collect();
+    r.sort_by(f64::total_cmp);
+    Ok(r)
+}
+
+/// A straight run at `speed_mps` on `surface` for `settings.duration_s`, open loop, and the
+/// time by which the wheels have spun up, s (windows ending before it are not at speed).
+pub fn constant_speed_run(
+    vehicle: &VehicleRef,
+    surface: &SurfaceRef,
+    speed_mps: f64,
+    settings: &CurveSettings,
+) -> Result<(RunResult, f64), SimError> {
     let mut controller = settings.controller.clone();
     controller.mode = Mode::OpenLoop;
     let scenario = Scenario {
@@ -85,13 +99,10 @@ pub fn constant_speed_ratios(
         &resolved,
         Driver::Constant { speed_mps, meter: Box::new(meter), profile_length_m: settings.profile_length_m },
     )?;
-    // Drop the windows while the wheels spin up.
     let settle_s = 1.0
-        + speed_mps / resolved.vehicle.wheel_accel_limit_mps2
+        + speed_mps.abs() / resolved.vehicle.wheel_accel_limit_mps2
         + 5.0 * resolved.vehicle.wheel_time_constant_s;
-    let mut r: Vec<f64> = run.windows.iter().filter(|w| w.t_s > settle_s + 1.0).map(|w| w.r).collect();
-    r.sort_by(f64::total_cmp);
-    Ok(r)
+    Ok((run, settle_s))
 }
 
 /// Linear-interpolated quantile `q` of sorted values (NaN if empty).

@@ -1,5 +1,11 @@
 //! Named surfaces. `iso-a` … `iso-h` are ISO 8608 classes without features.
 //!
+//! The Husky surfaces (`asphalt`, `flooring`, `ice`, `sandy-loam`, `snow`) were fitted by
+//! `lqri terrain fit --vehicle husky` to the BorealTC runs (CC0; LaRocque et al., IROS 2024)
+//! and are read from `presets/<name>.toml`, whose header comments give the measured and
+//! fitted ratio of every run; `scripts/borealtc_fit.py` refits them. They include lug relief,
+//! so they are meant for the `husky` vehicle.
+//!
 //! The Jackal surfaces (`concrete`, `grass`, `mulch`) were chosen so that, with the paper's
 //! `r0 = 0.1`, the paper's behaviour happens, and with levels an engineer would find plausible
 //! (between ISO classes B and C, a little rougher than a road at the wavelengths a small robot
@@ -17,11 +23,40 @@ use crate::error::SimError;
 use crate::terrain::{Feature, IsoClass, Roughness, Surface};
 
 /// Names of every surface preset.
-pub const SURFACE_PRESETS: [&str; 11] =
-    ["concrete", "grass", "mulch", "iso-a", "iso-b", "iso-c", "iso-d", "iso-e", "iso-f", "iso-g", "iso-h"];
+pub const SURFACE_PRESETS: [&str; 16] = [
+    "concrete",
+    "grass",
+    "mulch",
+    "asphalt",
+    "flooring",
+    "ice",
+    "sandy-loam",
+    "snow",
+    "iso-a",
+    "iso-b",
+    "iso-c",
+    "iso-d",
+    "iso-e",
+    "iso-f",
+    "iso-g",
+    "iso-h",
+];
+
+/// The fitted Husky surfaces, as TOML.
+const FITTED: [(&str, &str); 5] = [
+    ("asphalt", include_str!("../presets/asphalt.toml")),
+    ("flooring", include_str!("../presets/flooring.toml")),
+    ("ice", include_str!("../presets/ice.toml")),
+    ("sandy-loam", include_str!("../presets/sandy-loam.toml")),
+    ("snow", include_str!("../presets/snow.toml")),
+];
 
 /// The surface preset `name`.
 pub fn surface(name: &str) -> Result<Surface, SimError> {
+    if let Some((_, text)) = FITTED.iter().find(|(n, _)| *n == name) {
+        // The files are part of the build and checked by the tests: a parse error is a bug.
+        return toml::from_str(text).map_err(|e| SimError::field(format!("preset {name}"), e.to_string()));
+    }
     let s = |roughness, features| Surface { name: name.to_owned(), roughness, features, lug_relief_m: 0.0 };
     Ok(match name {
         // Tiled concrete: fine roughness and a shallow joint every 0.6 m.

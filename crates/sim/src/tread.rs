@@ -20,18 +20,24 @@ pub struct Tread {
     pub lug_pitch_m: f64,
     /// Harmonic `k` of the hub's motion has `k^−decay` times the fundamental's amplitude.
     pub harmonic_decay: f64,
+    /// Harmonics of the lug frequency in the hub's motion (`k = 1 … harmonics`).
+    #[serde(default = "default_harmonics")]
+    pub harmonics: usize,
+}
+
+fn default_harmonics() -> usize {
+    4
 }
 
 impl Default for Tread {
     fn default() -> Self {
-        Self { lug_pitch_m: 0.0, harmonic_decay: 1.5 }
+        Self { lug_pitch_m: 0.0, harmonic_decay: 1.0, harmonics: default_harmonics() }
     }
 }
 
-/// Harmonics summed: a lug's pulse is no sharper than 1/24 of the pitch (2.4 mm on a Husky).
-/// Above them the body's response has fallen by two orders of magnitude.
-const HARMONICS: usize = 24;
-/// Table points per lug pitch (85 per cycle of the highest harmonic).
+/// Most harmonics allowed.
+pub const MAX_HARMONICS: usize = 32;
+/// Table points per lug pitch (64 per cycle of the highest harmonic allowed).
 const POINTS: usize = 2048;
 
 /// One lug period of each wheel's hub motion per unit of fundamental amplitude, tabulated,
@@ -58,7 +64,7 @@ impl LugTables {
             (0..=POINTS)
                 .map(|i| {
                     let u = i as f64 / POINTS as f64 + phase;
-                    (1..=HARMONICS)
+                    (1..=tread.harmonics.min(MAX_HARMONICS))
                         .map(|k| {
                             let k = k as f64;
                             k.powf(-tread.harmonic_decay) * (std::f64::consts::TAU * k * u).cos()
@@ -92,7 +98,7 @@ mod tests {
 
     #[test]
     fn the_table_is_periodic_in_the_pitch_and_its_slope_is_consistent() {
-        let tread = Tread { lug_pitch_m: 0.058, harmonic_decay: 1.5 };
+        let tread = Tread { lug_pitch_m: 0.058, harmonic_decay: 1.5, harmonics: 4 };
         let lugs = LugTables::new(&tread, 7).unwrap();
         for wheel in 0..4 {
             for s in [0.0, 0.0137, 0.3, 2.71] {
@@ -108,7 +114,7 @@ mod tests {
 
     #[test]
     fn the_fundamental_has_unit_amplitude() {
-        let tread = Tread { lug_pitch_m: 0.05, harmonic_decay: 1.5 };
+        let tread = Tread { lug_pitch_m: 0.05, harmonic_decay: 1.5, harmonics: 8 };
         let lugs = LugTables::new(&tread, 3).unwrap();
         // Project one period onto the fundamental: amplitude 1, whatever the phase.
         let n = 4096;

@@ -120,8 +120,7 @@ impl VehicleParams {
     /// - track 0.555 m, wheelbase 0.512 m, 330 mm tyres (radius 0.165 m), 50 kg, body
     ///   0.99 × 0.67 × 0.39 m, top speed 1.0 m/s: Clearpath's data sheet; pitch inertia of a
     ///   uniform 0.99 × 0.39 m box;
-    /// - IMU at 100 Hz, no anti-aliasing (a line at 54 Hz appears folded to 46 Hz on asphalt
-    ///   and ice at 0.79 m/s), noise 0.06 m/s² (the standard deviation of `az` in the
+    /// - IMU at 100 Hz, noise 0.06 m/s² (the standard deviation of `az` in the
     ///   stationary seconds of ASPHALT/01, FLOORING/03 and SNOW/06: 0.055–0.066), bias
     ///   0.02 m/s² (their means, 9.776–9.812 m/s², spread about g);
     /// - tread: on asphalt, flooring, ice and snow the spectrum is a series of lines at
@@ -131,9 +130,12 @@ impl VehicleParams {
     ///   and 4 at 0.39 m/s and 1 and 2 at 0.79 m/s; comparing their powers, the response at
     ///   13.5 Hz is 2.6 times that at 6.75 Hz and 4 times that at 27 Hz. That is 83 kN/m per
     ///   tyre, a 1.5 mm static deflection, hence a contact patch of 2√(2Rδ) ≈ 4.5 cm;
-    /// - damping 40 % and harmonic decay 0.75: chosen on a grid (ζ 0.3–0.5, decay 0.25–1.0)
-    ///   so that one lug relief per surface gives the measured rise of r with speed on asphalt
-    ///   (0.19, 0.47, 0.79 m/s) and ice (0.39, 0.79 m/s) to within a factor of 1.25;
+    /// - lug harmonics 1–4: the spectra show none above the 4th (at 0.79 m/s the 4th, 54 Hz,
+    ///   appears folded to 46 Hz: the IMU has no anti-aliasing filter);
+    /// - damping 40 % and harmonic decay 0.5: chosen on a grid (ζ 0.2–0.4, decay 0.5–1.0, 4 or
+    ///   6 harmonics) so that one lug relief per surface gives the measured rise of r with
+    ///   speed on asphalt (0.23, 0.47, 0.79 m/s) and ice (0.39, 0.79 m/s) to within a factor
+    ///   of 1.3;
     /// - wheels: a 2 m/s² acceleration limit (the fastest change in the wheel files is
     ///   1.84 m/s², averaged over their 0.154 s steps) and a 0.2 s lag (an estimate: the wheel
     ///   files are too coarse to show it).
@@ -158,7 +160,7 @@ impl VehicleParams {
             max_speed_mps: 1.0,
             imu_offset_x_m: 0.0,
             imu: ImuParams { rate_hz: 100.0, noise_std_mps2: 0.06, bias_std_mps2: 0.02, anti_alias: false },
-            tread: Tread { lug_pitch_m: 0.058, harmonic_decay: 0.75 },
+            tread: Tread { lug_pitch_m: 0.058, harmonic_decay: 0.5, harmonics: 4 },
         }
     }
 
@@ -209,6 +211,8 @@ impl VehicleParams {
         check("imu.bias_std_mps2", self.imu.bias_std_mps2, 0.0, 10.0, false)?;
         check("tread.lug_pitch_m", self.tread.lug_pitch_m, 0.0, 1.0, false)?;
         check("tread.harmonic_decay", self.tread.harmonic_decay, 0.0, 4.0, false)?;
+        let harmonics = self.tread.harmonics as f64;
+        check("tread.harmonics", harmonics, 1.0, crate::tread::MAX_HARMONICS as f64, false)?;
         Ok(())
     }
 }

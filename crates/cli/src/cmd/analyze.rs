@@ -247,7 +247,9 @@ fn speed_track(args: &AnalyzeArgs, mcap: Option<&[u8]>) -> Result<Option<lqri_lo
         }
         (None, Some(topic)) => {
             let bytes = mcap.ok_or_else(|| crate::failure::usage_error("--odom needs an MCAP log"))?;
-            lqri_logs::read_mcap_odometry(bytes, &args.file.display().to_string(), topic).data().map(Some)
+            lqri_logs::read_mcap_odometry(bytes, &args.file.display().to_string(), Some(topic))
+                .data()
+                .map(Some)
         }
         (None, None) => Ok(None),
     }

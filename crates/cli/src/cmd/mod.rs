@@ -7,3 +7,4 @@ pub mod experiment;
 pub mod gain;
 pub mod simulate;
 pub mod terrain;
+pub mod terrain_fit;

@@ -18,6 +18,11 @@ use crate::failure::{Classify, Failure};
 pub enum TerrainCommand {
     /// Median r against constant speed (0.1 … V_lim) and the oracle speed where it equals r0.
     Curve(CurveArgs),
+    /// Fit a surface to real runs: the roughness and lug relief whose simulated r matches
+    /// the measured r at the runs' speeds.
+    Fit(super::terrain_fit::FitArgs),
+    /// The median r the simulator predicts on a surface at one speed.
+    Predict(super::terrain_fit::PredictArgs),
 }
 
 /// Flags of `lqri terrain curve`.
@@ -90,7 +95,11 @@ pub fn vehicle_ref(arg: &str) -> Result<(VehicleRef, VehicleParams), Failure> {
 
 /// Runs `lqri terrain …`.
 pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
-    let TerrainCommand::Curve(args) = command;
+    let args = match command {
+        TerrainCommand::Curve(args) => args,
+        TerrainCommand::Fit(args) => return super::terrain_fit::fit(args),
+        TerrainCommand::Predict(args) => return super::terrain_fit::predict(args),
+    };
     let mut out = String::new();
     if !(args.r0.is_finite() && args.r0 > 0.0 && args.r0 < 1.0) {
         return Err(lqri_core::ConfigError::new("--r0", args.r0, "(0, 1)")).usage();

@@ -1,0 +1,40 @@
+//! Errors of fitting.
+
+use lqri_logs::LogError;
+use lqri_sim::SimError;
+use thiserror::Error;
+
+/// Why a fit or a prediction failed.
+#[derive(Debug, Error)]
+pub enum FitError {
+    /// A log could not be read.
+    #[error(transparent)]
+    Log(#[from] LogError),
+    /// The simulator refused its input.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A run argument is not `imu.csv,wheels.csv` or an MCAP file.
+    #[error("run `{run}`: {message}")]
+    RunSpec {
+        /// The argument.
+        run: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// No run has enough steady, straight windows at one speed.
+    #[error("no steady straight driving to fit: {detail}")]
+    NothingToFit {
+        /// Windows seen per run.
+        detail: String,
+    },
+    /// A setting is out of range.
+    #[error("{field} = {value}: allowed {allowed}")]
+    Range {
+        /// The flag or field.
+        field: String,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        allowed: String,
+    },
+}

@@ -1,0 +1,73 @@
+//! The simulated counterpart of a measured group: the simulator driving straight at the
+//! group's speed, its IMU reduced by [`crate::observe`] exactly as a real log is.
+
+use lqri_logs::{CsvColumns, SpeedTrack};
+use lqri_sim::curve::{CurveSettings, constant_speed_run};
+use lqri_sim::scenario::{SurfaceRef, VehicleRef};
+use lqri_sim::terrain::Surface;
+use lqri_sim::vehicle::VehicleParams;
+
+use crate::error::FitError;
+use crate::observe::{SpeedGroup, group_of, observe};
+
+/// Simulated time per speed, s, and the seed of terrain and IMU.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelSettings {
+    /// Simulated time at speed, s (the spin-up is added).
+    pub duration_s: f64,
+    /// Seed of the terrain and the IMU.
+    pub seed: u64,
+}
+
+impl Default for ModelSettings {
+    fn default() -> Self {
+        Self { duration_s: 90.0, seed: 1 }
+    }
+}
+
+/// The group the simulator gives on `surface` at `speed_mps`, windows at speed only: what
+/// `lqri terrain predict` prints, and what a fit matches.
+pub fn simulated_group(
+    vehicle: &VehicleRef,
+    surface: &Surface,
+    speed_mps: f64,
+    settings: &ModelSettings,
+) -> Result<SpeedGroup, FitError> {
+    if !(speed_mps.is_finite() && speed_mps > 0.0 && speed_mps <= 50.0) {
+        return Err(FitError::Range {
+            field: "speed".into(),
+            value: speed_mps,
+            allowed: "(0, 50] m/s (and at most the vehicle's top speed)".into(),
+        });
+    }
+    let params = match vehicle {
+        VehicleRef::Preset(name) => VehicleParams::preset(name)?,
+        VehicleRef::Params(p) => (**p).clone(),
+    };
+    // Long enough for the spin-up and then `duration_s` at speed.
+    let spin_up_s = 2.0 + speed_mps / params.wheel_accel_limit_mps2 + 5.0 * params.wheel_time_constant_s;
+    let curve = CurveSettings {
+        duration_s: spin_up_s + settings.duration_s,
+        seed: settings.seed,
+        ..CurveSettings::default()
+    };
+    let (run, settle_s) =
+        constant_speed_run(vehicle, &SurfaceRef::Inline(surface.clone()), speed_mps, &curve)?;
+    let az = CsvColumns {
+        source: "simulation".into(),
+        time_s: run.imu.iter().map(|s| s.t_s).collect(),
+        signals: vec![run.imu.iter().map(|s| s.accel_mps2[2]).collect()],
+        signal_names: vec!["az".into()],
+    };
+    let track = SpeedTrack {
+        time_s: run.rows.iter().map(|r| r.t_s).collect(),
+        speed_mps: run.rows.iter().map(|r| r.speed_mps).collect(),
+        yaw_rate_radps: run.rows.iter().map(|r| r.yaw_rate_radps).collect(),
+    };
+    let windows: Vec<(f64, f64, f64)> = observe(&az, &track, None)?
+        .into_iter()
+        .filter(|w| w.t_start_s >= settle_s)
+        .map(|w| (w.speed_mps.unwrap_or(speed_mps).abs(), w.r, w.r_low))
+        .collect();
+    Ok(group_of(&windows))
+}

@@ -1,0 +1,48 @@
+//! Reading a run: vertical acceleration and a speed source.
+
+use std::path::Path;
+
+use lqri_logs::{CsvColumns, LogError, SpeedTrack, TimeSource};
+
+use crate::error::FitError;
+
+/// A real run: its vertical acceleration and its speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunLog {
+    /// The argument it was read from.
+    pub name: String,
+    /// Time and `az`.
+    pub az: CsvColumns,
+    /// Speed and yaw rate.
+    pub track: SpeedTrack,
+}
+
+/// Reads a run given as `imu_XX.csv,pro_XX.csv` (BorealTC: `az` and the wheel speeds) or as
+/// an MCAP file (the first `sensor_msgs/msg/Imu` topic by header stamp, and the first
+/// `nav_msgs/msg/Odometry` topic).
+pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
+    let read = |path: &str| {
+        std::fs::read(path).map_err(|error| FitError::Log(LogError::Io { file: path.to_owned(), error }))
+    };
+    if let Some((imu, wheels)) = spec.split_once(',') {
+        if imu.is_empty() || wheels.is_empty() || wheels.contains(',') {
+            return Err(FitError::RunSpec {
+                run: spec.to_owned(),
+                message: "expected IMU.csv,WHEELS.csv (two files) or an MCAP file".into(),
+            });
+        }
+        let az = lqri_logs::read_csv_file(Path::new(imu), "time", &["az"])?;
+        let track = lqri_logs::read_wheels_csv(&read(wheels)?, wheels)?;
+        return Ok(RunLog { name: spec.to_owned(), az, track });
+    }
+    let bytes = read(spec)?;
+    if !lqri_logs::is_mcap(&bytes) {
+        return Err(FitError::RunSpec {
+            run: spec.to_owned(),
+            message: "not an MCAP file; give a BorealTC run as IMU.csv,WHEELS.csv".into(),
+        });
+    }
+    let az = lqri_logs::read_mcap_imu(&bytes, spec, None, TimeSource::Header, &["z"])?;
+    let track = lqri_logs::read_mcap_odometry(&bytes, spec, None)?;
+    Ok(RunLog { name: spec.to_owned(), az, track })
+}
