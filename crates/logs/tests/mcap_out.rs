@@ -96,3 +96,43 @@ fn fuzz_seed(default: u64) -> proptest::test_runner::RngSeed {
         std::env::var("LQRI_FUZZ_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(default),
     )
 }
+
+/// The same samples, as CSV and as MCAP, give the same windows: real BorealTC data, with rows
+/// out of order and a gap, to exercise the same irregularity handling on both paths.
+#[test]
+fn csv_and_mcap_of_the_same_samples_agree() {
+    use lqri_core::ratio::RatioConfig;
+    use lqri_logs::{TimeSource, analyze, read_csv_file, read_mcap_imu};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/borealtc/sandy_loam_imu_06_excerpt.csv");
+    let mut csv = read_csv_file(&path, "time", &["az"]).unwrap();
+    // Rows 100 and 101 swapped, 40 rows (0.4 s) missing in the eighth second.
+    csv.time_s.swap(100, 101);
+    csv.signals[0].swap(100, 101);
+    csv.time_s.drain(720..760);
+    csv.signals[0].drain(720..760);
+    let mut buf = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = Ros2McapWriter::new(&mut buf, "mem").unwrap();
+        let topic = w.topic::<Imu>("/imu/data").unwrap();
+        for (t, az) in csv.time_s.iter().zip(&csv.signals[0]) {
+            let mut m = Imu::default();
+            m.header.stamp = lqri_msgs::Time::from_seconds(*t);
+            m.linear_acceleration.z = *az;
+            w.write(topic, lqri_logs::mcap_out::to_ns(*t), &m).unwrap();
+        }
+        w.finish().unwrap();
+    }
+    let mcap = read_mcap_imu(&buf.into_inner(), "mem", None, TimeSource::Header, &["z"]).unwrap();
+    let config = RatioConfig::default();
+    let (a, b) =
+        (analyze(&csv, &[1.0], &config, None).unwrap(), analyze(&mcap, &[1.0], &config, None).unwrap());
+    assert_eq!(a.windows.len(), b.windows.len());
+    assert_eq!(a.windows.len(), 11, "the gap costs one window of 12");
+    for (x, y) in a.windows.iter().zip(&b.windows) {
+        assert_eq!(x.r, y.r);
+        assert!((x.t_start_s - y.t_start_s).abs() < 1e-8);
+    }
+    assert_eq!(a.timing, b.timing);
+    assert_eq!((a.timing.out_of_order, a.timing.gaps, a.timing.skipped_windows), (1, 1, 1));
+}

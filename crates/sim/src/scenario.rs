@@ -192,7 +192,8 @@ impl Scenario {
             self.physics_hz,
         );
         out += "\n# Surfaces along the path ([[terrain]] tables in order of from_m). `surface` is a preset\n\
-                 # (concrete, grass, mulch, iso-a ... iso-h) or a table with name, roughness = { class or\n\
+                 # (concrete, grass, mulch; asphalt, flooring, ice, sandy-loam, snow; iso-a ... iso-h)\n\
+                 # or a table with name, lug_relief_m, roughness = { class or\n\
                  # gd_n0_m3, waviness } and features = [{ kind = \"joints\" | \"bumps\", ... }].\n";
         #[derive(Serialize)]
         struct VehicleAndTerrain<'a> {

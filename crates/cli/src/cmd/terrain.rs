@@ -28,7 +28,8 @@ pub enum TerrainCommand {
 /// Flags of `lqri terrain curve`.
 #[derive(Debug, Args)]
 pub struct CurveArgs {
-    /// A surface preset (concrete, grass, mulch, iso-a … iso-h) or a TOML file of one.
+    /// A surface preset (concrete, grass, mulch; asphalt, flooring, ice, sandy-loam, snow for the
+    /// Husky; iso-a … iso-h) or a TOML file of one.
     #[arg(long)]
     terrain: String,
     /// A vehicle preset (jackal, husky) or a TOML file of one.

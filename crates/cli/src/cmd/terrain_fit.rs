@@ -43,7 +43,8 @@ pub struct FitArgs {
 /// Flags of `lqri terrain predict`.
 #[derive(Debug, Args)]
 pub struct PredictArgs {
-    /// A surface preset or a TOML file of one.
+    /// A surface preset (asphalt, flooring, ice, sandy-loam, snow, concrete, …) or a TOML file
+    /// of one.
     #[arg(long)]
     terrain: String,
     /// A vehicle preset (jackal, husky) or a TOML file of one.
