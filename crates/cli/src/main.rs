@@ -50,6 +50,10 @@ enum Command {
     Terrain(cmd::terrain::TerrainCommand),
     /// Reproduce the paper's experiments on the simulator, with figures and the claims C1–C7.
     Experiment(cmd::experiment::ExperimentArgs),
+    /// Run the controller as a ROS 2 node (IMU and odometry in; cmd_vel or a Nav2 speed limit out).
+    Node(cmd::ros::NodeArgs),
+    /// Run the simulator as a ROS 2 robot (IMU and odometry out; cmd_vel in), in real time.
+    SimRobot(cmd::ros::SimRobotArgs),
 }
 
 fn run(cli: &Cli) -> Result<String, Failure> {
@@ -61,6 +65,8 @@ fn run(cli: &Cli) -> Result<String, Failure> {
         Command::Simulate(a) => cmd::simulate::run(a),
         Command::Terrain(c) => cmd::terrain::run(c),
         Command::Experiment(a) => cmd::experiment::run(a),
+        Command::Node(a) => cmd::ros::node(a),
+        Command::SimRobot(a) => cmd::ros::sim_robot(a),
     }
 }
 

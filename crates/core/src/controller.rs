@@ -222,6 +222,17 @@ impl LqriController {
         true
     }
 
+    /// Age at `t_s` of the last good IMU sample, s (`None` before the first).
+    pub fn imu_age_s(&self, t_s: f64) -> Option<f64> {
+        self.last_good_imu_s.map(|t| t_s - t)
+    }
+
+    /// Whether the IMU is fresh enough at `t_s` for the watchdog
+    /// (`watchdog.imu_timeout_s`).
+    pub fn imu_fresh(&self, t_s: f64) -> bool {
+        self.imu_age_s(t_s).is_some_and(|age| age <= self.imu_timeout_s)
+    }
+
     /// Current speed limit `V_max`, m/s: the regulator's in closed loop, `V0` in open loop.
     pub fn v_max_mps(&self) -> f64 {
         match self.mode {

@@ -7,6 +7,7 @@
 //!   pitch, no suspension), presets `jackal` and `husky`;
 //! - [`tread`]: the lugged tyres' own periodic excitation;
 //! - [`run`]: physics, IMU and controller on their own clocks;
+//! - [`robot`]: the simulator driven from outside (a ROS 2 stand-in robot);
 //! - [`scenario`]: the TOML scenario a run is a pure function of;
 //! - [`curve`]: median `r` against constant speed, and the oracle speed.
 #![forbid(unsafe_code)]
@@ -14,6 +15,7 @@
 pub mod curve;
 pub mod error;
 pub mod presets;
+pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod terrain;

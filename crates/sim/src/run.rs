@@ -98,32 +98,32 @@ pub struct RunResult {
 }
 
 /// The physical world: terrain, body, wheels, pose and IMU.
-struct World {
-    profile: RoadProfile,
+pub(crate) struct World {
+    pub(crate) profile: RoadProfile,
     body: BodyModel,
     drive: WheelDrive,
     half_base_m: f64,
     track_m: f64,
     imu_x_m: f64,
     dt_s: f64,
-    x: BodyState,
+    pub(crate) x: BodyState,
     contact: Contact,
     w: BodyInput,
-    pose: Pose2,
+    pub(crate) pose: Pose2,
     /// `(cos θ, sin θ)`, advanced by rotation rather than recomputed each step.
     heading: (f64, f64),
-    distance_m: f64,
+    pub(crate) distance_m: f64,
     /// Distance each side's wheels have rolled (left, right), m: the phase of their lugs.
     rolled_m: [f64; 2],
     lugs: Option<LugTables>,
     wheels: WheelSpeeds,
-    accel: [f64; 3],
-    prev_accel: [f64; 3],
+    pub(crate) accel: [f64; 3],
+    pub(crate) prev_accel: [f64; 3],
     alias_alpha: Option<f64>,
 }
 
 impl World {
-    fn new(
+    pub(crate) fn new(
         vehicle: &VehicleParams,
         profile: RoadProfile,
         physics_hz: f64,
@@ -192,7 +192,7 @@ impl World {
         BodyInput::new(uf, duf, ur, dur, a_x)
     }
 
-    fn step(&mut self, command: WheelSpeeds) {
+    pub(crate) fn step(&mut self, command: WheelSpeeds) {
         let v_old = 0.5 * (self.wheels.left_mps + self.wheels.right_mps);
         self.wheels = WheelSpeeds {
             left_mps: self.drive.step(self.wheels.left_mps, command.left_mps),
@@ -229,11 +229,11 @@ impl World {
         }
     }
 
-    fn speed_mps(&self) -> f64 {
+    pub(crate) fn speed_mps(&self) -> f64 {
         0.5 * (self.wheels.left_mps + self.wheels.right_mps)
     }
 
-    fn yaw_rate_radps(&self) -> f64 {
+    pub(crate) fn yaw_rate_radps(&self) -> f64 {
         (self.wheels.right_mps - self.wheels.left_mps) / self.track_m
     }
 }
@@ -254,7 +254,7 @@ fn rotate((c, s): (f64, f64), delta: f64) -> (f64, f64) {
 }
 
 /// The IMU's sampling: interpolation between physics steps, then bias and white noise.
-struct Imu {
+pub(crate) struct Imu {
     rate_hz: f64,
     next: u64,
     bias: [f64; 3],
@@ -263,7 +263,7 @@ struct Imu {
 }
 
 impl Imu {
-    fn new(vehicle: &VehicleParams, seed: u64) -> Self {
+    pub(crate) fn new(vehicle: &VehicleParams, seed: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(u64::MAX - 1);
         let bias_dist = Normal::new(0.0, vehicle.imu.bias_std_mps2).ok();
@@ -280,12 +280,12 @@ impl Imu {
         }
     }
 
-    fn next_time_s(&self) -> f64 {
+    pub(crate) fn next_time_s(&self) -> f64 {
         self.next as f64 / self.rate_hz
     }
 
     /// The sample at `t_s`, between physics steps at `t0` and `t1`.
-    fn sample(&mut self, t_s: f64, t0: f64, t1: f64, a0: &[f64; 3], a1: &[f64; 3]) -> [f64; 3] {
+    pub(crate) fn sample(&mut self, t_s: f64, t0: f64, t1: f64, a0: &[f64; 3], a1: &[f64; 3]) -> [f64; 3] {
         let f = ((t_s - t0) / (t1 - t0)).clamp(0.0, 1.0);
         let mut out = [0.0; 3];
         for (i, o) in out.iter_mut().enumerate() {

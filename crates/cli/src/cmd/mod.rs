@@ -5,6 +5,7 @@ pub mod bench;
 pub mod config;
 pub mod experiment;
 pub mod gain;
+pub mod ros;
 pub mod simulate;
 pub mod terrain;
 pub mod terrain_fit;

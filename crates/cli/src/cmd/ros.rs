@@ -1,0 +1,179 @@
+//! `lqri node` and `lqri sim-robot`: the controller as a ROS 2 node, and the simulator as a
+//! stand-in robot for it.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use lqri_node::robot_node::RobotOptions;
+use lqri_node::{CmdType, NodeConfig, NodeMode, SystemClock};
+
+use crate::failure::{Classify, Failure};
+
+/// `--mode`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ModeArg {
+    /// Track the waypoints; publish the limited command.
+    Track,
+    /// Publish V_max as a Nav2 SpeedLimit; no tracking.
+    Limit,
+}
+
+/// `--cmd-type`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum CmdTypeArg {
+    /// geometry_msgs/Twist (Humble).
+    Twist,
+    /// geometry_msgs/TwistStamped (Jazzy).
+    TwistStamped,
+}
+
+/// Flags shared by both commands: they override the configuration file.
+#[derive(Debug, Args)]
+pub struct RosFlags {
+    /// Node configuration (TOML: [ros] and [controller]) [default: a Jackal's topics].
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Namespace of the topics: NS/sensors/imu_0/data, NS/platform/odom/filtered, NS/cmd_vel,
+    /// NS/speed_limit.
+    #[arg(long, value_name = "NS")]
+    namespace: Option<String>,
+    /// Message type of the command.
+    #[arg(long, value_enum)]
+    cmd_type: Option<CmdTypeArg>,
+}
+
+/// Flags of `lqri node`.
+#[derive(Debug, Args)]
+pub struct NodeArgs {
+    #[command(flatten)]
+    ros: RosFlags,
+    /// Track waypoints (publish cmd_vel) or limit (publish a Nav2 SpeedLimit).
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// One waypoint X,Y in metres in the odometry frame (replaces the configuration's).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    goal: Option<String>,
+    /// Print the default node configuration as TOML and stop.
+    #[arg(long)]
+    print_config: bool,
+}
+
+/// Flags of `lqri sim-robot`.
+#[derive(Debug, Args)]
+pub struct SimRobotArgs {
+    #[command(flatten)]
+    ros: RosFlags,
+    /// Scenario (TOML) whose vehicle and terrain the robot has [default: the paper's Jackal on
+    /// concrete].
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Stop publishing the IMU after this many seconds (to see a controller's watchdog act).
+    #[arg(long, value_name = "S")]
+    mute_imu_after_s: Option<f64>,
+}
+
+fn load_config(flags: &RosFlags) -> Result<NodeConfig, Failure> {
+    let mut config = match &flags.config {
+        Some(path) => read_config(path)?,
+        None => NodeConfig::default(),
+    };
+    if let Some(ns) = &flags.namespace {
+        config.ros.namespace = ns.clone();
+    }
+    if let Some(t) = flags.cmd_type {
+        config.ros.cmd_type = match t {
+            CmdTypeArg::Twist => CmdType::Twist,
+            CmdTypeArg::TwistStamped => CmdType::TwistStamped,
+        };
+    }
+    Ok(config)
+}
+
+fn read_config(path: &Path) -> Result<NodeConfig, Failure> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display())).usage()?;
+    toml::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{}{}", path.display(), crate::config_file::one_line(&e, &text)))
+        .usage()
+}
+
+/// SIGINT and SIGTERM set the returned flag.
+fn shutdown_flag() -> Result<Arc<AtomicBool>, Failure> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&flag))
+            .map_err(|e| anyhow::anyhow!("cannot handle signal {signal}: {e}"))
+            .data()?;
+    }
+    Ok(flag)
+}
+
+fn domain() -> Result<u16, Failure> {
+    lqri_node::dds::domain_from_env().usage()
+}
+
+/// Runs `lqri node`.
+pub fn node(args: &NodeArgs) -> Result<String, Failure> {
+    let mut config = load_config(&args.ros)?;
+    if args.print_config {
+        return toml::to_string(&NodeConfig::default()).data();
+    }
+    if let Some(m) = args.mode {
+        config.ros.mode = match m {
+            ModeArg::Track => NodeMode::Track,
+            ModeArg::Limit => NodeMode::Limit,
+        };
+    }
+    if let Some(goal) = &args.goal {
+        let xy = crate::parse::parse_numbers(goal, "--goal")?;
+        if xy.len() != 2 {
+            return Err(lqri_core::ConfigError::new("--goal", goal, "X,Y in metres")).usage();
+        }
+        config.controller.tracking.waypoints = vec![[xy[0], xy[1]]];
+    }
+    config.validate().usage()?;
+    let shutdown = shutdown_flag()?;
+    let report =
+        lqri_node::controller_node::run(&config, domain()?, &SystemClock::new(), &shutdown, &mut |e| {
+            eprintln!("lqri node: {e}")
+        })
+        .data()?;
+    Ok(format!(
+        "lqri node stopped after {} ticks: {} IMU and {} odometry messages, {} undecodable; last state {}\n",
+        report.ticks, report.imu_messages, report.odom_messages, report.bad_messages, report.last_state
+    ))
+}
+
+/// Runs `lqri sim-robot`.
+pub fn sim_robot(args: &SimRobotArgs) -> Result<String, Failure> {
+    let config = load_config(&args.ros)?;
+    let scenario = match &args.scenario {
+        Some(path) => super::simulate::load_scenario(path)?,
+        None => super::simulate::default_scenario(),
+    };
+    let resolved = scenario.resolve().usage()?;
+    if let Some(m) = args.mute_imu_after_s
+        && !(m.is_finite() && m >= 0.0)
+    {
+        return Err(lqri_core::ConfigError::new("--mute-imu-after-s", m, "a time of at least 0 s")).usage();
+    }
+    let options = RobotOptions { mute_imu_after_s: args.mute_imu_after_s, ..RobotOptions::default() };
+    let shutdown = shutdown_flag()?;
+    let report = lqri_node::robot_node::run(
+        &resolved,
+        &config,
+        &options,
+        domain()?,
+        &SystemClock::new(),
+        &shutdown,
+        &mut |e| eprintln!("lqri sim-robot: {e}"),
+    )
+    .data()?;
+    Ok(format!(
+        "lqri sim-robot stopped at ({:.3}, {:.3}) m: {} IMU messages published, {} commands received\n",
+        report.position_m[0], report.position_m[1], report.imu_messages, report.commands
+    ))
+}

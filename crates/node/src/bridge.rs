@@ -1,0 +1,145 @@
+//! Between ROS 2 messages and the controller core: pure conversions, no I/O.
+
+use lqri_core::{Command, DriveState, Mode, Pose2, Status};
+use lqri_msgs::{Header, Imu, Odometry, PoseStamped, SpeedLimit, Time, Twist, TwistStamped, Vector3};
+
+/// Maps a sender's stamps onto the node's clock. The core needs one clock for samples and
+/// ticks (the watchdog compares them); the stamps keep the samples' true spacing, which the
+/// arrival times blur. The offset follows the least delayed messages: it drops at once to a
+/// smaller `arrival − stamp` and creeps up towards a larger one by 1 % a message (so a
+/// sender's clock that drifts is followed within about a hundred messages); it is re-learnt
+/// when the sender's clock jumps by more than [`StampMapper::JUMP_S`]. A mapped time is never
+/// later than the arrival.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StampMapper {
+    offset_s: Option<f64>,
+}
+
+impl StampMapper {
+    /// A stamp this far from its arrival (after the offset) means the sender's clock jumped.
+    pub const JUMP_S: f64 = 1.0;
+
+    /// The node-clock time of a message stamped `stamp_s` that arrived at `arrival_s`. A
+    /// zero or non-finite stamp (a sender that does not stamp) gives the arrival time.
+    pub fn map(&mut self, stamp_s: f64, arrival_s: f64) -> f64 {
+        if !(stamp_s.is_finite() && stamp_s > 0.0) {
+            return arrival_s;
+        }
+        let lag = arrival_s - stamp_s;
+        let offset = match self.offset_s {
+            Some(o) if (lag - o).abs() <= Self::JUMP_S => {
+                if lag < o {
+                    lag
+                } else {
+                    o + 0.01 * (lag - o)
+                }
+            }
+            _ => lag,
+        };
+        self.offset_s = Some(offset);
+        (stamp_s + offset).min(arrival_s)
+    }
+}
+
+/// `[a_x, a_y, a_z]` of an Imu message, m/s².
+pub fn imu_acceleration(imu: &Imu) -> [f64; 3] {
+    let a = imu.linear_acceleration;
+    [a.x, a.y, a.z]
+}
+
+/// The planar pose of an odometry message: position and yaw from the quaternion.
+pub fn pose_of(odom: &Odometry) -> Pose2 {
+    let p = odom.pose.pose.position;
+    let q = odom.pose.pose.orientation;
+    let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+    Pose2::new(p.x, p.y, yaw)
+}
+
+/// A goal's position (taken in the odometry frame, whatever its `frame_id`), if finite.
+pub fn goal_of(goal: &PoseStamped) -> Option<[f64; 2]> {
+    let p = goal.pose.position;
+    (p.x.is_finite() && p.y.is_finite()).then_some([p.x, p.y])
+}
+
+/// The body twist of a command.
+pub fn twist_of(command: &Command) -> Twist {
+    Twist {
+        linear: Vector3 { x: command.twist.linear_mps, y: 0.0, z: 0.0 },
+        angular: Vector3 { x: 0.0, y: 0.0, z: command.twist.angular_radps },
+    }
+}
+
+/// The command as a `TwistStamped` in `frame_id`.
+pub fn twist_stamped_of(command: &Command, stamp: Time, frame_id: &str) -> TwistStamped {
+    TwistStamped { header: Header { stamp, frame_id: frame_id.to_owned() }, twist: twist_of(command) }
+}
+
+/// An absolute speed limit for Nav2.
+pub fn speed_limit_of(limit_mps: f64, stamp: Time) -> SpeedLimit {
+    SpeedLimit {
+        header: Header { stamp, frame_id: String::new() },
+        percentage: false,
+        speed_limit: limit_mps,
+    }
+}
+
+/// What the status message says of a state.
+pub fn state_text(state: DriveState) -> String {
+    match state {
+        DriveState::Tracking => "tracking".into(),
+        DriveState::Arrived => "arrived".into(),
+        DriveState::Stopped(reason) => format!("stopped: {}", reason.as_str()),
+    }
+}
+
+/// The status message.
+pub fn status_of(status: &Status, state: &str, stamp: Time, surface: &str) -> lqri_msgs::Status {
+    lqri_msgs::Status {
+        header: Header { stamp, frame_id: String::new() },
+        ratio: status.last_ratio.unwrap_or(f64::NAN),
+        v_max: status.v_max_mps,
+        mode: match status.mode {
+            Mode::ClosedLoop => "closed-loop".into(),
+            Mode::OpenLoop => "open-loop".into(),
+        },
+        state: state.to_owned(),
+        surface: surface.to_owned(),
+        rejected_imu_samples: status.counts.rejected_imu,
+        rejected_poses: status.counts.rejected_pose,
+        discarded_windows: status.counts.discarded_windows,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stamps_keep_their_spacing_on_the_node_clock() {
+        let mut m = StampMapper::default();
+        // Sender clock 1000 s ahead; arrivals delayed by 1–3 ms of jitter.
+        let arrivals = [0.003, 0.011, 0.021, 0.032, 0.041];
+        let mapped: Vec<f64> =
+            arrivals.iter().enumerate().map(|(i, a)| m.map(1000.0 + 0.01 * i as f64, *a)).collect();
+        // After the least delayed message (the 2nd, 1 ms) the spacing stays within 1 % of
+        // the jitter of 10 ms.
+        for pair in mapped[1..].windows(2) {
+            assert!((pair[1] - pair[0] - 0.01).abs() < 1e-4, "{mapped:?}");
+        }
+        assert!(mapped.iter().zip(&arrivals).all(|(t, a)| t <= a));
+        // A clock jump re-learns the offset; an unstamped message keeps its arrival time.
+        assert!((m.map(5.0, 0.05) - 0.05).abs() < 1e-12);
+        assert_eq!(m.map(0.0, 0.06), 0.06);
+    }
+
+    #[test]
+    fn yaw_from_a_quaternion() {
+        let mut o = Odometry::default();
+        let yaw: f64 = 2.5;
+        o.pose.pose.orientation.z = (yaw / 2.0).sin();
+        o.pose.pose.orientation.w = (yaw / 2.0).cos();
+        o.pose.pose.position.x = 3.0;
+        let p = pose_of(&o);
+        assert!((p.theta_rad - yaw).abs() < 1e-12 && p.x_m == 3.0);
+    }
+}

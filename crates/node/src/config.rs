@@ -1,0 +1,216 @@
+//! The node's configuration: ROS 2 wiring apart from the controller's own configuration.
+
+use lqri_core::{ConfigError, ControllerConfig};
+use serde::{Deserialize, Serialize};
+
+/// What the node does with the controller's output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NodeMode {
+    /// Track the waypoints and publish the limited command on `cmd_vel`.
+    #[default]
+    Track,
+    /// No tracking: publish `V_max` as a `nav2_msgs/SpeedLimit` for Nav2 to honour.
+    Limit,
+}
+
+/// The command's message type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CmdType {
+    /// `geometry_msgs/Twist` (Humble and a Jackal on Humble).
+    #[default]
+    Twist,
+    /// `geometry_msgs/TwistStamped` (Jazzy).
+    TwistStamped,
+}
+
+/// Reliability a subscription asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reliability {
+    /// Best effort: matches reliable and best-effort (sensor data) publishers alike.
+    #[default]
+    BestEffort,
+    /// Reliable: matches reliable publishers only.
+    Reliable,
+}
+
+/// Topic names, relative to the namespace (a leading `/` makes one absolute).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Topics {
+    /// `sensor_msgs/Imu` in.
+    pub imu: String,
+    /// `nav_msgs/Odometry` in.
+    pub odom: String,
+    /// `geometry_msgs/PoseStamped` goals in.
+    pub goal: String,
+    /// The command out.
+    pub cmd_vel: String,
+    /// `nav2_msgs/SpeedLimit` out (limit mode).
+    pub speed_limit: String,
+    /// `lqri_msgs/Status` out.
+    pub status: String,
+}
+
+impl Default for Topics {
+    fn default() -> Self {
+        // A Jackal's topics under its namespace.
+        Self {
+            imu: "sensors/imu_0/data".into(),
+            odom: "platform/odom/filtered".into(),
+            goal: "goal_pose".into(),
+            cmd_vel: "cmd_vel".into(),
+            speed_limit: "speed_limit".into(),
+            status: "lqri/status".into(),
+        }
+    }
+}
+
+/// The ROS 2 side of the node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RosConfig {
+    /// Node name.
+    pub node_name: String,
+    /// Namespace of every relative topic, e.g. `j100_0000` (empty: none).
+    pub namespace: String,
+    /// Track or limit.
+    pub mode: NodeMode,
+    /// Message type of the command.
+    pub cmd_type: CmdType,
+    /// Frame of a `TwistStamped` command.
+    pub cmd_frame_id: String,
+    /// Controller rate on the node's clock, Hz.
+    pub tick_hz: f64,
+    /// Reliability of the IMU and odometry subscriptions.
+    pub sensor_reliability: Reliability,
+    /// Limit mode: the limit published while the watchdog holds the robot, m/s. Nav2 reads
+    /// a limit of 0 as "no limit", so a stop is a small positive limit.
+    pub stop_limit_mps: f64,
+    /// Limit mode: `SpeedLimit` messages per second (and on every change of `V_max`).
+    pub limit_rate_hz: f64,
+    /// Topics.
+    pub topics: Topics,
+}
+
+impl Default for RosConfig {
+    fn default() -> Self {
+        Self {
+            node_name: "lqri".into(),
+            namespace: String::new(),
+            mode: NodeMode::Track,
+            cmd_type: CmdType::Twist,
+            cmd_frame_id: "base_link".into(),
+            tick_hz: 100.0,
+            sensor_reliability: Reliability::BestEffort,
+            stop_limit_mps: 0.01,
+            limit_rate_hz: 10.0,
+            topics: Topics::default(),
+        }
+    }
+}
+
+/// The node's whole configuration file: `[ros]` and `[controller]` (the tables of
+/// `lqri config --print-default` under `controller.`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NodeConfig {
+    /// ROS 2 wiring.
+    pub ros: RosConfig,
+    /// The controller.
+    pub controller: ControllerConfig,
+}
+
+impl NodeConfig {
+    /// Checks every field, naming the first at fault.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let r = &self.ros;
+        if !(r.tick_hz.is_finite() && (1.0..=1000.0).contains(&r.tick_hz)) {
+            return Err(ConfigError::new("ros.tick_hz", r.tick_hz, "[1, 1000] Hz"));
+        }
+        if !(r.stop_limit_mps.is_finite() && r.stop_limit_mps > 0.0 && r.stop_limit_mps <= 0.1) {
+            return Err(ConfigError::new(
+                "ros.stop_limit_mps",
+                r.stop_limit_mps,
+                "(0, 0.1] m/s (0 is no limit in Nav2)",
+            ));
+        }
+        if !(r.limit_rate_hz.is_finite() && r.limit_rate_hz > 0.0 && r.limit_rate_hz <= r.tick_hz) {
+            return Err(ConfigError::new("ros.limit_rate_hz", r.limit_rate_hz, "(0, ros.tick_hz] Hz"));
+        }
+        if r.node_name.is_empty() || !r.node_name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(ConfigError::new("ros.node_name", &r.node_name, "letters, digits and _"));
+        }
+        for (field, name) in [
+            ("namespace", &r.namespace),
+            ("topics.imu", &r.topics.imu),
+            ("topics.odom", &r.topics.odom),
+            ("topics.goal", &r.topics.goal),
+            ("topics.cmd_vel", &r.topics.cmd_vel),
+            ("topics.speed_limit", &r.topics.speed_limit),
+            ("topics.status", &r.topics.status),
+        ] {
+            let ok = name.split('/').filter(|p| !p.is_empty()).all(|p| {
+                p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                    && !p.starts_with(|c: char| c.is_ascii_digit())
+            }) && !name.contains("//")
+                && (field == "namespace" || !name.trim_matches('/').is_empty());
+            if !ok {
+                return Err(ConfigError::new(
+                    format!("ros.{field}"),
+                    name,
+                    "ROS names: segments of letters, digits and _, not starting with a digit, separated by /",
+                ));
+            }
+        }
+        self.controller.validate().map_err(|e| ConfigError { field: format!("controller.{}", e.field), ..e })
+    }
+
+    /// The full name of `topic` under the namespace: `/ns/topic`, or `topic` itself when it
+    /// is absolute.
+    pub fn resolve(&self, topic: &str) -> String {
+        if topic.starts_with('/') {
+            return topic.to_owned();
+        }
+        let ns = self.ros.namespace.trim_matches('/');
+        if ns.is_empty() { format!("/{topic}") } else { format!("/{ns}/{topic}") }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn topics_resolve_under_the_namespace() {
+        let mut c = NodeConfig::default();
+        assert_eq!(c.resolve(&c.ros.topics.imu), "/sensors/imu_0/data");
+        c.ros.namespace = "j100_0042".into();
+        assert_eq!(c.resolve(&c.ros.topics.odom), "/j100_0042/platform/odom/filtered");
+        assert_eq!(c.resolve("/diagnostics"), "/diagnostics");
+        c.validate().unwrap();
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let mut c = NodeConfig::default();
+        c.ros.namespace = "9lives".into();
+        assert_eq!(c.validate().unwrap_err().field, "ros.namespace");
+        let mut c = NodeConfig::default();
+        c.ros.stop_limit_mps = 0.0;
+        assert_eq!(c.validate().unwrap_err().field, "ros.stop_limit_mps");
+        let mut c = NodeConfig::default();
+        c.controller.regulator.ki = f64::NAN;
+        assert!(c.validate().unwrap_err().field.starts_with("controller.regulator"));
+        let text =
+            "[ros]\nmode = \"limit\"\ncmd_type = \"twist-stamped\"\n[controller.regulator]\nr0 = 0.05\n";
+        let c: NodeConfig = toml::from_str(text).unwrap();
+        assert_eq!(
+            (c.ros.mode, c.ros.cmd_type, c.controller.regulator.r0),
+            (NodeMode::Limit, CmdType::TwistStamped, 0.05)
+        );
+        assert!(toml::from_str::<NodeConfig>("[ros]\ntopic = 1\n").is_err());
+    }
+}

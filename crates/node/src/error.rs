@@ -1,0 +1,25 @@
+//! Errors of the node.
+
+use thiserror::Error;
+
+/// Why the node could not start or go on.
+#[derive(Debug, Error)]
+pub enum NodeError {
+    /// The configuration is out of range.
+    #[error(transparent)]
+    Config(#[from] lqri_core::ConfigError),
+    /// The simulator refused its scenario.
+    #[error(transparent)]
+    Sim(#[from] lqri_sim::SimError),
+    /// DDS or ROS 2 set-up failed (participant, node, topic, publisher, subscription).
+    #[error("ROS 2 set-up: {0}")]
+    Setup(String),
+    /// A message could not be published.
+    #[error("publishing on {topic}: {message}")]
+    Publish {
+        /// The topic.
+        topic: String,
+        /// What the writer said.
+        message: String,
+    },
+}
