@@ -31,6 +31,8 @@ pub struct NodeReport {
     pub bad_messages: u64,
     /// The state at the end.
     pub last_state: String,
+    /// The controller's counters at the end.
+    pub counts: lqri_core::controller::Counts,
 }
 
 enum CmdOut {
@@ -188,6 +190,7 @@ pub fn run(
     }
     linger();
     report.last_state = last_state;
+    report.counts = controller.status(DriveState::Arrived).counts;
     Ok(report)
 }
 

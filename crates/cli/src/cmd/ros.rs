@@ -141,9 +141,20 @@ pub fn node(args: &NodeArgs) -> Result<String, Failure> {
             eprintln!("lqri node: {e}")
         })
         .data()?;
+    let c = report.counts;
     Ok(format!(
-        "lqri node stopped after {} ticks: {} IMU and {} odometry messages, {} undecodable; last state {}\n",
-        report.ticks, report.imu_messages, report.odom_messages, report.bad_messages, report.last_state
+        "lqri node stopped after {} ticks: {} IMU and {} odometry messages, {} undecodable; last state {}\n\
+         IMU samples rejected {}, gaps {}; windows completed {}, discarded {}; poses rejected {}\n",
+        report.ticks,
+        report.imu_messages,
+        report.odom_messages,
+        report.bad_messages,
+        report.last_state,
+        c.rejected_imu,
+        c.imu_gaps,
+        c.completed_windows,
+        c.discarded_windows,
+        c.rejected_pose
     ))
 }
 

@@ -1,0 +1,401 @@
+#!/usr/bin/env python3
+"""An independent DDS implementation plays the robot for `lqri node`.
+
+Cyclone DDS's Python binding, with the ROS 2 message types written out here as IDL
+structures (ROS 2 names them `sensor_msgs::msg::dds_::Imu_` and so on, and puts topics under
+`rt/`), is the robot: it publishes IMU and odometry, integrates the commands it receives
+into its pose, and shakes its IMU in proportion to its speed. It checks that
+
+1. in track mode the node drives it to the goal, every command is finite and within the
+   V_max of its own tick (from the status) and V_max within V_lim;
+2. when it stops publishing the IMU, the command is zero within the watchdog's 0.5 s plus
+   one tick;
+3. in limit mode the node publishes absolute `nav2_msgs/SpeedLimit` messages equal to V_max,
+   which come down when the robot vibrates, and the stop limit (never 0, which Nav2 reads
+   as "no limit") when the IMU goes silent.
+
+    python3 scripts/dds_peer.py --lqri target/release/lqri [--domain 77]
+
+Exit status 0 when every check passes.
+"""
+import argparse
+import math
+import os
+import random
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+
+from cyclonedds.core import Qos, Policy
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl.annotations import final
+from cyclonedds.idl.types import array, float64, int32, uint32, uint64
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+
+@final
+@dataclass
+class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: int32 = 0
+    nanosec: uint32 = 0
+
+
+@final
+@dataclass
+class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time = field(default_factory=Time)
+    frame_id: str = ""
+
+
+@final
+@dataclass
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+
+
+@final
+@dataclass
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+
+
+@final
+@dataclass
+class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+    w: float64 = 1.0
+
+
+@final
+@dataclass
+class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
+    position: Point = field(default_factory=Point)
+    orientation: Quaternion = field(default_factory=Quaternion)
+
+
+@final
+@dataclass
+class PoseWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::PoseWithCovariance_"):
+    pose: Pose = field(default_factory=Pose)
+    covariance: array[float64, 36] = field(default_factory=lambda: [0.0] * 36)
+
+
+@final
+@dataclass
+class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
+    linear: Vector3 = field(default_factory=Vector3)
+    angular: Vector3 = field(default_factory=Vector3)
+
+
+@final
+@dataclass
+class TwistWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::TwistWithCovariance_"):
+    twist: Twist = field(default_factory=Twist)
+    covariance: array[float64, 36] = field(default_factory=lambda: [0.0] * 36)
+
+
+@final
+@dataclass
+class TwistStamped(IdlStruct, typename="geometry_msgs::msg::dds_::TwistStamped_"):
+    header: Header = field(default_factory=Header)
+    twist: Twist = field(default_factory=Twist)
+
+
+@final
+@dataclass
+class Imu(IdlStruct, typename="sensor_msgs::msg::dds_::Imu_"):
+    header: Header = field(default_factory=Header)
+    orientation: Quaternion = field(default_factory=Quaternion)
+    orientation_covariance: array[float64, 9] = field(default_factory=lambda: [-1.0] + [0.0] * 8)
+    angular_velocity: Vector3 = field(default_factory=Vector3)
+    angular_velocity_covariance: array[float64, 9] = field(default_factory=lambda: [0.0] * 9)
+    linear_acceleration: Vector3 = field(default_factory=Vector3)
+    linear_acceleration_covariance: array[float64, 9] = field(default_factory=lambda: [0.0] * 9)
+
+
+@final
+@dataclass
+class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
+    header: Header = field(default_factory=Header)
+    child_frame_id: str = ""
+    pose: PoseWithCovariance = field(default_factory=PoseWithCovariance)
+    twist: TwistWithCovariance = field(default_factory=TwistWithCovariance)
+
+
+@final
+@dataclass
+class SpeedLimit(IdlStruct, typename="nav2_msgs::msg::dds_::SpeedLimit_"):
+    header: Header = field(default_factory=Header)
+    percentage: bool = False
+    speed_limit: float64 = 0.0
+
+
+@final
+@dataclass
+class Status(IdlStruct, typename="lqri_msgs::msg::dds_::Status_"):
+    header: Header = field(default_factory=Header)
+    ratio: float64 = 0.0
+    v_max: float64 = 0.0
+    mode: str = ""
+    state: str = ""
+    surface: str = ""
+    rejected_imu_samples: uint64 = 0
+    rejected_poses: uint64 = 0
+    discarded_windows: uint64 = 0
+
+
+RELIABLE = Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.History.KeepLast(50))
+BEST_EFFORT = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(10))
+LATCHED = Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.Durability.TransientLocal,
+              Policy.History.KeepLast(1))
+IMU_HZ, ODOM_HZ, V_LIM, TIMEOUT, TICK = 60.0, 50.0, 2.0, 0.5, 0.01
+
+results = {"passed": 0, "failed": 0}
+
+
+def report(ok, text):
+    results["passed" if ok else "failed"] += 1
+    print(f"{'ok  ' if ok else 'FAIL'} {text}", flush=True)
+
+
+def stamp_at(t):
+    return Time(sec=int(t), nanosec=int((t - int(t)) * 1e9))
+
+
+def stamp_now():
+    return stamp_at(time.time())
+
+
+def key(t):
+    return (t.sec, t.nanosec)
+
+
+class Robot:
+    """A kinematic differential-drive robot whose IMU shakes with its speed."""
+
+    def __init__(self, dp, prefix):
+        self.imu_w = DataWriter(dp, Topic(dp, f"rt{prefix}/sensors/imu_0/data", Imu), qos=BEST_EFFORT)
+        self.odom_w = DataWriter(dp, Topic(dp, f"rt{prefix}/platform/odom/filtered", Odometry), qos=RELIABLE)
+        self.x = self.y = self.theta = self.v = self.w = 0.0
+        self.rng = random.Random(7)
+        self.t = 0.0
+        # An IMU stamps its samples by its own clock: the nominal sample times.
+        self.wall0, self.samples = time.time(), 0
+
+    def step(self, dt, v_cmd, w_cmd, imu_on):
+        self.v, self.w = v_cmd, w_cmd
+        self.x += self.v * math.cos(self.theta) * dt
+        self.y += self.v * math.sin(self.theta) * dt
+        self.theta += self.w * dt
+        self.t += dt
+        if imu_on:
+            # A 15 Hz body mode excited in proportion to speed, plus sensor noise: r = 0.1 at
+            # 0.65 m/s.
+            t_sample = self.samples / IMU_HZ
+            self.samples += 1
+            az = 9.81 + 10.0 * abs(self.v) * math.sin(2 * math.pi * 15.0 * t_sample) + self.rng.gauss(0, 0.05)
+            self.imu_w.write(Imu(header=Header(stamp=stamp_at(self.wall0 + t_sample), frame_id="imu_link"),
+                                 linear_acceleration=Vector3(z=az)))
+
+    def publish_odom(self):
+        q = Quaternion(z=math.sin(self.theta / 2), w=math.cos(self.theta / 2))
+        self.odom_w.write(Odometry(header=Header(stamp=stamp_now(), frame_id="odom"), child_frame_id="base_link",
+                                   pose=PoseWithCovariance(pose=Pose(position=Point(x=self.x, y=self.y), orientation=q)),
+                                   twist=TwistWithCovariance(twist=Twist(linear=Vector3(x=self.v),
+                                                                         angular=Vector3(z=self.w)))))
+
+
+def start_node(lqri, domain, args):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    return subprocess.Popen([lqri, "node", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def stop_node(proc):
+    proc.send_signal(2)
+    try:
+        out, err = proc.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+    return proc.returncode, err
+
+
+def wait_matched(reader, seconds=20.0):
+    deadline = time.time() + seconds
+    while time.time() < deadline:
+        if reader.get_subscription_matched_status().current_count > 0:
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def track(lqri, domain):
+    dp = DomainParticipant(domain)
+    robot = Robot(dp, "")
+    cmd_r = DataReader(dp, Topic(dp, "rt/cmd_vel", TwistStamped), qos=RELIABLE)
+    status_r = DataReader(dp, Topic(dp, "rt/lqri/status", Status), qos=RELIABLE)
+    node = start_node(lqri, domain, ["--cmd-type", "twist-stamped", "--goal", "3,0"])
+    report(wait_matched(cmd_r), "track: the node's cmd_vel matched a Cyclone DDS reader")
+    v_max_at, commands, states = {}, [], []
+    v_cmd = w_cmd = 0.0
+    start = last = time.time()
+    next_imu = next_odom = 0.0
+    imu_on, muted_at, stopped_at, arrived = True, None, None, False
+    while time.time() - start < 20.0:
+        now = time.time()
+        for s in status_r.take(N=1000):
+            v_max_at[key(s.header.stamp)] = s.v_max
+            if not states or states[-1] != s.state:
+                states.append(s.state)
+            arrived |= s.state == "arrived"
+        for c in cmd_r.take(N=1000):
+            commands.append((c.twist.linear.x, c.twist.angular.z, key(c.header.stamp), now))
+            v_cmd, w_cmd = c.twist.linear.x, c.twist.angular.z
+            if muted_at and stopped_at is None and v_cmd == 0.0:
+                stopped_at = now
+        if arrived and muted_at is None:
+            # Arrived: drive off again by moving the goal is not needed; silence the IMU while
+            # the node still holds the robot, and check the watchdog takes over.
+            imu_on, muted_at = False, now
+        t = now - start
+        robot.step(now - last, v_cmd, w_cmd, False)
+        while imu_on and next_imu <= t:
+            robot.step(0.0, v_cmd, w_cmd, True)
+            next_imu += 1 / IMU_HZ
+        if next_odom <= t:
+            robot.publish_odom()
+            next_odom += 1 / ODOM_HZ
+        last = now
+        if muted_at and now - muted_at > 2.0:
+            break
+        time.sleep(0.002)
+    code, err = stop_node(node)
+    time.sleep(0.3)
+    for c in cmd_r.take(N=1000):
+        commands.append((c.twist.linear.x, c.twist.angular.z, key(c.header.stamp), time.time()))
+    report(arrived and math.hypot(robot.x - 3.0, robot.y) < 0.15,
+           f"track: arrived at ({robot.x:.3f}, {robot.y:.3f}) m, goal (3, 0)")
+    finite = all(math.isfinite(v) and math.isfinite(w) for v, w, _, _ in commands)
+    paired = [(v, v_max_at[k]) for v, _, k, _ in commands if k in v_max_at]
+    within = all(abs(v) <= vm + 1e-9 and vm <= V_LIM + 1e-12 for v, vm in paired)
+    report(finite and within and len(paired) > 0.9 * len(commands) > 50,
+           f"track: {len(commands)} commands finite, {len(paired)} checked |v| <= V_max <= V_lim")
+    report("stopped: imu-stale" in states, f"track: states {states}")
+    # The node was holding the robot at the goal: the command was already zero, so the
+    # check is the state's change, seen on the status topic.
+    report(code == 0 and commands and commands[-1][0] == 0.0, f"track: clean exit ({code}) with a final zero command")
+    dp = None
+    return err
+
+
+def moving_watchdog(lqri, domain):
+    dp = DomainParticipant(domain)
+    robot = Robot(dp, "")
+    cmd_r = DataReader(dp, Topic(dp, "rt/cmd_vel", Twist), qos=RELIABLE)
+    node = start_node(lqri, domain, ["--goal", "50,0"])
+    report(wait_matched(cmd_r), "watchdog: the node's cmd_vel (Twist) matched")
+    v_cmd = w_cmd = 0.0
+    start = last = time.time()
+    next_imu = next_odom = 0.0
+    muted_at = stopped_at = None
+    moving, top = False, 0.0
+    while time.time() - start < 15.0 and stopped_at is None:
+        now = time.time()
+        for c in cmd_r.take(N=1000):
+            v_cmd, w_cmd = c.linear.x, c.angular.z
+            moving |= v_cmd > 0.1
+            top = max(top, v_cmd)
+            if muted_at and v_cmd == 0.0 and stopped_at is None:
+                stopped_at = now
+        t = now - start
+        robot.step(now - last, v_cmd, w_cmd, False)
+        if moving and muted_at is None and t > 5.0:
+            muted_at = last_imu
+        while muted_at is None and next_imu <= t:
+            robot.step(0.0, v_cmd, w_cmd, True)
+            last_imu = time.time()
+            next_imu += 1 / IMU_HZ
+        if next_odom <= t:
+            robot.publish_odom()
+            next_odom += 1 / ODOM_HZ
+        last = now
+        time.sleep(0.001)
+    stop_node(node)
+    delay = (stopped_at - muted_at) if stopped_at and muted_at else float("inf")
+    report(moving and delay <= TIMEOUT + TICK + 0.05,
+           f"watchdog: driving at up to {top:.2f} m/s; zero command {delay:.3f} s after the last IMU message "
+           f"(timeout {TIMEOUT} s + one {TICK} s tick)")
+
+
+def limit(lqri, domain):
+    dp = DomainParticipant(domain)
+    robot = Robot(dp, "/j100_0001")
+    lim_r = DataReader(dp, Topic(dp, "rt/j100_0001/speed_limit", SpeedLimit), qos=LATCHED)
+    status_r = DataReader(dp, Topic(dp, "rt/j100_0001/lqri/status", Status), qos=RELIABLE)
+    node = start_node(lqri, domain, ["--namespace", "j100_0001", "--mode", "limit"])
+    report(wait_matched(lim_r), "limit: the node's speed_limit matched a Cyclone DDS reader")
+    v_max_at, limits = {}, []
+    cap = 1.0
+    start = last = time.time()
+    next_imu = next_odom = 0.0
+    muted_at = None
+    while time.time() - start < 16.0:
+        now = time.time()
+        for s in status_r.take(N=1000):
+            v_max_at[key(s.header.stamp)] = (s.v_max, s.state)
+        for m in lim_r.take(N=1000):
+            limits.append((m.speed_limit, m.percentage, key(m.header.stamp), now))
+            cap = m.speed_limit
+        # Nav2's part: drive at 1 m/s, capped by the limit.
+        t = now - start
+        robot.step(now - last, min(1.0, cap), 0.0, False)
+        if muted_at is None and t > 12.0:
+            muted_at = now
+        while muted_at is None and next_imu <= t:
+            robot.step(0.0, min(1.0, cap), 0.0, True)
+            next_imu += 1 / IMU_HZ
+        if next_odom <= t:
+            robot.publish_odom()
+            next_odom += 1 / ODOM_HZ
+        last = now
+        time.sleep(0.002)
+    stop_node(node)
+    absolute = all(not p and 0.0 < v <= V_LIM for v, p, _, _ in limits)
+    paired = [(v, v_max_at[k]) for v, _, k, _ in limits if k in v_max_at]
+    follows = all((abs(v - vm) < 1e-12) if st == "limiting" else v == 0.01 for v, (vm, st) in paired)
+    report(absolute and follows and len(paired) > 0.9 * len(limits) > 20,
+           f"limit: {len(limits)} absolute limits in (0, V_lim], {len(paired)} equal to their tick's V_max")
+    moving = [v for v, _, _, t in limits if t < muted_at and v > 0.01]
+    report(moving and min(moving) < 0.9, f"limit: vibration brings the limit down to {min(moving):.3f} m/s")
+    after = [(v, t) for v, _, _, t in limits if t > muted_at]
+    stop_t = next((t for v, t in after if v == 0.01), None)
+    delay = stop_t - muted_at if stop_t else float("inf")
+    report(delay <= TIMEOUT + TICK + 0.1 and after[-1][0] == 0.01,
+           f"limit: IMU silent, stop limit 0.01 m/s {delay:.3f} s later (never 0, Nav2's no-limit)")
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--lqri", required=True)
+    p.add_argument("--domain", type=int, default=77)
+    a = p.parse_args()
+    track(a.lqri, a.domain)
+    moving_watchdog(a.lqri, a.domain + 1)
+    limit(a.lqri, a.domain + 2)
+    print(f"dds_peer: {results['passed']} passed, {results['failed']} failed")
+    sys.exit(1 if results["failed"] else 0)
+
+
+if __name__ == "__main__":
+    main()
