@@ -245,3 +245,40 @@ fn limit_mode_publishes_v_max_as_a_nav2_speed_limit_that_a_follower_obeys() {
     assert!(limits.iter().all(|l| l.0 > 0.0));
     assert_eq!(limits.last().map(|l| l.0), Some(0.01), "{node_err}");
 }
+
+#[test]
+fn a_goal_on_goal_pose_replaces_the_configured_path() {
+    let d = domain(3);
+    let (_ctx, mut obs) = start_node(d, "", "observer").unwrap();
+    let goal = advertise::<lqri_msgs::PoseStamped>(&mut obs, "/goal_pose", Qos::Command).unwrap();
+    let status = subscribe::<Status>(&mut obs, "/lqri/status", Qos::Command).unwrap();
+    let odom =
+        subscribe::<Odometry>(&mut obs, "/platform/odom/filtered", Qos::Sensor(Reliability::BestEffort, 64))
+            .unwrap();
+    let robot = Proc::start("sim-robot", d, &["sim-robot"]);
+    // The configured path is (15, 0); the goal sent below replaces it.
+    let node = Proc::start("node", d, &["node"]);
+    wait_for(Duration::from_secs(20), "the node's goal subscription", || {
+        goal.get_subscription_count(&obs) > 0 && odom.get_publisher_count(&obs) > 0
+    });
+    let mut g = lqri_msgs::PoseStamped::default();
+    g.header.frame_id = "odom".into();
+    g.pose.position.x = 1.5;
+    g.pose.position.y = 1.0;
+    goal.publish(g).unwrap();
+    let (mut pose, mut arrived) = ([0.0, 0.0], false);
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(15) && !arrived {
+        drain(&odom, 10_000, |o: Odometry| pose = [o.pose.pose.position.x, o.pose.pose.position.y]);
+        drain(&status, 10_000, |s: Status| arrived |= s.state == "arrived");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let (node_ok, node_err) = node.stop();
+    let (robot_ok, robot_err) = robot.stop();
+    assert!(node_ok && robot_ok, "{node_err}\n{robot_err}");
+    assert!(
+        arrived && (pose[0] - 1.5).hypot(pose[1] - 1.0) < 0.15,
+        "at {pose:?}, arrived {arrived}\n{node_err}"
+    );
+    assert!(node_err.contains("goal (1.50, 1.00) m"), "{node_err}");
+}
