@@ -124,11 +124,11 @@ impl VehicleParams {
     ///   stationary seconds of ASPHALT/01, FLOORING/03 and SNOW/06: 0.055–0.066), bias
     ///   0.02 m/s² (their means, 9.776–9.812 m/s², spread about g);
     /// - tread: on asphalt, flooring, ice and snow the spectrum is a series of lines at
-    ///   multiples of 17.2 ± 0.1 cycles per metre rolled (4.0 Hz at 0.23 m/s, 6.75 at 0.39,
-    ///   9.5 at 0.55, 13.5 at 0.79): a lug pitch of 58 mm, about 18 lugs per turn;
+    ///   multiples of 17.1 (16.9–17.3) cycles per metre rolled (3.9 Hz at 0.23 m/s, 6.8 at
+    ///   0.39, 9.4 at 0.55, 13.4 at 0.79): a lug pitch of 58 mm, about 18 lugs per turn;
     /// - tyres: a 13 Hz heave mode. On ICE/03 and ICE/12 the same frequencies are harmonics 2
     ///   and 4 at 0.39 m/s and 1 and 2 at 0.79 m/s; comparing their powers, the response at
-    ///   13.5 Hz is 2.6 times that at 6.75 Hz and 4 times that at 27 Hz. That is 83 kN/m per
+    ///   13.5 Hz is 2.6 times that at 6.75 Hz and 3.8 times that at 27 Hz. That is 83 kN/m per
     ///   tyre, a 1.5 mm static deflection, hence a contact patch of 2√(2Rδ) ≈ 4.5 cm;
     /// - lug harmonics 1–4: the spectra show none above the 4th (at 0.79 m/s the 4th, 54 Hz,
     ///   appears folded to 46 Hz: the IMU has no anti-aliasing filter);
