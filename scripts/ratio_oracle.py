@@ -51,6 +51,12 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
         if grid[-1] > ts[-1] + tol:
             break
         first = int(np.searchsorted(ts, grid[0] - tol, side="left"))
+        if first < len(ts) and ts[first] > grid[-1] + tol:
+            # An empty window inside a gap: on to the window of the next sample at once.
+            nxt = max(k, int(np.floor((ts[first] - ts[0]) / (n * period))))
+            skipped += nxt - (k - 1)
+            k = nxt
+            continue
         if first + n <= len(ts) and np.all(np.abs(ts[first:first + n] - grid) <= tol):
             seg, start = x_all[:, first:first + n], ts[first]
         else:

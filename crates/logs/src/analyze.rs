@@ -137,14 +137,30 @@ pub fn analyze(
         let (t0, t_last) = (columns.time_s[first], columns.time_s[last]);
         let mut sample = vec![0.0; columns.signals.len()];
         let mut cursor = 0;
-        for k in 0.. {
-            let grid = |j: usize| t0 + (k * n + j) as f64 * period;
+        let window_s = n as f64 * period;
+        let mut k: u64 = 0;
+        loop {
+            let this = k;
+            k = k.saturating_add(1);
+            let grid = |j: usize| t0 + (this as f64 * n as f64 + j as f64) * period;
             if grid(n - 1) > t_last + ON_GRID * period {
                 break;
             }
             // The first sample at or after the window's first grid point, less the tolerance.
             while cursor < order.len() && stamp(cursor) < grid(0) - ON_GRID * period {
                 cursor += 1;
+            }
+            // A window with no sample at all lies inside a gap: jump to the window of the next
+            // sample in one step (a stamp far in the future must not cost a loop per window).
+            if cursor < order.len() && stamp(cursor) > grid(n - 1) + ON_GRID * period {
+                let next = (((stamp(cursor) - t0) / window_s).floor() as u64).max(this.saturating_add(1));
+                if next == this {
+                    // Beyond 2^64 windows: nothing more can be windowed.
+                    break;
+                }
+                timing.skipped_windows = timing.skipped_windows.saturating_add(next - this);
+                k = next;
+                continue;
             }
             let on_grid = cursor + n <= order.len()
                 && (0..n).all(|j| (stamp(cursor + j) - grid(j)).abs() <= ON_GRID * period);

@@ -115,6 +115,20 @@ fn regular_stamps_with_rounding_noise_are_used_as_they_are() {
     assert_eq!(b.windows.len(), 10);
 }
 
+#[test]
+fn a_stamp_far_in_the_future_costs_no_time() {
+    for far in [1e9, 1e300] {
+        let mut times = regular(500);
+        times.push(far);
+        let start = std::time::Instant::now();
+        let b = run(&log_at(&times), None);
+        assert!(start.elapsed().as_secs_f64() < 1.0, "{far}: {:?}", start.elapsed());
+        assert_eq!(b.windows.len(), 5);
+        assert_eq!(b.timing.gaps, 1);
+        assert!(b.timing.skipped_windows >= 1);
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
