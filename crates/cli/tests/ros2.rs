@@ -28,8 +28,13 @@ impl Proc {
     }
 
     /// SIGINT, then the exit status and stderr.
-    fn stop(mut self) -> (bool, String) {
-        interrupt(&self.child);
+    fn stop(self) -> (bool, String) {
+        self.stop_with("-INT")
+    }
+
+    /// `signal` (`-INT`, `-TERM`), then the exit status and stderr.
+    fn stop_with(mut self, signal: &str) -> (bool, String) {
+        let _ = Command::new("kill").args([signal, &self.child.id().to_string()]).status();
         let deadline = Instant::now() + Duration::from_secs(10);
         while Instant::now() < deadline {
             if let Ok(Some(_)) = self.child.try_wait() {
@@ -49,10 +54,6 @@ impl Drop for Proc {
     fn drop(&mut self) {
         let _ = self.child.kill();
     }
-}
-
-fn interrupt(child: &Child) {
-    let _ = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
 }
 
 /// A domain per test and per test run.
@@ -281,4 +282,47 @@ fn a_goal_on_goal_pose_replaces_the_configured_path() {
         "at {pose:?}, arrived {arrived}\n{node_err}"
     );
     assert!(node_err.contains("goal (1.50, 1.00) m"), "{node_err}");
+}
+
+#[test]
+fn non_finite_imu_data_hold_the_robot_until_good_data_come_back() {
+    let d = domain(4);
+    let (_ctx, mut obs) = start_node(d, "", "robot_stand_in").unwrap();
+    let imu = advertise::<Imu>(&mut obs, "/sensors/imu_0/data", Qos::SensorOut).unwrap();
+    let odom = advertise::<Odometry>(&mut obs, "/platform/odom/filtered", Qos::Command).unwrap();
+    let status = subscribe::<Status>(&mut obs, "/lqri/status", Qos::Command).unwrap();
+    let node = Proc::start("node", d, &["node", "--goal", "5,0"]);
+    wait_for(Duration::from_secs(20), "the node", || {
+        imu.get_subscription_count(&obs) > 0 && status.get_publisher_count(&obs) > 0
+    });
+    let (mut states, mut rejected) = (Vec::<String>::new(), 0);
+    let start = Instant::now();
+    let mut k = 0u32;
+    while start.elapsed() < Duration::from_secs(6) {
+        let t = start.elapsed().as_secs_f64();
+        // 60 Hz IMU: NaN for the first 3 s, then good; odometry at rest at the origin.
+        while f64::from(k) / 60.0 <= t {
+            let mut m = Imu::default();
+            m.header.stamp = lqri_msgs::Time::from_seconds(1000.0 + f64::from(k) / 60.0);
+            m.linear_acceleration.z = if t < 3.0 { f64::NAN } else { 9.81 };
+            imu.publish(m).unwrap();
+            k += 1;
+        }
+        let mut o = Odometry::default();
+        o.pose.pose.orientation.w = 1.0;
+        odom.publish(o).unwrap();
+        drain(&status, 10_000, |s: Status| {
+            rejected = rejected.max(s.rejected_imu_samples);
+            if states.last() != Some(&s.state) {
+                states.push(s.state);
+            }
+        });
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let (node_ok, node_err) = node.stop();
+    assert!(node_ok, "{node_err}");
+    let stale = states.iter().position(|s| s == "stopped: imu-stale");
+    let tracking = states.iter().rposition(|s| s == "tracking");
+    assert!(stale.is_some() && tracking > stale, "{states:?}");
+    assert!(rejected > 100, "{rejected} non-finite samples counted");
 }
