@@ -20,15 +20,22 @@ pub struct FitArgs {
     /// Runs: a BorealTC pair `imu_XX.csv,pro_XX.csv`, or an MCAP file with Imu and Odometry.
     #[arg(required = true, value_name = "RUN")]
     runs: Vec<String>,
-    /// A vehicle preset (jackal, husky) or a TOML file of one.
-    #[arg(long, default_value = "husky")]
-    vehicle: String,
+    #[command(flatten)]
+    model: ModelFlags,
     /// Write the fitted surface to this TOML file.
     #[arg(long, value_name = "TERRAIN.toml")]
     out: Option<PathBuf>,
     /// Name of the fitted surface [default: the output file's stem].
     #[arg(long)]
     name: Option<String>,
+}
+
+/// How the simulator stands in for the vehicle, for both commands.
+#[derive(Debug, Args)]
+pub struct ModelFlags {
+    /// A vehicle preset (jackal, husky) or a TOML file of one.
+    #[arg(long, default_value = "husky")]
+    vehicle: String,
     /// Simulated time per speed, s.
     #[arg(long, default_value_t = 90.0)]
     duration_s: f64,
@@ -47,21 +54,11 @@ pub struct PredictArgs {
     /// of one.
     #[arg(long)]
     terrain: String,
-    /// A vehicle preset (jackal, husky) or a TOML file of one.
-    #[arg(long, default_value = "husky")]
-    vehicle: String,
     /// Speed, m/s.
     #[arg(long, allow_negative_numbers = true)]
     speed: f64,
-    /// Simulated time at speed, s.
-    #[arg(long, default_value_t = 90.0)]
-    duration_s: f64,
-    /// Seed of the simulated terrain and IMU.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// One JSON object on stdout.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    model: ModelFlags,
 }
 
 #[derive(Serialize)]
@@ -103,8 +100,8 @@ fn surface_of(arg: &str) -> Result<Surface, Failure> {
 
 /// Runs `lqri terrain fit`.
 pub fn fit(args: &FitArgs) -> Result<String, Failure> {
-    check_duration(args.duration_s)?;
-    let (vehicle, _) = vehicle_ref(&args.vehicle)?;
+    check_duration(args.model.duration_s)?;
+    let (vehicle, _) = vehicle_ref(&args.model.vehicle)?;
     let mut runs = Vec::new();
     for spec in &args.runs {
         let run = load_run(spec).map_err(|e| match e {
@@ -120,10 +117,12 @@ pub fn fit(args: &FitArgs) -> Result<String, Failure> {
             .and_then(|p| p.file_stem())
             .map_or("fitted".into(), |s| s.to_string_lossy().into_owned())
     });
-    let settings =
-        FitSettings { name, model: ModelSettings { duration_s: args.duration_s, seed: args.seed } };
+    let settings = FitSettings {
+        name,
+        model: ModelSettings { duration_s: args.model.duration_s, seed: args.model.seed },
+    };
     let result = fit_surface(&vehicle, &runs, &settings).data()?;
-    let table = fit_table(&result, &args.vehicle);
+    let table = fit_table(&result, &args.model.vehicle);
     if let Some(path) = &args.out {
         let body = toml::to_string(&result.surface).data()?;
         let mut text = String::new();
@@ -136,7 +135,7 @@ pub fn fit(args: &FitArgs) -> Result<String, Failure> {
             .data()?;
     }
     let mut out = String::new();
-    if args.json {
+    if args.model.json {
         let json = FitJson {
             surface: &result.surface,
             cost: result.cost,
@@ -230,9 +229,9 @@ struct PredictJson {
 
 /// Runs `lqri terrain predict`.
 pub fn predict(args: &PredictArgs) -> Result<String, Failure> {
-    check_duration(args.duration_s)?;
+    check_duration(args.model.duration_s)?;
     let surface = surface_of(&args.terrain)?;
-    let (vehicle, params) = vehicle_ref(&args.vehicle)?;
+    let (vehicle, params) = vehicle_ref(&args.model.vehicle)?;
     if !(args.speed.is_finite() && args.speed > 0.0 && args.speed <= params.max_speed_mps) {
         return Err(lqri_core::ConfigError::new(
             "--speed",
@@ -241,10 +240,10 @@ pub fn predict(args: &PredictArgs) -> Result<String, Failure> {
         ))
         .usage();
     }
-    let settings = ModelSettings { duration_s: args.duration_s, seed: args.seed };
+    let settings = ModelSettings { duration_s: args.model.duration_s, seed: args.model.seed };
     let g: SpeedGroup = lqri_fit::simulated_group(&vehicle, &surface, args.speed, &settings).usage()?;
     let mut out = String::new();
-    if args.json {
+    if args.model.json {
         let json = PredictJson {
             speed_mps: args.speed,
             r_median: g.r_median,
@@ -259,7 +258,7 @@ pub fn predict(args: &PredictArgs) -> Result<String, Failure> {
             out,
             "{} on {} at {} m/s: median r {:.6} (p10 {:.6}, p90 {:.6}) over {} windows",
             args.terrain,
-            args.vehicle,
+            args.model.vehicle,
             args.speed,
             g.r_median,
             g.r_p10,
