@@ -130,12 +130,13 @@ impl VehicleParams {
     ///   and 4 at 0.39 m/s and 1 and 2 at 0.79 m/s; comparing their powers, the response at
     ///   13.5 Hz is 2.6 times that at 6.75 Hz and 3.8 times that at 27 Hz. That is 83 kN/m per
     ///   tyre, a 1.5 mm static deflection, hence a contact patch of 2√(2Rδ) ≈ 4.5 cm;
-    /// - lug harmonics 1–4: the spectra show none above the 4th (at 0.79 m/s the 4th, 54 Hz,
-    ///   appears folded to 46 Hz: the IMU has no anti-aliasing filter);
+    /// - lug harmonics 1–6: the 5th is in the spectrum at 0.23 m/s (20.5 Hz on FLOORING/03),
+    ///   and at 0.79 m/s the 4th, 54 Hz, appears folded to 46 Hz (the IMU has no
+    ///   anti-aliasing filter);
     /// - damping 40 % and harmonic decay 0.5: chosen on a grid (ζ 0.2–0.4, decay 0.5–1.0, 4 or
     ///   6 harmonics) so that one lug relief per surface gives the measured rise of r with
     ///   speed on asphalt (0.23, 0.47, 0.79 m/s) and ice (0.39, 0.79 m/s) to within a factor
-    ///   of 1.3;
+    ///   of 1.25;
     /// - wheels: a 2 m/s² acceleration limit (the fastest change in the wheel files is
     ///   1.84 m/s², averaged over their 0.154 s steps) and a 0.2 s lag (an estimate: the wheel
     ///   files are too coarse to show it).
@@ -160,7 +161,7 @@ impl VehicleParams {
             max_speed_mps: 1.0,
             imu_offset_x_m: 0.0,
             imu: ImuParams { rate_hz: 100.0, noise_std_mps2: 0.06, bias_std_mps2: 0.02, anti_alias: false },
-            tread: Tread { lug_pitch_m: 0.058, harmonic_decay: 0.5, harmonics: 4 },
+            tread: Tread { lug_pitch_m: 0.058, harmonic_decay: 0.5, harmonics: 6 },
         }
     }
 
