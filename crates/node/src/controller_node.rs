@@ -170,6 +170,7 @@ pub fn run(
                 (text, controller.status(state))
             }
         };
+        // A status that cannot be sent must not stop the control loop: the command went out.
         let _ = status_pub.publish(status_of(&status, &state, stamp, ""));
         if state != last_state {
             event(&format!("state: {state}"));
