@@ -326,3 +326,33 @@ fn non_finite_imu_data_hold_the_robot_until_good_data_come_back() {
     assert!(stale.is_some() && tracking > stale, "{states:?}");
     assert!(rejected > 100, "{rejected} non-finite samples counted");
 }
+
+#[test]
+fn bad_node_settings_are_named_before_anything_starts() {
+    let dir = std::env::temp_dir().join(format!("lqri-ros2-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("node.toml");
+    std::fs::write(&bad, "[ros]\nnamespace = \"j100\"\ntick_hz = 5000\n").unwrap();
+    let unknown = dir.join("unknown.toml");
+    std::fs::write(&unknown, "[ros]\ntopicz = 1\n").unwrap();
+    let cases: Vec<(Vec<&str>, Option<&str>, &str)> = vec![
+        (vec!["node"], Some("300"), "ROS_DOMAIN_ID"),
+        (vec!["node"], Some("abc"), "ROS_DOMAIN_ID"),
+        (vec!["node", "--goal", "1"], None, "--goal"),
+        (vec!["node", "--config", bad.to_str().unwrap()], None, "ros.tick_hz"),
+        (vec!["node", "--config", unknown.to_str().unwrap()], None, "topicz"),
+        (vec!["node", "--namespace", "9lives"], None, "ros.namespace"),
+        (vec!["sim-robot", "--mute-imu-after-s", "-1"], None, "--mute-imu-after-s"),
+    ];
+    for (args, domain, needle) in cases {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_lqri"));
+        cmd.args(&args);
+        if let Some(d) = domain {
+            cmd.env("ROS_DOMAIN_ID", d);
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle) && !err.contains("panicked"), "{args:?}: {err}");
+    }
+}

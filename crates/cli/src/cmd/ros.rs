@@ -71,7 +71,7 @@ pub struct SimRobotArgs {
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// Stop publishing the IMU after this many seconds (to see a controller's watchdog act).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     mute_imu_after_s: Option<f64>,
 }
 
