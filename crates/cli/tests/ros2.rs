@@ -91,7 +91,7 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
     });
 
     let mut v_max_at = std::collections::BTreeMap::new();
-    let mut commands: Vec<(f64, f64, Instant)> = Vec::new();
+    let mut commands: Vec<(f64, (i32, u32))> = Vec::new();
     let mut states: Vec<(String, Instant)> = Vec::new();
     let mut last_pose = [0.0, 0.0];
     let mut last_imu: Option<Instant> = None;
@@ -106,9 +106,7 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
             }
         });
         drain(&cmd, 10_000, |c: TwistStamped| {
-            let stamp = c.header.stamp;
-            commands.push((c.twist.linear.x, stamp.seconds(), now));
-            let _ = stamp;
+            commands.push((c.twist.linear.x, (c.header.stamp.sec, c.header.stamp.nanosec)));
         });
         drain(&odom, 10_000, |o: Odometry| last_pose = [o.pose.pose.position.x, o.pose.pose.position.y]);
         drain(&imu, 10_000, |_: Imu| last_imu = Some(now));
@@ -120,7 +118,7 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
     let (node_ok, node_err) = node.stop();
     std::thread::sleep(Duration::from_millis(300));
     drain(&cmd, 10_000, |c: TwistStamped| {
-        commands.push((c.twist.linear.x, c.header.stamp.seconds(), Instant::now()))
+        commands.push((c.twist.linear.x, (c.header.stamp.sec, c.header.stamp.nanosec)))
     });
     let (robot_ok, robot_err) = robot.stop();
     assert!(node_ok && robot_ok, "{node_err}\n{robot_err}");
@@ -131,9 +129,8 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
     // Every command within the V_max of its own tick, and V_max within V_lim (2 m/s).
     assert!(commands.len() > 100, "{} commands", commands.len());
     let mut paired = 0;
-    for (v, stamp, _) in &commands {
-        let key = lqri_msgs::Time::from_seconds(*stamp);
-        if let Some(v_max) = v_max_at.get(&(key.sec, key.nanosec)) {
+    for (v, stamp) in &commands {
+        if let Some(v_max) = v_max_at.get(stamp) {
             assert!(v.abs() <= v_max + 1e-9 && *v_max <= 2.0 + 1e-12, "{v} m/s with V_max {v_max}");
             paired += 1;
         }
