@@ -45,7 +45,7 @@ enum Command {
     Config(cmd::config::ConfigArgs),
     /// Run one scenario on the simulator: CSV series and a figure.
     Simulate(cmd::simulate::SimulateArgs),
-    /// Terrain tools: the ratio against speed and the oracle speed.
+    /// Terrain tools: the ratio against speed, the oracle speed, and surfaces fitted to real runs.
     #[command(subcommand)]
     Terrain(cmd::terrain::TerrainCommand),
     /// Reproduce the paper's experiments on the simulator, with figures and the claims C1–C7.
