@@ -116,16 +116,16 @@ fn regular_stamps_with_rounding_noise_are_used_as_they_are() {
 }
 
 #[test]
-fn a_stamp_far_in_the_future_costs_no_time() {
-    for far in [1e9, 1e300] {
+fn a_stamp_far_in_the_future_is_jumped_to_not_walked_to() {
+    // Five 1 s windows, then one stamp far ahead: the empty windows between are skipped in one
+    // step and counted (walking them one by one would not end for 1e300).
+    for (far, skipped) in [(1e9, 999_999_995), (1e300, u64::MAX - 5)] {
         let mut times = regular(500);
         times.push(far);
-        let start = std::time::Instant::now();
         let b = run(&log_at(&times), None);
-        assert!(start.elapsed().as_secs_f64() < 1.0, "{far}: {:?}", start.elapsed());
         assert_eq!(b.windows.len(), 5);
         assert_eq!(b.timing.gaps, 1);
-        assert!(b.timing.skipped_windows >= 1);
+        assert_eq!(b.timing.skipped_windows, skipped, "{far}");
     }
 }
 

@@ -1,6 +1,6 @@
 //! Between ROS 2 messages and the controller core: pure conversions, no I/O.
 
-use lqri_core::{Command, DriveState, Mode, Pose2, Status};
+use lqri_core::{Command, DriveState, Mode, Pose2, Status, StopReason};
 use lqri_msgs::{Header, Imu, Odometry, PoseStamped, SpeedLimit, Time, Twist, TwistStamped, Vector3};
 
 /// Maps a sender's stamps onto the node's clock. The core needs one clock for samples and
@@ -83,12 +83,16 @@ pub fn speed_limit_of(limit_mps: f64, stamp: Time) -> SpeedLimit {
     }
 }
 
-/// What the status message says of a state.
-pub fn state_text(state: DriveState) -> String {
+/// What the status message says of a state (static text: nothing to allocate per tick).
+pub fn state_text(state: DriveState) -> &'static str {
     match state {
-        DriveState::Tracking => "tracking".into(),
-        DriveState::Arrived => "arrived".into(),
-        DriveState::Stopped(reason) => format!("stopped: {}", reason.as_str()),
+        DriveState::Tracking => "tracking",
+        DriveState::Arrived => "arrived",
+        DriveState::Stopped(StopReason::NoPose) => "stopped: no-pose",
+        DriveState::Stopped(StopReason::PoseStale) => "stopped: pose-stale",
+        DriveState::Stopped(StopReason::ImuStale) => "stopped: imu-stale",
+        DriveState::Stopped(StopReason::BadTime) => "stopped: bad-time",
+        DriveState::Stopped(StopReason::NumericalFault) => "stopped: numerical-fault",
     }
 }
 
@@ -130,6 +134,19 @@ mod tests {
         // A clock jump re-learns the offset; an unstamped message keeps its arrival time.
         assert!((m.map(5.0, 0.05) - 0.05).abs() < 1e-12);
         assert_eq!(m.map(0.0, 0.06), 0.06);
+    }
+
+    #[test]
+    fn state_text_names_the_stop_reason_as_the_core_does() {
+        for reason in [
+            StopReason::NoPose,
+            StopReason::PoseStale,
+            StopReason::ImuStale,
+            StopReason::BadTime,
+            StopReason::NumericalFault,
+        ] {
+            assert_eq!(state_text(DriveState::Stopped(reason)), format!("stopped: {}", reason.as_str()));
+        }
     }
 
     #[test]

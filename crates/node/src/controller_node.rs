@@ -102,7 +102,7 @@ pub fn run(
     let publish_err = |topic: &str, e: String| NodeError::Publish { topic: topic.to_owned(), message: e };
     let (mut imu_map, mut odom_map) = (StampMapper::default(), StampMapper::default());
     let mut report = NodeReport::default();
-    let mut last_state = String::new();
+    let mut last_state = "";
     let mut last_limit = f64::NAN;
     let mut rate = RateCheck::new(config.controller.ratio.fs_hz);
     let period = 1.0 / ros.tick_hz;
@@ -166,12 +166,12 @@ pub fn run(
                 }
                 let state =
                     if fresh { DriveState::Tracking } else { DriveState::Stopped(StopReason::ImuStale) };
-                let text = if fresh { "limiting".to_owned() } else { state_text(state) };
+                let text = if fresh { "limiting" } else { state_text(state) };
                 (text, controller.status(state))
             }
         };
         // A status that cannot be sent must not stop the control loop: the command went out.
-        let _ = status_pub.publish(status_of(&status, &state, stamp, ""));
+        let _ = status_pub.publish(status_of(&status, state, stamp, ""));
         if state != last_state {
             event(&format!("state: {state}"));
             last_state = state;
@@ -190,7 +190,7 @@ pub fn run(
         }
     }
     linger();
-    report.last_state = last_state;
+    report.last_state = last_state.to_owned();
     report.counts = controller.status(DriveState::Arrived).counts;
     Ok(report)
 }

@@ -102,10 +102,7 @@ pub fn run(
             event(&format!("IMU muted at {t:.3} s"));
             muted = true;
         }
-        for s in &samples {
-            if mute {
-                break;
-            }
+        for s in samples.iter().filter(|_| !mute) {
             let mut imu = Imu {
                 header: Header { stamp: stamp_at(s.t_s), frame_id: "imu_link".into() },
                 angular_velocity: Vector3 { x: s.gyro_radps[0], y: s.gyro_radps[1], z: s.gyro_radps[2] },
