@@ -10,14 +10,26 @@ use nalgebra::{Matrix2, Matrix3};
 use std::hint::black_box;
 
 fn tick(c: &mut Criterion) {
-    let mut ctl = LqriController::new(&ControllerConfig::default()).expect("default config");
-    ctl.push_imu(0.0, [0.0, 0.0, 9.81]);
-    let mut t = 0.0;
+    let config = ControllerConfig::default().validate().expect("default config");
+    let mut ctl = LqriController::new(&config);
+    let mut k = 0u64;
+    // One iteration is one 100 Hz tick with the 60 Hz IMU samples due by then, so the timed
+    // path is the driving one (fresh IMU, a window and a regulator update every second),
+    // never the watchdog's early return.
+    let mut next_imu = 0u64;
     c.bench_function("tick", |b| {
         b.iter(|| {
-            t += 1e-6;
+            k += 1;
+            let t = k as f64 * 0.01;
+            while next_imu as f64 / 60.0 <= t {
+                let ts = next_imu as f64 / 60.0;
+                ctl.push_imu(ts, [0.0, 0.0, 9.81 + (ts * 90.0).sin()]);
+                next_imu += 1;
+            }
             ctl.update_pose(t, Pose2::new(1.0, 0.2, 0.1));
-            black_box(ctl.tick(t))
+            let cmd = ctl.tick(t);
+            debug_assert_eq!(cmd.status.state, lqri_core::DriveState::Tracking);
+            black_box(cmd)
         })
     });
 }

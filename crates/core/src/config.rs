@@ -5,10 +5,16 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, field_path as join};
+use crate::lqr::LqrWeights;
+use crate::model::DiffDrive;
 use crate::ratio::{RatioConfig, validate_weights};
 use crate::regulator::RegulatorConfig;
-use crate::schedule::LqrConfig;
+use crate::schedule::{LqrConfig, gain_for};
 use crate::tracking::TrackingConfig;
+
+/// Standard gravity, m/s² (the value a `sensor_msgs/Imu` driver that removes gravity takes
+/// out).
+pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
 
 /// Closed loop (the LQR-I controller) or the paper's open-loop baseline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -35,7 +41,7 @@ impl Mode {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VehicleConfig {
-    /// Track width `w`, m (Jackal: 0.4).
+    /// Track width `w`, m, in `[0.05, 20]` (Jackal: 0.4).
     pub track_width_m: f64,
 }
 
@@ -78,17 +84,70 @@ pub struct SignalConfig {
     pub weight: f64,
 }
 
-/// Which IMU signals feed the ratio.
+/// Whether the IMU driver's linear acceleration includes gravity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Gravity {
+    /// Raw accelerometer output, about +g on the vertical axis at rest (REP 145; the
+    /// paper's ratio keeps gravity's DC).
+    #[default]
+    Included,
+    /// Gravity removed by the driver: the controller adds `g` back on the z axis before the
+    /// ratio.
+    Removed,
+}
+
+impl Gravity {
+    /// The name used in configuration files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Gravity::Included => "included",
+            Gravity::Removed => "removed",
+        }
+    }
+}
+
+/// Which IMU signals feed the ratio, and what the driver publishes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImuConfig {
-    /// Signals combined as `α = Σ βᵢ α⁽ⁱ⁾` (default: `z` alone).
+    /// Signals combined as `α = Σ βᵢ α⁽ⁱ⁾`, one per axis at most (default: `z` alone).
     pub signals: Vec<SignalConfig>,
+    /// Whether the driver's linear acceleration includes gravity. Every window's mean vertical
+    /// acceleration is checked against it: one that contradicts it stops the robot.
+    pub gravity: Gravity,
 }
 
 impl Default for ImuConfig {
     fn default() -> Self {
-        Self { signals: vec![SignalConfig { axis: Axis::Z, weight: 1.0 }] }
+        Self { signals: vec![SignalConfig { axis: Axis::Z, weight: 1.0 }], gravity: Gravity::Included }
+    }
+}
+
+/// Limits on how fast the command may change (against controller-induced vibration: the
+/// paper's conclusion). `inf` is no limit (the paper).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CommandConfig {
+    /// Largest change of the forward speed command, and of the speed limit it is held to,
+    /// m/s²; above 0. A stop (watchdog, fault) is never slowed by it.
+    pub max_accel_mps2: f64,
+    /// Largest change of the yaw-rate command, rad/s²; above 0.
+    pub max_yaw_accel_radps2: f64,
+}
+
+impl Default for CommandConfig {
+    fn default() -> Self {
+        // Well within a Jackal's own limits (the simulator's preset: 10 m/s² of traction),
+        // gentle for a payload.
+        Self { max_accel_mps2: 1.0, max_yaw_accel_radps2: 3.0 }
+    }
+}
+
+impl CommandConfig {
+    /// No limits: the command follows the LQR and eq. 7 at once (the paper).
+    pub fn paper() -> Self {
+        Self { max_accel_mps2: f64::INFINITY, max_yaw_accel_radps2: f64::INFINITY }
     }
 }
 
@@ -130,37 +189,127 @@ pub struct ControllerConfig {
     pub regulator: RegulatorConfig,
     /// Sensor timeouts.
     pub watchdog: WatchdogConfig,
+    /// Rate limits on the command.
+    pub command: CommandConfig,
 }
 
+/// Headings at which validation computes the gain, rad: the gain depends on the heading
+/// only through `B(θ0)`, so these cover every quadrant and both axes.
+const CHECK_HEADINGS_RAD: [f64; 8] = {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    [0.0, FRAC_PI_4, FRAC_PI_2, 3.0 * FRAC_PI_4, PI, -3.0 * FRAC_PI_4, -FRAC_PI_2, -FRAC_PI_4]
+};
+
 impl ControllerConfig {
-    /// Checks every field, naming the first one at fault as `table.field`.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(self.vehicle.track_width_m.is_finite() && self.vehicle.track_width_m > 0.0) {
-            return Err(ConfigError::new(
-                "vehicle.track_width_m",
-                self.vehicle.track_width_m,
-                "a finite length above 0 m",
-            ));
+    /// The paper's controller (SPEC §2–8): its regulator with no floor and no anti-windup,
+    /// each waypoint the target itself, no limit on how fast the command changes. The
+    /// paper's experiments run with it; [`ControllerConfig::default`] is the robot's.
+    pub fn paper() -> Self {
+        Self {
+            tracking: TrackingConfig::paper(),
+            regulator: RegulatorConfig::paper(),
+            command: CommandConfig::paper(),
+            ..Self::default()
+        }
+    }
+
+    /// Checks every field, naming the first one at fault as `table.field`, and computes the
+    /// gain at every quadrant's heading: what passes can be run. The result is what the
+    /// controller is built from.
+    pub fn validate(&self) -> Result<ValidConfig, ConfigError> {
+        let w = self.vehicle.track_width_m;
+        if !(w.is_finite() && (0.05..=20.0).contains(&w)) {
+            return Err(ConfigError::new("vehicle.track_width_m", w, "[0.05, 20] m"));
         }
         self.lqr.validate("lqr")?;
         self.tracking.validate("tracking")?;
         self.ratio.validate("ratio")?;
-        let weights: Vec<f64> = self.imu.signals.iter().map(|s| s.weight).collect();
-        validate_weights(&weights, "imu.signals.weight")?;
+        self.validate_signals()?;
         self.regulator.validate("regulator")?;
         for (name, v) in
             [("pose_timeout_s", self.watchdog.pose_timeout_s), ("imu_timeout_s", self.watchdog.imu_timeout_s)]
         {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::new(join("watchdog", name), v, "a finite time above 0 s"));
+            if !(v.is_finite() && v > 0.0 && v <= 60.0) {
+                return Err(ConfigError::new(join("watchdog", name), v, "(0, 60] s"));
             }
         }
-        Ok(())
+        for (name, v) in [
+            ("max_accel_mps2", self.command.max_accel_mps2),
+            ("max_yaw_accel_radps2", self.command.max_yaw_accel_radps2),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(ConfigError::new(join("command", name), v, "above 0 (inf: no limit)"));
+            }
+        }
+        let model =
+            DiffDrive::new(w).map_err(|e| ConfigError::new("vehicle.track_width_m", w, e.to_string()))?;
+        let weights = self.lqr.weights("lqr")?;
+        for theta in CHECK_HEADINGS_RAD {
+            let finite = gain_for(&model, &weights, self.lqr.horizon, self.lqr.dt_s, theta)
+                .map_err(|e| e.to_string())
+                .and_then(|k| {
+                    if k.iter().all(|v| v.is_finite()) { Ok(()) } else { Err("a non-finite gain".into()) }
+                });
+            if let Err(why) = finite {
+                return Err(ConfigError::new(
+                    "lqr.q",
+                    format!("{:?} with lqr.r = {:?} ({why} at heading {theta} rad)", self.lqr.q, self.lqr.r),
+                    "weights whose finite-horizon gain is finite at every heading",
+                ));
+            }
+        }
+        Ok(ValidConfig { config: self.clone(), model, weights })
+    }
+
+    fn validate_signals(&self) -> Result<(), ConfigError> {
+        let signals = &self.imu.signals;
+        if signals.len() > 3 {
+            return Err(ConfigError::new(
+                "imu.signals",
+                format!("{} signals", signals.len()),
+                "one to three signals, one per axis",
+            ));
+        }
+        for (i, s) in signals.iter().enumerate() {
+            if signals[..i].iter().any(|other| other.axis == s.axis) {
+                return Err(ConfigError::new(
+                    format!("imu.signals[{i}].axis"),
+                    format!("{:?}", s.axis).to_lowercase(),
+                    "an axis not already listed",
+                ));
+            }
+        }
+        let weights: Vec<f64> = signals.iter().map(|s| s.weight).collect();
+        validate_weights(&weights, "imu.signals.weight")
     }
 
     /// The configuration as TOML with a comment on every field: what it means, its unit and
     /// where its default comes from. Parsing the text gives `self` back.
     pub fn to_commented_toml(&self) -> String {
         crate::config_text::commented_toml(self)
+    }
+}
+
+/// A configuration that passed [`ControllerConfig::validate`]: the only way to build a
+/// controller, so that no setting it holds can fail or panic at run time.
+#[derive(Debug, Clone)]
+pub struct ValidConfig {
+    config: ControllerConfig,
+    pub(crate) model: DiffDrive,
+    pub(crate) weights: LqrWeights<3, 2>,
+}
+
+impl ValidConfig {
+    /// The settings.
+    pub fn get(&self) -> &ControllerConfig {
+        &self.config
+    }
+}
+
+impl std::ops::Deref for ValidConfig {
+    type Target = ControllerConfig;
+
+    fn deref(&self) -> &ControllerConfig {
+        &self.config
     }
 }

@@ -27,7 +27,9 @@ pub(crate) fn commented_toml(c: &ControllerConfig) -> String {
     // Writing to a String cannot fail.
     let _ = write!(
         s,
-        r#"# LQR-I controller configuration. Defaults are the paper's values (SPEC §8).
+        r#"# LQR-I controller configuration. The paper's values (SPEC §8), and what a robot needs
+# beyond them: a floor and anti-windup on the regulator, a lookahead, rate limits on the
+# command (`ControllerConfig::paper()` turns those off, as the paper's experiments run).
 
 # "closed-loop": V_max from the vibration regulator (eq. 6).
 # "open-loop": V_max fixed at regulator.v0_mps (the paper's baseline).
@@ -52,8 +54,11 @@ relinearize_period_s = {relin:?}
 [tracking]
 # Waypoints [x_m, y_m] in the odometry frame, visited in order.
 waypoints = {waypoints}
-# A waypoint within this distance, m, is reached; the next one is taken.
+# The last waypoint within this distance, m, is reached (with no lookahead, any waypoint).
 reach_tolerance_m = {tol:?}
+# Lookahead, m, in [0, 10]: aim at the point this far along the path ahead of the robot, and
+# pass intermediate waypoints within it, at speed. 0: aim at each waypoint (the paper).
+lookahead_m = {look:?}
 
 [ratio]
 # IMU sampling rate f_s, Hz.
@@ -71,8 +76,13 @@ window = "{window}"
 scaling = "{scaling}"
 
 [imu]
-# Acceleration axes of the ratio and their spectrum weights (beta > 0, summing to 1).
+# Acceleration axes of the ratio and their spectrum weights (beta > 0, summing to 1), one
+# signal per axis at most.
 signals = [{signals}]
+# "included" (raw accelerometer, about +9.8 m/s^2 on z at rest: REP 145) or "removed" (the
+# driver subtracts gravity; it is added back on z). A window whose mean vertical
+# acceleration contradicts it stops the robot ("stopped: imu-gravity").
+gravity = "{gravity}"
 
 [regulator]
 # Nominal speed V0, m/s.
@@ -83,12 +93,25 @@ v_lim_mps = {vlim:?}
 r0 = {r0:?}
 # Integral gain K_i (4 on one surface, 2 on rough or mixed terrain).
 ki = {ki:?}
+# Floor V_min of the limit, m/s, in [0, v0_mps] (the paper: 0).
+v_min_mps = {vmin:?}
+# Anti-windup headroom, m/s: after a window in which the robot's peak speed stayed more than
+# half of it below V_max, the limit may not rise above that speed plus this, and comes down
+# to it. inf: off (the paper, whose limit winds up near the waypoint).
+windup_headroom_mps = {headroom:?}
 
 [watchdog]
 # Stop when the last good pose is older than this, s.
 pose_timeout_s = {pto:?}
 # Stop when the last good IMU sample is older than this, s (closed loop).
 imu_timeout_s = {ito:?}
+
+[command]
+# Largest change of the forward speed command and of the limit it is held to, m/s^2
+# (inf: none, the paper). A stop is never slowed.
+max_accel_mps2 = {acc:?}
+# Largest change of the yaw-rate command, rad/s^2 (inf: none).
+max_yaw_accel_radps2 = {yacc:?}
 "#,
         mode = c.mode.as_str(),
         w = c.vehicle.track_width_m,
@@ -99,6 +122,12 @@ imu_timeout_s = {ito:?}
         relin = c.lqr.relinearize_period_s,
         waypoints = waypoints,
         tol = c.tracking.reach_tolerance_m,
+        look = c.tracking.lookahead_m,
+        gravity = c.imu.gravity.as_str(),
+        vmin = c.regulator.v_min_mps,
+        headroom = c.regulator.windup_headroom_mps,
+        acc = c.command.max_accel_mps2,
+        yacc = c.command.max_yaw_accel_radps2,
         fs = c.ratio.fs_hz,
         win = c.ratio.window_s,
         fth = c.ratio.f_threshold_hz,

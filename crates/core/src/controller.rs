@@ -5,7 +5,7 @@
 //! [`LqriController::tick`] is called at the control rate (100 Hz in the paper). Once built,
 //! nothing here allocates.
 
-use crate::config::{ControllerConfig, Mode, SignalConfig};
+use crate::config::{Gravity, Mode, STANDARD_GRAVITY_MPS2, SignalConfig, ValidConfig};
 use crate::error::ConfigError;
 use crate::model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 use crate::ratio::{MeterCounts, RatioMeter, WindowEnd};
@@ -29,6 +29,9 @@ pub enum StopReason {
     BadTime,
     /// The gain or the command could not be computed as a finite value.
     NumericalFault,
+    /// The last window's mean vertical acceleration contradicts `imu.gravity` (see
+    /// [`LqriController::gravity_fault`]): the ratio would be meaningless.
+    ImuGravity,
 }
 
 impl StopReason {
@@ -40,6 +43,7 @@ impl StopReason {
             StopReason::ImuStale => "imu-stale",
             StopReason::BadTime => "bad-time",
             StopReason::NumericalFault => "numerical-fault",
+            StopReason::ImuGravity => "imu-gravity",
         }
     }
 }
@@ -81,8 +85,11 @@ pub struct Status {
     pub state: DriveState,
     /// Ratio `r` of the last completed window, if any.
     pub last_ratio: Option<f64>,
-    /// Current speed limit `V_max`, m/s.
+    /// Current speed limit `V_max`, m/s (rate-limited by `command.max_accel_mps2`).
     pub v_max_mps: f64,
+    /// The regulator sits at its floor `regulator.v_min_mps`: the ground is rougher than
+    /// `r0` even there.
+    pub at_floor: bool,
     /// Index of the waypoint being tracked.
     pub waypoint_index: usize,
     /// Counters.
@@ -100,16 +107,41 @@ pub struct Command {
     pub status: Status,
 }
 
+/// A window whose mean vertical acceleration contradicts `imu.gravity`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GravityFault {
+    /// The window's mean z acceleration as the driver published it, m/s².
+    pub mean_z_mps2: f64,
+    /// The setting in force.
+    pub setting: Gravity,
+    /// The setting the data fit, if either does (`None`: the z axis does not point up, or
+    /// the unit is not m/s²).
+    pub fits: Option<Gravity>,
+}
+
+/// Running sum of the current window's vertical acceleration, for the gravity check.
+#[derive(Debug, Clone, Copy, Default)]
+struct WindowMean {
+    sum: f64,
+    n: u32,
+}
+
 /// The LQR-I controller. Configuration is fixed at construction; the state is the integrator,
-/// the current window, the gain in use and the waypoint index.
+/// the current window, the gain in use, the waypoint index and the last command.
 #[derive(Debug)]
 pub struct LqriController {
     mode: Mode,
     model: DiffDrive,
     signals: Vec<SignalConfig>,
+    gravity: Gravity,
     pose_timeout_s: f64,
     imu_timeout_s: f64,
     imu_gap_s: f64,
+    max_accel_mps2: f64,
+    max_yaw_accel_radps2: f64,
+    /// Longest time step the rate limits allow for, s (two ticks): a stalled caller does not
+    /// earn a jump.
+    max_step_s: f64,
     schedule: GainSchedule,
     tracker: WaypointTracker,
     meter: RatioMeter,
@@ -120,38 +152,54 @@ pub struct LqriController {
     /// Stamp of the last IMU sample whose values were all finite (for the watchdog).
     last_good_imu_s: Option<f64>,
     last_ratio: Option<f64>,
+    window_z: WindowMean,
+    /// Peak measured speed since the last window ended, m/s.
+    window_speed_mps: Option<f64>,
+    gravity_fault: Option<GravityFault>,
+    /// The limit the command is held to: `V_max` followed at `max_accel_mps2`, m/s.
+    limit_mps: f64,
+    /// The last command sent, and when.
+    last_twist: Twist2,
+    last_tick_s: Option<f64>,
     rejected_imu: u64,
     rejected_pose: u64,
     imu_gaps: u64,
 }
 
 impl LqriController {
-    /// Builds the controller; the configuration is validated first.
-    pub fn new(config: &ControllerConfig) -> Result<Self, ConfigError> {
-        config.validate()?;
-        let model = DiffDrive::new(config.vehicle.track_width_m).map_err(|e| {
-            ConfigError::new("vehicle.track_width_m", config.vehicle.track_width_m, e.to_string())
-        })?;
+    /// Builds the controller from a validated configuration: nothing in it can fail.
+    pub fn new(config: &ValidConfig) -> Self {
         let weights: Vec<f64> = config.imu.signals.iter().map(|s| s.weight).collect();
-        Ok(Self {
+        let regulator = SpeedRegulator::from_valid(&config.regulator, config.ratio.window_s);
+        Self {
             mode: config.mode,
-            model,
+            model: config.model,
             signals: config.imu.signals.clone(),
+            gravity: config.imu.gravity,
             pose_timeout_s: config.watchdog.pose_timeout_s,
             imu_timeout_s: config.watchdog.imu_timeout_s,
             imu_gap_s: IMU_GAP_PERIODS / config.ratio.fs_hz,
-            schedule: GainSchedule::new(model, &config.lqr)?,
-            tracker: WaypointTracker::new(&config.tracking)?,
-            meter: RatioMeter::new(&config.ratio, &weights)?,
-            regulator: SpeedRegulator::new(&config.regulator, config.ratio.window_s)?,
+            max_accel_mps2: config.command.max_accel_mps2,
+            max_yaw_accel_radps2: config.command.max_yaw_accel_radps2,
+            max_step_s: 2.0 * config.lqr.dt_s,
+            schedule: GainSchedule::from_valid(config.model, config.weights, &config.lqr),
+            tracker: WaypointTracker::from_valid(&config.tracking),
+            meter: RatioMeter::from_valid(&config.ratio, &weights),
+            limit_mps: regulator.v_max_mps(),
+            regulator,
             pose: None,
             last_imu_stamp_s: None,
             last_good_imu_s: None,
             last_ratio: None,
+            window_z: WindowMean::default(),
+            window_speed_mps: None,
+            gravity_fault: None,
+            last_twist: Twist2::default(),
+            last_tick_s: None,
             rejected_imu: 0,
             rejected_pose: 0,
             imu_gaps: 0,
-        })
+        }
     }
 
     /// The vehicle model in use.
@@ -174,8 +222,9 @@ impl LqriController {
         self.tracker.set_waypoints(waypoints)
     }
 
-    /// One IMU sample: body-frame linear acceleration `[a_x, a_y, a_z]`, m/s², gravity
-    /// included, stamped `t_s`. Returns what became of a window this sample completed.
+    /// One IMU sample: body-frame linear acceleration `[a_x, a_y, a_z]`, m/s², as the driver
+    /// publishes it (gravity included or not, as `imu.gravity` says), stamped `t_s`.
+    /// Returns what became of a window this sample completed.
     ///
     /// A non-finite value is rejected and counted and its window discarded; a stamp that is not
     /// after the previous one is rejected and counted; a gap longer than 1.5 sample periods
@@ -188,35 +237,99 @@ impl LqriController {
         if self.last_imu_stamp_s.is_some_and(|last| t_s - last > self.imu_gap_s) {
             self.imu_gaps += 1;
             self.meter.restart();
+            self.window_z = WindowMean::default();
         }
         self.last_imu_stamp_s = Some(t_s);
-        let mut values = [0.0; 3];
-        for (v, s) in values.iter_mut().zip(&self.signals) {
-            *v = accel_mps2[s.axis.index()];
+        let mut accel = accel_mps2;
+        if self.gravity == Gravity::Removed {
+            accel[2] += STANDARD_GRAVITY_MPS2;
         }
-        let values = &values[..self.signals.len()];
-        if values.iter().all(|v| v.is_finite()) {
+        let mut values = [0.0; 3];
+        let mut used = 0;
+        for (v, s) in values.iter_mut().zip(&self.signals) {
+            *v = accel[s.axis.index()];
+            used += 1;
+        }
+        let values = values.get(..used).unwrap_or(&[]);
+        if values.iter().chain(&[accel[2]]).all(|v| v.is_finite()) {
             self.last_good_imu_s = Some(t_s);
+            self.window_z.sum += accel[2];
+            self.window_z.n += 1;
         } else {
             self.rejected_imu += 1;
         }
         let end = self.meter.push(values);
-        if let Some(WindowEnd::Ratio(r)) = end {
-            self.last_ratio = Some(r);
-            if self.mode == Mode::ClosedLoop {
-                self.regulator.update(r);
+        if end.is_some() {
+            let gravity_ok = self.check_gravity();
+            let used_speed = self.window_speed_mps.take();
+            if let Some(WindowEnd::Ratio(r)) = end {
+                self.last_ratio = Some(r);
+                if self.mode == Mode::ClosedLoop && gravity_ok {
+                    self.regulator.update(r, used_speed);
+                }
             }
         }
         end
     }
 
+    /// The gravity check of a window that just ended: true when its mean vertical
+    /// acceleration fits `imu.gravity` (within g/2 of g once corrected).
+    fn check_gravity(&mut self) -> bool {
+        let WindowMean { sum, n } = std::mem::take(&mut self.window_z);
+        if n == 0 {
+            return self.gravity_fault.is_none();
+        }
+        let g = STANDARD_GRAVITY_MPS2;
+        let mean = sum / f64::from(n);
+        if (0.5 * g..=1.5 * g).contains(&mean) {
+            self.gravity_fault = None;
+            return true;
+        }
+        let published = match self.gravity {
+            Gravity::Included => mean,
+            Gravity::Removed => mean - g,
+        };
+        let fits = if published.abs() < 0.25 * g {
+            Some(Gravity::Removed)
+        } else if (0.5 * g..=1.5 * g).contains(&published) {
+            Some(Gravity::Included)
+        } else {
+            None
+        };
+        self.gravity_fault = Some(GravityFault { mean_z_mps2: published, setting: self.gravity, fits });
+        false
+    }
+
+    /// Why the last window's vertical acceleration contradicts `imu.gravity`, if it does;
+    /// while it does, the closed loop is stopped ([`StopReason::ImuGravity`]).
+    pub fn gravity_fault(&self) -> Option<GravityFault> {
+        self.gravity_fault
+    }
+
+    /// The robot's measured forward speed, m/s, at `t_s` (odometry's twist): the
+    /// regulator's anti-windup needs to know whether the limit is used. A non-finite speed is
+    /// ignored.
+    pub fn update_speed(&mut self, t_s: f64, speed_mps: f64) {
+        if t_s.is_finite() && speed_mps.is_finite() {
+            let v = speed_mps.abs();
+            self.window_speed_mps = Some(self.window_speed_mps.map_or(v, |peak| peak.max(v)));
+        }
+    }
+
     /// One pose in the odometry frame, stamped `t_s`. A non-finite pose or stamp, or one older
-    /// than the last, is rejected and counted.
+    /// than the last, is rejected and counted. The distance from the previous pose over the
+    /// time between them is taken as a measured speed (see [`LqriController::update_speed`]).
     pub fn update_pose(&mut self, t_s: f64, pose: Pose2) -> bool {
         let stale = self.pose.is_some_and(|(last, _)| t_s < last);
         if !t_s.is_finite() || !pose.is_finite() || stale {
             self.rejected_pose += 1;
             return false;
+        }
+        if let Some((last_t, last)) = self.pose
+            && t_s > last_t
+        {
+            let speed = (pose.x_m - last.x_m).hypot(pose.y_m - last.y_m) / (t_s - last_t);
+            self.update_speed(t_s, speed);
         }
         self.pose = Some((t_s, pose));
         true
@@ -233,8 +346,15 @@ impl LqriController {
         self.imu_age_s(t_s).is_some_and(|age| age <= self.imu_timeout_s)
     }
 
-    /// Current speed limit `V_max`, m/s: the regulator's in closed loop, `V0` in open loop.
+    /// Current speed limit `V_max`, m/s, that the command is held to: the regulator's in
+    /// closed loop, `V0` in open loop, followed at `command.max_accel_mps2`.
     pub fn v_max_mps(&self) -> f64 {
+        self.limit_mps
+    }
+
+    /// The regulator's own limit as of its last update, before the rate limit, m/s: what
+    /// [`LqriController::v_max_mps`] moves towards at the next ticks.
+    pub fn target_limit_mps(&self) -> f64 {
         match self.mode {
             Mode::ClosedLoop => self.regulator.v_max_mps(),
             Mode::OpenLoop => self.regulator.config().v0_mps,
@@ -249,6 +369,7 @@ impl LqriController {
             state,
             last_ratio: self.last_ratio,
             v_max_mps: self.v_max_mps(),
+            at_floor: self.mode == Mode::ClosedLoop && self.regulator.at_floor(),
             waypoint_index: self.tracker.index(),
             counts: Counts {
                 rejected_imu: self.rejected_imu,
@@ -261,14 +382,67 @@ impl LqriController {
         }
     }
 
-    /// One control step at time `t_s`: the wheel command, limited to `V_max` (eq. 7).
+    /// One control step at time `t_s`: the wheel command, limited to `V_max` (eq. 7) and in
+    /// its rate of change (`command`). A stop is immediate.
     pub fn tick(&mut self, t_s: f64) -> Command {
-        let (wheels, state) = match self.drive(t_s) {
-            Ok(Some(w)) => (w, DriveState::Tracking),
-            Ok(None) => (WheelSpeeds::ZERO, DriveState::Arrived),
-            Err(reason) => (WheelSpeeds::ZERO, DriveState::Stopped(reason)),
+        let step_s = match self.last_tick_s {
+            Some(last) if t_s.is_finite() => (t_s - last).clamp(0.0, self.max_step_s),
+            _ => 0.0,
         };
-        Command { wheels, twist: self.model.twist(wheels), status: self.status(state) }
+        if t_s.is_finite() {
+            self.last_tick_s = Some(t_s);
+        }
+        let target = self.target_limit_mps();
+        self.limit_mps = toward(self.limit_mps, target, self.max_accel_mps2, step_s);
+        let (twist, wheels, state) = match self.drive(t_s) {
+            Ok(Some(w)) => {
+                let desired = self.model.twist(w);
+                let twist = Twist2 {
+                    linear_mps: toward(
+                        self.last_twist.linear_mps,
+                        desired.linear_mps,
+                        self.max_accel_mps2,
+                        step_s,
+                    ),
+                    angular_radps: toward(
+                        self.last_twist.angular_radps,
+                        desired.angular_radps,
+                        self.max_yaw_accel_radps2,
+                        step_s,
+                    ),
+                };
+                // Unlimited, the wheels stay as the LQR and eq. 7 made them (bit for bit).
+                let wheels = if twist == desired { w } else { self.model.wheels(twist) };
+                (twist, wheels, DriveState::Tracking)
+            }
+            Ok(None) => (Twist2::default(), WheelSpeeds::ZERO, DriveState::Arrived),
+            Err(reason) => (Twist2::default(), WheelSpeeds::ZERO, DriveState::Stopped(reason)),
+        };
+        self.last_twist = twist;
+        Command { wheels, twist, status: self.status(state) }
+    }
+
+    /// One step of the limit alone, at time `t_s`, for a robot that tracks its path by other
+    /// means (Nav2): `V_max` is followed at its rate limit and the state is `Tracking` while
+    /// the IMU is fresh and fits `imu.gravity`, else why not. No pose is needed.
+    pub fn limit_tick(&mut self, t_s: f64) -> Status {
+        if let Some(last) = self.last_tick_s.filter(|_| t_s.is_finite()) {
+            let step_s = (t_s - last).clamp(0.0, self.max_step_s);
+            self.limit_mps = toward(self.limit_mps, self.target_limit_mps(), self.max_accel_mps2, step_s);
+        }
+        if t_s.is_finite() {
+            self.last_tick_s = Some(t_s);
+        }
+        let state = if !t_s.is_finite() {
+            DriveState::Stopped(StopReason::BadTime)
+        } else if !self.imu_fresh(t_s) {
+            DriveState::Stopped(StopReason::ImuStale)
+        } else if self.gravity_fault.is_some() {
+            DriveState::Stopped(StopReason::ImuGravity)
+        } else {
+            DriveState::Tracking
+        };
+        self.status(state)
     }
 
     /// The limited command, `None` once the path is done, or why the robot must stop.
@@ -280,10 +454,13 @@ impl LqriController {
         if t_s - pose_t > self.pose_timeout_s {
             return Err(StopReason::PoseStale);
         }
-        if self.mode == Mode::ClosedLoop
-            && !self.last_good_imu_s.is_some_and(|t| t_s - t <= self.imu_timeout_s)
-        {
-            return Err(StopReason::ImuStale);
+        if self.mode == Mode::ClosedLoop {
+            if !self.last_good_imu_s.is_some_and(|t| t_s - t <= self.imu_timeout_s) {
+                return Err(StopReason::ImuStale);
+            }
+            if self.gravity_fault.is_some() {
+                return Err(StopReason::ImuGravity);
+            }
         }
         let Some(waypoint) = self.tracker.advance(&pose) else {
             return Ok(None);
@@ -296,4 +473,13 @@ impl LqriController {
             Err(StopReason::NumericalFault)
         }
     }
+}
+
+/// `from` moved towards `to` by at most `rate · step_s` (no limit for an infinite rate).
+fn toward(from: f64, to: f64, rate: f64, step_s: f64) -> f64 {
+    if rate.is_infinite() {
+        return to;
+    }
+    let max_step = rate * step_s;
+    from + (to - from).clamp(-max_step, max_step)
 }

@@ -13,7 +13,9 @@
 //! ```
 //! use lqri_core::{ControllerConfig, LqriController, Pose2};
 //!
-//! let mut ctl = LqriController::new(&ControllerConfig::default())?;
+//! // The paper's controller; `ControllerConfig::default()` adds what a robot needs (rate
+//! // limits, anti-windup, a lookahead).
+//! let mut ctl = LqriController::new(&ControllerConfig::paper().validate()?);
 //! ctl.update_pose(0.0, Pose2::new(0.0, 0.0, 0.0));
 //! ctl.push_imu(0.0, [0.0, 0.0, 9.81]);
 //! let cmd = ctl.tick(0.0);
@@ -38,8 +40,8 @@ pub mod regulator;
 pub mod schedule;
 pub mod tracking;
 
-pub use config::{ControllerConfig, Mode};
-pub use controller::{Command, DriveState, LqriController, Status, StopReason};
+pub use config::{ControllerConfig, Gravity, Mode, ValidConfig};
+pub use controller::{Command, DriveState, GravityFault, LqriController, Status, StopReason};
 pub use error::{ConfigError, LqrError};
 pub use model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 pub use ratio::{RatioConfig, RatioMeter, WindowEnd};

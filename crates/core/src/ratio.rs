@@ -19,6 +19,11 @@ use crate::error::{ConfigError, field_path};
 /// rate measured from them is off by parts in 10⁸.
 const BIN_EDGE_TOL: f64 = 1e-6;
 
+/// Highest IMU rate accepted, Hz.
+pub const MAX_FS_HZ: f64 = 10_000.0;
+/// Most samples in one window: bounds the meter's buffers (a few MB).
+pub const MAX_WINDOW_SAMPLES: usize = 65_536;
+
 /// Taper applied to each window before the DFT.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -81,19 +86,19 @@ impl RatioConfig {
     /// Checks every field; `prefix` is the table the fields sit in (e.g. `"ratio"`).
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
         let field = |name: &str| field_path(prefix, name);
-        if !(self.fs_hz.is_finite() && self.fs_hz > 0.0) {
-            return Err(ConfigError::new(field("fs_hz"), self.fs_hz, "a finite rate above 0 Hz"));
+        if !(self.fs_hz.is_finite() && self.fs_hz > 0.0 && self.fs_hz <= MAX_FS_HZ) {
+            return Err(ConfigError::new(field("fs_hz"), self.fs_hz, format!("(0, {MAX_FS_HZ}] Hz")));
         }
         if !(self.window_s.is_finite() && self.window_s > 0.0) {
             return Err(ConfigError::new(field("window_s"), self.window_s, "a finite duration above 0 s"));
         }
         let n = self.fs_hz * self.window_s;
-        if (n - n.round()).abs() > 1e-6 * n.max(1.0) || n.round() < 4.0 || n > 1e7 {
+        if (n - n.round()).abs() > 1e-6 * n.max(1.0) || n.round() < 4.0 || n > MAX_WINDOW_SAMPLES as f64 {
             return Err(ConfigError::new(
                 field("window_s"),
                 self.window_s,
                 format!(
-                    "a duration holding a whole number of samples from 4 to 10⁷ at fs_hz = {} (f_s·Δt_win = {n})",
+                    "a duration holding a whole number of samples from 4 to {MAX_WINDOW_SAMPLES} at fs_hz = {} (f_s·Δt_win = {n})",
                     self.fs_hz
                 ),
             ));
@@ -183,6 +188,11 @@ impl RatioMeter {
     pub fn new(config: &RatioConfig, weights: &[f64]) -> Result<Self, ConfigError> {
         config.validate("")?;
         validate_weights(weights, "weights")?;
+        Ok(Self::from_valid(config, weights))
+    }
+
+    /// A meter from settings already validated.
+    pub(crate) fn from_valid(config: &RatioConfig, weights: &[f64]) -> Self {
         let n = config.window_samples();
         let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
         let taper = (0..n)
@@ -193,7 +203,7 @@ impl RatioMeter {
             .collect();
         let threshold_bin =
             (config.f_threshold_hz * n as f64 / config.fs_hz - BIN_EDGE_TOL).ceil().max(0.0) as usize;
-        Ok(Self {
+        Self {
             config: config.clone(),
             weights: weights.to_vec(),
             n,
@@ -208,7 +218,7 @@ impl RatioMeter {
             power: vec![0.0; n / 2 + 1],
             fft,
             counts: MeterCounts::default(),
-        })
+        }
     }
 
     /// The settings the meter was made with.

@@ -19,11 +19,34 @@ pub struct RegulatorConfig {
     /// Integral gain `K_i`, (m/s) per unit ratio per second; 4 on one surface, 2 on rough or
     /// mixed terrain in the paper.
     pub ki: f64,
+    /// Floor of the limit `V_min`, m/s, in `[0, V0]`: the projection's lower bound (the paper:
+    /// 0, so a rough surface can stop the robot). A regulator at its floor is reported as such.
+    pub v_min_mps: f64,
+    /// Anti-windup headroom, m/s: after a window in which the robot's peak measured speed `v`
+    /// stayed more than half of it below `V_max`, the limit may not rise above `v + headroom`
+    /// and comes down to it (never below the floor); a window with no speed measured counts
+    /// as unused. `inf` turns it off (the paper's regulator, whose limit winds up to `V_lim`
+    /// near the waypoint: claim C4).
+    pub windup_headroom_mps: f64,
 }
 
 impl Default for RegulatorConfig {
     fn default() -> Self {
-        Self { v0_mps: 1.0, v_lim_mps: 2.0, r0: 0.1, ki: 4.0 }
+        Self { v_min_mps: 0.1, windup_headroom_mps: 0.1, ..Self::paper() }
+    }
+}
+
+impl RegulatorConfig {
+    /// The paper's regulator (SPEC §6): eq. 6 with no floor and no anti-windup.
+    pub fn paper() -> Self {
+        Self {
+            v0_mps: 1.0,
+            v_lim_mps: 2.0,
+            r0: 0.1,
+            ki: 4.0,
+            v_min_mps: 0.0,
+            windup_headroom_mps: f64::INFINITY,
+        }
     }
 }
 
@@ -31,27 +54,49 @@ impl RegulatorConfig {
     /// Checks every field; `prefix` is the table the fields sit in.
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
         let field = |name: &str| field_path(prefix, name);
-        if !(self.v0_mps.is_finite() && self.v0_mps > 0.0) {
-            return Err(ConfigError::new(field("v0_mps"), self.v0_mps, "a finite speed above 0 m/s"));
+        if !(self.v0_mps.is_finite() && self.v0_mps > 0.0 && self.v0_mps <= MAX_SPEED_MPS) {
+            return Err(ConfigError::new(field("v0_mps"), self.v0_mps, format!("(0, {MAX_SPEED_MPS}] m/s")));
         }
-        if !(self.v_lim_mps.is_finite() && self.v_lim_mps >= self.v0_mps) {
+        if !(self.v_lim_mps.is_finite() && self.v_lim_mps >= self.v0_mps && self.v_lim_mps <= MAX_SPEED_MPS) {
             return Err(ConfigError::new(
                 field("v_lim_mps"),
                 self.v_lim_mps,
-                format!("a finite speed of at least v0_mps = {} m/s", self.v0_mps),
+                format!("a speed from v0_mps = {} to {MAX_SPEED_MPS} m/s", self.v0_mps),
+            ));
+        }
+        if !(self.v_min_mps.is_finite() && self.v_min_mps >= 0.0 && self.v_min_mps <= self.v0_mps) {
+            return Err(ConfigError::new(
+                field("v_min_mps"),
+                self.v_min_mps,
+                format!("a speed from 0 to v0_mps = {} m/s", self.v0_mps),
+            ));
+        }
+        if self.windup_headroom_mps.is_nan() || self.windup_headroom_mps <= 0.0 {
+            return Err(ConfigError::new(
+                field("windup_headroom_mps"),
+                self.windup_headroom_mps,
+                "a speed above 0 m/s (inf: no anti-windup)",
             ));
         }
         if !(self.r0.is_finite() && self.r0 > 0.0 && self.r0 < 1.0) {
             return Err(ConfigError::new(field("r0"), self.r0, "(0, 1)"));
         }
-        if !(self.ki.is_finite() && self.ki > 0.0) {
-            return Err(ConfigError::new(field("ki"), self.ki, "a finite gain above 0"));
+        if !(self.ki.is_finite() && self.ki > 0.0 && self.ki <= 1e6) {
+            return Err(ConfigError::new(
+                field("ki"),
+                self.ki,
+                "a gain above 0, at most 1e6 (m/s per unit ratio per s)",
+            ));
         }
         Ok(())
     }
 }
 
-/// Eq. 6: `I ← proj_[−V0, V_lim−V0](I + K_i·(r0 − r)·Δt_win)`, `V_max = V0 + I`.
+/// Largest speed any limit may take, m/s: far above every ground robot this is for.
+pub const MAX_SPEED_MPS: f64 = 20.0;
+
+/// Eq. 6: `I ← proj_[V_min−V0, V_lim−V0](I + K_i·(r0 − r)·Δt_win)`, `V_max = V0 + I`, with
+/// the anti-windup bound of [`RegulatorConfig::windup_headroom_mps`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedRegulator {
     config: RegulatorConfig,
@@ -66,7 +111,12 @@ impl SpeedRegulator {
         if !(window_s.is_finite() && window_s > 0.0) {
             return Err(ConfigError::new("window_s", window_s, "a finite duration above 0 s"));
         }
-        Ok(Self { config: config.clone(), window_s, integral_mps: 0.0 })
+        Ok(Self::from_valid(config, window_s))
+    }
+
+    /// A regulator from settings already validated.
+    pub(crate) fn from_valid(config: &RegulatorConfig, window_s: f64) -> Self {
+        Self { config: config.clone(), window_s, integral_mps: 0.0 }
     }
 
     /// The settings the regulator was made with.
@@ -74,9 +124,15 @@ impl SpeedRegulator {
         &self.config
     }
 
-    /// Current speed limit `V_max`, m/s, in `[0, V_lim]`.
+    /// Current speed limit `V_max`, m/s, in `[V_min, V_lim]`.
     pub fn v_max_mps(&self) -> f64 {
-        (self.config.v0_mps + self.integral_mps).clamp(0.0, self.config.v_lim_mps)
+        (self.config.v0_mps + self.integral_mps).clamp(self.config.v_min_mps, self.config.v_lim_mps)
+    }
+
+    /// True when the limit sits at its floor `V_min` (the ground is rougher than `r0` even
+    /// there).
+    pub fn at_floor(&self) -> bool {
+        self.integral_mps <= self.config.v_min_mps - self.config.v0_mps
     }
 
     /// Integrator state `I`, m/s.
@@ -84,13 +140,23 @@ impl SpeedRegulator {
         self.integral_mps
     }
 
-    /// One window's update with its ratio `r`; returns the new `V_max`. A non-finite `r` is
+    /// One window's update with its ratio `r` and the robot's peak measured speed during the
+    /// window, m/s (`None`: not measured); returns the new `V_max`. A non-finite `r` is
     /// ignored (the limit holds).
-    pub fn update(&mut self, r: f64) -> f64 {
+    pub fn update(&mut self, r: f64, used_speed_mps: Option<f64>) -> f64 {
         if r.is_finite() {
             let c = &self.config;
-            let step = c.ki * (c.r0 - r) * self.window_s;
-            self.integral_mps = (self.integral_mps + step).clamp(-c.v0_mps, c.v_lim_mps - c.v0_mps);
+            let (low, high) = (c.v_min_mps - c.v0_mps, c.v_lim_mps - c.v0_mps);
+            let mut integral = (self.integral_mps + c.ki * (c.r0 - r) * self.window_s).clamp(low, high);
+            if c.windup_headroom_mps.is_finite() {
+                let used = used_speed_mps.filter(|v| v.is_finite()).map_or(0.0, f64::abs);
+                // Half the headroom of hysteresis, so a robot driving steadily below the limit
+                // holds it still instead of making it hop.
+                if self.v_max_mps() > used + 0.5 * c.windup_headroom_mps {
+                    integral = integral.min((used + c.windup_headroom_mps - c.v0_mps).max(low));
+                }
+            }
+            self.integral_mps = integral;
         }
         self.v_max_mps()
     }
@@ -119,19 +185,52 @@ mod tests {
 
     #[test]
     fn integrates_and_projects() {
-        let mut reg = SpeedRegulator::new(&RegulatorConfig::default(), 1.0).unwrap();
+        let mut reg = SpeedRegulator::new(&RegulatorConfig::paper(), 1.0).unwrap();
         assert_eq!(reg.v_max_mps(), 1.0);
         // r = 0.2: e = −0.1, K_i·e·Δt = −0.4 per window.
-        assert!((reg.update(0.2) - 0.6).abs() < 1e-12);
-        assert!((reg.update(0.2) - 0.2).abs() < 1e-12);
-        assert_eq!(reg.update(0.2), 0.0); // projected at −V0
+        assert!((reg.update(0.2, None) - 0.6).abs() < 1e-12);
+        assert!((reg.update(0.2, None) - 0.2).abs() < 1e-12);
+        assert_eq!(reg.update(0.2, None), 0.0); // projected at −V0
         assert_eq!(reg.integral_mps(), -1.0);
-        // r = 0: +0.4 per window, up to V_lim.
+        assert!(reg.at_floor());
+        // r = 0: +0.4 per window, up to V_lim, whatever the robot does (no anti-windup).
         for _ in 0..10 {
-            reg.update(0.0);
+            reg.update(0.0, Some(0.0));
         }
         assert_eq!(reg.v_max_mps(), 2.0);
-        assert_eq!(reg.update(f64::NAN), 2.0);
+        assert_eq!(reg.update(f64::NAN, None), 2.0);
+    }
+
+    #[test]
+    fn the_floor_holds_and_is_reported() {
+        let c = RegulatorConfig { v_min_mps: 0.25, ..RegulatorConfig::paper() };
+        let mut reg = SpeedRegulator::new(&c, 1.0).unwrap();
+        for _ in 0..10 {
+            reg.update(0.9, Some(1.0));
+        }
+        assert_eq!(reg.v_max_mps(), 0.25);
+        assert!(reg.at_floor());
+        reg.update(0.05, Some(0.25));
+        assert!(!reg.at_floor() && reg.v_max_mps() > 0.25);
+    }
+
+    #[test]
+    fn an_unused_limit_does_not_wind_up_and_comes_down_to_the_speed_used() {
+        let c = RegulatorConfig { windup_headroom_mps: 0.1, ..RegulatorConfig::paper() };
+        let mut reg = SpeedRegulator::new(&c, 1.0).unwrap();
+        // Smooth ground (r = 0) while the robot drives at 0.5 m/s under a limit of 1 m/s: the
+        // paper's law would climb to V_lim; this one comes down to 0.5 + 0.1.
+        for _ in 0..10 {
+            reg.update(0.0, Some(0.5));
+        }
+        assert!((reg.v_max_mps() - 0.6).abs() < 1e-12, "{}", reg.v_max_mps());
+        // Used (within the headroom): eq. 6 as usual, +0.4 per window.
+        assert!((reg.update(0.0, Some(0.55)) - 1.0).abs() < 1e-12);
+        // Rough ground: down as eq. 6 says, whatever the speed.
+        assert!((reg.update(0.2, Some(0.2)) - 0.3).abs() < 1e-12);
+        // No speed measured: the limit is not known to be used, so it does not rise.
+        let v = reg.v_max_mps();
+        assert!(reg.update(0.0, None) <= v);
     }
 
     #[test]
@@ -149,6 +248,10 @@ mod tests {
         let c = RegulatorConfig { v_lim_mps: 0.5, ..Default::default() };
         let e = c.validate("regulator").unwrap_err();
         assert_eq!(e.field, "regulator.v_lim_mps");
-        assert!(e.to_string().contains("at least v0_mps = 1"));
+        assert!(e.to_string().contains("from v0_mps = 1"), "{e}");
+        let c = RegulatorConfig { v_min_mps: 1.5, ..Default::default() };
+        assert_eq!(c.validate("regulator").unwrap_err().field, "regulator.v_min_mps");
+        let c = RegulatorConfig { windup_headroom_mps: 0.0, ..Default::default() };
+        assert_eq!(c.validate("regulator").unwrap_err().field, "regulator.windup_headroom_mps");
     }
 }

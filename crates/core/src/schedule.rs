@@ -37,8 +37,12 @@ impl Default for LqrConfig {
     }
 }
 
-/// Largest horizon accepted: far past where the gain has converged, and still bounded work.
-pub const MAX_HORIZON: usize = 100_000;
+/// Largest horizon accepted: far past where the gain has converged, and still bounded work
+/// per relinearisation.
+pub const MAX_HORIZON: usize = 10_000;
+/// Largest magnitude of a weight entry: the gain depends only on ratios of weights, and
+/// beyond this the Riccati recursion loses its digits.
+pub const MAX_WEIGHT: f64 = 1e6;
 
 impl LqrConfig {
     /// Validated weights.
@@ -61,6 +65,15 @@ impl LqrConfig {
 
     /// Checks every field; `prefix` is the table the fields sit in.
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        for (name, entries) in [("q", self.q.as_flattened()), ("r", self.r.as_flattened())] {
+            if let Some(v) = entries.iter().find(|v| !(v.is_finite() && v.abs() <= MAX_WEIGHT)) {
+                return Err(ConfigError::new(
+                    join(prefix, name),
+                    v,
+                    format!("entries within ±{MAX_WEIGHT:e}"),
+                ));
+            }
+        }
         self.weights(prefix)?;
         if !(1..=MAX_HORIZON).contains(&self.horizon) {
             return Err(ConfigError::new(
@@ -69,14 +82,14 @@ impl LqrConfig {
                 format!("1 to {MAX_HORIZON} steps"),
             ));
         }
-        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 10.0) {
-            return Err(ConfigError::new(join(prefix, "dt_s"), self.dt_s, "(0, 10] s"));
+        if !(self.dt_s.is_finite() && (1e-4..=1.0).contains(&self.dt_s)) {
+            return Err(ConfigError::new(join(prefix, "dt_s"), self.dt_s, "[0.0001, 1] s (10 kHz to 1 Hz)"));
         }
-        if !(self.relinearize_period_s.is_finite() && self.relinearize_period_s >= 0.0) {
+        if !(self.relinearize_period_s.is_finite() && (0.0..=3600.0).contains(&self.relinearize_period_s)) {
             return Err(ConfigError::new(
                 join(prefix, "relinearize_period_s"),
                 self.relinearize_period_s,
-                "a finite time of at least 0 s (0 = every tick)",
+                "[0, 3600] s (0 = every tick)",
             ));
         }
         Ok(())
@@ -110,15 +123,20 @@ impl GainSchedule {
     /// A schedule for `model` with validated settings.
     pub fn new(model: DiffDrive, config: &LqrConfig) -> Result<Self, ConfigError> {
         config.validate("")?;
-        Ok(Self {
+        Ok(Self::from_valid(model, config.weights("")?, config))
+    }
+
+    /// A schedule from settings already validated.
+    pub(crate) fn from_valid(model: DiffDrive, weights: LqrWeights<3, 2>, config: &LqrConfig) -> Self {
+        Self {
             model,
-            weights: config.weights("")?,
+            weights,
             horizon: config.horizon,
             dt_s: config.dt_s,
             period_s: config.relinearize_period_s,
             current: None,
             recomputations: 0,
-        })
+        }
     }
 
     /// The gain for heading `theta_rad` at time `t_s`: the one in use, or a fresh one if the

@@ -7,8 +7,8 @@ fn parse(text: &str) -> Result<ControllerConfig, toml::de::Error> {
 }
 
 #[test]
-fn defaults_are_the_papers() {
-    let c = ControllerConfig::default();
+fn the_paper_configuration_has_the_papers_values() {
+    let c = ControllerConfig::paper();
     assert_eq!(c.mode, Mode::ClosedLoop);
     assert_eq!(c.vehicle.track_width_m, 0.4);
     assert_eq!(c.lqr.q, [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 0.5]]);
@@ -20,11 +20,22 @@ fn defaults_are_the_papers() {
         (1.0, 2.0, 0.1, 4.0)
     );
     assert_eq!(c.tracking.waypoints, vec![[15.0, 0.0]]);
+    assert_eq!((c.tracking.lookahead_m, c.regulator.v_min_mps), (0.0, 0.0));
+    assert!(c.regulator.windup_headroom_mps.is_infinite() && c.command.max_accel_mps2.is_infinite());
     c.validate().unwrap();
+    // The robot's defaults differ from it only in what the paper does not have.
+    let mut d = ControllerConfig::default();
+    assert!(d.tracking.lookahead_m > 0.0 && d.regulator.v_min_mps > 0.0);
+    assert!(d.regulator.windup_headroom_mps.is_finite() && d.command.max_accel_mps2.is_finite());
+    d.tracking = c.tracking.clone();
+    d.regulator = c.regulator.clone();
+    d.command = c.command.clone();
+    assert_eq!(d, c);
 }
 
 #[test]
 fn commented_toml_round_trips() {
+    assert_eq!(parse(&ControllerConfig::paper().to_commented_toml()).unwrap(), ControllerConfig::paper());
     let mut c = ControllerConfig::default();
     assert_eq!(parse(&c.to_commented_toml()).unwrap(), c);
     c.mode = Mode::OpenLoop;
@@ -55,16 +66,32 @@ fn validation_names_the_field_and_range() {
         ("[ratio]\nfs_hz = 100.0\nf_threshold_hz = 50.0\n", "ratio.f_threshold_hz", "(0, 50) Hz"),
         ("[ratio]\nwindow_s = 0.333\n", "ratio.window_s", "whole number of samples"),
         ("[regulator]\nr0 = 1.5\n", "regulator.r0", "(0, 1)"),
-        ("[regulator]\nv_lim_mps = 0.5\n", "regulator.v_lim_mps", "at least v0_mps"),
+        ("[regulator]\nv_lim_mps = 0.5\n", "regulator.v_lim_mps", "from v0_mps"),
         ("[regulator]\nki = 0.0\n", "regulator.ki", "above 0"),
         ("[lqr]\nhorizon = 0\n", "lqr.horizon", "1 to"),
         ("[lqr]\nq = [[1.0, 2.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n", "lqr.q", "symmetric"),
         ("[lqr]\nq = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]\n", "lqr.q", "semi-definite"),
         ("[lqr]\nr = [[1.0, 0.0], [0.0, 0.0]]\n", "lqr.r", "positive definite"),
-        ("[lqr]\ndt_s = -0.01\n", "lqr.dt_s", "(0, 10] s"),
-        ("[vehicle]\ntrack_width_m = 0.0\n", "vehicle.track_width_m", "above 0 m"),
+        ("[lqr]\ndt_s = -0.01\n", "lqr.dt_s", "[0.0001, 1] s"),
+        ("[lqr]\ndt_s = 1e-300\n", "lqr.dt_s", "[0.0001, 1] s"),
+        ("[lqr]\nq = [[1e308, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 0.5]]\n", "lqr.q", "within"),
+        ("[vehicle]\ntrack_width_m = 0.0\n", "vehicle.track_width_m", "[0.05, 20] m"),
+        ("[vehicle]\ntrack_width_m = 1e-300\n", "vehicle.track_width_m", "[0.05, 20] m"),
+        (
+            "[imu]\nsignals = [{ axis = \"z\", weight = 0.25 }, { axis = \"x\", weight = 0.25 }, { axis = \"y\", weight = 0.25 }, { axis = \"z\", weight = 0.25 }]\n",
+            "imu.signals",
+            "one to three",
+        ),
+        (
+            "[imu]\nsignals = [{ axis = \"z\", weight = 0.5 }, { axis = \"z\", weight = 0.5 }]\n",
+            "imu.signals[1].axis",
+            "not already listed",
+        ),
+        ("[regulator]\nv_min_mps = 2.0\n", "regulator.v_min_mps", "from 0 to v0_mps"),
+        ("[command]\nmax_accel_mps2 = 0.0\n", "command.max_accel_mps2", "above 0"),
+        ("[tracking]\nlookahead_m = 11.0\n", "tracking.lookahead_m", "[0, 10] m"),
         ("[tracking]\nreach_tolerance_m = 0.0\n", "tracking.reach_tolerance_m", "above 0 m"),
-        ("[watchdog]\nimu_timeout_s = 0.0\n", "watchdog.imu_timeout_s", "above 0 s"),
+        ("[watchdog]\nimu_timeout_s = 0.0\n", "watchdog.imu_timeout_s", "(0, 60] s"),
         ("[imu]\nsignals = [{ axis = \"z\", weight = 0.5 }]\n", "imu.signals.weight", "summing to 1"),
     ];
     for (text, field, allowed) in cases {

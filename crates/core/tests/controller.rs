@@ -26,7 +26,7 @@ struct Run {
 }
 
 fn drive(config: &ControllerConfig, vib_per_mps: f64, t_end_s: f64) -> Run {
-    let mut ctl = LqriController::new(config).unwrap();
+    let mut ctl = LqriController::new(&config.validate().unwrap());
     let mut plant = Plant { pose: Pose2::default(), speed_mps: 0.0, vib_per_mps };
     let mut wheels = WheelSpeeds::ZERO;
     let mut run = Run { reached_at_s: None, ratios: vec![], max_cmd_over_vmax: 0.0, mean_speed_mps: 0.0 };
@@ -66,7 +66,7 @@ fn drive(config: &ControllerConfig, vib_per_mps: f64, t_end_s: f64) -> Run {
 #[test]
 fn closed_loop_holds_r_near_r0_and_arrives() {
     // Amplitude 8 m/s² per m/s: r = r0 = 0.1 at about 0.82 m/s (gravity's DC in the window).
-    let run = drive(&ControllerConfig::default(), 8.0, 40.0);
+    let run = drive(&ControllerConfig::paper(), 8.0, 40.0);
     let reached = run.reached_at_s.expect("reaches the waypoint");
     let settled: Vec<f64> =
         run.ratios.iter().filter(|(t, _)| *t > 8.0 && *t < reached - 3.0).map(|(_, r)| *r).collect();
@@ -79,7 +79,7 @@ fn closed_loop_holds_r_near_r0_and_arrives() {
 
 #[test]
 fn open_loop_follows_v0() {
-    let config = ControllerConfig { mode: Mode::OpenLoop, ..Default::default() };
+    let config = ControllerConfig { mode: Mode::OpenLoop, ..ControllerConfig::paper() };
     let run = drive(&config, 8.0, 30.0);
     let reached = run.reached_at_s.expect("reaches the waypoint");
     // 15 m at 1 m/s, slowing only in the last few decimetres.
@@ -90,7 +90,7 @@ fn open_loop_follows_v0() {
 
 #[test]
 fn watchdog_stops_without_fresh_data() {
-    let mut ctl = LqriController::new(&ControllerConfig::default()).unwrap();
+    let mut ctl = LqriController::new(&ControllerConfig::paper().validate().unwrap());
     assert_eq!(ctl.tick(0.0).status.state, DriveState::Stopped(StopReason::NoPose));
     ctl.update_pose(0.0, Pose2::default());
     assert_eq!(ctl.tick(0.0).status.state, DriveState::Stopped(StopReason::ImuStale));
@@ -109,7 +109,7 @@ fn watchdog_stops_without_fresh_data() {
 
 #[test]
 fn bad_samples_are_rejected_counted_and_never_reach_the_command() {
-    let mut ctl = LqriController::new(&ControllerConfig::default()).unwrap();
+    let mut ctl = LqriController::new(&ControllerConfig::paper().validate().unwrap());
     assert!(ctl.update_pose(0.0, Pose2::default()));
     assert!(!ctl.update_pose(0.01, Pose2::new(f64::NAN, 0.0, 0.0)));
     assert!(!ctl.update_pose(f64::INFINITY, Pose2::default()));
@@ -133,7 +133,7 @@ fn bad_samples_are_rejected_counted_and_never_reach_the_command() {
 
 #[test]
 fn imu_gap_restarts_the_window() {
-    let mut ctl = LqriController::new(&ControllerConfig::default()).unwrap();
+    let mut ctl = LqriController::new(&ControllerConfig::paper().validate().unwrap());
     for k in 0..30 {
         assert_eq!(ctl.push_imu(k as f64 / 60.0, [0.0, 0.0, G]), None);
     }
@@ -149,11 +149,12 @@ fn imu_gap_restarts_the_window() {
 
 #[test]
 fn reaches_several_waypoints_in_turn() {
-    let mut config = ControllerConfig::default();
-    config.tracking.waypoints = vec![[2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
-    config.lqr.relinearize_period_s = 0.0;
-    let run = drive(&config, 0.0, 40.0);
-    assert!(run.reached_at_s.is_some());
+    for mut config in [ControllerConfig::paper(), ControllerConfig::default()] {
+        config.tracking.waypoints = vec![[2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+        config.lqr.relinearize_period_s = 0.0;
+        let run = drive(&config, 0.0, 40.0);
+        assert!(run.reached_at_s.is_some());
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -187,11 +188,11 @@ proptest! {
 
     /// Whatever arrives, every command is finite and its speed ≤ V_max ≤ V_lim.
     #[test]
-    fn commands_are_finite_and_bounded(inputs in proptest::collection::vec(input(), 1..400), open in any::<bool>(), ki in 0.1..50.0f64) {
-        let mut config = ControllerConfig::default();
+    fn commands_are_finite_and_bounded(inputs in proptest::collection::vec(input(), 1..400), open in any::<bool>(), ki in 0.1..50.0f64, paper in any::<bool>()) {
+        let mut config = if paper { ControllerConfig::paper() } else { ControllerConfig::default() };
         config.regulator.ki = ki;
         if open { config.mode = Mode::OpenLoop; }
-        let mut ctl = LqriController::new(&config).unwrap();
+        let mut ctl = LqriController::new(&config.validate().unwrap());
         let mut t = 0.0;
         for i in inputs {
             match i {

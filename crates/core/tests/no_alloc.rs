@@ -12,7 +12,7 @@ use lqri_core::ratio::WindowFunction;
 static ALLOC: CountingAllocator = CountingAllocator;
 
 fn exercise(config: &ControllerConfig) -> u64 {
-    let mut ctl = LqriController::new(config).unwrap();
+    let mut ctl = LqriController::new(&config.validate().unwrap());
     let mut pose = Pose2::default();
     let before = allocations();
     let mut windows = 0;

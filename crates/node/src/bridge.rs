@@ -1,6 +1,6 @@
 //! Between ROS 2 messages and the controller core: pure conversions, no I/O.
 
-use lqri_core::{Command, DriveState, Mode, Pose2, Status, StopReason};
+use lqri_core::{DriveState, Mode, Pose2, Status, StopReason, Twist2};
 use lqri_msgs::{Header, Imu, Odometry, PoseStamped, SpeedLimit, Time, Twist, TwistStamped, Vector3};
 
 /// Maps a sender's stamps onto the node's clock. The core needs one clock for samples and
@@ -61,17 +61,31 @@ pub fn goal_of(goal: &PoseStamped) -> Option<[f64; 2]> {
     (p.x.is_finite() && p.y.is_finite()).then_some([p.x, p.y])
 }
 
-/// The body twist of a command.
-pub fn twist_of(command: &Command) -> Twist {
+/// A body twist as a message.
+pub fn twist_of(twist: &Twist2) -> Twist {
     Twist {
-        linear: Vector3 { x: command.twist.linear_mps, y: 0.0, z: 0.0 },
-        angular: Vector3 { x: 0.0, y: 0.0, z: command.twist.angular_radps },
+        linear: Vector3 { x: twist.linear_mps, y: 0.0, z: 0.0 },
+        angular: Vector3 { x: 0.0, y: 0.0, z: twist.angular_radps },
     }
 }
 
-/// The command as a `TwistStamped` in `frame_id`.
-pub fn twist_stamped_of(command: &Command, stamp: Time, frame_id: &str) -> TwistStamped {
-    TwistStamped { header: Header { stamp, frame_id: frame_id.to_owned() }, twist: twist_of(command) }
+/// A body twist as a `TwistStamped` in `frame_id`.
+pub fn twist_stamped_of(twist: &Twist2, stamp: Time, frame_id: &str) -> TwistStamped {
+    TwistStamped { header: Header { stamp, frame_id: frame_id.to_owned() }, twist: twist_of(twist) }
+}
+
+/// An IMU message as the task takes it.
+pub fn imu_in(imu: &Imu) -> crate::task::ImuMsg {
+    crate::task::ImuMsg { stamp_s: imu.header.stamp.seconds(), accel_mps2: imu_acceleration(imu) }
+}
+
+/// An odometry message as the task takes it.
+pub fn odom_in(odom: &Odometry) -> crate::task::OdomMsg {
+    crate::task::OdomMsg {
+        stamp_s: odom.header.stamp.seconds(),
+        pose: pose_of(odom),
+        speed_mps: odom.twist.twist.linear.x,
+    }
 }
 
 /// An absolute speed limit for Nav2.
@@ -93,6 +107,7 @@ pub fn state_text(state: DriveState) -> &'static str {
         DriveState::Stopped(StopReason::ImuStale) => "stopped: imu-stale",
         DriveState::Stopped(StopReason::BadTime) => "stopped: bad-time",
         DriveState::Stopped(StopReason::NumericalFault) => "stopped: numerical-fault",
+        DriveState::Stopped(StopReason::ImuGravity) => "stopped: imu-gravity",
     }
 }
 
@@ -144,6 +159,7 @@ mod tests {
             StopReason::ImuStale,
             StopReason::BadTime,
             StopReason::NumericalFault,
+            StopReason::ImuGravity,
         ] {
             assert_eq!(state_text(DriveState::Stopped(reason)), format!("stopped: {}", reason.as_str()));
         }

@@ -1,6 +1,6 @@
 //! The node's configuration: ROS 2 wiring apart from the controller's own configuration.
 
-use lqri_core::{ConfigError, ControllerConfig};
+use lqri_core::{ConfigError, ControllerConfig, ValidConfig};
 use serde::{Deserialize, Serialize};
 
 /// What the node does with the controller's output.
@@ -124,8 +124,9 @@ pub struct NodeConfig {
 }
 
 impl NodeConfig {
-    /// Checks every field, naming the first at fault.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    /// Checks every field, naming the first at fault; the controller's part validated is what
+    /// the controller is built from.
+    pub fn validate(&self) -> Result<ValidConfig, ConfigError> {
         let r = &self.ros;
         if !(r.tick_hz.is_finite() && (1.0..=1000.0).contains(&r.tick_hz)) {
             return Err(ConfigError::new("ros.tick_hz", r.tick_hz, "[1, 1000] Hz"));

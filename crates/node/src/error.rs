@@ -8,9 +8,6 @@ pub enum NodeError {
     /// The configuration is out of range.
     #[error(transparent)]
     Config(#[from] lqri_core::ConfigError),
-    /// The simulator refused its scenario.
-    #[error(transparent)]
-    Sim(#[from] lqri_sim::SimError),
     /// DDS or ROS 2 set-up failed (participant, node, topic, publisher, subscription).
     #[error("ROS 2 set-up: {0}")]
     Setup(String),

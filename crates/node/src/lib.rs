@@ -1,12 +1,12 @@
-//! The LQR-I controller as a ROS 2 node, and the simulator as a stand-in robot, over DDS
-//! with the pure-Rust `ros2-client` (no ROS installation needed).
+//! The LQR-I controller as a ROS 2 node over DDS with the pure-Rust `ros2-client` (no ROS
+//! installation needed).
 //!
+//! - [`task`]: every decision of the node as a pure task: messages and time in, what to
+//!   publish out;
 //! - [`config`]: topics, namespace, mode (track or limit), command type, QoS;
 //! - [`bridge`]: messages to and from the core, pure;
 //! - [`dds`]: context, topics, QoS profiles, the spinner;
-//! - [`controller_node`]: `lqri node`, the controller ticking on the node's clock;
-//! - [`robot_node`]: `lqri sim-robot`, the simulator publishing IMU and odometry and obeying
-//!   the command;
+//! - [`controller_node`]: `lqri node`, the thin DDS adapter around the task;
 //! - [`clock`]: the injected clock.
 #![forbid(unsafe_code)]
 
@@ -16,8 +16,9 @@ pub mod config;
 pub mod controller_node;
 pub mod dds;
 pub mod error;
-pub mod robot_node;
+pub mod task;
 
 pub use clock::{Clock, SystemClock};
 pub use config::{CmdType, NodeConfig, NodeMode, Reliability, RosConfig, Topics};
 pub use error::NodeError;
+pub use task::{Inputs, NodeTask, Outputs};

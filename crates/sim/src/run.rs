@@ -316,7 +316,7 @@ pub enum Driver {
 
 /// Runs a resolved scenario with its controller.
 pub fn simulate(resolved: &Resolved) -> Result<RunResult, SimError> {
-    let controller = LqriController::new(&resolved.scenario.controller)?;
+    let controller = LqriController::new(&resolved.scenario.controller.validate()?);
     run_with(resolved, Driver::Controller(Box::new(controller)))
 }
 
@@ -401,7 +401,7 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
                 };
                 if let Some(WindowEnd::Ratio(r)) = end {
                     let v_max_mps = match &driver {
-                        Driver::Controller(c) => c.v_max_mps(),
+                        Driver::Controller(c) => c.target_limit_mps(),
                         Driver::Constant { speed_mps, .. } => *speed_mps,
                     };
                     windows.push(WindowRecord {
@@ -421,6 +421,7 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
                 let (cmd, v_max_mps) = match &mut driver {
                     Driver::Controller(c) => {
                         c.update_pose(t_tick, world.pose);
+                        c.update_speed(t_tick, world.speed_mps());
                         let out = c.tick(t_tick);
                         if out.status.state == DriveState::Arrived && reached_at_s.is_none() {
                             reached_at_s = Some(t_tick);

@@ -102,7 +102,7 @@ impl Scenario {
     /// The paper's set-up (SPEC §9): a Jackal, 15 m straight to one waypoint, `V0 = 1`,
     /// `V_lim = 2`, `r0 = 0.1`, on `surfaces` (start distance, preset name).
     pub fn paper(name: &str, surfaces: &[(f64, &str)], mode: Mode, ki: f64, seed: u64) -> Self {
-        let mut controller = ControllerConfig { mode, ..ControllerConfig::default() };
+        let mut controller = ControllerConfig { mode, ..ControllerConfig::paper() };
         controller.regulator.ki = ki;
         controller.tracking.waypoints = vec![[15.0, 0.0]];
         Self {

@@ -92,10 +92,11 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
     let mut config: ControllerConfig = config_file::load(args.config.as_deref())?;
     config.tracking.waypoints = vec![[15.0, 0.0]];
     config.ratio.fs_hz = IMU_PER_S as f64;
-    config.validate().map_err(|e| anyhow::anyhow!("the benchmark needs a 60 Hz IMU: {e}")).usage()?;
+    let valid =
+        config.validate().map_err(|e| anyhow::anyhow!("the benchmark needs a 60 Hz IMU: {e}")).usage()?;
     let waypoints = config.tracking.waypoints.clone();
-    let mut shadow = LqriController::new(&config).usage()?;
-    let mut measured = LqriController::new(&config).usage()?;
+    let mut shadow = LqriController::new(&valid);
+    let mut measured = LqriController::new(&valid);
     let seconds = args.ticks.div_ceil(TICKS_PER_S as u64) as usize;
     let mut batch_ns = Vec::with_capacity(seconds);
     let mut window_ns = Vec::with_capacity(seconds);

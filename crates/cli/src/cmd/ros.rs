@@ -7,8 +7,8 @@ use std::sync::atomic::AtomicBool;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use lqri_node::robot_node::RobotOptions;
 use lqri_node::{CmdType, NodeConfig, NodeMode, SystemClock};
+use lqri_sim_robot::RobotOptions;
 
 use crate::failure::{Classify, Failure};
 
@@ -173,7 +173,7 @@ pub fn sim_robot(args: &SimRobotArgs) -> Result<String, Failure> {
     }
     let options = RobotOptions { mute_imu_after_s: args.mute_imu_after_s, ..RobotOptions::default() };
     let shutdown = shutdown_flag()?;
-    let report = lqri_node::robot_node::run(
+    let report = lqri_sim_robot::run(
         &resolved,
         &config,
         &options,

@@ -1,4 +1,5 @@
-//! `lqri sim-robot`: the simulator as a stand-in robot on ROS 2. Its physics runs in real
+//! `lqri sim-robot`: the simulator as a stand-in robot on ROS 2, for trying `lqri node`
+//! without a robot. Its physics runs in real
 //! time on the node's clock; it publishes the IMU (best effort, as IMU drivers do) and the
 //! odometry (reliable), and drives its wheels by the last command, stopping when commands
 //! stop for `cmd_timeout_s` (as a Jackal does).
@@ -11,10 +12,22 @@ use lqri_msgs::{Header, Imu, Odometry, Quaternion, Time, Twist, TwistStamped, Ve
 use lqri_sim::Resolved;
 use lqri_sim::robot::Robot;
 
-use crate::clock::Clock;
-use crate::config::{CmdType, NodeConfig};
-use crate::dds::{Qos, advertise, drain, linger, start_node, subscribe};
-use crate::error::NodeError;
+use lqri_node::clock::Clock;
+use lqri_node::config::{CmdType, NodeConfig};
+use lqri_node::dds::{Qos, advertise, drain, linger, start_node, subscribe};
+use lqri_node::error::NodeError;
+use thiserror::Error;
+
+/// Why the stand-in robot could not start or go on.
+#[derive(Debug, Error)]
+pub enum RobotError {
+    /// The simulator refused its scenario.
+    #[error(transparent)]
+    Sim(#[from] lqri_sim::SimError),
+    /// The ROS 2 side failed.
+    #[error(transparent)]
+    Node(#[from] NodeError),
+}
 
 /// Options of the stand-in robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,8 +66,8 @@ pub fn run(
     clock: &dyn Clock,
     shutdown: &AtomicBool,
     event: &mut dyn FnMut(&str),
-) -> Result<RobotReport, NodeError> {
-    config.validate()?;
+) -> Result<RobotReport, RobotError> {
+    config.validate().map_err(NodeError::from)?;
     let ros = &config.ros;
     let mut robot = Robot::new(resolved)?;
     let (_context, mut node) = start_node(domain_id, &ros.namespace, "sim_robot")?;

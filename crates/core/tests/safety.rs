@@ -1,0 +1,254 @@
+//! What a real robot needs beyond the paper: the gravity check, the floor, the command's rate
+//! limits, anti-windup through the measured speed, and configurations that cannot fail once
+//! validated.
+
+use lqri_core::config::{Axis, ControllerConfig, Gravity, STANDARD_GRAVITY_MPS2 as G, SignalConfig};
+use lqri_core::controller::{DriveState, LqriController, StopReason};
+use lqri_core::model::Pose2;
+use lqri_core::ratio::WindowEnd;
+use proptest::prelude::*;
+use std::f64::consts::TAU;
+
+fn controller(config: &ControllerConfig) -> LqriController {
+    LqriController::new(&config.validate().expect("valid configuration"))
+}
+
+/// One second of 60 Hz samples from `t0_s`: `z(t)` on the z axis, nothing else.
+fn window(ctl: &mut LqriController, t0_s: f64, z: impl Fn(f64) -> f64) -> Vec<WindowEnd> {
+    (0..60)
+        .filter_map(|k| {
+            let t = t0_s + k as f64 / 60.0;
+            ctl.push_imu(t, [0.0, 0.0, z(t)])
+        })
+        .collect()
+}
+
+fn vibration(t: f64) -> f64 {
+    0.3 * (TAU * 15.0 * t).sin()
+}
+
+#[test]
+fn a_gravity_removed_imu_stops_the_robot_and_says_which_setting_fits() {
+    let mut ctl = controller(&ControllerConfig::default());
+    ctl.update_pose(0.0, Pose2::default());
+    window(&mut ctl, 0.0, vibration);
+    ctl.update_pose(1.0, Pose2::default());
+    let cmd = ctl.tick(1.0);
+    assert_eq!(cmd.status.state, DriveState::Stopped(StopReason::ImuGravity));
+    assert_eq!(cmd.twist.linear_mps, 0.0);
+    let fault = ctl.gravity_fault().expect("a fault");
+    assert_eq!((fault.setting, fault.fits), (Gravity::Included, Some(Gravity::Removed)));
+    assert!(fault.mean_z_mps2.abs() < 0.1, "{fault:?}");
+    // The regulator did not act on the meaningless ratio (about 1 without gravity's DC).
+    assert_eq!(cmd.status.v_max_mps, ControllerConfig::default().regulator.v0_mps);
+}
+
+#[test]
+fn with_gravity_removed_set_the_same_imu_drives_with_the_papers_ratio() {
+    let mut config = ControllerConfig::default();
+    config.imu.gravity = Gravity::Removed;
+    let mut removed = controller(&config);
+    let mut included = controller(&ControllerConfig::default());
+    let ends_removed = window(&mut removed, 0.0, vibration);
+    let ends_included = window(&mut included, 0.0, |t| G + vibration(t));
+    // Adding g back gives exactly the ratio of the raw signal.
+    match (&ends_removed[..], &ends_included[..]) {
+        ([WindowEnd::Ratio(a)], [WindowEnd::Ratio(b)]) => {
+            assert!((a - b).abs() < 1e-12 && *a < 0.01, "{a} {b}")
+        }
+        other => panic!("{other:?}"),
+    }
+    removed.update_pose(1.0, Pose2::default());
+    assert_eq!(removed.tick(1.0).status.state, DriveState::Tracking);
+    // A driver that keeps gravity, with "removed" set, is caught too.
+    window(&mut removed, 1.0, |t| G + vibration(t));
+    removed.update_pose(2.0, Pose2::default());
+    assert_eq!(removed.tick(2.0).status.state, DriveState::Stopped(StopReason::ImuGravity));
+    assert_eq!(removed.gravity_fault().and_then(|f| f.fits), Some(Gravity::Included));
+    // An upside-down IMU fits neither; good data clear the fault.
+    let mut ctl = controller(&ControllerConfig::default());
+    window(&mut ctl, 0.0, |_| -G);
+    assert_eq!(ctl.gravity_fault().map(|f| f.fits), Some(None));
+    window(&mut ctl, 1.0, |_| G);
+    assert_eq!(ctl.gravity_fault(), None);
+}
+
+#[test]
+fn a_regulator_at_its_floor_is_reported_and_holds_the_floor() {
+    let mut config = ControllerConfig::paper();
+    config.regulator.v_min_mps = 0.2;
+    let mut ctl = controller(&config);
+    let rough = |t: f64| G + 20.0 * (TAU * 15.0 * t).sin();
+    for k in 0..5 {
+        window(&mut ctl, f64::from(k), rough);
+    }
+    ctl.update_pose(5.0, Pose2::default());
+    let s = ctl.tick(5.0).status;
+    assert!(s.at_floor && s.v_max_mps == 0.2, "{s:?}");
+}
+
+#[test]
+fn the_command_and_its_limit_change_no_faster_than_allowed() {
+    let config = ControllerConfig::default();
+    let (a, alpha) = (config.command.max_accel_mps2, config.command.max_yaw_accel_radps2);
+    let mut ctl = controller(&config);
+    let mut prev = (0.0, 0.0, ctl.v_max_mps());
+    // A waypoint off to the side; smooth ground for a second, then rough: the limit drops
+    // hard after the first rough window.
+    ctl.set_waypoints(&[[10.0, 5.0]]).unwrap();
+    let mut next_imu = 0u32;
+    for k in 0..400 {
+        let t = f64::from(k) * 0.01;
+        while f64::from(next_imu) / 60.0 <= t {
+            let ts = f64::from(next_imu) / 60.0;
+            let vib = if ts >= 1.0 { 20.0 * (TAU * 15.0 * ts).sin() } else { 0.0 };
+            ctl.push_imu(ts, [0.0, 0.0, G + vib]);
+            next_imu += 1;
+        }
+        ctl.update_pose(t, Pose2::default());
+        let c = ctl.tick(t);
+        assert_eq!(c.status.state, DriveState::Tracking);
+        if k > 0 {
+            assert!((c.twist.linear_mps - prev.0).abs() <= a * 0.01 + 1e-12, "tick {k}");
+            assert!((c.twist.angular_radps - prev.1).abs() <= alpha * 0.01 + 1e-12, "tick {k}");
+            assert!((c.status.v_max_mps - prev.2).abs() <= a * 0.01 + 1e-12, "tick {k}");
+        }
+        assert!(c.wheels.body_speed_mps() <= c.status.v_max_mps + 1e-12);
+        prev = (c.twist.linear_mps, c.twist.angular_radps, c.status.v_max_mps);
+    }
+    assert!(prev.2 < 0.2, "the limit came down: {}", prev.2);
+    // A stop is immediate.
+    let c = ctl.tick(10.0);
+    assert_eq!((c.twist.linear_mps, c.twist.angular_radps), (0.0, 0.0));
+}
+
+#[test]
+fn an_unused_limit_comes_down_to_the_measured_speed() {
+    // Limit mode: smooth ground, Nav2 drives at 0.4 m/s under V_max = 1. The paper's law
+    // climbs to V_lim = 2 m/s; with anti-windup the limit sits 0.1 m/s above what is used.
+    for (config, expect) in [(ControllerConfig::paper(), 2.0), (ControllerConfig::default(), 0.5)] {
+        let mut ctl = controller(&config);
+        for k in 0..20 {
+            let t0 = f64::from(k);
+            for j in 0..10 {
+                ctl.update_speed(t0 + 0.1 * f64::from(j), 0.4);
+            }
+            window(&mut ctl, t0, |_| G);
+        }
+        for k in 0..200 {
+            ctl.tick(20.0 + f64::from(k) * 0.01);
+        }
+        assert!((ctl.v_max_mps() - expect).abs() < 1e-9, "{}", ctl.v_max_mps());
+    }
+}
+
+/// A configuration field by field, from sane to absurd.
+fn any_config() -> impl Strategy<Value = ControllerConfig> {
+    let wide = prop_oneof![4 => 1e-3..1e3f64, 1 => Just(0.0), 1 => Just(1e308), 1 => Just(1e-300), 1 => Just(f64::INFINITY), 1 => Just(-1.0)];
+    let axis = prop_oneof![Just(Axis::X), Just(Axis::Y), Just(Axis::Z)];
+    (
+        (
+            wide.clone(),
+            wide.clone(),
+            wide.clone(),
+            wide.clone(),
+            wide.clone(),
+            prop_oneof![0usize..500, Just(10_001usize)],
+            prop_oneof![Just(1e-300), 1e-4..0.1f64],
+        ),
+        (wide.clone(), wide.clone(), wide.clone(), wide.clone(), wide.clone(), wide.clone()),
+        (
+            prop_oneof![Just(60.0), Just(100.0), 1.0..2000.0f64],
+            prop_oneof![Just(1.0), Just(0.5), 0.01..5.0f64],
+            wide.clone(),
+        ),
+        (
+            proptest::collection::vec((axis, 0.0..1.0f64), 0..5),
+            any::<bool>(),
+            wide.clone(),
+            wide.clone(),
+            wide,
+        ),
+    )
+        .prop_map(
+            |(
+                (w, q, r, relin, look, horizon, dt),
+                (v0, vlim, r0, ki, vmin, head),
+                (fs, win, fth),
+                (sig, removed, acc, yacc, tol),
+            )| {
+                let mut c = ControllerConfig::default();
+                c.vehicle.track_width_m = w;
+                c.lqr.q = [[q, 0.0, 0.0], [0.0, q, 0.0], [0.0, 0.0, 0.5]];
+                c.lqr.r = [[r, 0.0], [0.0, r]];
+                c.lqr.relinearize_period_s = relin;
+                c.lqr.horizon = horizon;
+                c.lqr.dt_s = dt;
+                c.tracking.lookahead_m = look;
+                c.tracking.reach_tolerance_m = tol;
+                c.tracking.waypoints = vec![[3.0, 1.0], [3.0, -2.0]];
+                c.regulator.v0_mps = v0;
+                c.regulator.v_lim_mps = vlim;
+                c.regulator.r0 = r0;
+                c.regulator.ki = ki;
+                c.regulator.v_min_mps = vmin;
+                c.regulator.windup_headroom_mps = head;
+                c.ratio.fs_hz = fs;
+                c.ratio.window_s = win;
+                c.ratio.f_threshold_hz = fth;
+                if !sig.is_empty() {
+                    let n = sig.len() as f64;
+                    c.imu.signals =
+                        sig.into_iter().map(|(axis, _)| SignalConfig { axis, weight: 1.0 / n }).collect();
+                }
+                c.imu.gravity = if removed { Gravity::Removed } else { Gravity::Included };
+                c.command.max_accel_mps2 = acc;
+                c.command.max_yaw_accel_radps2 = yacc;
+                c
+            },
+        )
+}
+
+fn wild() -> impl Strategy<Value = f64> {
+    prop_oneof![8 => -30.0..30.0f64, 1 => Just(f64::NAN), 1 => Just(f64::INFINITY), 1 => -1e300..1e300f64]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(2026), ..ProptestConfig::default() })]
+
+    /// Every configuration that validates drives the controller for thousands of ticks of
+    /// random (also non-finite) inputs without a panic, every command finite and its speed
+    /// within `V_max` within `[V_min, V_lim]`; every other one is refused with a field name.
+    #[test]
+    fn every_valid_configuration_runs_within_its_bounds(
+        config in any_config(),
+        inputs in proptest::collection::vec((0u8..4, wild(), wild(), 0.0..0.03f64), 3000),
+    ) {
+        let valid = match config.validate() {
+            Ok(v) => v,
+            Err(e) => {
+                prop_assert!(!e.field.is_empty() && !e.allowed.is_empty());
+                return Ok(());
+            }
+        };
+        let mut ctl = LqriController::new(&valid);
+        let reg = &config.regulator;
+        let mut t = 0.0;
+        for (kind, a, b, dt) in inputs {
+            t += dt;
+            match kind {
+                0 => { ctl.push_imu(t, [a, b, G + a]); }
+                1 => { ctl.update_pose(t, Pose2::new(a, b, a - b)); }
+                2 => ctl.update_speed(t, a),
+                _ => {
+                    let c = ctl.tick(t);
+                    let v = c.status.v_max_mps;
+                    prop_assert!(c.wheels.left_mps.is_finite() && c.wheels.right_mps.is_finite());
+                    prop_assert!(c.twist.linear_mps.is_finite() && c.twist.angular_radps.is_finite());
+                    prop_assert!(c.wheels.body_speed_mps() <= v + 1e-9, "{} > {v}", c.wheels.body_speed_mps());
+                    prop_assert!(v >= reg.v_min_mps.min(reg.v0_mps) - 1e-9 && v <= reg.v_lim_mps + 1e-9, "{v}");
+                }
+            }
+        }
+    }
+}

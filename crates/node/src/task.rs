@@ -1,0 +1,304 @@
+//! The node's logic as a pure task: the time and the messages that arrived in, what to
+//! publish out (the shape of a copper-rs task). Every decision is here: stamp mapping, the
+//! watchdog, the rate check, the gravity check, the limit-mode policy and shutdown. The DDS
+//! adapter ([`crate::controller_node`]) and the simulator's fault campaign drive this same
+//! task, so what is tested without DDS is what drives the robot.
+
+use lqri_core::{ConfigError, DriveState, GravityFault, LqriController, Pose2, Status, StopReason, Twist2};
+
+use crate::bridge::StampMapper;
+use crate::config::{NodeConfig, NodeMode};
+
+/// An IMU message as the task needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImuMsg {
+    /// Header stamp on the sender's clock, s (0: not stamped).
+    pub stamp_s: f64,
+    /// Linear acceleration `[x, y, z]`, m/s².
+    pub accel_mps2: [f64; 3],
+}
+
+/// An odometry message as the task needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OdomMsg {
+    /// Header stamp on the sender's clock, s (0: not stamped).
+    pub stamp_s: f64,
+    /// Pose in the odometry frame.
+    pub pose: Pose2,
+    /// Forward speed from the twist, m/s.
+    pub speed_mps: f64,
+}
+
+/// What arrived since the last step.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Inputs<'a> {
+    /// IMU messages, in arrival order.
+    pub imu: &'a [ImuMsg],
+    /// Odometry messages, in arrival order.
+    pub odom: &'a [OdomMsg],
+    /// The latest goal `[x, y]`, m, in the odometry frame, if one came.
+    pub goal: Option<[f64; 2]>,
+    /// The node is shutting down: this is the last step.
+    pub shutdown: bool,
+}
+
+/// Something the operator should hear of (on stderr, in the log).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Notice {
+    /// The state changed to this.
+    State(&'static str),
+    /// The IMU's vertical acceleration contradicts `imu.gravity`.
+    Gravity(GravityFault),
+    /// The IMU's measured rate is more than 5 % off `ratio.fs_hz`.
+    Rate {
+        /// Measured, Hz.
+        measured_hz: f64,
+        /// Configured, Hz.
+        configured_hz: f64,
+    },
+    /// A goal replaced the path.
+    Goal([f64; 2]),
+    /// A goal was refused (non-finite or out of range).
+    GoalRefused,
+}
+
+impl std::fmt::Display for Notice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Notice::State(s) => write!(f, "state: {s}"),
+            Notice::Gravity(g) => write!(f, "{}", describe_gravity(g)),
+            Notice::Rate { measured_hz, configured_hz } => write!(
+                f,
+                "warning: the IMU arrives at {measured_hz:.1} Hz but controller.ratio.fs_hz = {configured_hz} Hz: \
+                 set it to the IMU's rate"
+            ),
+            Notice::Goal(g) => write!(f, "goal ({:.2}, {:.2}) m", g[0], g[1]),
+            Notice::GoalRefused => write!(f, "goal refused: coordinates must be finite, within ±1e6 m"),
+        }
+    }
+}
+
+/// What the IMU's gravity says and which setting fits.
+pub fn describe_gravity(g: &GravityFault) -> String {
+    let fix = match g.fits {
+        Some(fit) => format!("set controller.imu.gravity = \"{}\"", fit.as_str()),
+        None => "neither setting fits: is the IMU's z axis up, and in m/s²?".into(),
+    };
+    format!(
+        "the IMU's mean vertical acceleration is {:.2} m/s² but controller.imu.gravity = \"{}\": the robot is stopped; {fix}",
+        g.mean_z_mps2,
+        g.setting.as_str()
+    )
+}
+
+/// Up to four notices of one step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Notices([Option<Notice>; 4]);
+
+impl Notices {
+    fn push(&mut self, n: Notice) {
+        if let Some(slot) = self.0.iter_mut().find(|s| s.is_none()) {
+            *slot = Some(n);
+        }
+    }
+
+    /// The notices, in the order they arose.
+    pub fn iter(&self) -> impl Iterator<Item = &Notice> {
+        self.0.iter().flatten()
+    }
+}
+
+/// What to publish after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outputs {
+    /// Track mode: the command (every step).
+    pub command: Option<Twist2>,
+    /// Limit mode: a `SpeedLimit` to publish now, m/s, always finite and at least
+    /// `ros.stop_limit_mps` (Nav2 reads 0 as no limit).
+    pub speed_limit_mps: Option<f64>,
+    /// The controller's status.
+    pub status: Status,
+    /// The state as the status message says it.
+    pub state: &'static str,
+    /// What the operator should hear of.
+    pub notices: Notices,
+}
+
+/// The node's decisions, with no I/O and no clock of its own.
+#[derive(Debug)]
+pub struct NodeTask {
+    controller: LqriController,
+    mode: NodeMode,
+    stop_limit_mps: f64,
+    limit_period_s: f64,
+    imu_map: StampMapper,
+    odom_map: StampMapper,
+    rate: RateCheck,
+    last_limit: Option<(f64, f64)>,
+    last_state: &'static str,
+    gravity_told: bool,
+    imu_messages: u64,
+    odom_messages: u64,
+    steps: u64,
+}
+
+/// A published limit this far from the last one is published at once, m/s.
+const LIMIT_CHANGE_MPS: f64 = 0.005;
+
+impl NodeTask {
+    /// The task of a node configuration, validated here.
+    pub fn new(config: &NodeConfig) -> Result<Self, ConfigError> {
+        let valid = config.validate()?;
+        Ok(Self {
+            controller: LqriController::new(&valid),
+            mode: config.ros.mode,
+            stop_limit_mps: config.ros.stop_limit_mps,
+            limit_period_s: 1.0 / config.ros.limit_rate_hz,
+            imu_map: StampMapper::default(),
+            odom_map: StampMapper::default(),
+            rate: RateCheck::new(config.controller.ratio.fs_hz),
+            last_limit: None,
+            last_state: "",
+            gravity_told: false,
+            imu_messages: 0,
+            odom_messages: 0,
+            steps: 0,
+        })
+    }
+
+    /// The controller inside.
+    pub fn controller(&self) -> &LqriController {
+        &self.controller
+    }
+
+    /// IMU and odometry messages taken, and steps run.
+    pub fn message_counts(&self) -> (u64, u64, u64) {
+        (self.imu_messages, self.odom_messages, self.steps)
+    }
+
+    /// One step at `now_s` on the node's clock with what arrived since the last.
+    pub fn step(&mut self, now_s: f64, inputs: &Inputs<'_>) -> Outputs {
+        let mut notices = Notices::default();
+        for m in inputs.imu {
+            let t = self.imu_map.map(m.stamp_s, now_s);
+            self.controller.push_imu(t, m.accel_mps2);
+            self.rate.push(t);
+            self.imu_messages += 1;
+        }
+        for m in inputs.odom {
+            let t = self.odom_map.map(m.stamp_s, now_s);
+            if self.controller.update_pose(t, m.pose) {
+                self.controller.update_speed(t, m.speed_mps);
+            }
+            self.odom_messages += 1;
+        }
+        if let Some(goal) = inputs.goal {
+            match self.controller.set_waypoints(&[goal]) {
+                Ok(()) => notices.push(Notice::Goal(goal)),
+                Err(_) => notices.push(Notice::GoalRefused),
+            }
+        }
+        if let Some((measured_hz, configured_hz)) = self.rate.check() {
+            notices.push(Notice::Rate { measured_hz, configured_hz });
+        }
+        let (command, speed_limit_mps, status, state) = match self.mode {
+            NodeMode::Track => {
+                let mut cmd = self.controller.tick(now_s);
+                if inputs.shutdown {
+                    cmd.twist = Twist2::default();
+                }
+                let state = track_state_text(&cmd.status);
+                (Some(cmd.twist), None, cmd.status, state)
+            }
+            NodeMode::Limit => {
+                let status = self.controller.limit_tick(now_s);
+                let live = status.state == DriveState::Tracking && !inputs.shutdown;
+                let limit =
+                    if live { status.v_max_mps.max(self.stop_limit_mps) } else { self.stop_limit_mps };
+                let due = match self.last_limit {
+                    None => true,
+                    Some((t, v)) => {
+                        let age_s = now_s - t;
+                        (limit - v).abs() >= LIMIT_CHANGE_MPS
+                            || age_s >= self.limit_period_s
+                            || age_s < 0.0
+                            || age_s.is_nan()
+                    }
+                };
+                let publish = (due || inputs.shutdown) && limit.is_finite();
+                if publish {
+                    self.last_limit = Some((now_s, limit));
+                }
+                (None, publish.then_some(limit), status, limit_state_text(&status))
+            }
+        };
+        if state != self.last_state {
+            notices.push(Notice::State(state));
+            self.last_state = state;
+        }
+        match self.controller.gravity_fault() {
+            Some(g) if !self.gravity_told => {
+                notices.push(Notice::Gravity(g));
+                self.gravity_told = true;
+            }
+            None => self.gravity_told = false,
+            Some(_) => {}
+        }
+        self.steps += 1;
+        Outputs { command, speed_limit_mps, status, state, notices }
+    }
+}
+
+/// The state of track mode as the status says it.
+pub fn track_state_text(status: &Status) -> &'static str {
+    match status.state {
+        DriveState::Tracking if status.at_floor => "tracking: at floor",
+        state => crate::bridge::state_text(state),
+    }
+}
+
+/// The state of limit mode as the status says it.
+pub fn limit_state_text(status: &Status) -> &'static str {
+    match status.state {
+        DriveState::Tracking if status.at_floor => "limiting: at floor",
+        DriveState::Tracking | DriveState::Arrived => "limiting",
+        DriveState::Stopped(StopReason::ImuStale) => "stopped: imu-stale",
+        state => crate::bridge::state_text(state),
+    }
+}
+
+/// Compares the IMU's measured rate with the configured `ratio.fs_hz` once, after 200
+/// samples: the ratio's windows count samples, so a wrong rate mislabels frequencies.
+#[derive(Debug)]
+struct RateCheck {
+    fs_hz: f64,
+    first: Option<f64>,
+    count: u64,
+    last: f64,
+    done: bool,
+}
+
+impl RateCheck {
+    fn new(fs_hz: f64) -> Self {
+        Self { fs_hz, first: None, count: 0, last: 0.0, done: false }
+    }
+
+    fn push(&mut self, t: f64) {
+        if t.is_finite() {
+            self.first.get_or_insert(t);
+            self.count += 1;
+            self.last = t;
+        }
+    }
+
+    /// `(measured, configured)` once, if they differ by more than 5 %.
+    fn check(&mut self) -> Option<(f64, f64)> {
+        let first = self.first?;
+        if self.done || self.count < 200 || self.last <= first {
+            return None;
+        }
+        self.done = true;
+        let measured = (self.count - 1) as f64 / (self.last - first);
+        ((measured / self.fs_hz - 1.0).abs() > 0.05).then_some((measured, self.fs_hz))
+    }
+}
