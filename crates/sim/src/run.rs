@@ -120,6 +120,8 @@ pub(crate) struct World {
     pub(crate) accel: [f64; 3],
     pub(crate) prev_accel: [f64; 3],
     alias_alpha: Option<f64>,
+    /// Gravity in the published acceleration: 1 (included) or 0 (removed by the driver).
+    gravity_scale: f64,
 }
 
 impl World {
@@ -147,12 +149,13 @@ impl World {
             rolled_m: [0.0; 2],
             lugs: LugTables::new(&vehicle.tread, seed),
             wheels: WheelSpeeds::ZERO,
-            accel: [0.0, 0.0, G_MPS2],
-            prev_accel: [0.0, 0.0, G_MPS2],
+            accel: [0.0, 0.0, G_MPS2 * gravity_scale_of(vehicle)],
+            prev_accel: [0.0, 0.0, G_MPS2 * gravity_scale_of(vehicle)],
             alias_alpha: vehicle
                 .imu
                 .anti_alias
                 .then(|| 1.0 - (-std::f64::consts::TAU * 0.4 * vehicle.imu.rate_hz * dt_s).exp()),
+            gravity_scale: gravity_scale_of(vehicle),
             body,
         };
         world.w = world.road_input(0.0, 0.0);
@@ -217,7 +220,9 @@ impl World {
         (self.x, self.contact) = (step.x, step.contact);
         let (z_dd, phi_dd) = (step.z_dd_mps2, step.phi_dd_radps2);
         let phi = self.x[2];
-        let raw = [a_x - G_MPS2 * phi, v * omega, G_MPS2 + z_dd + self.imu_x_m * phi_dd];
+        // Gravity's body-frame components (small pitch), unless the driver removes them.
+        let g = G_MPS2 * self.gravity_scale;
+        let raw = [a_x - g * phi, v * omega, g + z_dd + self.imu_x_m * phi_dd];
         self.prev_accel = self.accel;
         match self.alias_alpha {
             Some(alpha) => {
@@ -235,6 +240,13 @@ impl World {
 
     pub(crate) fn yaw_rate_radps(&self) -> f64 {
         (self.wheels.right_mps - self.wheels.left_mps) / self.track_m
+    }
+}
+
+fn gravity_scale_of(vehicle: &VehicleParams) -> f64 {
+    match vehicle.imu.gravity {
+        lqri_core::Gravity::Included => 1.0,
+        lqri_core::Gravity::Removed => 0.0,
     }
 }
 

@@ -78,6 +78,11 @@ pub struct ImuParams {
     /// A first-order anti-aliasing low-pass at 0.4·rate before sampling (cheap IMUs have none).
     #[serde(default)]
     pub anti_alias: bool,
+    /// Whether the driver publishes gravity (`included`, raw, the default) or subtracts it
+    /// (`removed`, as some drivers do), so that both settings of the controller's
+    /// `imu.gravity` can be tried end to end.
+    #[serde(default)]
+    pub gravity: lqri_core::Gravity,
 }
 
 impl VehicleParams {
@@ -110,7 +115,13 @@ impl VehicleParams {
             wheel_accel_limit_mps2: 10.0,
             max_speed_mps: 2.0,
             imu_offset_x_m: 0.1,
-            imu: ImuParams { rate_hz: 60.0, noise_std_mps2: 0.05, bias_std_mps2: 0.02, anti_alias: false },
+            imu: ImuParams {
+                rate_hz: 60.0,
+                noise_std_mps2: 0.05,
+                bias_std_mps2: 0.02,
+                anti_alias: false,
+                gravity: lqri_core::Gravity::Included,
+            },
             tread: Tread::default(),
         }
     }
@@ -160,7 +171,13 @@ impl VehicleParams {
             wheel_accel_limit_mps2: 2.0,
             max_speed_mps: 1.0,
             imu_offset_x_m: 0.0,
-            imu: ImuParams { rate_hz: 100.0, noise_std_mps2: 0.06, bias_std_mps2: 0.02, anti_alias: false },
+            imu: ImuParams {
+                rate_hz: 100.0,
+                noise_std_mps2: 0.06,
+                bias_std_mps2: 0.02,
+                anti_alias: false,
+                gravity: lqri_core::Gravity::Included,
+            },
             tread: Tread { lug_pitch_m: 0.058, harmonic_decay: 0.5, harmonics: 6 },
         }
     }

@@ -12,7 +12,8 @@ use crate::failure::{Classify, Failure, usage_error};
 /// Flags of `lqri experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// concrete, grass, mulch, concrete-mulch, ki-sweep, or paper (all of them).
+    /// concrete, grass, mulch, concrete-mulch, ki-sweep, paper (all of them), or faults (the
+    /// node under injected faults, invariants checked on every tick).
     name: String,
     /// Folder for figures, CSV series and report.md [default: out/NAME].
     #[arg(long)]
@@ -30,13 +31,66 @@ pub struct ExperimentArgs {
     /// Also write every run to one ROS 2 MCAP file, each under /<run name> (with `-` as `_`).
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
+    /// `faults`: how many runs.
+    #[arg(long, value_name = "N", default_value_t = 1000)]
+    runs: usize,
+}
+
+fn progress_bar(what: &str, unit: &str) -> Option<indicatif::ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let bar = indicatif::ProgressBar::new(0);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&format!("{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit} {{elapsed}}"))
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar.set_prefix(what.to_owned());
+        bar
+    })
+}
+
+/// `lqri experiment faults`.
+fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
+    if !(1..=100_000).contains(&args.runs) {
+        return Err(lqri_core::ConfigError::new("--runs", args.runs, "1 to 100000")).usage();
+    }
+    let bar = progress_bar("experiment faults", "runs");
+    if let Some(b) = &bar {
+        b.set_length(args.runs as u64);
+    }
+    let started = std::time::Instant::now();
+    let campaign = lqri_faults::campaign(args.runs, args.seed, args.out.is_some(), &|| {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if let Some(dir) = &args.out {
+        lqri_faults::write_csvs(&campaign, dir).with_context(|| format!("writing {}", dir.display())).data()?;
+        eprintln!("wrote {} run CSV files to {}", campaign.runs.len(), dir.display());
+    }
+    let out = if args.json {
+        format!("{}\n", serde_json::to_string(&campaign.to_json()).data()?)
+    } else {
+        let mut t = campaign.table();
+        t += &format!("{:.1} s of compute\n", started.elapsed().as_secs_f64());
+        t
+    };
+    if campaign.violations_total > 0 {
+        return Err(anyhow::anyhow!("{out}{} invariant violations", campaign.violations_total)).data();
+    }
+    Ok(out)
 }
 
 /// Runs `lqri experiment`.
 pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
+    if args.name == "faults" {
+        return faults(args);
+    }
     let experiment = Experiment::from_name(&args.name).ok_or_else(|| {
         let known: Vec<&str> = Experiment::ALL.iter().map(|e| e.name()).collect();
-        usage_error(format!("unknown experiment `{}`: known are {}", args.name, known.join(", ")))
+        usage_error(format!("unknown experiment `{}`: known are {}, faults", args.name, known.join(", ")))
     })?;
     let bar = std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new(0);

@@ -1,0 +1,60 @@
+//! A stand-in for Nav2 in limit mode: it drives to its goal at its own speed and obeys
+//! `nav2_msgs/SpeedLimit` as Nav2's Regulated Pure Pursuit controller does
+//! (`RegulatedPurePursuitController::setSpeedLimit` in navigation2's
+//! `nav2_regulated_pure_pursuit_controller`): a limit of 0 (`NO_SPEED_LIMIT`) restores the
+//! base speed, an absolute limit *replaces* the desired speed (even above the base), and the
+//! last limit holds until another arrives.
+
+use lqri_core::{Pose2, Twist2};
+
+use crate::run::heading_error;
+
+/// The simulated Nav2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Nav2 {
+    /// Where it drives, m.
+    pub goal: [f64; 2],
+    base_mps: f64,
+    desired_mps: f64,
+    max_mps: f64,
+    limit_mps: Option<f64>,
+    reached: bool,
+}
+
+impl Nav2 {
+    /// Nav2 with its base desired speed `base_mps` on a robot whose top speed is `max_mps`.
+    pub fn new(goal: [f64; 2], base_mps: f64, max_mps: f64) -> Self {
+        Self { goal, base_mps, desired_mps: base_mps, max_mps, limit_mps: None, reached: false }
+    }
+
+    /// A `SpeedLimit` with `percentage = false` arrived.
+    pub fn set_speed_limit(&mut self, limit_mps: f64) {
+        self.limit_mps = Some(limit_mps);
+        self.desired_mps = if limit_mps == 0.0 { self.base_mps } else { limit_mps };
+    }
+
+    /// The last limit received, m/s.
+    pub fn speed_limit_mps(&self) -> Option<f64> {
+        self.limit_mps
+    }
+
+    /// True once the goal was reached (within 0.15 m).
+    pub fn reached(&self) -> bool {
+        self.reached
+    }
+
+    /// The command for the robot at `pose`: turn towards the goal, drive at the desired
+    /// speed (slower when facing away, and on the last half metre).
+    pub fn twist(&mut self, pose: &Pose2) -> Twist2 {
+        let d = (self.goal[0] - pose.x_m).hypot(self.goal[1] - pose.y_m);
+        if d < 0.15 {
+            self.reached = true;
+        }
+        if self.reached {
+            return Twist2::default();
+        }
+        let e = heading_error(pose, self.goal);
+        let speed = self.desired_mps.clamp(0.0, self.max_mps) * e.cos().max(0.0) * (d / 0.5).clamp(0.1, 1.0);
+        Twist2 { linear_mps: speed, angular_radps: (2.0 * e).clamp(-1.5, 1.5) }
+    }
+}

@@ -1,0 +1,226 @@
+//! What each run of the campaign is: vehicle, mode, terrain, goal and the faults it gets,
+//! drawn from its own seed.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// A fault the campaign injects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FaultKind {
+    /// No IMU message for 0.1–3 s.
+    ImuSilence,
+    /// IMU messages with NaN or infinite accelerations for 0.1–1 s.
+    NonFiniteBurst,
+    /// The IMU's stamps jump back by 0.2–5 s (the sender's clock was reset).
+    StampJumpBack,
+    /// The IMU's stamps jump forward by 0.2–5 s.
+    StampJumpForward,
+    /// Every IMU message delivered twice for 1–3 s.
+    DuplicateMessages,
+    /// IMU messages delivered in swapped pairs for 1–3 s.
+    OutOfOrder,
+    /// The IMU publishes 20 % faster or slower than `ratio.fs_hz` says, the whole run.
+    ImuRateOff,
+    /// No odometry for 0.1–3 s.
+    OdomSilence,
+    /// The odometry's pose jumps (the odometry frame was reset) once.
+    PoseReset,
+    /// The driver removes gravity, the whole run; half the runs are configured for it.
+    GravityRemoved,
+    /// The ground is rougher than `r0` at every speed the robot can reach above its floor.
+    RoughSurface,
+    /// The wheels slip: odometry reads 30 % more speed than the robot makes, for 2–5 s.
+    WheelSlip,
+    /// A new goal behind the robot arrives mid-run.
+    GoalBehind,
+}
+
+impl FaultKind {
+    /// Every kind, in the order of the summary table.
+    pub const ALL: [FaultKind; 13] = [
+        FaultKind::ImuSilence,
+        FaultKind::NonFiniteBurst,
+        FaultKind::StampJumpBack,
+        FaultKind::StampJumpForward,
+        FaultKind::DuplicateMessages,
+        FaultKind::OutOfOrder,
+        FaultKind::ImuRateOff,
+        FaultKind::OdomSilence,
+        FaultKind::PoseReset,
+        FaultKind::GravityRemoved,
+        FaultKind::RoughSurface,
+        FaultKind::WheelSlip,
+        FaultKind::GoalBehind,
+    ];
+
+    /// Its name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            FaultKind::ImuSilence => "imu-silence",
+            FaultKind::NonFiniteBurst => "non-finite-burst",
+            FaultKind::StampJumpBack => "stamp-jump-back",
+            FaultKind::StampJumpForward => "stamp-jump-forward",
+            FaultKind::DuplicateMessages => "duplicate-messages",
+            FaultKind::OutOfOrder => "out-of-order",
+            FaultKind::ImuRateOff => "imu-rate-off",
+            FaultKind::OdomSilence => "odom-silence",
+            FaultKind::PoseReset => "pose-reset",
+            FaultKind::GravityRemoved => "gravity-removed",
+            FaultKind::RoughSurface => "rough-surface",
+            FaultKind::WheelSlip => "wheel-slip",
+            FaultKind::GoalBehind => "goal-behind",
+        }
+    }
+
+    /// True for the kinds that hold for the whole run (their `t_s` is 0).
+    pub fn whole_run(self) -> bool {
+        matches!(self, FaultKind::ImuRateOff | FaultKind::GravityRemoved | FaultKind::RoughSurface)
+    }
+}
+
+/// One fault of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Fault {
+    /// What.
+    pub kind: FaultKind,
+    /// When it starts, s.
+    pub t_s: f64,
+    /// How long it lasts, s (0 for a one-off event).
+    pub duration_s: f64,
+    /// Its size: the jump in s, the rate factor, the pose offset in m, or whether the
+    /// node is configured for a gravity-removed driver (1) or not (0).
+    pub size: f64,
+}
+
+impl Fault {
+    /// True while the fault is on at `t_s`.
+    pub fn active(&self, t_s: f64) -> bool {
+        self.kind.whole_run() || (t_s >= self.t_s && t_s < self.t_s + self.duration_s)
+    }
+}
+
+/// The robot a run simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Vehicle {
+    /// The paper's Jackal.
+    Jackal,
+    /// BorealTC's Husky.
+    Husky,
+}
+
+impl Vehicle {
+    /// The simulator's preset name.
+    pub fn preset(self) -> &'static str {
+        match self {
+            Vehicle::Jackal => "jackal",
+            Vehicle::Husky => "husky",
+        }
+    }
+
+    /// Its surface presets.
+    pub fn surfaces(self) -> &'static [&'static str] {
+        match self {
+            Vehicle::Jackal => &["concrete", "grass", "mulch"],
+            Vehicle::Husky => &["asphalt", "flooring", "ice", "sandy-loam", "snow"],
+        }
+    }
+
+    /// A surface rougher than `r0` at every speed above the floor: ISO class H.
+    pub fn rough_surface(self) -> &'static str {
+        "iso-h"
+    }
+}
+
+/// The node's mode in a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RunMode {
+    /// The node tracks the goal and commands the wheels.
+    Track,
+    /// A simulated Nav2 drives; the node publishes its speed limit.
+    Limit,
+}
+
+/// Everything a run depends on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunPlan {
+    /// Index in the campaign.
+    pub id: usize,
+    /// Seed of the terrain, the IMU and the draws below.
+    pub seed: u64,
+    /// The robot.
+    pub vehicle: Vehicle,
+    /// Track or limit.
+    pub mode: RunMode,
+    /// Surfaces `(from_m, preset)` along the way.
+    pub terrain: Vec<(f64, &'static str)>,
+    /// The goal `[x, y]`, m.
+    pub goal: [f64; 2],
+    /// Nav2's own speed (limit mode), m/s.
+    pub nav2_speed_mps: f64,
+    /// The faults.
+    pub faults: Vec<Fault>,
+}
+
+fn uniform(rng: &mut ChaCha8Rng, low: f64, high: f64) -> f64 {
+    low + (high - low) * rng.random::<f64>()
+}
+
+fn pick<T: Copy>(rng: &mut ChaCha8Rng, items: &[T]) -> T {
+    let i = ((rng.random::<f64>() * items.len() as f64) as usize).min(items.len().saturating_sub(1));
+    items[i]
+}
+
+impl RunPlan {
+    /// Run `id` of a campaign seeded `campaign_seed`. Every fault kind comes up in turn
+    /// (run `id` always has kind `id mod 13`), with up to two more drawn at random.
+    pub fn draw(id: usize, campaign_seed: u64) -> Self {
+        let seed = campaign_seed.wrapping_mul(1_000_003).wrapping_add(id as u64);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let vehicle = if id % 2 == 0 { Vehicle::Jackal } else { Vehicle::Husky };
+        let mode = if (id / 2) % 2 == 0 { RunMode::Track } else { RunMode::Limit };
+        let distance_m = uniform(&mut rng, 6.0, 14.0);
+        let bearing = uniform(&mut rng, -0.6, 0.6);
+        let goal = [distance_m * bearing.cos(), distance_m * bearing.sin()];
+        let mut kinds = vec![FaultKind::ALL[id % FaultKind::ALL.len()]];
+        for _ in 0..(rng.random::<f64>() * 3.0) as usize {
+            let k = pick(&mut rng, &FaultKind::ALL);
+            if !kinds.contains(&k) {
+                kinds.push(k);
+            }
+        }
+        let faults = kinds.into_iter().map(|kind| Self::fault(&mut rng, kind)).collect::<Vec<_>>();
+        let terrain = if faults.iter().any(|f| f.kind == FaultKind::RoughSurface) {
+            vec![(0.0, vehicle.rough_surface())]
+        } else {
+            let first = pick(&mut rng, vehicle.surfaces());
+            let second = pick(&mut rng, vehicle.surfaces());
+            vec![(0.0, first), (uniform(&mut rng, 2.0, distance_m), second)]
+        };
+        let top = match vehicle {
+            Vehicle::Jackal => 1.2,
+            Vehicle::Husky => 0.9,
+        };
+        Self { id, seed, vehicle, mode, terrain, goal, nav2_speed_mps: uniform(&mut rng, 0.3, top), faults }
+    }
+
+    fn fault(rng: &mut ChaCha8Rng, kind: FaultKind) -> Fault {
+        let t_s = uniform(rng, 3.0, 12.0);
+        let (duration_s, size) = match kind {
+            FaultKind::ImuSilence | FaultKind::OdomSilence => (uniform(rng, 0.1, 3.0), 0.0),
+            FaultKind::NonFiniteBurst => (uniform(rng, 0.1, 1.0), if rng.random::<f64>() < 0.5 { 0.0 } else { 1.0 }),
+            FaultKind::StampJumpBack | FaultKind::StampJumpForward => (0.0, uniform(rng, 0.2, 5.0)),
+            FaultKind::DuplicateMessages | FaultKind::OutOfOrder => (uniform(rng, 1.0, 3.0), 0.0),
+            FaultKind::ImuRateOff => (0.0, if rng.random::<f64>() < 0.5 { 0.8 } else { 1.2 }),
+            FaultKind::PoseReset => (0.0, uniform(rng, 1.0, 20.0)),
+            FaultKind::GravityRemoved => (0.0, if rng.random::<f64>() < 0.5 { 0.0 } else { 1.0 }),
+            FaultKind::RoughSurface => (0.0, 0.0),
+            FaultKind::WheelSlip => (uniform(rng, 2.0, 5.0), 1.3),
+            FaultKind::GoalBehind => (0.0, 0.0),
+        };
+        Fault { kind, t_s: if kind.whole_run() { 0.0 } else { t_s }, duration_s, size }
+    }
+}
