@@ -202,10 +202,12 @@ const CHECK_HEADINGS_RAD: [f64; 8] = {
 
 impl ControllerConfig {
     /// The paper's controller (SPEC §2–8): its regulator with no floor and no anti-windup,
-    /// each waypoint the target itself, no limit on how fast the command changes. The
+    /// each waypoint the target itself, a gain relinearised every 5 s, no limit on how fast
+    /// the command changes. The
     /// paper's experiments run with it; [`ControllerConfig::default`] is the robot's.
     pub fn paper() -> Self {
         Self {
+            lqr: LqrConfig::paper(),
             tracking: TrackingConfig::paper(),
             regulator: RegulatorConfig::paper(),
             command: CommandConfig::paper(),

@@ -102,6 +102,8 @@ pub struct SpeedRegulator {
     config: RegulatorConfig,
     window_s: f64,
     integral_mps: f64,
+    /// Eq. 6's last step was cut by the floor.
+    at_floor: bool,
 }
 
 impl SpeedRegulator {
@@ -116,7 +118,7 @@ impl SpeedRegulator {
 
     /// A regulator from settings already validated.
     pub(crate) fn from_valid(config: &RegulatorConfig, window_s: f64) -> Self {
-        Self { config: config.clone(), window_s, integral_mps: 0.0 }
+        Self { config: config.clone(), window_s, integral_mps: 0.0, at_floor: false }
     }
 
     /// The settings the regulator was made with.
@@ -129,10 +131,10 @@ impl SpeedRegulator {
         (self.config.v0_mps + self.integral_mps).clamp(self.config.v_min_mps, self.config.v_lim_mps)
     }
 
-    /// True when the limit sits at its floor `V_min` (the ground is rougher than `r0` even
-    /// there).
+    /// True when eq. 6's last step was cut by the floor `V_min`: the ground is rougher than
+    /// `r0` even there. (A limit brought down by the anti-windup is not at its floor.)
     pub fn at_floor(&self) -> bool {
-        self.integral_mps <= self.config.v_min_mps - self.config.v0_mps
+        self.at_floor
     }
 
     /// Integrator state `I`, m/s.
@@ -147,7 +149,9 @@ impl SpeedRegulator {
         if r.is_finite() {
             let c = &self.config;
             let (low, high) = (c.v_min_mps - c.v0_mps, c.v_lim_mps - c.v0_mps);
-            let mut integral = (self.integral_mps + c.ki * (c.r0 - r) * self.window_s).clamp(low, high);
+            let raw = self.integral_mps + c.ki * (c.r0 - r) * self.window_s;
+            self.at_floor = raw <= low;
+            let mut integral = raw.clamp(low, high);
             if c.windup_headroom_mps.is_finite() {
                 let used = used_speed_mps.filter(|v| v.is_finite()).map_or(0.0, f64::abs);
                 // Half the headroom of hysteresis, so a robot driving steadily below the limit
@@ -164,6 +168,7 @@ impl SpeedRegulator {
     /// Back to `I = 0`, `V_max = V0`.
     pub fn reset(&mut self) {
         self.integral_mps = 0.0;
+        self.at_floor = false;
     }
 }
 

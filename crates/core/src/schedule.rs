@@ -27,6 +27,16 @@ pub struct LqrConfig {
 
 impl Default for LqrConfig {
     fn default() -> Self {
+        // A gain linearised about a heading the robot has long left steers it badly: after a
+        // 90° corner the frozen-heading gain of the old heading has no gain on the new
+        // direction of travel, and the robot creeps until the next relinearisation.
+        Self { relinearize_period_s: 0.1, ..Self::paper() }
+    }
+}
+
+impl LqrConfig {
+    /// The paper's LQR (eq. 4), relinearised every 5 s (SPEC §3).
+    pub fn paper() -> Self {
         Self {
             q: [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 0.5]],
             r: [[1.0, 0.0], [0.0, 1.0]],

@@ -82,7 +82,8 @@ pub struct KindSummary {
 impl Campaign {
     /// Per fault kind.
     pub fn by_kind(&self) -> BTreeMap<FaultKind, KindSummary> {
-        let mut out: BTreeMap<FaultKind, KindSummary> = FaultKind::ALL.iter().map(|k| (*k, KindSummary::default())).collect();
+        let mut out: BTreeMap<FaultKind, KindSummary> =
+            FaultKind::ALL.iter().map(|k| (*k, KindSummary::default())).collect();
         for r in &self.runs {
             for f in &r.plan.faults {
                 let s = out.entry(f.kind).or_default();
@@ -102,7 +103,9 @@ impl Campaign {
 
     /// The summary table.
     pub fn table(&self) -> String {
-        let mut s = String::from("| fault | runs | reached | ended stopped (state: runs) | violations | max stop delay |\n|---|---|---|---|---|---|\n");
+        let mut s = String::from(
+            "| fault | runs | reached | ended stopped (state: runs) | violations | max stop delay |\n|---|---|---|---|---|---|\n",
+        );
         for (kind, k) in self.by_kind() {
             let stopped: Vec<String> = k.stopped.iter().map(|(st, n)| format!("{st}: {n}")).collect();
             s += &format!(

@@ -211,7 +211,9 @@ impl RunPlan {
         let t_s = uniform(rng, 3.0, 12.0);
         let (duration_s, size) = match kind {
             FaultKind::ImuSilence | FaultKind::OdomSilence => (uniform(rng, 0.1, 3.0), 0.0),
-            FaultKind::NonFiniteBurst => (uniform(rng, 0.1, 1.0), if rng.random::<f64>() < 0.5 { 0.0 } else { 1.0 }),
+            FaultKind::NonFiniteBurst => {
+                (uniform(rng, 0.1, 1.0), if rng.random::<f64>() < 0.5 { 0.0 } else { 1.0 })
+            }
             FaultKind::StampJumpBack | FaultKind::StampJumpForward => (0.0, uniform(rng, 0.2, 5.0)),
             FaultKind::DuplicateMessages | FaultKind::OutOfOrder => (uniform(rng, 1.0, 3.0), 0.0),
             FaultKind::ImuRateOff => (0.0, if rng.random::<f64>() < 0.5 { 0.8 } else { 1.2 }),

@@ -153,7 +153,8 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     let mut task = NodeTask::new(&config).map_err(|e| e.to_string())?;
     let stop_limit = config.ros.stop_limit_mps;
     let v_lim = config.controller.regulator.v_lim_mps;
-    let (imu_timeout, pose_timeout) = (config.controller.watchdog.imu_timeout_s, config.controller.watchdog.pose_timeout_s);
+    let (imu_timeout, pose_timeout) =
+        (config.controller.watchdog.imu_timeout_s, config.controller.watchdog.pose_timeout_s);
     let mut nav2 = Nav2::new(plan.goal, plan.nav2_speed_mps, vehicle.max_speed_mps);
 
     let mut check = Checker { violations: vec![], count: 0, max_delay_s: None };
@@ -194,7 +195,11 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
             for s in &samples {
                 let mut accel = s.accel_mps2;
                 if active(plan, FaultKind::NonFiniteBurst, t) {
-                    let bad = if fault(plan, FaultKind::NonFiniteBurst).is_some_and(|f| f.size > 0.5) { f64::INFINITY } else { f64::NAN };
+                    let bad = if fault(plan, FaultKind::NonFiniteBurst).is_some_and(|f| f.size > 0.5) {
+                        f64::INFINITY
+                    } else {
+                        f64::NAN
+                    };
                     accel[2] = bad;
                 }
                 let msg = ImuMsg { stamp_s: s.t_s + SENDER_OFFSET_S + jump_s, accel_mps2: accel };
@@ -258,12 +263,22 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
             RunMode::Track => {
                 let twist = out.command.unwrap_or_default();
                 if twist.linear_mps.abs() > status.v_max_mps + EPS {
-                    check.fail(t, "command-within-v-max", format!("|v| {} > V_max {}", twist.linear_mps.abs(), status.v_max_mps));
+                    check.fail(
+                        t,
+                        "command-within-v-max",
+                        format!("|v| {} > V_max {}", twist.linear_mps.abs(), status.v_max_mps),
+                    );
                 }
                 let stopped = twist == Twist2::default() && out.state.starts_with("stopped");
-                for (name, silent, since) in [("IMU", imu_silent, last_imu_s), ("odometry", odom_silent, last_odom_s)] {
+                for (name, silent, since) in
+                    [("IMU", imu_silent, last_imu_s), ("odometry", odom_silent, last_odom_s)]
+                {
                     if silent && twist != Twist2::default() {
-                        check.fail(t, "silence-stops-the-robot", format!("no good {name} for {:.3} s, command {twist:?}", t - since));
+                        check.fail(
+                            t,
+                            "silence-stops-the-robot",
+                            format!("no good {name} for {:.3} s, command {twist:?}", t - since),
+                        );
                     }
                 }
                 for w in &mut watches {
@@ -281,7 +296,15 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
                     nav2.set_speed_limit(limit);
                 }
                 if imu_silent && nav2.speed_limit_mps() != Some(stop_limit) {
-                    check.fail(t, "silence-stops-the-robot", format!("no good IMU for {:.3} s, limit {:?}", t - last_imu_s, nav2.speed_limit_mps()));
+                    check.fail(
+                        t,
+                        "silence-stops-the-robot",
+                        format!(
+                            "no good IMU for {:.3} s, limit {:?}",
+                            t - last_imu_s,
+                            nav2.speed_limit_mps()
+                        ),
+                    );
                 }
                 let stopped = nav2.speed_limit_mps() == Some(stop_limit);
                 for w in &mut watches {
@@ -315,9 +338,16 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     }
     let reached = reached_at.is_some();
     if !reached && !final_state.starts_with("stopped") {
-        check.fail(time_limit_s, "reached-or-stopped", format!("ended in state {final_state:?} without reaching the goal"));
+        check.fail(
+            time_limit_s,
+            "reached-or-stopped",
+            format!("ended in state {final_state:?} without reaching the goal"),
+        );
     }
-    check.max_delay_s = watches.iter().filter_map(|w| w.delay_s).fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
+    check.max_delay_s = watches
+        .iter()
+        .filter_map(|w| w.delay_s)
+        .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
     Ok(RunOutcome {
         plan: plan.clone(),
         reached,

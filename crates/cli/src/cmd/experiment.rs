@@ -40,8 +40,10 @@ fn progress_bar(what: &str, unit: &str) -> Option<indicatif::ProgressBar> {
     std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
-            indicatif::ProgressStyle::with_template(&format!("{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit} {{elapsed}}"))
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(&format!(
+                "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit} {{elapsed}}"
+            ))
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         bar.set_prefix(what.to_owned());
         bar
@@ -67,7 +69,9 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
         b.finish_and_clear();
     }
     if let Some(dir) = &args.out {
-        lqri_faults::write_csvs(&campaign, dir).with_context(|| format!("writing {}", dir.display())).data()?;
+        lqri_faults::write_csvs(&campaign, dir)
+            .with_context(|| format!("writing {}", dir.display()))
+            .data()?;
         eprintln!("wrote {} run CSV files to {}", campaign.runs.len(), dir.display());
     }
     let out = if args.json {

@@ -1,0 +1,195 @@
+//! The node's decisions, tested on a mock clock: every step's time is given, so these tests
+//! are deterministic and need no DDS (the end-to-end DDS tests are in the binary's tests).
+
+use lqri_core::{ControllerConfig, Gravity, Pose2, Twist2};
+use lqri_node::task::{ImuMsg, Inputs, NodeTask, Notice, OdomMsg, Outputs};
+use lqri_node::{NodeConfig, NodeMode};
+use std::f64::consts::TAU;
+
+const G: f64 = 9.80665;
+const TICK_S: f64 = 0.01;
+
+/// A robot driving straight at `speed_mps`, its 60 Hz IMU shaken at 15 Hz with an amplitude
+/// `vibration(t)` m/s², stepped through the task at 100 Hz. The IMU's stamps run on a clock
+/// 1000 s ahead of the node's.
+struct Bench {
+    task: NodeTask,
+    t_s: f64,
+    next_imu: u64,
+    gravity: f64,
+    imu_on: bool,
+}
+
+impl Bench {
+    fn new(config: &NodeConfig) -> Self {
+        Self { task: NodeTask::new(config).expect("valid"), t_s: 0.0, next_imu: 0, gravity: G, imu_on: true }
+    }
+
+    fn step(&mut self, speed_mps: f64, vibration: impl Fn(f64) -> f64) -> Outputs {
+        let mut imu = vec![];
+        while self.next_imu as f64 / 60.0 <= self.t_s {
+            let ts = self.next_imu as f64 / 60.0;
+            if self.imu_on {
+                let z = self.gravity + vibration(ts) * (TAU * 15.0 * ts).sin();
+                imu.push(ImuMsg { stamp_s: 1000.0 + ts, accel_mps2: [0.0, 0.0, z] });
+            }
+            self.next_imu += 1;
+        }
+        let odom = [OdomMsg {
+            stamp_s: 1000.0 + self.t_s,
+            pose: Pose2::new(speed_mps * self.t_s, 0.0, 0.0),
+            speed_mps,
+        }];
+        let out = self.task.step(self.t_s, &Inputs { imu: &imu, odom: &odom, goal: None, shutdown: false });
+        self.t_s += TICK_S;
+        out
+    }
+}
+
+fn node(controller: ControllerConfig, mode: NodeMode) -> NodeConfig {
+    let mut config = NodeConfig { controller, ..NodeConfig::default() };
+    config.ros.mode = mode;
+    config.controller.tracking.waypoints = vec![[100.0, 0.0]];
+    config
+}
+
+#[test]
+fn limit_mode_never_tells_nav2_no_limit_at_the_roughest_moment() {
+    // The paper's regulator (no floor) on ground so rough that V_max goes to 0: the node used
+    // to publish speed_limit = 0.0, which Nav2 reads as NO_SPEED_LIMIT.
+    let config = node(ControllerConfig::paper(), NodeMode::Limit);
+    let stop = config.ros.stop_limit_mps;
+    let mut bench = Bench::new(&config);
+    let (mut published, mut at_floor) = (vec![], false);
+    for _ in 0..1500 {
+        let out = bench.step(0.5, |_| 15.0);
+        published.extend(out.speed_limit_mps);
+        at_floor |= out.state == "limiting: at floor";
+        assert!(out.status.v_max_mps >= 0.0);
+    }
+    assert!(bench.task.controller().v_max_mps() == 0.0, "V_max reached 0");
+    assert!(at_floor, "the floor is a named state");
+    assert!(published.len() > 100);
+    assert!(
+        published.iter().all(|l| l.is_finite() && *l >= stop),
+        "{:?}",
+        published.iter().copied().fold(f64::INFINITY, f64::min)
+    );
+}
+
+#[test]
+fn a_gravity_removed_imu_stops_the_robot_within_two_seconds_and_names_the_setting() {
+    let config = node(ControllerConfig::default(), NodeMode::Track);
+    let mut bench = Bench::new(&config);
+    bench.gravity = 0.0;
+    let mut told = None;
+    let mut stopped_at = None;
+    for _ in 0..300 {
+        let out = bench.step(0.0, |_| 0.3);
+        for n in out.notices.iter() {
+            if let Notice::Gravity(_) = n {
+                told = Some(n.to_string());
+            }
+        }
+        if out.state == "stopped: imu-gravity" && stopped_at.is_none() {
+            stopped_at = Some(bench.t_s);
+            assert_eq!(out.command, Some(Twist2::default()));
+        }
+    }
+    assert!(stopped_at.is_some_and(|t| t <= 2.0), "{stopped_at:?}");
+    let told = told.expect("a notice");
+    assert!(told.contains("controller.imu.gravity = \"removed\""), "{told}");
+    // Configured for it, the same IMU drives.
+    let mut controller = ControllerConfig::default();
+    controller.imu.gravity = Gravity::Removed;
+    let mut bench = Bench::new(&node(controller, NodeMode::Track));
+    bench.gravity = 0.0;
+    let states: Vec<&str> = (0..300).map(|_| bench.step(0.0, |_| 0.3).state).collect();
+    assert_eq!(states.last(), Some(&"tracking"));
+    assert!(!states.contains(&"stopped: imu-gravity"));
+}
+
+#[test]
+fn a_silent_imu_stops_the_robot_within_the_timeout_plus_one_tick() {
+    for mode in [NodeMode::Track, NodeMode::Limit] {
+        let config = node(ControllerConfig::default(), mode);
+        let (timeout, stop) = (config.controller.watchdog.imu_timeout_s, config.ros.stop_limit_mps);
+        let mut bench = Bench::new(&config);
+        for _ in 0..300 {
+            bench.step(0.3, |_| 1.0);
+        }
+        bench.imu_on = false;
+        let last_imu_s = (bench.next_imu - 1) as f64 / 60.0;
+        let stopped_at = (0..200)
+            .map(|_| (bench.t_s, bench.step(0.3, |_| 1.0)))
+            .find(|(_, out)| match mode {
+                NodeMode::Track => out.command == Some(Twist2::default()),
+                NodeMode::Limit => out.speed_limit_mps == Some(stop),
+            })
+            .map(|(t, out)| (t, out.state));
+        let (t, state) = stopped_at.expect("stops");
+        assert!(t - last_imu_s <= timeout + TICK_S + 1e-9, "{mode:?}: {:.3} s", t - last_imu_s);
+        assert!(t - last_imu_s > timeout - TICK_S, "{mode:?}: not before the timeout");
+        assert_eq!(state, "stopped: imu-stale");
+    }
+}
+
+/// Windows from the first rough one until the published limit is below the speed Nav2
+/// drives, after 20 s of smooth ground at that speed.
+fn windows_to_act(controller: ControllerConfig) -> f64 {
+    let mut bench = Bench::new(&node(controller, NodeMode::Limit));
+    let mut limit = f64::NAN;
+    for _ in 0..2000 {
+        limit = bench.step(0.4, |_| 1.0).speed_limit_mps.unwrap_or(limit);
+    }
+    let rough_from = bench.t_s;
+    for _ in 0..2000 {
+        limit = bench.step(0.4, |_| G).speed_limit_mps.unwrap_or(limit);
+        if limit < 0.4 {
+            return bench.t_s - rough_from;
+        }
+    }
+    f64::INFINITY
+}
+
+#[test]
+fn limit_mode_uses_odometry_so_the_limit_acts_within_two_windows_of_rough_ground() {
+    // r = 0.2 = 2·r0 on the rough ground. The paper's regulator has wound up to V_lim = 2 m/s
+    // meanwhile and needs four windows of −0.4 m/s to come below 0.4 m/s.
+    let with = windows_to_act(ControllerConfig::default());
+    let without = windows_to_act(ControllerConfig {
+        regulator: lqri_core::regulator::RegulatorConfig::paper(),
+        ..ControllerConfig::default()
+    });
+    eprintln!("rough ground: the limit acts after {with:.2} s with anti-windup, {without:.2} s without");
+    assert!(with <= 2.1, "{with} s");
+    assert!(without >= 3.9, "{without} s");
+}
+
+#[test]
+fn a_wrong_imu_rate_is_told_once() {
+    let mut config = node(ControllerConfig::default(), NodeMode::Track);
+    config.controller.ratio.fs_hz = 100.0;
+    let mut bench = Bench::new(&config);
+    let rates: Vec<Notice> = (0..600)
+        .flat_map(|_| {
+            bench
+                .step(0.0, |_| 0.5)
+                .notices
+                .iter()
+                .copied()
+                .filter(|n| matches!(n, Notice::Rate { .. }))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    match rates[..] {
+        [Notice::Rate { measured_hz, configured_hz }] => {
+            assert!(
+                (measured_hz - 60.0).abs() < 0.5 && configured_hz == 100.0,
+                "{measured_hz} {configured_hz}"
+            );
+            assert!(rates[0].to_string().contains("set it to the IMU's rate"));
+        }
+        _ => panic!("{rates:?}"),
+    }
+}
