@@ -23,6 +23,7 @@ import math
 import os
 import random
 import subprocess
+import tempfile
 import sys
 import time
 from dataclasses import dataclass, field
@@ -184,7 +185,10 @@ def key(t):
 class Robot:
     """A kinematic differential-drive robot whose IMU shakes with its speed."""
 
-    def __init__(self, dp, prefix):
+    def __init__(self, dp, prefix, gravity=9.81, shake=None):
+        # gravity: what the driver leaves of g on z (0 for a driver that removes it); shake: a
+        # fixed vibration amplitude, m/s², instead of one proportional to speed.
+        self.gravity, self.shake = gravity, shake
         self.imu_w = DataWriter(dp, Topic(dp, f"rt{prefix}/sensors/imu_0/data", Imu), qos=BEST_EFFORT)
         self.odom_w = DataWriter(dp, Topic(dp, f"rt{prefix}/platform/odom/filtered", Odometry), qos=RELIABLE)
         self.x = self.y = self.theta = self.v = self.w = 0.0
@@ -204,7 +208,8 @@ class Robot:
             # 0.65 m/s.
             t_sample = self.samples / IMU_HZ
             self.samples += 1
-            az = 9.81 + 10.0 * abs(self.v) * math.sin(2 * math.pi * 15.0 * t_sample) + self.rng.gauss(0, 0.05)
+            amplitude = 10.0 * abs(self.v) if self.shake is None else self.shake
+            az = self.gravity + amplitude * math.sin(2 * math.pi * 15.0 * t_sample) + self.rng.gauss(0, 0.05)
             self.imu_w.write(Imu(header=Header(stamp=stamp_at(self.wall0 + t_sample), frame_id="imu_link"),
                                  linear_acceleration=Vector3(z=az)))
 
@@ -373,7 +378,8 @@ def limit(lqri, domain):
     stop_node(node)
     absolute = all(not p and 0.0 < v <= V_LIM for v, p, _, _ in limits)
     paired = [(v, v_max_at[k]) for v, _, k, _ in limits if k in v_max_at]
-    follows = all((abs(v - vm) < 1e-12) if st == "limiting" else v == 0.01 for v, (vm, st) in paired)
+    follows = all((abs(v - max(vm, 0.01)) < 1e-12) if st.startswith("limiting") else v == 0.01
+                  for v, (vm, st) in paired)
     report(absolute and follows and len(paired) > 0.9 * len(limits) > 20,
            f"limit: {len(limits)} absolute limits in (0, V_lim], {len(paired)} equal to their tick's V_max")
     moving = [v for v, _, _, t in limits if t < muted_at and v > 0.01]
@@ -385,6 +391,103 @@ def limit(lqri, domain):
            f"limit: IMU silent, stop limit 0.01 m/s {delay:.3f} s later (never 0, Nav2's no-limit)")
 
 
+def drive_nav2(robot, lim_r, status_r, seconds, imu_from=0.0):
+    """Nav2's part for `seconds`: drive at 1 m/s under the latest limit (0 = no limit, as
+    Nav2 reads it); returns the limits and the states seen."""
+    limits, states, cap = [], [], 1.0
+    start = last = time.time()
+    next_imu = next_odom = imu_from
+    while time.time() - start < seconds:
+        now = time.time()
+        for s in status_r.take(N=1000):
+            if not states or states[-1][0] != s.state:
+                states.append((s.state, now - start))
+        for m in lim_r.take(N=1000):
+            limits.append(m.speed_limit)
+            cap = m.speed_limit if m.speed_limit != 0.0 else 1.0
+        t = now - start
+        robot.step(now - last, min(1.0, cap), 0.0, False)
+        while next_imu <= t:
+            robot.step(0.0, min(1.0, cap), 0.0, True)
+            next_imu += 1 / IMU_HZ
+        if next_odom <= t:
+            robot.publish_odom()
+            next_odom += 1 / ODOM_HZ
+        last = now
+        time.sleep(0.002)
+    return limits, states
+
+
+def strong_vibration(lqri, domain):
+    """The roughest ground: V_max is driven to its floor; the limit must never be 0 (Nav2's
+    no-limit) nor below the stop limit."""
+    dp = DomainParticipant(domain)
+    robot = Robot(dp, "", shake=40.0)
+    lim_r = DataReader(dp, Topic(dp, "rt/speed_limit", SpeedLimit), qos=LATCHED)
+    status_r = DataReader(dp, Topic(dp, "rt/lqri/status", Status), qos=RELIABLE)
+    node = start_node(lqri, domain, ["--mode", "limit"])
+    report(wait_matched(lim_r), "strong vibration: the node's speed_limit matched a Cyclone DDS reader")
+    limits, states = drive_nav2(robot, lim_r, status_r, 8.0)
+    stop_node(node)
+    names = [s for s, _ in states]
+    report(len(limits) > 20 and min(limits) >= 0.01,
+           f"strong vibration: {len(limits)} limits, lowest {min(limits, default=float('nan')):.3f} m/s (never 0, "
+           f"Nav2's no-limit); states {names}")
+    report("limiting: at floor" in names, "strong vibration: the regulator at its floor is a named state")
+
+
+def gravity_removed(lqri, domain):
+    """An IMU driver that removes gravity: with the default setting the node stops the robot
+    and says which setting fits; with imu.gravity = "removed" it drives."""
+    for configured in (False, True):
+        dp = DomainParticipant(domain)
+        robot = Robot(dp, "", gravity=0.0, shake=0.3)
+        cmd_r = DataReader(dp, Topic(dp, "rt/cmd_vel", Twist), qos=RELIABLE)
+        status_r = DataReader(dp, Topic(dp, "rt/lqri/status", Status), qos=RELIABLE)
+        args = ["--goal", "20,0"]
+        if configured:
+            path = os.path.join(tempfile.mkdtemp(), "removed.toml")
+            with open(path, "w") as f:
+                f.write('[controller.imu]\ngravity = "removed"\n')
+            args += ["--config", path]
+        node = start_node(lqri, domain, args)
+        report(wait_matched(cmd_r), f"gravity removed ({'configured' if configured else 'default'}): cmd_vel matched")
+        start = last = time.time()
+        next_imu = next_odom = 0.0
+        states, top = [], 0.0
+        v_cmd = w_cmd = 0.0
+        while time.time() - start < 5.0:
+            now = time.time()
+            for c in cmd_r.take(N=1000):
+                v_cmd, w_cmd = c.linear.x, c.angular.z
+                top = max(top, abs(v_cmd))
+            for s in status_r.take(N=1000):
+                if not states or states[-1][0] != s.state:
+                    states.append((s.state, now - start))
+            t = now - start
+            robot.step(now - last, v_cmd, w_cmd, False)
+            while next_imu <= t:
+                robot.step(0.0, v_cmd, w_cmd, True)
+                next_imu += 1 / IMU_HZ
+            if next_odom <= t:
+                robot.publish_odom()
+                next_odom += 1 / ODOM_HZ
+            last = now
+            time.sleep(0.002)
+        _, err = stop_node(node)
+        if configured:
+            names = [s for s, _ in states]
+            report("stopped: imu-gravity" not in names and top > 0.3,
+                   f"gravity removed, imu.gravity = \"removed\": drives (top command {top:.2f} m/s), states {names}")
+        else:
+            when = next((t for s, t in states if s == "stopped: imu-gravity"), None)
+            named = 'controller.imu.gravity = "removed"' in err
+            report(when is not None and when <= 2.0 and named and abs(v_cmd) == 0.0,
+                   f"gravity removed, default setting: 'stopped: imu-gravity' after {when if when is None else round(when, 3)} s, "
+                   f"the fix on stderr: {named}")
+        domain += 1
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--lqri", required=True)
@@ -393,6 +496,8 @@ def main():
     track(a.lqri, a.domain)
     moving_watchdog(a.lqri, a.domain + 1)
     limit(a.lqri, a.domain + 2)
+    strong_vibration(a.lqri, a.domain + 3)
+    gravity_removed(a.lqri, a.domain + 4)
     print(f"dds_peer: {results['passed']} passed, {results['failed']} failed")
     sys.exit(1 if results["failed"] else 0)
 

@@ -341,3 +341,37 @@ fn terrain_fit_and_predict_refuse_bad_input_clearly() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn experiment_faults_json_contract_and_csv_files() {
+    let dir = tmp("faults");
+    let v = ok_json(&lqri(&[
+        "experiment",
+        "faults",
+        "--runs",
+        "26",
+        "--seed",
+        "3",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert_eq!(v["violations_total"], 0);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 26);
+    for run in runs {
+        for key in ["id", "seed", "vehicle", "mode", "faults", "reached", "final_state", "violations"] {
+            assert!(!run[key].is_null(), "{key} in {run}");
+        }
+        assert!(run.get("max_stop_delay_s").is_some());
+        assert!(["track", "limit"].contains(&run["mode"].as_str().unwrap()));
+        assert!(run["faults"][0]["kind"].is_string() && run["faults"][0]["t_s"].is_number());
+    }
+    let csv = std::fs::read_to_string(dir.join("run-0002.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t_s,cmd_speed_mps,v_max_mps,speed_limit_mps,state,speed_mps"));
+    assert!(lines.count() > 100);
+    let out = lqri(&["experiment", "faults", "--runs", "0"]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--runs"));
+}
