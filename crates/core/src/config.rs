@@ -1,6 +1,8 @@
-//! The controller's configuration: serde structs whose defaults are the paper's values
-//! (SPEC §8), with unknown fields rejected and every value validated with its field's name
-//! and allowed range.
+//! The controller's configuration: serde structs with unknown fields rejected and every value
+//! validated with its field's name and allowed range. The defaults are the robot's: the
+//! paper's values (SPEC §8) plus a floor and anti-windup on the regulator, a lookahead, a
+//! faster relinearisation and rate limits on the command; [`ControllerConfig::paper`] is the
+//! paper's alone.
 
 use serde::{Deserialize, Serialize};
 
