@@ -375,3 +375,11 @@ fn experiment_faults_json_contract_and_csv_files() {
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--runs"));
 }
+
+#[test]
+fn seeds_that_would_pass_the_largest_seed_are_refused() {
+    // It used to run no seed at all and exit 0 ("over 0 seeds").
+    let out = lqri(&["experiment", "concrete", "--seed", "18446744073709551615", "--seeds", "2"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("give a smaller --seed"));
+}

@@ -48,6 +48,15 @@ pub fn read_csv<R: Read>(
     }
     let names: Vec<String> = header.iter().map(|h| String::from_utf8_lossy(h).into_owned()).collect();
     let find = |col: &str| {
+        let count = names.iter().filter(|n| *n == col).count();
+        if count > 1 {
+            return Err(LogError::AmbiguousColumn {
+                file: source.to_owned(),
+                column: col.to_owned(),
+                count,
+                available: printable(&names.join(", ")),
+            });
+        }
         names.iter().position(|n| n == col).ok_or_else(|| LogError::MissingColumn {
             file: source.to_owned(),
             column: col.to_owned(),

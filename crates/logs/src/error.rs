@@ -36,6 +36,21 @@ pub enum LogError {
         /// The header's columns.
         available: String,
     },
+    /// A requested column's name appears more than once in the header: which one is meant
+    /// cannot be told.
+    #[error(
+        "{file}: column `{column}` appears {count} times in the header (columns: {available}): rename the extra ones"
+    )]
+    AmbiguousColumn {
+        /// The file.
+        file: String,
+        /// The column asked for.
+        column: String,
+        /// How many columns have that name.
+        count: usize,
+        /// The header's columns.
+        available: String,
+    },
     /// A cell that is not a number.
     #[error("{file} line {line}, column `{column}`: `{text}` is not a number")]
     BadNumber {

@@ -27,6 +27,20 @@ fn missing_column_lists_the_header() {
 }
 
 #[test]
+fn a_duplicated_column_name_is_refused_not_guessed() {
+    // `ax` renamed `az`: taking the first `az` silently gave r 0.58 instead of 0.004.
+    let e = read(b"time,az,ay,az\n0,0.1,0,9.8\n").unwrap_err();
+    assert!(matches!(e, LogError::AmbiguousColumn { count: 2, .. }), "{e:?}");
+    assert!(e.to_string().contains("column `az` appears 2 times"), "{e}");
+    // A duplicated column nobody asks for is harmless.
+    assert!(read(b"time,az,ay,ay\n0,9.8,0,0\n0.01,9.8,0,0\n").is_ok());
+    assert!(matches!(
+        read_csv(&b"time,time,az\n0,0,9.8\n"[..], "log.csv", "time", &["az"]).unwrap_err(),
+        LogError::AmbiguousColumn { .. }
+    ));
+}
+
+#[test]
 fn text_in_a_number_field_names_line_and_column() {
     let e = read(b"time,az\n0.0,9.8\n0.01,abc\n").unwrap_err().to_string();
     assert_eq!(e, "log.csv line 3, column `az`: `abc` is not a number");

@@ -115,7 +115,14 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         if !(1..=1000).contains(&n) {
             return Err(lqri_core::ConfigError::new("--seeds", n, "1 to 1000")).usage();
         }
-        let seeds: Vec<u64> = (args.seed..args.seed.saturating_add(n)).collect();
+        let Some(last) = args.seed.checked_add(n - 1) else {
+            return Err(usage_error(format!(
+                "--seed {} --seeds {n}: the seeds would run past {}; give a smaller --seed",
+                args.seed,
+                u64::MAX
+            )));
+        };
+        let seeds: Vec<u64> = (args.seed..=last).collect();
         let mut outcomes = Vec::with_capacity(seeds.len());
         for (i, &seed) in seeds.iter().enumerate() {
             outcomes.push(lqri_experiments::run(experiment, seed, &|_, _| {}).usage()?);
