@@ -24,15 +24,17 @@ import numpy as np
 def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_mean=False, hann=False):
     t = np.asarray(t, dtype=float)
     if fs is None:
-        dt = np.diff(t)
-        dt = dt[np.isfinite(dt) & (dt > 0)]
-        fs = 1.0 / np.median(dt)
+        # The median step between the sorted, distinct finite stamps.
+        ts = np.unique(t[np.isfinite(t)])
+        fs = 1.0 / np.median(np.diff(ts))
     n = int(round(fs * window_s))
     freqs = np.fft.rfftfreq(n, d=1.0 / fs)
     high = freqs >= f_th * (1 - 1e-6)
     taper = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n) if hann else np.ones(n)
     # Stamps: drop non-finite ones, sort (stably), keep the first of equal stamps.
-    idx = np.nonzero(np.isfinite(t))[0]
+    # A stamp where a double cannot resolve 1 % of a period is dropped, as a non-finite one is.
+    largest = 0.01 / fs / (4 * np.finfo(float).eps)
+    idx = np.nonzero(np.isfinite(t) & (np.abs(t) <= largest))[0]
     bad_stamps = len(t) - len(idx)
     out_of_order = int((np.diff(t[idx]) < 0).sum())
     idx = idx[np.argsort(t[idx], kind="stable")]

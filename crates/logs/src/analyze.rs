@@ -7,6 +7,10 @@
 //!   dropped and counted;
 //! - **non-finite**: a sample with a non-finite stamp is dropped; one with a non-finite value
 //!   spoils its window (the meter's rule). Both are counted as rejected;
+//! - **unrepresentable stamps**: a stamp so large (|t| above about 4.5·10¹¹ s at 100 Hz: ten
+//!   thousand years) that a double cannot resolve 1 % of a sample period there is dropped and
+//!   counted as rejected, as a non-finite one is: no time grid can be laid at it;
+//! - **the rate** (unless given) is the median step between the sorted, distinct stamps;
 //! - **windows are defined by time**: window `k` starts at `t₀ + k·Δt_win` and is sampled on
 //!   the grid `t₀ + k·Δt_win + j/f_s`, `j = 0 … N−1`. Where the stamps sit on that grid
 //!   (within 1 % of a period) the samples are used as they are; otherwise (jitter) the window
@@ -78,10 +82,17 @@ impl Analysis {
     }
 }
 
-/// The sampling rate from the median of the finite, positive time steps, Hz.
+/// The sampling rate from the median step between the sorted, distinct finite stamps, Hz
+/// (so that rows out of order do not change it).
 pub fn median_rate_hz(columns: &CsvColumns) -> Result<f64, LogError> {
+    let (order, _, _) = ordered(columns, f64::INFINITY);
+    rate_of(&order, columns)
+}
+
+fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
+    let t = &columns.time_s;
     let mut steps: Vec<f64> =
-        columns.time_s.windows(2).map(|w| w[1] - w[0]).filter(|d| d.is_finite() && *d > 0.0).collect();
+        order.windows(2).map(|w| t[w[1]] - t[w[0]]).filter(|d| d.is_finite() && *d > 0.0).collect();
     if steps.is_empty() {
         return Err(LogError::Timing {
             file: columns.source.clone(),
@@ -110,6 +121,17 @@ pub fn analyze(
     config: &RatioConfig,
     fs_hz: Option<f64>,
 ) -> Result<Analysis, LogError> {
+    analyze_counted(columns, weights, config, fs_hz).map(|(a, _)| a)
+}
+
+/// [`analyze`], and how many windows its loop examined (for the test that work stays linear
+/// in the number of samples whatever the stamps).
+fn analyze_counted(
+    columns: &CsvColumns,
+    weights: &[f64],
+    config: &RatioConfig,
+    fs_hz: Option<f64>,
+) -> Result<(Analysis, u64), LogError> {
     let fs_hz = match fs_hz {
         Some(f) => f,
         None => median_rate_hz(columns)?,
@@ -122,8 +144,9 @@ pub fn analyze(
     }
     let mut meter = RatioMeter::new(&config, weights)?;
     let n = meter.window_samples();
-    let (order, mut timing, bad_stamps) = ordered(columns);
     let period = 1.0 / fs_hz;
+    // Beyond this magnitude a double's spacing exceeds a quarter of the grid tolerance.
+    let (order, mut timing, bad_stamps) = ordered(columns, ON_GRID * period / (4.0 * f64::EPSILON));
     let stamp = |i: usize| columns.time_s[order[i]];
     for pair in order.windows(2) {
         let step = columns.time_s[pair[1]] - columns.time_s[pair[0]];
@@ -133,6 +156,7 @@ pub fn analyze(
         }
     }
     let mut windows = Vec::new();
+    let mut examined = 0u64;
     if let (Some(&first), Some(&last)) = (order.first(), order.last()) {
         let (t0, t_last) = (columns.time_s[first], columns.time_s[last]);
         let mut sample = vec![0.0; columns.signals.len()];
@@ -140,6 +164,7 @@ pub fn analyze(
         let window_s = n as f64 * period;
         let mut k: u64 = 0;
         loop {
+            examined += 1;
             let this = k;
             k = k.saturating_add(1);
             let grid = |j: usize| t0 + (this as f64 * n as f64 + j as f64) * period;
@@ -198,7 +223,7 @@ pub fn analyze(
     // The meter saw only the samples of complete windows; count every non-finite value.
     let bad_values =
         order.iter().filter(|&&i| columns.signals.iter().any(|c| !c[i].is_finite())).count() as u64;
-    Ok(Analysis {
+    let analysis = Analysis {
         fs_hz,
         window_samples: n,
         samples: columns.len(),
@@ -206,15 +231,18 @@ pub fn analyze(
         rejected_samples: bad_stamps + bad_values,
         discarded_windows: counts.discarded_windows,
         timing,
-    })
+    };
+    Ok((analysis, examined))
 }
 
-/// Indices of the samples with finite stamps, in time order without repeated stamps; the
-/// counts of out-of-order and duplicated stamps; the number of non-finite stamps.
-fn ordered(columns: &CsvColumns) -> (Vec<usize>, TimingReport, u64) {
+/// Indices of the samples with stamps within `largest_s` of 0, in time order without
+/// repeated stamps; the counts of out-of-order and duplicated stamps; the number of stamps
+/// dropped (non-finite or too large).
+fn ordered(columns: &CsvColumns, largest_s: f64) -> (Vec<usize>, TimingReport, u64) {
     let t = &columns.time_s;
     let mut timing = TimingReport::default();
-    let mut order: Vec<usize> = (0..t.len()).filter(|&i| t[i].is_finite()).collect();
+    let mut order: Vec<usize> =
+        (0..t.len()).filter(|&i| t[i].is_finite() && t[i].abs() <= largest_s).collect();
     let bad_stamps = (t.len() - order.len()) as u64;
     timing.out_of_order = order.windows(2).filter(|p| t[p[1]] < t[p[0]]).count() as u64;
     if timing.out_of_order > 0 {
@@ -247,4 +275,43 @@ fn bracket(order: &[usize], columns: &CsvColumns, from: usize, t: f64, period: f
     }
     let (a, b) = (stamp(i), stamp(i + 1));
     (b - a <= GAP_PERIODS * period).then(|| (i, (t - a) / (b - a)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn log(times: Vec<f64>) -> CsvColumns {
+        let az = times.iter().map(|t| 9.81 + (t * 75.0).sin()).collect();
+        CsvColumns {
+            source: "log.csv".into(),
+            time_s: times,
+            signals: vec![az],
+            signal_names: vec!["az".into()],
+        }
+    }
+
+    fn stamp() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            8 => -1.0..30.0f64,
+            1 => prop_oneof![Just(-1e308), Just(-1e22), Just(1e9), Just(1e300), Just(-1e9), Just(f64::NAN)],
+            1 => -1e12..1e12f64,
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, rng_seed: proptest::test_runner::RngSeed::Fixed(11), ..ProptestConfig::default() })]
+
+        /// Whatever the stamps, the windows examined are at most twice the samples plus two:
+        /// each is either non-empty (and windows are disjoint in time) or a jump over a gap.
+        #[test]
+        fn work_is_linear_in_the_samples_whatever_the_stamps(times in proptest::collection::vec(stamp(), 0..800)) {
+            let len = times.len() as u64;
+            if let Ok((a, examined)) = analyze_counted(&log(times), &[1.0], &RatioConfig::default(), Some(100.0)) {
+                prop_assert!(examined <= 2 * len + 2, "{examined} windows examined for {len} samples");
+                prop_assert!(a.windows.iter().all(|w| (0.0..=1.0).contains(&w.r)));
+            }
+        }
+    }
 }

@@ -117,15 +117,48 @@ fn regular_stamps_with_rounding_noise_are_used_as_they_are() {
 
 #[test]
 fn a_stamp_far_in_the_future_is_jumped_to_not_walked_to() {
-    // Five 1 s windows, then one stamp far ahead: the empty windows between are skipped in one
-    // step and counted (walking them one by one would not end for 1e300).
-    for (far, skipped) in [(1e9, 999_999_995), (1e300, u64::MAX - 5)] {
-        let mut times = regular(500);
-        times.push(far);
-        let b = run(&log_at(&times), None);
-        assert_eq!(b.windows.len(), 5);
-        assert_eq!(b.timing.gaps, 1);
-        assert_eq!(b.timing.skipped_windows, skipped, "{far}");
+    // Five 1 s windows, then one stamp 1e9 s ahead: the empty windows between are skipped in
+    // one step and counted (walking them one by one would take a billion steps).
+    let mut times = regular(500);
+    times.push(1e9);
+    let b = run(&log_at(&times), None);
+    assert_eq!(b.windows.len(), 5);
+    assert_eq!(b.timing.gaps, 1);
+    assert_eq!(b.timing.skipped_windows, 999_999_995);
+}
+
+#[test]
+fn a_stamp_no_grid_can_be_laid_at_is_rejected_as_a_non_finite_one_is() {
+    // At 1e300 s (or −1e308, or −1e22) a double cannot resolve a sample period: such a stamp
+    // used to stall the analysis (−1e308) or give a million windows of r = 0 (−1e22).
+    let clean = run(&log_at(&regular(1000)), None);
+    for far in [1e300, -1e308, -1e22, 1e15] {
+        let mut columns = log_at(&regular(1000));
+        columns.time_s[4] = far;
+        let b = run(&columns, None);
+        assert_eq!(b.rejected_samples, 1, "{far}");
+        assert_eq!(b.timing.gaps, 1, "{far}: the missing sample is a gap");
+        assert_eq!(b.windows.len(), clean.windows.len() - 1, "{far}");
+        assert_eq!(b.windows[..], clean.windows[1..], "{far}");
+    }
+}
+
+#[test]
+fn the_rate_is_measured_on_sorted_stamps() {
+    // Every pair of rows swapped used to give 33.3 Hz; a fully reversed log was refused.
+    let clean = log_at(&regular(1000));
+    let mut swapped = clean.clone();
+    for i in (0..1000).step_by(2) {
+        swapped.time_s.swap(i, i + 1);
+        swapped.signals[0].swap(i, i + 1);
+    }
+    let mut reversed = clean.clone();
+    reversed.time_s.reverse();
+    reversed.signals[0].reverse();
+    let a = run(&clean, None);
+    for b in [run(&swapped, None), run(&reversed, None)] {
+        assert!((b.fs_hz - 100.0).abs() < 1e-9, "{}", b.fs_hz);
+        assert_eq!(b.windows, a.windows);
     }
 }
 

@@ -337,7 +337,7 @@ fn print_table(out: &mut String, file: &std::path::Path, a: &Analysis, speeds: &
     if a.rejected_samples > 0 || a.discarded_windows > 0 {
         outln!(
             out,
-            "{} non-finite samples rejected; {} windows discarded",
+            "{} samples rejected (non-finite, or stamped where no time grid can be laid); {} windows discarded",
             a.rejected_samples,
             a.discarded_windows
         );
