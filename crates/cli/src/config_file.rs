@@ -7,13 +7,32 @@ use lqri_core::ControllerConfig;
 
 use crate::failure::{Classify, Failure};
 
+/// Largest configuration, scenario, surface or vehicle file read, bytes: far above any real
+/// one (100 000 waypoints take about 2.5 MB), and refused before parsing, so a huge file
+/// costs neither time nor memory.
+pub const MAX_TEXT_BYTES: u64 = 4 << 20;
+
+/// The text of a TOML input file, refused up front when larger than [`MAX_TEXT_BYTES`].
+pub fn read_text(path: &Path) -> Result<String, Failure> {
+    let size =
+        std::fs::metadata(path).with_context(|| format!("{}: cannot read", path.display())).usage()?.len();
+    if size > MAX_TEXT_BYTES {
+        return Err(anyhow::anyhow!(
+            "{}: {size} bytes is too large for a configuration file (at most {} MiB)",
+            path.display(),
+            MAX_TEXT_BYTES >> 20
+        ))
+        .usage();
+    }
+    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display())).usage()
+}
+
 /// The configuration in `path` (validated), or the defaults when there is none.
 pub fn load(path: Option<&Path>) -> Result<ControllerConfig, Failure> {
     let Some(path) = path else {
         return Ok(ControllerConfig::default());
     };
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display())).usage()?;
+    let text = read_text(path)?;
     let config: ControllerConfig = toml::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}{}", path.display(), one_line(&e, &text)))
         .usage()?;

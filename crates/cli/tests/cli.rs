@@ -252,14 +252,37 @@ fn config_sets_gain_defaults() {
 
 #[test]
 fn bench_allocations_do_not_grow_with_ticks() {
-    for ticks in ["500", "5000"] {
+    for ticks in ["1000", "5000"] {
         let v = stdout_json(&lqri(&["bench", "--ticks", ticks, "--json"]));
         assert_eq!(v["allocations_during_run"], 0, "{v}");
         for key in ["tick_ns", "window_ns", "gain_us"] {
             assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
         }
     }
-    assert_eq!(failure(&["bench", "--ticks", "0"]).0, 2);
+    // Too few for a median (--ticks 1 printed NaN), or so many that the timings kept would
+    // not fit in memory (--ticks 1e12 aborted on an 80 GB allocation): refused, exit 2.
+    for ticks in ["0", "1", "999", "100000001", "1000000000000"] {
+        let (code, err) = failure(&["bench", "--ticks", ticks]);
+        assert_eq!(code, 2, "{ticks}: {err}");
+        assert!(err.contains("--ticks") && err.contains("1000 to 100000000"), "{err}");
+    }
+}
+
+#[test]
+fn an_oversized_configuration_is_refused_before_it_is_parsed() {
+    // 3.2 million tables in 50 MB took 20 s and 4 GB to reject; now its size alone refuses it.
+    let dir = std::env::temp_dir().join(format!("lqri-cli-big-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("big.toml");
+    std::fs::write(&path, "[a]\n".repeat(1_500_000)).unwrap();
+    for args in [
+        vec!["config", "--config", path.to_str().unwrap()],
+        vec!["simulate", "--scenario", path.to_str().unwrap(), "--out", dir.to_str().unwrap()],
+    ] {
+        let (code, err) = failure(&args);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("too large for a configuration file"), "{err}");
+    }
 }
 
 #[test]

@@ -83,11 +83,21 @@ fn median(v: &mut [f64]) -> f64 {
     if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
 }
 
+/// Fewest ticks: ten seconds, so that every median has windows to take.
+const MIN_TICKS: u64 = 1000;
+/// Most ticks: the per-second timings kept stay a few MB.
+const MAX_TICKS: u64 = 100_000_000;
+
 /// Runs `lqri bench`.
 pub fn run(args: &BenchArgs) -> Result<String, Failure> {
     let mut out = String::new();
-    if args.ticks == 0 {
-        return Err(ConfigError::new("--ticks", 0, "at least 1 tick")).usage();
+    if !(MIN_TICKS..=MAX_TICKS).contains(&args.ticks) {
+        return Err(ConfigError::new(
+            "--ticks",
+            args.ticks,
+            format!("{MIN_TICKS} to {MAX_TICKS} ticks (10 s to about 12 days of synthetic driving)"),
+        ))
+        .usage();
     }
     let mut config: ControllerConfig = config_file::load(args.config.as_deref())?;
     config.tracking.waypoints = vec![[15.0, 0.0]];

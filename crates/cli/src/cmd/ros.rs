@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use anyhow::Context;
 use clap::{Args, ValueEnum};
 use lqri_node::{CmdType, NodeConfig, NodeMode, SystemClock};
 use lqri_sim_robot::RobotOptions;
@@ -93,8 +92,7 @@ fn load_config(flags: &RosFlags) -> Result<NodeConfig, Failure> {
 }
 
 fn read_config(path: &Path) -> Result<NodeConfig, Failure> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display())).usage()?;
+    let text = crate::config_file::read_text(path)?;
     toml::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}{}", path.display(), crate::config_file::one_line(&e, &text)))
         .usage()

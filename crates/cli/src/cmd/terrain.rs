@@ -70,7 +70,7 @@ struct CurveJson {
 /// A surface from a preset name or a TOML file.
 pub fn surface_ref(arg: &str) -> Result<SurfaceRef, Failure> {
     if Path::new(arg).is_file() || arg.ends_with(".toml") {
-        let text = std::fs::read_to_string(arg).with_context(|| format!("{arg}: cannot read")).usage()?;
+        let text = crate::config_file::read_text(Path::new(arg))?;
         let surface = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("{arg}{}", crate::config_file::one_line(&e, &text)))
             .usage()?;
@@ -83,7 +83,7 @@ pub fn surface_ref(arg: &str) -> Result<SurfaceRef, Failure> {
 /// A vehicle from a preset name or a TOML file.
 pub fn vehicle_ref(arg: &str) -> Result<(VehicleRef, VehicleParams), Failure> {
     if Path::new(arg).is_file() || arg.ends_with(".toml") {
-        let text = std::fs::read_to_string(arg).with_context(|| format!("{arg}: cannot read")).usage()?;
+        let text = crate::config_file::read_text(Path::new(arg))?;
         let params: VehicleParams = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("{arg}{}", crate::config_file::one_line(&e, &text)))
             .usage()?;
