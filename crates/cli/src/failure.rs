@@ -45,3 +45,19 @@ impl<T, E: Into<anyhow::Error>> Classify<T> for Result<T, E> {
 pub fn usage_error(message: impl fmt::Display) -> Failure {
     Failure { code: EXIT_USAGE, error: anyhow::anyhow!("{message}") }
 }
+
+/// Refuses an output file that is one of the command's inputs (by any path to it).
+pub fn refuse_overwrite(
+    output: &std::path::Path,
+    flag: &str,
+    inputs: &[&std::path::Path],
+) -> Result<(), Failure> {
+    match lqri_logs::files::overwrites_input(output, inputs.iter().copied()) {
+        Some(input) => Err(usage_error(format!(
+            "{flag} {} would write over the input {}: give another file",
+            output.display(),
+            input.display()
+        ))),
+        None => Ok(()),
+    }
+}

@@ -73,11 +73,19 @@ pub fn write_run<W: Write + Seek>(
 /// Writes `runs` to the MCAP file `path`; with several runs each goes under `/<run name>`.
 pub fn write_file(path: &std::path::Path, runs: &[&RunResult]) -> Result<(), LogError> {
     let name = path.display().to_string();
-    let file = std::fs::File::create(path).map_err(|error| LogError::Io { file: name.clone(), error })?;
-    let mut mcap = Ros2McapWriter::new(std::io::BufWriter::new(file), &name)?;
-    for run in runs {
-        let prefix = if runs.len() == 1 { String::new() } else { format!("/{}", run.name.replace('-', "_")) };
-        write_run(&mut mcap, run, &prefix)?;
-    }
-    mcap.finish()
+    let io = |error| LogError::Io { file: name.clone(), error };
+    lqri_logs::files::write_atomic(
+        path,
+        |partial| {
+            let file = std::fs::File::create(partial).map_err(io)?;
+            let mut mcap = Ros2McapWriter::new(std::io::BufWriter::new(file), &name)?;
+            for run in runs {
+                let prefix =
+                    if runs.len() == 1 { String::new() } else { format!("/{}", run.name.replace('-', "_")) };
+                write_run(&mut mcap, run, &prefix)?;
+            }
+            mcap.finish()
+        },
+        io,
+    )
 }

@@ -383,3 +383,58 @@ fn seeds_that_would_pass_the_largest_seed_are_refused() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("give a smaller --seed"));
 }
+
+#[test]
+fn no_command_writes_over_its_inputs_or_outside_its_output_folder() {
+    let dir = tmp("overwrite");
+    let scenario = dir.join("s.toml");
+    let text = String::from_utf8(lqri(&["simulate", "--print-scenario"]).stdout).unwrap();
+    std::fs::write(&scenario, &text).unwrap();
+    let out = dir.join("o");
+    let s = scenario.to_str().unwrap();
+    // --mcap over the scenario it reads.
+    let r = lqri(&["simulate", "--scenario", s, "--out", out.to_str().unwrap(), "--mcap", s]);
+    assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("would write over the input"));
+    assert_eq!(std::fs::read_to_string(&scenario).unwrap(), text);
+    // --plot over the log it analyses.
+    let log = dir.join("x.csv");
+    std::fs::write(&log, "time,az\n0,9.8\n0.01,9.8\n").unwrap();
+    let r = lqri(&["analyze", log.to_str().unwrap(), "--plot", log.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), "time,az\n0,9.8\n0.01,9.8\n");
+    // terrain fit --out over one of its logs.
+    let l = log.to_str().unwrap();
+    let r = lqri(&["terrain", "fit", &format!("{l},{l}"), "--out", l, "--vehicle", "husky"]);
+    assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    // A scenario named to escape --out writes inside it, under a safe name.
+    for (name, stem) in [("../evil", "_evil"), ("/tmp/abs", "_tmp_abs"), ("", "scenario")] {
+        std::fs::write(
+            &scenario,
+            text.replacen("name = \"concrete-closed-loop\"", &format!("name = {name:?}"), 1),
+        )
+        .unwrap();
+        let sub = dir.join(format!("n{}", stem));
+        let r = lqri(&["simulate", "--scenario", s, "--out", sub.to_str().unwrap()]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        assert!(sub.join(format!("{stem}.csv")).is_file(), "{name:?}");
+        assert!(!dir.join("evil.csv").exists());
+    }
+    // Nothing half-written is left behind.
+    let leftovers: Vec<_> =
+        walk(&dir).into_iter().filter(|p| p.to_string_lossy().contains(".partial-")).collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
+    let mut out = vec![];
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}

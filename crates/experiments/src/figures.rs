@@ -40,17 +40,24 @@ pub fn write_run_figure(stem: &Path, run: &RunResult, r0: f64, v_lim_mps: f64) -
         let path = p.display().to_string();
         move |e: Box<dyn std::error::Error>| FigureError { path: path.clone(), message: e.to_string() }
     };
-    {
-        let root = SVGBackend::new(&svg, (1000, 640)).into_drawing_area();
-        draw(&root, run, r0, v_lim_mps).map_err(err(&svg))?;
-        root.present().map_err(|e| err(&svg)(Box::new(e)))?;
-    }
-    {
-        let root = BitMapBackend::new(&png, (1000, 640)).into_drawing_area();
-        draw(&root, run, r0, v_lim_mps).map_err(err(&png))?;
-        root.present().map_err(|e| err(&png)(Box::new(e)))?;
-    }
-    Ok(())
+    lqri_logs::files::write_atomic(
+        &svg,
+        |partial| {
+            let root = SVGBackend::new(partial, (1000, 640)).into_drawing_area();
+            draw(&root, run, r0, v_lim_mps).map_err(err(&svg))?;
+            root.present().map_err(|e| err(&svg)(Box::new(e)))
+        },
+        |e| err(&svg)(Box::new(e)),
+    )?;
+    lqri_logs::files::write_atomic(
+        &png,
+        |partial| {
+            let root = BitMapBackend::new(partial, (1000, 640)).into_drawing_area();
+            draw(&root, run, r0, v_lim_mps).map_err(err(&png))?;
+            root.present().map_err(|e| err(&png)(Box::new(e)))
+        },
+        |e| err(&png)(Box::new(e)),
+    )
 }
 
 /// Times at which the distance travelled crosses each surface start after the first.
@@ -177,15 +184,21 @@ pub fn write_log_figure(
         message: e.to_string(),
     };
     let svg = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    if svg {
-        let root = SVGBackend::new(path, (1000, 640)).into_drawing_area();
-        draw_log(&root, title, ratios, speeds).map_err(fail)?;
-        root.present().map_err(|e| fail(Box::new(e)))
-    } else {
-        let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
-        draw_log(&root, title, ratios, speeds).map_err(fail)?;
-        root.present().map_err(|e| fail(Box::new(e)))
-    }
+    lqri_logs::files::write_atomic(
+        path,
+        |partial| {
+            if svg {
+                let root = SVGBackend::new(partial, (1000, 640)).into_drawing_area();
+                draw_log(&root, title, ratios, speeds).map_err(fail)?;
+                root.present().map_err(|e| fail(Box::new(e)))
+            } else {
+                let root = BitMapBackend::new(partial, (1000, 640)).into_drawing_area();
+                draw_log(&root, title, ratios, speeds).map_err(fail)?;
+                root.present().map_err(|e| fail(Box::new(e)))
+            }
+        },
+        |e| fail(Box::new(e)),
+    )
 }
 
 fn draw_log<DB: DrawingBackend>(

@@ -57,7 +57,8 @@ pub enum OutputError {
 }
 
 fn write(path: &Path, text: &str) -> Result<(), OutputError> {
-    std::fs::write(path, text).map_err(|error| OutputError::Io { path: path.display().to_string(), error })
+    lqri_logs::files::write_text(path, text)
+        .map_err(|error| OutputError::Io { path: path.display().to_string(), error })
 }
 
 /// Writes every run's CSV and figure, and `report.md`, into `dir`.

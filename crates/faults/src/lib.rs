@@ -182,7 +182,7 @@ pub fn write_csvs(campaign: &Campaign, dir: &Path) -> std::io::Result<()> {
                 t.speed_mps
             );
         }
-        std::fs::write(dir.join(format!("run-{:04}.csv", r.plan.id)), text)?;
+        lqri_logs::files::write_text(&dir.join(format!("run-{:04}.csv", r.plan.id)), &text)?;
     }
     Ok(())
 }

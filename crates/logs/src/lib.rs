@@ -4,6 +4,7 @@
 pub mod analyze;
 pub mod csv_log;
 pub mod error;
+pub mod files;
 pub mod mcap_in;
 pub mod mcap_out;
 pub mod speed;

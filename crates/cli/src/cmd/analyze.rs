@@ -170,6 +170,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         ))
         .usage();
     }
+    if let Some(plot) = &args.plot {
+        let inputs: Vec<&std::path::Path> =
+            [Some(args.file.as_path()), args.wheels.as_deref(), args.config.as_deref()]
+                .into_iter()
+                .flatten()
+                .collect();
+        crate::failure::refuse_overwrite(plot, "--plot", &inputs)?;
+    }
     let (columns, mcap_bytes) = read_log(args, &signals)?;
     let analysis = analyze(&columns, &weights, &ratio, args.fs).map_err(|e| {
         let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };

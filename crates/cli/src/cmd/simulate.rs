@@ -63,13 +63,23 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     let resolved = scenario.resolve().with_context(|| label.clone()).usage()?;
     let run = simulate(&resolved).with_context(|| label.clone()).usage()?;
     let dir = args.out.as_ref().ok_or_else(|| usage_error("--out DIR is required"))?;
+    // The scenario's name is free text: the files take a safe stem of it, inside --out.
+    let stem = dir.join(lqri_logs::files::safe_stem(&run.name, "scenario"));
+    let csv = stem.with_extension("csv");
+    let inputs: Vec<&std::path::Path> = args.scenario.iter().map(|p| p.as_path()).collect();
+    for (output, flag) in
+        [(csv.clone(), "--out"), (stem.with_extension("svg"), "--out"), (stem.with_extension("png"), "--out")]
+            .into_iter()
+            .chain(args.mcap.iter().map(|p| (p.clone(), "--mcap")))
+    {
+        crate::failure::refuse_overwrite(&output, flag, &inputs)?;
+    }
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display())).data()?;
-    let csv = dir.join(format!("{}.csv", run.name));
-    std::fs::write(&csv, series_csv(&run))
+    lqri_logs::files::write_text(&csv, &series_csv(&run))
         .with_context(|| format!("{}: cannot write", csv.display()))
         .data()?;
     let reg = &resolved.scenario.controller.regulator;
-    write_run_figure(&dir.join(&run.name), &run, reg.r0, reg.v_lim_mps).data()?;
+    write_run_figure(&stem, &run, reg.r0, reg.v_lim_mps).data()?;
     if let Some(path) = &args.mcap {
         crate::ros_out::write_file(path, &[&run]).data()?;
     }
@@ -95,6 +105,6 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         100.0 * m.exceed_fraction,
         m.max_speed_mps
     );
-    outln!(out, "wrote {} and {}.svg/.png", csv.display(), dir.join(&run.name).display());
+    outln!(out, "wrote {} and {}.svg/.png", csv.display(), stem.display());
     Ok(out)
 }

@@ -101,6 +101,16 @@ fn surface_of(arg: &str) -> Result<Surface, Failure> {
 /// Runs `lqri terrain fit`.
 pub fn fit(args: &FitArgs) -> Result<String, Failure> {
     check_duration(args.model.duration_s)?;
+    if let Some(out) = &args.out {
+        let inputs: Vec<&std::path::Path> = args
+            .runs
+            .iter()
+            .flat_map(|spec| spec.split(','))
+            .map(std::path::Path::new)
+            .chain(std::iter::once(std::path::Path::new(&args.model.vehicle)))
+            .collect();
+        crate::failure::refuse_overwrite(out, "--out", &inputs)?;
+    }
     let (vehicle, _) = vehicle_ref(&args.model.vehicle)?;
     let mut runs = Vec::new();
     for spec in &args.runs {
@@ -130,7 +140,7 @@ pub fn fit(args: &FitArgs) -> Result<String, Failure> {
             let _ = writeln!(text, "# {line}");
         }
         text.push_str(&body);
-        std::fs::write(path, text)
+        lqri_logs::files::write_text(path, &text)
             .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))
             .data()?;
     }

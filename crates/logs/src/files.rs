@@ -1,0 +1,139 @@
+//! Writing output files safely: under a name derived from free text without leaving the
+//! output folder, and atomically (to a temporary sibling, renamed once complete), so that a
+//! full disk or a failed writer never leaves a truncated file under the final name.
+
+use std::io;
+use std::path::{Path, PathBuf};
+
+/// A file name stem made from free text (a scenario's or a run's name): letters, digits,
+/// `-`, `_` and `.` kept, anything else (a `/`, `..`, a drive letter) made `_`; no leading
+/// dot; `fallback` when nothing is left. It never names a folder or leaves the one it is
+/// joined to.
+pub fn safe_stem(name: &str, fallback: &str) -> String {
+    let mut stem: String =
+        name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
+    while stem.starts_with('.') {
+        stem.remove(0);
+    }
+    stem.truncate(200);
+    if stem.chars().all(|c| c == '_' || c == '.') { fallback.to_owned() } else { stem }
+}
+
+/// The temporary sibling of `path` that [`write_atomic`] writes first: same folder and
+/// extension (some writers choose the format by it), a hidden name.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+    path.with_file_name(format!(".{name}.partial-{}{ext}", std::process::id()))
+}
+
+/// Runs `write` on a temporary sibling of `path`, then renames it to `path` (`io_error`
+/// says what a failed rename is). If either fails the temporary file is removed and `path`
+/// is left as it was.
+pub fn write_atomic<E>(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+    io_error: impl FnOnce(io::Error) -> E,
+) -> Result<(), E> {
+    let partial = partial_path(path);
+    match write(&partial) {
+        Ok(()) => std::fs::rename(&partial, path).map_err(|e| {
+            let _ = std::fs::remove_file(&partial);
+            io_error(e)
+        }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(e)
+        }
+    }
+}
+
+/// `text` to `path`, atomically.
+pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
+    write_atomic(path, |p| std::fs::write(p, text), |e| e)
+}
+
+/// An output that would overwrite one of `inputs` (the same file, by any path to it).
+pub fn overwrites_input<'a>(output: &Path, inputs: impl IntoIterator<Item = &'a Path>) -> Option<PathBuf> {
+    let target = canonical(output)?;
+    inputs.into_iter().find(|i| canonical(i).is_some_and(|c| c == target)).map(Path::to_path_buf)
+}
+
+/// The canonical form of `path`, or of its folder joined with its name when it does not exist
+/// yet.
+fn canonical(path: &Path) -> Option<PathBuf> {
+    if let Ok(c) = path.canonicalize() {
+        return Some(c);
+    }
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.canonicalize().ok()?,
+        _ => std::env::current_dir().ok()?,
+    };
+    Some(parent.join(path.file_name()?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stems_stay_in_their_folder() {
+        assert_eq!(safe_stem("../evil", "run"), "_evil");
+        assert_eq!(safe_stem("/etc/passwd", "run"), "_etc_passwd");
+        assert_eq!(safe_stem("", "run"), "run");
+        assert_eq!(safe_stem("..", "run"), "run");
+        assert_eq!(safe_stem("concrete-closed-loop", "run"), "concrete-closed-loop");
+        assert_eq!(safe_stem("a b\\c:d", "run"), "a_b_c_d");
+        let dir = Path::new("out");
+        for name in ["../evil", "/abs", "..", "", "x/../../y"] {
+            let p = dir.join(format!("{}.csv", safe_stem(name, "run")));
+            assert_eq!(p.parent(), Some(dir), "{name}");
+        }
+    }
+
+    #[test]
+    fn a_failed_writer_leaves_no_file_under_the_final_name() {
+        let dir = std::env::temp_dir().join(format!("lqri-files-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("series.csv");
+        let _ = std::fs::remove_file(&path);
+        // The writer gets half way, then the disk is full.
+        let r: io::Result<()> = write_atomic(
+            &path,
+            |p| {
+                std::fs::write(p, "t_s,r\n0,0.1\n")?;
+                Err(io::Error::new(io::ErrorKind::StorageFull, "No space left on device"))
+            },
+            |e| e,
+        );
+        assert_eq!(r.unwrap_err().kind(), io::ErrorKind::StorageFull);
+        assert!(!path.exists());
+        assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "the partial file is removed");
+        // An old complete file survives a failed rewrite; a good write replaces it.
+        write_text(&path, "old\n").unwrap();
+        let r: io::Result<()> = write_atomic(
+            &path,
+            |p| {
+                std::fs::write(p, "new, half")?;
+                Err(io::Error::other("writer failed"))
+            },
+            |e| e,
+        );
+        assert!(r.is_err());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old\n");
+        write_text(&path, "new\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new\n");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn an_output_over_an_input_is_found_by_any_path() {
+        let dir = std::env::temp_dir().join(format!("lqri-files-in-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let input = dir.join("s.toml");
+        std::fs::write(&input, "x").unwrap();
+        let other = dir.join("sub").join("..").join("s.toml");
+        assert_eq!(overwrites_input(&other, [input.as_path()]), Some(input.clone()));
+        assert_eq!(overwrites_input(&dir.join("new.mcap"), [input.as_path()]), None);
+    }
+}
