@@ -348,7 +348,7 @@ def limit(lqri, domain):
     robot = Robot(dp, "/j100_0001")
     lim_r = DataReader(dp, Topic(dp, "rt/j100_0001/speed_limit", SpeedLimit), qos=LATCHED)
     status_r = DataReader(dp, Topic(dp, "rt/j100_0001/lqri/status", Status), qos=RELIABLE)
-    node = start_node(lqri, domain, ["--namespace", "j100_0001", "--mode", "limit"])
+    node = start_node(lqri, domain, ["--namespace", "j100_0001", "--mode", "limit", "--config", nav2_config()])
     report(wait_matched(lim_r), "limit: the node's speed_limit matched a Cyclone DDS reader")
     v_max_at, limits = {}, []
     cap = 1.0
@@ -391,6 +391,15 @@ def limit(lqri, domain):
            f"limit: IMU silent, stop limit 0.01 m/s {delay:.3f} s later (never 0, Nav2's no-limit)")
 
 
+def nav2_config():
+    """A node configuration for a Nav2 whose base speed (2.5 m/s) is above V_lim, so the
+    published limit is V_max itself."""
+    path = os.path.join(tempfile.mkdtemp(), "nav2.toml")
+    with open(path, "w") as f:
+        f.write("[ros]\nnav2_max_speed_mps = 2.5\n")
+    return path
+
+
 def drive_nav2(robot, lim_r, status_r, seconds, imu_from=0.0):
     """Nav2's part for `seconds`: drive at 1 m/s under the latest limit (0 = no limit, as
     Nav2 reads it); returns the limits and the states seen."""
@@ -425,7 +434,7 @@ def strong_vibration(lqri, domain):
     robot = Robot(dp, "", shake=40.0)
     lim_r = DataReader(dp, Topic(dp, "rt/speed_limit", SpeedLimit), qos=LATCHED)
     status_r = DataReader(dp, Topic(dp, "rt/lqri/status", Status), qos=RELIABLE)
-    node = start_node(lqri, domain, ["--mode", "limit"])
+    node = start_node(lqri, domain, ["--mode", "limit", "--config", nav2_config()])
     report(wait_matched(lim_r), "strong vibration: the node's speed_limit matched a Cyclone DDS reader")
     limits, states = drive_nav2(robot, lim_r, status_r, 8.0)
     stop_node(node)

@@ -241,8 +241,8 @@ impl ControllerConfig {
             ("max_accel_mps2", self.command.max_accel_mps2),
             ("max_yaw_accel_radps2", self.command.max_yaw_accel_radps2),
         ] {
-            if v.is_nan() || v <= 0.0 {
-                return Err(ConfigError::new(join("command", name), v, "above 0 (inf: no limit)"));
+            if v.is_nan() || v < 0.1 {
+                return Err(ConfigError::new(join("command", name), v, "at least 0.1 (inf: no limit)"));
             }
         }
         let model =
@@ -252,13 +252,20 @@ impl ControllerConfig {
             let finite = gain_for(&model, &weights, self.lqr.horizon, self.lqr.dt_s, theta)
                 .map_err(|e| e.to_string())
                 .and_then(|k| {
-                    if k.iter().all(|v| v.is_finite()) { Ok(()) } else { Err("a non-finite gain".into()) }
+                    if !k.iter().all(|v| v.is_finite()) {
+                        Err("a non-finite gain".into())
+                    } else if k.columns(0, 2).iter().all(|v| v.abs() < 1e-9) {
+                        // No weight on position: the robot would never move, and say "tracking".
+                        Err("a gain with no term on position".into())
+                    } else {
+                        Ok(())
+                    }
                 });
             if let Err(why) = finite {
                 return Err(ConfigError::new(
                     "lqr.q",
                     format!("{:?} with lqr.r = {:?} ({why} at heading {theta} rad)", self.lqr.q, self.lqr.r),
-                    "weights whose finite-horizon gain is finite at every heading",
+                    "weights whose finite-horizon gain is finite, and acts on position, at every heading",
                 ));
             }
         }

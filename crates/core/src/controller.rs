@@ -32,6 +32,10 @@ pub enum StopReason {
     /// The last window's mean vertical acceleration contradicts `imu.gravity` (see
     /// [`LqriController::gravity_fault`]): the ratio would be meaningless.
     ImuGravity,
+    /// The last window's vertical acceleration repeated one value bit for bit for half the
+    /// window or more: a real accelerometer always has noise, so the IMU is stuck (its driver
+    /// republishing one reading).
+    ImuFrozen,
 }
 
 impl StopReason {
@@ -44,6 +48,7 @@ impl StopReason {
             StopReason::BadTime => "bad-time",
             StopReason::NumericalFault => "numerical-fault",
             StopReason::ImuGravity => "imu-gravity",
+            StopReason::ImuFrozen => "imu-frozen",
         }
     }
 }
@@ -119,11 +124,15 @@ pub struct GravityFault {
     pub fits: Option<Gravity>,
 }
 
-/// Running sum of the current window's vertical acceleration, for the gravity check.
+/// Running sum of the current window's vertical acceleration, and its longest run of one
+/// value repeated, for the gravity and stuck-sensor checks.
 #[derive(Debug, Clone, Copy, Default)]
 struct WindowMean {
     sum: f64,
     n: u32,
+    last: Option<f64>,
+    run: u32,
+    longest_run: u32,
 }
 
 /// The LQR-I controller. Configuration is fixed at construction; the state is the integrator,
@@ -156,6 +165,8 @@ pub struct LqriController {
     /// Peak measured speed since the last window ended, m/s.
     window_speed_mps: Option<f64>,
     gravity_fault: Option<GravityFault>,
+    /// The last window's vertical acceleration was one value repeated.
+    frozen: bool,
     /// The limit the command is held to: `V_max` followed at `max_accel_mps2`, m/s.
     limit_mps: f64,
     /// The last command sent, and when.
@@ -194,6 +205,7 @@ impl LqriController {
             window_z: WindowMean::default(),
             window_speed_mps: None,
             gravity_fault: None,
+            frozen: false,
             last_twist: Twist2::default(),
             last_tick_s: None,
             rejected_imu: 0,
@@ -253,8 +265,12 @@ impl LqriController {
         let values = values.get(..used).unwrap_or(&[]);
         if values.iter().chain(&[accel[2]]).all(|v| v.is_finite()) {
             self.last_good_imu_s = Some(t_s);
-            self.window_z.sum += accel[2];
-            self.window_z.n += 1;
+            let w = &mut self.window_z;
+            w.sum += accel[2];
+            w.n += 1;
+            w.run = if w.last == Some(accel[2]) { w.run + 1 } else { 1 };
+            w.longest_run = w.longest_run.max(w.run);
+            w.last = Some(accel[2]);
         } else {
             self.rejected_imu += 1;
         }
@@ -275,9 +291,14 @@ impl LqriController {
     /// The gravity check of a window that just ended: true when its mean vertical
     /// acceleration fits `imu.gravity` (within g/2 of g once corrected).
     fn check_gravity(&mut self) -> bool {
-        let WindowMean { sum, n } = std::mem::take(&mut self.window_z);
+        let WindowMean { sum, n, longest_run, .. } = std::mem::take(&mut self.window_z);
         if n == 0 {
-            return self.gravity_fault.is_none();
+            return self.gravity_fault.is_none() && !self.frozen;
+        }
+        // Half a window of one value repeated bit for bit: no real accelerometer does that.
+        self.frozen = longest_run >= 4 && 2 * longest_run >= n;
+        if self.frozen {
+            return false;
         }
         let g = STANDARD_GRAVITY_MPS2;
         let mean = sum / f64::from(n);
@@ -424,7 +445,8 @@ impl LqriController {
 
     /// One step of the limit alone, at time `t_s`, for a robot that tracks its path by other
     /// means (Nav2): `V_max` is followed at its rate limit and the state is `Tracking` while
-    /// the IMU is fresh and fits `imu.gravity`, else why not. No pose is needed.
+    /// the IMU is fresh, moving and fits `imu.gravity` (closed loop; the open loop does not
+    /// use the IMU), else why not. No pose is needed.
     pub fn limit_tick(&mut self, t_s: f64) -> Status {
         if let Some(last) = self.last_tick_s.filter(|_| t_s.is_finite()) {
             let step_s = (t_s - last).clamp(0.0, self.max_step_s);
@@ -433,12 +455,15 @@ impl LqriController {
         if t_s.is_finite() {
             self.last_tick_s = Some(t_s);
         }
+        let closed = self.mode == Mode::ClosedLoop;
         let state = if !t_s.is_finite() {
             DriveState::Stopped(StopReason::BadTime)
-        } else if !self.imu_fresh(t_s) {
+        } else if closed && !self.imu_fresh(t_s) {
             DriveState::Stopped(StopReason::ImuStale)
-        } else if self.gravity_fault.is_some() {
+        } else if closed && self.gravity_fault.is_some() {
             DriveState::Stopped(StopReason::ImuGravity)
+        } else if closed && self.frozen {
+            DriveState::Stopped(StopReason::ImuFrozen)
         } else {
             DriveState::Tracking
         };
@@ -460,6 +485,9 @@ impl LqriController {
             }
             if self.gravity_fault.is_some() {
                 return Err(StopReason::ImuGravity);
+            }
+            if self.frozen {
+                return Err(StopReason::ImuFrozen);
             }
         }
         let Some(waypoint) = self.tracker.advance(&pose) else {

@@ -11,7 +11,8 @@ use std::f64::consts::TAU;
 const G: f64 = 9.81;
 
 /// A kinematic robot (eq. 2, Euler at 1 kHz) whose IMU reads gravity plus a 15 Hz vibration
-/// of amplitude `vib_per_mps`·speed, sampled at 60 Hz; the controller ticks at 100 Hz.
+/// of amplitude `vib_per_mps`·speed and a little noise, sampled at 60 Hz; the controller
+/// ticks at 100 Hz.
 struct Plant {
     pose: Pose2,
     speed_mps: f64,
@@ -44,7 +45,9 @@ fn drive(config: &ControllerConfig, vib_per_mps: f64, t_end_s: f64) -> Run {
         }
         // IMU at 60 Hz: sample k at k/60 s.
         if (ms * 60) % 1000 < 60 {
-            let vib = plant.vib_per_mps * plant.speed_mps * (TAU * 15.0 * t).sin();
+            // Plus a little sensor noise: a real IMU is never bit-for-bit constant.
+            let vib =
+                plant.vib_per_mps * plant.speed_mps * (TAU * 15.0 * t).sin() + 0.01 * (ms as f64 * 0.7).sin();
             if let Some(WindowEnd::Ratio(r)) = ctl.push_imu(t, [0.0, 0.0, G + vib]) {
                 run.ratios.push((t, r));
             }

@@ -67,10 +67,23 @@ fn with_gravity_removed_set_the_same_imu_drives_with_the_papers_ratio() {
     assert_eq!(removed.gravity_fault().and_then(|f| f.fits), Some(Gravity::Included));
     // An upside-down IMU fits neither; good data clear the fault.
     let mut ctl = controller(&ControllerConfig::default());
-    window(&mut ctl, 0.0, |_| -G);
+    window(&mut ctl, 0.0, |t| -G + vibration(t));
     assert_eq!(ctl.gravity_fault().map(|f| f.fits), Some(None));
-    window(&mut ctl, 1.0, |_| G);
+    window(&mut ctl, 1.0, |t| G + vibration(t));
     assert_eq!(ctl.gravity_fault(), None);
+}
+
+#[test]
+fn a_stuck_imu_stops_the_robot() {
+    // A driver republishing one reading with fresh stamps: r would be 0 and the limit would
+    // climb on data that says nothing.
+    let mut ctl = controller(&ControllerConfig::default());
+    window(&mut ctl, 0.0, |_| G);
+    ctl.update_pose(1.0, Pose2::default());
+    assert_eq!(ctl.tick(1.0).status.state, DriveState::Stopped(StopReason::ImuFrozen));
+    window(&mut ctl, 1.0, |t| G + vibration(t));
+    ctl.update_pose(2.0, Pose2::default());
+    assert_eq!(ctl.tick(2.0).status.state, DriveState::Tracking);
 }
 
 #[test]
@@ -101,7 +114,7 @@ fn the_command_and_its_limit_change_no_faster_than_allowed() {
         let t = f64::from(k) * 0.01;
         while f64::from(next_imu) / 60.0 <= t {
             let ts = f64::from(next_imu) / 60.0;
-            let vib = if ts >= 1.0 { 20.0 * (TAU * 15.0 * ts).sin() } else { 0.0 };
+            let vib = if ts >= 1.0 { 20.0 * (TAU * 15.0 * ts).sin() } else { vibration(ts) };
             ctl.push_imu(ts, [0.0, 0.0, G + vib]);
             next_imu += 1;
         }
@@ -133,7 +146,7 @@ fn an_unused_limit_comes_down_to_the_measured_speed() {
             for j in 0..10 {
                 ctl.update_speed(t0 + 0.1 * f64::from(j), 0.4);
             }
-            window(&mut ctl, t0, |_| G);
+            window(&mut ctl, t0, |t| G + 0.01 * (TAU * 1.3 * t).sin());
         }
         for k in 0..200 {
             ctl.tick(20.0 + f64::from(k) * 0.01);
@@ -142,71 +155,73 @@ fn an_unused_limit_comes_down_to_the_measured_speed() {
     }
 }
 
-/// A configuration field by field, from sane to absurd.
+/// The robot's defaults with one to three fields set to anything from sane to absurd, so
+/// that many validate and many do not.
 fn any_config() -> impl Strategy<Value = ControllerConfig> {
-    let wide = prop_oneof![4 => 1e-3..1e3f64, 1 => Just(0.0), 1 => Just(1e308), 1 => Just(1e-300), 1 => Just(f64::INFINITY), 1 => Just(-1.0)];
+    let wide = prop_oneof![
+        3 => 1e-3..1e3f64,
+        8 => 0.05..2.0f64,
+        1 => Just(0.0), 1 => Just(-0.0), 1 => Just(1e308), 1 => Just(1e-300),
+        1 => Just(f64::INFINITY), 1 => Just(-1.0), 1 => Just(f64::NAN),
+    ];
     let axis = prop_oneof![Just(Axis::X), Just(Axis::Y), Just(Axis::Z)];
     (
-        (
-            wide.clone(),
-            wide.clone(),
-            wide.clone(),
-            wide.clone(),
-            wide.clone(),
-            prop_oneof![0usize..500, Just(10_001usize)],
-            prop_oneof![Just(1e-300), 1e-4..0.1f64],
-        ),
-        (wide.clone(), wide.clone(), wide.clone(), wide.clone(), wide.clone(), wide.clone()),
-        (
-            prop_oneof![Just(60.0), Just(100.0), 1.0..2000.0f64],
-            prop_oneof![Just(1.0), Just(0.5), 0.01..5.0f64],
-            wide.clone(),
-        ),
-        (
-            proptest::collection::vec((axis, 0.0..1.0f64), 0..5),
-            any::<bool>(),
-            wide.clone(),
-            wide.clone(),
-            wide,
-        ),
+        proptest::collection::vec((0usize..21, wide), 1..4),
+        prop_oneof![3 => Just(vec![]), 1 => proptest::collection::vec(axis, 1..5)],
+        any::<bool>(),
     )
-        .prop_map(
-            |(
-                (w, q, r, relin, look, horizon, dt),
-                (v0, vlim, r0, ki, vmin, head),
-                (fs, win, fth),
-                (sig, removed, acc, yacc, tol),
-            )| {
-                let mut c = ControllerConfig::default();
-                c.vehicle.track_width_m = w;
-                c.lqr.q = [[q, 0.0, 0.0], [0.0, q, 0.0], [0.0, 0.0, 0.5]];
-                c.lqr.r = [[r, 0.0], [0.0, r]];
-                c.lqr.relinearize_period_s = relin;
-                c.lqr.horizon = horizon;
-                c.lqr.dt_s = dt;
-                c.tracking.lookahead_m = look;
-                c.tracking.reach_tolerance_m = tol;
-                c.tracking.waypoints = vec![[3.0, 1.0], [3.0, -2.0]];
-                c.regulator.v0_mps = v0;
-                c.regulator.v_lim_mps = vlim;
-                c.regulator.r0 = r0;
-                c.regulator.ki = ki;
-                c.regulator.v_min_mps = vmin;
-                c.regulator.windup_headroom_mps = head;
-                c.ratio.fs_hz = fs;
-                c.ratio.window_s = win;
-                c.ratio.f_threshold_hz = fth;
-                if !sig.is_empty() {
-                    let n = sig.len() as f64;
-                    c.imu.signals =
-                        sig.into_iter().map(|(axis, _)| SignalConfig { axis, weight: 1.0 / n }).collect();
+        .prop_map(|(changes, axes, removed)| {
+            let mut c = ControllerConfig::default();
+            c.tracking.waypoints = vec![[3.0, 1.0], [3.0, -2.0]];
+            for (field, v) in changes {
+                match field {
+                    0 => c.vehicle.track_width_m = v,
+                    1 => c.lqr.q = [[v, 0.0, 0.0], [0.0, v, 0.0], [0.0, 0.0, 0.5]],
+                    2 => c.lqr.r = [[v, 0.0], [0.0, v]],
+                    3 => c.lqr.relinearize_period_s = v,
+                    4 => {
+                        c.lqr.horizon =
+                            if v.is_finite() { (v.abs() * 10.0).min(20_000.0) as usize } else { 0 }
+                    }
+                    5 => c.lqr.dt_s = v * 0.01,
+                    6 => c.tracking.lookahead_m = v,
+                    7 => c.tracking.reach_tolerance_m = v,
+                    8 => c.regulator.v0_mps = v,
+                    9 => c.regulator.v_lim_mps = v,
+                    10 => c.regulator.r0 = v,
+                    11 => c.regulator.ki = v,
+                    12 => c.regulator.v_min_mps = v,
+                    13 => c.regulator.windup_headroom_mps = v,
+                    14 => {
+                        c.ratio.fs_hz =
+                            if v.is_finite() && v > 0.0 { (v * 100.0).round().max(1.0) } else { v }
+                    }
+                    15 => c.ratio.window_s = v,
+                    16 => c.ratio.f_threshold_hz = v,
+                    17 => c.command.max_accel_mps2 = v,
+                    18 => c.command.max_yaw_accel_radps2 = v,
+                    19 => c.watchdog.imu_timeout_s = v,
+                    _ => c.watchdog.pose_timeout_s = v,
                 }
-                c.imu.gravity = if removed { Gravity::Removed } else { Gravity::Included };
-                c.command.max_accel_mps2 = acc;
-                c.command.max_yaw_accel_radps2 = yacc;
-                c
-            },
-        )
+            }
+            if !axes.is_empty() {
+                let n = axes.len() as f64;
+                c.imu.signals = axes.into_iter().map(|axis| SignalConfig { axis, weight: 1.0 / n }).collect();
+            }
+            c.imu.gravity = if removed { Gravity::Removed } else { Gravity::Included };
+            c
+        })
+}
+
+#[test]
+fn the_configuration_strategy_draws_valid_and_invalid_ones() {
+    // The property test below means something only if a good share of its cases validate.
+    use proptest::strategy::ValueTree;
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let strategy = any_config();
+    let valid =
+        (0..1000).filter(|_| strategy.new_tree(&mut runner).unwrap().current().validate().is_ok()).count();
+    assert!((250..=900).contains(&valid), "{valid} of 1000 validate");
 }
 
 fn wild() -> impl Strategy<Value = f64> {
@@ -214,11 +229,13 @@ fn wild() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(2026), ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 300, rng_seed: proptest::test_runner::RngSeed::Fixed(2026), ..ProptestConfig::default() })]
 
     /// Every configuration that validates drives the controller for thousands of ticks of
     /// random (also non-finite) inputs without a panic, every command finite and its speed
     /// within `V_max` within `[V_min, V_lim]`; every other one is refused with a field name.
+    /// (The inputs include a moving IMU signal, so that windows complete and the regulator
+    /// and the checks run.)
     #[test]
     fn every_valid_configuration_runs_within_its_bounds(
         config in any_config(),
@@ -237,7 +254,7 @@ proptest! {
         for (kind, a, b, dt) in inputs {
             t += dt;
             match kind {
-                0 => { ctl.push_imu(t, [a, b, G + a]); }
+                0 => { ctl.push_imu(t, [a, b, G + a.sin()]); }
                 1 => { ctl.update_pose(t, Pose2::new(a, b, a - b)); }
                 2 => ctl.update_speed(t, a),
                 _ => {

@@ -32,23 +32,40 @@ pub struct Campaign {
     pub violations_total: u64,
 }
 
-/// Runs `runs` runs of campaign `seed` in parallel; `done` hears each finished run.
-pub fn campaign(runs: usize, seed: u64, keep_ticks: bool, done: &(dyn Fn() + Sync)) -> Campaign {
-    let runs: Vec<RunOutcome> = (0..runs)
+/// Runs `runs` runs of campaign `seed` in parallel; with `csv_dir`, each run's ticks are
+/// written there as it finishes (and not kept); `done` hears each finished run.
+pub fn campaign(
+    runs: usize,
+    seed: u64,
+    csv_dir: Option<&Path>,
+    done: &(dyn Fn() + Sync),
+) -> std::io::Result<Campaign> {
+    if let Some(dir) = csv_dir {
+        std::fs::create_dir_all(dir)?;
+    }
+    let results: Vec<(RunOutcome, std::io::Result<()>)> = (0..runs)
         .into_par_iter()
         .map(|id| {
             let plan = RunPlan::draw(id, seed);
-            let outcome = std::panic::catch_unwind(|| run::run(&plan, keep_ticks));
-            done();
-            match outcome {
+            let outcome = std::panic::catch_unwind(|| run::run(&plan, csv_dir.is_some()));
+            let mut outcome = match outcome {
                 Ok(Ok(o)) => o,
                 Ok(Err(e)) => failed(plan, "set-up", e),
                 Err(_) => failed(plan, "no-panic", "the run panicked".into()),
-            }
+            };
+            let written = csv_dir.map_or(Ok(()), |dir| write_csv(&outcome, dir));
+            outcome.ticks = Vec::new();
+            done();
+            (outcome, written)
         })
         .collect();
+    let mut runs = Vec::with_capacity(results.len());
+    for (outcome, written) in results {
+        written?;
+        runs.push(outcome);
+    }
     let violations_total = runs.iter().map(|r| r.violation_count).sum();
-    Campaign { runs, violations_total }
+    Ok(Campaign { runs, violations_total })
 }
 
 fn failed(plan: RunPlan, invariant: &'static str, detail: String) -> RunOutcome {
@@ -165,11 +182,10 @@ impl Campaign {
     }
 }
 
-/// One CSV per run in `dir`, a row per tick: `t_s, cmd_speed_mps, v_max_mps,
+/// The run's CSV in `dir`, `run-NNNN.csv`, a row per tick: `t_s, cmd_speed_mps, v_max_mps,
 /// speed_limit_mps, state, speed_mps` (`speed_limit_mps` empty in track mode).
-pub fn write_csvs(campaign: &Campaign, dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    for r in &campaign.runs {
+fn write_csv(r: &RunOutcome, dir: &Path) -> std::io::Result<()> {
+    {
         let mut text = String::from("t_s,cmd_speed_mps,v_max_mps,speed_limit_mps,state,speed_mps\n");
         for t in &r.ticks {
             text += &format!(

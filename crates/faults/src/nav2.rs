@@ -1,12 +1,16 @@
-//! A stand-in for Nav2 in limit mode: it drives to its goal at its own speed and obeys
-//! `nav2_msgs/SpeedLimit` as Nav2's Regulated Pure Pursuit controller does
-//! (`RegulatedPurePursuitController::setSpeedLimit` in navigation2's
-//! `nav2_regulated_pure_pursuit_controller`): a limit of 0 (`NO_SPEED_LIMIT`) restores the
-//! base speed, an absolute limit *replaces* the desired speed (even above the base), and the
-//! last limit holds until another arrives.
+//! A stand-in for Nav2 in limit mode: it drives to its goal and obeys
+//! `nav2_msgs/SpeedLimit` as one of Nav2's controllers does. In both, a limit of 0
+//! (`NO_SPEED_LIMIT`) restores the base speed and the last limit holds until another arrives.
+//! - Regulated Pure Pursuit (`RegulatedPurePursuitController::setSpeedLimit` in
+//!   navigation2's `nav2_regulated_pure_pursuit_controller`; MPPI scales its constraints
+//!   alike): an absolute limit *replaces* the desired speed, even above the base.
+//! - DWB (`KinematicsHandler::setSpeedLimit` in `dwb_plugins/kinematic_parameters.cpp`): an
+//!   absolute limit below the base speed becomes the top speed; one at or above it is
+//!   ignored, and the previous limit stays.
 
 use lqri_core::{Pose2, Twist2};
 
+use crate::plan::Nav2Kind;
 use crate::run::heading_error;
 
 /// The simulated Nav2.
@@ -14,6 +18,7 @@ use crate::run::heading_error;
 pub struct Nav2 {
     /// Where it drives, m.
     pub goal: [f64; 2],
+    kind: Nav2Kind,
     base_mps: f64,
     desired_mps: f64,
     max_mps: f64,
@@ -22,18 +27,30 @@ pub struct Nav2 {
 }
 
 impl Nav2 {
-    /// Nav2 with its base desired speed `base_mps` on a robot whose top speed is `max_mps`.
-    pub fn new(goal: [f64; 2], base_mps: f64, max_mps: f64) -> Self {
-        Self { goal, base_mps, desired_mps: base_mps, max_mps, limit_mps: None, reached: false }
+    /// Nav2 with its base speed `base_mps` on a robot whose top speed is `max_mps`.
+    pub fn new(kind: Nav2Kind, goal: [f64; 2], base_mps: f64, max_mps: f64) -> Self {
+        Self { goal, kind, base_mps, desired_mps: base_mps, max_mps, limit_mps: None, reached: false }
     }
 
     /// A `SpeedLimit` with `percentage = false` arrived.
     pub fn set_speed_limit(&mut self, limit_mps: f64) {
+        if limit_mps == 0.0 {
+            self.desired_mps = self.base_mps;
+        } else if self.kind == Nav2Kind::Rpp || limit_mps < self.base_mps {
+            self.desired_mps = limit_mps;
+        } else {
+            // DWB: at or above the base speed, ignored.
+            return;
+        }
         self.limit_mps = Some(limit_mps);
-        self.desired_mps = if limit_mps == 0.0 { self.base_mps } else { limit_mps };
     }
 
-    /// The last limit received, m/s.
+    /// The speed it drives at when nothing else slows it, m/s.
+    pub fn desired_mps(&self) -> f64 {
+        self.desired_mps
+    }
+
+    /// The last limit it took, m/s.
     pub fn speed_limit_mps(&self) -> Option<f64> {
         self.limit_mps
     }

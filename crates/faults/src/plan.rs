@@ -35,11 +35,15 @@ pub enum FaultKind {
     WheelSlip,
     /// A new goal behind the robot arrives mid-run.
     GoalBehind,
+    /// The IMU driver republishes one message, stamp and values, for 1–3 s.
+    FrozenImu,
+    /// The IMU's stamps advance but its values stay at one reading, for 2–4 s.
+    StuckValues,
 }
 
 impl FaultKind {
     /// Every kind, in the order of the summary table.
-    pub const ALL: [FaultKind; 13] = [
+    pub const ALL: [FaultKind; 15] = [
         FaultKind::ImuSilence,
         FaultKind::NonFiniteBurst,
         FaultKind::StampJumpBack,
@@ -53,6 +57,8 @@ impl FaultKind {
         FaultKind::RoughSurface,
         FaultKind::WheelSlip,
         FaultKind::GoalBehind,
+        FaultKind::FrozenImu,
+        FaultKind::StuckValues,
     ];
 
     /// Its name in reports.
@@ -71,6 +77,8 @@ impl FaultKind {
             FaultKind::RoughSurface => "rough-surface",
             FaultKind::WheelSlip => "wheel-slip",
             FaultKind::GoalBehind => "goal-behind",
+            FaultKind::FrozenImu => "frozen-imu",
+            FaultKind::StuckValues => "stuck-values",
         }
     }
 
@@ -134,6 +142,16 @@ impl Vehicle {
     }
 }
 
+/// Which of Nav2's controllers the simulated Nav2 behaves as, for `SpeedLimit`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Nav2Kind {
+    /// Regulated Pure Pursuit (and MPPI): an absolute limit becomes the speed.
+    Rpp,
+    /// DWB: an absolute limit below the base speed caps it; one at or above it is ignored.
+    Dwb,
+}
+
 /// The node's mode in a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -159,8 +177,10 @@ pub struct RunPlan {
     pub terrain: Vec<(f64, &'static str)>,
     /// The goal `[x, y]`, m.
     pub goal: [f64; 2],
-    /// Nav2's own speed (limit mode), m/s.
+    /// Nav2's own base speed (limit mode), m/s.
     pub nav2_speed_mps: f64,
+    /// Nav2's controller (limit mode).
+    pub nav2: Nav2Kind,
     /// The faults.
     pub faults: Vec<Fault>,
 }
@@ -176,7 +196,7 @@ fn pick<T: Copy>(rng: &mut ChaCha8Rng, items: &[T]) -> T {
 
 impl RunPlan {
     /// Run `id` of a campaign seeded `campaign_seed`. Every fault kind comes up in turn
-    /// (run `id` always has kind `id mod 13`), with up to two more drawn at random.
+    /// (run `id` always has kind `id mod 15`), with up to two more drawn at random.
     pub fn draw(id: usize, campaign_seed: u64) -> Self {
         let seed = campaign_seed.wrapping_mul(1_000_003).wrapping_add(id as u64);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -204,7 +224,18 @@ impl RunPlan {
             Vehicle::Jackal => 1.2,
             Vehicle::Husky => 0.9,
         };
-        Self { id, seed, vehicle, mode, terrain, goal, nav2_speed_mps: uniform(&mut rng, 0.3, top), faults }
+        let nav2 = if (id / 4) % 2 == 0 { Nav2Kind::Rpp } else { Nav2Kind::Dwb };
+        Self {
+            id,
+            seed,
+            vehicle,
+            mode,
+            terrain,
+            goal,
+            nav2_speed_mps: uniform(&mut rng, 0.3, top),
+            nav2,
+            faults,
+        }
     }
 
     fn fault(rng: &mut ChaCha8Rng, kind: FaultKind) -> Fault {
@@ -222,6 +253,8 @@ impl RunPlan {
             FaultKind::RoughSurface => (0.0, 0.0),
             FaultKind::WheelSlip => (uniform(rng, 2.0, 5.0), 1.3),
             FaultKind::GoalBehind => (0.0, 0.0),
+            FaultKind::FrozenImu => (uniform(rng, 1.0, 3.0), 0.0),
+            FaultKind::StuckValues => (uniform(rng, 2.0, 4.0), 0.0),
         };
         Fault { kind, t_s: if kind.whole_run() { 0.0 } else { t_s }, duration_s, size }
     }

@@ -95,6 +95,7 @@ pub fn node_config(plan: &RunPlan, vehicle: &VehicleParams, nominal_rate_hz: f64
         controller.imu.gravity = Gravity::Removed;
     }
     let mut config = NodeConfig { controller, ..NodeConfig::default() };
+    config.ros.nav2_max_speed_mps = plan.nav2_speed_mps;
     config.ros.mode = match plan.mode {
         RunMode::Track => NodeMode::Track,
         RunMode::Limit => NodeMode::Limit,
@@ -155,7 +156,10 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     let v_lim = config.controller.regulator.v_lim_mps;
     let (imu_timeout, pose_timeout) =
         (config.controller.watchdog.imu_timeout_s, config.controller.watchdog.pose_timeout_s);
-    let mut nav2 = Nav2::new(plan.goal, plan.nav2_speed_mps, vehicle.max_speed_mps);
+    let mut nav2 = Nav2::new(plan.nav2, plan.goal, plan.nav2_speed_mps, vehicle.max_speed_mps);
+    let mut frozen: Option<ImuMsg> = None;
+    let mut stuck: Option<[f64; 3]> = None;
+    let mut last_stamp_sent = f64::NEG_INFINITY;
 
     let mut check = Checker { violations: vec![], count: 0, max_delay_s: None };
     let mut ticks = Vec::new();
@@ -194,6 +198,11 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         if !active(plan, FaultKind::ImuSilence, t) {
             for s in &samples {
                 let mut accel = s.accel_mps2;
+                if active(plan, FaultKind::StuckValues, t) {
+                    accel = *stuck.get_or_insert(accel);
+                } else {
+                    stuck = None;
+                }
                 if active(plan, FaultKind::NonFiniteBurst, t) {
                     let bad = if fault(plan, FaultKind::NonFiniteBurst).is_some_and(|f| f.size > 0.5) {
                         f64::INFINITY
@@ -202,7 +211,12 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
                     };
                     accel[2] = bad;
                 }
-                let msg = ImuMsg { stamp_s: s.t_s + SENDER_OFFSET_S + jump_s, accel_mps2: accel };
+                let mut msg = ImuMsg { stamp_s: s.t_s + SENDER_OFFSET_S + jump_s, accel_mps2: accel };
+                if active(plan, FaultKind::FrozenImu, t) {
+                    msg = *frozen.get_or_insert(msg);
+                } else {
+                    frozen = None;
+                }
                 imu.push(msg);
                 if active(plan, FaultKind::DuplicateMessages, t) {
                     imu.push(msg);
@@ -214,7 +228,23 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
                 pair.swap(0, 1);
             }
         }
-        if imu.iter().any(|m| m.accel_mps2.iter().all(|a| a.is_finite())) {
+        // A new good message: finite values and a stamp after the last one sent.
+        let mut new_message = false;
+        for m in &imu {
+            if m.accel_mps2.iter().all(|a| a.is_finite()) && m.stamp_s > last_stamp_sent {
+                new_message = true;
+            }
+            if m.stamp_s > last_stamp_sent {
+                last_stamp_sent = m.stamp_s;
+            }
+        }
+        // A clock that jumps back makes later stamps look old: its messages count as new.
+        if fault(plan, FaultKind::StampJumpBack).is_some_and(|f| t >= f.t_s)
+            && imu.iter().any(|m| m.accel_mps2.iter().all(|a| a.is_finite()))
+        {
+            new_message = true;
+        }
+        if new_message {
             last_imu_s = t;
         }
         // Odometry at 50 Hz, with its own faults; Nav2 sees the true pose.
@@ -311,6 +341,15 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
                     w.observe(t, last_imu_s, stopped);
                 }
                 let twist = nav2.twist(&truth.pose);
+                if nav2.speed_limit_mps().is_some()
+                    && twist.linear_mps > status.v_max_mps.max(stop_limit) + EPS
+                {
+                    check.fail(
+                        t,
+                        "nav2-within-v-max",
+                        format!("Nav2 drives {} > V_max {}", twist.linear_mps, status.v_max_mps),
+                    );
+                }
                 wheels = robot.wheels_for(twist.linear_mps, twist.angular_radps);
                 twist.linear_mps.abs()
             }

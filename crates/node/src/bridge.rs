@@ -13,6 +13,8 @@ use lqri_msgs::{Header, Imu, Odometry, PoseStamped, SpeedLimit, Time, Twist, Twi
 #[derive(Debug, Clone, Copy, Default)]
 pub struct StampMapper {
     offset_s: Option<f64>,
+    /// The last stamp taken and the time it was mapped to.
+    last: Option<(f64, f64)>,
 }
 
 impl StampMapper {
@@ -20,10 +22,19 @@ impl StampMapper {
     pub const JUMP_S: f64 = 1.0;
 
     /// The node-clock time of a message stamped `stamp_s` that arrived at `arrival_s`. A
-    /// zero or non-finite stamp (a sender that does not stamp) gives the arrival time.
+    /// zero or non-finite stamp (a sender that does not stamp) gives the arrival time. A stamp
+    /// that does not advance (repeated, or a step back of less than [`StampMapper::JUMP_S`])
+    /// gives the time the last one was mapped to, so that the controller rejects it as not
+    /// new: a sender that keeps republishing one message is not fresh data.
     pub fn map(&mut self, stamp_s: f64, arrival_s: f64) -> f64 {
         if !(stamp_s.is_finite() && stamp_s > 0.0) {
             return arrival_s;
+        }
+        if let Some((last_stamp, last_mapped)) = self.last
+            && stamp_s <= last_stamp
+            && last_stamp - stamp_s <= Self::JUMP_S
+        {
+            return last_mapped;
         }
         let lag = arrival_s - stamp_s;
         let offset = match self.offset_s {
@@ -37,7 +48,9 @@ impl StampMapper {
             _ => lag,
         };
         self.offset_s = Some(offset);
-        (stamp_s + offset).min(arrival_s)
+        let mapped = (stamp_s + offset).min(arrival_s);
+        self.last = Some((stamp_s, mapped));
+        mapped
     }
 }
 
@@ -108,6 +121,7 @@ pub fn state_text(state: DriveState) -> &'static str {
         DriveState::Stopped(StopReason::BadTime) => "stopped: bad-time",
         DriveState::Stopped(StopReason::NumericalFault) => "stopped: numerical-fault",
         DriveState::Stopped(StopReason::ImuGravity) => "stopped: imu-gravity",
+        DriveState::Stopped(StopReason::ImuFrozen) => "stopped: imu-frozen",
     }
 }
 
@@ -152,6 +166,20 @@ mod tests {
     }
 
     #[test]
+    fn a_message_republished_with_the_same_stamp_never_looks_new() {
+        // A sender stuck on one message: its mapped time must not advance, or the watchdog
+        // would take it for fresh data (the offset's re-learning once made it so every 1.4 s).
+        let mut m = StampMapper::default();
+        let first = m.map(100.0, 0.0);
+        for k in 1..1000 {
+            assert_eq!(m.map(100.0, k as f64 * 0.02), first, "message {k}");
+        }
+        // A small step back is not new either; a clock reset (a jump back over 1 s) is.
+        assert_eq!(m.map(99.5, 20.0), first);
+        assert_eq!(m.map(50.0, 20.02), 20.02);
+    }
+
+    #[test]
     fn state_text_names_the_stop_reason_as_the_core_does() {
         for reason in [
             StopReason::NoPose,
@@ -160,6 +188,7 @@ mod tests {
             StopReason::BadTime,
             StopReason::NumericalFault,
             StopReason::ImuGravity,
+            StopReason::ImuFrozen,
         ] {
             assert_eq!(state_text(DriveState::Stopped(reason)), format!("stopped: {}", reason.as_str()));
         }

@@ -89,8 +89,16 @@ pub struct RosConfig {
     /// Limit mode: the limit published while the watchdog holds the robot, m/s. Nav2 reads
     /// a limit of 0 as "no limit", so a stop is a small positive limit.
     pub stop_limit_mps: f64,
-    /// Limit mode: `SpeedLimit` messages per second (and on every change of `V_max`).
+    /// Limit mode: `SpeedLimit` messages per second (and on every fall of `V_max`, and every
+    /// rise of 5 mm/s).
     pub limit_rate_hz: f64,
+    /// Limit mode: the base speed of Nav2's controller, m/s (DWB's `max_speed_xy`, Regulated
+    /// Pure Pursuit's `desired_linear_vel`, MPPI's `vx_max`). The published limit stays 1 mm/s
+    /// below it: DWB ignores an absolute limit at or above its base speed and keeps the
+    /// previous one (after a stop, 0.01 m/s for good), while Regulated Pure Pursuit and MPPI
+    /// take a limit above their base speed as a faster speed. The default is nav2_bringup's
+    /// DWB `max_speed_xy`; set it to your controller's.
+    pub nav2_max_speed_mps: f64,
     /// Topics.
     pub topics: Topics,
 }
@@ -107,6 +115,7 @@ impl Default for RosConfig {
             sensor_reliability: Reliability::BestEffort,
             stop_limit_mps: 0.01,
             limit_rate_hz: 10.0,
+            nav2_max_speed_mps: 0.26,
             topics: Topics::default(),
         }
     }
@@ -140,6 +149,40 @@ impl NodeConfig {
         }
         if !(r.limit_rate_hz.is_finite() && r.limit_rate_hz > 0.0 && r.limit_rate_hz <= r.tick_hz) {
             return Err(ConfigError::new("ros.limit_rate_hz", r.limit_rate_hz, "(0, ros.tick_hz] Hz"));
+        }
+        if !(r.nav2_max_speed_mps.is_finite() && (0.05..=20.0).contains(&r.nav2_max_speed_mps)) {
+            return Err(ConfigError::new("ros.nav2_max_speed_mps", r.nav2_max_speed_mps, "[0.05, 20] m/s"));
+        }
+        // The controller's clock is the node's tick: its discretisation and rate limits assume
+        // it, the watchdog needs a few ticks per timeout, and the IMU's queue holds 64 samples
+        // a tick.
+        let c = &self.controller;
+        let tick_s = 1.0 / r.tick_hz;
+        if (c.lqr.dt_s - tick_s).abs() > 1e-9 * tick_s.max(1.0) {
+            return Err(ConfigError::new(
+                "controller.lqr.dt_s",
+                c.lqr.dt_s,
+                format!("the node's tick, 1/ros.tick_hz = {tick_s} s"),
+            ));
+        }
+        let timeout = c.watchdog.imu_timeout_s.min(c.watchdog.pose_timeout_s);
+        if r.tick_hz * timeout < 2.0 {
+            return Err(ConfigError::new(
+                "ros.tick_hz",
+                r.tick_hz,
+                format!("at least two ticks per watchdog timeout: {} Hz or more", 2.0 / timeout),
+            ));
+        }
+        if c.ratio.fs_hz / r.tick_hz > 32.0 {
+            return Err(ConfigError::new(
+                "controller.ratio.fs_hz",
+                c.ratio.fs_hz,
+                format!(
+                    "at most 32 IMU samples a tick: {} Hz at ros.tick_hz = {} Hz",
+                    32.0 * r.tick_hz,
+                    r.tick_hz
+                ),
+            ));
         }
         if r.node_name.is_empty() || !r.node_name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
             return Err(ConfigError::new("ros.node_name", &r.node_name, "letters, digits and _"));

@@ -60,6 +60,9 @@ pub enum Notice {
     Goal([f64; 2]),
     /// A goal was refused (non-finite or out of range).
     GoalRefused,
+    /// Limit mode has had no odometry for 2 s: without the measured speed the anti-windup
+    /// keeps the limit from rising.
+    NoOdometry,
 }
 
 impl std::fmt::Display for Notice {
@@ -74,6 +77,11 @@ impl std::fmt::Display for Notice {
             ),
             Notice::Goal(g) => write!(f, "goal ({:.2}, {:.2}) m", g[0], g[1]),
             Notice::GoalRefused => write!(f, "goal refused: coordinates must be finite, within ±1e6 m"),
+            Notice::NoOdometry => write!(
+                f,
+                "warning: no odometry for 2 s: the limit cannot rise without the robot's measured speed \
+                 (check ros.topics.odom)"
+            ),
         }
     }
 }
@@ -130,7 +138,13 @@ pub struct NodeTask {
     controller: LqriController,
     mode: NodeMode,
     stop_limit_mps: f64,
+    /// The highest limit published: just below Nav2's base speed.
+    top_limit_mps: f64,
     limit_period_s: f64,
+    /// When odometry last arrived (limit mode needs it for the anti-windup), and whether its
+    /// absence was told.
+    last_odom_s: Option<f64>,
+    odom_missing_told: bool,
     imu_map: StampMapper,
     odom_map: StampMapper,
     rate: RateCheck,
@@ -142,8 +156,12 @@ pub struct NodeTask {
     steps: u64,
 }
 
-/// A published limit this far from the last one is published at once, m/s.
+/// A published limit this far above the last one is published at once, m/s (any fall is).
 const LIMIT_CHANGE_MPS: f64 = 0.005;
+/// The published limit stays this far below Nav2's base speed, m/s.
+const NAV2_MARGIN_MPS: f64 = 0.001;
+/// Limit mode without odometry for this long is told, s.
+const ODOM_MISSING_S: f64 = 2.0;
 
 impl NodeTask {
     /// The task of a node configuration, validated here.
@@ -153,6 +171,9 @@ impl NodeTask {
             controller: LqriController::new(&valid),
             mode: config.ros.mode,
             stop_limit_mps: config.ros.stop_limit_mps,
+            top_limit_mps: config.ros.nav2_max_speed_mps - NAV2_MARGIN_MPS,
+            last_odom_s: None,
+            odom_missing_told: false,
             limit_period_s: 1.0 / config.ros.limit_rate_hz,
             imu_map: StampMapper::default(),
             odom_map: StampMapper::default(),
@@ -191,6 +212,7 @@ impl NodeTask {
                 self.controller.update_speed(t, m.speed_mps);
             }
             self.odom_messages += 1;
+            self.last_odom_s = Some(now_s);
         }
         if let Some(goal) = inputs.goal {
             match self.controller.set_waypoints(&[goal]) {
@@ -213,18 +235,29 @@ impl NodeTask {
             NodeMode::Limit => {
                 let status = self.controller.limit_tick(now_s);
                 let live = status.state == DriveState::Tracking && !inputs.shutdown;
-                let limit =
-                    if live { status.v_max_mps.max(self.stop_limit_mps) } else { self.stop_limit_mps };
+                let limit = if live {
+                    status.v_max_mps.min(self.top_limit_mps).max(self.stop_limit_mps)
+                } else {
+                    self.stop_limit_mps
+                };
                 let due = match self.last_limit {
                     None => true,
                     Some((t, v)) => {
                         let age_s = now_s - t;
-                        (limit - v).abs() >= LIMIT_CHANGE_MPS
+                        limit < v
+                            || limit - v >= LIMIT_CHANGE_MPS
                             || age_s >= self.limit_period_s
                             || age_s < 0.0
                             || age_s.is_nan()
                     }
                 };
+                let odom_age = self.last_odom_s.map_or(now_s, |t| now_s - t);
+                if odom_age > ODOM_MISSING_S && !self.odom_missing_told {
+                    notices.push(Notice::NoOdometry);
+                    self.odom_missing_told = true;
+                } else if odom_age <= ODOM_MISSING_S {
+                    self.odom_missing_told = false;
+                }
                 let publish = (due || inputs.shutdown) && limit.is_finite();
                 if publish {
                     self.last_limit = Some((now_s, limit));

@@ -49,6 +49,8 @@ impl Bench {
 fn node(controller: ControllerConfig, mode: NodeMode) -> NodeConfig {
     let mut config = NodeConfig { controller, ..NodeConfig::default() };
     config.ros.mode = mode;
+    // A Nav2 whose base speed is above every limit here, so the cap plays no part.
+    config.ros.nav2_max_speed_mps = 2.5;
     config.controller.tracking.waypoints = vec![[100.0, 0.0]];
     config
 }
@@ -192,4 +194,70 @@ fn a_wrong_imu_rate_is_told_once() {
         }
         _ => panic!("{rates:?}"),
     }
+}
+
+#[test]
+fn the_published_limit_stays_below_nav2s_base_speed_and_every_fall_goes_out_at_once() {
+    // DWB ignores an absolute limit at or above its base speed (keeping the previous one),
+    // Regulated Pure Pursuit and MPPI drive faster on one: the limit never reaches it.
+    let mut config = node(ControllerConfig::default(), NodeMode::Limit);
+    config.ros.nav2_max_speed_mps = 0.4;
+    let mut bench = Bench::new(&config);
+    let (mut last, mut published) = (f64::NAN, 0);
+    for k in 0..3000 {
+        let shake = if (k / 500) % 2 == 0 { 1.0 } else { 12.0 };
+        let out = bench.step(0.35, |_| shake);
+        if let Some(l) = out.speed_limit_mps {
+            assert!(l < 0.4 && l >= config.ros.stop_limit_mps, "{l}");
+            last = l;
+            published += 1;
+        }
+        // Nav2 never holds a limit above the node's V_max (no hysteresis on a fall).
+        if out.state.starts_with("limiting") {
+            assert!(
+                last <= out.status.v_max_mps.max(config.ros.stop_limit_mps) + 1e-12,
+                "tick {k}: {last} > {}",
+                out.status.v_max_mps
+            );
+        }
+    }
+    assert!(published > 300);
+}
+
+#[test]
+fn limit_mode_without_odometry_is_told() {
+    let config = node(ControllerConfig::default(), NodeMode::Limit);
+    let mut task = NodeTask::new(&config).unwrap();
+    let told: Vec<String> = (0..400)
+        .flat_map(|k| {
+            let t = k as f64 * TICK_S;
+            let imu = [ImuMsg { stamp_s: 1000.0 + t, accel_mps2: [0.0, 0.0, G + (t * 90.0).sin()] }];
+            task.step(t, &Inputs { imu: &imu, odom: &[], goal: None, shutdown: false })
+                .notices
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+        })
+        .filter(|n| n.contains("no odometry"))
+        .collect();
+    assert_eq!(told.len(), 1, "{told:?}");
+}
+
+#[test]
+fn node_timing_settings_that_disagree_are_refused() {
+    let mut c = NodeConfig::default();
+    c.ros.tick_hz = 50.0;
+    assert_eq!(c.validate().unwrap_err().field, "controller.lqr.dt_s");
+    c.controller.lqr.dt_s = 0.02;
+    c.validate().unwrap();
+    c.ros.tick_hz = 2.0;
+    c.ros.limit_rate_hz = 2.0;
+    c.controller.lqr.dt_s = 0.5;
+    assert_eq!(c.validate().unwrap_err().field, "ros.tick_hz");
+    let mut c = NodeConfig::default();
+    c.controller.ratio.fs_hz = 4000.0;
+    assert_eq!(c.validate().unwrap_err().field, "controller.ratio.fs_hz");
+    let mut c = NodeConfig::default();
+    c.ros.nav2_max_speed_mps = 0.0;
+    assert_eq!(c.validate().unwrap_err().field, "ros.nav2_max_speed_mps");
 }

@@ -55,12 +55,23 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     if !(1..=100_000).contains(&args.runs) {
         return Err(lqri_core::ConfigError::new("--runs", args.runs, "1 to 100000")).usage();
     }
+    if args.seeds.is_some() || args.mcap.is_some() {
+        return Err(usage_error(
+            "experiment faults takes --runs, --seed, --json and --out (not --seeds or --mcap)",
+        ));
+    }
+    if let Some(dir) = &args.out
+        && dir.exists()
+        && !dir.is_dir()
+    {
+        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+    }
     let bar = progress_bar("experiment faults", "runs");
     if let Some(b) = &bar {
         b.set_length(args.runs as u64);
     }
     let started = std::time::Instant::now();
-    let campaign = lqri_faults::campaign(args.runs, args.seed, args.out.is_some(), &|| {
+    let campaign = lqri_faults::campaign(args.runs, args.seed, args.out.as_deref(), &|| {
         if let Some(b) = &bar {
             b.inc(1);
         }
@@ -68,10 +79,12 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    let campaign = campaign
+        .with_context(|| {
+            format!("writing {}", args.out.as_deref().map(|p| p.display().to_string()).unwrap_or_default())
+        })
+        .data()?;
     if let Some(dir) = &args.out {
-        lqri_faults::write_csvs(&campaign, dir)
-            .with_context(|| format!("writing {}", dir.display()))
-            .data()?;
         eprintln!("wrote {} run CSV files to {}", campaign.runs.len(), dir.display());
     }
     let out = if args.json {
@@ -82,7 +95,9 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
         t
     };
     if campaign.violations_total > 0 {
-        return Err(anyhow::anyhow!("{out}{} invariant violations", campaign.violations_total)).data();
+        // The report is the evidence: it goes to stdout as always, and the exit code says.
+        print!("{out}");
+        return Err(anyhow::anyhow!("{} invariant violations", campaign.violations_total)).data();
     }
     Ok(out)
 }

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+use anyhow::Context;
 use clap::{Args, ValueEnum};
 use lqri_node::{CmdType, NodeConfig, NodeMode, SystemClock};
 use lqri_sim_robot::RobotOptions;
@@ -55,7 +56,8 @@ pub struct NodeArgs {
     /// One waypoint X,Y in metres in the odometry frame (replaces the configuration's).
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     goal: Option<String>,
-    /// Print the default node configuration as TOML and stop.
+    /// Print the node configuration it would run (the defaults, the file and the flags),
+    /// validated, as TOML, and stop without starting DDS.
     #[arg(long)]
     print_config: bool,
 }
@@ -116,9 +118,6 @@ fn domain() -> Result<u16, Failure> {
 /// Runs `lqri node`.
 pub fn node(args: &NodeArgs) -> Result<String, Failure> {
     let mut config = load_config(&args.ros)?;
-    if args.print_config {
-        return toml::to_string(&NodeConfig::default()).data();
-    }
     if let Some(m) = args.mode {
         config.ros.mode = match m {
             ModeArg::Track => NodeMode::Track,
@@ -132,7 +131,16 @@ pub fn node(args: &NodeArgs) -> Result<String, Failure> {
         }
         config.controller.tracking.waypoints = vec![[xy[0], xy[1]]];
     }
-    config.validate().usage()?;
+    config
+        .validate()
+        .with_context(|| {
+            args.ros.config.as_ref().map_or("the node configuration".to_owned(), |p| p.display().to_string())
+        })
+        .usage()?;
+    if args.print_config {
+        // The configuration the node would run, after the file and the flags, validated.
+        return toml::to_string(&config).data();
+    }
     let shutdown = shutdown_flag()?;
     let report =
         lqri_node::controller_node::run(&config, domain()?, &SystemClock::new(), &shutdown, &mut |e| {
