@@ -104,7 +104,33 @@ pub struct ConfigError {
 impl ConfigError {
     /// A rejection of `field`, whose value was `value`, with the `allowed` range.
     pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
-        Self { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+        Self { field: field.into(), value: short_number(value.to_string()), allowed: allowed.into() }
+    }
+}
+
+/// A number as a person reads it: `1e308`, not 309 digits; `1e-300`, not 300 zeros. Text that
+/// is not a plain number is left as it is.
+fn short_number(text: String) -> String {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && text.len() > 12 && !text.contains('e') => {
+            let short = format!("{v:e}");
+            if short.len() < text.len() { short } else { text }
+        }
+        _ => text,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_are_printed_short() {
+        assert_eq!(ConfigError::new("a", 1e308, "x").value, "1e308");
+        assert_eq!(ConfigError::new("a", 1e-300, "x").value, "1e-300");
+        assert_eq!(ConfigError::new("a", 0.25, "x").value, "0.25");
+        assert_eq!(ConfigError::new("a", "[1.0, 2.0]", "x").value, "[1.0, 2.0]");
+        assert_eq!(ConfigError::new("a", 3u64, "x").value, "3");
     }
 }
 

@@ -33,6 +33,7 @@ mod config_text;
 pub mod controller;
 pub mod discretize;
 pub mod error;
+mod exact;
 pub mod lqr;
 pub mod model;
 pub mod ratio;

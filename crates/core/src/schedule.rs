@@ -14,8 +14,10 @@ use crate::model::DiffDrive;
 #[serde(deny_unknown_fields, default)]
 pub struct LqrConfig {
     /// State weight `Q` (rows x, y, θ), symmetric positive semi-definite.
+    #[serde(deserialize_with = "crate::exact::matrix")]
     pub q: [[f64; 3]; 3],
     /// Input weight `R` (rows v_L, v_R), symmetric positive definite.
+    #[serde(deserialize_with = "crate::exact::matrix")]
     pub r: [[f64; 2]; 2],
     /// Riccati steps of the finite-horizon LQR.
     pub horizon: usize,

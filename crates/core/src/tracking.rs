@@ -13,6 +13,7 @@ use crate::model::{Pose2, WheelSpeeds, wrap_angle};
 pub struct TrackingConfig {
     /// Waypoints `[x_m, y_m]` in the odometry frame, visited in order. The default is the
     /// paper's 15 m straight run.
+    #[serde(deserialize_with = "crate::exact::points")]
     pub waypoints: Vec<[f64; 2]>,
     /// Distance, m, within which the last waypoint is reached (and, with no lookahead, any
     /// waypoint, after which the next is taken).

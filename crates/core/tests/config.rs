@@ -59,6 +59,15 @@ fn partial_files_take_defaults_and_unknown_fields_are_refused() {
     assert!(e.contains("unknown field `kii`"), "{e}");
     let e = parse("[ratio]\nwindow = \"blackman\"\n").unwrap_err().to_string();
     assert!(e.contains("blackman"), "{e}");
+    // Arrays of the wrong length are refused, not cut to size.
+    let e = parse("[tracking]\nwaypoints = [[1.0, 2.0, 3.0]]\n").unwrap_err().to_string();
+    assert!(e.contains("point 0 has 3 numbers"), "{e}");
+    let e = parse("[lqr]\nq = [[5.0, 0.0, 0.0, 7.0], [0.0, 5.0, 0.0], [0.0, 0.0, 0.5]]\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("expected 3 rows of 3 numbers"), "{e}");
+    let e = parse("[lqr]\nr = [[1.0, 0.0]]\n").unwrap_err().to_string();
+    assert!(e.contains("expected 2 rows of 2 numbers"), "{e}");
 }
 
 #[test]
