@@ -197,7 +197,14 @@ fn limit_mode_publishes_v_max_as_a_nav2_speed_limit_that_a_follower_obeys() {
     let drive = advertise::<Twist>(&mut obs, "/jackal/cmd_vel", Qos::Command).unwrap();
     let robot =
         Proc::start("sim-robot", d, &["sim-robot", "--namespace", "jackal", "--mute-imu-after-s", "14"]);
-    let node = Proc::start("node", d, &["node", "--namespace", "jackal", "--mode", "limit"]);
+    // A Nav2 whose base speed is above V_lim: the limit is V_max itself, uncapped.
+    let config = std::env::temp_dir().join(format!("lqri-ros2-nav2-{}.toml", std::process::id()));
+    std::fs::write(&config, "[ros]\nnav2_max_speed_mps = 2.5\n").unwrap();
+    let node = Proc::start(
+        "node",
+        d,
+        &["node", "--namespace", "jackal", "--mode", "limit", "--config", config.to_str().unwrap()],
+    );
     wait_for(Duration::from_secs(20), "the speed limit", || limit.get_publisher_count(&obs) > 0);
     let mut v_max_at = std::collections::BTreeMap::new();
     let mut limits: Vec<(f64, (i32, u32), Instant)> = Vec::new();
@@ -226,8 +233,8 @@ fn limit_mode_publishes_v_max_as_a_nav2_speed_limit_that_a_follower_obeys() {
     let mut checked = 0;
     for (value, stamp, _) in &limits {
         if let Some((v_max, state)) = v_max_at.get(stamp) {
-            if state == "limiting" {
-                assert!((value - v_max).abs() < 1e-12, "limit {value} vs V_max {v_max}");
+            if state.starts_with("limiting") {
+                assert!((value - v_max.max(0.01)).abs() < 1e-12, "limit {value} vs V_max {v_max}");
             } else {
                 assert_eq!(*value, 0.01, "{state}");
             }

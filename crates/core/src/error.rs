@@ -120,6 +120,11 @@ fn short_number(text: String) -> String {
     }
 }
 
+/// `prefix.name`, or `name` when there is no prefix: the dotted path of a configuration field.
+pub(crate) fn field_path(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() { name.to_owned() } else { format!("{prefix}.{name}") }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,9 +137,4 @@ mod tests {
         assert_eq!(ConfigError::new("a", "[1.0, 2.0]", "x").value, "[1.0, 2.0]");
         assert_eq!(ConfigError::new("a", 3u64, "x").value, "3");
     }
-}
-
-/// `prefix.name`, or `name` when there is no prefix: the dotted path of a configuration field.
-pub(crate) fn field_path(prefix: &str, name: &str) -> String {
-    if prefix.is_empty() { name.to_owned() } else { format!("{prefix}.{name}") }
 }

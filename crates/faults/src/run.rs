@@ -173,6 +173,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     let (mut reached_at, mut final_state) = (None, "");
     // For each silence longer than its timeout: the last good message before it, then the
     // delay to the first stopped tick.
+    let mut stopped_from: Option<f64> = None;
     let mut watches: Vec<SilenceWatch> = plan
         .faults
         .iter()
@@ -288,6 +289,11 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
             check.fail(t, "v-max-within-v-lim", format!("V_max {} > V_lim {v_lim}", status.v_max_mps));
         }
         let imu_silent = t - last_imu_s > imu_timeout + TICK_S + EPS;
+        let stopped_now = match plan.mode {
+            RunMode::Track => out.command == Some(Twist2::default()) && out.state.starts_with("stopped"),
+            RunMode::Limit => out.speed_limit_mps.or(nav2.speed_limit_mps()) == Some(stop_limit),
+        };
+        stopped_from = if stopped_now { stopped_from.or(Some(t)) } else { None };
         let odom_silent = t - last_odom_s > pose_timeout + TICK_S + EPS;
         let cmd_speed = match plan.mode {
             RunMode::Track => {
@@ -313,7 +319,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
                 }
                 for w in &mut watches {
                     let since = if w.fault.kind == FaultKind::ImuSilence { last_imu_s } else { last_odom_s };
-                    w.observe(t, since, stopped);
+                    w.observe(t, since, stopped.then_some(stopped_from.unwrap_or(t)));
                 }
                 wheels = robot.wheels_for(twist.linear_mps, twist.angular_radps);
                 twist.linear_mps.abs()
@@ -338,7 +344,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
                 }
                 let stopped = nav2.speed_limit_mps() == Some(stop_limit);
                 for w in &mut watches {
-                    w.observe(t, last_imu_s, stopped);
+                    w.observe(t, last_imu_s, stopped.then_some(stopped_from.unwrap_or(t)));
                 }
                 let twist = nav2.twist(&truth.pose);
                 if nav2.speed_limit_mps().is_some()
@@ -408,14 +414,18 @@ struct SilenceWatch {
 
 impl SilenceWatch {
     /// At tick `t_s`, with the sensor's last good message at `last_good_s` and the robot
-    /// `stopped` or not.
-    fn observe(&mut self, t_s: f64, last_good_s: f64, stopped: bool) {
+    /// stopped since `stopped_since_s` (if it is): the delay is from the last good message
+    /// to the stop, which may have come before the silence (another fault stopped it).
+    fn observe(&mut self, t_s: f64, last_good_s: f64, stopped_since_s: Option<f64>) {
         if t_s < self.fault.t_s || self.delay_s.is_some() {
             return;
         }
         let since = *self.since_s.get_or_insert(last_good_s);
-        if stopped && since.is_finite() && t_s < self.fault.t_s + self.fault.duration_s {
-            self.delay_s = Some(t_s - since);
+        if let Some(stop) = stopped_since_s
+            && since.is_finite()
+            && t_s < self.fault.t_s + self.fault.duration_s
+        {
+            self.delay_s = Some((stop - since).max(0.0));
         }
     }
 }
