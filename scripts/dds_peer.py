@@ -400,30 +400,47 @@ def nav2_config():
     return path
 
 
-def drive_nav2(robot, lim_r, status_r, seconds, imu_from=0.0):
-    """Nav2's part for `seconds`: drive at 1 m/s under the latest limit (0 = no limit, as
-    Nav2 reads it); returns the limits and the states seen."""
-    limits, states, cap = [], [], 1.0
+def drive(robot, seconds, take):
+    """Run `robot` in real time for `seconds`: each turn `take(t)` reads what arrived and
+    returns the command (v, w); the robot moves by it, its IMU publishes at IMU_HZ and its
+    odometry at ODOM_HZ."""
     start = last = time.time()
-    next_imu = next_odom = imu_from
+    next_imu = next_odom = 0.0
     while time.time() - start < seconds:
         now = time.time()
-        for s in status_r.take(N=1000):
-            if not states or states[-1][0] != s.state:
-                states.append((s.state, now - start))
-        for m in lim_r.take(N=1000):
-            limits.append(m.speed_limit)
-            cap = m.speed_limit if m.speed_limit != 0.0 else 1.0
         t = now - start
-        robot.step(now - last, min(1.0, cap), 0.0, False)
+        v, w = take(t)
+        robot.step(now - last, v, w, False)
         while next_imu <= t:
-            robot.step(0.0, min(1.0, cap), 0.0, True)
+            robot.step(0.0, v, w, True)
             next_imu += 1 / IMU_HZ
         if next_odom <= t:
             robot.publish_odom()
             next_odom += 1 / ODOM_HZ
         last = now
         time.sleep(0.002)
+
+
+def seen_states(status_r, states, t):
+    """Appends each new state of the status messages waiting on `status_r`, with `t`."""
+    for s in status_r.take(N=1000):
+        if not states or states[-1][0] != s.state:
+            states.append((s.state, t))
+
+
+def drive_nav2(robot, lim_r, status_r, seconds):
+    """Nav2's part for `seconds`: drive at 1 m/s under the latest limit (0 = no limit, as
+    Nav2 reads it); returns the limits and the states seen."""
+    limits, states, cap = [], [], [1.0]
+
+    def take(t):
+        seen_states(status_r, states, t)
+        for m in lim_r.take(N=1000):
+            limits.append(m.speed_limit)
+            cap[0] = m.speed_limit if m.speed_limit != 0.0 else 1.0
+        return min(1.0, cap[0]), 0.0
+
+    drive(robot, seconds, take)
     return limits, states
 
 
@@ -461,28 +478,17 @@ def gravity_removed(lqri, domain):
             args += ["--config", path]
         node = start_node(lqri, domain, args)
         report(wait_matched(cmd_r), f"gravity removed ({'configured' if configured else 'default'}): cmd_vel matched")
-        start = last = time.time()
-        next_imu = next_odom = 0.0
-        states, top = [], 0.0
-        v_cmd = w_cmd = 0.0
-        while time.time() - start < 5.0:
-            now = time.time()
+        states, top, cmd = [], [0.0], [0.0, 0.0]
+
+        def take(t):
+            seen_states(status_r, states, t)
             for c in cmd_r.take(N=1000):
-                v_cmd, w_cmd = c.linear.x, c.angular.z
-                top = max(top, abs(v_cmd))
-            for s in status_r.take(N=1000):
-                if not states or states[-1][0] != s.state:
-                    states.append((s.state, now - start))
-            t = now - start
-            robot.step(now - last, v_cmd, w_cmd, False)
-            while next_imu <= t:
-                robot.step(0.0, v_cmd, w_cmd, True)
-                next_imu += 1 / IMU_HZ
-            if next_odom <= t:
-                robot.publish_odom()
-                next_odom += 1 / ODOM_HZ
-            last = now
-            time.sleep(0.002)
+                cmd[:] = [c.linear.x, c.angular.z]
+                top[0] = max(top[0], abs(c.linear.x))
+            return cmd[0], cmd[1]
+
+        drive(robot, 5.0, take)
+        top, v_cmd = top[0], cmd[0]
         _, err = stop_node(node)
         if configured:
             names = [s for s, _ in states]
