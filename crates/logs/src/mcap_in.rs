@@ -57,6 +57,122 @@ pub(crate) fn with_offset(bytes: &[u8], message: String) -> String {
     }
 }
 
+/// Every message of an MCAP file in order, with chunk CRCs checked (where the writer stored
+/// one) and zstd- or lz4-compressed chunks read. A chunk that claims an impossible size is
+/// refused first: the reader would try to allocate it (a fuzzed file asked for 4·10¹⁸ bytes).
+pub(crate) fn message_stream(bytes: &[u8]) -> Result<mcap::MessageStream<'_>, String> {
+    if let Some(fault) = chunk_fault(bytes) {
+        return Err(fault);
+    }
+    mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())
+        .map_err(|e| e.to_string())
+}
+
+/// Largest decompressed chunk accepted, bytes, and the largest ratio to its compressed size.
+const MAX_CHUNK_BYTES: u64 = 1 << 30;
+const MAX_CHUNK_RATIO: u64 = 2000;
+
+/// The first chunk that cannot be read safely, as a place in the file: one that states a
+/// decompressed size its records cannot hold (more than 2000 times and 1 MiB more than their
+/// length, or 1 GiB), does not decompress to it, fails its CRC, or holds a record longer than
+/// its contents.
+pub fn chunk_fault(bytes: &[u8]) -> Option<String> {
+    let mut pos = MCAP_MAGIC.len();
+    while pos + 9 <= bytes.len() {
+        let len = u64::from_le_bytes(bytes.get(pos + 1..pos + 9)?.try_into().ok()?);
+        let start = pos + 9;
+        // A record cut short by the end of the file is still read up to there by the reader.
+        let end = usize::try_from(len)
+            .ok()
+            .and_then(|l| start.checked_add(l))
+            .map_or(bytes.len(), |e| e.min(bytes.len()));
+        let body = bytes.get(start..end)?;
+        if bytes[pos] == 0x06 {
+            let fault = |what: String| Some(format!("the chunk at byte offset {pos} {what}"));
+            let u64_at =
+                |at: usize| body.get(at..at + 8).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes);
+            let Some(name_len) = body.get(28..32).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes)
+            else {
+                return fault("is cut inside its header".into());
+            };
+            let name_len = name_len as usize;
+            let (Some(size), Some(compression)) =
+                (u64_at(16), body.get(32..32usize.saturating_add(name_len)))
+            else {
+                return fault("is cut inside its header".into());
+            };
+            // What the records can really hold: the bytes present after the header.
+            let present = body.len().saturating_sub(40 + name_len) as u64;
+            let bad = if compression.is_empty() {
+                size > present
+            } else {
+                size > MAX_CHUNK_BYTES
+                    || size > present.saturating_mul(MAX_CHUNK_RATIO).saturating_add(1 << 20)
+            };
+            if bad {
+                return fault(format!("claims {size} bytes decompressed from {present} bytes of records"));
+            }
+            // The reader trusts the chunk's contents: a record length inside it, once
+            // decompressed, is allocated as it stands. Decode the chunk here first and hold it
+            // to its stated size, its CRC and record framing.
+            let records = body.get(40 + name_len..).unwrap_or(&[]);
+            let plain = if compression.is_empty() {
+                records.get(..usize::try_from(size).ok()?).map(<[u8]>::to_vec)
+            } else {
+                decompress_bounded(compression, records, size)
+            };
+            let Some(plain) = plain else {
+                return fault("does not decompress to the size it states".into());
+            };
+            let saved = body.get(24..28).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes).unwrap_or(0);
+            if saved != 0 && saved != crc32fast::hash(&plain) {
+                return fault(format!(
+                    "fails its CRC: stored {saved:08x}, computed {:08x}",
+                    crc32fast::hash(&plain)
+                ));
+            }
+            if let Some(at) = inner_framing_fault(&plain) {
+                return fault(format!(
+                    "holds a record at offset {at} of its contents longer than the rest of them"
+                ));
+            }
+        }
+        match usize::try_from(len).ok().and_then(|l| start.checked_add(l)) {
+            Some(next) if next <= bytes.len() => pos = next,
+            _ => return None,
+        }
+    }
+    None
+}
+
+/// `records` decompressed, if they decompress to exactly `size` bytes (reading at most one
+/// more), with a codec this reader knows.
+fn decompress_bounded(compression: &[u8], records: &[u8], size: u64) -> Option<Vec<u8>> {
+    use std::io::Read;
+    let mut out = Vec::new();
+    match compression {
+        b"zstd" => {
+            zstd::stream::read::Decoder::new(records).ok()?.take(size + 1).read_to_end(&mut out).ok()?
+        }
+        b"lz4" => lz4::Decoder::new(records).ok()?.take(size + 1).read_to_end(&mut out).ok()?,
+        _ => return None,
+    };
+    (out.len() as u64 == size).then_some(out)
+}
+
+/// The offset of the first record in a chunk's contents whose length runs past their end.
+fn inner_framing_fault(plain: &[u8]) -> Option<usize> {
+    let mut pos = 0;
+    while pos < plain.len() {
+        let len = plain.get(pos + 1..pos + 9).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes);
+        match len.and_then(|l| usize::try_from(l).ok()).and_then(|l| (pos + 9).checked_add(l)) {
+            Some(next) if next <= plain.len() => pos = next,
+            _ => return Some(pos),
+        }
+    }
+    None
+}
+
 /// True when `bytes` start like an MCAP file.
 pub fn is_mcap(bytes: &[u8]) -> bool {
     bytes.starts_with(MCAP_MAGIC)
@@ -87,7 +203,7 @@ pub fn read_mcap_imu(
             }
         })
         .collect::<Result<_, _>>()?;
-    let stream = mcap::MessageStream::new(bytes).map_err(|e| err(with_offset(bytes, e.to_string())))?;
+    let stream = message_stream(bytes).map_err(|e| err(with_offset(bytes, e.to_string())))?;
     let mut out = CsvColumns {
         source: source.to_owned(),
         time_s: Vec::new(),

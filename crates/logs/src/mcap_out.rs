@@ -23,11 +23,21 @@ pub struct Ros2McapWriter<W: Write + Seek> {
 }
 
 impl<W: Write + Seek> Ros2McapWriter<W> {
-    /// A writer on `sink`; `name` names it in errors.
+    /// A writer on `sink` with uncompressed chunks; `name` names it in errors.
     pub fn new(sink: W, name: &str) -> Result<Self, LogError> {
+        Self::with_compression(sink, name, None)
+    }
+
+    /// A writer on `sink` whose chunks are compressed with `compression` (as `ros2 bag record
+    /// --compression-format zstd` or the Python `mcap` writer's default do).
+    pub fn with_compression(
+        sink: W,
+        name: &str,
+        compression: Option<mcap::Compression>,
+    ) -> Result<Self, LogError> {
         let writer = mcap::WriteOptions::new()
             .profile("ros2")
-            .compression(None)
+            .compression(compression)
             .create(sink)
             .map_err(|e| mcap_error(name, &e))?;
         Ok(Self { writer, schemas: BTreeMap::new(), sequence: 0, name: name.to_owned() })

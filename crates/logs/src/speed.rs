@@ -62,7 +62,7 @@ pub fn read_wheels_csv(text: &[u8], source: &str) -> Result<SpeedTrack, LogError
 /// (or on the first Odometry topic), stamped by their headers.
 pub fn read_mcap_odometry(bytes: &[u8], source: &str, topic: Option<&str>) -> Result<SpeedTrack, LogError> {
     let err = |message: String| LogError::Mcap { file: source.to_owned(), message };
-    let stream = mcap::MessageStream::new(bytes).map_err(|e| err(with_offset(bytes, e.to_string())))?;
+    let stream = crate::mcap_in::message_stream(bytes).map_err(|e| err(with_offset(bytes, e.to_string())))?;
     let mut track = SpeedTrack::default();
     let mut chosen = topic.map(str::to_owned);
     for (index, message) in stream.enumerate() {

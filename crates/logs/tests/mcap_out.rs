@@ -46,14 +46,65 @@ mod fuzz {
     use super::{fuzz_cases, fuzz_seed};
 
     fn valid() -> Vec<u8> {
+        written(None)
+    }
+
+    /// 40 Imu messages, their z accelerations 9.81 + k/64, in chunks compressed or not.
+    fn written(compression: Option<mcap::Compression>) -> Vec<u8> {
         let mut buf = std::io::Cursor::new(Vec::new());
-        let mut w = Ros2McapWriter::new(&mut buf, "mem").unwrap();
+        let mut w = Ros2McapWriter::with_compression(&mut buf, "mem", compression).unwrap();
         let t = w.topic::<Imu>("/imu/data").unwrap();
         for k in 0..40u64 {
-            w.write(t, k * 10_000_000, &Imu::default()).unwrap();
+            let mut imu = Imu::default();
+            imu.header.stamp = lqri_msgs::Time::from_seconds(k as f64 * 0.01 + 1.0);
+            imu.linear_acceleration.z = 9.81 + k as f64 / 64.0;
+            w.write(t, k * 10_000_000, &imu).unwrap();
         }
         w.finish().unwrap();
         buf.into_inner()
+    }
+
+    #[test]
+    fn zstd_and_lz4_chunks_read_the_same_samples() {
+        // ros2 bag record's compression and the Python mcap writer's default were refused
+        // with "Unsupported compression format".
+        let read = |b: &[u8]| read_mcap_imu(b, "f.mcap", None, TimeSource::Header, &["z"]).unwrap();
+        let plain = read(&written(None));
+        assert_eq!(plain.len(), 40);
+        for c in [mcap::Compression::Zstd, mcap::Compression::Lz4] {
+            let bytes = written(Some(c));
+            let got = read(&bytes);
+            assert_eq!(
+                (got.time_s.clone(), got.signals.clone()),
+                (plain.time_s.clone(), plain.signals.clone()),
+                "{c:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_changed_sample_fails_its_chunk_crc_and_the_offset_is_named() {
+        // A changed sample used to be accepted (changing r fivefold in a real case).
+        for c in [None, Some(mcap::Compression::Zstd)] {
+            let mut bytes = written(c);
+            assert_eq!(lqri_logs::mcap_in::chunk_fault(&bytes), None);
+            let z = (9.81f64 + 17.0 / 64.0).to_le_bytes();
+            match bytes.windows(8).position(|w| w == z) {
+                Some(at) => bytes[at + 7] ^= 0x40,
+                // Compressed: flip a byte inside the chunk's compressed records instead.
+                None => {
+                    let n = bytes.len();
+                    bytes[n / 3] ^= 0x40;
+                }
+            }
+            let e =
+                read_mcap_imu(&bytes, "f.mcap", None, TimeSource::Header, &["z"]).unwrap_err().to_string();
+            assert!(e.starts_with("f.mcap"), "{e}");
+            assert!(e.contains("the chunk at byte offset"), "{e}");
+            if c.is_none() {
+                assert!(e.contains("fails its CRC"), "{e}");
+            }
+        }
     }
 
     #[test]
@@ -71,8 +122,9 @@ mod fuzz {
 
         /// Truncations and byte flips of a valid file: an error or samples, never a panic.
         #[test]
-        fn mutated_mcap_never_panics(cut in 0usize..4000, flips in proptest::collection::vec((0usize..4000, any::<u8>()), 0..6)) {
-            let mut bytes = valid();
+        fn mutated_mcap_never_panics(cut in 0usize..4000, flips in proptest::collection::vec((0usize..4000, any::<u8>()), 0..6), codec in 0usize..3) {
+            // Checksum-valid files, plain and compressed, are the seeds.
+            let mut bytes = written([None, Some(mcap::Compression::Zstd), Some(mcap::Compression::Lz4)][codec]);
             for (pos, b) in flips {
                 let n = bytes.len();
                 bytes[pos % n] = b;
