@@ -18,13 +18,11 @@ pub fn parse_list<const N: usize>(text: &str, flag: &str) -> Result<[f64; N], Fa
 /// Parses `text` as comma-separated finite numbers for `flag`.
 pub fn parse_numbers(text: &str, flag: &str) -> Result<Vec<f64>, Failure> {
     text.split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| ConfigError::new(flag, text, "comma-separated finite numbers"))
+        .map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| {
+            crate::failure::usage_error(format!(
+                "{flag} {text}: expected comma-separated finite numbers, as in {flag} 1.5,-2"
+            ))
         })
-        .collect::<Result<Vec<_>, _>>()
-        .usage()
 }

@@ -318,3 +318,52 @@ fn analyze_with_wheel_speeds_and_plot() {
     assert_eq!(code, 1);
     assert!(err.contains("no column `velL`"), "{err}");
 }
+
+#[test]
+fn inputs_people_have_are_recognised_and_bad_flags_say_what_was_expected() {
+    let dir = std::env::temp_dir().join(format!("lqri-cli-formats-{}", std::process::id()));
+    let bag = dir.join("bag");
+    std::fs::create_dir_all(&bag).unwrap();
+    std::fs::write(bag.join("metadata.yaml"), "rosbag2_bagfile_information:\n").unwrap();
+    std::fs::write(bag.join("bag_0.db3"), b"SQLite format 3\0rest of the database").unwrap();
+    // A rosbag2 folder and its SQLite file: said what they are and what to do, not parsed.
+    for path in [bag.clone(), bag.join("bag_0.db3")] {
+        let (code, err) = failure(&["analyze", path.to_str().unwrap()]);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains("convert it to MCAP first"), "{err}");
+    }
+    std::fs::write(bag.join("bag_0.mcap"), b"").unwrap();
+    let (_, err) = failure(&["analyze", bag.to_str().unwrap()]);
+    assert!(err.contains("MCAP storage: give its file"), "{err}");
+    // A figure format that is not written.
+    let log = dir.join("x.csv");
+    std::fs::write(&log, "time,az\n0,9.8\n0.01,9.8\n").unwrap();
+    let (code, err) =
+        failure(&["analyze", log.to_str().unwrap(), "--plot", dir.join("x.jpg").to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("give a .svg or .png file"), "{err}");
+    // Text where numbers belong says what was expected; a negative list needs no `=`.
+    let (code, err) = failure(&["node", "--goal", "abc"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("expected comma-separated finite numbers"), "{err}");
+    let (code, err) = failure(&["gain", "--theta", "0", "--r", "-1,1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("positive definite"), "{err}");
+}
+
+#[test]
+fn a_partial_vehicle_table_names_its_missing_field() {
+    let dir = std::env::temp_dir().join(format!("lqri-cli-vehicle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("s.toml");
+    std::fs::write(
+        &path,
+        "[vehicle]\ntrack_width_m = 0.4\n\n[[terrain]]\nfrom_m = 0.0\nsurface = \"concrete\"\n",
+    )
+    .unwrap();
+    let (code, err) =
+        failure(&["simulate", "--scenario", path.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("vehicle: missing field"), "{err}");
+    assert!(!err.contains("did not match any variant"), "{err}");
+}

@@ -438,3 +438,24 @@ fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
     }
     out
 }
+
+#[test]
+fn a_surface_above_r0_at_every_speed_has_no_oracle_speed() {
+    // It used to print the slowest speed tried, 0.100 m/s, as the oracle speed.
+    let out = lqri(&["terrain", "curve", "--terrain", "iso-h", "--r0", "0.001", "--duration-s", "5"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("no speed meets r0 = 0.001"), "{text}");
+    let v = ok_json(&lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        "iso-h",
+        "--r0",
+        "0.001",
+        "--duration-s",
+        "5",
+        "--json",
+    ]));
+    assert!(v["oracle_speed_mps"].is_null(), "{v}");
+}

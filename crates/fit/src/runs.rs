@@ -21,6 +21,11 @@ pub struct RunLog {
 /// an MCAP file (the first `sensor_msgs/msg/Imu` topic by header stamp, and the first
 /// `nav_msgs/msg/Odometry` topic).
 pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
+    for path in spec.split(',') {
+        if let Some(e) = lqri_logs::not_a_log(Path::new(path)) {
+            return Err(FitError::Log(e));
+        }
+    }
     let read = |path: &str| {
         std::fs::read(path).map_err(|error| FitError::Log(LogError::Io { file: path.to_owned(), error }))
     };

@@ -14,6 +14,14 @@ pub enum LogError {
         /// What the operating system said.
         error: std::io::Error,
     },
+    /// A ROS bag or folder, not a log this reader takes: what it is and what to do.
+    #[error("{file}: {what}")]
+    NotALog {
+        /// The path.
+        file: String,
+        /// What it is and how to read it.
+        what: String,
+    },
     /// Nothing at all, not even a header row.
     #[error("{file}: empty file: expected a header row such as `time,wx,wy,wz,ax,ay,az`")]
     Empty {

@@ -10,7 +10,7 @@ use crate::terrain::Surface;
 use crate::vehicle::VehicleParams;
 
 /// A vehicle by preset name or in full.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum VehicleRef {
     /// `jackal` or `husky`.
@@ -20,13 +20,56 @@ pub enum VehicleRef {
 }
 
 /// A surface by preset name or in full.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum SurfaceRef {
     /// A preset (`concrete`, `grass`, `mulch`, `iso-a` … `iso-h`).
     Preset(String),
     /// A surface given in full.
     Inline(Surface),
+}
+
+/// A name or a table, told apart before the table is read, so that a table's error names its
+/// missing or bad field (serde's untagged enums say only "did not match any variant").
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum NameOrTable {
+    Name(String),
+    Table(toml::Table),
+}
+
+fn table_as<'de, D: serde::Deserializer<'de>, T: serde::de::DeserializeOwned>(
+    d: D,
+    what: &str,
+) -> Result<Result<String, T>, D::Error> {
+    use serde::de::Error;
+    match NameOrTable::deserialize(d)
+        .map_err(|_| D::Error::custom(format!("{what}: expected a preset name or a table")))?
+    {
+        NameOrTable::Name(n) => Ok(Ok(n)),
+        NameOrTable::Table(t) => toml::Value::Table(t)
+            .try_into()
+            .map(Err)
+            .map_err(|e: toml::de::Error| D::Error::custom(format!("{what}: {}", e.message().trim()))),
+    }
+}
+
+impl<'de> Deserialize<'de> for VehicleRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(match table_as::<D, VehicleParams>(d, "vehicle")? {
+            Ok(name) => VehicleRef::Preset(name),
+            Err(params) => VehicleRef::Params(Box::new(params)),
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for SurfaceRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(match table_as::<D, Surface>(d, "surface")? {
+            Ok(name) => SurfaceRef::Preset(name),
+            Err(surface) => SurfaceRef::Inline(surface),
+        })
+    }
 }
 
 /// Where a surface begins.

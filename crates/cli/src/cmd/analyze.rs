@@ -171,6 +171,13 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         .usage();
     }
     if let Some(plot) = &args.plot {
+        let ext = plot.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if !matches!(ext.as_deref(), Some("svg" | "png")) {
+            return Err(crate::failure::usage_error(format!(
+                "--plot {}: the figure is written as SVG or PNG: give a .svg or .png file",
+                plot.display()
+            )));
+        }
         let inputs: Vec<&std::path::Path> =
             [Some(args.file.as_path()), args.wheels.as_deref(), args.config.as_deref()]
                 .into_iter()
@@ -271,6 +278,9 @@ fn read_log(
 ) -> Result<(lqri_logs::CsvColumns, Option<Vec<u8>>), Failure> {
     use std::io::Read;
     let name = args.file.display().to_string();
+    if let Some(e) = lqri_logs::not_a_log(&args.file) {
+        return Err(e).data();
+    }
     let mut head = [0u8; 8];
     let n = std::fs::File::open(&args.file)
         .and_then(|mut f| f.read(&mut head))

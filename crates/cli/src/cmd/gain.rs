@@ -29,10 +29,10 @@ pub struct GainArgs {
     #[arg(long, allow_negative_numbers = true)]
     horizon: Option<usize>,
     /// Diagonal of Q as A,B,C (x, y, θ) [default: 5,5,0.5].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     q: Option<String>,
     /// Diagonal of R as A,B (v_L, v_R) [default: 1,1].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     r: Option<String>,
     /// Controller configuration (TOML) for the defaults of the flags above.
     #[arg(long)]

@@ -112,7 +112,9 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
     let (vehicle, params) = vehicle_ref(&args.vehicle)?;
     let settings = CurveSettings { duration_s: args.duration_s, seed: args.seed, ..CurveSettings::default() };
     let points = curve(&vehicle, &surface, &curve_speeds(params.max_speed_mps), &settings).usage()?;
-    let oracle = oracle_speed(&points, args.r0);
+    // Above r0 already at the slowest speed: no speed meets r0 (the oracle is not that speed).
+    let above_everywhere = points.first().is_some_and(|p| p.r_median >= args.r0);
+    let oracle = oracle_speed(&points, args.r0).filter(|_| !above_everywhere);
     if args.json {
         let json = CurveJson {
             terrain: args.terrain.clone(),
@@ -146,9 +148,16 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
             p.windows
         );
     }
-    match oracle {
-        Some(v) => outln!(out, "oracle speed (median r = r0 = {}): {v:.3} m/s", args.r0),
-        None => outln!(out, "median r stays below r0 = {} up to {} m/s", args.r0, params.max_speed_mps),
+    match (oracle, points.first()) {
+        (Some(v), _) => outln!(out, "oracle speed (median r = r0 = {}): {v:.3} m/s", args.r0),
+        (None, Some(first)) if above_everywhere => outln!(
+            out,
+            "no speed meets r0 = {}: median r is {:.4} already at {:.2} m/s, the slowest speed tried",
+            args.r0,
+            first.r_median,
+            first.speed_mps
+        ),
+        (None, _) => outln!(out, "median r stays below r0 = {} up to {} m/s", args.r0, params.max_speed_mps),
     }
     Ok(out)
 }
