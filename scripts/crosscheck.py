@@ -114,7 +114,7 @@ def compare_analysis(lqri, path, label, oracle_kwargs, flags):
     if ok:
         for g, w in zip(got["windows"], want["windows"]):
             worst = max(worst, abs(g["r"] - w["r"]))
-            ok &= abs(g["t_start_s"] - w["t_start_s"]) < 1e-9
+            ok &= abs(g["t_start_s"] - w["t_start_s"]) < 1e-9 and g["window"] == w["window"]
         ok &= worst <= 1e-9
     report(ok, f"analyze {label} {' '.join(flags) or '(defaults)'}: {len(got['windows'])} windows, "
                f"max |r - numpy| = {worst:.1e}")

@@ -83,7 +83,7 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
             alpha += beta * np.abs(np.fft.rfft(x * taper)) ** 2
         total = alpha.sum()
         r = alpha[high].sum() / total if total > 0 else 0.0
-        windows.append({"t_start_s": float(start), "r": float(r)})
+        windows.append({"window": k - 1, "t_start_s": float(start), "r": float(r)})
     steps = np.diff(ts)
     timing = {
         "out_of_order": out_of_order,

@@ -108,6 +108,21 @@ impl ConfigError {
     }
 }
 
+/// `v` with at most six significant digits, as a person reads a limit: `50.000000000001066`
+/// prints as `50`, `1e308` as `1e308`.
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let magnitude = v.abs().log10().floor();
+    if !(-4.0..=6.0).contains(&magnitude) {
+        return format!("{v:.5e}").replace(".00000e", "e").trim_end_matches('0').to_owned();
+    }
+    let decimals = (5.0 - magnitude).max(0.0) as usize;
+    let text = format!("{v:.decimals$}");
+    if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_owned() } else { text }
+}
+
 /// A number as a person reads it: `1e308`, not 309 digits; `1e-300`, not 300 zeros. Text that
 /// is not a plain number is left as it is.
 fn short_number(text: String) -> String {
@@ -128,6 +143,15 @@ pub(crate) fn field_path(prefix: &str, name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn limits_are_printed_short() {
+        assert_eq!(short(50.000000000001066), "50");
+        assert_eq!(short(0.1), "0.1");
+        assert_eq!(short(30.0), "30");
+        assert_eq!(short(1e308), "1e308");
+        assert_eq!(short(1234.5678), "1234.57");
+    }
 
     #[test]
     fn values_are_printed_short() {

@@ -98,8 +98,9 @@ impl RatioConfig {
                 field("window_s"),
                 self.window_s,
                 format!(
-                    "a duration holding a whole number of samples from 4 to {MAX_WINDOW_SAMPLES} at fs_hz = {} (f_s·Δt_win = {n})",
-                    self.fs_hz
+                    "a duration holding a whole number of samples from 4 to {MAX_WINDOW_SAMPLES} at fs_hz = {} (f_s·Δt_win = {})",
+                    crate::error::short(self.fs_hz),
+                    crate::error::short(n)
                 ),
             ));
         }
@@ -108,7 +109,7 @@ impl RatioConfig {
             return Err(ConfigError::new(
                 field("f_threshold_hz"),
                 self.f_threshold_hz,
-                format!("(0, f_s/2) = (0, {nyquist}) Hz"),
+                format!("(0, f_s/2) = (0, {}) Hz", crate::error::short(nyquist)),
             ));
         }
         Ok(())

@@ -26,6 +26,9 @@ use crate::error::LogError;
 /// A window's result.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowRatio {
+    /// The window's number on the time grid (0 from the first stamp), so that windows lost to
+    /// gaps or bad samples leave a hole in the numbering instead of renumbering the rest.
+    pub index: u64,
     /// Stamp of the window's first sample (of its first grid point if it was resampled), s.
     pub t_start_s: f64,
     /// The ratio `r`.
@@ -204,7 +207,7 @@ fn analyze_counted(
                         *s = if f == 0.0 { a } else { a + (b - a) * f };
                     }
                     if let Some(WindowEnd::Ratio(r)) = meter.push(&sample) {
-                        windows.push(WindowRatio { t_start_s: grid(0), r });
+                        windows.push(WindowRatio { index: this, t_start_s: grid(0), r });
                     }
                 }
                 continue;
@@ -214,7 +217,7 @@ fn analyze_counted(
                     *s = col[order[cursor + j]];
                 }
                 if let Some(WindowEnd::Ratio(r)) = meter.push(&sample) {
-                    windows.push(WindowRatio { t_start_s: stamp(cursor), r });
+                    windows.push(WindowRatio { index: this, t_start_s: stamp(cursor), r });
                 }
             }
         }

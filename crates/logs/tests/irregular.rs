@@ -77,6 +77,9 @@ fn a_gap_is_reported_and_only_the_windows_it_touches_are_skipped() {
     assert_eq!(b.timing.gaps, 1);
     assert!((b.timing.longest_step_s - 0.51).abs() < 1e-9, "{}", b.timing.longest_step_s);
     assert_eq!(b.timing.skipped_windows, 1);
+    // The windows keep their numbers on the grid: window 4 is missing, not renumbered away.
+    let numbers: Vec<u64> = b.windows.iter().map(|w| w.index).collect();
+    assert_eq!(numbers, [0, 1, 2, 3, 5, 6, 7, 8, 9]);
     let kept: Vec<_> = a.windows.iter().filter(|w| w.t_start_s != 4.0).copied().collect();
     assert_eq!(kept.len(), b.windows.len());
     for (x, y) in kept.iter().zip(&b.windows) {

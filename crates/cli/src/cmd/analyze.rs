@@ -99,6 +99,7 @@ pub struct AnalyzeArgs {
 
 #[derive(Serialize)]
 struct WindowJson {
+    window: u64,
     t_start_s: f64,
     r: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -225,7 +226,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
                 .windows
                 .iter()
                 .enumerate()
-                .map(|(i, w)| WindowJson { t_start_s: w.t_start_s, r: w.r, speed_mps: speed_of(i) })
+                .map(|(i, w)| WindowJson {
+                    window: w.index,
+                    t_start_s: w.t_start_s,
+                    r: w.r,
+                    speed_mps: speed_of(i),
+                })
                 .collect(),
             rejected_samples: analysis.rejected_samples,
             discarded_windows: analysis.discarded_windows,
@@ -344,7 +350,7 @@ fn print_table(out: &mut String, file: &std::path::Path, a: &Analysis, speeds: &
             Some(None) => format!(" {:>12}", "—"),
             None => String::new(),
         };
-        outln!(out, "{i:>7} {:>12.3} {:>12.6}{speed}", w.t_start_s, w.r);
+        outln!(out, "{:>7} {:>12.3} {:>12.6}{speed}", w.index, w.t_start_s, w.r);
     }
     match a.summary() {
         Some((median, min, max)) => {

@@ -71,9 +71,10 @@ struct CurveJson {
 pub fn surface_ref(arg: &str) -> Result<SurfaceRef, Failure> {
     if Path::new(arg).is_file() || arg.ends_with(".toml") {
         let text = crate::config_file::read_text(Path::new(arg))?;
-        let surface = toml::from_str(&text)
+        let surface: lqri_sim::terrain::Surface = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("{arg}{}", crate::config_file::one_line(&e, &text)))
             .usage()?;
+        surface.validate("surface").with_context(|| arg.to_owned()).usage()?;
         return Ok(SurfaceRef::Inline(surface));
     }
     presets::surface(arg).usage()?;
