@@ -14,17 +14,29 @@ pub const MAX_TEXT_BYTES: u64 = 4 << 20;
 
 /// The text of a TOML input file, refused up front when larger than [`MAX_TEXT_BYTES`].
 pub fn read_text(path: &Path) -> Result<String, Failure> {
-    let size =
-        std::fs::metadata(path).with_context(|| format!("{}: cannot read", path.display())).usage()?.len();
-    if size > MAX_TEXT_BYTES {
-        return Err(anyhow::anyhow!(
-            "{}: {size} bytes is too large for a configuration file (at most {} MiB)",
+    use std::io::Read;
+    let too_large = || {
+        anyhow::anyhow!(
+            "{}: too large for a configuration file (at most {} MiB)",
             path.display(),
             MAX_TEXT_BYTES >> 20
-        ))
-        .usage();
+        )
+    };
+    let file =
+        std::fs::File::open(path).with_context(|| format!("{}: cannot read", path.display())).usage()?;
+    if file.metadata().is_ok_and(|m| m.len() > MAX_TEXT_BYTES) {
+        return Err(too_large()).usage();
     }
-    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display())).usage()
+    // A pipe or a device has no size up front: read one byte past the limit at most.
+    let mut bytes = Vec::new();
+    file.take(MAX_TEXT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("{}: cannot read", path.display()))
+        .usage()?;
+    if bytes.len() as u64 > MAX_TEXT_BYTES {
+        return Err(too_large()).usage();
+    }
+    String::from_utf8(bytes).map_err(|_| anyhow::anyhow!("{}: not UTF-8 text", path.display())).usage()
 }
 
 /// The configuration in `path` (validated), or the defaults when there is none.

@@ -61,3 +61,13 @@ pub fn refuse_overwrite(
         None => Ok(()),
     }
 }
+
+/// An `--mcap` output must be named `*.mcap`: then it can never land on one of the command's
+/// other outputs (CSV, SVG, PNG, Markdown) or take a name a reader would not recognise.
+pub fn require_mcap_name(path: &std::path::Path) -> Result<(), Failure> {
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
+        Ok(())
+    } else {
+        Err(usage_error(format!("--mcap {}: give a file named *.mcap", path.display())))
+    }
+}

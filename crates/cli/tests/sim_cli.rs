@@ -407,8 +407,34 @@ fn no_command_writes_over_its_inputs_or_outside_its_output_folder() {
     let l = log.to_str().unwrap();
     let r = lqri(&["terrain", "fit", &format!("{l},{l}"), "--out", l, "--vehicle", "husky"]);
     assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    // Through a folder the command is about to create, --mcap still may not land on it.
+    let r = lqri(&[
+        "simulate",
+        "--scenario",
+        s,
+        "--out",
+        dir.join("new").to_str().unwrap(),
+        "--mcap",
+        dir.join("new2/../s.toml").to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(std::fs::read_to_string(&scenario).unwrap(), text);
+    // --mcap must be an .mcap file, so it cannot land on the run's CSV or figures.
+    let r = lqri(&[
+        "simulate",
+        "--scenario",
+        s,
+        "--out",
+        out.to_str().unwrap(),
+        "--mcap",
+        out.join("concrete-closed-loop.svg").to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("give a file named *.mcap"));
     // A scenario named to escape --out writes inside it, under a safe name.
-    for (name, stem) in [("../evil", "_evil"), ("/tmp/abs", "_tmp_abs"), ("", "scenario")] {
+    for (name, stem) in
+        [("../evil", "___evil"), ("/tmp/abs", "_tmp_abs"), ("", "scenario"), ("run.v1", "run_v1")]
+    {
         std::fs::write(
             &scenario,
             text.replacen("name = \"concrete-closed-loop\"", &format!("name = {name:?}"), 1),

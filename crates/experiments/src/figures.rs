@@ -34,8 +34,8 @@ pub struct FigureError {
 /// Writes `stem.svg` and `stem.png` for `run`, with set point `r0` and limit `v_lim_mps`.
 pub fn write_run_figure(stem: &Path, run: &RunResult, r0: f64, v_lim_mps: f64) -> Result<(), FigureError> {
     register_font();
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
+    let svg = lqri_logs::files::with_ext(stem, "svg");
+    let png = lqri_logs::files::with_ext(stem, "png");
     let err = |p: &Path| {
         let path = p.display().to_string();
         move |e: Box<dyn std::error::Error>| FigureError { path: path.clone(), message: e.to_string() }

@@ -7,9 +7,9 @@
 //!   dropped and counted;
 //! - **non-finite**: a sample with a non-finite stamp is dropped; one with a non-finite value
 //!   spoils its window (the meter's rule). Both are counted as rejected;
-//! - **unrepresentable stamps**: a stamp so large (|t| above about 4.5·10¹¹ s at 100 Hz: ten
-//!   thousand years) that a double cannot resolve 1 % of a sample period there is dropped and
-//!   counted as rejected, as a non-finite one is: no time grid can be laid at it;
+//! - **unrepresentable stamps**: a stamp so large (|t| above about 1.1·10¹¹ s at 100 Hz: 3500
+//!   years) that a double cannot resolve a quarter of 1 % of a sample period there is dropped
+//!   and counted as rejected, as a non-finite one is: no time grid can be laid at it;
 //! - **the rate** (unless given) is the median step between the sorted, distinct stamps;
 //! - **windows are defined by time**: window `k` starts at `t₀ + k·Δt_win` and is sampled on
 //!   the grid `t₀ + k·Δt_win + j/f_s`, `j = 0 … N−1`. Where the stamps sit on that grid

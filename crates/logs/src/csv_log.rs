@@ -127,3 +127,38 @@ fn printable(text: &str) -> String {
     }
     out
 }
+
+/// Longest line a CSV log may have, bytes: a row of numbers is a few hundred; a file padded
+/// with zeros after a logger's crash is one line of gigabytes, which the CSV reader would try
+/// to hold whole.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// A reader that fails once more than [`MAX_LINE_BYTES`] pass without a line break.
+#[derive(Debug)]
+pub struct LineLimit<R> {
+    inner: R,
+    since_newline: usize,
+}
+
+impl<R> LineLimit<R> {
+    /// Limits `inner`.
+    pub fn new(inner: R) -> Self {
+        Self { inner, since_newline: 0 }
+    }
+}
+
+impl<R: std::io::Read> std::io::Read for LineLimit<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in buf.get(..n).unwrap_or(&[]) {
+            self.since_newline = if b == b'\n' { 0 } else { self.since_newline + 1 };
+            if self.since_newline > MAX_LINE_BYTES {
+                return Err(std::io::Error::other(format!(
+                    "a line longer than {} MiB: not a CSV log (a file padded with zeros?)",
+                    MAX_LINE_BYTES >> 20
+                )));
+            }
+        }
+        Ok(n)
+    }
+}

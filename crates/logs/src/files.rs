@@ -6,17 +6,22 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 /// A file name stem made from free text (a scenario's or a run's name): letters, digits,
-/// `-`, `_` and `.` kept, anything else (a `/`, `..`, a drive letter) made `_`; no leading
-/// dot; `fallback` when nothing is left. It never names a folder or leaves the one it is
-/// joined to.
+/// `-` and `_` kept, anything else (a `/`, a `.`, a drive letter) made `_`, so that it never
+/// names a folder, leaves the one it is joined to, or has an extension of its own for another
+/// to replace; `fallback` when nothing is left.
 pub fn safe_stem(name: &str, fallback: &str) -> String {
     let mut stem: String =
-        name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
-    while stem.starts_with('.') {
-        stem.remove(0);
-    }
+        name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_".contains(c) { c } else { '_' }).collect();
     stem.truncate(200);
-    if stem.chars().all(|c| c == '_' || c == '.') { fallback.to_owned() } else { stem }
+    if stem.chars().all(|c| c == '_') { fallback.to_owned() } else { stem }
+}
+
+/// `stem` with `.ext` appended (not replacing anything after a dot in it).
+pub fn with_ext(stem: &Path, ext: &str) -> PathBuf {
+    let mut name = stem.as_os_str().to_owned();
+    name.push(".");
+    name.push(ext);
+    PathBuf::from(name)
 }
 
 /// The temporary sibling of `path` that [`write_atomic`] writes first: same folder and
@@ -59,17 +64,37 @@ pub fn overwrites_input<'a>(output: &Path, inputs: impl IntoIterator<Item = &'a 
     inputs.into_iter().find(|i| canonical(i).is_some_and(|c| c == target)).map(Path::to_path_buf)
 }
 
-/// The canonical form of `path`, or of its folder joined with its name when it does not exist
-/// yet.
+/// The canonical form of `path`, also when it, or folders on the way to it, do not exist
+/// yet: its longest existing start is canonicalised (symlinks resolved) and the rest, which
+/// cannot hold symlinks, is resolved by its names (`o/../x` is `x` even before `o` exists).
 fn canonical(path: &Path) -> Option<PathBuf> {
     if let Ok(c) = path.canonicalize() {
         return Some(c);
     }
-    let parent = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.canonicalize().ok()?,
-        _ => std::env::current_dir().ok()?,
+    let absolute =
+        if path.is_absolute() { path.to_path_buf() } else { std::env::current_dir().ok()?.join(path) };
+    let parts: Vec<_> = absolute.components().collect();
+    let mut split = parts.len();
+    let mut base = loop {
+        split -= 1;
+        let prefix: PathBuf = parts[..split].iter().collect();
+        if let Ok(c) = prefix.canonicalize() {
+            break c;
+        }
+        if split == 0 {
+            return None;
+        }
     };
-    Some(parent.join(path.file_name()?))
+    for part in &parts[split..] {
+        match part {
+            std::path::Component::ParentDir => {
+                base.pop();
+            }
+            std::path::Component::CurDir => {}
+            other => base.push(other.as_os_str()),
+        }
+    }
+    Some(base)
 }
 
 #[cfg(test)]
@@ -78,12 +103,15 @@ mod tests {
 
     #[test]
     fn stems_stay_in_their_folder() {
-        assert_eq!(safe_stem("../evil", "run"), "_evil");
+        assert_eq!(safe_stem("../evil", "run"), "___evil");
         assert_eq!(safe_stem("/etc/passwd", "run"), "_etc_passwd");
         assert_eq!(safe_stem("", "run"), "run");
         assert_eq!(safe_stem("..", "run"), "run");
         assert_eq!(safe_stem("concrete-closed-loop", "run"), "concrete-closed-loop");
         assert_eq!(safe_stem("a b\\c:d", "run"), "a_b_c_d");
+        // Dots are not kept: "run.v1" and "run.v2" must not both become run.csv.
+        assert_eq!(safe_stem("run.v1", "run"), "run_v1");
+        assert_eq!(with_ext(Path::new("o/run_v1"), "csv"), Path::new("o/run_v1.csv"));
         let dir = Path::new("out");
         for name in ["../evil", "/abs", "..", "", "x/../../y"] {
             let p = dir.join(format!("{}.csv", safe_stem(name, "run")));
@@ -134,6 +162,9 @@ mod tests {
         std::fs::write(&input, "x").unwrap();
         let other = dir.join("sub").join("..").join("s.toml");
         assert_eq!(overwrites_input(&other, [input.as_path()]), Some(input.clone()));
+        // Through a folder that does not exist yet (the command would create it).
+        let via_new = dir.join("not-yet").join("..").join("s.toml");
+        assert_eq!(overwrites_input(&via_new, [input.as_path()]), Some(input.clone()));
         assert_eq!(overwrites_input(&dir.join("new.mcap"), [input.as_path()]), None);
     }
 }

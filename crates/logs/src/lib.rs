@@ -61,5 +61,5 @@ pub fn read_csv_file(
 ) -> Result<CsvColumns, LogError> {
     let source = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|error| LogError::Io { file: source.clone(), error })?;
-    read_csv(std::io::BufReader::new(file), &source, time_column, signal_columns)
+    read_csv(csv_log::LineLimit::new(std::io::BufReader::new(file)), &source, time_column, signal_columns)
 }

@@ -41,6 +41,20 @@ fn a_duplicated_column_name_is_refused_not_guessed() {
 }
 
 #[test]
+fn a_log_padded_with_zeros_is_refused_not_held_in_memory() {
+    // A logger that crashed leaves its file padded with NULs: one "line" of gigabytes, which
+    // the CSV reader tried to hold whole (an abort on a 3 GiB file).
+    let dir = std::env::temp_dir().join(format!("lqri-pad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("padded.csv");
+    let mut bytes = b"time,az\n0,9.8\n0.01,9.8\n".to_vec();
+    bytes.resize(bytes.len() + 3 * (1 << 20), 0);
+    std::fs::write(&path, &bytes).unwrap();
+    let e = lqri_logs::read_csv_file(&path, "time", &["az"]).unwrap_err().to_string();
+    assert!(e.contains("padded.csv") && e.contains("not a CSV log"), "{e}");
+}
+
+#[test]
 fn text_in_a_number_field_names_line_and_column() {
     let e = read(b"time,az\n0.0,9.8\n0.01,abc\n").unwrap_err().to_string();
     assert_eq!(e, "log.csv line 3, column `az`: `abc` is not a number");

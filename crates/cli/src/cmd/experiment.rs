@@ -153,6 +153,9 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
             Ok(summary.table())
         };
     }
+    if let Some(mcap) = &args.mcap {
+        crate::failure::require_mcap_name(mcap)?;
+    }
     let outcome = lqri_experiments::run(experiment, args.seed, &progress).usage()?;
     if let Some(b) = &bar {
         b.finish_and_clear();

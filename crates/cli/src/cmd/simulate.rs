@@ -65,14 +65,20 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     let dir = args.out.as_ref().ok_or_else(|| usage_error("--out DIR is required"))?;
     // The scenario's name is free text: the files take a safe stem of it, inside --out.
     let stem = dir.join(lqri_logs::files::safe_stem(&run.name, "scenario"));
-    let csv = stem.with_extension("csv");
+    let csv = lqri_logs::files::with_ext(&stem, "csv");
     let inputs: Vec<&std::path::Path> = args.scenario.iter().map(|p| p.as_path()).collect();
-    for (output, flag) in
-        [(csv.clone(), "--out"), (stem.with_extension("svg"), "--out"), (stem.with_extension("png"), "--out")]
-            .into_iter()
-            .chain(args.mcap.iter().map(|p| (p.clone(), "--mcap")))
+    for (output, flag) in [
+        (csv.clone(), "--out"),
+        (lqri_logs::files::with_ext(&stem, "svg"), "--out"),
+        (lqri_logs::files::with_ext(&stem, "png"), "--out"),
+    ]
+    .into_iter()
+    .chain(args.mcap.iter().map(|p| (p.clone(), "--mcap")))
     {
         crate::failure::refuse_overwrite(&output, flag, &inputs)?;
+    }
+    if let Some(mcap) = &args.mcap {
+        crate::failure::require_mcap_name(mcap)?;
     }
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display())).data()?;
     lqri_logs::files::write_text(&csv, &series_csv(&run))
