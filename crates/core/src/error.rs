@@ -116,7 +116,10 @@ pub fn short(v: f64) -> String {
     }
     let magnitude = v.abs().log10().floor();
     if !(-4.0..=6.0).contains(&magnitude) {
-        return format!("{v:.5e}").replace(".00000e", "e").trim_end_matches('0').to_owned();
+        let text = format!("{v:.5e}");
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
     }
     let decimals = (5.0 - magnitude).max(0.0) as usize;
     let text = format!("{v:.decimals$}");
@@ -150,6 +153,8 @@ mod tests {
         assert_eq!(short(0.1), "0.1");
         assert_eq!(short(30.0), "30");
         assert_eq!(short(1e308), "1e308");
+        assert_eq!(short(1e-300), "1e-300");
+        assert_eq!(short(2.5e-10), "2.5e-10");
         assert_eq!(short(1234.5678), "1234.57");
     }
 

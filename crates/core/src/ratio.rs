@@ -316,6 +316,11 @@ impl RatioMeter {
         }
         let total: f64 = self.power.iter().sum();
         let high: f64 = self.power.iter().skip(self.threshold_bin).sum();
+        // Finite samples so large that their power overflows (±1e307) give no ratio: without
+        // this check a NaN total read as "no power" and gave r = 0.
+        if !(total.is_finite() && high.is_finite()) {
+            return None;
+        }
         let fraction = if total > 0.0 { (high / total).clamp(0.0, 1.0) } else { 0.0 };
         let r = match self.config.scaling {
             RatioScaling::Fraction => fraction,

@@ -216,3 +216,13 @@ proptest! {
         prop_assert!((r - want_r).abs() < 1e-12);
     }
 }
+
+#[test]
+fn samples_whose_power_overflows_give_no_ratio() {
+    // ±1e307 is finite, but its power is not: the window used to come out as r = 0.
+    let mut meter = RatioMeter::new(&RatioConfig::default(), &[1.0]).unwrap();
+    let ends: Vec<WindowEnd> =
+        (0..60).filter_map(|k| meter.push(&[if k % 2 == 0 { 1e307 } else { -1e307 }])).collect();
+    assert_eq!(ends, vec![WindowEnd::Discarded]);
+    assert_eq!(meter.counts().discarded_windows, 1);
+}

@@ -135,6 +135,7 @@ fn analyze_counted(
     config: &RatioConfig,
     fs_hz: Option<f64>,
 ) -> Result<(Analysis, u64), LogError> {
+    let measured = fs_hz.is_none();
     let fs_hz = match fs_hz {
         Some(f) => f,
         None => median_rate_hz(columns)?,
@@ -145,7 +146,25 @@ fn analyze_counted(
     if fs_hz.is_finite() && n >= 1.0 {
         config.window_s = n / fs_hz;
     }
-    let mut meter = RatioMeter::new(&config, weights)?;
+    let mut meter = match RatioMeter::new(&config, weights) {
+        Ok(m) => m,
+        // A rate measured from absurd stamps (out of range, or under 4 samples a second, which
+        // no IMU log has) is the file's fault, not a setting's.
+        Err(e)
+            if measured
+                && (e.field == "fs_hz" || (e.field == "window_s" && (fs_hz.is_nan() || fs_hz < 4.0))) =>
+        {
+            return Err(LogError::Timing {
+                file: columns.source.clone(),
+                message: format!(
+                    "the stamps' median step gives a rate of {} Hz, at which no window can be laid ({}; give --fs)",
+                    lqri_core::error::short(fs_hz),
+                    e
+                ),
+            });
+        }
+        Err(e) => return Err(e.into()),
+    };
     let n = meter.window_samples();
     let period = 1.0 / fs_hz;
     // Beyond this magnitude a double's spacing exceeds a quarter of the grid tolerance.

@@ -55,6 +55,17 @@ fn a_log_padded_with_zeros_is_refused_not_held_in_memory() {
 }
 
 #[test]
+fn a_rate_measured_from_absurd_stamps_is_the_files_fault() {
+    // Steps of 1e300 s gave "--window-s = 1 is out of range", exit 2, as if a flag were wrong.
+    let text: String =
+        std::iter::once("time,az\n".to_owned()).chain((0..10).map(|i| format!("{}e300,9.8\n", i))).collect();
+    let columns = read(text.as_bytes()).unwrap();
+    let e = analyze(&columns, &[1.0], &RatioConfig::default(), None).unwrap_err();
+    assert!(matches!(e, LogError::Timing { .. }) && !e.is_config(), "{e:?}");
+    assert!(e.to_string().contains("1e-300 Hz"), "{e}");
+}
+
+#[test]
 fn text_in_a_number_field_names_line_and_column() {
     let e = read(b"time,az\n0.0,9.8\n0.01,abc\n").unwrap_err().to_string();
     assert_eq!(e, "log.csv line 3, column `az`: `abc` is not a number");
