@@ -47,8 +47,10 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
     period, tol = 1.0 / fs, 0.01 / fs
     windows, resampled, skipped = [], 0, 0
     k = 0
+    # The grid starts again at the first sample after an empty stretch.
+    origin, origin_k = (ts[0] if len(ts) else 0.0), 0
     while len(ts):
-        grid = ts[0] + (k * n + np.arange(n)) * period
+        grid = origin + ((k - origin_k) * n + np.arange(n)) * period
         k += 1
         if grid[-1] > ts[-1] + tol:
             break
@@ -58,6 +60,7 @@ def ratio_windows(t, signals, weights, fs=None, window_s=1.0, f_th=5.0, remove_m
             nxt = max(k, int(np.floor((ts[first] - ts[0]) / (n * period))))
             skipped += nxt - (k - 1)
             k = nxt
+            origin, origin_k = ts[first], nxt
             continue
         if first + n <= len(ts) and np.all(np.abs(ts[first:first + n] - grid) <= tol):
             seg, start = x_all[:, first:first + n], ts[first]

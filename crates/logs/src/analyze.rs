@@ -17,6 +17,8 @@
 //!   is resampled onto it by linear interpolation between the neighbouring samples;
 //! - **gaps**: a step longer than 1.5 sample periods is a gap: counted, the longest reported,
 //!   and a window that needs a value inside a gap is skipped and counted, never filled in.
+//!   After a gap holding whole empty windows the grid starts again at the first sample after
+//!   it (the windows keep their numbers from `t₀`).
 
 use lqri_core::ratio::{RatioConfig, RatioMeter, WindowEnd};
 
@@ -185,11 +187,16 @@ fn analyze_counted(
         let mut cursor = 0;
         let window_s = n as f64 * period;
         let mut k: u64 = 0;
+        // The grid runs from the first sample, and starts again at the first sample after an
+        // empty stretch: a measured rate is off by parts per million, which over a long
+        // stretch without data (a stray stamp 0 before data stamped at 1.7·10⁹ s) would
+        // misalign every window after it.
+        let (mut origin_s, mut origin_k) = (t0, 0u64);
         loop {
             examined += 1;
             let this = k;
             k = k.saturating_add(1);
-            let grid = |j: usize| t0 + (this as f64 * n as f64 + j as f64) * period;
+            let grid = |j: usize| origin_s + ((this - origin_k) as f64 * n as f64 + j as f64) * period;
             if grid(n - 1) > t_last + ON_GRID * period {
                 break;
             }
@@ -207,6 +214,7 @@ fn analyze_counted(
                 }
                 timing.skipped_windows = timing.skipped_windows.saturating_add(next - this);
                 k = next;
+                (origin_s, origin_k) = (stamp(cursor), next);
                 continue;
             }
             let on_grid = cursor + n <= order.len()

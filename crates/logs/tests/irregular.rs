@@ -127,7 +127,9 @@ fn a_stamp_far_in_the_future_is_jumped_to_not_walked_to() {
     let b = run(&log_at(&times), None);
     assert_eq!(b.windows.len(), 5);
     assert_eq!(b.timing.gaps, 1);
-    assert_eq!(b.timing.skipped_windows, 999_999_995);
+    // Windows 5 … 999 999 998 are empty (the measured window is a hair over 1 s); the grid
+    // starts again at the far sample.
+    assert_eq!(b.timing.skipped_windows, 999_999_994);
 }
 
 #[test]
@@ -186,4 +188,25 @@ proptest! {
             prop_assert!(a.windows.windows(2).all(|p| p[1].t_start_s > p[0].t_start_s));
         }
     }
+}
+
+#[test]
+fn a_stray_early_stamp_does_not_move_the_grid_of_the_data_after_it() {
+    // 20 s at 100 Hz stamped from 1.7e9 s with ±20 µs of jitter, and one row stamped 0 in
+    // front: the measured rate's parts-per-million error, times 1.7e9 s, used to misalign and
+    // resample every window (median r 0.868 instead of 0.922 in a real case).
+    let times: Vec<f64> =
+        (0..2000).map(|i| 1.7e9 + i as f64 / FS + 2e-5 * ((i * 7919 % 13) as f64 / 6.0 - 1.0)).collect();
+    let clean = run(&log_at(&times), None);
+    let mut with_stray = vec![0.0];
+    with_stray.extend(&times);
+    let mut columns = log_at(&times);
+    columns.time_s = with_stray;
+    columns.signals[0].insert(0, 9.81);
+    let b = run(&columns, None);
+    assert_eq!(b.windows.len(), clean.windows.len());
+    for (x, y) in clean.windows.iter().zip(&b.windows) {
+        assert!((x.r - y.r).abs() < 1e-12 && x.t_start_s == y.t_start_s, "{x:?} vs {y:?}");
+    }
+    assert_eq!(b.timing.resampled_windows, clean.timing.resampled_windows);
 }
