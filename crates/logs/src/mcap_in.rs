@@ -115,6 +115,12 @@ pub fn chunk_fault(bytes: &[u8]) -> Option<String> {
             // The reader trusts the chunk's contents: a record length inside it, once
             // decompressed, is allocated as it stands. Decode the chunk here first and hold it
             // to its stated size, its CRC and record framing.
+            if !matches!(compression, b"" | b"zstd" | b"lz4") {
+                return fault(format!(
+                    "is compressed with `{}`, which this reader does not know (it reads zstd, lz4 and none)",
+                    String::from_utf8_lossy(compression)
+                ));
+            }
             let records = body.get(40 + name_len..).unwrap_or(&[]);
             let plain = if compression.is_empty() {
                 records.get(..usize::try_from(size).ok()?).map(<[u8]>::to_vec)
@@ -173,9 +179,11 @@ fn inner_framing_fault(plain: &[u8]) -> Option<usize> {
     None
 }
 
-/// True when `bytes` start like an MCAP file.
+/// True when `bytes` start like an MCAP file, or are the start of its magic cut short (a file
+/// of a few bytes is an MCAP file cut, not a CSV).
 pub fn is_mcap(bytes: &[u8]) -> bool {
     bytes.starts_with(MCAP_MAGIC)
+        || (!bytes.is_empty() && bytes.len() < MCAP_MAGIC.len() && MCAP_MAGIC.starts_with(bytes))
 }
 
 /// Reads the linear acceleration `axes` (`x`, `y`, `z`) of the Imu messages on `topic` (or

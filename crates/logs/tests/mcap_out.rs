@@ -65,6 +65,19 @@ mod fuzz {
     }
 
     #[test]
+    fn an_unknown_compression_and_a_file_cut_inside_its_magic_are_named() {
+        let mut bytes = written(Some(mcap::Compression::Zstd));
+        let at = bytes.windows(4).position(|w| w == b"zstd").unwrap();
+        bytes[at..at + 4].copy_from_slice(b"brot");
+        let e = read_mcap_imu(&bytes, "f.mcap", None, TimeSource::Header, &["z"]).unwrap_err().to_string();
+        assert!(e.contains("compressed with `brot`"), "{e}");
+        let cut = &written(None)[..5];
+        assert!(lqri_logs::is_mcap(cut));
+        let e = read_mcap_imu(cut, "f.mcap", None, TimeSource::Header, &["z"]).unwrap_err().to_string();
+        assert!(e.starts_with("f.mcap"), "{e}");
+    }
+
+    #[test]
     fn zstd_and_lz4_chunks_read_the_same_samples() {
         // ros2 bag record's compression and the Python mcap writer's default were refused
         // with "Unsupported compression format".
