@@ -10,8 +10,9 @@
 
 use lqri_core::{Pose2, Twist2};
 
+use lqri_core::model::wrap_angle;
+
 use crate::plan::Nav2Kind;
-use crate::run::heading_error;
 
 /// The simulated Nav2.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,4 +75,9 @@ impl Nav2 {
         let speed = self.desired_mps.clamp(0.0, self.max_mps) * e.cos().max(0.0) * (d / 0.5).clamp(0.1, 1.0);
         Twist2 { linear_mps: speed, angular_radps: (2.0 * e).clamp(-1.5, 1.5) }
     }
+}
+
+/// The heading error from `from` to the point `to`, rad.
+fn heading_error(from: &Pose2, to: [f64; 2]) -> f64 {
+    wrap_angle((to[1] - from.y_m).atan2(to[0] - from.x_m) - from.theta_rad)
 }

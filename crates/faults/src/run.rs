@@ -2,7 +2,6 @@
 //! (in limit mode) a simulated Nav2 that obeys the published limit with Nav2's semantics.
 //! The invariants are checked on every tick.
 
-use lqri_core::model::wrap_angle;
 use lqri_core::{ControllerConfig, Gravity, Pose2, Twist2, WheelSpeeds};
 use lqri_node::task::{ImuMsg, Inputs, NodeTask, OdomMsg};
 use lqri_node::{NodeConfig, NodeMode};
@@ -428,9 +427,4 @@ impl SilenceWatch {
             self.delay_s = Some((stop - since).max(0.0));
         }
     }
-}
-
-/// The heading error from `from` to the point `to`, rad.
-pub(crate) fn heading_error(from: &Pose2, to: [f64; 2]) -> f64 {
-    wrap_angle((to[1] - from.y_m).atan2(to[0] - from.x_m) - from.theta_rad)
 }

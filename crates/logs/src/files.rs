@@ -26,7 +26,7 @@ pub fn with_ext(stem: &Path, ext: &str) -> PathBuf {
 
 /// The temporary sibling of `path` that [`write_atomic`] writes first: same folder and
 /// extension (some writers choose the format by it), a hidden name.
-pub fn partial_path(path: &Path) -> PathBuf {
+fn partial_path(path: &Path) -> PathBuf {
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let ext = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
     path.with_file_name(format!(".{name}.partial-{}{ext}", std::process::id()))
