@@ -317,6 +317,38 @@ fn analyze_with_wheel_speeds_and_plot() {
     let (code, err) = failure(&["analyze", s(&fixture()), "--wheels", s(&fixture())]);
     assert_eq!(code, 1);
     assert!(err.contains("no column `velL`"), "{err}");
+    assert_eq!(v["speed"]["rejected"], 0);
+    assert_eq!(v["speed"]["out_of_order"], 0);
+    // The wheel file with two rows swapped and one speed made NaN: counted, and the windows'
+    // speeds are those of the sorted file without that row.
+    let text = std::fs::read_to_string(&wheels).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.swap(10, 11);
+    let nan_row = lines[20].rsplit_once(',').map(|(head, _)| format!("{head},nan")).unwrap();
+    lines[20] = &nan_row;
+    let hostile = temp("pro_hostile.csv", lines.join("\n").as_bytes());
+    let h = stdout_json(&lqri(&["analyze", s(&fixture()), "--wheels", s(&hostile), "--json"]));
+    assert_eq!((h["speed"]["rejected"].as_u64(), h["speed"]["out_of_order"].as_u64()), (Some(1), Some(1)));
+    assert_eq!(h["speed"]["samples"].as_u64().unwrap() + 1, v["speed"]["samples"].as_u64().unwrap());
+    let table = lqri(&["analyze", s(&fixture()), "--wheels", s(&hostile)]);
+    assert!(String::from_utf8_lossy(&table.stdout).contains("1 rejected (non-finite); 1 out of order"));
+}
+
+#[test]
+fn a_flag_that_would_be_ignored_is_refused() {
+    // MCAP-only flags on a CSV log, and a CSV flag on an MCAP log, were silently ignored.
+    for flag in [["--topic", "/imu"], ["--time", "log"]] {
+        let (code, err) = failure(&["analyze", s(&fixture()), flag[0], flag[1]]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(&format!("{} applies to MCAP logs", flag[0])), "{err}");
+    }
+    let (code, err) = failure(&["experiment", "concrete", "--runs", "5"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--runs is for experiment faults"), "{err}");
+    // A track width the controller would refuse is a range error, not a failed Riccati step.
+    let (code, err) = failure(&["gain", "--theta", "0", "--track-width", "1e-300"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--track-width = 1e-300 is out of range: allowed [0.05, 20] m"), "{err}");
 }
 
 #[test]
@@ -366,4 +398,26 @@ fn a_partial_vehicle_table_names_its_missing_field() {
     assert_eq!(code, 2);
     assert!(err.contains("vehicle: missing field"), "{err}");
     assert!(!err.contains("did not match any variant"), "{err}");
+}
+
+#[test]
+fn a_window_that_does_not_fit_a_given_rate_is_refused_naming_where_it_came_from() {
+    // 100.5 samples per 1 s window: a rate the user gives is exact, so nothing is rounded.
+    let f = fixture();
+    let (code, err) = failure(&["analyze", s(&f), "--fs", "100.5"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("ratio.window_s (the default; --window-s sets it) = 1 "), "{err}");
+    assert!(err.contains("f_s·Δt_win = 100.5"), "{err}");
+    let (code, err) = failure(&["analyze", s(&f), "--fs", "100.5", "--window-s", "1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.starts_with("lqri: --window-s = 1 "), "{err}");
+    // A measured rate too low for any window names the window asked for, not a rounded one.
+    let mut slow = String::from("time,az\n");
+    for i in 0..40 {
+        slow.push_str(&format!("{},{}\n", f64::from(i) * 2.0, 9.8 + f64::from(i % 3)));
+    }
+    let log = temp("slow.csv", slow.as_bytes());
+    let (code, err) = failure(&["analyze", s(&log)]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("a window of 1 s holds 0.5 samples"), "{err}");
 }

@@ -53,6 +53,17 @@ impl Default for VehicleConfig {
     }
 }
 
+impl VehicleConfig {
+    /// Checks the track width; `prefix` is the table it sits in (e.g. `"vehicle"`).
+    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        let w = self.track_width_m;
+        if !(w.is_finite() && (0.05..=20.0).contains(&w)) {
+            return Err(ConfigError::new(crate::error::field_path(prefix, "track_width_m"), w, "[0.05, 20] m"));
+        }
+        Ok(())
+    }
+}
+
 /// A body-frame IMU axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -221,10 +232,8 @@ impl ControllerConfig {
     /// gain at every quadrant's heading: what passes can be run. The result is what the
     /// controller is built from.
     pub fn validate(&self) -> Result<ValidConfig, ConfigError> {
+        self.vehicle.validate("vehicle")?;
         let w = self.vehicle.track_width_m;
-        if !(w.is_finite() && (0.05..=20.0).contains(&w)) {
-            return Err(ConfigError::new("vehicle.track_width_m", w, "[0.05, 20] m"));
-        }
         self.lqr.validate("lqr")?;
         self.tracking.validate("tracking")?;
         self.ratio.validate("ratio")?;

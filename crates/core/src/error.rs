@@ -126,6 +126,12 @@ pub fn short(v: f64) -> String {
     if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_owned() } else { text }
 }
 
+/// `v` as it was given, in its shortest exact form: `0.1234567890123` stays whole, `1e-300`
+/// does not print as 300 zeros. For echoing a user's value back to them.
+pub fn echo(v: f64) -> String {
+    short_number(format!("{v}"))
+}
+
 /// A number as a person reads it: `1e308`, not 309 digits; `1e-300`, not 300 zeros. Text that
 /// is not a plain number is left as it is.
 fn short_number(text: String) -> String {
@@ -165,5 +171,14 @@ mod tests {
         assert_eq!(ConfigError::new("a", 0.25, "x").value, "0.25");
         assert_eq!(ConfigError::new("a", "[1.0, 2.0]", "x").value, "[1.0, 2.0]");
         assert_eq!(ConfigError::new("a", 3u64, "x").value, "3");
+    }
+
+    #[test]
+    fn echoed_values_keep_every_digit_and_no_padding() {
+        assert_eq!(echo(0.1234567890123), "0.1234567890123");
+        assert_eq!(echo(1e-300), "1e-300");
+        assert_eq!(echo(1e300), "1e300");
+        assert_eq!(echo(0.5), "0.5");
+        assert_eq!(echo(f64::NAN), "NaN");
     }
 }

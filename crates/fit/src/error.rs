@@ -28,13 +28,6 @@ pub enum FitError {
         detail: String,
     },
     /// A setting is out of range.
-    #[error("{field} = {value}: allowed {allowed}")]
-    Range {
-        /// The flag or field.
-        field: String,
-        /// Its value.
-        value: f64,
-        /// The allowed range.
-        allowed: String,
-    },
+    #[error("{0}")]
+    Range(lqri_core::ConfigError),
 }

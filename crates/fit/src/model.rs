@@ -34,11 +34,11 @@ pub fn simulated_group(
     settings: &ModelSettings,
 ) -> Result<SpeedGroup, FitError> {
     if !(speed_mps.is_finite() && speed_mps > 0.0 && speed_mps <= 50.0) {
-        return Err(FitError::Range {
-            field: "speed".into(),
-            value: speed_mps,
-            allowed: "(0, 50] m/s (and at most the vehicle's top speed)".into(),
-        });
+        return Err(FitError::Range(lqri_core::ConfigError::new(
+            "speed",
+            speed_mps,
+            "(0, 50] m/s (and at most the vehicle's top speed)",
+        )));
     }
     let params = match vehicle {
         VehicleRef::Preset(name) => VehicleParams::preset(name)?,
@@ -59,11 +59,8 @@ pub fn simulated_group(
         signals: vec![run.imu.iter().map(|s| s.accel_mps2[2]).collect()],
         signal_names: vec!["az".into()],
     };
-    let track = SpeedTrack {
-        time_s: run.rows.iter().map(|r| r.t_s).collect(),
-        speed_mps: run.rows.iter().map(|r| r.speed_mps).collect(),
-        yaw_rate_radps: run.rows.iter().map(|r| r.yaw_rate_radps).collect(),
-    };
+    let column = |f: fn(&lqri_sim::run::Row) -> f64| run.rows.iter().map(f).collect::<Vec<f64>>();
+    let track = SpeedTrack::new(&column(|r| r.t_s), &column(|r| r.speed_mps), &column(|r| r.yaw_rate_radps));
     let windows: Vec<(f64, f64, f64)> = observe(&az, &track, None)?
         .into_iter()
         .filter(|w| w.t_start_s >= settle_s)

@@ -142,10 +142,12 @@ fn analyze_counted(
         Some(f) => f,
         None => median_rate_hz(columns)?,
     };
+    let asked_window_s = config.window_s;
     let mut config = RatioConfig { fs_hz, ..config.clone() };
     // A measured rate is never exact: snap the window to whole samples rather than refuse it.
+    // A rate the user gave is exact, and a window that does not fit it is theirs to fix.
     let n = (fs_hz * config.window_s).round();
-    if fs_hz.is_finite() && n >= 1.0 {
+    if measured && fs_hz.is_finite() && n >= 1.0 {
         config.window_s = n / fs_hz;
     }
     let mut meter = match RatioMeter::new(&config, weights) {
@@ -156,12 +158,16 @@ fn analyze_counted(
             if measured
                 && (e.field == "fs_hz" || (e.field == "window_s" && (fs_hz.is_nan() || fs_hz < 4.0))) =>
         {
+            let short = lqri_core::error::short;
             return Err(LogError::Timing {
                 file: columns.source.clone(),
                 message: format!(
-                    "the stamps' median step gives a rate of {} Hz, at which no window can be laid ({}; give --fs)",
-                    lqri_core::error::short(fs_hz),
-                    e
+                    "the stamps' median step gives a rate of {} Hz, at which a window of {} s holds {} samples \
+                     (a window needs 4 to {}); give --fs",
+                    short(fs_hz),
+                    short(asked_window_s),
+                    short(fs_hz * asked_window_s),
+                    lqri_core::ratio::MAX_WINDOW_SAMPLES,
                 ),
             });
         }

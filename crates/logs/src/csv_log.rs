@@ -86,13 +86,13 @@ pub fn read_csv<R: Read>(
                 file: source.to_owned(),
                 line,
                 column: name.to_owned(),
-                text: String::from_utf8_lossy(raw).into_owned(),
+                text: printable(&String::from_utf8_lossy(raw).chars().take(40).collect::<String>()),
             })?;
             text.parse::<f64>().map_err(|_| LogError::BadNumber {
                 file: source.to_owned(),
                 line,
                 column: name.to_owned(),
-                text: text.chars().take(40).collect(),
+                text: printable(&text.chars().take(40).collect::<String>()),
             })
         };
         out.time_s.push(cell(time_idx, time_column)?);

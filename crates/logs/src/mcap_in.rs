@@ -18,7 +18,7 @@ pub enum TimeSource {
     Log,
 }
 
-/// Where an MCAP file's record framing breaks, if it does: each top-level record is an
+/// Where an MCAP file's record framing breaks or a record does not parse, if one does: each top-level record is an
 /// opcode byte, a little-endian `u64` length and that many bytes, after the 8-byte magic,
 /// and the file ends with the magic again. The reader's own errors do not say where in the
 /// file they happened; this does, for a truncated or overwritten file.
@@ -44,7 +44,15 @@ pub fn framing_fault(bytes: &[u8]) -> Option<String> {
                 bytes[pos]
             ));
         }
-        pos = (body + len) as usize;
+        let next = (body + len) as usize;
+        // A chunk's own contents are checked by `chunk_fault`; here only its header must parse.
+        if let Err(e) = mcap::parse_record(bytes[pos], &bytes[body as usize..next]) {
+            return Some(format!(
+                "the record at byte offset {pos} (opcode 0x{:02x}) does not parse: {e}",
+                bytes[pos]
+            ));
+        }
+        pos = next;
     }
     Some(format!("no closing magic: the file ends at byte {end} after its last whole record"))
 }
@@ -137,10 +145,8 @@ pub fn chunk_fault(bytes: &[u8]) -> Option<String> {
                     crc32fast::hash(&plain)
                 ));
             }
-            if let Some(at) = inner_framing_fault(&plain) {
-                return fault(format!(
-                    "holds a record at offset {at} of its contents longer than the rest of them"
-                ));
+            if let Some(what) = inner_record_fault(&plain) {
+                return fault(what);
             }
         }
         match usize::try_from(len).ok().and_then(|l| start.checked_add(l)) {
@@ -166,15 +172,26 @@ fn decompress_bounded(compression: &[u8], records: &[u8], size: u64) -> Option<V
     (out.len() as u64 == size).then_some(out)
 }
 
-/// The offset of the first record in a chunk's contents whose length runs past their end.
-fn inner_framing_fault(plain: &[u8]) -> Option<usize> {
+/// The first record in a chunk's contents whose length runs past their end or whose fields do
+/// not parse, as words naming its offset in the contents.
+fn inner_record_fault(plain: &[u8]) -> Option<String> {
     let mut pos = 0;
     while pos < plain.len() {
         let len = plain.get(pos + 1..pos + 9).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes);
-        match len.and_then(|l| usize::try_from(l).ok()).and_then(|l| (pos + 9).checked_add(l)) {
-            Some(next) if next <= plain.len() => pos = next,
-            _ => return Some(pos),
+        let Some(next) = len.and_then(|l| usize::try_from(l).ok()).and_then(|l| (pos + 9).checked_add(l))
+        else {
+            return Some(format!("holds a record at offset {pos} of its contents longer than the rest of them"));
+        };
+        let Some(body) = plain.get(pos + 9..next) else {
+            return Some(format!("holds a record at offset {pos} of its contents longer than the rest of them"));
+        };
+        if let Err(e) = mcap::parse_record(plain[pos], body) {
+            return Some(format!(
+                "holds a record at offset {pos} of its contents (opcode 0x{:02x}) that does not parse: {e}",
+                plain[pos]
+            ));
         }
+        pos = next;
     }
     None
 }

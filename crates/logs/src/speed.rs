@@ -7,15 +7,17 @@ use crate::csv_log::{CsvColumns, read_csv};
 use crate::error::LogError;
 use crate::mcap_in::with_offset;
 
-/// Speed samples: time, s, forward speed, m/s, and yaw rate, rad/s.
+/// Speed samples in time order: time, s, forward speed, m/s, and yaw rate, rad/s. Built by
+/// [`SpeedTrack::new`], which sorts and drops what cannot be used, and counts both.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SpeedTrack {
-    /// Time stamps, s.
-    pub time_s: Vec<f64>,
-    /// Forward speed, m/s.
-    pub speed_mps: Vec<f64>,
-    /// Yaw rate, rad/s.
-    pub yaw_rate_radps: Vec<f64>,
+    time_s: Vec<f64>,
+    speed_mps: Vec<f64>,
+    yaw_rate_radps: Vec<f64>,
+    /// Samples dropped for a non-finite stamp, speed or yaw rate.
+    pub rejected: u64,
+    /// Samples stamped before the one read before them (the track is sorted).
+    pub out_of_order: u64,
 }
 
 /// Track width of BorealTC's robot, a Clearpath Husky A200, m: turns the wheel file's
@@ -23,28 +25,66 @@ pub struct SpeedTrack {
 pub const BOREALTC_TRACK_M: f64 = 0.555;
 
 impl SpeedTrack {
-    /// Mean of the finite samples stamped in `[t0, t1)`, or `None` if there are none.
-    pub fn mean_between(&self, t0: f64, t1: f64) -> Option<f64> {
-        let (sum, n) = self
-            .time_s
-            .iter()
-            .zip(&self.speed_mps)
-            .filter(|(t, v)| (t0..t1).contains(*t) && v.is_finite())
-            .fold((0.0, 0usize), |(s, n), (_, v)| (s + v, n + 1));
-        (n > 0).then(|| sum / n as f64)
+    /// The track of these samples, in any order: a sample with a non-finite stamp, speed or
+    /// yaw rate is dropped and counted, the rest sorted by time (stable, so equal stamps keep
+    /// the order they were read in).
+    pub fn new(time_s: &[f64], speed_mps: &[f64], yaw_rate_radps: &[f64]) -> Self {
+        let mut samples: Vec<(f64, f64, f64)> = Vec::with_capacity(time_s.len());
+        let (mut rejected, mut out_of_order) = (0, 0);
+        for ((&t, &v), &w) in time_s.iter().zip(speed_mps).zip(yaw_rate_radps) {
+            if !(t.is_finite() && v.is_finite() && w.is_finite()) {
+                rejected += 1;
+                continue;
+            }
+            if samples.last().is_some_and(|&(last, _, _)| t < last) {
+                out_of_order += 1;
+            }
+            samples.push((t, v, w));
+        }
+        samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Self {
+            time_s: samples.iter().map(|s| s.0).collect(),
+            speed_mps: samples.iter().map(|s| s.1).collect(),
+            yaw_rate_radps: samples.iter().map(|s| s.2).collect(),
+            rejected,
+            out_of_order,
+        }
     }
 
-    /// Smallest and largest speed, and largest |yaw rate|, of the finite samples in
-    /// `[t0, t1)`, or `None` if there are none.
+    /// Samples kept.
+    pub fn len(&self) -> usize {
+        self.time_s.len()
+    }
+
+    /// True when no sample was kept.
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
+    }
+
+    /// The indices of the samples stamped in `[t0, t1)`: two binary searches, so a window
+    /// costs O(log n) however long the log.
+    fn between(&self, t0: f64, t1: f64) -> std::ops::Range<usize> {
+        let lo = self.time_s.partition_point(|&t| t < t0);
+        let hi = self.time_s.partition_point(|&t| t < t1).max(lo);
+        lo..hi
+    }
+
+    /// Mean speed of the samples stamped in `[t0, t1)`, or `None` if there are none.
+    pub fn mean_between(&self, t0: f64, t1: f64) -> Option<f64> {
+        let span = self.speed_mps.get(self.between(t0, t1)).unwrap_or_default();
+        (!span.is_empty()).then(|| span.iter().sum::<f64>() / span.len() as f64)
+    }
+
+    /// Smallest and largest speed, and largest |yaw rate|, of the samples in `[t0, t1)`, or
+    /// `None` if there are none.
     pub fn range_between(&self, t0: f64, t1: f64) -> Option<(f64, f64, f64)> {
-        let mut out: Option<(f64, f64, f64)> = None;
-        for ((t, v), w) in self.time_s.iter().zip(&self.speed_mps).zip(&self.yaw_rate_radps) {
-            if (t0..t1).contains(t) && v.is_finite() && w.is_finite() {
-                let (lo, hi, turn) = out.unwrap_or((*v, *v, 0.0));
-                out = Some((lo.min(*v), hi.max(*v), turn.max(w.abs())));
-            }
-        }
-        out
+        let span = self.between(t0, t1);
+        let speeds = self.speed_mps.get(span.clone()).unwrap_or_default();
+        let turns = self.yaw_rate_radps.get(span).unwrap_or_default();
+        let first = *speeds.first()?;
+        Some(speeds.iter().zip(turns).fold((first, first, 0.0f64), |(lo, hi, turn), (&v, &w)| {
+            (lo.min(v), hi.max(v), turn.max(w.abs()))
+        }))
     }
 }
 
@@ -52,10 +92,10 @@ impl SpeedTrack {
 /// (`time,curL,curR,velL,velR`), with the Husky's track width `w`.
 pub fn read_wheels_csv(text: &[u8], source: &str) -> Result<SpeedTrack, LogError> {
     let CsvColumns { time_s, signals, .. } = read_csv(text, source, "time", &["velL", "velR"])?;
-    let speed_mps = signals[0].iter().zip(&signals[1]).map(|(l, r)| 0.5 * (l + r)).collect();
-    let yaw_rate_radps =
+    let speed_mps: Vec<f64> = signals[0].iter().zip(&signals[1]).map(|(l, r)| 0.5 * (l + r)).collect();
+    let yaw_rate_radps: Vec<f64> =
         signals[0].iter().zip(&signals[1]).map(|(l, r)| (r - l) / BOREALTC_TRACK_M).collect();
-    Ok(SpeedTrack { time_s, speed_mps, yaw_rate_radps })
+    Ok(SpeedTrack::new(&time_s, &speed_mps, &yaw_rate_radps))
 }
 
 /// `twist.twist.linear.x` and `angular.z` of the `nav_msgs/msg/Odometry` messages on `topic`
@@ -63,7 +103,7 @@ pub fn read_wheels_csv(text: &[u8], source: &str) -> Result<SpeedTrack, LogError
 pub fn read_mcap_odometry(bytes: &[u8], source: &str, topic: Option<&str>) -> Result<SpeedTrack, LogError> {
     let err = |message: String| LogError::Mcap { file: source.to_owned(), message };
     let stream = crate::mcap_in::message_stream(bytes).map_err(|e| err(with_offset(bytes, e.to_string())))?;
-    let mut track = SpeedTrack::default();
+    let (mut time_s, mut speed_mps, mut yaw_rate_radps) = (Vec::new(), Vec::new(), Vec::new());
     let mut chosen = topic.map(str::to_owned);
     for (index, message) in stream.enumerate() {
         let message = message.map_err(|e| err(with_offset(bytes, format!("after message {index}: {e}"))))?;
@@ -81,15 +121,15 @@ pub fn read_mcap_odometry(bytes: &[u8], source: &str, topic: Option<&str>) -> Re
         let topic = chosen.as_deref().unwrap_or_default();
         let odom: Odometry =
             decode(&message.data).map_err(|e| err(format!("message {index} on {topic}: {e}")))?;
-        track.time_s.push(odom.header.stamp.seconds());
-        track.speed_mps.push(odom.twist.twist.linear.x);
-        track.yaw_rate_radps.push(odom.twist.twist.angular.z);
+        time_s.push(odom.header.stamp.seconds());
+        speed_mps.push(odom.twist.twist.linear.x);
+        yaw_rate_radps.push(odom.twist.twist.angular.z);
     }
-    if track.time_s.is_empty() {
+    if time_s.is_empty() {
         return Err(err(match topic {
             Some(t) => format!("no messages on odometry topic {t}"),
             None => format!("no {} topic", Odometry::NAME),
         }));
     }
-    Ok(track)
+    Ok(SpeedTrack::new(&time_s, &speed_mps, &yaw_rate_radps))
 }

@@ -188,6 +188,38 @@ proptest! {
             prop_assert!(a.windows.windows(2).all(|p| p[1].t_start_s > p[0].t_start_s));
         }
     }
+
+    /// A wheel or odometry track in any order, with non-finite samples: the windows' mean and
+    /// range are those of a slow filter over every sample, and what was dropped is counted.
+    #[test]
+    fn a_speed_track_in_any_order_answers_like_a_filter(
+        samples in prop::collection::vec((0.0f64..10.0, -1.0f64..1.0, -2.0f64..2.0, 0u8..20), 0..300),
+        t0 in 0.0f64..10.0,
+        width in 0.0f64..3.0,
+    ) {
+        let bad = |k: u8| if k == 0 { f64::NAN } else { 0.0 };
+        let time: Vec<f64> = samples.iter().map(|s| s.0 + bad(s.3)).collect();
+        let speed: Vec<f64> = samples.iter().map(|s| s.1 + if s.3 == 1 { f64::INFINITY } else { 0.0 }).collect();
+        let yaw: Vec<f64> = samples.iter().map(|s| s.2).collect();
+        let track = lqri_logs::SpeedTrack::new(&time, &speed, &yaw);
+        let kept: Vec<usize> = (0..samples.len()).filter(|&i| time[i].is_finite() && speed[i].is_finite()).collect();
+        prop_assert_eq!(track.rejected as usize, samples.len() - kept.len());
+        prop_assert_eq!(track.len(), kept.len());
+        let inside: Vec<usize> = kept.iter().copied().filter(|&i| (t0..t0 + width).contains(&time[i])).collect();
+        let mean = (!inside.is_empty()).then(|| inside.iter().map(|&i| speed[i]).sum::<f64>() / inside.len() as f64);
+        match (track.mean_between(t0, t0 + width), mean) {
+            (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-12, "{} vs {}", a, b),
+            (a, b) => prop_assert_eq!(a, b),
+        }
+        let range = track.range_between(t0, t0 + width);
+        prop_assert_eq!(range.is_some(), !inside.is_empty());
+        if let Some((lo, hi, turn)) = range {
+            let lo_want = inside.iter().map(|&i| speed[i]).fold(f64::INFINITY, f64::min);
+            let hi_want = inside.iter().map(|&i| speed[i]).fold(f64::NEG_INFINITY, f64::max);
+            let turn_want = inside.iter().map(|&i| yaw[i].abs()).fold(0.0, f64::max);
+            prop_assert_eq!((lo, hi, turn), (lo_want, hi_want, turn_want));
+        }
+    }
 }
 
 #[test]

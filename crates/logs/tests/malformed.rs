@@ -74,6 +74,13 @@ fn text_in_a_number_field_names_line_and_column() {
 }
 
 #[test]
+fn control_bytes_in_a_cell_are_shown_escaped_not_sent_to_the_terminal() {
+    let e = read(b"time,az\n0,9.8\n0.01,\x1b[31mred\x07\n").unwrap_err().to_string();
+    assert!(e.contains("line 3") && e.contains(r"\u{1b}[31mred\u{7}"), "{e}");
+    assert!(!e.chars().any(char::is_control), "{e:?}");
+}
+
+#[test]
 fn ragged_row_names_line() {
     let e = read(b"time,az\n0.0,9.8\n0.01\n").unwrap_err().to_string();
     assert_eq!(e, "log.csv line 3: expected 2 fields as in the header, found 1");

@@ -121,6 +121,28 @@ mod fuzz {
     }
 
     #[test]
+    fn a_record_inside_a_chunk_that_does_not_parse_is_named_by_its_offset() {
+        // A Schema record whose name claims more bytes than it holds, inside a chunk whose CRC
+        // was not stored: the reader's own error named no place.
+        let mut bytes = valid();
+        let name = b"sensor_msgs/msg/Imu";
+        let at = bytes.windows(name.len()).position(|w| w == name).unwrap();
+        bytes[at - 4..at].copy_from_slice(&0xFFFF_0000u32.to_le_bytes());
+        let chunk = 8 + 9 + u64::from_le_bytes(bytes[9..17].try_into().unwrap()) as usize;
+        assert_eq!(bytes[chunk], 0x06, "the second record is the chunk");
+        bytes[chunk + 9 + 24..chunk + 9 + 28].fill(0);
+        let e = read_mcap_imu(&bytes, "f.mcap", None, TimeSource::Header, &["z"]).unwrap_err().to_string();
+        assert!(e.contains(&format!("the chunk at byte offset {chunk} holds a record at offset")), "{e}");
+        assert!(e.contains("(opcode 0x03) that does not parse"), "{e}");
+        // The same break in the summary's copy of the Schema, outside any chunk.
+        let mut bytes = valid();
+        let at = bytes.windows(name.len()).rposition(|w| w == name).unwrap();
+        bytes[at - 4..at].copy_from_slice(&0xFFFF_0000u32.to_le_bytes());
+        let place = lqri_logs::mcap_in::framing_fault(&bytes).expect("a place");
+        assert!(place.contains("(opcode 0x03) does not parse"), "{place}");
+    }
+
+    #[test]
     fn a_truncated_file_names_the_byte_offset_where_it_breaks() {
         let bytes = valid();
         let cut = &bytes[..bytes.len() - 100];

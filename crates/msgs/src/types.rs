@@ -27,8 +27,13 @@ impl Time {
         Self { sec: whole as i32, nanosec }
     }
 
-    /// The stamp in seconds.
+    /// The stamp in seconds, or NaN when `nanosec` is outside `[0, 1e9)`, the range
+    /// `builtin_interfaces/msg/Time` defines: such a stamp is no time, and a reader rejects
+    /// (and counts) it as it does any non-finite stamp.
     pub fn seconds(self) -> f64 {
+        if self.nanosec >= 1_000_000_000 {
+            return f64::NAN;
+        }
         f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
     }
 }

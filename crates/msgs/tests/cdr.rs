@@ -93,6 +93,10 @@ fn malformed_bytes_are_errors() {
 #[test]
 fn time_from_seconds() {
     assert_eq!(Time::from_seconds(1.25), Time { sec: 1, nanosec: 250_000_000 });
+    // builtin_interfaces/msg/Time: nanosec is valid in [0, 1e9).
+    assert_eq!(Time { sec: 1, nanosec: 999_999_999 }.seconds(), 1.999_999_999);
+    assert!(Time { sec: 1, nanosec: 1_000_000_000 }.seconds().is_nan());
+    assert!(Time { sec: 1, nanosec: u32::MAX }.seconds().is_nan());
     assert_eq!(Time::from_seconds(-3.0), Time::default());
     assert_eq!(Time::from_seconds(f64::NAN), Time::default());
     assert_eq!(Time::from_seconds(1e12).sec, i32::MAX);

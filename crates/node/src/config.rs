@@ -184,8 +184,16 @@ impl NodeConfig {
                 ),
             ));
         }
-        if r.node_name.is_empty() || !r.node_name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(ConfigError::new("ros.node_name", &r.node_name, "letters, digits and _"));
+        // rmw's node name rule: letters, digits and _, not starting with a digit.
+        if r.node_name.is_empty()
+            || !r.node_name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            || r.node_name.starts_with(|c: char| c.is_ascii_digit())
+        {
+            return Err(ConfigError::new(
+                "ros.node_name",
+                &r.node_name,
+                "letters, digits and _, not starting with a digit",
+            ));
         }
         for (field, name) in [
             ("namespace", &r.namespace),
@@ -200,12 +208,31 @@ impl NodeConfig {
                 p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
                     && !p.starts_with(|c: char| c.is_ascii_digit())
             }) && !name.contains("//")
-                && (field == "namespace" || !name.trim_matches('/').is_empty());
+                && (field == "namespace" || (!name.trim_matches('/').is_empty() && !name.ends_with('/')));
             if !ok {
                 return Err(ConfigError::new(
                     format!("ros.{field}"),
                     name,
                     "ROS names: segments of letters, digits and _, not starting with a digit, separated by /",
+                ));
+            }
+        }
+        // One name for two of the node's topics would join a publisher and a subscriber, or two
+        // message types, on one topic.
+        let topics = [
+            ("imu", &r.topics.imu),
+            ("odom", &r.topics.odom),
+            ("goal", &r.topics.goal),
+            ("cmd_vel", &r.topics.cmd_vel),
+            ("speed_limit", &r.topics.speed_limit),
+            ("status", &r.topics.status),
+        ];
+        for (i, (field, name)) in topics.iter().enumerate() {
+            if let Some((other, _)) = topics[..i].iter().find(|(_, n)| self.resolve(n) == self.resolve(name)) {
+                return Err(ConfigError::new(
+                    format!("ros.topics.{field}"),
+                    name,
+                    format!("a topic of its own: ros.topics.{other} is {}", self.resolve(name)),
                 ));
             }
         }
@@ -256,5 +283,22 @@ mod tests {
             (NodeMode::Limit, CmdType::TwistStamped, 0.05)
         );
         assert!(toml::from_str::<NodeConfig>("[ros]\ntopic = 1\n").is_err());
+    }
+
+    #[test]
+    fn names_ros_would_refuse_are_refused_here() {
+        let mut c = NodeConfig::default();
+        c.ros.node_name = "1lqri".into();
+        assert_eq!(c.validate().unwrap_err().field, "ros.node_name");
+        let mut c = NodeConfig::default();
+        c.ros.topics.status = "lqri/status/".into();
+        assert_eq!(c.validate().unwrap_err().field, "ros.topics.status");
+        // The command published on the IMU's topic, once relative and once absolute.
+        let mut c = NodeConfig::default();
+        c.ros.namespace = "j100_0042".into();
+        c.ros.topics.cmd_vel = format!("/j100_0042/{}", c.ros.topics.imu);
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.field, "ros.topics.cmd_vel");
+        assert!(e.allowed.contains("ros.topics.imu is /j100_0042/"), "{e}");
     }
 }

@@ -6,16 +6,10 @@ use thiserror::Error;
 /// A scenario that cannot be simulated.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
-    /// A field out of its allowed range.
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    Range {
-        /// Dotted path of the field.
-        field: String,
-        /// The value, as text.
-        value: String,
-        /// The allowed range, in words.
-        allowed: String,
-    },
+    /// A field out of its allowed range (the core's one range error, so every command prints
+    /// ranges and values alike).
+    #[error("{0}")]
+    Range(ConfigError),
     /// A field missing or contradictory.
     #[error("{field}: expected {expected}")]
     Field {
@@ -42,7 +36,7 @@ pub enum SimError {
 impl SimError {
     /// A value outside its range.
     pub fn range(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
-        SimError::Range { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+        SimError::Range(ConfigError::new(field, value, allowed))
     }
 
     /// A field missing or contradictory.

@@ -62,15 +62,15 @@ pub struct AnalyzeArgs {
     /// Draw r (and speed) over time to this SVG or PNG file.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
-    /// MCAP: stamp samples with the header stamp or the log time.
-    #[arg(long, value_enum, default_value = "header")]
-    time: TimeArg,
+    /// MCAP: stamp samples with the header stamp or the log time [default: header].
+    #[arg(long, value_enum)]
+    time: Option<TimeArg>,
     /// Spectrum weights β, one per signal, summing to 1 [default: equal].
     #[arg(long)]
     weights: Option<String>,
-    /// Name of the time column, s.
-    #[arg(long, default_value = "time")]
-    time_column: String,
+    /// CSV: name of the time column, s [default: time].
+    #[arg(long)]
+    time_column: Option<String>,
     /// Sampling rate, Hz [default: from the median time step].
     #[arg(long, allow_negative_numbers = true)]
     fs: Option<f64>,
@@ -115,6 +115,17 @@ struct AnalysisJson {
     discarded_windows: u64,
     samples: usize,
     timing: TimingJson,
+    /// The second source of speed (`--wheels`, `--odom`), when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speed: Option<SpeedJson>,
+}
+
+/// What was read from the second source of speed.
+#[derive(Serialize, Clone, Copy)]
+struct SpeedJson {
+    samples: usize,
+    rejected: u64,
+    out_of_order: u64,
 }
 
 #[derive(Serialize)]
@@ -189,9 +200,15 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
     let (columns, mcap_bytes) = read_log(args, &signals)?;
     let analysis = analyze(&columns, &weights, &ratio, args.fs).map_err(|e| {
         let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
-        Failure { code, error: rename_fields(e).into() }
+        Failure { code, error: rename_fields(e, args).into() }
     })?;
-    let speeds = speed_track(args, mcap_bytes.as_deref())?.map(|track| {
+    let track = speed_track(args, mcap_bytes.as_deref())?;
+    let speed_counts = track.as_ref().map(|t| SpeedJson {
+        samples: t.len(),
+        rejected: t.rejected,
+        out_of_order: t.out_of_order,
+    });
+    let speeds = track.map(|track| {
         let window_s = analysis.window_samples as f64 / analysis.fs_hz;
         analysis
             .windows
@@ -244,10 +261,20 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
                 resampled_windows: analysis.timing.resampled_windows,
                 skipped_windows: analysis.timing.skipped_windows,
             },
+            speed: speed_counts,
         };
         outln!(out, "{}", serde_json::to_string(&json).data()?);
     } else {
         print_table(&mut out, &args.file, &analysis, &speeds);
+        if let Some(c) = speed_counts.filter(|c| c.rejected > 0 || c.out_of_order > 0) {
+            outln!(
+                out,
+                "speed: {} samples used; {} rejected (non-finite); {} out of order (sorted)",
+                c.samples,
+                c.rejected,
+                c.out_of_order
+            );
+        }
     }
     Ok(out)
 }
@@ -292,13 +319,27 @@ fn read_log(
         .and_then(|mut f| f.read(&mut head))
         .map_err(|error| lqri_logs::LogError::Io { file: name.clone(), error })
         .data()?;
+    // A flag for the other format would be ignored: say so rather than answer without it.
+    let misplaced = |flag: &str, format: &str| {
+        crate::failure::usage_error(format!("{flag} applies to {format} logs, and {name} is not one"))
+    };
     if !lqri_logs::is_mcap(&head[..n]) {
-        return read_csv_file(&args.file, &args.time_column, signals).data().map(|c| (c, None));
+        if args.topic.is_some() {
+            return Err(misplaced("--topic", "MCAP"));
+        }
+        if args.time.is_some() {
+            return Err(misplaced("--time", "MCAP"));
+        }
+        let time_column = args.time_column.as_deref().unwrap_or("time");
+        return read_csv_file(&args.file, time_column, signals).data().map(|c| (c, None));
+    }
+    if args.time_column.is_some() {
+        return Err(misplaced("--time-column", "CSV"));
     }
     let bytes = std::fs::read(&args.file)
         .map_err(|error| lqri_logs::LogError::Io { file: name.clone(), error })
         .data()?;
-    let time = match args.time {
+    let time = match args.time.unwrap_or(TimeArg::Header) {
         TimeArg::Header => lqri_logs::TimeSource::Header,
         TimeArg::Log => lqri_logs::TimeSource::Log,
     };
@@ -310,14 +351,24 @@ fn read_log(
     Ok((columns, Some(bytes)))
 }
 
-/// Names the flag a user typed rather than the meter's internal field.
-fn rename_fields(e: lqri_logs::LogError) -> lqri_logs::LogError {
+/// Names the flag a user typed rather than the meter's internal field, and a value the user
+/// did not type by where it came from.
+fn rename_fields(e: lqri_logs::LogError, args: &AnalyzeArgs) -> lqri_logs::LogError {
+    let given = |flag: &str, typed: bool| {
+        if typed {
+            flag.to_owned()
+        } else if args.config.is_some() {
+            format!("ratio.{} (from --config; {flag} sets it)", flag.trim_start_matches("--").replace('-', "_"))
+        } else {
+            format!("ratio.{} (the default; {flag} sets it)", flag.trim_start_matches("--").replace('-', "_"))
+        }
+    };
     match e {
         lqri_logs::LogError::Config(c) => {
             let field = match c.field.as_str() {
                 "fs_hz" => "--fs".to_owned(),
-                "window_s" => "--window-s".to_owned(),
-                "f_threshold_hz" => "--f-threshold-hz".to_owned(),
+                "window_s" => given("--window-s", args.window_s.is_some()),
+                "f_threshold_hz" => given("--f-threshold-hz", args.f_threshold_hz.is_some()),
                 "weights" => "--weights".to_owned(),
                 other => other.to_owned(),
             };

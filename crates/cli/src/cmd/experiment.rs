@@ -31,9 +31,9 @@ pub struct ExperimentArgs {
     /// Also write every run to one ROS 2 MCAP file, each under /<run name> (with `-` as `_`).
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
-    /// `faults`: how many runs.
-    #[arg(long, value_name = "N", default_value_t = 1000)]
-    runs: usize,
+    /// `faults`: how many runs [default: 1000].
+    #[arg(long, value_name = "N")]
+    runs: Option<usize>,
 }
 
 fn progress_bar(what: &str, unit: &str) -> Option<indicatif::ProgressBar> {
@@ -52,8 +52,9 @@ fn progress_bar(what: &str, unit: &str) -> Option<indicatif::ProgressBar> {
 
 /// `lqri experiment faults`.
 fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
-    if !(1..=100_000).contains(&args.runs) {
-        return Err(lqri_core::ConfigError::new("--runs", args.runs, "1 to 100000")).usage();
+    let runs = args.runs.unwrap_or(1000);
+    if !(1..=100_000).contains(&runs) {
+        return Err(lqri_core::ConfigError::new("--runs", runs, "1 to 100000")).usage();
     }
     if args.seeds.is_some() || args.mcap.is_some() {
         return Err(usage_error(
@@ -68,10 +69,10 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     }
     let bar = progress_bar("experiment faults", "runs");
     if let Some(b) = &bar {
-        b.set_length(args.runs as u64);
+        b.set_length(runs as u64);
     }
     let started = std::time::Instant::now();
-    let campaign = lqri_faults::campaign(args.runs, args.seed, args.out.as_deref(), &|| {
+    let campaign = lqri_faults::campaign(runs, args.seed, args.out.as_deref(), &|| {
         if let Some(b) = &bar {
             b.inc(1);
         }
@@ -111,15 +112,13 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         let known: Vec<&str> = Experiment::ALL.iter().map(|e| e.name()).collect();
         usage_error(format!("unknown experiment `{}`: known are {}, faults", args.name, known.join(", ")))
     })?;
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let bar = indicatif::ProgressBar::new(0);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs {elapsed}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar.set_prefix(format!("experiment {}", experiment.name()));
-        bar
-    });
+    if args.runs.is_some() {
+        return Err(usage_error(format!(
+            "--runs is for experiment faults; experiment {} takes --seed, --seeds, --json, --out and --mcap",
+            experiment.name()
+        )));
+    }
+    let bar = progress_bar(&format!("experiment {}", experiment.name()), "runs");
     let progress = |done: usize, total: usize| {
         if let Some(b) = &bar {
             b.set_length(total as u64);

@@ -90,7 +90,11 @@ pub fn run(args: &GainArgs) -> Result<String, Failure> {
         .to_owned()
     };
     lqr.validate("").map_err(|e| ConfigError { field: flag(e.field.clone()), ..e }).usage()?;
-    let width = args.track_width.unwrap_or(config.vehicle.track_width_m);
+    let vehicle = lqri_core::config::VehicleConfig {
+        track_width_m: args.track_width.unwrap_or(config.vehicle.track_width_m),
+    };
+    vehicle.validate("").map_err(|e| ConfigError { field: "--track-width".into(), ..e }).usage()?;
+    let width = vehicle.track_width_m;
     let model = DiffDrive::new(width)
         .map_err(|_| ConfigError::new("--track-width", width, "a finite length above 0 m"))
         .usage()?;
@@ -105,9 +109,9 @@ pub fn run(args: &GainArgs) -> Result<String, Failure> {
         outln!(
             out,
             "theta0 = {} rad, w = {} m, dt = {} s, horizon = {}",
-            args.theta,
-            width,
-            lqr.dt_s,
+            lqri_core::error::echo(args.theta),
+            lqri_core::error::echo(width),
+            lqri_core::error::echo(lqr.dt_s),
             lqr.horizon
         );
         print_matrix(&mut out, "A_d", &rows(&sys.a), &["x", "y", "θ"], &["x", "y", "θ"]);

@@ -4,6 +4,7 @@ use std::path::Path;
 
 use anyhow::Context;
 use clap::{Args, Subcommand};
+use lqri_core::error::echo;
 use lqri_experiments::curve_speeds;
 use lqri_sim::curve::{CurveSettings, curve, oracle_speed};
 use lqri_sim::presets;
@@ -136,7 +137,7 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         outln!(out, "{}", serde_json::to_string(&json).data()?);
         return Ok(out);
     }
-    outln!(out, "{} on {} ({} s per speed, seed {})", args.terrain, args.vehicle, args.duration_s, args.seed);
+    outln!(out, "{} on {} ({} s per speed, seed {})", args.terrain, args.vehicle, echo(args.duration_s), args.seed);
     outln!(out, "{:>9} {:>9} {:>9} {:>9} {:>8}", "speed_mps", "r_median", "r_p10", "r_p90", "windows");
     for p in &points {
         outln!(
@@ -150,15 +151,15 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         );
     }
     match (oracle, points.first()) {
-        (Some(v), _) => outln!(out, "oracle speed (median r = r0 = {}): {v:.3} m/s", args.r0),
+        (Some(v), _) => outln!(out, "oracle speed (median r = r0 = {}): {v:.3} m/s", echo(args.r0)),
         (None, Some(first)) if above_everywhere => outln!(
             out,
             "no speed meets r0 = {}: median r is {:.4} already at {:.2} m/s, the slowest speed tried",
-            args.r0,
+            echo(args.r0),
             first.r_median,
             first.speed_mps
         ),
-        (None, _) => outln!(out, "median r stays below r0 = {} up to {} m/s", args.r0, params.max_speed_mps),
+        (None, _) => outln!(out, "median r stays below r0 = {} up to {} m/s", echo(args.r0), echo(params.max_speed_mps)),
     }
     Ok(out)
 }

@@ -269,7 +269,7 @@ pub fn predict(args: &PredictArgs) -> Result<String, Failure> {
             "{} on {} at {} m/s: median r {:.6} (p10 {:.6}, p90 {:.6}) over {} windows",
             args.terrain,
             args.model.vehicle,
-            args.speed,
+            lqri_core::error::echo(args.speed),
             g.r_median,
             g.r_p10,
             g.r_p90,
