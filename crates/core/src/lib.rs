@@ -39,6 +39,7 @@ pub mod model;
 pub mod ratio;
 pub mod regulator;
 pub mod schedule;
+pub mod stats;
 pub mod tracking;
 
 pub use config::{ControllerConfig, Gravity, Mode, ValidConfig};

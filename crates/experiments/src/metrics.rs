@@ -67,12 +67,7 @@ pub fn share<T>(items: &[T], pred: impl Fn(&T) -> bool) -> f64 {
     if items.is_empty() { 0.0 } else { items.iter().filter(|i| pred(i)).count() as f64 / items.len() as f64 }
 }
 
-/// Median (NaN when empty).
-pub fn median(values: impl IntoIterator<Item = f64>) -> f64 {
-    let mut v: Vec<f64> = values.into_iter().collect();
-    v.sort_by(f64::total_cmp);
-    lqri_sim::curve::quantile(&v, 0.5)
-}
+pub use lqri_core::stats::median;
 
 /// The frequency, Hz, of the largest spectral peak of `x` sampled at `fs_hz`, mean removed,
 /// between `f_min_hz` and `f_max_hz` (by a plain DFT: the series are short).

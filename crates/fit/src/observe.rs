@@ -3,7 +3,7 @@
 
 use lqri_core::ratio::RatioConfig;
 use lqri_logs::{CsvColumns, LogError, SpeedTrack, analyze};
-use lqri_sim::curve::quantile;
+use lqri_core::stats::quantile_sorted;
 
 /// Largest change of speed within a steady window, m/s.
 pub const MAX_SPEED_SPREAD_MPS: f64 = 0.05;
@@ -114,12 +114,12 @@ pub fn group_of(windows: &[(f64, f64, f64)]) -> SpeedGroup {
     };
     let (speed, r, low) = (sorted(|w| w.0), sorted(|w| w.1), sorted(|w| w.2));
     SpeedGroup {
-        speed_mps: quantile(&speed, 0.5),
+        speed_mps: quantile_sorted(&speed, 0.5),
         windows: windows.len(),
-        r_median: quantile(&r, 0.5),
-        r_p10: quantile(&r, 0.1),
-        r_p90: quantile(&r, 0.9),
-        r_low_median: quantile(&low, 0.5),
+        r_median: quantile_sorted(&r, 0.5),
+        r_p10: quantile_sorted(&r, 0.1),
+        r_p90: quantile_sorted(&r, 0.9),
+        r_low_median: quantile_sorted(&low, 0.5),
     }
 }
 

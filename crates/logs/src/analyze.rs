@@ -21,6 +21,7 @@
 //!   it (the windows keep their numbers from `t₀`).
 
 use lqri_core::ratio::{RatioConfig, RatioMeter, WindowEnd};
+use lqri_core::stats::quantile_sorted;
 
 use crate::csv_log::CsvColumns;
 use crate::error::LogError;
@@ -81,9 +82,7 @@ impl Analysis {
             return None;
         }
         r.sort_by(f64::total_cmp);
-        let n = r.len();
-        let median = if n % 2 == 1 { r[n / 2] } else { 0.5 * (r[n / 2 - 1] + r[n / 2]) };
-        Some((median, r[0], r[n - 1]))
+        Some((quantile_sorted(&r, 0.5), quantile_sorted(&r, 0.0), quantile_sorted(&r, 1.0)))
     }
 }
 
@@ -107,9 +106,7 @@ fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
         });
     }
     steps.sort_by(f64::total_cmp);
-    let n = steps.len();
-    let median = if n % 2 == 1 { steps[n / 2] } else { 0.5 * (steps[n / 2 - 1] + steps[n / 2]) };
-    Ok(1.0 / median)
+    Ok(1.0 / quantile_sorted(&steps, 0.5))
 }
 
 /// A step longer than this many sample periods is a gap.

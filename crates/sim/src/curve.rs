@@ -2,6 +2,7 @@
 //! equals the set point.
 
 use lqri_core::ratio::RatioMeter;
+use lqri_core::stats::quantile_sorted;
 use lqri_core::{ControllerConfig, Mode};
 
 use crate::error::SimError;
@@ -52,9 +53,9 @@ pub fn median_ratio(
     let r = constant_speed_ratios(vehicle, surface, speed_mps, settings)?;
     Ok(CurvePoint {
         speed_mps,
-        r_median: quantile(&r, 0.5),
-        r_p10: quantile(&r, 0.1),
-        r_p90: quantile(&r, 0.9),
+        r_median: quantile_sorted(&r, 0.5),
+        r_p10: quantile_sorted(&r, 0.1),
+        r_p90: quantile_sorted(&r, 0.9),
         windows: r.len(),
     })
 }
@@ -103,19 +104,6 @@ pub fn constant_speed_run(
         + speed_mps.abs() / resolved.vehicle.wheel_accel_limit_mps2
         + 5.0 * resolved.vehicle.wheel_time_constant_s;
     Ok((run, settle_s))
-}
-
-/// Linear-interpolated quantile `q` of sorted values (NaN if empty).
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
-    match sorted.len() {
-        0 => f64::NAN,
-        n => {
-            let x = q * (n - 1) as f64;
-            let (i, f) = (x.floor() as usize, x - x.floor());
-            let next = sorted[(i + 1).min(n - 1)];
-            sorted[i] + f * (next - sorted[i])
-        }
-    }
 }
 
 /// The curve at `speeds`.

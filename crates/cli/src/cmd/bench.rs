@@ -74,14 +74,6 @@ impl Robot {
     }
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
-}
 
 /// Fewest ticks: ten seconds, so that every median has windows to take.
 const MIN_TICKS: u64 = 1000;
@@ -185,9 +177,9 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
     }
 
     let json = BenchJson {
-        tick_ns: median(&mut batch_ns),
-        window_ns: median(&mut window_ns),
-        gain_us: median(&mut gain_us),
+        tick_ns: lqri_core::stats::median(batch_ns.iter().copied()),
+        window_ns: lqri_core::stats::median(window_ns.iter().copied()),
+        gain_us: lqri_core::stats::median(gain_us.iter().copied()),
         ticks: args.ticks,
         windows: window_ns.len(),
         gain_updates,
