@@ -82,7 +82,7 @@ pub struct DiffDrive {
 
 impl DiffDrive {
     /// A vehicle with track width `w`, m; must be finite and positive.
-    pub fn new(track_width_m: f64) -> Result<Self, ModelError> {
+    pub const fn new(track_width_m: f64) -> Result<Self, ModelError> {
         if track_width_m.is_finite() && track_width_m > 0.0 {
             Ok(Self { track_width_m })
         } else {

@@ -1,6 +1,7 @@
 //! A second source of speed for a log: BorealTC's wheel file, or odometry in an MCAP file; and
 //! the mean speed over each ratio window.
 
+use lqri_core::{DiffDrive, WheelSpeeds};
 use lqri_msgs::{Message, Odometry, decode};
 
 use crate::csv_log::{CsvColumns, read_csv};
@@ -23,6 +24,12 @@ pub struct SpeedTrack {
 /// Track width of BorealTC's robot, a Clearpath Husky A200, m: turns the wheel file's
 /// `velR − velL` into a yaw rate.
 pub const BOREALTC_TRACK_M: f64 = 0.555;
+
+/// BorealTC's Husky as the core's differential drive.
+const BOREALTC_DRIVE: DiffDrive = match DiffDrive::new(BOREALTC_TRACK_M) {
+    Ok(d) => d,
+    Err(_) => panic!("the Husky's track width is a valid width"),
+};
 
 impl SpeedTrack {
     /// The track of these samples, in any order: a sample with a non-finite stamp, speed or
@@ -92,9 +99,13 @@ impl SpeedTrack {
 /// (`time,curL,curR,velL,velR`), with the Husky's track width `w`.
 pub fn read_wheels_csv(text: &[u8], source: &str) -> Result<SpeedTrack, LogError> {
     let CsvColumns { time_s, signals, .. } = read_csv(text, source, "time", &["velL", "velR"])?;
-    let speed_mps: Vec<f64> = signals[0].iter().zip(&signals[1]).map(|(l, r)| 0.5 * (l + r)).collect();
-    let yaw_rate_radps: Vec<f64> =
-        signals[0].iter().zip(&signals[1]).map(|(l, r)| (r - l) / BOREALTC_TRACK_M).collect();
+    let twists: Vec<lqri_core::Twist2> = signals[0]
+        .iter()
+        .zip(&signals[1])
+        .map(|(&left_mps, &right_mps)| BOREALTC_DRIVE.twist(WheelSpeeds { left_mps, right_mps }))
+        .collect();
+    let speed_mps: Vec<f64> = twists.iter().map(|t| t.linear_mps).collect();
+    let yaw_rate_radps: Vec<f64> = twists.iter().map(|t| t.angular_radps).collect();
     Ok(SpeedTrack::new(&time_s, &speed_mps, &yaw_rate_radps))
 }
 

@@ -2,7 +2,7 @@
 //! out, advanced to whatever time the caller's clock says. A ROS 2 stand-in robot is built
 //! on it; a run's own controller loop is in [`crate::run`].
 
-use lqri_core::{Pose2, WheelSpeeds};
+use lqri_core::{Pose2, Twist2, WheelSpeeds};
 
 use crate::error::SimError;
 use crate::run::{Imu, ImuRecord, World, path_profile_length_m, profile_for};
@@ -14,7 +14,6 @@ pub struct Robot {
     imu: Imu,
     physics_hz: f64,
     steps: u64,
-    track_m: f64,
     max_speed_mps: f64,
 }
 
@@ -42,7 +41,6 @@ impl Robot {
             imu: Imu::new(&resolved.vehicle, sc.seed),
             physics_hz: sc.physics_hz,
             steps: 0,
-            track_m: resolved.vehicle.track_width_m,
             max_speed_mps: resolved.vehicle.max_speed_mps,
         })
     }
@@ -77,8 +75,7 @@ impl Robot {
 
     /// The wheel speeds for a body twist (`v`, m/s; `ω`, rad/s) on this vehicle's track.
     pub fn wheels_for(&self, v_mps: f64, omega_radps: f64) -> WheelSpeeds {
-        let half = 0.5 * omega_radps * self.track_m;
-        WheelSpeeds { left_mps: v_mps - half, right_mps: v_mps + half }
+        self.world.geometry().wheels(Twist2 { linear_mps: v_mps, angular_radps: omega_radps })
     }
 
     /// The odometry now.

@@ -3,7 +3,7 @@
 //! order. The controller is the core's `LqriController`, exactly as on a robot.
 
 use lqri_core::ratio::{RatioMeter, WindowEnd};
-use lqri_core::{DriveState, LqriController, Mode, Pose2, WheelSpeeds};
+use lqri_core::{DiffDrive, DriveState, LqriController, Mode, Pose2, Twist2, WheelSpeeds};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -103,7 +103,8 @@ pub(crate) struct World {
     body: BodyModel,
     drive: WheelDrive,
     half_base_m: f64,
-    track_m: f64,
+    /// The wheels' geometry: wheel speeds to body twist.
+    geometry: DiffDrive,
     imu_x_m: f64,
     dt_s: f64,
     pub(crate) x: BodyState,
@@ -137,7 +138,8 @@ impl World {
             profile,
             drive: WheelDrive::new(vehicle, dt_s),
             half_base_m: vehicle.wheelbase_m / 2.0,
-            track_m: vehicle.track_width_m,
+            geometry: DiffDrive::new(vehicle.track_width_m)
+                .map_err(|e| SimError::range("vehicle.track_width_m", vehicle.track_width_m, e.to_string()))?,
             imu_x_m: vehicle.imu_offset_x_m,
             dt_s,
             x: BodyState::zeros(),
@@ -196,13 +198,12 @@ impl World {
     }
 
     pub(crate) fn step(&mut self, command: WheelSpeeds) {
-        let v_old = 0.5 * (self.wheels.left_mps + self.wheels.right_mps);
+        let v_old = self.speed_mps();
         self.wheels = WheelSpeeds {
             left_mps: self.drive.step(self.wheels.left_mps, command.left_mps),
             right_mps: self.drive.step(self.wheels.right_mps, command.right_mps),
         };
-        let v = 0.5 * (self.wheels.left_mps + self.wheels.right_mps);
-        let omega = (self.wheels.right_mps - self.wheels.left_mps) / self.track_m;
+        let Twist2 { linear_mps: v, angular_radps: omega } = self.geometry.twist(self.wheels);
         let a_x = (v - v_old) / self.dt_s;
         let turn = omega * self.dt_s;
         let (cos_mid, sin_mid) = rotate(self.heading, 0.5 * turn);
@@ -235,11 +236,16 @@ impl World {
     }
 
     pub(crate) fn speed_mps(&self) -> f64 {
-        0.5 * (self.wheels.left_mps + self.wheels.right_mps)
+        self.geometry.twist(self.wheels).linear_mps
     }
 
     pub(crate) fn yaw_rate_radps(&self) -> f64 {
-        (self.wheels.right_mps - self.wheels.left_mps) / self.track_m
+        self.geometry.twist(self.wheels).angular_radps
+    }
+
+    /// The wheels' geometry.
+    pub(crate) fn geometry(&self) -> DiffDrive {
+        self.geometry
     }
 }
 
@@ -372,6 +378,10 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
     let mut world = World::new(&resolved.vehicle, profile, sc.physics_hz, sc.seed)?;
     let mut imu = Imu::new(&resolved.vehicle, sc.seed);
     let ctrl_hz = 1.0 / sc.controller.lqr.dt_s;
+    // The command is read back as a twist on the controller's geometry, as it was computed.
+    let w = sc.controller.vehicle.track_width_m;
+    let command_geometry =
+        DiffDrive::new(w).map_err(|e| SimError::range("controller.vehicle.track_width_m", w, e.to_string()))?;
     let (mode, ki) = (sc.controller.mode, sc.controller.regulator.ki);
     let mut next_tick = 0u64;
     let mut command = WheelSpeeds::ZERO;
@@ -446,11 +456,12 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
                     }
                 };
                 command = cmd;
+                let cmd_twist = command_geometry.twist(cmd);
                 rows.push(Row {
                     t_s: t_tick,
                     pose: world.pose,
-                    cmd_speed_mps: 0.5 * (cmd.left_mps + cmd.right_mps),
-                    cmd_yaw_rate_radps: (cmd.right_mps - cmd.left_mps) / sc.controller.vehicle.track_width_m,
+                    cmd_speed_mps: cmd_twist.linear_mps,
+                    cmd_yaw_rate_radps: cmd_twist.angular_radps,
                     speed_mps: world.speed_mps(),
                     yaw_rate_radps: world.yaw_rate_radps(),
                     v_max_mps,
