@@ -12,7 +12,6 @@ mod cmd;
 mod config_file;
 mod failure;
 mod parse;
-mod ros_out;
 
 use std::process::ExitCode;
 

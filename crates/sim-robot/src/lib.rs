@@ -1,5 +1,6 @@
-//! `lqri sim-robot`: the simulator as a stand-in robot on ROS 2, for trying `lqri node`
-//! without a robot. Its physics runs in real
+//! The simulator in ROS 2 terms: its outputs as ROS 2 messages ([`messages`]), its runs as
+//! ROS 2 MCAP files ([`mcap_run`]), and, here, `lqri sim-robot`: the simulator as a stand-in
+//! robot on ROS 2, for trying `lqri node` without a robot. Its physics runs in real
 //! time on the node's clock; it publishes the IMU (best effort, as IMU drivers do) and the
 //! odometry (reliable), and drives its wheels by the last command, stopping when commands
 //! stop for `cmd_timeout_s` (as a Jackal does).
@@ -8,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use lqri_core::WheelSpeeds;
-use lqri_msgs::{Header, Imu, Odometry, Quaternion, Time, Twist, TwistStamped, Vector3};
+use lqri_msgs::{Imu, Odometry, Time, Twist, TwistStamped};
 use lqri_sim::Resolved;
 use lqri_sim::robot::Robot;
 
@@ -17,6 +18,9 @@ use lqri_node::config::{CmdType, NodeConfig};
 use lqri_node::dds::{Qos, advertise, drain, linger, start_node, subscribe};
 use lqri_node::error::NodeError;
 use thiserror::Error;
+
+pub mod mcap_run;
+pub mod messages;
 
 /// Why the stand-in robot could not start or go on.
 #[derive(Debug, Error)]
@@ -116,30 +120,15 @@ pub fn run(
             muted = true;
         }
         for s in samples.iter().filter(|_| !mute) {
-            let mut imu = Imu {
-                header: Header { stamp: stamp_at(s.t_s), frame_id: "imu_link".into() },
-                angular_velocity: Vector3 { x: s.gyro_radps[0], y: s.gyro_radps[1], z: s.gyro_radps[2] },
-                linear_acceleration: Vector3 { x: s.accel_mps2[0], y: s.accel_mps2[1], z: s.accel_mps2[2] },
-                ..Imu::default()
-            };
-            // No orientation estimate (REP 145).
-            imu.orientation_covariance[0] = -1.0;
             imu_pub
-                .publish(imu)
+                .publish(messages::imu_message(stamp_at(s.t_s), s))
                 .map_err(|e| NodeError::Publish { topic: imu_name.clone(), message: format!("{e:?}") })?;
             report.imu_messages += 1;
         }
         if robot.time_s() >= next_odom {
             next_odom += 1.0 / options.odom_hz;
             let o = robot.odometry();
-            let mut odom = Odometry { child_frame_id: "base_link".into(), ..Odometry::default() };
-            odom.header = Header { stamp: stamp_at(o.t_s), frame_id: "odom".into() };
-            odom.pose.pose.position.x = o.pose.x_m;
-            odom.pose.pose.position.y = o.pose.y_m;
-            let half = 0.5 * o.pose.theta_rad;
-            odom.pose.pose.orientation = Quaternion { x: 0.0, y: 0.0, z: half.sin(), w: half.cos() };
-            odom.twist.twist.linear.x = o.speed_mps;
-            odom.twist.twist.angular.z = o.yaw_rate_radps;
+            let odom = messages::odometry_message(stamp_at(o.t_s), o.pose, o.speed_mps, o.yaw_rate_radps);
             odom_pub
                 .publish(odom)
                 .map_err(|e| NodeError::Publish { topic: odom_name.clone(), message: format!("{e:?}") })?;

@@ -163,7 +163,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     output::write_all(&outcome, &dir).with_context(|| format!("writing {}", dir.display())).data()?;
     if let Some(path) = &args.mcap {
         let runs: Vec<&lqri_sim::RunResult> = outcome.runs.iter().map(|r| &r.result).collect();
-        crate::ros_out::write_file(path, &runs).data()?;
+        lqri_sim_robot::mcap_run::write_file(path, &runs).data()?;
     }
     if args.json {
         return output::to_json(&outcome).data().map(|mut s| {

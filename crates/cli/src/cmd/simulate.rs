@@ -87,7 +87,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     let reg = &resolved.scenario.controller.regulator;
     write_run_figure(&stem, &run, reg.r0, reg.v_lim_mps).data()?;
     if let Some(path) = &args.mcap {
-        crate::ros_out::write_file(path, &[&run]).data()?;
+        lqri_sim_robot::mcap_run::write_file(path, &[&run]).data()?;
     }
     let m = metrics(&run, reg.r0);
     outln!(

@@ -5,8 +5,10 @@ use std::io::{Seek, Write};
 
 use lqri_logs::mcap_out::to_ns;
 use lqri_logs::{LogError, Ros2McapWriter};
-use lqri_msgs::{Header, Imu, Odometry, Quaternion, Status, Time, Twist, Vector3};
+use lqri_msgs::{Header, Imu, Odometry, Status, Time, Twist, Vector3};
 use lqri_sim::RunResult;
+
+use crate::messages::{imu_message, odometry_message};
 
 fn header(t_s: f64, frame: &str) -> Header {
     Header { stamp: Time::from_seconds(t_s), frame_id: frame.to_owned() }
@@ -26,26 +28,12 @@ pub fn write_run<W: Write + Seek>(
     for row in &run.rows {
         // IMU samples up to this tick first, so the file is in time order.
         while let Some(s) = run.imu.get(i).filter(|s| s.t_s <= row.t_s) {
-            let mut imu = Imu { header: header(s.t_s, "imu_link"), ..Imu::default() };
-            imu.orientation_covariance[0] = -1.0; // no orientation estimate
-            let [gx, gy, gz] = s.gyro_radps;
-            imu.angular_velocity = Vector3 { x: gx, y: gy, z: gz };
-            let [ax, ay, az] = s.accel_mps2;
-            imu.linear_acceleration = Vector3 { x: ax, y: ay, z: az };
-            mcap.write(imu_topic, to_ns(s.t_s), &imu)?;
+            mcap.write(imu_topic, to_ns(s.t_s), &imu_message(Time::from_seconds(s.t_s), s))?;
             i += 1;
         }
         let t = to_ns(row.t_s);
-        let mut odom = Odometry {
-            header: header(row.t_s, "odom"),
-            child_frame_id: "base_link".into(),
-            ..Odometry::default()
-        };
-        odom.pose.pose.position.x = row.pose.x_m;
-        odom.pose.pose.position.y = row.pose.y_m;
-        odom.pose.pose.orientation = Quaternion::from_yaw(row.pose.theta_rad);
-        odom.twist.twist.linear.x = row.speed_mps;
-        odom.twist.twist.angular.z = row.yaw_rate_radps;
+        let odom =
+            odometry_message(Time::from_seconds(row.t_s), row.pose, row.speed_mps, row.yaw_rate_radps);
         mcap.write(odom_topic, t, &odom)?;
         let cmd = Twist {
             linear: Vector3 { x: row.cmd_speed_mps, ..Vector3::default() },
