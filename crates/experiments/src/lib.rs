@@ -11,7 +11,8 @@ pub mod output;
 use std::collections::BTreeMap;
 
 use lqri_core::Mode;
-use lqri_sim::curve::{CurveSettings, constant_speed_ratios, curve, oracle_speed};
+use lqri_fit::curve::{constant_speed_ratios, curve, oracle_speed};
+use lqri_sim::constant::CurveSettings;
 use lqri_sim::scenario::{SurfaceRef, VehicleRef};
 use lqri_sim::{RunResult, Scenario, SimError, simulate};
 use rayon::prelude::*;
@@ -20,10 +21,7 @@ pub use claims::{Claim, Setting};
 pub use definitions::{Experiment, RunSpec};
 pub use metrics::{RunMetrics, metrics};
 
-/// Speeds of the oracle's curve: 0.1 m/s steps from 0.1 to `V_lim`.
-pub fn curve_speeds(v_lim_mps: f64) -> Vec<f64> {
-    (1..=(v_lim_mps / 0.05).round() as usize).map(|i| i as f64 * 0.05).filter(|v| *v >= 0.1 - 1e-9).collect()
-}
+pub use lqri_fit::curve::curve_speeds;
 
 /// The best constant speed on one surface and how it does on the paper's path.
 #[derive(Debug, Clone, PartialEq)]

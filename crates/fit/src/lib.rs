@@ -1,4 +1,5 @@
-//! Terrain models fitted to real runs.
+//! Terrain models: a surface's ratio against speed ([`curve`]), and surfaces fitted to real
+//! runs.
 //!
 //! A real run is reduced to groups of steady, straight windows at one speed, each with its
 //! median high-frequency ratio `r` (the paper's, ≥ 5 Hz) and its median low-frequency share
@@ -6,12 +7,14 @@
 //! fit finds the surface ([`lqri_sim::terrain::Surface`]: ISO 8608 roughness level and lug
 //! relief) whose simulated groups match the measured ones at the measured speeds.
 //!
+//! - [`curve`]: a surface's median `r` against constant speed, and the oracle speed;
 //! - [`observe`]: windows of a log and their grouping by speed;
 //! - [`runs`]: reading a run (BorealTC's `imu_XX.csv,pro_XX.csv`, or an MCAP file);
 //! - [`model`]: the simulated groups of a surface;
 //! - [`fit`]: the search.
 #![forbid(unsafe_code)]
 
+pub mod curve;
 pub mod error;
 pub mod fit;
 pub mod model;

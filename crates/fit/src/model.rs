@@ -2,7 +2,7 @@
 //! group's speed, its IMU reduced by [`crate::observe`] exactly as a real log is.
 
 use lqri_logs::{CsvColumns, SpeedTrack};
-use lqri_sim::curve::{CurveSettings, constant_speed_run};
+use lqri_sim::constant::{CurveSettings, constant_speed_run, settle_s};
 use lqri_sim::scenario::{SurfaceRef, VehicleRef};
 use lqri_sim::terrain::Surface;
 use lqri_sim::vehicle::VehicleParams;
@@ -44,14 +44,14 @@ pub fn simulated_group(
         VehicleRef::Preset(name) => VehicleParams::preset(name)?,
         VehicleRef::Params(p) => (**p).clone(),
     };
-    // Long enough for the spin-up and then `duration_s` at speed.
-    let spin_up_s = 2.0 + speed_mps / params.wheel_accel_limit_mps2 + 5.0 * params.wheel_time_constant_s;
+    // Long enough for the spin-up, one window more, and then `duration_s` at speed.
+    let spin_up_s = settle_s(&params, speed_mps) + 1.0;
     let curve = CurveSettings {
         duration_s: spin_up_s + settings.duration_s,
         seed: settings.seed,
         ..CurveSettings::default()
     };
-    let (run, settle_s) =
+    let (run, settled_s) =
         constant_speed_run(vehicle, &SurfaceRef::Inline(surface.clone()), speed_mps, &curve)?;
     let az = CsvColumns {
         source: "simulation".into(),
@@ -63,7 +63,7 @@ pub fn simulated_group(
     let track = SpeedTrack::new(&column(|r| r.t_s), &column(|r| r.speed_mps), &column(|r| r.yaw_rate_radps));
     let windows: Vec<(f64, f64, f64)> = observe(&az, &track, None)?
         .into_iter()
-        .filter(|w| w.t_start_s >= settle_s)
+        .filter(|w| w.t_start_s >= settled_s)
         .map(|w| (w.speed_mps.unwrap_or(speed_mps).abs(), w.r, w.r_low))
         .collect();
     Ok(group_of(&windows))

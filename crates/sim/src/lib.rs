@@ -9,10 +9,10 @@
 //! - [`run`]: physics, IMU and controller on their own clocks;
 //! - [`robot`]: the simulator driven from outside (a ROS 2 stand-in robot);
 //! - [`scenario`]: the TOML scenario a run is a pure function of;
-//! - [`curve`]: median `r` against constant speed, and the oracle speed.
+//! - [`constant`]: a straight run at one constant speed (what a surface's curve is measured from).
 #![forbid(unsafe_code)]
 
-pub mod curve;
+pub mod constant;
 pub mod error;
 pub mod presets;
 pub mod robot;

@@ -2,7 +2,7 @@
 //! function, the IMU at rest, the ratio's growth with speed, and determinism.
 
 use lqri_core::Mode;
-use lqri_sim::curve::{CurveSettings, median_ratio};
+use lqri_sim::constant::{CurveSettings, constant_speed_run};
 use lqri_sim::scenario::{SurfaceRef, VehicleRef};
 use lqri_sim::terrain::{IsoClass, RoadProfile, Roughness, Side, Surface};
 use lqri_sim::vehicle::{BodyInput, BodyModel, BodyState, Contact, VehicleParams};
@@ -118,14 +118,14 @@ fn ratio_grows_with_speed_on_every_preset() {
         let r: Vec<f64> = [0.3, 0.6, 1.0, 1.6]
             .iter()
             .map(|&v| {
-                median_ratio(
+                let (run, settle_s) = constant_speed_run(
                     &VehicleRef::Preset("jackal".into()),
                     &SurfaceRef::Preset(name.into()),
                     v,
                     &settings,
                 )
-                .unwrap()
-                .r_median
+                .unwrap();
+                lqri_core::stats::median(run.windows.iter().filter(|w| w.t_s > settle_s + 1.0).map(|w| w.r))
             })
             .collect();
         assert!(r.windows(2).all(|w| w[1] > w[0]), "{name}: {r:?}");

@@ -1,13 +1,15 @@
-//! Median ratio against constant speed on one surface, and the oracle speed at which it
-//! equals the set point.
+//! A surface's curve: the median `r` against constant speed, its scatter, and the oracle
+//! speed at which the median equals the set point.
 
-use lqri_core::ratio::RatioMeter;
 use lqri_core::stats::quantile_sorted;
-use lqri_core::{ControllerConfig, Mode};
+use lqri_sim::SimError;
+use lqri_sim::constant::{CurveSettings, constant_speed_run};
+use lqri_sim::scenario::{SurfaceRef, VehicleRef};
 
-use crate::error::SimError;
-use crate::run::{Driver, RunResult, run_with};
-use crate::scenario::{Scenario, SurfaceRef, TerrainSegment, VehicleRef};
+/// Speeds of a curve: 0.05 m/s steps from 0.1 m/s to `v_max_mps`.
+pub fn curve_speeds(v_max_mps: f64) -> Vec<f64> {
+    (1..=(v_max_mps / 0.05).round() as usize).map(|i| i as f64 * 0.05).filter(|v| *v >= 0.1 - 1e-9).collect()
+}
 
 /// Median `r` at one constant speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,25 +24,6 @@ pub struct CurvePoint {
     pub r_p90: f64,
     /// Windows behind the statistics.
     pub windows: usize,
-}
-
-/// Settings of a curve.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CurveSettings {
-    /// Simulated time per speed, s (the first windows, before the speed is reached, are dropped).
-    pub duration_s: f64,
-    /// Seed of the terrain and the IMU.
-    pub seed: u64,
-    /// Ratio settings (`fs_hz` is the vehicle's IMU rate).
-    pub controller: ControllerConfig,
-    /// Terrain length, m, beyond which it repeats (`None`: a fresh stretch for the whole run).
-    pub profile_length_m: Option<f64>,
-}
-
-impl Default for CurveSettings {
-    fn default() -> Self {
-        Self { duration_s: 60.0, seed: 1, controller: ControllerConfig::default(), profile_length_m: None }
-    }
 }
 
 /// Median `r` of `surface` on `vehicle` at `speed_mps`, driving straight.
@@ -72,38 +55,6 @@ pub fn constant_speed_ratios(
     let mut r: Vec<f64> = run.windows.iter().filter(|w| w.t_s > settle_s + 1.0).map(|w| w.r).collect();
     r.sort_by(f64::total_cmp);
     Ok(r)
-}
-
-/// A straight run at `speed_mps` on `surface` for `settings.duration_s`, open loop, and the
-/// time by which the wheels have spun up, s (windows ending before it are not at speed).
-pub fn constant_speed_run(
-    vehicle: &VehicleRef,
-    surface: &SurfaceRef,
-    speed_mps: f64,
-    settings: &CurveSettings,
-) -> Result<(RunResult, f64), SimError> {
-    let mut controller = settings.controller.clone();
-    controller.mode = Mode::OpenLoop;
-    let scenario = Scenario {
-        name: "curve".into(),
-        seed: settings.seed,
-        time_limit_s: settings.duration_s,
-        after_arrival_s: 0.0,
-        physics_hz: 1000.0,
-        vehicle: vehicle.clone(),
-        terrain: vec![TerrainSegment { from_m: 0.0, surface: surface.clone() }],
-        controller,
-    };
-    let resolved = scenario.resolve_with_imu_rate()?;
-    let meter = RatioMeter::new(&resolved.scenario.controller.ratio, &[1.0])?;
-    let run = run_with(
-        &resolved,
-        Driver::Constant { speed_mps, meter: Box::new(meter), profile_length_m: settings.profile_length_m },
-    )?;
-    let settle_s = 1.0
-        + speed_mps.abs() / resolved.vehicle.wheel_accel_limit_mps2
-        + 5.0 * resolved.vehicle.wheel_time_constant_s;
-    Ok((run, settle_s))
 }
 
 /// The curve at `speeds`.
