@@ -71,3 +71,10 @@ pub fn require_mcap_name(path: &std::path::Path) -> Result<(), Failure> {
         Err(usage_error(format!("--mcap {}: give a file named *.mcap", path.display())))
     }
 }
+
+/// One line on stderr. A stderr that cannot be written (`2>/dev/full`) loses the line but does
+/// not change the exit code (`eprintln!` would panic, exit 101).
+pub fn note(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}

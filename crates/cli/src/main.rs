@@ -1,5 +1,9 @@
 //! `lqri`: the LQR-I vibration-aware speed controller on the command line.
 
+// `eprintln!` and `println!` panic when their stream cannot be written: stderr goes through
+// `failure::note`, stdout through `write_stdout`.
+#![deny(clippy::print_stderr, clippy::print_stdout)]
+
 /// Appends a line to a `String` of output (formatting into a `String` cannot fail).
 macro_rules! outln {
     ($out:expr, $($arg:tt)*) => {{
@@ -70,11 +74,22 @@ fn run(cli: &Cli) -> Result<String, Failure> {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help, the version, or a usage error: clap's text and code, unless the text cannot be
+        // written (`lqri --help > /dev/full` said nothing and exited 0).
+        Err(e) => {
+            let code = e.exit_code();
+            return match e.print() {
+                Ok(()) => ExitCode::from(u8::try_from(code).unwrap_or(failure::EXIT_USAGE)),
+                Err(_) => ExitCode::from(failure::EXIT_DATA),
+            };
+        }
+    };
     match run(&cli) {
         Ok(text) => write_stdout(&text),
         Err(failure) => {
-            eprintln!("lqri: {failure}");
+            failure::note(&format!("lqri: {failure}"));
             ExitCode::from(failure.code)
         }
     }
@@ -88,7 +103,7 @@ fn write_stdout(text: &str) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("lqri: cannot write the output: {e}");
+            failure::note(&format!("lqri: cannot write the output: {e}"));
             ExitCode::from(failure::EXIT_DATA)
         }
     }

@@ -421,3 +421,37 @@ fn a_window_that_does_not_fit_a_given_rate_is_refused_naming_where_it_came_from(
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("a window of 1 s holds 0.5 samples"), "{err}");
 }
+
+#[test]
+fn a_log_on_a_pipe_is_read_once_whole() {
+    // The file was opened three times (two sniffs, then the read): a pipe lost its first 24
+    // bytes, and an MCAP file on a pipe was taken for CSV.
+    use std::io::Write;
+    use std::process::Stdio;
+    let piped = |bytes: Vec<u8>| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_lqri"))
+            .args(["analyze", "/dev/stdin", "--json"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut stdin = child.stdin.take().unwrap();
+        let writer = std::thread::spawn(move || {
+            let _ = stdin.write_all(&bytes);
+        });
+        let out = child.wait_with_output().unwrap();
+        writer.join().unwrap();
+        out
+    };
+    let from_file = stdout_json(&lqri(&["analyze", s(&fixture()), "--json"]));
+    let from_pipe = stdout_json(&piped(std::fs::read(fixture()).unwrap()));
+    assert_eq!(from_pipe["windows"], from_file["windows"]);
+    let dir = std::env::temp_dir().join(format!("lqri-cli-pipe-{}", std::process::id()));
+    let mcap = dir.join("run.mcap");
+    let out = lqri(&["simulate", "--out", s(&dir), "--mcap", s(&mcap)]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let from_file = stdout_json(&lqri(&["analyze", s(&mcap), "--json"]));
+    let from_pipe = stdout_json(&piped(std::fs::read(&mcap).unwrap()));
+    assert_eq!(from_pipe["windows"], from_file["windows"]);
+}

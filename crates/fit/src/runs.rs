@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use lqri_logs::{CsvColumns, LogError, SpeedTrack, TimeSource};
+use lqri_logs::{CsvColumns, LogError, OpenLog, SpeedTrack, TimeSource};
 
 use crate::error::FitError;
 
@@ -26,9 +26,6 @@ pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
             return Err(FitError::Log(e));
         }
     }
-    let read = |path: &str| {
-        std::fs::read(path).map_err(|error| FitError::Log(LogError::Io { file: path.to_owned(), error }))
-    };
     if let Some((imu, wheels)) = spec.split_once(',') {
         if imu.is_empty() || wheels.is_empty() || wheels.contains(',') {
             return Err(FitError::RunSpec {
@@ -37,16 +34,17 @@ pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
             });
         }
         let az = lqri_logs::read_csv_file(Path::new(imu), "time", &["az"])?;
-        let track = lqri_logs::read_wheels_csv(&read(wheels)?, wheels)?;
+        let bytes = std::fs::read(wheels)
+            .map_err(|error| FitError::Log(LogError::Io { file: wheels.to_owned(), error }))?;
+        let track = lqri_logs::read_wheels_csv(&bytes, wheels)?;
         return Ok(RunLog { name: spec.to_owned(), az, track });
     }
-    let bytes = read(spec)?;
-    if !lqri_logs::is_mcap(&bytes) {
+    let OpenLog::Mcap(bytes) = lqri_logs::open_log(Path::new(spec))? else {
         return Err(FitError::RunSpec {
             run: spec.to_owned(),
             message: "not an MCAP file; give a BorealTC run as IMU.csv,WHEELS.csv".into(),
         });
-    }
+    };
     let az = lqri_logs::read_mcap_imu(&bytes, spec, None, TimeSource::Header, &["z"])?;
     let track = lqri_logs::read_mcap_odometry(&bytes, spec, None)?;
     Ok(RunLog { name: spec.to_owned(), az, track })

@@ -45,7 +45,7 @@ pub fn framing_fault(bytes: &[u8]) -> Option<String> {
             ));
         }
         let next = (body + len) as usize;
-        // A chunk's own contents are checked by `chunk_fault`; here only its header must parse.
+        // A chunk's own contents are checked by `integrity_fault`; here only its header must parse.
         if let Err(e) = mcap::parse_record(bytes[pos], &bytes[body as usize..next]) {
             return Some(format!(
                 "the record at byte offset {pos} (opcode 0x{:02x}) does not parse: {e}",
@@ -69,7 +69,7 @@ pub(crate) fn with_offset(bytes: &[u8], message: String) -> String {
 /// one) and zstd- or lz4-compressed chunks read. A chunk that claims an impossible size is
 /// refused first: the reader would try to allocate it (a fuzzed file asked for 4·10¹⁸ bytes).
 pub(crate) fn message_stream(bytes: &[u8]) -> Result<mcap::MessageStream<'_>, String> {
-    if let Some(fault) = chunk_fault(bytes) {
+    if let Some(fault) = integrity_fault(bytes) {
         return Err(fault);
     }
     mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())
@@ -83,8 +83,9 @@ const MAX_CHUNK_RATIO: u64 = 2000;
 /// The first chunk that cannot be read safely, as a place in the file: one that states a
 /// decompressed size its records cannot hold (more than 2000 times and 1 MiB more than their
 /// length, or 1 GiB), does not decompress to it, fails its CRC, or holds a record longer than
-/// its contents.
-pub fn chunk_fault(bytes: &[u8]) -> Option<String> {
+/// its contents or that does not parse; or a data section that fails the CRC its Data End
+/// record states.
+pub fn integrity_fault(bytes: &[u8]) -> Option<String> {
     let mut pos = MCAP_MAGIC.len();
     while pos + 9 <= bytes.len() {
         let len = u64::from_le_bytes(bytes.get(pos + 1..pos + 9)?.try_into().ok()?);
@@ -95,6 +96,19 @@ pub fn chunk_fault(bytes: &[u8]) -> Option<String> {
             .and_then(|l| start.checked_add(l))
             .map_or(bytes.len(), |e| e.min(bytes.len()));
         let body = bytes.get(start..end)?;
+        // Data End: the CRC of every byte before it, where the writer stored one (a file
+        // without chunks has no other check on its messages).
+        if bytes[pos] == 0x0f
+            && let Some(saved) = body.get(..4).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes)
+            && saved != 0
+        {
+            let computed = crc32fast::hash(bytes.get(..pos)?);
+            if saved != computed {
+                return Some(format!(
+                    "the data section (bytes 0 to {pos}) fails its CRC: stored {saved:08x}, computed {computed:08x}"
+                ));
+            }
+        }
         if bytes[pos] == 0x06 {
             let fault = |what: String| Some(format!("the chunk at byte offset {pos} {what}"));
             let u64_at =

@@ -40,7 +40,7 @@ fn writes_a_ros2_profile_file_readable_back() {
 
 mod fuzz {
     use lqri_logs::{Ros2McapWriter, TimeSource, read_mcap_imu};
-    use lqri_msgs::Imu;
+    use lqri_msgs::{Imu, Message};
     use proptest::prelude::*;
 
     use super::{fuzz_cases, fuzz_seed};
@@ -100,7 +100,7 @@ mod fuzz {
         // A changed sample used to be accepted (changing r fivefold in a real case).
         for c in [None, Some(mcap::Compression::Zstd)] {
             let mut bytes = written(c);
-            assert_eq!(lqri_logs::mcap_in::chunk_fault(&bytes), None);
+            assert_eq!(lqri_logs::mcap_in::integrity_fault(&bytes), None);
             let z = (9.81f64 + 17.0 / 64.0).to_le_bytes();
             match bytes.windows(8).position(|w| w == z) {
                 Some(at) => bytes[at + 7] ^= 0x40,
@@ -118,6 +118,51 @@ mod fuzz {
                 assert!(e.contains("fails its CRC"), "{e}");
             }
         }
+    }
+
+    #[test]
+    fn a_changed_sample_in_a_file_without_chunks_fails_the_data_section_crc() {
+        // Without chunks the Data End record's CRC is the only check; it was not made, and a
+        // changed byte changed r from 0.0026 to 0.0073, exit 0.
+        let mut buf = std::io::Cursor::new(Vec::new());
+        let mut w = mcap::WriteOptions::new().profile("ros2").use_chunks(false).create(&mut buf).unwrap();
+        let schema = w.add_schema(Imu::NAME, "ros2msg", Imu::definition().as_bytes()).unwrap();
+        let channel = w.add_channel(schema, "/imu/data", "cdr", &Default::default()).unwrap();
+        for k in 0..40u32 {
+            let mut imu = Imu::default();
+            imu.header.stamp = lqri_msgs::Time::from_seconds(f64::from(k) * 0.01 + 1.0);
+            imu.linear_acceleration.z = 9.81 + f64::from(k) / 64.0;
+            let header =
+                mcap::records::MessageHeader { channel_id: channel, sequence: k, log_time: 0, publish_time: 0 };
+            w.write_to_known_channel(&header, &lqri_msgs::encode(&imu).unwrap()).unwrap();
+        }
+        w.finish().unwrap();
+        drop(w);
+        let mut bytes = buf.into_inner();
+        assert!(!bytes.windows(4).any(|b| b == b"zstd"));
+        read_mcap_imu(&bytes, "f.mcap", None, TimeSource::Header, &["z"]).unwrap();
+        let z = (9.81f64 + 17.0 / 64.0).to_le_bytes();
+        let at = bytes.windows(8).position(|w| w == z).unwrap();
+        bytes[at + 7] ^= 0x40;
+        let e = read_mcap_imu(&bytes, "f.mcap", None, TimeSource::Header, &["z"]).unwrap_err().to_string();
+        assert!(e.contains("the data section (bytes 0 to") && e.contains("fails its CRC"), "{e}");
+    }
+
+    #[test]
+    fn odometry_on_a_channel_not_in_cdr_is_refused_as_the_imu_is() {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        let mut w = mcap::WriteOptions::new().profile("ros2").create(&mut buf).unwrap();
+        let odom = lqri_msgs::Odometry::default();
+        let schema = w
+            .add_schema(lqri_msgs::Odometry::NAME, "ros2msg", lqri_msgs::Odometry::definition().as_bytes())
+            .unwrap();
+        let channel = w.add_channel(schema, "/odom", "json", &Default::default()).unwrap();
+        let header = mcap::records::MessageHeader { channel_id: channel, sequence: 0, log_time: 0, publish_time: 0 };
+        w.write_to_known_channel(&header, &lqri_msgs::encode(&odom).unwrap()).unwrap();
+        w.finish().unwrap();
+        drop(w);
+        let e = lqri_logs::read_mcap_odometry(&buf.into_inner(), "f.mcap", None).unwrap_err().to_string();
+        assert!(e.contains("topic /odom is encoded as json, not cdr"), "{e}");
     }
 
     #[test]

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use lqri_core::ConfigError;
 use lqri_core::ratio::{RatioScaling, WindowFunction};
-use lqri_logs::{Analysis, analyze, read_csv_file};
+use lqri_logs::{Analysis, analyze};
 use serde::Serialize;
 
 use crate::config_file;
@@ -309,36 +309,28 @@ fn read_log(
     args: &AnalyzeArgs,
     signals: &[&str],
 ) -> Result<(lqri_logs::CsvColumns, Option<Vec<u8>>), Failure> {
-    use std::io::Read;
     let name = args.file.display().to_string();
-    if let Some(e) = lqri_logs::not_a_log(&args.file) {
-        return Err(e).data();
-    }
-    let mut head = [0u8; 8];
-    let n = std::fs::File::open(&args.file)
-        .and_then(|mut f| f.read(&mut head))
-        .map_err(|error| lqri_logs::LogError::Io { file: name.clone(), error })
-        .data()?;
     // A flag for the other format would be ignored: say so rather than answer without it.
     let misplaced = |flag: &str, format: &str| {
         crate::failure::usage_error(format!("{flag} applies to {format} logs, and {name} is not one"))
     };
-    if !lqri_logs::is_mcap(&head[..n]) {
-        if args.topic.is_some() {
-            return Err(misplaced("--topic", "MCAP"));
+    let bytes = match lqri_logs::open_log(&args.file).data()? {
+        lqri_logs::OpenLog::Csv(reader) => {
+            if args.topic.is_some() {
+                return Err(misplaced("--topic", "MCAP"));
+            }
+            if args.time.is_some() {
+                return Err(misplaced("--time", "MCAP"));
+            }
+            let time_column = args.time_column.as_deref().unwrap_or("time");
+            let reader = lqri_logs::csv_log::LineLimit::new(std::io::BufReader::new(reader));
+            return lqri_logs::read_csv(reader, &name, time_column, signals).data().map(|c| (c, None));
         }
-        if args.time.is_some() {
-            return Err(misplaced("--time", "MCAP"));
-        }
-        let time_column = args.time_column.as_deref().unwrap_or("time");
-        return read_csv_file(&args.file, time_column, signals).data().map(|c| (c, None));
-    }
+        lqri_logs::OpenLog::Mcap(bytes) => bytes,
+    };
     if args.time_column.is_some() {
         return Err(misplaced("--time-column", "CSV"));
     }
-    let bytes = std::fs::read(&args.file)
-        .map_err(|error| lqri_logs::LogError::Io { file: name.clone(), error })
-        .data()?;
     let time = match args.time.unwrap_or(TimeArg::Header) {
         TimeArg::Header => lqri_logs::TimeSource::Header,
         TimeArg::Log => lqri_logs::TimeSource::Log,

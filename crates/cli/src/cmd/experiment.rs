@@ -86,7 +86,7 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
         })
         .data()?;
     if let Some(dir) = &args.out {
-        eprintln!("wrote {} run CSV files to {}", campaign.runs.len(), dir.display());
+        crate::failure::note(&format!("wrote {} run CSV files to {}", campaign.runs.len(), dir.display()));
     }
     let out = if args.json {
         format!("{}\n", serde_json::to_string(&campaign.to_json()).data()?)
@@ -97,7 +97,7 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     };
     if campaign.violations_total > 0 {
         // The report is the evidence: it goes to stdout as always, and the exit code says.
-        print!("{out}");
+        let _ = std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes());
         return Err(anyhow::anyhow!("{} invariant violations", campaign.violations_total)).data();
     }
     Ok(out)

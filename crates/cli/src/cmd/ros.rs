@@ -144,7 +144,7 @@ pub fn node(args: &NodeArgs) -> Result<String, Failure> {
     let shutdown = shutdown_flag()?;
     let report =
         lqri_node::controller_node::run(&config, domain()?, &SystemClock::new(), &shutdown, &mut |e| {
-            eprintln!("lqri node: {e}")
+            crate::failure::note(&format!("lqri node: {e}"))
         })
         .data()?;
     let c = report.counts;
@@ -186,7 +186,7 @@ pub fn sim_robot(args: &SimRobotArgs) -> Result<String, Failure> {
         domain()?,
         &SystemClock::new(),
         &shutdown,
-        &mut |e| eprintln!("lqri sim-robot: {e}"),
+        &mut |e| crate::failure::note(&format!("lqri sim-robot: {e}")),
     )
     .data()?;
     Ok(format!(
