@@ -22,8 +22,9 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
             MAX_TEXT_BYTES >> 20
         )
     };
+    // A file that cannot be read is a data error, whatever it holds (README, exit codes).
     let file =
-        std::fs::File::open(path).with_context(|| format!("{}: cannot read", path.display())).usage()?;
+        std::fs::File::open(path).with_context(|| format!("{}: cannot read", path.display())).data()?;
     if file.metadata().is_ok_and(|m| m.len() > MAX_TEXT_BYTES) {
         return Err(too_large()).usage();
     }
@@ -32,7 +33,7 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
     file.take(MAX_TEXT_BYTES + 1)
         .read_to_end(&mut bytes)
         .with_context(|| format!("{}: cannot read", path.display()))
-        .usage()?;
+        .data()?;
     if bytes.len() as u64 > MAX_TEXT_BYTES {
         return Err(too_large()).usage();
     }
@@ -55,7 +56,7 @@ pub fn load(path: Option<&Path>) -> Result<ControllerConfig, Failure> {
 /// toml's messages quote the offending line over several lines; keep the position and the
 /// reason on one.
 pub fn one_line(e: &toml::de::Error, text: &str) -> String {
-    let reason = e.message().trim().trim_end_matches('.').replace('\n', " ");
+    let reason = plain_types(&e.message().trim().trim_end_matches('.').replace('\n', " "));
     match e.span() {
         Some(span) => {
             let before = text.get(..span.start).unwrap_or(text);
@@ -64,5 +65,51 @@ pub fn one_line(e: &toml::de::Error, text: &str) -> String {
             format!(" line {line}, column {column}: {reason}")
         }
         None => format!(": {reason}"),
+    }
+}
+
+/// serde's Rust type names in words a configuration's reader knows: `expected usize` says
+/// "expected a whole number from 0", `expected struct ControllerConfig` "expected a table".
+fn plain_types(reason: &str) -> String {
+    let mut words: Vec<String> = Vec::new();
+    let mut tokens = reason.split(' ').peekable();
+    while let Some(t) = tokens.next() {
+        let (core, tail) = t.split_at(t.trim_end_matches([',', ';', ')']).len());
+        let plain = match core {
+            "usize" | "u64" | "u32" | "u16" | "u8" => Some("a whole number from 0"),
+            "isize" | "i128" | "i64" | "i32" | "i16" | "i8" => Some("a whole number"),
+            "f64" | "f32" => Some("a number"),
+            "struct" | "enum" if tokens.peek().is_some() => {
+                let name = tokens.next().unwrap_or_default();
+                let tail = &name[name.trim_end_matches([',', ';', ')']).len()..];
+                words.push(format!("{}{tail}", if core == "struct" { "a table" } else { "one of its names" }));
+                continue;
+            }
+            _ => None,
+        };
+        words.push(match plain {
+            Some(p) => format!("{p}{tail}"),
+            None => t.to_owned(),
+        });
+    }
+    words.join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::plain_types;
+
+    #[test]
+    fn rust_type_names_become_words() {
+        assert_eq!(
+            plain_types("invalid type: string \"a\", expected usize"),
+            "invalid type: string \"a\", expected a whole number from 0"
+        );
+        assert_eq!(plain_types("invalid type: map, expected f64"), "invalid type: map, expected a number");
+        assert_eq!(
+            plain_types("invalid type: integer `1`, expected struct ControllerConfig"),
+            "invalid type: integer `1`, expected a table"
+        );
+        assert_eq!(plain_types("unknown field `x`, expected one of `a`, `b`"), "unknown field `x`, expected one of `a`, `b`");
     }
 }

@@ -64,12 +64,22 @@ pub fn refuse_overwrite(
 
 /// An `--mcap` output must be named `*.mcap`: then it can never land on one of the command's
 /// other outputs (CSV, SVG, PNG, Markdown) or take a name a reader would not recognise.
-pub fn require_mcap_name(path: &std::path::Path) -> Result<(), Failure> {
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
-        Ok(())
-    } else {
-        Err(usage_error(format!("--mcap {}: give a file named *.mcap", path.display())))
+/// Nor may it be a folder, the `--out` folder above all (checked before any work is done).
+pub fn require_mcap_name(path: &std::path::Path, out_dir: &std::path::Path) -> Result<(), Failure> {
+    if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
+        return Err(usage_error(format!("--mcap {}: give a file named *.mcap", path.display())));
     }
+    if lqri_logs::files::overwrites_input(path, [out_dir]).is_some() {
+        return Err(usage_error(format!(
+            "--mcap {}: is also the --out folder; give a file name, e.g. {}",
+            path.display(),
+            out_dir.join("run.mcap").display()
+        )));
+    }
+    if path.is_dir() {
+        return Err(usage_error(format!("--mcap {}: is a folder; give a file name", path.display())));
+    }
+    Ok(())
 }
 
 /// One line on stderr. A stderr that cannot be written (`2>/dev/full`) loses the line but does

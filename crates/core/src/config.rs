@@ -283,7 +283,7 @@ impl ControllerConfig {
 
     fn validate_signals(&self) -> Result<(), ConfigError> {
         let signals = &self.imu.signals;
-        if signals.len() > 3 {
+        if signals.is_empty() || signals.len() > 3 {
             return Err(ConfigError::new(
                 "imu.signals",
                 format!("{} signals", signals.len()),

@@ -126,6 +126,12 @@ pub fn short(v: f64) -> String {
     if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_owned() } else { text }
 }
 
+/// `v` with `decimals` decimals, as a table prints it, unless that would take more than
+/// twelve digits before the point (`1e300` m/s is a value a broken log can hold): then short.
+pub fn fixed(v: f64, decimals: usize) -> String {
+    if v.is_finite() && v.abs() >= 1e12 { short(v) } else { format!("{v:.decimals$}") }
+}
+
 /// `v` as it was given, in its shortest exact form: `0.1234567890123` stays whole, `1e-300`
 /// does not print as 300 zeros. For echoing a user's value back to them.
 pub fn echo(v: f64) -> String {
@@ -171,6 +177,14 @@ mod tests {
         assert_eq!(ConfigError::new("a", 0.25, "x").value, "0.25");
         assert_eq!(ConfigError::new("a", "[1.0, 2.0]", "x").value, "[1.0, 2.0]");
         assert_eq!(ConfigError::new("a", 3u64, "x").value, "3");
+    }
+
+    #[test]
+    fn table_cells_keep_their_decimals_unless_huge() {
+        assert_eq!(fixed(0.5, 3), "0.500");
+        assert_eq!(fixed(1.7e9, 3), "1700000000.000");
+        assert_eq!(fixed(1e300, 3), "1e300");
+        assert_eq!(fixed(f64::NAN, 3), "NaN");
     }
 
     #[test]

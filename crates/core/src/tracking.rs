@@ -84,7 +84,7 @@ fn validate_waypoints(waypoints: &[[f64; 2]], prefix: &str) -> Result<(), Config
     match waypoints.iter().enumerate().find(|(_, w)| bad(w)) {
         Some((i, w)) => Err(ConfigError::new(
             join(prefix, &format!("waypoints[{i}]")),
-            format!("{w:?}"),
+            format!("[{}, {}]", crate::error::echo(w[0]), crate::error::echo(w[1])),
             format!("finite coordinates within ±{MAX_COORDINATE_M:e} m"),
         )),
         None => Ok(()),

@@ -100,7 +100,7 @@ fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
     if steps.is_empty() {
         return Err(LogError::Timing {
             file: columns.source.clone(),
-            message: "the time column has no two increasing finite stamps to measure the sampling rate from \
+            message: "the stamps hold no two increasing finite values to measure the sampling rate from \
                       (give --fs)"
                 .to_owned(),
         });
@@ -144,7 +144,7 @@ fn analyze_counted(
     // A measured rate is never exact: snap the window to whole samples rather than refuse it.
     // A rate the user gave is exact, and a window that does not fit it is theirs to fix.
     let n = (fs_hz * config.window_s).round();
-    if measured && fs_hz.is_finite() && n >= 1.0 {
+    if measured && fs_hz.is_finite() && n.is_finite() && n >= 1.0 {
         config.window_s = n / fs_hz;
     }
     let mut meter = match RatioMeter::new(&config, weights) {
@@ -160,7 +160,8 @@ fn analyze_counted(
                 file: columns.source.clone(),
                 message: format!(
                     "the stamps' median step gives a rate of {} Hz, at which a window of {} s holds {} samples \
-                     (a window needs 4 to {}); give --fs",
+                     (a window needs 4 to {}); stamps must be in seconds (convert milliseconds or \
+                     nanoseconds first), or give --fs",
                     short(fs_hz),
                     short(asked_window_s),
                     short(fs_hz * asked_window_s),

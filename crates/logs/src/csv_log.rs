@@ -121,7 +121,12 @@ fn csv_error(source: &str, e: &csv::Error) -> LogError {
 
 /// Header text fit for a one-line message: control characters escaped, at most 200 characters.
 fn printable(text: &str) -> String {
-    let mut out: String = text.chars().flat_map(char::escape_debug).take(200).collect();
+    // Only what a terminal would act on is escaped: a quote stays a quote.
+    let mut out: String = text
+        .chars()
+        .flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<_>>() } else { vec![c] })
+        .take(200)
+        .collect();
     if out.chars().count() == 200 {
         out.push('…');
     }

@@ -23,7 +23,7 @@ pub enum LogError {
         what: String,
     },
     /// Nothing at all, not even a header row.
-    #[error("{file}: empty file: expected a header row such as `time,wx,wy,wz,ax,ay,az`")]
+    #[error("{file}: empty file: expected a header row naming its columns")]
     Empty {
         /// The file.
         file: String,

@@ -24,23 +24,39 @@ pub fn with_ext(stem: &Path, ext: &str) -> PathBuf {
     PathBuf::from(name)
 }
 
-/// The temporary sibling of `path` that [`write_atomic`] writes first: same folder and
-/// extension (some writers choose the format by it), a hidden name.
-fn partial_path(path: &Path) -> PathBuf {
-    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let ext = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial-{}{ext}", std::process::id()))
+/// Claims a temporary sibling of `path` for [`write_atomic`]: same folder and extension (some
+/// writers choose the format by it), a hidden name short enough for any final name the file
+/// system takes, created exclusively (so a file or symlink already there is never written
+/// through; the next name is tried).
+fn claim_partial(path: &Path) -> io::Result<PathBuf> {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let stem: String = path.file_stem().map(|s| s.to_string_lossy().chars().take(32).collect()).unwrap_or_default();
+    let ext: String = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+    let mut last = io::Error::from(io::ErrorKind::AlreadyExists);
+    for _ in 0..100 {
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let partial = path.with_file_name(format!(".{stem}.partial-{}-{n}{ext}", std::process::id()));
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(&partial) {
+            Ok(_) => return Ok(partial),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => last = e,
+            Err(e) => return Err(e),
+        }
+    }
+    Err(last)
 }
 
 /// Runs `write` on a temporary sibling of `path`, then renames it to `path` (`io_error`
-/// says what a failed rename is). If either fails the temporary file is removed and `path`
-/// is left as it was.
+/// says what a failed claim of the sibling or a failed rename is). If either fails the
+/// temporary file is removed and `path` is left as it was.
 pub fn write_atomic<E>(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), E>,
     io_error: impl FnOnce(io::Error) -> E,
 ) -> Result<(), E> {
-    let partial = partial_path(path);
+    let partial = match claim_partial(path) {
+        Ok(p) => p,
+        Err(e) => return Err(io_error(e)),
+    };
     match write(&partial) {
         Ok(()) => std::fs::rename(&partial, path).map_err(|e| {
             let _ = std::fs::remove_file(&partial);
@@ -152,6 +168,16 @@ mod tests {
         write_text(&path, "new\n").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new\n");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_long_final_name_still_writes() {
+        let dir = std::env::temp_dir().join(format!("lqri-files-long-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // 251 bytes: the file system takes it; the temporary name used to be 20 bytes longer.
+        let path = dir.join(format!("{}.svg", "r".repeat(247)));
+        write_text(&path, "<svg/>").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "<svg/>");
     }
 
     #[test]

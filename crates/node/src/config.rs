@@ -217,6 +217,25 @@ impl NodeConfig {
                 ));
             }
         }
+        // rmw refuses a full topic name over RMW_TOPIC_MAX_NAME_LENGTH = 255 − 8 characters (8
+        // reserved for the DDS prefixes; rmw/validate_full_topic_name.h).
+        for (field, name) in [
+            ("imu", &r.topics.imu),
+            ("odom", &r.topics.odom),
+            ("goal", &r.topics.goal),
+            ("cmd_vel", &r.topics.cmd_vel),
+            ("speed_limit", &r.topics.speed_limit),
+            ("status", &r.topics.status),
+        ] {
+            let full = self.resolve(name);
+            if full.len() > 247 {
+                return Err(ConfigError::new(
+                    format!("ros.topics.{field}"),
+                    format!("{} characters under the namespace", full.len()),
+                    "a full topic name of at most 247 characters (namespace included)",
+                ));
+            }
+        }
         // One name for two of the node's topics would join a publisher and a subscriber, or two
         // message types, on one topic.
         let topics = [
@@ -300,5 +319,8 @@ mod tests {
         let e = c.validate().unwrap_err();
         assert_eq!(e.field, "ros.topics.cmd_vel");
         assert!(e.allowed.contains("ros.topics.imu is /j100_0042/"), "{e}");
+        let mut c = NodeConfig::default();
+        c.ros.namespace = "n".repeat(240);
+        assert!(c.validate().unwrap_err().allowed.contains("at most 247 characters"));
     }
 }

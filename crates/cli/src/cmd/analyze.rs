@@ -364,7 +364,11 @@ fn rename_fields(e: lqri_logs::LogError, args: &AnalyzeArgs) -> lqri_logs::LogEr
                 "weights" => "--weights".to_owned(),
                 other => other.to_owned(),
             };
-            lqri_logs::LogError::Config(ConfigError { field, ..c })
+            let value = match (c.field.as_str(), &args.weights) {
+                ("weights", Some(typed)) => typed.clone(),
+                _ => c.value,
+            };
+            lqri_logs::LogError::Config(ConfigError { field, value, allowed: c.allowed })
         }
         other => other,
     }
@@ -389,16 +393,22 @@ fn print_table(out: &mut String, file: &std::path::Path, a: &Analysis, speeds: &
     );
     for (i, w) in a.windows.iter().enumerate() {
         let speed = match speeds.as_ref().map(|s| s[i]) {
-            Some(Some(v)) => format!(" {v:>12.3}"),
+            Some(Some(v)) => format!(" {:>12}", lqri_core::error::fixed(v, 3)),
             Some(None) => format!(" {:>12}", "—"),
             None => String::new(),
         };
-        outln!(out, "{:>7} {:>12.3} {:>12.6}{speed}", w.index, w.t_start_s, w.r);
+        let t = lqri_core::error::fixed(w.t_start_s, 3);
+        outln!(out, "{:>7} {t:>12} {:>12.6}{speed}", w.index, w.r);
     }
     match a.summary() {
         Some((median, min, max)) => {
             outln!(out, "{} windows: median r {median:.6}, min {min:.6}, max {max:.6}", a.windows.len())
         }
+        None if a.discarded_windows > 0 => outln!(
+            out,
+            "no window kept: all {} complete windows were discarded (a non-finite or overflowing value in each)",
+            a.discarded_windows
+        ),
         None => outln!(out, "no complete window: {} samples, {} needed", a.samples, a.window_samples),
     }
     if a.rejected_samples > 0 || a.discarded_windows > 0 {

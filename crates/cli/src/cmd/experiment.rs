@@ -126,6 +126,9 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         }
     };
     if let Some(n) = args.seeds {
+        if args.mcap.is_some() {
+            return Err(usage_error("--mcap records the runs of one seed; give it without --seeds"));
+        }
         if !(1..=1000).contains(&n) {
             return Err(lqri_core::ConfigError::new("--seeds", n, "1 to 1000")).usage();
         }
@@ -152,14 +155,17 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
             Ok(summary.table())
         };
     }
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
+    if dir.exists() && !dir.is_dir() {
+        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+    }
     if let Some(mcap) = &args.mcap {
-        crate::failure::require_mcap_name(mcap)?;
+        crate::failure::require_mcap_name(mcap, &dir)?;
     }
     let outcome = lqri_experiments::run(experiment, args.seed, &progress).usage()?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
     output::write_all(&outcome, &dir).with_context(|| format!("writing {}", dir.display())).data()?;
     if let Some(path) = &args.mcap {
         let runs: Vec<&lqri_sim::RunResult> = outcome.runs.iter().map(|r| &r.result).collect();

@@ -89,7 +89,19 @@ pub fn run(args: &GainArgs) -> Result<String, Failure> {
         }
         .to_owned()
     };
-    lqr.validate("").map_err(|e| ConfigError { field: flag(e.field.clone()), ..e }).usage()?;
+    // A matrix built from a flag is echoed as the user typed it, not as nested arrays.
+    let typed = |field: &str| match field {
+        "q" => args.q.clone(),
+        "r" => args.r.clone(),
+        _ => None,
+    };
+    lqr.validate("")
+        .map_err(|e| ConfigError {
+            field: flag(e.field.clone()),
+            value: typed(&e.field).unwrap_or(e.value),
+            allowed: e.allowed,
+        })
+        .usage()?;
     let vehicle = lqri_core::config::VehicleConfig {
         track_width_m: args.track_width.unwrap_or(config.vehicle.track_width_m),
     };
@@ -126,7 +138,7 @@ fn print_matrix(out: &mut String, name: &str, m: &[Vec<f64>], row_names: &[&str]
     let header: String = col_names.iter().map(|c| format!("{c:>16}")).collect();
     outln!(out, "{:>5}{header}", "");
     for (row, label) in m.iter().zip(row_names) {
-        let cells: String = row.iter().map(|v| format!("{v:>16.9}")).collect();
+        let cells: String = row.iter().map(|v| format!("{:>16}", lqri_core::error::fixed(*v, 9))).collect();
         outln!(out, "{label:>5}{cells}");
     }
 }

@@ -61,10 +61,17 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     }
     let label = args.scenario.as_ref().map_or("the default scenario".to_owned(), |p| p.display().to_string());
     let resolved = scenario.resolve().with_context(|| label.clone()).usage()?;
-    let run = simulate(&resolved).with_context(|| label.clone()).usage()?;
+    if resolved.scenario.controller.tracking.waypoints.is_empty() {
+        return Err(usage_error(format!(
+            "{label}: controller.tracking.waypoints is empty: a simulation needs a waypoint to drive to"
+        )));
+    }
     let dir = args.out.as_ref().ok_or_else(|| usage_error("--out DIR is required"))?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+    }
     // The scenario's name is free text: the files take a safe stem of it, inside --out.
-    let stem = dir.join(lqri_logs::files::safe_stem(&run.name, "scenario"));
+    let stem = dir.join(lqri_logs::files::safe_stem(&resolved.scenario.name, "scenario"));
     let csv = lqri_logs::files::with_ext(&stem, "csv");
     let inputs: Vec<&std::path::Path> = args.scenario.iter().map(|p| p.as_path()).collect();
     for (output, flag) in [
@@ -78,8 +85,9 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         crate::failure::refuse_overwrite(&output, flag, &inputs)?;
     }
     if let Some(mcap) = &args.mcap {
-        crate::failure::require_mcap_name(mcap)?;
+        crate::failure::require_mcap_name(mcap, dir)?;
     }
+    let run = simulate(&resolved).with_context(|| label.clone()).usage()?;
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display())).data()?;
     lqri_logs::files::write_text(&csv, &series_csv(&run))
         .with_context(|| format!("{}: cannot write", csv.display()))
