@@ -455,3 +455,16 @@ fn a_log_on_a_pipe_is_read_once_whole() {
     let from_pipe = stdout_json(&piped(std::fs::read(&mcap).unwrap()));
     assert_eq!(from_pipe["windows"], from_file["windows"]);
 }
+
+#[test]
+fn a_controller_error_in_a_scenario_is_said_once() {
+    let dir = std::env::temp_dir().join(format!("lqri-cli-once-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("s.toml");
+    let text = String::from_utf8(lqri(&["simulate", "--print-scenario"]).stdout).unwrap();
+    std::fs::write(&path, text.replace("\nki = 4.0", "\nki = -1.0")).unwrap();
+    let (code, err) = failure(&["simulate", "--scenario", s(&path), "--out", s(&dir)]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.matches("is out of range").count(), 1, "{err}");
+    assert!(err.contains("controller.regulator.ki = -1"), "{err}");
+}

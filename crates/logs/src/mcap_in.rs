@@ -285,9 +285,14 @@ pub fn read_mcap_imu(
     }
     if out.time_s.is_empty() {
         let listed: Vec<String> = topics_seen.iter().map(|(t, s)| format!("{t} ({s})")).collect();
+        let seen = if listed.is_empty() {
+            "no topic in the file has messages".to_owned()
+        } else {
+            format!("topics with messages: {}", listed.join(", "))
+        };
         return Err(err(match topic {
-            Some(t) => format!("no messages on topic {t} (topics: {})", listed.join(", ")),
-            None => format!("no {} topic (topics: {})", Imu::NAME, listed.join(", ")),
+            Some(t) => format!("no messages on topic {t} ({seen})"),
+            None => format!("no {} messages ({seen})", Imu::NAME),
         }));
     }
     Ok(out)

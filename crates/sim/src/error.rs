@@ -18,9 +18,10 @@ pub enum SimError {
         /// What was expected.
         expected: String,
     },
-    /// The controller's configuration is invalid.
+    /// The controller's configuration is invalid. (Not a `source`: the message already holds
+    /// it, and a chain would print it twice.)
     #[error("controller.{0}")]
-    Controller(#[from] ConfigError),
+    Controller(ConfigError),
     /// A name that is not a preset.
     #[error("unknown {kind} `{name}`: known are {known}")]
     UnknownPreset {
@@ -31,6 +32,12 @@ pub enum SimError {
         /// The presets there are.
         known: String,
     },
+}
+
+impl From<ConfigError> for SimError {
+    fn from(e: ConfigError) -> Self {
+        SimError::Controller(e)
+    }
 }
 
 impl SimError {

@@ -224,7 +224,9 @@ impl VehicleParams {
         check("wheel_accel_limit_mps2", self.wheel_accel_limit_mps2, 0.0, 100.0, true)?;
         check("max_speed_mps", self.max_speed_mps, 0.0, 50.0, true)?;
         check("imu_offset_x_m", self.imu_offset_x_m, -10.0, 10.0, false)?;
-        check("imu.rate_hz", self.imu.rate_hz, 1.0, 10_000.0, false)?;
+        // At least twice the 10 Hz Nyquist rate of the paper's 5 Hz threshold; at most half
+        // the ratio's 10 kHz limit, so a rate measured from the samples stays under it.
+        check("imu.rate_hz", self.imu.rate_hz, 20.0, 5_000.0, false)?;
         check("imu.noise_std_mps2", self.imu.noise_std_mps2, 0.0, 10.0, false)?;
         check("imu.bias_std_mps2", self.imu.bias_std_mps2, 0.0, 10.0, false)?;
         check("tread.lug_pitch_m", self.tread.lug_pitch_m, 0.0, 1.0, false)?;
