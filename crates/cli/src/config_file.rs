@@ -40,15 +40,19 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
     String::from_utf8(bytes).map_err(|_| anyhow::anyhow!("{}: not UTF-8 text", path.display())).usage()
 }
 
+/// The TOML file `path` (a configuration, scenario, surface or vehicle) parsed as `T`: every
+/// input file of the command line is read and its errors worded here.
+pub fn parse_file<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Failure> {
+    let text = read_text(path)?;
+    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}{}", path.display(), one_line(&e, &text))).usage()
+}
+
 /// The configuration in `path` (validated), or the defaults when there is none.
 pub fn load(path: Option<&Path>) -> Result<ControllerConfig, Failure> {
     let Some(path) = path else {
         return Ok(ControllerConfig::default());
     };
-    let text = read_text(path)?;
-    let config: ControllerConfig = toml::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}{}", path.display(), one_line(&e, &text)))
-        .usage()?;
+    let config: ControllerConfig = parse_file(path)?;
     config.validate().with_context(|| format!("{}", path.display())).usage()?;
     Ok(config)
 }
@@ -82,7 +86,8 @@ fn plain_types(reason: &str) -> String {
             "struct" | "enum" if tokens.peek().is_some() => {
                 let name = tokens.next().unwrap_or_default();
                 let tail = &name[name.trim_end_matches([',', ';', ')']).len()..];
-                words.push(format!("{}{tail}", if core == "struct" { "a table" } else { "one of its names" }));
+                words
+                    .push(format!("{}{tail}", if core == "struct" { "a table" } else { "one of its names" }));
                 continue;
             }
             _ => None,
@@ -110,6 +115,9 @@ mod tests {
             plain_types("invalid type: integer `1`, expected struct ControllerConfig"),
             "invalid type: integer `1`, expected a table"
         );
-        assert_eq!(plain_types("unknown field `x`, expected one of `a`, `b`"), "unknown field `x`, expected one of `a`, `b`");
+        assert_eq!(
+            plain_types("unknown field `x`, expected one of `a`, `b`"),
+            "unknown field `x`, expected one of `a`, `b`"
+        );
     }
 }

@@ -58,7 +58,11 @@ impl VehicleConfig {
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
         let w = self.track_width_m;
         if !(w.is_finite() && (0.05..=20.0).contains(&w)) {
-            return Err(ConfigError::new(crate::error::field_path(prefix, "track_width_m"), w, "[0.05, 20] m"));
+            return Err(ConfigError::new(
+                crate::error::field_path(prefix, "track_width_m"),
+                w,
+                "[0.05, 20] m",
+            ));
         }
         Ok(())
     }

@@ -13,9 +13,6 @@ use crate::regulator::{SpeedRegulator, limit_speed};
 use crate::schedule::GainSchedule;
 use crate::tracking::{WaypointTracker, track};
 
-/// A gap between IMU samples longer than this many sample periods breaks the window.
-const IMU_GAP_PERIODS: f64 = 1.5;
-
 /// Why the command is zero.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopReason {
@@ -189,7 +186,7 @@ impl LqriController {
             gravity: config.imu.gravity,
             pose_timeout_s: config.watchdog.pose_timeout_s,
             imu_timeout_s: config.watchdog.imu_timeout_s,
-            imu_gap_s: IMU_GAP_PERIODS / config.ratio.fs_hz,
+            imu_gap_s: crate::ratio::GAP_PERIODS / config.ratio.fs_hz,
             max_accel_mps2: config.command.max_accel_mps2,
             max_yaw_accel_radps2: config.command.max_yaw_accel_radps2,
             max_step_s: 2.0 * config.lqr.dt_s,

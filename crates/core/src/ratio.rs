@@ -19,6 +19,10 @@ use crate::error::{ConfigError, field_path};
 /// rate measured from them is off by parts in 10⁸.
 const BIN_EDGE_TOL: f64 = 1e-6;
 
+/// A step between samples longer than this many sample periods is a gap: the controller's
+/// window breaks at one, and log analysis counts it and skips the windows that need it.
+pub const GAP_PERIODS: f64 = 1.5;
+
 /// Highest IMU rate accepted, Hz.
 pub const MAX_FS_HZ: f64 = 10_000.0;
 /// Most samples in one window: bounds the meter's buffers (a few MB).

@@ -2,8 +2,9 @@
 //!
 //! Two parameters, searched in decades: the ISO 8608 roughness level `G_d(n₀)` (waviness 2)
 //! and the lug relief. The cost is the squared log error of the median `r` of each measured
-//! group plus half that of its median low-frequency share (which tells roughness, felt below
-//! 5 Hz, from lug relief, felt above), each group weighted by `n/(n+10)` for its `n` windows.
+//! group plus a tenth (`LOW_WEIGHT`) of that of its median low-frequency share (which tells
+//! roughness, felt below 5 Hz, from lug relief, felt above), each group weighted by
+//! `n/(n+10)` for its `n` windows.
 //! Every evaluation uses the same seed, so the cost is a smooth function of the parameters
 //! (common random numbers). A grid over the whole range finds the basin; Nelder–Mead refines.
 

@@ -5,7 +5,6 @@ use lqri_logs::{CsvColumns, SpeedTrack};
 use lqri_sim::constant::{CurveSettings, constant_speed_run, settle_s};
 use lqri_sim::scenario::{SurfaceRef, VehicleRef};
 use lqri_sim::terrain::Surface;
-use lqri_sim::vehicle::VehicleParams;
 
 use crate::error::FitError;
 use crate::observe::{SpeedGroup, group_of, observe};
@@ -40,10 +39,7 @@ pub fn simulated_group(
             "(0, 50] m/s (and at most the vehicle's top speed)",
         )));
     }
-    let params = match vehicle {
-        VehicleRef::Preset(name) => VehicleParams::preset(name)?,
-        VehicleRef::Params(p) => (**p).clone(),
-    };
+    let params = vehicle.params()?;
     // Long enough for the spin-up, one window more, and then `duration_s` at speed.
     let spin_up_s = settle_s(&params, speed_mps) + 1.0;
     let curve = CurveSettings {

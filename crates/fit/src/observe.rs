@@ -2,8 +2,8 @@
 //! same code for a real log and for the simulator's IMU.
 
 use lqri_core::ratio::RatioConfig;
-use lqri_logs::{CsvColumns, LogError, SpeedTrack, analyze};
 use lqri_core::stats::quantile_sorted;
+use lqri_logs::{CsvColumns, LogError, SpeedTrack, analyze};
 
 /// Largest change of speed within a steady window, m/s.
 pub const MAX_SPEED_SPREAD_MPS: f64 = 0.05;

@@ -109,8 +109,7 @@ fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
     Ok(1.0 / quantile_sorted(&steps, 0.5))
 }
 
-/// A step longer than this many sample periods is a gap.
-pub const GAP_PERIODS: f64 = 1.5;
+pub use lqri_core::ratio::GAP_PERIODS;
 /// A stamp within this fraction of a period of its grid point counts as on the grid.
 const ON_GRID: f64 = 0.01;
 

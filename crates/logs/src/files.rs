@@ -30,7 +30,8 @@ pub fn with_ext(stem: &Path, ext: &str) -> PathBuf {
 /// through; the next name is tried).
 fn claim_partial(path: &Path) -> io::Result<PathBuf> {
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let stem: String = path.file_stem().map(|s| s.to_string_lossy().chars().take(32).collect()).unwrap_or_default();
+    let stem: String =
+        path.file_stem().map(|s| s.to_string_lossy().chars().take(32).collect()).unwrap_or_default();
     let ext: String = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
     let mut last = io::Error::from(io::ErrorKind::AlreadyExists);
     for _ in 0..100 {

@@ -194,10 +194,14 @@ fn inner_record_fault(plain: &[u8]) -> Option<String> {
         let len = plain.get(pos + 1..pos + 9).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes);
         let Some(next) = len.and_then(|l| usize::try_from(l).ok()).and_then(|l| (pos + 9).checked_add(l))
         else {
-            return Some(format!("holds a record at offset {pos} of its contents longer than the rest of them"));
+            return Some(format!(
+                "holds a record at offset {pos} of its contents longer than the rest of them"
+            ));
         };
         let Some(body) = plain.get(pos + 9..next) else {
-            return Some(format!("holds a record at offset {pos} of its contents longer than the rest of them"));
+            return Some(format!(
+                "holds a record at offset {pos} of its contents longer than the rest of them"
+            ));
         };
         if let Err(e) = mcap::parse_record(plain[pos], body) {
             return Some(format!(

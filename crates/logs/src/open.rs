@@ -61,9 +61,11 @@ pub fn not_a_log(path: &Path) -> Option<LogError> {
         .unwrap_or_default();
     let what = match (path.join("metadata.yaml").is_file(), mcaps.first()) {
         (true, Some(m)) => format!("a rosbag2 folder with MCAP storage: give its file, {m}"),
-        (true, None) => "a rosbag2 folder (SQLite storage): convert it to MCAP first, with `ros2 bag convert` \
+        (true, None) => {
+            "a rosbag2 folder (SQLite storage): convert it to MCAP first, with `ros2 bag convert` \
                          or the mcap CLI's `mcap convert BAG.db3 out.mcap`, and give the .mcap file"
-            .to_owned(),
+                .to_owned()
+        }
         (false, _) => "a folder, not a log: give a CSV or MCAP file".to_owned(),
     };
     Some(LogError::NotALog { file: path.display().to_string(), what })
@@ -71,7 +73,11 @@ pub fn not_a_log(path: &Path) -> Option<LogError> {
 
 /// Reads the named columns of a CSV log on disk (or a pipe). An MCAP file or a ROS 2 bag
 /// given here is named as such, not parsed as CSV.
-pub fn read_csv_file(path: &Path, time_column: &str, signal_columns: &[&str]) -> Result<CsvColumns, LogError> {
+pub fn read_csv_file(
+    path: &Path,
+    time_column: &str,
+    signal_columns: &[&str],
+) -> Result<CsvColumns, LogError> {
     let source = path.display().to_string();
     match open_log(path)? {
         OpenLog::Csv(reader) => {

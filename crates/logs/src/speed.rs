@@ -131,7 +131,10 @@ pub fn read_mcap_odometry(bytes: &[u8], source: &str, topic: Option<&str>) -> Re
         }
         let topic = chosen.as_deref().unwrap_or_default();
         if message.channel.message_encoding != "cdr" {
-            return Err(err(format!("topic {topic} is encoded as {}, not cdr", message.channel.message_encoding)));
+            return Err(err(format!(
+                "topic {topic} is encoded as {}, not cdr",
+                message.channel.message_encoding
+            )));
         }
         let odom: Odometry =
             decode(&message.data).map_err(|e| err(format!("message {index} on {topic}: {e}")))?;

@@ -38,7 +38,7 @@ fn run(columns: &CsvColumns, fs: Option<f64>) -> Analysis {
 fn shuffled_rows_give_the_regular_result_and_are_counted() {
     let clean = log_at(&regular(1000));
     let mut shuffled = clean.clone();
-    // Swap neighbours in every 7th pair: 142 samples stamped before their predecessor.
+    // Swap the neighbours at i = 0, 7, …, 994: 143 samples stamped before their predecessor.
     for i in (0..998).step_by(7) {
         shuffled.time_s.swap(i, i + 1);
         shuffled.signals[0].swap(i, i + 1);

@@ -132,8 +132,12 @@ mod fuzz {
             let mut imu = Imu::default();
             imu.header.stamp = lqri_msgs::Time::from_seconds(f64::from(k) * 0.01 + 1.0);
             imu.linear_acceleration.z = 9.81 + f64::from(k) / 64.0;
-            let header =
-                mcap::records::MessageHeader { channel_id: channel, sequence: k, log_time: 0, publish_time: 0 };
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: k,
+                log_time: 0,
+                publish_time: 0,
+            };
             w.write_to_known_channel(&header, &lqri_msgs::encode(&imu).unwrap()).unwrap();
         }
         w.finish().unwrap();
@@ -157,7 +161,8 @@ mod fuzz {
             .add_schema(lqri_msgs::Odometry::NAME, "ros2msg", lqri_msgs::Odometry::definition().as_bytes())
             .unwrap();
         let channel = w.add_channel(schema, "/odom", "json", &Default::default()).unwrap();
-        let header = mcap::records::MessageHeader { channel_id: channel, sequence: 0, log_time: 0, publish_time: 0 };
+        let header =
+            mcap::records::MessageHeader { channel_id: channel, sequence: 0, log_time: 0, publish_time: 0 };
         w.write_to_known_channel(&header, &lqri_msgs::encode(&odom).unwrap()).unwrap();
         w.finish().unwrap();
         drop(w);

@@ -1,6 +1,6 @@
 //! Between ROS 2 messages and the controller core: pure conversions, no I/O.
 
-use lqri_core::{DriveState, Mode, Pose2, Status, StopReason, Twist2};
+use lqri_core::{DriveState, Pose2, Status, StopReason, Twist2};
 use lqri_msgs::{Header, Imu, Odometry, PoseStamped, SpeedLimit, Time, Twist, TwistStamped, Vector3};
 
 /// Maps a sender's stamps onto the node's clock. The core needs one clock for samples and
@@ -131,10 +131,7 @@ pub fn status_of(status: &Status, state: &str, stamp: Time, surface: &str) -> lq
         header: Header { stamp, frame_id: String::new() },
         ratio: status.last_ratio.unwrap_or(f64::NAN),
         v_max: status.v_max_mps,
-        mode: match status.mode {
-            Mode::ClosedLoop => "closed-loop".into(),
-            Mode::OpenLoop => "open-loop".into(),
-        },
+        mode: status.mode.as_str().into(),
         state: state.to_owned(),
         surface: surface.to_owned(),
         rejected_imu_samples: status.counts.rejected_imu,

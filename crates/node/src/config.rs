@@ -247,7 +247,8 @@ impl NodeConfig {
             ("status", &r.topics.status),
         ];
         for (i, (field, name)) in topics.iter().enumerate() {
-            if let Some((other, _)) = topics[..i].iter().find(|(_, n)| self.resolve(n) == self.resolve(name)) {
+            if let Some((other, _)) = topics[..i].iter().find(|(_, n)| self.resolve(n) == self.resolve(name))
+            {
                 return Err(ConfigError::new(
                     format!("ros.topics.{field}"),
                     name,

@@ -32,8 +32,7 @@ pub fn write_run<W: Write + Seek>(
             i += 1;
         }
         let t = to_ns(row.t_s);
-        let odom =
-            odometry_message(Time::from_seconds(row.t_s), row.pose, row.speed_mps, row.yaw_rate_radps);
+        let odom = odometry_message(Time::from_seconds(row.t_s), row.pose, row.speed_mps, row.yaw_rate_radps);
         mcap.write(odom_topic, t, &odom)?;
         let cmd = Twist {
             linear: Vector3 { x: row.cmd_speed_mps, ..Vector3::default() },

@@ -138,8 +138,9 @@ impl World {
             profile,
             drive: WheelDrive::new(vehicle, dt_s),
             half_base_m: vehicle.wheelbase_m / 2.0,
-            geometry: DiffDrive::new(vehicle.track_width_m)
-                .map_err(|e| SimError::range("vehicle.track_width_m", vehicle.track_width_m, e.to_string()))?,
+            geometry: DiffDrive::new(vehicle.track_width_m).map_err(|e| {
+                SimError::range("vehicle.track_width_m", vehicle.track_width_m, e.to_string())
+            })?,
             imu_x_m: vehicle.imu_offset_x_m,
             dt_s,
             x: BodyState::zeros(),
@@ -380,8 +381,8 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
     let ctrl_hz = 1.0 / sc.controller.lqr.dt_s;
     // The command is read back as a twist on the controller's geometry, as it was computed.
     let w = sc.controller.vehicle.track_width_m;
-    let command_geometry =
-        DiffDrive::new(w).map_err(|e| SimError::range("controller.vehicle.track_width_m", w, e.to_string()))?;
+    let command_geometry = DiffDrive::new(w)
+        .map_err(|e| SimError::range("controller.vehicle.track_width_m", w, e.to_string()))?;
     let (mode, ki) = (sc.controller.mode, sc.controller.regulator.ki);
     let mut next_tick = 0u64;
     let mut command = WheelSpeeds::ZERO;

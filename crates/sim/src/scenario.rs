@@ -19,6 +19,16 @@ pub enum VehicleRef {
     Params(Box<VehicleParams>),
 }
 
+impl VehicleRef {
+    /// The vehicle's parameters: the preset's, or those given (not yet validated).
+    pub fn params(&self) -> Result<VehicleParams, SimError> {
+        match self {
+            VehicleRef::Preset(name) => VehicleParams::preset(name),
+            VehicleRef::Params(p) => Ok((**p).clone()),
+        }
+    }
+}
+
 /// A surface by preset name or in full.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
@@ -168,10 +178,7 @@ impl Scenario {
 
     /// Looks up presets and validates everything, naming the first field at fault.
     pub fn resolve(&self) -> Result<Resolved, SimError> {
-        let vehicle = match &self.vehicle {
-            VehicleRef::Preset(name) => VehicleParams::preset(name)?,
-            VehicleRef::Params(p) => (**p).clone(),
-        };
+        let vehicle = self.vehicle.params()?;
         vehicle.validate("vehicle")?;
         let segments = self
             .terrain
@@ -208,10 +215,7 @@ impl Scenario {
     /// [`Scenario::resolve`] with the controller's `ratio.fs_hz` set to the vehicle's IMU rate
     /// first (for scenarios made in code, where the rate follows the vehicle).
     pub fn resolve_with_imu_rate(&self) -> Result<Resolved, SimError> {
-        let vehicle = match &self.vehicle {
-            VehicleRef::Preset(name) => VehicleParams::preset(name)?,
-            VehicleRef::Params(p) => (**p).clone(),
-        };
+        let vehicle = self.vehicle.params()?;
         let mut scenario = self.clone();
         scenario.controller.ratio.fs_hz = vehicle.imu.rate_hz;
         scenario.resolve()

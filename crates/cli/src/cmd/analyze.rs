@@ -350,7 +350,10 @@ fn rename_fields(e: lqri_logs::LogError, args: &AnalyzeArgs) -> lqri_logs::LogEr
         if typed {
             flag.to_owned()
         } else if args.config.is_some() {
-            format!("ratio.{} (from --config; {flag} sets it)", flag.trim_start_matches("--").replace('-', "_"))
+            format!(
+                "ratio.{} (from --config; {flag} sets it)",
+                flag.trim_start_matches("--").replace('-', "_")
+            )
         } else {
             format!("ratio.{} (the default; {flag} sets it)", flag.trim_start_matches("--").replace('-', "_"))
         }

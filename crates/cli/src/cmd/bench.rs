@@ -74,7 +74,6 @@ impl Robot {
     }
 }
 
-
 /// Fewest ticks: ten seconds, so that every median has windows to take.
 const MIN_TICKS: u64 = 1000;
 /// Most ticks: the per-second timings kept stay a few MB.

@@ -94,10 +94,7 @@ fn load_config(flags: &RosFlags) -> Result<NodeConfig, Failure> {
 }
 
 fn read_config(path: &Path) -> Result<NodeConfig, Failure> {
-    let text = crate::config_file::read_text(path)?;
-    toml::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}{}", path.display(), crate::config_file::one_line(&e, &text)))
-        .usage()
+    crate::config_file::parse_file(path)
 }
 
 /// SIGINT and SIGTERM set the returned flag.

@@ -39,10 +39,7 @@ pub fn default_scenario() -> Scenario {
 
 /// Reads and parses a scenario file.
 pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, Failure> {
-    let text = crate::config_file::read_text(path)?;
-    toml::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}{}", path.display(), crate::config_file::one_line(&e, &text)))
-        .usage()
+    crate::config_file::parse_file(path)
 }
 
 /// Runs `lqri simulate`.

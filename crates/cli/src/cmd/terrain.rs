@@ -71,10 +71,7 @@ struct CurveJson {
 /// A surface from a preset name or a TOML file.
 pub fn surface_ref(arg: &str) -> Result<SurfaceRef, Failure> {
     if Path::new(arg).is_file() || arg.ends_with(".toml") {
-        let text = crate::config_file::read_text(Path::new(arg))?;
-        let surface: lqri_sim::terrain::Surface = toml::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("{arg}{}", crate::config_file::one_line(&e, &text)))
-            .usage()?;
+        let surface: lqri_sim::terrain::Surface = crate::config_file::parse_file(Path::new(arg))?;
         surface.validate("surface").with_context(|| arg.to_owned()).usage()?;
         return Ok(SurfaceRef::Inline(surface));
     }
@@ -85,10 +82,7 @@ pub fn surface_ref(arg: &str) -> Result<SurfaceRef, Failure> {
 /// A vehicle from a preset name or a TOML file.
 pub fn vehicle_ref(arg: &str) -> Result<(VehicleRef, VehicleParams), Failure> {
     if Path::new(arg).is_file() || arg.ends_with(".toml") {
-        let text = crate::config_file::read_text(Path::new(arg))?;
-        let params: VehicleParams = toml::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("{arg}{}", crate::config_file::one_line(&e, &text)))
-            .usage()?;
+        let params: VehicleParams = crate::config_file::parse_file(Path::new(arg))?;
         params.validate("vehicle").with_context(|| arg.to_owned()).usage()?;
         return Ok((VehicleRef::Params(Box::new(params.clone())), params));
     }
@@ -137,7 +131,14 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         outln!(out, "{}", serde_json::to_string(&json).data()?);
         return Ok(out);
     }
-    outln!(out, "{} on {} ({} s per speed, seed {})", args.terrain, args.vehicle, echo(args.duration_s), args.seed);
+    outln!(
+        out,
+        "{} on {} ({} s per speed, seed {})",
+        args.terrain,
+        args.vehicle,
+        echo(args.duration_s),
+        args.seed
+    );
     outln!(out, "{:>9} {:>9} {:>9} {:>9} {:>8}", "speed_mps", "r_median", "r_p10", "r_p90", "windows");
     for p in &points {
         outln!(
@@ -159,7 +160,12 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
             first.r_median,
             first.speed_mps
         ),
-        (None, _) => outln!(out, "median r stays below r0 = {} up to {} m/s", echo(args.r0), echo(params.max_speed_mps)),
+        (None, _) => outln!(
+            out,
+            "median r stays below r0 = {} up to {} m/s",
+            echo(args.r0),
+            echo(params.max_speed_mps)
+        ),
     }
     Ok(out)
 }
