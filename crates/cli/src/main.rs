@@ -20,13 +20,13 @@ mod parse;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use lqri_alloc_counter::CountingAllocator;
-
 use failure::Failure;
 
-// Counts heap allocations so that `lqri bench` can show the control path makes none.
+// Counts heap allocations so that `lqri bench` can show the control path makes none; only in
+// a build that asks for it (`--features count-allocations`).
+#[cfg(feature = "count-allocations")]
 #[global_allocator]
-static ALLOC: CountingAllocator = CountingAllocator;
+static ALLOC: lqri_alloc_counter::CountingAllocator = lqri_alloc_counter::CountingAllocator;
 
 /// LQR-I: vibration-aware speed control for unmanned ground vehicles.
 #[derive(Debug, Parser)]

@@ -135,7 +135,17 @@ fn analyze_table_has_summary() {
     let out = lqri(&["analyze", s(&fixture())]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("12 windows: median r 0.0106"), "{text}");
+    // The median of the numpy oracle's ratios for this file (scripts/ratio_oracle.py, saved
+    // beside the fixture), taken here by sorting: an independent reference for the summary.
+    let oracle: Value =
+        serde_json::from_slice(&std::fs::read(fixture().with_file_name("expected_az.json")).unwrap())
+            .unwrap();
+    let mut r: Vec<f64> =
+        oracle["windows"].as_array().unwrap().iter().map(|w| w["r"].as_f64().unwrap()).collect();
+    r.sort_by(f64::total_cmp);
+    let median = 0.5 * (r[r.len() / 2 - 1] + r[r.len() / 2]);
+    assert_eq!(r.len(), 12);
+    assert!(text.contains(&format!("12 windows: median r {median:.6}")), "{median} in {text}");
 }
 
 #[test]
@@ -254,7 +264,13 @@ fn config_sets_gain_defaults() {
 fn bench_allocations_do_not_grow_with_ticks() {
     for ticks in ["1000", "5000"] {
         let v = stdout_json(&lqri(&["bench", "--ticks", ticks, "--json"]));
-        assert_eq!(v["allocations_during_run"], 0, "{v}");
+        // Counted only in a build with the counting allocator (README, Benchmark); the core's
+        // own test counts the ticks' allocations in every build.
+        if cfg!(feature = "count-allocations") {
+            assert_eq!(v["allocations_during_run"], 0, "{v}");
+        } else {
+            assert!(v["allocations_during_run"].is_null(), "{v}");
+        }
         for key in ["tick_ns", "window_ns", "gain_us"] {
             assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
         }

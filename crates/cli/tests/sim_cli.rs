@@ -63,7 +63,18 @@ fn experiment_text_table_and_unknown_name() {
     let out = lqri(&["experiment", "ki-sweep", "--out", dir.to_str().unwrap()]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("C6") && (text.contains("PASS") || text.contains("FAIL")), "{text}");
+    // The table says what the JSON report says, claim by claim (whichever way they go).
+    let json = lqri(&["experiment", "ki-sweep", "--json", "--out", dir.to_str().unwrap()]);
+    let report: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let claims = report["claims"].as_array().unwrap();
+    assert!(claims.iter().any(|c| c["id"] == "C6"));
+    for c in claims {
+        let verdict = if c["pass"].as_bool().unwrap() { "PASS" } else { "FAIL" };
+        let line = format!("{}  {verdict}", c["id"].as_str().unwrap());
+        assert!(text.lines().any(|l| l.starts_with(&line)), "{line} not in {text}");
+    }
+    let passed = claims.iter().filter(|c| c["pass"] == true).count();
+    assert!(text.contains(&format!("{passed} of {} claims pass", claims.len())), "{text}");
     let out = lqri(&["experiment", "gravel"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown experiment `gravel`"));

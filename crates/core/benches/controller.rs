@@ -27,11 +27,14 @@ fn tick(c: &mut Criterion) {
                 next_imu += 1;
             }
             ctl.update_pose(t, Pose2::new(1.0, 0.2, 0.1));
-            let cmd = ctl.tick(t);
-            debug_assert_eq!(cmd.status.state, lqri_core::DriveState::Tracking);
-            black_box(cmd)
+            black_box(ctl.tick(t))
         })
     });
+    // However many iterations criterion ran, the last tick still took the driving path (a
+    // release build drops a debug assertion inside the loop).
+    let t = k as f64 * 0.01;
+    let state = ctl.tick(t).status.state;
+    assert_eq!(state, lqri_core::DriveState::Tracking, "after {k} iterations the bench timed {state:?}");
 }
 
 fn window(c: &mut Criterion) {

@@ -1,5 +1,8 @@
-//! The paper's claims on the simulator, for the default seed and two more. (`lqri experiment
-//! paper --seeds 20` measures the pass rate over many.)
+//! The paper's claims on the simulator, for the default seed and two more: a regression test.
+//! The simulator's presets were tuned so that these claims pass, so passing here validates
+//! nothing about the terrain model; the validation is against held-out real data (the
+//! BorealTC runs left out of each fit, `scripts/borealtc_fit.py`). `lqri experiment paper
+//! --seeds 20` measures the pass rate over many seeds.
 
 use lqri_experiments::{Experiment, run};
 

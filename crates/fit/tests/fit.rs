@@ -37,7 +37,9 @@ fn the_excerpt_is_one_steady_group_with_analyze_s_ratios() {
     }
     let g = groups(&windows);
     assert_eq!(g.len(), 1, "{g:?}");
-    assert!((g[0].speed_mps - 0.5512).abs() < 1e-3);
+    // Every row of the wheel file has velL = velR = 0.5511811023622047 m/s (`cut -d, -f4,5
+    // sandy_loam_pro_06_excerpt.csv | sort -u`): each window's mean, and their median, is that.
+    assert!((g[0].speed_mps - 0.5511811023622047).abs() < 1e-12, "{}", g[0].speed_mps);
     // Every window of the excerpt drives straight at 0.551 m/s except, at most, the first.
     assert!(g[0].windows >= 10);
 }

@@ -6,14 +6,22 @@
 //! controller then replays that second's 60 IMU samples (each timed; the one that completes
 //! a window gives `window_ns`) and 100 pose updates and ticks (timed as one batch; the median
 //! batch over 100 gives `tick_ns`). Buffers are sized at start-up, so the number of heap
-//! allocations does not depend on `--ticks`; the run counts them to show it.
+//! allocations does not depend on `--ticks`; a build with `--features count-allocations`
+//! counts them to show it.
 
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use lqri_alloc_counter::allocations;
+
+/// Heap allocations so far, where the build counts them.
+fn allocations() -> Option<u64> {
+    #[cfg(feature = "count-allocations")]
+    return Some(lqri_alloc_counter::allocations());
+    #[cfg(not(feature = "count-allocations"))]
+    None
+}
 use lqri_core::model::Pose2;
 use lqri_core::ratio::WindowEnd;
 use lqri_core::schedule::gain_for;
@@ -49,7 +57,8 @@ struct BenchJson {
     ticks: u64,
     windows: usize,
     gain_updates: u64,
-    allocations_during_run: u64,
+    /// `None` (JSON `null`) in a build that does not count them.
+    allocations_during_run: Option<u64>,
 }
 
 /// The synthetic robot: eq. 2 integrated at the tick rate, and its IMU.
@@ -162,7 +171,7 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
             batch_ns.push(ns / batch as f64);
         }
     }
-    let allocations_during_run = allocations() - allocations_before;
+    let allocations_during_run = allocations().zip(allocations_before).map(|(after, before)| after - before);
     let gain_updates = measured.status(DriveState::Arrived).counts.gain_updates;
 
     let model = *measured.model();
@@ -211,7 +220,13 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
             json.gain_us,
             config.lqr.horizon
         );
-        outln!(out, "heap allocations during the run: {}", json.allocations_during_run);
+        match json.allocations_during_run {
+            Some(n) => outln!(out, "heap allocations during the run: {n}"),
+            None => outln!(
+                out,
+                "heap allocations during the run: not counted (build with --features count-allocations)"
+            ),
+        }
     }
     Ok(out)
 }
