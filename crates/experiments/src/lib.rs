@@ -1,10 +1,9 @@
 //! The paper's experiments (§5) on the simulator: the runs, the oracle speed of each surface,
-//! the claims C1–C7 checked with their numbers, figures in the style of figures 4–9, CSV
+//! the claims C1–C7 checked with their numbers, figures (drawn by `lqri-plot`), CSV
 //! series and a Markdown report.
 
 pub mod claims;
 pub mod definitions;
-pub mod figures;
 pub mod metrics;
 pub mod output;
 

@@ -7,8 +7,8 @@ use lqri_core::Mode;
 use lqri_sim::RunResult;
 use serde::Serialize;
 
-use crate::figures::write_run_figure;
 use crate::{Outcome, RunOutcome};
+use lqri_plot::write_run_figure;
 
 /// Allowed relative difference of the closed loop's travel time from the oracle's.
 pub const ORACLE_TIME_TOLERANCE: f64 = 0.10;
@@ -53,7 +53,7 @@ pub enum OutputError {
     },
     /// A figure could not be drawn.
     #[error(transparent)]
-    Figure(#[from] crate::figures::FigureError),
+    Figure(#[from] lqri_plot::FigureError),
 }
 
 fn write(path: &Path, text: &str) -> Result<(), OutputError> {

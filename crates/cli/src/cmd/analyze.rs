@@ -227,7 +227,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
                 .filter_map(|(i, w)| speed_of(i).map(|v| (w.t_start_s, v)))
                 .collect()
         });
-        lqri_experiments::figures::write_log_figure(
+        lqri_plot::write_log_figure(
             path,
             &format!("{}: high-frequency content ratio", args.file.display()),
             &ratios,

@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 use lqri_core::Mode;
-use lqri_experiments::figures::write_run_figure;
 use lqri_experiments::metrics::metrics;
 use lqri_experiments::output::series_csv;
+use lqri_plot::write_run_figure;
 use lqri_sim::{Scenario, simulate};
 
 use crate::failure::{Classify, Failure, usage_error};

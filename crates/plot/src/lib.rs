@@ -1,0 +1,82 @@
+//! Figures, in one home for the paper's experiments, `lqri simulate` and `lqri analyze`: SVG
+//! and PNG with a bundled font (DejaVu Sans, `assets/`), so no system font library is needed.
+//!
+//! - [`run`]: a simulated run in the style of the paper's figures 4–9;
+//! - [`log`]: a log's ratio (and speed) per window.
+#![forbid(unsafe_code)]
+
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+pub mod log;
+pub mod run;
+
+pub use log::write_log_figure;
+pub use run::write_run_figure;
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+pub(crate) fn register_font() {
+    REGISTER.call_once(|| {
+        // The bundled font is valid; a failure would only mean text is not drawn.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// An error drawing or writing a figure.
+#[derive(Debug, thiserror::Error)]
+#[error("figure {path}: {message}")]
+pub struct FigureError {
+    /// The file.
+    pub path: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// One panel over time: axes, grid and labels.
+pub(crate) fn panel<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    t_start: f64,
+    t_end: f64,
+    y_max: f64,
+    y_desc: &str,
+) -> Result<Chart<'a, DB>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = ChartBuilder::on(area)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t_start..t_end, 0.0..y_max)?;
+    chart.configure_mesh().x_desc("time (s)").y_desc(y_desc).label_style(("sans-serif", 14)).draw()?;
+    Ok(chart)
+}
+
+/// The surface transitions as dashed red lines, then the legend.
+pub(crate) fn finish<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    transitions: &[f64],
+    y_max: f64,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    for &t in transitions {
+        chart.draw_series(DashedLineSeries::new(vec![(t, 0.0), (t, y_max)], 6, 4, RED.stroke_width(2)))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    Ok(())
+}
