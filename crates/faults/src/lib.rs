@@ -10,6 +10,8 @@
 //! - nothing panics;
 //! - each run reaches its goal or ends in a named stopped state.
 
+mod channel;
+mod check;
 pub mod nav2;
 pub mod plan;
 pub mod run;

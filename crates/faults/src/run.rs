@@ -2,24 +2,23 @@
 //! (in limit mode) a simulated Nav2 that obeys the published limit with Nav2's semantics.
 //! The invariants are checked on every tick.
 
-use lqri_core::{ControllerConfig, Gravity, Pose2, Twist2, WheelSpeeds};
-use lqri_node::task::{ImuMsg, Inputs, NodeTask, OdomMsg};
+use lqri_core::{ControllerConfig, Gravity, Twist2, WheelSpeeds};
+use lqri_node::task::{ImuMsg, Inputs, NodeTask, OdomMsg, Outputs};
 use lqri_node::{NodeConfig, NodeMode};
-use lqri_sim::robot::Robot;
+use lqri_sim::robot::{Odometry, Robot};
 use lqri_sim::scenario::{SurfaceRef, TerrainSegment, VehicleRef};
 use lqri_sim::vehicle::VehicleParams;
 use lqri_sim::{ImuRecord, Scenario};
 use serde::Serialize;
 
+use crate::channel::{ImuLink, OdomLink, fault};
+pub use crate::check::Violation;
+use crate::check::{Checker, SilenceWatch};
 use crate::nav2::Nav2;
-use crate::plan::{Fault, FaultKind, RunMode, RunPlan, Vehicle};
+use crate::plan::{FaultKind, RunMode, RunPlan, Vehicle};
 
 /// The node's tick, s.
 pub const TICK_S: f64 = 0.01;
-/// The odometry's period, s (50 Hz).
-const ODOM_PERIOD_S: f64 = 0.02;
-/// The IMU sender's clock runs this far ahead of the node's, s.
-const SENDER_OFFSET_S: f64 = 1000.0;
 /// Slack of the speed comparisons, m/s.
 const EPS: f64 = 1e-9;
 
@@ -38,17 +37,6 @@ pub struct Tick {
     pub state: &'static str,
     /// The robot's true speed, m/s.
     pub speed_mps: f64,
-}
-
-/// An invariant that did not hold.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Violation {
-    /// When, s.
-    pub t_s: f64,
-    /// Which invariant.
-    pub invariant: &'static str,
-    /// The numbers.
-    pub detail: String,
 }
 
 /// How a run ended.
@@ -102,32 +90,17 @@ pub fn node_config(plan: &RunPlan, vehicle: &VehicleParams, nominal_rate_hz: f64
     config
 }
 
-fn fault(plan: &RunPlan, kind: FaultKind) -> Option<&Fault> {
-    plan.faults.iter().find(|f| f.kind == kind)
+/// A run set up: the robot on its terrain, the node task, Nav2, and the numbers the checks
+/// hold them to.
+struct Setup {
+    robot: Robot,
+    task: NodeTask,
+    nav2: Nav2,
+    config: NodeConfig,
+    time_limit_s: f64,
 }
 
-fn active(plan: &RunPlan, kind: FaultKind, t_s: f64) -> bool {
-    fault(plan, kind).is_some_and(|f| f.active(t_s))
-}
-
-/// What the run checks as it goes.
-struct Checker {
-    violations: Vec<Violation>,
-    count: u64,
-    max_delay_s: Option<f64>,
-}
-
-impl Checker {
-    fn fail(&mut self, t_s: f64, invariant: &'static str, detail: String) {
-        self.count += 1;
-        if self.violations.len() < 20 {
-            self.violations.push(Violation { t_s, invariant, detail });
-        }
-    }
-}
-
-/// Runs `plan`; `keep_ticks` keeps every tick for the CSV.
-pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
+fn setup(plan: &RunPlan) -> Result<Setup, String> {
     let mut vehicle = VehicleParams::preset(plan.vehicle.preset()).map_err(|e| e.to_string())?;
     let nominal_rate_hz = vehicle.imu.rate_hz;
     if let Some(f) = fault(plan, FaultKind::ImuRateOff) {
@@ -149,25 +122,113 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     scenario.controller.tracking.waypoints = vec![plan.goal, [-plan.goal[0], -plan.goal[1]]];
     scenario.controller.ratio.fs_hz = vehicle.imu.rate_hz;
     let resolved = scenario.resolve().map_err(|e| e.to_string())?;
-    let mut robot = Robot::new(&resolved).map_err(|e| e.to_string())?;
-    let mut task = NodeTask::new(&config).map_err(|e| e.to_string())?;
+    let robot = Robot::new(&resolved).map_err(|e| e.to_string())?;
+    let task = NodeTask::new(&config).map_err(|e| e.to_string())?;
+    let nav2 = Nav2::new(plan.nav2, plan.goal, plan.nav2_speed_mps, vehicle.max_speed_mps);
+    Ok(Setup { robot, task, nav2, config, time_limit_s })
+}
+
+/// What one tick's checks see.
+struct TickView<'a> {
+    t: f64,
+    out: &'a Outputs,
+    truth: &'a Odometry,
+    imu_silent: bool,
+    odom_silent: bool,
+    last_imu_s: f64,
+    last_odom_s: f64,
+    stopped_from: Option<f64>,
+}
+
+/// Track mode: the command within `V_max`, a silence stopping the robot; the wheels for the
+/// command and the speed commanded.
+fn track_tick(
+    v: &TickView,
+    robot: &Robot,
+    watches: &mut [SilenceWatch],
+    check: &mut Checker,
+) -> (WheelSpeeds, f64) {
+    let (t, out) = (v.t, v.out);
+    let twist = out.command.unwrap_or_default();
+    if twist.linear_mps.abs() > out.status.v_max_mps + EPS {
+        check.fail(
+            t,
+            "command-within-v-max",
+            format!("|v| {} > V_max {}", twist.linear_mps.abs(), out.status.v_max_mps),
+        );
+    }
+    let stopped = twist == Twist2::default() && out.state.starts_with("stopped");
+    for (name, silent, since) in
+        [("IMU", v.imu_silent, v.last_imu_s), ("odometry", v.odom_silent, v.last_odom_s)]
+    {
+        if silent && twist != Twist2::default() {
+            check.fail(
+                t,
+                "silence-stops-the-robot",
+                format!("no good {name} for {:.3} s, command {twist:?}", t - since),
+            );
+        }
+    }
+    for w in watches {
+        let since = if w.fault.kind == FaultKind::ImuSilence { v.last_imu_s } else { v.last_odom_s };
+        w.observe(t, since, stopped.then_some(v.stopped_from.unwrap_or(t)));
+    }
+    (robot.wheels_for(twist.linear_mps, twist.angular_radps), twist.linear_mps.abs())
+}
+
+/// Limit mode: every published limit finite and above the stop limit, a silence holding Nav2
+/// at the stop limit, Nav2 within `V_max`; the wheels for Nav2's command and its speed.
+fn limit_tick(
+    v: &TickView,
+    robot: &Robot,
+    nav2: &mut Nav2,
+    stop_limit: f64,
+    watches: &mut [SilenceWatch],
+    check: &mut Checker,
+) -> (WheelSpeeds, f64) {
+    let (t, out) = (v.t, v.out);
+    if let Some(limit) = out.speed_limit_mps {
+        if !(limit.is_finite() && limit >= stop_limit - EPS) {
+            check.fail(t, "limit-finite-and-above-stop", format!("published {limit}"));
+        }
+        nav2.set_speed_limit(limit);
+    }
+    if v.imu_silent && nav2.speed_limit_mps() != Some(stop_limit) {
+        check.fail(
+            t,
+            "silence-stops-the-robot",
+            format!("no good IMU for {:.3} s, limit {:?}", t - v.last_imu_s, nav2.speed_limit_mps()),
+        );
+    }
+    let stopped = nav2.speed_limit_mps() == Some(stop_limit);
+    for w in watches {
+        w.observe(t, v.last_imu_s, stopped.then_some(v.stopped_from.unwrap_or(t)));
+    }
+    let twist = nav2.twist(&v.truth.pose);
+    if nav2.speed_limit_mps().is_some() && twist.linear_mps > out.status.v_max_mps.max(stop_limit) + EPS {
+        check.fail(
+            t,
+            "nav2-within-v-max",
+            format!("Nav2 drives {} > V_max {}", twist.linear_mps, out.status.v_max_mps),
+        );
+    }
+    (robot.wheels_for(twist.linear_mps, twist.angular_radps), twist.linear_mps.abs())
+}
+
+/// Runs `plan`; `keep_ticks` keeps every tick for the CSV.
+pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
+    let Setup { mut robot, mut task, mut nav2, config, time_limit_s } = setup(plan)?;
     let stop_limit = config.ros.stop_limit_mps;
     let v_lim = config.controller.regulator.v_lim_mps;
     let (imu_timeout, pose_timeout) =
         (config.controller.watchdog.imu_timeout_s, config.controller.watchdog.pose_timeout_s);
-    let mut nav2 = Nav2::new(plan.nav2, plan.goal, plan.nav2_speed_mps, vehicle.max_speed_mps);
-    let mut frozen: Option<ImuMsg> = None;
-    let mut stuck: Option<[f64; 3]> = None;
-    let mut last_stamp_sent = f64::NEG_INFINITY;
-
-    let mut check = Checker { violations: vec![], count: 0, max_delay_s: None };
+    let (mut imu_link, mut odom_link) = (ImuLink::new(), OdomLink::new());
+    let mut check = Checker::default();
     let mut ticks = Vec::new();
     let mut samples: Vec<ImuRecord> = Vec::with_capacity(64);
     let (mut imu, mut odom) = (Vec::<ImuMsg>::with_capacity(64), Vec::<OdomMsg>::with_capacity(4));
     let mut wheels = WheelSpeeds::ZERO;
     let (mut last_imu_s, mut last_odom_s) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-    let mut next_odom_s = 0.0;
-    let mut odom_error = [0.0_f64; 2];
     let mut goal_sent = false;
     let (mut reached_at, mut final_state) = (None, "");
     // For each silence longer than its timeout: the last good message before it, then the
@@ -181,7 +242,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
             FaultKind::OdomSilence => f.duration_s > pose_timeout && plan.mode == RunMode::Track,
             _ => false,
         })
-        .map(|f| SilenceWatch { fault: *f, since_s: None, delay_s: None })
+        .map(|f| SilenceWatch::new(*f))
         .collect();
     let steps = (time_limit_s / TICK_S).ceil() as u64;
     for k in 0..=steps {
@@ -190,96 +251,18 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         robot.advance(t, wheels, &mut samples);
         imu.clear();
         odom.clear();
-        // IMU: the sender's stamps, and the faults between it and the node.
-        let jump_s = [(FaultKind::StampJumpBack, -1.0), (FaultKind::StampJumpForward, 1.0)]
-            .iter()
-            .filter_map(|(kind, sign)| fault(plan, *kind).filter(|f| t >= f.t_s).map(|f| sign * f.size))
-            .sum::<f64>();
-        if !active(plan, FaultKind::ImuSilence, t) {
-            for s in &samples {
-                let mut accel = s.accel_mps2;
-                if active(plan, FaultKind::StuckValues, t) {
-                    accel = *stuck.get_or_insert(accel);
-                } else {
-                    stuck = None;
-                }
-                if active(plan, FaultKind::NonFiniteBurst, t) {
-                    let bad = if fault(plan, FaultKind::NonFiniteBurst).is_some_and(|f| f.size > 0.5) {
-                        f64::INFINITY
-                    } else {
-                        f64::NAN
-                    };
-                    accel[2] = bad;
-                }
-                let mut msg = ImuMsg { stamp_s: s.t_s + SENDER_OFFSET_S + jump_s, accel_mps2: accel };
-                if active(plan, FaultKind::FrozenImu, t) {
-                    msg = *frozen.get_or_insert(msg);
-                } else {
-                    frozen = None;
-                }
-                imu.push(msg);
-                if active(plan, FaultKind::DuplicateMessages, t) {
-                    imu.push(msg);
-                }
-            }
-        }
-        if active(plan, FaultKind::OutOfOrder, t) {
-            for pair in imu.chunks_exact_mut(2) {
-                pair.swap(0, 1);
-            }
-        }
-        // A new good message: finite values and a stamp after the last one sent.
-        let mut new_message = false;
-        for m in &imu {
-            if m.accel_mps2.iter().all(|a| a.is_finite()) && m.stamp_s > last_stamp_sent {
-                new_message = true;
-            }
-            if m.stamp_s > last_stamp_sent {
-                last_stamp_sent = m.stamp_s;
-            }
-        }
-        // A clock that jumps back makes later stamps look old: its messages count as new.
-        if fault(plan, FaultKind::StampJumpBack).is_some_and(|f| t >= f.t_s)
-            && imu.iter().any(|m| m.accel_mps2.iter().all(|a| a.is_finite()))
-        {
-            new_message = true;
-        }
-        if new_message {
+        if imu_link.send(plan, t, &samples, &mut imu) {
             last_imu_s = t;
         }
-        // Odometry at 50 Hz, with its own faults; Nav2 sees the true pose.
+        // Odometry with its own faults; Nav2 sees the true pose.
         let truth = robot.odometry();
-        let slipping = active(plan, FaultKind::WheelSlip, t);
-        if slipping {
-            let extra = 0.3 * truth.speed_mps * TICK_S;
-            odom_error[0] += extra * truth.pose.theta_rad.cos();
-            odom_error[1] += extra * truth.pose.theta_rad.sin();
-        }
-        if let Some(f) = fault(plan, FaultKind::PoseReset).filter(|f| t >= f.t_s && t - TICK_S < f.t_s) {
-            odom_error[0] += f.size;
-            odom_error[1] -= 0.5 * f.size;
-        }
-        if t + 1e-9 >= next_odom_s {
-            next_odom_s += ODOM_PERIOD_S;
-            if !active(plan, FaultKind::OdomSilence, t) {
-                let p = truth.pose;
-                odom.push(OdomMsg {
-                    stamp_s: truth.t_s + SENDER_OFFSET_S,
-                    pose: Pose2::new(p.x_m + odom_error[0], p.y_m + odom_error[1], p.theta_rad),
-                    speed_mps: truth.speed_mps * if slipping { 1.3 } else { 1.0 },
-                });
-                last_odom_s = t;
-            }
+        if odom_link.send(plan, t, &truth, &mut odom) {
+            last_odom_s = t;
         }
         let mut goal = None;
         if fault(plan, FaultKind::GoalBehind).is_some_and(|f| t >= f.t_s) && !goal_sent {
             goal_sent = true;
-            let p = truth.pose;
-            let behind = [p.x_m - 4.0 * p.theta_rad.cos(), p.y_m - 4.0 * p.theta_rad.sin()];
-            match plan.mode {
-                RunMode::Track => goal = Some([behind[0] + odom_error[0], behind[1] + odom_error[1]]),
-                RunMode::Limit => nav2.goal = behind,
-            }
+            goal = odom_link.goal_behind(plan, &truth, &mut nav2);
         }
         let out = task.step(t, &Inputs { imu: &imu, odom: &odom, goal, shutdown: false });
         let status = out.status;
@@ -287,77 +270,25 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         if status.v_max_mps > v_lim + EPS || !status.v_max_mps.is_finite() {
             check.fail(t, "v-max-within-v-lim", format!("V_max {} > V_lim {v_lim}", status.v_max_mps));
         }
-        let imu_silent = t - last_imu_s > imu_timeout + TICK_S + EPS;
         let stopped_now = match plan.mode {
             RunMode::Track => out.command == Some(Twist2::default()) && out.state.starts_with("stopped"),
             RunMode::Limit => out.speed_limit_mps.or(nav2.speed_limit_mps()) == Some(stop_limit),
         };
         stopped_from = if stopped_now { stopped_from.or(Some(t)) } else { None };
-        let odom_silent = t - last_odom_s > pose_timeout + TICK_S + EPS;
-        let cmd_speed = match plan.mode {
-            RunMode::Track => {
-                let twist = out.command.unwrap_or_default();
-                if twist.linear_mps.abs() > status.v_max_mps + EPS {
-                    check.fail(
-                        t,
-                        "command-within-v-max",
-                        format!("|v| {} > V_max {}", twist.linear_mps.abs(), status.v_max_mps),
-                    );
-                }
-                let stopped = twist == Twist2::default() && out.state.starts_with("stopped");
-                for (name, silent, since) in
-                    [("IMU", imu_silent, last_imu_s), ("odometry", odom_silent, last_odom_s)]
-                {
-                    if silent && twist != Twist2::default() {
-                        check.fail(
-                            t,
-                            "silence-stops-the-robot",
-                            format!("no good {name} for {:.3} s, command {twist:?}", t - since),
-                        );
-                    }
-                }
-                for w in &mut watches {
-                    let since = if w.fault.kind == FaultKind::ImuSilence { last_imu_s } else { last_odom_s };
-                    w.observe(t, since, stopped.then_some(stopped_from.unwrap_or(t)));
-                }
-                wheels = robot.wheels_for(twist.linear_mps, twist.angular_radps);
-                twist.linear_mps.abs()
-            }
-            RunMode::Limit => {
-                if let Some(limit) = out.speed_limit_mps {
-                    if !(limit.is_finite() && limit >= stop_limit - EPS) {
-                        check.fail(t, "limit-finite-and-above-stop", format!("published {limit}"));
-                    }
-                    nav2.set_speed_limit(limit);
-                }
-                if imu_silent && nav2.speed_limit_mps() != Some(stop_limit) {
-                    check.fail(
-                        t,
-                        "silence-stops-the-robot",
-                        format!(
-                            "no good IMU for {:.3} s, limit {:?}",
-                            t - last_imu_s,
-                            nav2.speed_limit_mps()
-                        ),
-                    );
-                }
-                let stopped = nav2.speed_limit_mps() == Some(stop_limit);
-                for w in &mut watches {
-                    w.observe(t, last_imu_s, stopped.then_some(stopped_from.unwrap_or(t)));
-                }
-                let twist = nav2.twist(&truth.pose);
-                if nav2.speed_limit_mps().is_some()
-                    && twist.linear_mps > status.v_max_mps.max(stop_limit) + EPS
-                {
-                    check.fail(
-                        t,
-                        "nav2-within-v-max",
-                        format!("Nav2 drives {} > V_max {}", twist.linear_mps, status.v_max_mps),
-                    );
-                }
-                wheels = robot.wheels_for(twist.linear_mps, twist.angular_radps);
-                twist.linear_mps.abs()
-            }
+        let view = TickView {
+            t,
+            out: &out,
+            truth: &truth,
+            imu_silent: t - last_imu_s > imu_timeout + TICK_S + EPS,
+            odom_silent: t - last_odom_s > pose_timeout + TICK_S + EPS,
+            last_imu_s,
+            last_odom_s,
+            stopped_from,
+        };
+        let cmd_speed;
+        (wheels, cmd_speed) = match plan.mode {
+            RunMode::Track => track_tick(&view, &robot, &mut watches, &mut check),
+            RunMode::Limit => limit_tick(&view, &robot, &mut nav2, stop_limit, &mut watches, &mut check),
         };
         if keep_ticks {
             ticks.push(Tick {
@@ -388,7 +319,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
             format!("ended in state {final_state:?} without reaching the goal"),
         );
     }
-    check.max_delay_s = watches
+    let max_stop_delay_s = watches
         .iter()
         .filter_map(|w| w.delay_s)
         .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
@@ -398,33 +329,8 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         final_state,
         violations: check.violations,
         violation_count: check.count,
-        max_stop_delay_s: check.max_delay_s,
+        max_stop_delay_s,
         simulated_s: robot.time_s(),
         ticks,
     })
-}
-
-/// One silence fault's stop delay.
-struct SilenceWatch {
-    fault: Fault,
-    since_s: Option<f64>,
-    delay_s: Option<f64>,
-}
-
-impl SilenceWatch {
-    /// At tick `t_s`, with the sensor's last good message at `last_good_s` and the robot
-    /// stopped since `stopped_since_s` (if it is): the delay is from the last good message
-    /// to the stop, which may have come before the silence (another fault stopped it).
-    fn observe(&mut self, t_s: f64, last_good_s: f64, stopped_since_s: Option<f64>) {
-        if t_s < self.fault.t_s || self.delay_s.is_some() {
-            return;
-        }
-        let since = *self.since_s.get_or_insert(last_good_s);
-        if let Some(stop) = stopped_since_s
-            && since.is_finite()
-            && t_s < self.fault.t_s + self.fault.duration_s
-        {
-            self.delay_s = Some((stop - since).max(0.0));
-        }
-    }
 }

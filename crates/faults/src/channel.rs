@@ -1,0 +1,159 @@
+//! The faults between the robot's sensors and the node: what the IMU and the odometry send,
+//! as the plan's faults change it, and the goal a user sends mid-run.
+
+use lqri_core::Pose2;
+use lqri_node::task::{ImuMsg, OdomMsg};
+use lqri_sim::ImuRecord;
+use lqri_sim::robot::Odometry;
+
+use crate::nav2::Nav2;
+use crate::plan::{Fault, FaultKind, RunMode, RunPlan};
+use crate::run::TICK_S;
+
+/// The odometry's period, s (50 Hz).
+const ODOM_PERIOD_S: f64 = 0.02;
+/// The senders' clocks run this far ahead of the node's, s.
+const SENDER_OFFSET_S: f64 = 1000.0;
+
+/// The plan's fault of `kind`, if it has one.
+pub(crate) fn fault(plan: &RunPlan, kind: FaultKind) -> Option<&Fault> {
+    plan.faults.iter().find(|f| f.kind == kind)
+}
+
+/// True while the plan's fault of `kind` acts at `t_s`.
+pub(crate) fn active(plan: &RunPlan, kind: FaultKind, t_s: f64) -> bool {
+    fault(plan, kind).is_some_and(|f| f.active(t_s))
+}
+
+/// The IMU driver and the link to the node, with the state its faults keep.
+#[derive(Default)]
+pub(crate) struct ImuLink {
+    frozen: Option<ImuMsg>,
+    stuck: Option<[f64; 3]>,
+    last_stamp_sent: f64,
+}
+
+impl ImuLink {
+    pub(crate) fn new() -> Self {
+        Self { last_stamp_sent: f64::NEG_INFINITY, ..Self::default() }
+    }
+
+    /// Puts in `out` what reaches the node at tick `t` of the robot's `samples`; true when a
+    /// new good message is among them (finite values, a stamp after the last one sent).
+    pub(crate) fn send(
+        &mut self,
+        plan: &RunPlan,
+        t: f64,
+        samples: &[ImuRecord],
+        out: &mut Vec<ImuMsg>,
+    ) -> bool {
+        let jump_s = [(FaultKind::StampJumpBack, -1.0), (FaultKind::StampJumpForward, 1.0)]
+            .iter()
+            .filter_map(|(kind, sign)| fault(plan, *kind).filter(|f| t >= f.t_s).map(|f| sign * f.size))
+            .sum::<f64>();
+        if !active(plan, FaultKind::ImuSilence, t) {
+            for s in samples {
+                let mut accel = s.accel_mps2;
+                if active(plan, FaultKind::StuckValues, t) {
+                    accel = *self.stuck.get_or_insert(accel);
+                } else {
+                    self.stuck = None;
+                }
+                if active(plan, FaultKind::NonFiniteBurst, t) {
+                    let bad = if fault(plan, FaultKind::NonFiniteBurst).is_some_and(|f| f.size > 0.5) {
+                        f64::INFINITY
+                    } else {
+                        f64::NAN
+                    };
+                    accel[2] = bad;
+                }
+                let mut msg = ImuMsg { stamp_s: s.t_s + SENDER_OFFSET_S + jump_s, accel_mps2: accel };
+                if active(plan, FaultKind::FrozenImu, t) {
+                    msg = *self.frozen.get_or_insert(msg);
+                } else {
+                    self.frozen = None;
+                }
+                out.push(msg);
+                if active(plan, FaultKind::DuplicateMessages, t) {
+                    out.push(msg);
+                }
+            }
+        }
+        if active(plan, FaultKind::OutOfOrder, t) {
+            for pair in out.chunks_exact_mut(2) {
+                pair.swap(0, 1);
+            }
+        }
+        let mut new_message = false;
+        for m in out.iter() {
+            if m.accel_mps2.iter().all(|a| a.is_finite()) && m.stamp_s > self.last_stamp_sent {
+                new_message = true;
+            }
+            if m.stamp_s > self.last_stamp_sent {
+                self.last_stamp_sent = m.stamp_s;
+            }
+        }
+        // A clock that jumps back makes later stamps look old: its messages count as new.
+        if fault(plan, FaultKind::StampJumpBack).is_some_and(|f| t >= f.t_s)
+            && out.iter().any(|m| m.accel_mps2.iter().all(|a| a.is_finite()))
+        {
+            new_message = true;
+        }
+        new_message
+    }
+}
+
+/// The odometry at 50 Hz, with its slip and reset errors.
+pub(crate) struct OdomLink {
+    next_s: f64,
+    error_m: [f64; 2],
+}
+
+impl OdomLink {
+    pub(crate) fn new() -> Self {
+        Self { next_s: 0.0, error_m: [0.0; 2] }
+    }
+
+    /// Puts in `out` the odometry that reaches the node at tick `t`, of the robot's `truth`;
+    /// true when a message was sent.
+    pub(crate) fn send(&mut self, plan: &RunPlan, t: f64, truth: &Odometry, out: &mut Vec<OdomMsg>) -> bool {
+        let slipping = active(plan, FaultKind::WheelSlip, t);
+        if slipping {
+            let extra = 0.3 * truth.speed_mps * TICK_S;
+            self.error_m[0] += extra * truth.pose.theta_rad.cos();
+            self.error_m[1] += extra * truth.pose.theta_rad.sin();
+        }
+        if let Some(f) = fault(plan, FaultKind::PoseReset).filter(|f| t >= f.t_s && t - TICK_S < f.t_s) {
+            self.error_m[0] += f.size;
+            self.error_m[1] -= 0.5 * f.size;
+        }
+        if t + 1e-9 < self.next_s {
+            return false;
+        }
+        self.next_s += ODOM_PERIOD_S;
+        if active(plan, FaultKind::OdomSilence, t) {
+            return false;
+        }
+        let p = truth.pose;
+        out.push(OdomMsg {
+            stamp_s: truth.t_s + SENDER_OFFSET_S,
+            pose: Pose2::new(p.x_m + self.error_m[0], p.y_m + self.error_m[1], p.theta_rad),
+            speed_mps: truth.speed_mps * if slipping { 1.3 } else { 1.0 },
+        });
+        true
+    }
+
+    /// The goal-behind fault, once: 4 m behind the robot, sent to the node (track mode, in
+    /// the odometry's frame) or to Nav2 (limit mode).
+    pub(crate) fn goal_behind(&self, plan: &RunPlan, truth: &Odometry, nav2: &mut Nav2) -> Option<[f64; 2]> {
+        let p = truth.pose;
+        let behind = [p.x_m - 4.0 * p.theta_rad.cos(), p.y_m - 4.0 * p.theta_rad.sin()];
+        match plan.mode {
+            RunMode::Track => Some([behind[0] + self.error_m[0], behind[1] + self.error_m[1]]),
+            RunMode::Limit => {
+                nav2.goal = behind;
+                None
+            }
+        }
+    }
+}
