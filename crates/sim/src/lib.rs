@@ -18,6 +18,7 @@ pub mod presets;
 pub mod robot;
 pub mod run;
 pub mod scenario;
+pub mod synthetic;
 pub mod terrain;
 pub mod tread;
 pub mod vehicle;

@@ -26,6 +26,7 @@ use lqri_core::model::Pose2;
 use lqri_core::ratio::WindowEnd;
 use lqri_core::schedule::gain_for;
 use lqri_core::{ConfigError, ControllerConfig, DriveState, LqriController, WheelSpeeds};
+use lqri_sim::synthetic::SyntheticRobot;
 use serde::Serialize;
 
 use crate::config_file;
@@ -61,32 +62,98 @@ struct BenchJson {
     allocations_during_run: Option<u64>,
 }
 
-/// The synthetic robot: eq. 2 integrated at the tick rate, and its IMU.
-struct Robot {
-    pose: Pose2,
-    speed_mps: f64,
-    noise_state: u64,
-}
-
-impl Robot {
-    fn new() -> Self {
-        Self { pose: Pose2::default(), speed_mps: 0.0, noise_state: 0x9e37_79b9_7f4a_7c15 }
-    }
-
-    fn az(&mut self, t_s: f64) -> f64 {
-        // xorshift64: deterministic small sensor noise without an RNG crate.
-        self.noise_state ^= self.noise_state << 13;
-        self.noise_state ^= self.noise_state >> 7;
-        self.noise_state ^= self.noise_state << 17;
-        let noise = (self.noise_state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-        9.81 + 8.0 * self.speed_mps * (std::f64::consts::TAU * 15.0 * t_s).sin() + 0.1 * noise
-    }
-}
-
 /// Fewest ticks: ten seconds, so that every median has windows to take.
 const MIN_TICKS: u64 = 1000;
 /// Most ticks: the per-second timings kept stay a few MB.
 const MAX_TICKS: u64 = 100_000_000;
+
+/// One second of synthetic driving, as the shadow controller drove it: the poses at each tick
+/// and the IMU samples, to be replayed by the measured controller.
+struct Second {
+    poses: [(f64, Pose2); TICKS_PER_S],
+    imu: [(f64, f64); IMU_PER_S],
+    ticks: usize,
+    samples: usize,
+    /// The tick at which the run arrived and started again.
+    restart_at: Option<usize>,
+}
+
+impl Second {
+    fn new() -> Self {
+        Self {
+            poses: [(0.0, Pose2::default()); TICKS_PER_S],
+            imu: [(0.0, 0.0); IMU_PER_S],
+            ticks: 0,
+            samples: 0,
+            restart_at: None,
+        }
+    }
+
+    /// Second `index`, `ticks` long: the shadow drives the robot (untimed), back to the start
+    /// whenever it arrives (without allocating).
+    fn drive(
+        &mut self,
+        index: usize,
+        ticks: usize,
+        shadow: &mut LqriController,
+        robot: &mut SyntheticRobot,
+        waypoints: &[[f64; 2]],
+    ) -> Result<(), ConfigError> {
+        let dt = 1.0 / TICKS_PER_S as f64;
+        (self.ticks, self.samples, self.restart_at) = (ticks, 0, None);
+        for (k, slot) in self.poses.iter_mut().enumerate().take(ticks) {
+            let t = (index * TICKS_PER_S + k) as f64 * dt;
+            while self.samples < IMU_PER_S
+                && (index * IMU_PER_S + self.samples) as f64 / IMU_PER_S as f64 <= t
+            {
+                let ti = (index * IMU_PER_S + self.samples) as f64 / IMU_PER_S as f64;
+                self.imu[self.samples] = (ti, robot.az(ti));
+                shadow.push_imu(ti, [0.0, 0.0, self.imu[self.samples].1]);
+                self.samples += 1;
+            }
+            *slot = (t, robot.pose);
+            shadow.update_pose(t, robot.pose);
+            let cmd = shadow.tick(t);
+            let wheels = if cmd.status.state == DriveState::Arrived {
+                robot.pose = Pose2::default();
+                shadow.set_waypoints(waypoints)?;
+                self.restart_at = Some(k);
+                WheelSpeeds::ZERO
+            } else {
+                cmd.wheels
+            };
+            robot.drive(shadow.model(), wheels, dt);
+        }
+        Ok(())
+    }
+
+    /// The measured controller replays the second: each IMU sample timed (the one ending a
+    /// window into `window_ns`), the ticks timed as one batch, whose time, ns, is returned.
+    fn replay(
+        &self,
+        measured: &mut LqriController,
+        waypoints: &[[f64; 2]],
+        window_ns: &mut Vec<f64>,
+    ) -> Result<f64, ConfigError> {
+        for &(t, az) in &self.imu[..self.samples] {
+            let start = Instant::now();
+            let end = measured.push_imu(t, [0.0, 0.0, az]);
+            let ns = start.elapsed().as_nanos() as f64;
+            if matches!(end, Some(WindowEnd::Ratio(_))) {
+                window_ns.push(ns);
+            }
+        }
+        let start = Instant::now();
+        for (k, &(t, pose)) in self.poses[..self.ticks].iter().enumerate() {
+            measured.update_pose(t, pose);
+            black_box(measured.tick(t));
+            if self.restart_at == Some(k) {
+                measured.set_waypoints(waypoints)?;
+            }
+        }
+        Ok(start.elapsed().as_nanos() as f64)
+    }
+}
 
 /// Runs `lqri bench`.
 pub fn run(args: &BenchArgs) -> Result<String, Failure> {
@@ -110,63 +177,16 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
     let seconds = args.ticks.div_ceil(TICKS_PER_S as u64) as usize;
     let mut batch_ns = Vec::with_capacity(seconds);
     let mut window_ns = Vec::with_capacity(seconds);
-    let mut poses = [(0.0, Pose2::default()); TICKS_PER_S];
-    let mut imu = [(0.0, 0.0); IMU_PER_S];
-    let mut robot = Robot::new();
-    let dt = 1.0 / TICKS_PER_S as f64;
+    let mut second = Second::new();
+    let mut robot = SyntheticRobot::default();
     let mut ticks_left = args.ticks;
 
     let allocations_before = allocations();
-    for second in 0..seconds {
+    for index in 0..seconds {
         let batch = ticks_left.min(TICKS_PER_S as u64) as usize;
         ticks_left -= batch as u64;
-        // The shadow drives the synthetic robot for one second (untimed).
-        let mut next_imu = 0;
-        let mut restart_at = None;
-        for (k, slot) in poses.iter_mut().enumerate().take(batch) {
-            let t = (second * TICKS_PER_S + k) as f64 * dt;
-            while next_imu < IMU_PER_S && (second * IMU_PER_S + next_imu) as f64 / IMU_PER_S as f64 <= t {
-                let ti = (second * IMU_PER_S + next_imu) as f64 / IMU_PER_S as f64;
-                imu[next_imu] = (ti, robot.az(ti));
-                shadow.push_imu(ti, [0.0, 0.0, imu[next_imu].1]);
-                next_imu += 1;
-            }
-            *slot = (t, robot.pose);
-            shadow.update_pose(t, robot.pose);
-            let cmd = shadow.tick(t);
-            let wheels = if cmd.status.state == DriveState::Arrived {
-                // Back to the start for another run, without allocating.
-                robot.pose = Pose2::default();
-                shadow.set_waypoints(&waypoints).usage()?;
-                restart_at = Some(k);
-                WheelSpeeds::ZERO
-            } else {
-                cmd.wheels
-            };
-            let d = shadow.model().state_derivative(robot.pose.theta_rad, wheels);
-            robot.pose.x_m += d[0] * dt;
-            robot.pose.y_m += d[1] * dt;
-            robot.pose.theta_rad += d[2] * dt;
-            robot.speed_mps = wheels.body_speed_mps();
-        }
-        // The measured controller replays it.
-        for &(t, az) in &imu[..next_imu] {
-            let start = Instant::now();
-            let end = measured.push_imu(t, [0.0, 0.0, az]);
-            let ns = start.elapsed().as_nanos() as f64;
-            if matches!(end, Some(WindowEnd::Ratio(_))) {
-                window_ns.push(ns);
-            }
-        }
-        let start = Instant::now();
-        for (k, &(t, pose)) in poses[..batch].iter().enumerate() {
-            measured.update_pose(t, pose);
-            black_box(measured.tick(t));
-            if restart_at == Some(k) {
-                measured.set_waypoints(&waypoints).usage()?;
-            }
-        }
-        let ns = start.elapsed().as_nanos() as f64;
+        second.drive(index, batch, &mut shadow, &mut robot, &waypoints).usage()?;
+        let ns = second.replay(&mut measured, &waypoints, &mut window_ns).usage()?;
         if batch == TICKS_PER_S || batch_ns.is_empty() {
             batch_ns.push(ns / batch as f64);
         }
