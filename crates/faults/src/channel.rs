@@ -1,10 +1,10 @@
 //! The faults between the robot's sensors and the node: what the IMU and the odometry send,
 //! as the plan's faults change it, and the goal a user sends mid-run.
 
-use lqri_core::Pose2;
+use lqri_core::{Pose2, WheelSpeeds};
 use lqri_node::task::{ImuMsg, OdomMsg};
 use lqri_sim::ImuRecord;
-use lqri_sim::robot::Odometry;
+use lqri_sim::robot::{Odometry, Robot};
 
 use crate::nav2::Nav2;
 use crate::plan::{Fault, FaultKind, RunMode, RunPlan};
@@ -155,5 +155,65 @@ impl OdomLink {
                 None
             }
         }
+    }
+}
+
+/// Both links, the messages of the current tick, and when each last delivered a good one.
+pub(crate) struct Sensors {
+    imu_link: ImuLink,
+    odom_link: OdomLink,
+    samples: Vec<ImuRecord>,
+    /// The IMU messages of this tick.
+    pub(crate) imu: Vec<ImuMsg>,
+    /// The odometry messages of this tick.
+    pub(crate) odom: Vec<OdomMsg>,
+    /// When the node last got a good IMU message, s.
+    pub(crate) last_imu_s: f64,
+    /// When the node last got odometry, s.
+    pub(crate) last_odom_s: f64,
+    goal_sent: bool,
+}
+
+impl Sensors {
+    pub(crate) fn new() -> Self {
+        Self {
+            imu_link: ImuLink::new(),
+            odom_link: OdomLink::new(),
+            samples: Vec::with_capacity(64),
+            imu: Vec::with_capacity(64),
+            odom: Vec::with_capacity(4),
+            last_imu_s: f64::NEG_INFINITY,
+            last_odom_s: f64::NEG_INFINITY,
+            goal_sent: false,
+        }
+    }
+
+    /// Advances the robot to tick `t` with `wheels`, and fills this tick's messages; returns
+    /// the true odometry (what Nav2 sees) and a goal sent to the node, if one is.
+    pub(crate) fn sense(
+        &mut self,
+        plan: &RunPlan,
+        t: f64,
+        robot: &mut Robot,
+        wheels: WheelSpeeds,
+        nav2: &mut Nav2,
+    ) -> (Odometry, Option<[f64; 2]>) {
+        self.samples.clear();
+        robot.advance(t, wheels, &mut self.samples);
+        self.imu.clear();
+        self.odom.clear();
+        if self.imu_link.send(plan, t, &self.samples, &mut self.imu) {
+            self.last_imu_s = t;
+        }
+        let truth = robot.odometry();
+        if self.odom_link.send(plan, t, &truth, &mut self.odom) {
+            self.last_odom_s = t;
+        }
+        let mut goal = None;
+        if fault(plan, FaultKind::GoalBehind).is_some_and(|f| t >= f.t_s) && !self.goal_sent {
+            self.goal_sent = true;
+            goal = self.odom_link.goal_behind(plan, &truth, nav2);
+        }
+        (truth, goal)
     }
 }

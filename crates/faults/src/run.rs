@@ -3,15 +3,15 @@
 //! The invariants are checked on every tick.
 
 use lqri_core::{ControllerConfig, Gravity, Twist2, WheelSpeeds};
-use lqri_node::task::{ImuMsg, Inputs, NodeTask, OdomMsg, Outputs};
+use lqri_node::task::{Inputs, NodeTask, Outputs};
 use lqri_node::{NodeConfig, NodeMode};
+use lqri_sim::Scenario;
 use lqri_sim::robot::{Odometry, Robot};
 use lqri_sim::scenario::{SurfaceRef, TerrainSegment, VehicleRef};
 use lqri_sim::vehicle::VehicleParams;
-use lqri_sim::{ImuRecord, Scenario};
 use serde::Serialize;
 
-use crate::channel::{ImuLink, OdomLink, fault};
+use crate::channel::{Sensors, fault};
 pub use crate::check::Violation;
 use crate::check::{Checker, SilenceWatch};
 use crate::nav2::Nav2;
@@ -222,49 +222,20 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     let v_lim = config.controller.regulator.v_lim_mps;
     let (imu_timeout, pose_timeout) =
         (config.controller.watchdog.imu_timeout_s, config.controller.watchdog.pose_timeout_s);
-    let (mut imu_link, mut odom_link) = (ImuLink::new(), OdomLink::new());
+    let mut sensors = Sensors::new();
     let mut check = Checker::default();
     let mut ticks = Vec::new();
-    let mut samples: Vec<ImuRecord> = Vec::with_capacity(64);
-    let (mut imu, mut odom) = (Vec::<ImuMsg>::with_capacity(64), Vec::<OdomMsg>::with_capacity(4));
     let mut wheels = WheelSpeeds::ZERO;
-    let (mut last_imu_s, mut last_odom_s) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-    let mut goal_sent = false;
     let (mut reached_at, mut final_state) = (None, "");
-    // For each silence longer than its timeout: the last good message before it, then the
-    // delay to the first stopped tick.
     let mut stopped_from: Option<f64> = None;
-    let mut watches: Vec<SilenceWatch> = plan
-        .faults
-        .iter()
-        .filter(|f| match f.kind {
-            FaultKind::ImuSilence => f.duration_s > imu_timeout,
-            FaultKind::OdomSilence => f.duration_s > pose_timeout && plan.mode == RunMode::Track,
-            _ => false,
-        })
-        .map(|f| SilenceWatch::new(*f))
-        .collect();
+    let mut watches = silence_watches(plan, imu_timeout, pose_timeout);
     let steps = (time_limit_s / TICK_S).ceil() as u64;
     for k in 0..=steps {
         let t = k as f64 * TICK_S;
-        samples.clear();
-        robot.advance(t, wheels, &mut samples);
-        imu.clear();
-        odom.clear();
-        if imu_link.send(plan, t, &samples, &mut imu) {
-            last_imu_s = t;
-        }
-        // Odometry with its own faults; Nav2 sees the true pose.
-        let truth = robot.odometry();
-        if odom_link.send(plan, t, &truth, &mut odom) {
-            last_odom_s = t;
-        }
-        let mut goal = None;
-        if fault(plan, FaultKind::GoalBehind).is_some_and(|f| t >= f.t_s) && !goal_sent {
-            goal_sent = true;
-            goal = odom_link.goal_behind(plan, &truth, &mut nav2);
-        }
-        let out = task.step(t, &Inputs { imu: &imu, odom: &odom, goal, shutdown: false });
+        // The sensors through their faults; Nav2 sees the true pose.
+        let (truth, goal) = sensors.sense(plan, t, &mut robot, wheels, &mut nav2);
+        let (last_imu_s, last_odom_s) = (sensors.last_imu_s, sensors.last_odom_s);
+        let out = task.step(t, &Inputs { imu: &sensors.imu, odom: &sensors.odom, goal, shutdown: false });
         let status = out.status;
         final_state = out.state;
         if status.v_max_mps > v_lim + EPS || !status.v_max_mps.is_finite() {
@@ -313,24 +284,47 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     }
     let reached = reached_at.is_some();
     if !reached && !final_state.starts_with("stopped") {
-        check.fail(
-            time_limit_s,
-            "reached-or-stopped",
-            format!("ended in state {final_state:?} without reaching the goal"),
-        );
+        let detail = format!("ended in state {final_state:?} without reaching the goal");
+        check.fail(time_limit_s, "reached-or-stopped", detail);
     }
+    Ok(outcome(plan, (reached, final_state), check, &watches, robot.time_s(), ticks))
+}
+
+/// For each silence longer than its timeout, a watch: the last good message before it, then
+/// the delay to the first stopped tick.
+fn silence_watches(plan: &RunPlan, imu_timeout_s: f64, pose_timeout_s: f64) -> Vec<SilenceWatch> {
+    plan.faults
+        .iter()
+        .filter(|f| match f.kind {
+            FaultKind::ImuSilence => f.duration_s > imu_timeout_s,
+            FaultKind::OdomSilence => f.duration_s > pose_timeout_s && plan.mode == RunMode::Track,
+            _ => false,
+        })
+        .map(|f| SilenceWatch::new(*f))
+        .collect()
+}
+
+/// How the run ended: whether it reached its goal and its final state, what the checks found.
+fn outcome(
+    plan: &RunPlan,
+    (reached, final_state): (bool, &'static str),
+    check: Checker,
+    watches: &[SilenceWatch],
+    simulated_s: f64,
+    ticks: Vec<Tick>,
+) -> RunOutcome {
     let max_stop_delay_s = watches
         .iter()
         .filter_map(|w| w.delay_s)
         .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
-    Ok(RunOutcome {
+    RunOutcome {
         plan: plan.clone(),
         reached,
         final_state,
         violations: check.violations,
         violation_count: check.count,
         max_stop_delay_s,
-        simulated_s: robot.time_s(),
+        simulated_s,
         ticks,
-    })
+    }
 }
