@@ -1,4 +1,7 @@
-//! `lqri`: the LQR-I vibration-aware speed controller on the command line.
+//! `lqri`: the LQR-I vibration-aware speed controller on the command line. One module per
+//! subcommand under [`cmd`] (experiment, simulate, terrain, analyze, gain, bench, config, node,
+//! sim-robot); [`failure`] says whose fault an error is (exit 1 or 2); [`config_file`] reads
+//! every TOML input. The work itself is in the library crates.
 
 // `eprintln!` and `println!` panic when their stream cannot be written: stderr goes through
 // `failure::note`, stdout through `write_stdout`.
@@ -28,7 +31,8 @@ use failure::Failure;
 #[global_allocator]
 static ALLOC: lqri_alloc_counter::CountingAllocator = lqri_alloc_counter::CountingAllocator;
 
-/// LQR-I: vibration-aware speed control for unmanned ground vehicles.
+/// LQR-I: vibration-aware speed control for unmanned ground vehicles: experiments, simulation,
+/// terrain curves and fits, log analysis, gains, benchmarks, configuration, and the ROS 2 node.
 #[derive(Debug, Parser)]
 #[command(name = "lqri", version, about, long_about = None)]
 struct Cli {

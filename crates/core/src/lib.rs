@@ -5,7 +5,8 @@
 //! ratio `r` ([`ratio`]), an integral regulator with projection turns `r0 − r` into a speed
 //! limit ([`regulator`]), and a finite-horizon LQR on the linearised differential drive
 //! ([`model`], [`discretize`], [`lqr`], [`schedule`], [`tracking`]) tracks waypoints with its
-//! command scaled down to the limit ([`controller`]).
+//! command scaled down to the limit ([`controller`]), configured by [`config`] (validated
+//! field by field, errors in [`error`]); [`stats`] holds the quantiles every crate takes.
 //!
 //! No files, clocks, threads or printing: every input carries its own time stamp, and the
 //! controller allocates nothing once built.

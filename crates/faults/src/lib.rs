@@ -9,6 +9,11 @@
 //!   as no limit);
 //! - nothing panics;
 //! - each run reaches its goal or ends in a named stopped state.
+//!
+//! [`plan`] draws each run's vehicle, mode, terrain and faults from the seed; `channel` puts
+//! the faults between the simulated sensors and the node; [`run`] runs one plan and checks
+//! the invariants on every tick (`check` keeps what failed); [`nav2`] obeys the published
+//! limit as Nav2's controllers do.
 
 mod channel;
 mod check;

@@ -1,5 +1,12 @@
 //! IMU logs in, high-frequency content ratios out: the adapter between recorded data and the
 //! pure core.
+//!
+//! - [`open`]: a log recognised by its first bytes (CSV, MCAP, a ROS 2 bag) and read once;
+//! - [`csv_log`], [`mcap_in`]: the readers, with every malformed byte named by line or offset;
+//! - [`speed`]: a second source of speed (BorealTC's wheel file, MCAP odometry);
+//! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all;
+//! - [`mcap_out`]: ROS 2 MCAP files written as `ros2 bag record` writes them;
+//! - [`files`]: output files named safely and written atomically.
 
 pub mod analyze;
 pub mod csv_log;

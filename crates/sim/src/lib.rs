@@ -9,7 +9,10 @@
 //! - [`run`]: physics, IMU and controller on their own clocks;
 //! - [`robot`]: the simulator driven from outside (a ROS 2 stand-in robot);
 //! - [`scenario`]: the TOML scenario a run is a pure function of;
-//! - [`constant`]: a straight run at one constant speed (what a surface's curve is measured from).
+//! - [`constant`]: a straight run at one constant speed (what a surface's curve is measured from);
+//! - [`presets`]: the named surfaces and vehicles;
+//! - [`synthetic`]: the benchmark's cheap plant (eq. 2 and a synthetic IMU);
+//! - [`error`]: what a scenario that cannot be simulated reports.
 #![forbid(unsafe_code)]
 
 pub mod constant;

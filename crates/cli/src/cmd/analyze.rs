@@ -1,4 +1,4 @@
-//! `lqri analyze`: the high-frequency content ratio per window of a CSV log.
+//! `lqri analyze`: the high-frequency content ratio per window of a CSV or MCAP log.
 
 use std::path::PathBuf;
 
