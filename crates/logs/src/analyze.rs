@@ -133,6 +133,45 @@ fn analyze_counted(
     config: &RatioConfig,
     fs_hz: Option<f64>,
 ) -> Result<(Analysis, u64), LogError> {
+    let (mut meter, fs_hz) = meter_for(columns, weights, config, fs_hz)?;
+    let n = meter.window_samples();
+    let period = 1.0 / fs_hz;
+    // Beyond this magnitude a double's spacing exceeds a quarter of the grid tolerance.
+    let (order, mut timing, bad_stamps) = ordered(columns, ON_GRID * period / (4.0 * f64::EPSILON));
+    for pair in order.windows(2) {
+        let step = columns.time_s[pair[1]] - columns.time_s[pair[0]];
+        timing.longest_step_s = timing.longest_step_s.max(step);
+        if step > GAP_PERIODS * period {
+            timing.gaps += 1;
+        }
+    }
+    let mut grid = Grid { columns, order: &order, n, period, meter: &mut meter, windows: Vec::new() };
+    let examined = grid.lay(&mut timing);
+    let windows = grid.windows;
+    let counts = meter.counts();
+    // The meter saw only the samples of complete windows; count every non-finite value.
+    let bad_values =
+        order.iter().filter(|&&i| columns.signals.iter().any(|c| !c[i].is_finite())).count() as u64;
+    let analysis = Analysis {
+        fs_hz,
+        window_samples: n,
+        samples: columns.len(),
+        windows,
+        rejected_samples: bad_stamps + bad_values,
+        discarded_windows: counts.discarded_windows,
+        timing,
+    };
+    Ok((analysis, examined))
+}
+
+/// The meter for a log: at `fs_hz` if given, else at the rate its stamps measure (with the
+/// window snapped to whole samples); the rate it runs at.
+fn meter_for(
+    columns: &CsvColumns,
+    weights: &[f64],
+    config: &RatioConfig,
+    fs_hz: Option<f64>,
+) -> Result<(RatioMeter, f64), LogError> {
     let measured = fs_hz.is_none();
     let fs_hz = match fs_hz {
         Some(f) => f,
@@ -146,8 +185,8 @@ fn analyze_counted(
     if measured && fs_hz.is_finite() && n.is_finite() && n >= 1.0 {
         config.window_s = n / fs_hz;
     }
-    let mut meter = match RatioMeter::new(&config, weights) {
-        Ok(m) => m,
+    match RatioMeter::new(&config, weights) {
+        Ok(m) => Ok((m, fs_hz)),
         // A rate measured from absurd stamps (out of range, or under 4 samples a second, which
         // no IMU log has) is the file's fault, not a setting's.
         Err(e)
@@ -155,7 +194,7 @@ fn analyze_counted(
                 && (e.field == "fs_hz" || (e.field == "window_s" && (fs_hz.is_nan() || fs_hz < 4.0))) =>
         {
             let short = lqri_core::error::short;
-            return Err(LogError::Timing {
+            Err(LogError::Timing {
                 file: columns.source.clone(),
                 message: format!(
                     "the stamps' median step gives a rate of {} Hz, at which a window of {} s holds {} samples \
@@ -166,27 +205,36 @@ fn analyze_counted(
                     short(fs_hz * asked_window_s),
                     lqri_core::ratio::MAX_WINDOW_SAMPLES,
                 ),
-            });
+            })
         }
-        Err(e) => return Err(e.into()),
-    };
-    let n = meter.window_samples();
-    let period = 1.0 / fs_hz;
-    // Beyond this magnitude a double's spacing exceeds a quarter of the grid tolerance.
-    let (order, mut timing, bad_stamps) = ordered(columns, ON_GRID * period / (4.0 * f64::EPSILON));
-    let stamp = |i: usize| columns.time_s[order[i]];
-    for pair in order.windows(2) {
-        let step = columns.time_s[pair[1]] - columns.time_s[pair[0]];
-        timing.longest_step_s = timing.longest_step_s.max(step);
-        if step > GAP_PERIODS * period {
-            timing.gaps += 1;
-        }
+        Err(e) => Err(e.into()),
     }
-    let mut windows = Vec::new();
-    let mut examined = 0u64;
-    if let (Some(&first), Some(&last)) = (order.first(), order.last()) {
-        let (t0, t_last) = (columns.time_s[first], columns.time_s[last]);
-        let mut sample = vec![0.0; columns.signals.len()];
+}
+
+/// The time grid laid over a log's sorted samples, and the meter its windows are fed to.
+struct Grid<'a> {
+    columns: &'a CsvColumns,
+    order: &'a [usize],
+    n: usize,
+    period: f64,
+    meter: &'a mut RatioMeter,
+    windows: Vec<WindowRatio>,
+}
+
+impl Grid<'_> {
+    fn stamp(&self, i: usize) -> f64 {
+        self.columns.time_s[self.order[i]]
+    }
+
+    /// Lays window after window, counting resampled and skipped ones in `timing`; returns how
+    /// many windows the loop examined (linear in the samples, whatever the stamps).
+    fn lay(&mut self, timing: &mut TimingReport) -> u64 {
+        let mut examined = 0u64;
+        let (Some(&first), Some(&last)) = (self.order.first(), self.order.last()) else {
+            return examined;
+        };
+        let (t0, t_last) = (self.columns.time_s[first], self.columns.time_s[last]);
+        let (n, period) = (self.n, self.period);
         let mut cursor = 0;
         let window_s = n as f64 * period;
         let mut k: u64 = 0;
@@ -204,68 +252,70 @@ fn analyze_counted(
                 break;
             }
             // The first sample at or after the window's first grid point, less the tolerance.
-            while cursor < order.len() && stamp(cursor) < grid(0) - ON_GRID * period {
+            while cursor < self.order.len() && self.stamp(cursor) < grid(0) - ON_GRID * period {
                 cursor += 1;
             }
             // A window with no sample at all lies inside a gap: jump to the window of the next
             // sample in one step (a stamp far in the future must not cost a loop per window).
-            if cursor < order.len() && stamp(cursor) > grid(n - 1) + ON_GRID * period {
-                let next = (((stamp(cursor) - t0) / window_s).floor() as u64).max(this.saturating_add(1));
+            if cursor < self.order.len() && self.stamp(cursor) > grid(n - 1) + ON_GRID * period {
+                let next =
+                    (((self.stamp(cursor) - t0) / window_s).floor() as u64).max(this.saturating_add(1));
                 if next == this {
                     // Beyond 2^64 windows: nothing more can be windowed.
                     break;
                 }
                 timing.skipped_windows = timing.skipped_windows.saturating_add(next - this);
                 k = next;
-                (origin_s, origin_k) = (stamp(cursor), next);
+                (origin_s, origin_k) = (self.stamp(cursor), next);
                 continue;
             }
-            let on_grid = cursor + n <= order.len()
-                && (0..n).all(|j| (stamp(cursor + j) - grid(j)).abs() <= ON_GRID * period);
-            if !on_grid {
-                // Every grid point needs neighbours at most a gap's length apart.
-                let brackets: Option<Vec<(usize, f64)>> =
-                    (0..n).map(|j| bracket(&order, columns, cursor, grid(j), period)).collect();
-                let Some(brackets) = brackets else {
-                    timing.skipped_windows += 1;
-                    continue;
-                };
+            let on_grid = cursor + n <= self.order.len()
+                && (0..n).all(|j| (self.stamp(cursor + j) - grid(j)).abs() <= ON_GRID * period);
+            if on_grid {
+                self.push_on_grid(this, cursor);
+            } else if self.push_resampled(this, cursor, &grid) {
                 timing.resampled_windows += 1;
-                for &(i, f) in &brackets {
-                    for (s, col) in sample.iter_mut().zip(&columns.signals) {
-                        let (a, b) = (col[order[i]], col[order[(i + 1).min(order.len() - 1)]]);
-                        *s = if f == 0.0 { a } else { a + (b - a) * f };
-                    }
-                    if let Some(WindowEnd::Ratio(r)) = meter.push(&sample) {
-                        windows.push(WindowRatio { index: this, t_start_s: grid(0), r });
-                    }
-                }
-                continue;
+            } else {
+                timing.skipped_windows += 1;
             }
-            for j in 0..n {
-                for (s, col) in sample.iter_mut().zip(&columns.signals) {
-                    *s = col[order[cursor + j]];
-                }
-                if let Some(WindowEnd::Ratio(r)) = meter.push(&sample) {
-                    windows.push(WindowRatio { index: this, t_start_s: stamp(cursor), r });
-                }
+        }
+        examined
+    }
+
+    /// Window `index`, its samples on the grid from `cursor`: fed as they are.
+    fn push_on_grid(&mut self, index: u64, cursor: usize) {
+        let mut sample = vec![0.0; self.columns.signals.len()];
+        for j in 0..self.n {
+            for (s, col) in sample.iter_mut().zip(&self.columns.signals) {
+                *s = col[self.order[cursor + j]];
+            }
+            if let Some(WindowEnd::Ratio(r)) = self.meter.push(&sample) {
+                self.windows.push(WindowRatio { index, t_start_s: self.stamp(cursor), r });
             }
         }
     }
-    let counts = meter.counts();
-    // The meter saw only the samples of complete windows; count every non-finite value.
-    let bad_values =
-        order.iter().filter(|&&i| columns.signals.iter().any(|c| !c[i].is_finite())).count() as u64;
-    let analysis = Analysis {
-        fs_hz,
-        window_samples: n,
-        samples: columns.len(),
-        windows,
-        rejected_samples: bad_stamps + bad_values,
-        discarded_windows: counts.discarded_windows,
-        timing,
-    };
-    Ok((analysis, examined))
+
+    /// Window `index`, off the grid: resampled onto it by linear interpolation, if every grid
+    /// point has neighbours at most a gap's length apart (false, and nothing fed, if not).
+    fn push_resampled(&mut self, index: u64, cursor: usize, grid: &dyn Fn(usize) -> f64) -> bool {
+        let brackets: Option<Vec<(usize, f64)>> =
+            (0..self.n).map(|j| bracket(self.order, self.columns, cursor, grid(j), self.period)).collect();
+        let Some(brackets) = brackets else {
+            return false;
+        };
+        let mut sample = vec![0.0; self.columns.signals.len()];
+        let last = self.order.len() - 1;
+        for &(i, f) in &brackets {
+            for (s, col) in sample.iter_mut().zip(&self.columns.signals) {
+                let (a, b) = (col[self.order[i]], col[self.order[(i + 1).min(last)]]);
+                *s = if f == 0.0 { a } else { a + (b - a) * f };
+            }
+            if let Some(WindowEnd::Ratio(r)) = self.meter.push(&sample) {
+                self.windows.push(WindowRatio { index, t_start_s: grid(0), r });
+            }
+        }
+        true
+    }
 }
 
 /// Indices of the samples with stamps within `largest_s` of 0, in time order without
