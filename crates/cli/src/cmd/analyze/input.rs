@@ -1,0 +1,72 @@
+//! Reading what `lqri analyze` analyses: the log (CSV or MCAP, told apart by its first bytes)
+//! and a second source of speed.
+
+use super::{AnalyzeArgs, TimeArg};
+use crate::failure::{Classify, Failure};
+
+/// The second source of speed, if one was given.
+/// `mcap` is the log's own bytes when it is an MCAP file (read once, for both uses).
+pub(super) fn speed_track(
+    args: &AnalyzeArgs,
+    mcap: Option<&[u8]>,
+) -> Result<Option<lqri_logs::SpeedTrack>, Failure> {
+    let read = |path: &std::path::Path| {
+        std::fs::read(path)
+            .map_err(|error| lqri_logs::LogError::Io { file: path.display().to_string(), error })
+            .data()
+    };
+    match (&args.wheels, &args.odom) {
+        (Some(_), Some(_)) => Err(crate::failure::usage_error("give --wheels or --odom, not both")),
+        (Some(path), None) => {
+            let bytes = read(path)?;
+            lqri_logs::read_wheels_csv(&bytes, &path.display().to_string()).data().map(Some)
+        }
+        (None, Some(topic)) => {
+            let bytes = mcap.ok_or_else(|| crate::failure::usage_error("--odom needs an MCAP log"))?;
+            lqri_logs::read_mcap_odometry(bytes, &args.file.display().to_string(), Some(topic))
+                .data()
+                .map(Some)
+        }
+        (None, None) => Ok(None),
+    }
+}
+
+/// The log's time and signal columns, from CSV or MCAP (told apart by the file's first bytes).
+/// Also returns the file's bytes when it is MCAP, for the odometry.
+pub(super) fn read_log(
+    args: &AnalyzeArgs,
+    signals: &[&str],
+) -> Result<(lqri_logs::CsvColumns, Option<Vec<u8>>), Failure> {
+    let name = args.file.display().to_string();
+    // A flag for the other format would be ignored: say so rather than answer without it.
+    let misplaced = |flag: &str, format: &str| {
+        crate::failure::usage_error(format!("{flag} applies to {format} logs, and {name} is not one"))
+    };
+    let bytes = match lqri_logs::open_log(&args.file).data()? {
+        lqri_logs::OpenLog::Csv(reader) => {
+            if args.topic.is_some() {
+                return Err(misplaced("--topic", "MCAP"));
+            }
+            if args.time.is_some() {
+                return Err(misplaced("--time", "MCAP"));
+            }
+            let time_column = args.time_column.as_deref().unwrap_or("time");
+            let reader = lqri_logs::csv_log::LineLimit::new(std::io::BufReader::new(reader));
+            return lqri_logs::read_csv(reader, &name, time_column, signals).data().map(|c| (c, None));
+        }
+        lqri_logs::OpenLog::Mcap(bytes) => bytes,
+    };
+    if args.time_column.is_some() {
+        return Err(misplaced("--time-column", "CSV"));
+    }
+    let time = match args.time.unwrap_or(TimeArg::Header) {
+        TimeArg::Header => lqri_logs::TimeSource::Header,
+        TimeArg::Log => lqri_logs::TimeSource::Log,
+    };
+    let columns =
+        lqri_logs::read_mcap_imu(&bytes, &name, args.topic.as_deref(), time, signals).map_err(|e| {
+            let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
+            Failure { code, error: e.into() }
+        })?;
+    Ok((columns, Some(bytes)))
+}

@@ -1,0 +1,124 @@
+//! `lqri analyze`: the high-frequency content ratio per window of a CSV or MCAP log.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use lqri_logs::analyze;
+
+use crate::failure::Failure;
+
+mod input;
+mod report;
+mod settings;
+
+/// Taper before the DFT.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum WindowArg {
+    /// No taper (the paper's).
+    Rectangular,
+    /// Periodic Hann.
+    Hann,
+}
+
+/// Scaling of the ratio.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ScalingArg {
+    /// Share of power at or above f_th, in [0, 1].
+    Fraction,
+    /// Eq. 5 as printed: the share times f_s/(2(N−1)).
+    LiteralEq5,
+}
+
+/// Which clock stamps an MCAP sample.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum TimeArg {
+    /// The message's header stamp.
+    Header,
+    /// The MCAP log time.
+    Log,
+}
+
+/// Flags of `lqri analyze`.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// CSV log with a header row (BorealTC's imu_XX.csv works as it is), or a ROS 2 MCAP
+    /// file with sensor_msgs/msg/Imu messages.
+    pub(super) file: PathBuf,
+    /// Signal column(s), comma-separated; several are combined by their spectra. In an MCAP
+    /// file, axes of linear_acceleration: x, y, z (or ax, ay, az).
+    #[arg(long, default_value = "az")]
+    pub(super) signal: String,
+    /// MCAP: the Imu topic [default: the first Imu topic].
+    #[arg(long)]
+    pub(super) topic: Option<String>,
+    /// MCAP: odometry topic (nav_msgs/msg/Odometry) giving each window's mean speed.
+    #[arg(long, value_name = "TOPIC")]
+    pub(super) odom: Option<String>,
+    /// BorealTC wheel file (pro_XX.csv: time,curL,curR,velL,velR) giving each window's mean
+    /// speed.
+    #[arg(long, value_name = "FILE")]
+    pub(super) wheels: Option<PathBuf>,
+    /// Draw r (and speed) over time to this SVG or PNG file.
+    #[arg(long, value_name = "FILE")]
+    pub(super) plot: Option<PathBuf>,
+    /// MCAP: stamp samples with the header stamp or the log time [default: header].
+    #[arg(long, value_enum)]
+    pub(super) time: Option<TimeArg>,
+    /// Spectrum weights β, one per signal, summing to 1 [default: equal].
+    #[arg(long)]
+    pub(super) weights: Option<String>,
+    /// CSV: name of the time column, s [default: time].
+    #[arg(long)]
+    pub(super) time_column: Option<String>,
+    /// Sampling rate, Hz [default: from the median time step].
+    #[arg(long, allow_negative_numbers = true)]
+    pub(super) fs: Option<f64>,
+    /// Window duration, s [default: 1.0, or the configuration's].
+    #[arg(long, allow_negative_numbers = true)]
+    pub(super) window_s: Option<f64>,
+    /// Threshold frequency f_th, Hz [default: 5, or the configuration's].
+    #[arg(long, allow_negative_numbers = true)]
+    pub(super) f_threshold_hz: Option<f64>,
+    /// Subtract each window's mean (gravity's DC) before the DFT.
+    #[arg(long)]
+    pub(super) remove_mean: bool,
+    /// Taper [default: rectangular, or the configuration's].
+    #[arg(long, value_enum)]
+    pub(super) window: Option<WindowArg>,
+    /// Ratio scaling [default: fraction, or the configuration's].
+    #[arg(long, value_enum)]
+    pub(super) scaling: Option<ScalingArg>,
+    /// Controller configuration (TOML) whose [ratio] table gives the defaults.
+    #[arg(long)]
+    pub(super) config: Option<PathBuf>,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+/// Runs `lqri analyze`.
+pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
+    let (ratio, signals, weights) = settings::settings(args)?;
+    let (columns, mcap_bytes) = input::read_log(args, &signals)?;
+    let analysis = analyze(&columns, &weights, &ratio, args.fs).map_err(|e| {
+        let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
+        Failure { code, error: settings::rename_fields(e, args).into() }
+    })?;
+    let track = input::speed_track(args, mcap_bytes.as_deref())?;
+    let speeds = track.as_ref().map(|track| {
+        let window_s = analysis.window_samples as f64 / analysis.fs_hz;
+        analysis
+            .windows
+            .iter()
+            .map(|w| track.mean_between(w.t_start_s, w.t_start_s + window_s))
+            .collect::<Vec<_>>()
+    });
+    if let Some(path) = &args.plot {
+        report::plot(path, &args.file, &analysis, speeds.as_deref())?;
+    }
+    if args.json {
+        report::json(&analysis, speeds.as_deref(), track.as_ref())
+    } else {
+        Ok(report::table(&args.file, &analysis, speeds.as_deref(), track.as_ref()))
+    }
+}

@@ -1,0 +1,196 @@
+//! What `lqri analyze` reports: the table, the JSON object, the figure.
+
+use std::path::Path;
+
+use lqri_logs::{Analysis, SpeedTrack};
+use serde::Serialize;
+
+use crate::failure::{Classify, Failure};
+
+#[derive(Serialize)]
+struct WindowJson {
+    window: u64,
+    t_start_s: f64,
+    r: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speed_mps: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct AnalysisJson {
+    fs_hz: f64,
+    window_samples: usize,
+    windows: Vec<WindowJson>,
+    rejected_samples: u64,
+    discarded_windows: u64,
+    samples: usize,
+    timing: TimingJson,
+    /// The second source of speed (`--wheels`, `--odom`), when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speed: Option<SpeedJson>,
+}
+
+/// What was read from the second source of speed.
+#[derive(Serialize, Clone, Copy)]
+struct SpeedJson {
+    samples: usize,
+    rejected: u64,
+    out_of_order: u64,
+}
+
+#[derive(Serialize)]
+struct TimingJson {
+    out_of_order: u64,
+    duplicates: u64,
+    gaps: u64,
+    longest_step_s: f64,
+    resampled_windows: u64,
+    skipped_windows: u64,
+}
+
+impl SpeedJson {
+    fn of(track: &SpeedTrack) -> Self {
+        Self { samples: track.len(), rejected: track.rejected, out_of_order: track.out_of_order }
+    }
+}
+
+/// The JSON object: every window (with its mean speed if there is a second source), the
+/// counts, the timing report.
+pub(super) fn json(
+    analysis: &Analysis,
+    speeds: Option<&[Option<f64>]>,
+    track: Option<&SpeedTrack>,
+) -> Result<String, Failure> {
+    let speed_of = |i: usize| speeds.and_then(|s| s[i]);
+    let speed_counts = track.map(SpeedJson::of);
+    let json = AnalysisJson {
+        fs_hz: analysis.fs_hz,
+        window_samples: analysis.window_samples,
+        windows: analysis
+            .windows
+            .iter()
+            .enumerate()
+            .map(|(i, w)| WindowJson {
+                window: w.index,
+                t_start_s: w.t_start_s,
+                r: w.r,
+                speed_mps: speed_of(i),
+            })
+            .collect(),
+        rejected_samples: analysis.rejected_samples,
+        discarded_windows: analysis.discarded_windows,
+        samples: analysis.samples,
+        timing: TimingJson {
+            out_of_order: analysis.timing.out_of_order,
+            duplicates: analysis.timing.duplicates,
+            gaps: analysis.timing.gaps,
+            longest_step_s: analysis.timing.longest_step_s,
+            resampled_windows: analysis.timing.resampled_windows,
+            skipped_windows: analysis.timing.skipped_windows,
+        },
+        speed: speed_counts,
+    };
+    Ok(format!("{}\n", serde_json::to_string(&json).data()?))
+}
+
+/// The figure: `r` per window and, with a second source, the mean speed.
+pub(super) fn plot(
+    path: &Path,
+    file: &Path,
+    analysis: &Analysis,
+    speeds: Option<&[Option<f64>]>,
+) -> Result<(), Failure> {
+    let ratios: Vec<(f64, f64)> = analysis.windows.iter().map(|w| (w.t_start_s, w.r)).collect();
+    let speed_points: Option<Vec<(f64, f64)>> = speeds
+        .map(|s| analysis.windows.iter().zip(s).filter_map(|(w, v)| v.map(|v| (w.t_start_s, v))).collect());
+    lqri_plot::write_log_figure(
+        path,
+        &format!("{}: high-frequency content ratio", file.display()),
+        &ratios,
+        speed_points.as_deref(),
+    )
+    .data()
+}
+
+/// The table, with the speed source's counts when it had irregular rows.
+pub(super) fn table(
+    file: &Path,
+    analysis: &Analysis,
+    speeds: Option<&[Option<f64>]>,
+    track: Option<&SpeedTrack>,
+) -> String {
+    let mut out = String::new();
+    print_table(&mut out, file, analysis, speeds);
+    if let Some(c) = track.map(SpeedJson::of).filter(|c| c.rejected > 0 || c.out_of_order > 0) {
+        outln!(
+            out,
+            "speed: {} samples used; {} rejected (non-finite); {} out of order (sorted)",
+            c.samples,
+            c.rejected,
+            c.out_of_order
+        );
+    }
+    out
+}
+
+fn print_table(out: &mut String, file: &Path, a: &Analysis, speeds: Option<&[Option<f64>]>) {
+    outln!(
+        out,
+        "{}: {} samples at {:.6} Hz, windows of {} samples",
+        file.display(),
+        a.samples,
+        a.fs_hz,
+        a.window_samples
+    );
+    outln!(
+        out,
+        "{:>7} {:>12} {:>12}{}",
+        "window",
+        "t_start_s",
+        "r",
+        if speeds.is_some() { "    speed_mps" } else { "" }
+    );
+    for (i, w) in a.windows.iter().enumerate() {
+        let speed = match speeds.map(|s| s[i]) {
+            Some(Some(v)) => format!(" {:>12}", lqri_core::error::fixed(v, 3)),
+            Some(None) => format!(" {:>12}", "—"),
+            None => String::new(),
+        };
+        let t = lqri_core::error::fixed(w.t_start_s, 3);
+        outln!(out, "{:>7} {t:>12} {:>12.6}{speed}", w.index, w.r);
+    }
+    match a.summary() {
+        Some((median, min, max)) => {
+            outln!(out, "{} windows: median r {median:.6}, min {min:.6}, max {max:.6}", a.windows.len())
+        }
+        None if a.discarded_windows > 0 => outln!(
+            out,
+            "no window kept: all {} complete windows were discarded (a non-finite or overflowing value in each)",
+            a.discarded_windows
+        ),
+        None => outln!(out, "no complete window: {} samples, {} needed", a.samples, a.window_samples),
+    }
+    if a.rejected_samples > 0 || a.discarded_windows > 0 {
+        outln!(
+            out,
+            "{} samples rejected (non-finite, or stamped where no time grid can be laid); {} windows discarded",
+            a.rejected_samples,
+            a.discarded_windows
+        );
+    }
+    let t = &a.timing;
+    if t.out_of_order > 0 || t.duplicates > 0 || t.gaps > 0 || t.resampled_windows > 0 {
+        outln!(
+            out,
+            "stamps: {} out of order (sorted), {} duplicated (dropped), {} gaps over {} periods \
+             (longest step {:.3} s); {} windows resampled onto the grid, {} skipped for gaps",
+            t.out_of_order,
+            t.duplicates,
+            t.gaps,
+            lqri_logs::analyze::GAP_PERIODS,
+            t.longest_step_s,
+            t.resampled_windows,
+            t.skipped_windows
+        );
+    }
+}
