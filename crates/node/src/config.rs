@@ -136,6 +136,13 @@ impl NodeConfig {
     /// Checks every field, naming the first at fault; the controller's part validated is what
     /// the controller is built from.
     pub fn validate(&self) -> Result<ValidConfig, ConfigError> {
+        self.validate_rates()?;
+        self.validate_names()?;
+        self.controller.validate().map_err(|e| ConfigError { field: format!("controller.{}", e.field), ..e })
+    }
+
+    /// The node's rates and limits, and the controller settings that must agree with them.
+    fn validate_rates(&self) -> Result<(), ConfigError> {
         let r = &self.ros;
         if !(r.tick_hz.is_finite() && (1.0..=1000.0).contains(&r.tick_hz)) {
             return Err(ConfigError::new("ros.tick_hz", r.tick_hz, "[1, 1000] Hz"));
@@ -184,6 +191,25 @@ impl NodeConfig {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// The node's topics by field name (under `ros.topics`).
+    fn topics(&self) -> [(&'static str, &str); 6] {
+        let t = &self.ros.topics;
+        [
+            ("imu", t.imu.as_str()),
+            ("odom", t.odom.as_str()),
+            ("goal", t.goal.as_str()),
+            ("cmd_vel", t.cmd_vel.as_str()),
+            ("speed_limit", t.speed_limit.as_str()),
+            ("status", t.status.as_str()),
+        ]
+    }
+
+    /// The node's name, namespace and topics, by the rules rmw applies to them.
+    fn validate_names(&self) -> Result<(), ConfigError> {
+        let r = &self.ros;
         // rmw's node name rule: letters, digits and _, not starting with a digit.
         if r.node_name.is_empty()
             || !r.node_name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
@@ -195,15 +221,9 @@ impl NodeConfig {
                 "letters, digits and _, not starting with a digit",
             ));
         }
-        for (field, name) in [
-            ("namespace", &r.namespace),
-            ("topics.imu", &r.topics.imu),
-            ("topics.odom", &r.topics.odom),
-            ("topics.goal", &r.topics.goal),
-            ("topics.cmd_vel", &r.topics.cmd_vel),
-            ("topics.speed_limit", &r.topics.speed_limit),
-            ("topics.status", &r.topics.status),
-        ] {
+        let named = std::iter::once(("namespace".to_owned(), r.namespace.as_str()))
+            .chain(self.topics().into_iter().map(|(f, n)| (format!("topics.{f}"), n)));
+        for (field, name) in named {
             let ok = name.split('/').filter(|p| !p.is_empty()).all(|p| {
                 p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
                     && !p.starts_with(|c: char| c.is_ascii_digit())
@@ -217,16 +237,10 @@ impl NodeConfig {
                 ));
             }
         }
-        // rmw refuses a full topic name over RMW_TOPIC_MAX_NAME_LENGTH = 255 − 8 characters (8
-        // reserved for the DDS prefixes; rmw/validate_full_topic_name.h).
-        for (field, name) in [
-            ("imu", &r.topics.imu),
-            ("odom", &r.topics.odom),
-            ("goal", &r.topics.goal),
-            ("cmd_vel", &r.topics.cmd_vel),
-            ("speed_limit", &r.topics.speed_limit),
-            ("status", &r.topics.status),
-        ] {
+        let topics = self.topics();
+        for (i, (field, name)) in topics.iter().enumerate() {
+            // rmw refuses a full topic name over RMW_TOPIC_MAX_NAME_LENGTH = 255 − 8 characters
+            // (8 reserved for the DDS prefixes; rmw/validate_full_topic_name.h).
             let full = self.resolve(name);
             if full.len() > 247 {
                 return Err(ConfigError::new(
@@ -235,28 +249,17 @@ impl NodeConfig {
                     "a full topic name of at most 247 characters (namespace included)",
                 ));
             }
-        }
-        // One name for two of the node's topics would join a publisher and a subscriber, or two
-        // message types, on one topic.
-        let topics = [
-            ("imu", &r.topics.imu),
-            ("odom", &r.topics.odom),
-            ("goal", &r.topics.goal),
-            ("cmd_vel", &r.topics.cmd_vel),
-            ("speed_limit", &r.topics.speed_limit),
-            ("status", &r.topics.status),
-        ];
-        for (i, (field, name)) in topics.iter().enumerate() {
-            if let Some((other, _)) = topics[..i].iter().find(|(_, n)| self.resolve(n) == self.resolve(name))
-            {
+            // One name for two of the node's topics would join a publisher and a subscriber,
+            // or two message types, on one topic.
+            if let Some((other, _)) = topics[..i].iter().find(|(_, n)| self.resolve(n) == full) {
                 return Err(ConfigError::new(
                     format!("ros.topics.{field}"),
-                    name,
-                    format!("a topic of its own: ros.topics.{other} is {}", self.resolve(name)),
+                    *name,
+                    format!("a topic of its own: ros.topics.{other} is {full}"),
                 ));
             }
         }
-        self.controller.validate().map_err(|e| ConfigError { field: format!("controller.{}", e.field), ..e })
+        Ok(())
     }
 
     /// The full name of `topic` under the namespace: `/ns/topic`, or `topic` itself when it
