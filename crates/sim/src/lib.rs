@@ -17,6 +17,7 @@
 
 pub mod constant;
 pub mod error;
+mod imu;
 pub mod presets;
 pub mod robot;
 pub mod run;
@@ -25,6 +26,7 @@ pub mod synthetic;
 pub mod terrain;
 pub mod tread;
 pub mod vehicle;
+mod world;
 
 pub use error::SimError;
 pub use run::{ImuRecord, Row, RunResult, WindowRecord, simulate};

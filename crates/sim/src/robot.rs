@@ -5,15 +5,14 @@
 use lqri_core::{Pose2, Twist2, WheelSpeeds};
 
 use crate::error::SimError;
-use crate::run::{Imu, ImuRecord, World, path_profile_length_m, profile_for};
+use crate::imu::{Imu, Physics};
+use crate::run::{ImuRecord, path_profile_length_m, profile_for};
 use crate::scenario::Resolved;
+use crate::world::World;
 
 /// A simulated robot on a scenario's terrain.
 pub struct Robot {
-    world: World,
-    imu: Imu,
-    physics_hz: f64,
-    steps: u64,
+    physics: Physics,
     max_speed_mps: f64,
 }
 
@@ -36,18 +35,16 @@ impl Robot {
     pub fn new(resolved: &Resolved) -> Result<Self, SimError> {
         let profile = profile_for(resolved, path_profile_length_m(resolved))?;
         let sc = &resolved.scenario;
+        let world = World::new(&resolved.vehicle, profile, sc.physics_hz, sc.seed)?;
         Ok(Self {
-            world: World::new(&resolved.vehicle, profile, sc.physics_hz, sc.seed)?,
-            imu: Imu::new(&resolved.vehicle, sc.seed),
-            physics_hz: sc.physics_hz,
-            steps: 0,
+            physics: Physics::new(world, Imu::new(&resolved.vehicle, sc.seed), sc.physics_hz),
             max_speed_mps: resolved.vehicle.max_speed_mps,
         })
     }
 
     /// Simulated time, s.
     pub fn time_s(&self) -> f64 {
-        self.steps as f64 / self.physics_hz
+        self.physics.time_s()
     }
 
     /// Advances the physics to `t_s` with the wheels commanded to `command` (clamped to the
@@ -56,41 +53,31 @@ impl Robot {
         let clamp =
             |v: f64| if v.is_finite() { v.clamp(-self.max_speed_mps, self.max_speed_mps) } else { 0.0 };
         let command = WheelSpeeds { left_mps: clamp(command.left_mps), right_mps: clamp(command.right_mps) };
-        while (self.steps + 1) as f64 / self.physics_hz <= t_s {
-            let t0 = self.steps as f64 / self.physics_hz;
-            let t1 = (self.steps + 1) as f64 / self.physics_hz;
-            self.world.step(command);
-            self.steps += 1;
-            while self.imu.next_time_s() <= t1 {
-                let t = self.imu.next_time_s();
-                let a = self.imu.sample(t, t0, t1, &self.world.prev_accel, &self.world.accel);
-                imu.push(ImuRecord {
-                    t_s: t,
-                    accel_mps2: a,
-                    gyro_radps: [0.0, self.world.x[3], self.world.yaw_rate_radps()],
-                });
-            }
+        while self.physics.next_time_s() <= t_s {
+            self.physics.step(command, imu);
         }
     }
 
     /// The wheel speeds for a body twist (`v`, m/s; `ω`, rad/s) on this vehicle's track.
     pub fn wheels_for(&self, v_mps: f64, omega_radps: f64) -> WheelSpeeds {
-        self.world.geometry().wheels(Twist2 { linear_mps: v_mps, angular_radps: omega_radps })
+        self.physics.world.geometry().wheels(Twist2 { linear_mps: v_mps, angular_radps: omega_radps })
     }
 
     /// The odometry now.
     pub fn odometry(&self) -> Odometry {
         Odometry {
             t_s: self.time_s(),
-            pose: self.world.pose,
-            speed_mps: self.world.speed_mps(),
-            yaw_rate_radps: self.world.yaw_rate_radps(),
+            pose: self.physics.world.pose,
+            speed_mps: self.physics.world.speed_mps(),
+            yaw_rate_radps: self.physics.world.yaw_rate_radps(),
         }
     }
 
     /// Name of the surface under the robot.
     pub fn surface(&self) -> &str {
-        let names = self.world.profile.surface_names();
-        names.get(self.world.profile.surface_index(self.world.distance_m)).map_or("", String::as_str)
+        let names = self.physics.world.profile.surface_names();
+        names
+            .get(self.physics.world.profile.surface_index(self.physics.world.distance_m))
+            .map_or("", String::as_str)
     }
 }
