@@ -1,8 +1,8 @@
 //! A terrain, vehicle and IMU simulator in which the paper's physics happens, so that the
 //! LQR-I controller can run here exactly as on a robot.
 //!
-//! - [`terrain`]: ISO 8608 roughness, joints, stones and roots, surface sequences, the
-//!   contact-patch low-pass;
+//! - [`surface`]: what a surface is (ISO 8608 roughness, joints, stones and roots, lug relief);
+//! - [`terrain`]: the road profile of a sequence of surfaces, with the contact-patch low-pass;
 //! - [`vehicle`]: differential drive with lagging wheels, a rigid body on its tyres (heave and
 //!   pitch, no suspension), presets `jackal` and `husky`;
 //! - [`tread`]: the lugged tyres' own periodic excitation;
@@ -22,6 +22,7 @@ pub mod presets;
 pub mod robot;
 pub mod run;
 pub mod scenario;
+pub mod surface;
 pub mod synthetic;
 pub mod terrain;
 pub mod tread;

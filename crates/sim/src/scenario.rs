@@ -191,7 +191,7 @@ impl Scenario {
                 Ok((seg.from_m, surface))
             })
             .collect::<Result<Vec<_>, SimError>>()?;
-        crate::terrain::validate_segments(&segments)?;
+        crate::surface::validate_segments(&segments)?;
         if !(self.time_limit_s.is_finite() && self.time_limit_s > 0.0 && self.time_limit_s <= 86_400.0) {
             return Err(SimError::range("time_limit_s", self.time_limit_s, "(0, 86400] s"));
         }
