@@ -3,8 +3,9 @@
 //!
 //! - [`surface`]: what a surface is (ISO 8608 roughness, joints, stones and roots, lug relief);
 //! - [`terrain`]: the road profile of a sequence of surfaces, with the contact-patch low-pass;
-//! - [`vehicle`]: differential drive with lagging wheels, a rigid body on its tyres (heave and
-//!   pitch, no suspension), presets `jackal` and `husky`;
+//! - [`vehicle`]: the vehicle's parameters and the presets `jackal` and `husky`;
+//! - [`body`]: its dynamics, lagging wheels and a rigid body on its tyres (heave and pitch, no
+//!   suspension);
 //! - [`tread`]: the lugged tyres' own periodic excitation;
 //! - [`run`]: physics, IMU and controller on their own clocks;
 //! - [`robot`]: the simulator driven from outside (a ROS 2 stand-in robot);
@@ -15,6 +16,7 @@
 //! - [`error`]: what a scenario that cannot be simulated reports.
 #![forbid(unsafe_code)]
 
+pub mod body;
 pub mod constant;
 pub mod error;
 mod imu;
