@@ -6,6 +6,7 @@ pub mod claims;
 pub mod definitions;
 pub mod metrics;
 pub mod output;
+pub mod quality;
 
 use std::collections::BTreeMap;
 
