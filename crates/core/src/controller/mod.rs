@@ -13,124 +13,11 @@ use crate::regulator::{SpeedRegulator, limit_speed};
 use crate::schedule::GainSchedule;
 use crate::tracking::{WaypointTracker, track};
 
-/// Why the command is zero.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StopReason {
-    /// No good pose has arrived yet.
-    NoPose,
-    /// The last good pose is older than `watchdog.pose_timeout_s`.
-    PoseStale,
-    /// No good IMU sample yet, or the last is older than `watchdog.imu_timeout_s`.
-    ImuStale,
-    /// The tick's time stamp was not finite.
-    BadTime,
-    /// The gain or the command could not be computed as a finite value.
-    NumericalFault,
-    /// The last window's mean vertical acceleration contradicts `imu.gravity` (see
-    /// [`LqriController::gravity_fault`]): the ratio would be meaningless.
-    ImuGravity,
-    /// The last window's vertical acceleration repeated one value bit for bit for half the
-    /// window or more: a real accelerometer always has noise, so the IMU is stuck (its driver
-    /// republishing one reading).
-    ImuFrozen,
-}
+mod status;
+mod window_check;
 
-impl StopReason {
-    /// A short name for status messages.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            StopReason::NoPose => "no-pose",
-            StopReason::PoseStale => "pose-stale",
-            StopReason::ImuStale => "imu-stale",
-            StopReason::BadTime => "bad-time",
-            StopReason::NumericalFault => "numerical-fault",
-            StopReason::ImuGravity => "imu-gravity",
-            StopReason::ImuFrozen => "imu-frozen",
-        }
-    }
-}
-
-/// What the controller is doing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DriveState {
-    /// Driving to the current waypoint.
-    Tracking,
-    /// Every waypoint reached (or none given): the command is zero.
-    Arrived,
-    /// Stopped by the watchdog or a fault: the command is zero.
-    Stopped(StopReason),
-}
-
-/// Counters since construction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Counts {
-    /// IMU samples rejected: non-finite values or time stamps, or stamps not after the last.
-    pub rejected_imu: u64,
-    /// Poses rejected: non-finite values or time stamps, or stamps before the last.
-    pub rejected_pose: u64,
-    /// Gaps in the IMU stream longer than 1.5 sample periods.
-    pub imu_gaps: u64,
-    /// Windows that produced a ratio.
-    pub completed_windows: u64,
-    /// Windows discarded because samples were rejected or lost.
-    pub discarded_windows: u64,
-    /// LQR gains computed.
-    pub gain_updates: u64,
-}
-
-/// The controller's state as reported with each command.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Status {
-    /// Closed or open loop.
-    pub mode: Mode,
-    /// Tracking, arrived or stopped.
-    pub state: DriveState,
-    /// Ratio `r` of the last completed window, if any.
-    pub last_ratio: Option<f64>,
-    /// Current speed limit `V_max`, m/s (rate-limited by `command.max_accel_mps2`).
-    pub v_max_mps: f64,
-    /// The regulator sits at its floor `regulator.v_min_mps`: the ground is rougher than
-    /// `r0` even there.
-    pub at_floor: bool,
-    /// Index of the waypoint being tracked.
-    pub waypoint_index: usize,
-    /// Counters.
-    pub counts: Counts,
-}
-
-/// One tick's output.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Command {
-    /// Wheel speeds `[v_L, v_R]`, m/s.
-    pub wheels: WheelSpeeds,
-    /// The same command as a twist.
-    pub twist: Twist2,
-    /// The controller's state after this tick.
-    pub status: Status,
-}
-
-/// A window whose mean vertical acceleration contradicts `imu.gravity`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GravityFault {
-    /// The window's mean z acceleration as the driver published it, m/s².
-    pub mean_z_mps2: f64,
-    /// The setting in force.
-    pub setting: Gravity,
-    /// The setting the data fit, if either does (`None`: the z axis does not point up, or
-    /// the unit is not m/s²).
-    pub fits: Option<Gravity>,
-}
-
-/// Running sum of the current window's vertical acceleration, and its longest run of one
-/// value repeated, for the gravity and stuck-sensor checks.
-#[derive(Debug, Clone, Copy, Default)]
-struct WindowMean {
-    sum: f64,
-    n: u32,
-    last: Option<f64>,
-    run: u32,
-    longest_run: u32,
-}
+pub use status::{Command, Counts, DriveState, GravityFault, Status, StopReason};
+use window_check::{Verdict, WindowMean};
 
 /// The LQR-I controller. Configuration is fixed at construction; the state is the integrator,
 /// the current window, the gain in use, the waypoint index and the last command.
@@ -262,12 +149,7 @@ impl LqriController {
         let values = values.get(..used).unwrap_or(&[]);
         if values.iter().chain(&[accel[2]]).all(|v| v.is_finite()) {
             self.last_good_imu_s = Some(t_s);
-            let w = &mut self.window_z;
-            w.sum += accel[2];
-            w.n += 1;
-            w.run = if w.last == Some(accel[2]) { w.run + 1 } else { 1 };
-            w.longest_run = w.longest_run.max(w.run);
-            w.last = Some(accel[2]);
+            self.window_z.push(accel[2]);
         } else {
             self.rejected_imu += 1;
         }
@@ -285,37 +167,24 @@ impl LqriController {
         end
     }
 
-    /// The gravity check of a window that just ended: true when its mean vertical
-    /// acceleration fits `imu.gravity` (within g/2 of g once corrected).
+    /// The gravity and stuck-sensor check of a window that just ended: true when it lets the
+    /// regulator learn from the window.
     fn check_gravity(&mut self) -> bool {
-        let WindowMean { sum, n, longest_run, .. } = std::mem::take(&mut self.window_z);
-        if n == 0 {
-            return self.gravity_fault.is_none() && !self.frozen;
+        match std::mem::take(&mut self.window_z).judge(self.gravity) {
+            Verdict::Empty => self.gravity_fault.is_none() && !self.frozen,
+            Verdict::Frozen => {
+                self.frozen = true;
+                false
+            }
+            Verdict::Fits => {
+                (self.frozen, self.gravity_fault) = (false, None);
+                true
+            }
+            Verdict::Contradicts(fault) => {
+                (self.frozen, self.gravity_fault) = (false, Some(fault));
+                false
+            }
         }
-        // Half a window of one value repeated bit for bit: no real accelerometer does that.
-        self.frozen = longest_run >= 4 && 2 * longest_run >= n;
-        if self.frozen {
-            return false;
-        }
-        let g = STANDARD_GRAVITY_MPS2;
-        let mean = sum / f64::from(n);
-        if (0.5 * g..=1.5 * g).contains(&mean) {
-            self.gravity_fault = None;
-            return true;
-        }
-        let published = match self.gravity {
-            Gravity::Included => mean,
-            Gravity::Removed => mean - g,
-        };
-        let fits = if published.abs() < 0.25 * g {
-            Some(Gravity::Removed)
-        } else if (0.5 * g..=1.5 * g).contains(&published) {
-            Some(Gravity::Included)
-        } else {
-            None
-        };
-        self.gravity_fault = Some(GravityFault { mean_z_mps2: published, setting: self.gravity, fits });
-        false
     }
 
     /// Why the last window's vertical acceleration contradicts `imu.gravity`, if it does;

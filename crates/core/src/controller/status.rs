@@ -1,0 +1,112 @@
+//! What the controller reports: its command, its state and why it stopped, its counts.
+
+use crate::config::{Gravity, Mode};
+use crate::model::{Twist2, WheelSpeeds};
+
+/// Why the command is zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// No good pose has arrived yet.
+    NoPose,
+    /// The last good pose is older than `watchdog.pose_timeout_s`.
+    PoseStale,
+    /// No good IMU sample yet, or the last is older than `watchdog.imu_timeout_s`.
+    ImuStale,
+    /// The tick's time stamp was not finite.
+    BadTime,
+    /// The gain or the command could not be computed as a finite value.
+    NumericalFault,
+    /// The last window's mean vertical acceleration contradicts `imu.gravity` (see
+    /// [`LqriController::gravity_fault`]): the ratio would be meaningless.
+    ImuGravity,
+    /// The last window's vertical acceleration repeated one value bit for bit for half the
+    /// window or more: a real accelerometer always has noise, so the IMU is stuck (its driver
+    /// republishing one reading).
+    ImuFrozen,
+}
+
+impl StopReason {
+    /// A short name for status messages.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::NoPose => "no-pose",
+            StopReason::PoseStale => "pose-stale",
+            StopReason::ImuStale => "imu-stale",
+            StopReason::BadTime => "bad-time",
+            StopReason::NumericalFault => "numerical-fault",
+            StopReason::ImuGravity => "imu-gravity",
+            StopReason::ImuFrozen => "imu-frozen",
+        }
+    }
+}
+
+/// What the controller is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DriveState {
+    /// Driving to the current waypoint.
+    Tracking,
+    /// Every waypoint reached (or none given): the command is zero.
+    Arrived,
+    /// Stopped by the watchdog or a fault: the command is zero.
+    Stopped(StopReason),
+}
+
+/// Counters since construction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Counts {
+    /// IMU samples rejected: non-finite values or time stamps, or stamps not after the last.
+    pub rejected_imu: u64,
+    /// Poses rejected: non-finite values or time stamps, or stamps before the last.
+    pub rejected_pose: u64,
+    /// Gaps in the IMU stream longer than 1.5 sample periods.
+    pub imu_gaps: u64,
+    /// Windows that produced a ratio.
+    pub completed_windows: u64,
+    /// Windows discarded because samples were rejected or lost.
+    pub discarded_windows: u64,
+    /// LQR gains computed.
+    pub gain_updates: u64,
+}
+
+/// The controller's state as reported with each command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Status {
+    /// Closed or open loop.
+    pub mode: Mode,
+    /// Tracking, arrived or stopped.
+    pub state: DriveState,
+    /// Ratio `r` of the last completed window, if any.
+    pub last_ratio: Option<f64>,
+    /// Current speed limit `V_max`, m/s (rate-limited by `command.max_accel_mps2`).
+    pub v_max_mps: f64,
+    /// The regulator sits at its floor `regulator.v_min_mps`: the ground is rougher than
+    /// `r0` even there.
+    pub at_floor: bool,
+    /// Index of the waypoint being tracked.
+    pub waypoint_index: usize,
+    /// Counters.
+    pub counts: Counts,
+}
+
+/// One tick's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// Wheel speeds `[v_L, v_R]`, m/s.
+    pub wheels: WheelSpeeds,
+    /// The same command as a twist.
+    pub twist: Twist2,
+    /// The controller's state after this tick.
+    pub status: Status,
+}
+
+/// A window whose mean vertical acceleration contradicts `imu.gravity`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GravityFault {
+    /// The window's mean z acceleration as the driver published it, m/s².
+    pub mean_z_mps2: f64,
+    /// The setting in force.
+    pub setting: Gravity,
+    /// The setting the data fit, if either does (`None`: the z axis does not point up, or
+    /// the unit is not m/s²).
+    pub fits: Option<Gravity>,
+}
