@@ -109,64 +109,65 @@ pub fn integrity_fault(bytes: &[u8]) -> Option<String> {
                 ));
             }
         }
-        if bytes[pos] == 0x06 {
-            let fault = |what: String| Some(format!("the chunk at byte offset {pos} {what}"));
-            let u64_at =
-                |at: usize| body.get(at..at + 8).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes);
-            let Some(name_len) = body.get(28..32).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes)
-            else {
-                return fault("is cut inside its header".into());
-            };
-            let name_len = name_len as usize;
-            let (Some(size), Some(compression)) =
-                (u64_at(16), body.get(32..32usize.saturating_add(name_len)))
-            else {
-                return fault("is cut inside its header".into());
-            };
-            // What the records can really hold: the bytes present after the header.
-            let present = body.len().saturating_sub(40 + name_len) as u64;
-            let bad = if compression.is_empty() {
-                size > present
-            } else {
-                size > MAX_CHUNK_BYTES
-                    || size > present.saturating_mul(MAX_CHUNK_RATIO).saturating_add(1 << 20)
-            };
-            if bad {
-                return fault(format!("claims {size} bytes decompressed from {present} bytes of records"));
-            }
-            // The reader trusts the chunk's contents: a record length inside it, once
-            // decompressed, is allocated as it stands. Decode the chunk here first and hold it
-            // to its stated size, its CRC and record framing.
-            if !matches!(compression, b"" | b"zstd" | b"lz4") {
-                return fault(format!(
-                    "is compressed with `{}`, which this reader does not know (it reads zstd, lz4 and none)",
-                    String::from_utf8_lossy(compression)
-                ));
-            }
-            let records = body.get(40 + name_len..).unwrap_or(&[]);
-            let plain = if compression.is_empty() {
-                records.get(..usize::try_from(size).ok()?).map(<[u8]>::to_vec)
-            } else {
-                decompress_bounded(compression, records, size)
-            };
-            let Some(plain) = plain else {
-                return fault("does not decompress to the size it states".into());
-            };
-            let saved = body.get(24..28).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes).unwrap_or(0);
-            if saved != 0 && saved != crc32fast::hash(&plain) {
-                return fault(format!(
-                    "fails its CRC: stored {saved:08x}, computed {:08x}",
-                    crc32fast::hash(&plain)
-                ));
-            }
-            if let Some(what) = inner_record_fault(&plain) {
-                return fault(what);
-            }
+        if bytes[pos] == 0x06
+            && let Some(fault) = chunk_fault(pos, body)
+        {
+            return Some(fault);
         }
         match usize::try_from(len).ok().and_then(|l| start.checked_add(l)) {
             Some(next) if next <= bytes.len() => pos = next,
             _ => return None,
         }
+    }
+    None
+}
+
+/// The chunk record at byte offset `pos`, whose body is `body`: a fault if its header, its
+/// stated size, its decompression, its CRC or its records are not what they must be.
+fn chunk_fault(pos: usize, body: &[u8]) -> Option<String> {
+    let fault = |what: String| Some(format!("the chunk at byte offset {pos} {what}"));
+    let u64_at = |at: usize| body.get(at..at + 8).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes);
+    let Some(name_len) = body.get(28..32).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes) else {
+        return fault("is cut inside its header".into());
+    };
+    let name_len = name_len as usize;
+    let (Some(size), Some(compression)) = (u64_at(16), body.get(32..32usize.saturating_add(name_len))) else {
+        return fault("is cut inside its header".into());
+    };
+    // What the records can really hold: the bytes present after the header.
+    let present = body.len().saturating_sub(40 + name_len) as u64;
+    let bad = if compression.is_empty() {
+        size > present
+    } else {
+        size > MAX_CHUNK_BYTES || size > present.saturating_mul(MAX_CHUNK_RATIO).saturating_add(1 << 20)
+    };
+    if bad {
+        return fault(format!("claims {size} bytes decompressed from {present} bytes of records"));
+    }
+    // The reader trusts the chunk's contents: a record length inside it, once
+    // decompressed, is allocated as it stands. Decode the chunk here first and hold it
+    // to its stated size, its CRC and record framing.
+    if !matches!(compression, b"" | b"zstd" | b"lz4") {
+        return fault(format!(
+            "is compressed with `{}`, which this reader does not know (it reads zstd, lz4 and none)",
+            String::from_utf8_lossy(compression)
+        ));
+    }
+    let records = body.get(40 + name_len..).unwrap_or(&[]);
+    let plain = if compression.is_empty() {
+        records.get(..usize::try_from(size).ok()?).map(<[u8]>::to_vec)
+    } else {
+        decompress_bounded(compression, records, size)
+    };
+    let Some(plain) = plain else {
+        return fault("does not decompress to the size it states".into());
+    };
+    let saved = body.get(24..28).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes).unwrap_or(0);
+    if saved != 0 && saved != crc32fast::hash(&plain) {
+        return fault(format!("fails its CRC: stored {saved:08x}, computed {:08x}", crc32fast::hash(&plain)));
+    }
+    if let Some(what) = inner_record_fault(&plain) {
+        return fault(what);
     }
     None
 }

@@ -194,15 +194,7 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
     let allocations_during_run = allocations().zip(allocations_before).map(|(after, before)| after - before);
     let gain_updates = measured.status(DriveState::Arrived).counts.gain_updates;
 
-    let model = *measured.model();
-    let weights = config.lqr.weights("lqr").usage()?;
-    let mut gain_us = Vec::with_capacity(GAIN_SAMPLES);
-    for i in 0..GAIN_SAMPLES {
-        let theta = (i as f64 * 0.7).sin() * 3.0;
-        let start = Instant::now();
-        black_box(gain_for(&model, &weights, config.lqr.horizon, config.lqr.dt_s, black_box(theta)).data()?);
-        gain_us.push(start.elapsed().as_nanos() as f64 / 1000.0);
-    }
+    let gain_us = gain_timings(&config, measured.model())?;
 
     let json = BenchJson {
         tick_ns: lqri_core::stats::median(batch_ns.iter().copied()),
@@ -216,37 +208,51 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
     if args.json {
         outln!(out, "{}", serde_json::to_string(&json).data()?);
     } else {
-        outln!(
-            out,
-            "{} ticks ({} s of synthetic driving), {} windows, {} gain updates",
-            json.ticks,
-            seconds,
-            json.windows,
-            json.gain_updates
-        );
-        outln!(
-            out,
-            "median tick:            {:>10.1} ns  (pose update + tick, batches of 100)",
-            json.tick_ns
-        );
-        outln!(
-            out,
-            "median completed window:{:>10.1} ns  (the IMU sample that ends a window: FFT + regulator)",
-            json.window_ns
-        );
-        outln!(
-            out,
-            "median gain:            {:>10.2} µs  (eq. 3 + ZOH + {}-step Riccati)",
-            json.gain_us,
-            config.lqr.horizon
-        );
-        match json.allocations_during_run {
-            Some(n) => outln!(out, "heap allocations during the run: {n}"),
-            None => outln!(
-                out,
-                "heap allocations during the run: not counted (build with --features count-allocations)"
-            ),
-        }
+        print_report(&mut out, &json, seconds, config.lqr.horizon);
     }
     Ok(out)
+}
+
+/// The median gain computation, µs, over headings spread around the circle.
+fn gain_timings(config: &ControllerConfig, model: &lqri_core::DiffDrive) -> Result<Vec<f64>, Failure> {
+    let weights = config.lqr.weights("lqr").usage()?;
+    let mut gain_us = Vec::with_capacity(GAIN_SAMPLES);
+    for i in 0..GAIN_SAMPLES {
+        let theta = (i as f64 * 0.7).sin() * 3.0;
+        let start = Instant::now();
+        black_box(gain_for(model, &weights, config.lqr.horizon, config.lqr.dt_s, black_box(theta)).data()?);
+        gain_us.push(start.elapsed().as_nanos() as f64 / 1000.0);
+    }
+    Ok(gain_us)
+}
+
+/// The report as text.
+fn print_report(out: &mut String, json: &BenchJson, seconds: usize, horizon: usize) {
+    outln!(
+        out,
+        "{} ticks ({} s of synthetic driving), {} windows, {} gain updates",
+        json.ticks,
+        seconds,
+        json.windows,
+        json.gain_updates
+    );
+    outln!(out, "median tick:            {:>10.1} ns  (pose update + tick, batches of 100)", json.tick_ns);
+    outln!(
+        out,
+        "median completed window:{:>10.1} ns  (the IMU sample that ends a window: FFT + regulator)",
+        json.window_ns
+    );
+    outln!(
+        out,
+        "median gain:            {:>10.2} µs  (eq. 3 + ZOH + {}-step Riccati)",
+        json.gain_us,
+        horizon
+    );
+    match json.allocations_during_run {
+        Some(n) => outln!(out, "heap allocations during the run: {n}"),
+        None => outln!(
+            out,
+            "heap allocations during the run: not counted (build with --features count-allocations)"
+        ),
+    }
 }
