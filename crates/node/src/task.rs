@@ -233,36 +233,8 @@ impl NodeTask {
                 (Some(cmd.twist), None, cmd.status, state)
             }
             NodeMode::Limit => {
-                let status = self.controller.limit_tick(now_s);
-                let live = status.state == DriveState::Tracking && !inputs.shutdown;
-                let limit = if live {
-                    status.v_max_mps.min(self.top_limit_mps).max(self.stop_limit_mps)
-                } else {
-                    self.stop_limit_mps
-                };
-                let due = match self.last_limit {
-                    None => true,
-                    Some((t, v)) => {
-                        let age_s = now_s - t;
-                        limit < v
-                            || limit - v >= LIMIT_CHANGE_MPS
-                            || age_s >= self.limit_period_s
-                            || age_s < 0.0
-                            || age_s.is_nan()
-                    }
-                };
-                let odom_age = self.last_odom_s.map_or(now_s, |t| now_s - t);
-                if odom_age > ODOM_MISSING_S && !self.odom_missing_told {
-                    notices.push(Notice::NoOdometry);
-                    self.odom_missing_told = true;
-                } else if odom_age <= ODOM_MISSING_S {
-                    self.odom_missing_told = false;
-                }
-                let publish = (due || inputs.shutdown) && limit.is_finite();
-                if publish {
-                    self.last_limit = Some((now_s, limit));
-                }
-                (None, publish.then_some(limit), status, limit_state_text(&status))
+                let (status, limit) = self.limit(now_s, inputs.shutdown, &mut notices);
+                (None, limit, status, limit_state_text(&status))
             }
         };
         if state != self.last_state {
@@ -279,6 +251,41 @@ impl NodeTask {
         }
         self.steps += 1;
         Outputs { command, speed_limit_mps, status, state, notices }
+    }
+
+    /// Limit mode's tick: the limit to publish now, if one is due (every fall, a rise of
+    /// `LIMIT_CHANGE_MPS`, the period, and at shutdown), never below the stop limit.
+    fn limit(&mut self, now_s: f64, shutdown: bool, notices: &mut Notices) -> (Status, Option<f64>) {
+        let status = self.controller.limit_tick(now_s);
+        let live = status.state == DriveState::Tracking && !shutdown;
+        let limit = if live {
+            status.v_max_mps.min(self.top_limit_mps).max(self.stop_limit_mps)
+        } else {
+            self.stop_limit_mps
+        };
+        let due = match self.last_limit {
+            None => true,
+            Some((t, v)) => {
+                let age_s = now_s - t;
+                limit < v
+                    || limit - v >= LIMIT_CHANGE_MPS
+                    || age_s >= self.limit_period_s
+                    || age_s < 0.0
+                    || age_s.is_nan()
+            }
+        };
+        let odom_age = self.last_odom_s.map_or(now_s, |t| now_s - t);
+        if odom_age > ODOM_MISSING_S && !self.odom_missing_told {
+            notices.push(Notice::NoOdometry);
+            self.odom_missing_told = true;
+        } else if odom_age <= ODOM_MISSING_S {
+            self.odom_missing_told = false;
+        }
+        let publish = (due || shutdown) && limit.is_finite();
+        if publish {
+            self.last_limit = Some((now_s, limit));
+        }
+        (status, publish.then_some(limit))
     }
 }
 

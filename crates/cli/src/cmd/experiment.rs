@@ -103,6 +103,35 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     Ok(out)
 }
 
+/// `--seeds N`: the experiment over seeds SEED … SEED+N−1, and how often each claim and bar
+/// holds; `done` hears each finished seed.
+fn seeds(
+    args: &ExperimentArgs,
+    experiment: Experiment,
+    n: u64,
+    done: &dyn Fn(),
+) -> Result<output::Robustness, Failure> {
+    if args.mcap.is_some() {
+        return Err(usage_error("--mcap records the runs of one seed; give it without --seeds"));
+    }
+    if !(1..=1000).contains(&n) {
+        return Err(lqri_core::ConfigError::new("--seeds", n, "1 to 1000")).usage();
+    }
+    let Some(last) = args.seed.checked_add(n - 1) else {
+        return Err(usage_error(format!(
+            "--seed {} --seeds {n}: the seeds would run past {}; give a smaller --seed",
+            args.seed,
+            u64::MAX
+        )));
+    };
+    let mut outcomes = Vec::with_capacity(n as usize);
+    for seed in args.seed..=last {
+        outcomes.push(lqri_experiments::run(experiment, seed, &|_, _| {}).usage()?);
+        done();
+    }
+    Ok(output::Robustness::new(&outcomes))
+}
+
 /// Runs `lqri experiment`.
 pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if args.name == "faults" {
@@ -126,29 +155,18 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         }
     };
     if let Some(n) = args.seeds {
-        if args.mcap.is_some() {
-            return Err(usage_error("--mcap records the runs of one seed; give it without --seeds"));
+        if let Some(b) = &bar {
+            b.set_length(n);
         }
-        if !(1..=1000).contains(&n) {
-            return Err(lqri_core::ConfigError::new("--seeds", n, "1 to 1000")).usage();
-        }
-        let Some(last) = args.seed.checked_add(n - 1) else {
-            return Err(usage_error(format!(
-                "--seed {} --seeds {n}: the seeds would run past {}; give a smaller --seed",
-                args.seed,
-                u64::MAX
-            )));
-        };
-        let seeds: Vec<u64> = (args.seed..=last).collect();
-        let mut outcomes = Vec::with_capacity(seeds.len());
-        for (i, &seed) in seeds.iter().enumerate() {
-            outcomes.push(lqri_experiments::run(experiment, seed, &|_, _| {}).usage()?);
-            progress(i + 1, seeds.len());
-        }
+        let summary = seeds(args, experiment, n, &|| {
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+        });
         if let Some(b) = &bar {
             b.finish_and_clear();
         }
-        let summary = output::Robustness::new(&outcomes);
+        let summary = summary?;
         return if args.json {
             Ok(format!("{}\n", serde_json::to_string(&summary).data()?))
         } else {
