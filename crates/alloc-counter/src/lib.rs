@@ -12,7 +12,10 @@
 //! assert!(allocations() > before);
 //! # drop(v);
 //! ```
-#![allow(unsafe_code)] // Implementing `GlobalAlloc` is unsafe by definition.
+// Implementing `GlobalAlloc` is unsafe by definition.
+#![allow(unsafe_code)]
+// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

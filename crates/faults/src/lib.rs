@@ -14,6 +14,8 @@
 //! the faults between the simulated sensors and the node; [`run`] runs one plan and checks
 //! the invariants on every tick (`check` keeps what failed); [`nav2`] obeys the published
 //! limit as Nav2's controllers do.
+// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 mod channel;
 mod check;

@@ -13,6 +13,8 @@
 //! - [`model`]: the simulated groups of a surface;
 //! - [`fit`]: the search.
 #![forbid(unsafe_code)]
+// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod curve;
 pub mod error;

@@ -7,6 +7,8 @@
 //! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all;
 //! - [`mcap_out`]: ROS 2 MCAP files written as `ros2 bag record` writes them;
 //! - [`files`]: output files named safely and written atomically.
+// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod analyze;
 pub mod csv_log;

@@ -16,6 +16,8 @@
 //! # Ok::<(), lqri_msgs::MsgError>(())
 //! ```
 #![forbid(unsafe_code)]
+// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 mod definitions;
 mod types;

@@ -9,6 +9,8 @@
 //! - [`controller_node`]: `lqri node`, the thin DDS adapter around the task;
 //! - [`clock`]: the injected clock.
 #![forbid(unsafe_code)]
+// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod bridge;
 pub mod clock;

@@ -4,6 +4,8 @@
 //! - [`run`]: a simulated run in the style of the paper's figures 4–9;
 //! - [`log`]: a log's ratio (and speed) per window.
 #![forbid(unsafe_code)]
+// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 use std::sync::Once;
 

@@ -4,6 +4,8 @@
 //! time on the node's clock; it publishes the IMU (best effort, as IMU drivers do) and the
 //! odometry (reliable), and drives its wheels by the last command, stopping when commands
 //! stop for `cmd_timeout_s` (as a Jackal does).
+// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
