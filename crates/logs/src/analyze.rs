@@ -101,7 +101,7 @@ fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
         return Err(LogError::Timing {
             file: columns.source.clone(),
             message: "the stamps hold no two increasing finite values to measure the sampling rate from \
-                      (give --fs)"
+                      (give the sampling rate)"
                 .to_owned(),
         });
     }
@@ -199,7 +199,7 @@ fn meter_for(
                 message: format!(
                     "the stamps' median step gives a rate of {} Hz, at which a window of {} s holds {} samples \
                      (a window needs 4 to {}); stamps must be in seconds (convert milliseconds or \
-                     nanoseconds first), or give --fs",
+                     nanoseconds first), or give the sampling rate",
                     short(fs_hz),
                     short(asked_window_s),
                     short(fs_hz * asked_window_s),

@@ -243,7 +243,7 @@ pub fn read_mcap_imu(
             "y" => Ok(1),
             "z" => Ok(2),
             _ => {
-                Err(LogError::Config(lqri_core::ConfigError::new("--signal", a, "x, y or z (or ax, ay, az)")))
+                Err(LogError::Config(lqri_core::ConfigError::new("signal", a, "x, y or z (or ax, ay, az)")))
             }
         })
         .collect::<Result<_, _>>()?;

@@ -66,7 +66,7 @@ pub(super) fn read_log(
     let columns =
         lqri_logs::read_mcap_imu(&bytes, &name, args.topic.as_deref(), time, signals).map_err(|e| {
             let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
-            Failure { code, error: e.into() }
+            Failure { code, error: super::settings::rename_fields(e, args).into() }
         })?;
     Ok((columns, Some(bytes)))
 }

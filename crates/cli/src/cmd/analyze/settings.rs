@@ -93,6 +93,7 @@ pub(super) fn rename_fields(e: lqri_logs::LogError, args: &AnalyzeArgs) -> lqri_
                 "window_s" => given("--window-s", args.window_s.is_some()),
                 "f_threshold_hz" => given("--f-threshold-hz", args.f_threshold_hz.is_some()),
                 "weights" => "--weights".to_owned(),
+                "signal" => "--signal".to_owned(),
                 other => other.to_owned(),
             };
             let value = match (c.field.as_str(), &args.weights) {
@@ -101,6 +102,11 @@ pub(super) fn rename_fields(e: lqri_logs::LogError, args: &AnalyzeArgs) -> lqri_
             };
             lqri_logs::LogError::Config(ConfigError { field, value, allowed: c.allowed })
         }
+        // The library asks for the rate; here the flag that gives it is known.
+        lqri_logs::LogError::Timing { file, message } => lqri_logs::LogError::Timing {
+            file,
+            message: message.replace("give the sampling rate", "give the sampling rate with --fs"),
+        },
         other => other,
     }
 }
