@@ -38,6 +38,10 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
+# The message types, written out as the ROS 2 IDL lays them out (CDR has no field names: order
+# is layout). They are alike because the messages are, and are kept apart from the Rust structs
+# of lqri-msgs on purpose: this peer is an independent reading of the same definitions.
+
 
 @final
 @dataclass

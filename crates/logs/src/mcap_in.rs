@@ -242,9 +242,7 @@ pub fn read_mcap_imu(
             "x" => Ok(0),
             "y" => Ok(1),
             "z" => Ok(2),
-            _ => {
-                Err(LogError::Config(lqri_core::ConfigError::new("signal", a, "x, y or z (or ax, ay, az)")))
-            }
+            _ => Err(LogError::Config(lqri_core::ConfigError::new("signal", a, "x, y or z (or ax, ay, az)"))),
         })
         .collect::<Result<_, _>>()?;
     let stream = message_stream(bytes).map_err(|e| err(with_offset(bytes, e.to_string())))?;

@@ -1,4 +1,6 @@
 //! The message structs, fields in ROS 2 IDL order (CDR has no field names: order is layout).
+//! They mirror the message definitions one for one; their likeness to each other (and to the
+//! Python peer's in `scripts/dds_peer.py`) is the messages', not logic written twice.
 
 use serde::{Deserialize, Serialize};
 use serde_big_array::BigArray;
