@@ -19,7 +19,7 @@ use crate::tracking::TrackingConfig;
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
 
 /// Closed loop (the LQR-I controller) or the paper's open-loop baseline.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Mode {
     /// `V_max` from the integral regulator (eq. 6).

@@ -3,9 +3,11 @@
 
 use std::collections::BTreeMap;
 
+use lqri_core::Mode;
 use lqri_sim::RunResult;
 use serde::Serialize;
 
+use crate::RunId;
 use crate::metrics::{
     APPROACH_M, START_UP_S, cruise_windows, dominant_frequency_hz, mean_speed_mps, median, share, stop_count,
 };
@@ -58,8 +60,8 @@ impl Check {
     }
 }
 
-/// Every claim that the runs (by name) allow evaluating.
-pub fn evaluate(runs: &BTreeMap<String, RunResult>, s: Setting) -> Vec<Claim> {
+/// Every claim that the runs (by their identities) allow evaluating.
+pub fn evaluate(runs: &BTreeMap<RunId, RunResult>, s: Setting) -> Vec<Claim> {
     [c1(runs, s), c2(runs, s), c3(runs, s), c4(runs, s), c5(runs, s), c6(runs, s), c7(runs)]
         .into_iter()
         .flatten()
@@ -70,8 +72,8 @@ fn cruise_median_r(run: &RunResult) -> f64 {
     median(cruise_windows(run, PATH_M).iter().map(|w| w.r))
 }
 
-fn c1(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
-    let open = runs.get("concrete-open-loop")?;
+fn c1(runs: &BTreeMap<RunId, RunResult>, s: Setting) -> Option<Claim> {
+    let open = runs.get(&RunId::Single { surface: "concrete", mode: Mode::OpenLoop })?;
     let mut c = Check::new();
     let cruise = cruise_windows(open, PATH_M);
     let speed = median(cruise.iter().map(|w| w.speed_mps));
@@ -86,7 +88,7 @@ fn c1(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     );
     let concrete = cruise_median_r(open);
     for other in ["grass", "mulch"] {
-        if let Some(run) = runs.get(&format!("{other}-open-loop")) {
+        if let Some(run) = runs.get(&RunId::Single { surface: other, mode: Mode::OpenLoop }) {
             let m = cruise_median_r(run);
             c.require(
                 m >= 1.25 * concrete,
@@ -97,8 +99,8 @@ fn c1(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     Some(c.done("C1", "Open loop follows V0; r above r0 in nearly every window on concrete; grass and mulch clearly rougher"))
 }
 
-fn c2(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
-    let run = runs.get("concrete-closed-loop")?;
+fn c2(runs: &BTreeMap<RunId, RunResult>, s: Setting) -> Option<Claim> {
+    let run = runs.get(&RunId::Single { surface: "concrete", mode: Mode::ClosedLoop })?;
     let mut c = Check::new();
     // The first window holds the start from rest, whose low mean speed says nothing of the
     // regulator: look from the end of the start-up on.
@@ -128,14 +130,14 @@ fn c2(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     ))
 }
 
-fn closed_single(runs: &BTreeMap<String, RunResult>) -> Vec<(&'static str, &RunResult)> {
+fn closed_single(runs: &BTreeMap<RunId, RunResult>) -> Vec<(&'static str, &RunResult)> {
     ["concrete", "grass", "mulch"]
         .into_iter()
-        .filter_map(|s| runs.get(&format!("{s}-closed-loop")).map(|r| (s, r)))
+        .filter_map(|s| runs.get(&RunId::Single { surface: s, mode: Mode::ClosedLoop }).map(|r| (s, r)))
         .collect()
 }
 
-fn c3(runs: &BTreeMap<String, RunResult>, _s: Setting) -> Option<Claim> {
+fn c3(runs: &BTreeMap<RunId, RunResult>, _s: Setting) -> Option<Claim> {
     let closed = closed_single(runs);
     if closed.is_empty() {
         return None;
@@ -162,7 +164,7 @@ fn c3(runs: &BTreeMap<String, RunResult>, _s: Setting) -> Option<Claim> {
     Some(c.done("C3", "Measured speed follows the command, which rides at V_max while far from the waypoint"))
 }
 
-fn c4(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
+fn c4(runs: &BTreeMap<RunId, RunResult>, s: Setting) -> Option<Claim> {
     let closed = closed_single(runs);
     if closed.is_empty() {
         return None;
@@ -190,9 +192,9 @@ fn c4(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     Some(c.done("C4", "Near the waypoint the robot slows, r drops towards 0 and V_max climbs to V_lim"))
 }
 
-fn c5(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
-    let open = runs.get("concrete-mulch-open-loop")?;
-    let closed = runs.get("concrete-mulch-closed-loop")?;
+fn c5(runs: &BTreeMap<RunId, RunResult>, s: Setting) -> Option<Claim> {
+    let open = runs.get(&RunId::ConcreteMulch { mode: Mode::OpenLoop })?;
+    let closed = runs.get(&RunId::ConcreteMulch { mode: Mode::ClosedLoop })?;
     let mut c = Check::new();
     let cruise = cruise_windows(open, PATH_M);
     let below = cruise.iter().filter(|w| w.r < s.r0).count();
@@ -208,16 +210,16 @@ fn c5(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
             format!("closed loop on {name}: median r {m:.3} over {} windows (0.5–1.6·r0)", w.len()),
         );
     }
-    if let Some(concrete) = runs.get("concrete-closed-loop") {
+    if let Some(concrete) = runs.get(&RunId::Single { surface: "concrete", mode: Mode::ClosedLoop }) {
         let (mixed, alone) = (mean_speed_mps(closed), mean_speed_mps(concrete));
         c.require(mixed < alone, format!("mean speed {mixed:.3} m/s, below concrete alone {alone:.3} m/s"));
     }
     Some(c.done("C5", "Concrete→mulch (K_i = 2): open loop never below r0; closed loop keeps r near r0 on both, slower than on concrete"))
 }
 
-fn c6(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
-    let high = runs.get("ki-sweep-ki32")?;
-    let low = runs.get("ki-sweep-ki2")?;
+fn c6(runs: &BTreeMap<RunId, RunResult>, s: Setting) -> Option<Claim> {
+    let high = runs.get(&RunId::KiSweep { ki: 32 })?;
+    let low = runs.get(&RunId::KiSweep { ki: 2 })?;
     let mut c = Check::new();
     let speeds = |run: &RunResult| -> Vec<f64> {
         let end = run.reached_at_s.unwrap_or(f64::INFINITY);
@@ -248,12 +250,13 @@ fn c6(runs: &BTreeMap<String, RunResult>, s: Setting) -> Option<Claim> {
     Some(c.done("C6", "A large K_i produces start/stop oscillation at 1/(2Δt_win) = 0.5 Hz"))
 }
 
-fn c7(runs: &BTreeMap<String, RunResult>) -> Option<Claim> {
+fn c7(runs: &BTreeMap<RunId, RunResult>) -> Option<Claim> {
     if runs.is_empty() {
         return None;
     }
-    let missed: Vec<&str> =
-        runs.iter().filter(|(_, r)| r.reached_at_s.is_none()).map(|(n, _)| n.as_str()).collect();
+    let mut missed: Vec<String> =
+        runs.iter().filter(|(_, r)| r.reached_at_s.is_none()).map(|(id, _)| id.name()).collect();
+    missed.sort();
     let detail = if missed.is_empty() {
         format!("all {} runs reach the waypoint", runs.len())
     } else {

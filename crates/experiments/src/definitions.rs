@@ -55,41 +55,21 @@ impl Experiment {
 
     /// The runs, each a paper scenario with `seed`.
     pub fn runs(self, seed: u64) -> Vec<RunSpec> {
-        let pair = |surface: &'static str, ki: f64| {
-            vec![
-                RunSpec::new(&format!("{surface}-open-loop"), &[(0.0, surface)], Mode::OpenLoop, ki, seed),
-                RunSpec::new(
-                    &format!("{surface}-closed-loop"),
-                    &[(0.0, surface)],
-                    Mode::ClosedLoop,
-                    ki,
-                    seed,
-                ),
-            ]
+        let pair = |surface: &'static str| {
+            [Mode::OpenLoop, Mode::ClosedLoop]
+                .map(|mode| RunSpec::new(RunId::Single { surface, mode }, seed))
+                .to_vec()
         };
         match self {
-            Experiment::Concrete => pair("concrete", 4.0),
-            Experiment::Grass => pair("grass", 4.0),
-            Experiment::Mulch => pair("mulch", 4.0),
-            Experiment::ConcreteMulch => {
-                let surfaces = [(0.0, "concrete"), (TRANSITION_M, "mulch")];
-                vec![
-                    RunSpec::new("concrete-mulch-open-loop", &surfaces, Mode::OpenLoop, 2.0, seed),
-                    RunSpec::new("concrete-mulch-closed-loop", &surfaces, Mode::ClosedLoop, 2.0, seed),
-                ]
+            Experiment::Concrete => pair("concrete"),
+            Experiment::Grass => pair("grass"),
+            Experiment::Mulch => pair("mulch"),
+            Experiment::ConcreteMulch => [Mode::OpenLoop, Mode::ClosedLoop]
+                .map(|mode| RunSpec::new(RunId::ConcreteMulch { mode }, seed))
+                .to_vec(),
+            Experiment::KiSweep => {
+                KI_SWEEP.iter().map(|&ki| RunSpec::new(RunId::KiSweep { ki: ki as u8 }, seed)).collect()
             }
-            Experiment::KiSweep => KI_SWEEP
-                .iter()
-                .map(|&ki| {
-                    RunSpec::new(
-                        &format!("ki-sweep-ki{ki}"),
-                        &[(0.0, "concrete")],
-                        Mode::ClosedLoop,
-                        ki,
-                        seed,
-                    )
-                })
-                .collect(),
             Experiment::Paper => Self::ALL[..5].iter().flat_map(|e| e.runs(seed)).collect(),
         }
     }
@@ -106,9 +86,62 @@ impl Experiment {
     }
 }
 
+/// Which run of an experiment: the claims find runs by this, not by their file names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum RunId {
+    /// 15 m on one surface, open or closed loop (K_i = 4).
+    Single {
+        /// The surface preset.
+        surface: &'static str,
+        /// Open or closed loop.
+        mode: Mode,
+    },
+    /// 15 m from concrete to mulch at 7.5 m (K_i = 2).
+    ConcreteMulch {
+        /// Open or closed loop.
+        mode: Mode,
+    },
+    /// Closed loop on concrete at one gain of the sweep.
+    KiSweep {
+        /// K_i.
+        ki: u8,
+    },
+}
+
+impl RunId {
+    /// Its name: the run's files are named after it.
+    pub fn name(self) -> String {
+        match self {
+            RunId::Single { surface, mode } => format!("{surface}-{}", mode.as_str()),
+            RunId::ConcreteMulch { mode } => format!("concrete-mulch-{}", mode.as_str()),
+            RunId::KiSweep { ki } => format!("ki-sweep-ki{ki}"),
+        }
+    }
+
+    /// Its surfaces, each from where it starts, m.
+    fn surfaces(self) -> Vec<(f64, &'static str)> {
+        match self {
+            RunId::Single { surface, .. } => vec![(0.0, surface)],
+            RunId::ConcreteMulch { .. } => vec![(0.0, "concrete"), (TRANSITION_M, "mulch")],
+            RunId::KiSweep { .. } => vec![(0.0, "concrete")],
+        }
+    }
+
+    /// Its mode and gain.
+    fn mode_ki(self) -> (Mode, f64) {
+        match self {
+            RunId::Single { mode, .. } => (mode, 4.0),
+            RunId::ConcreteMulch { mode } => (mode, 2.0),
+            RunId::KiSweep { ki } => (Mode::ClosedLoop, f64::from(ki)),
+        }
+    }
+}
+
 /// One run of an experiment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSpec {
+    /// Which run it is.
+    pub id: RunId,
     /// Its name (files are named after it).
     pub name: String,
     /// The scenario.
@@ -116,7 +149,9 @@ pub struct RunSpec {
 }
 
 impl RunSpec {
-    fn new(name: &str, surfaces: &[(f64, &str)], mode: Mode, ki: f64, seed: u64) -> Self {
-        Self { name: name.to_owned(), scenario: Scenario::paper(name, surfaces, mode, ki, seed) }
+    fn new(id: RunId, seed: u64) -> Self {
+        let name = id.name();
+        let (mode, ki) = id.mode_ki();
+        Self { id, scenario: Scenario::paper(&name, &id.surfaces(), mode, ki, seed), name }
     }
 }

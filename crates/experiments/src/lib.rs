@@ -20,7 +20,7 @@ use lqri_sim::{RunResult, Scenario, SimError, simulate};
 use rayon::prelude::*;
 
 pub use claims::{Claim, Setting};
-pub use definitions::{Experiment, RunSpec};
+pub use definitions::{Experiment, RunId, RunSpec};
 pub use metrics::{RunMetrics, metrics};
 
 pub use lqri_fit::curve::curve_speeds;
@@ -126,9 +126,8 @@ pub fn run(
         .collect::<Result<Vec<_>, SimError>>()?;
     let base = &specs[0].scenario.controller.regulator;
     let setting = Setting { r0: base.r0, v0_mps: base.v0_mps, v_lim_mps: base.v_lim_mps };
-    let by_name: BTreeMap<String, RunResult> =
-        runs.iter().map(|r| (r.spec.name.clone(), r.result.clone())).collect();
-    let claims = claims::evaluate(&by_name, setting);
+    let by_id: BTreeMap<RunId, RunResult> = runs.iter().map(|r| (r.spec.id, r.result.clone())).collect();
+    let claims = claims::evaluate(&by_id, setting);
     let simulated_s = runs.iter().filter_map(|r| r.result.rows.last()).map(|row| row.t_s).sum();
     let compute_s = runs.iter().map(|r| r.compute_s).sum();
     Ok(Outcome { experiment, seed, setting, runs, oracles, claims, simulated_s, compute_s })

@@ -6,7 +6,9 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use crate::Outcome;
+use lqri_core::Mode;
+
+use crate::{Outcome, RunId};
 
 /// Allowed relative difference of the closed loop's travel time from the oracle's.
 pub const ORACLE_TIME_TOLERANCE: f64 = 0.10;
@@ -53,7 +55,9 @@ pub fn oracle_comparisons(outcome: &Outcome) -> Vec<OracleComparison> {
         .oracles
         .iter()
         .filter_map(|o| {
-            let closed = outcome.runs.iter().find(|r| r.spec.name == format!("{}-closed-loop", o.terrain))?;
+            let closed = outcome.runs.iter().find(|r| {
+                matches!(r.spec.id, RunId::Single { surface, mode: Mode::ClosedLoop } if surface == o.terrain)
+            })?;
             Some(OracleComparison {
                 terrain: o.terrain.clone(),
                 oracle_speed_mps: o.speed_mps,
