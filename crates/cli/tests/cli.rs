@@ -1,6 +1,7 @@
 //! The `lqri` command end to end: output contracts, exit codes, and one clear sentence for
 //! every malformed input (never a panic).
 
+use lqri_testing::assert_close;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -49,11 +50,11 @@ fn gain_json_matches_spec_reference() {
     let want = [[1.003073801, 0.310287088, -0.423014311], [1.003073801, 0.310287088, 0.423014311]];
     for (row, want_row) in k.iter().zip(want) {
         for (x, w) in row.as_array().unwrap().iter().zip(want_row) {
-            assert!((x.as_f64().unwrap() - w).abs() < 1e-9);
+            assert_close!(x.as_f64().unwrap(), w, 1e-9);
         }
     }
     assert_eq!(v["Ad"][2][2], 1.0);
-    assert!((v["Bd"][0][0].as_f64().unwrap() - 0.00477668).abs() < 1e-8);
+    assert_close!(v["Bd"][0][0].as_f64().unwrap(), 0.00477668, 1e-8);
     assert_eq!(v["Bd"][2][0], -0.025);
     // Negative headings need no `=`.
     let v = stdout_json(&lqri(&[
@@ -96,14 +97,14 @@ fn gain_rejects_bad_flags_naming_them() {
 #[test]
 fn analyze_json_contract() {
     let v = stdout_json(&lqri(&["analyze", s(&fixture()), "--json"]));
-    assert!((v["fs_hz"].as_f64().unwrap() - 100.0).abs() < 1e-9);
+    assert_close!(v["fs_hz"].as_f64().unwrap(), 100.0, 1e-9);
     assert_eq!(v["window_samples"], 100);
     assert_eq!(v["rejected_samples"], 0);
     let w = v["windows"].as_array().unwrap();
     assert_eq!(w.len(), 12);
     assert_eq!(w[0]["t_start_s"], 10.0);
     // numpy (fixtures/borealtc/expected_az.json), first window.
-    assert!((w[0]["r"].as_f64().unwrap() - 0.004012776251283702).abs() < 1e-12);
+    assert_close!(w[0]["r"].as_f64().unwrap(), 0.004012776251283702, 1e-12);
     let v = stdout_json(&lqri(&[
         "analyze",
         s(&fixture()),
@@ -257,7 +258,7 @@ fn config_round_trip_and_errors() {
 fn config_sets_gain_defaults() {
     let path = temp("wide.toml", b"[vehicle]\ntrack_width_m = 0.555\n");
     let v = stdout_json(&lqri(&["gain", "--theta", "0", "--config", s(&path), "--json"]));
-    assert!((v["Bd"][2][1].as_f64().unwrap() - 0.01 / 0.555).abs() < 1e-15);
+    assert_close!(v["Bd"][2][1].as_f64().unwrap(), 0.01 / 0.555, 1e-15);
 }
 
 #[test]

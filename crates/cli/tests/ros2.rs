@@ -2,6 +2,7 @@
 //! (and, in limit mode, driven as Nav2 would) by a third participant in this test. Each test
 //! has a domain of its own; discovery is awaited, not slept through.
 
+use lqri_testing::assert_close;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -234,7 +235,7 @@ fn limit_mode_publishes_v_max_as_a_nav2_speed_limit_that_a_follower_obeys() {
     for (value, stamp, _) in &limits {
         if let Some((v_max, state)) = v_max_at.get(stamp) {
             if state.starts_with("limiting") {
-                assert!((value - v_max.max(0.01)).abs() < 1e-12, "limit {value} vs V_max {v_max}");
+                assert_close!(value, v_max.max(0.01), 1e-12, "limit {value} vs V_max {v_max}");
             } else {
                 assert_eq!(*value, 0.01, "{state}");
             }

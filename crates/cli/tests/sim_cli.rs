@@ -1,5 +1,6 @@
 //! `lqri simulate`, `lqri terrain curve` and `lqri experiment`: output contracts and errors.
 
+use lqri_testing::assert_close;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -214,7 +215,7 @@ fn analyze_reads_simulated_mcap_like_the_controller() {
         v["windows"].as_array().unwrap().iter().map(|w| w["r"].as_f64().unwrap()).collect();
     assert_eq!(from_log.len(), from_controller.len());
     for (a, b) in from_log.iter().zip(&from_controller) {
-        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        assert_close!(a, b, 1e-12, "{a} vs {b}");
     }
     let logtime =
         ok_json(&lqri(&["analyze", file.to_str().unwrap(), "--time", "log", "--signal", "x,z", "--json"]));

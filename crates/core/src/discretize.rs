@@ -69,8 +69,10 @@ mod tests {
     use crate::model::DiffDrive;
     use nalgebra::{Matrix1, Matrix2, Matrix3, Vector2};
 
-    fn close(a: f64, b: f64, tol: f64) -> bool {
-        (a - b).abs() <= tol * (1.0 + b.abs())
+    /// Within `tol` relative to `1 + |b|`.
+    #[track_caller]
+    fn close(a: f64, b: f64, tol: f64) {
+        lqri_testing::assert_close!(a, b, tol * (1.0 + b.abs()));
     }
 
     #[test]
@@ -85,11 +87,11 @@ mod tests {
         let expected = [[c, c], [s, s], [-0.025, 0.025]];
         for (i, row) in expected.iter().enumerate() {
             for (j, &v) in row.iter().enumerate() {
-                assert!(close(d.b[(i, j)], v, 1e-12), "B_d[{i}][{j}]");
+                close(d.b[(i, j)], v, 1e-12);
             }
         }
-        assert!(close(d.b[(0, 0)], 0.00477668, 1e-6));
-        assert!(close(d.b[(1, 0)], 0.00147760, 1e-5));
+        close(d.b[(0, 0)], 0.00477668, 1e-6);
+        close(d.b[(1, 0)], 0.00147760, 1e-5);
     }
 
     #[test]
@@ -97,8 +99,8 @@ mod tests {
         // ẋ = −a x + u: A_d = e^{−aΔt}, B_d = (1 − e^{−aΔt}) / a.
         let (a, dt) = (3.0, 0.2);
         let d = c2d_zoh::<1, 1, 2>(&Matrix1::new(-a), &Matrix1::new(1.0), dt).unwrap();
-        assert!(close(d.a[0], (-a * dt).exp(), 1e-14));
-        assert!(close(d.b[0], (1.0 - (-a * dt).exp()) / a, 1e-14));
+        close(d.a[0], (-a * dt).exp(), 1e-14);
+        close(d.b[0], (1.0 - (-a * dt).exp()) / a, 1e-14);
     }
 
     #[test]
@@ -108,11 +110,11 @@ mod tests {
         let a = Matrix2::new(0.0, 1.0, -w * w, 0.0);
         let d = c2d_zoh::<2, 1, 3>(&a, &Vector2::new(0.0, 1.0), dt).unwrap();
         let (s, c) = (w * dt).sin_cos();
-        assert!(close(d.a[(0, 0)], c, 1e-13));
-        assert!(close(d.a[(0, 1)], s / w, 1e-13));
-        assert!(close(d.a[(1, 0)], -w * s, 1e-13));
-        assert!(close(d.b[0], (1.0 - c) / (w * w), 1e-13));
-        assert!(close(d.b[1], s / w, 1e-13));
+        close(d.a[(0, 0)], c, 1e-13);
+        close(d.a[(0, 1)], s / w, 1e-13);
+        close(d.a[(1, 0)], -w * s, 1e-13);
+        close(d.b[0], (1.0 - c) / (w * w), 1e-13);
+        close(d.b[1], s / w, 1e-13);
     }
 
     #[test]

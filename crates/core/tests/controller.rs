@@ -5,6 +5,7 @@ use lqri_core::config::{ControllerConfig, Mode};
 use lqri_core::controller::{DriveState, LqriController, StopReason};
 use lqri_core::model::{Pose2, WheelSpeeds};
 use lqri_core::ratio::WindowEnd;
+use lqri_testing::assert_close;
 use proptest::prelude::*;
 use std::f64::consts::TAU;
 
@@ -75,7 +76,7 @@ fn closed_loop_holds_r_near_r0_and_arrives() {
         run.ratios.iter().filter(|(t, _)| *t > 8.0 && *t < reached - 3.0).map(|(_, r)| *r).collect();
     assert!(settled.len() >= 5, "{} settled windows", settled.len());
     let mean = settled.iter().sum::<f64>() / settled.len() as f64;
-    assert!((mean - 0.1).abs() < 0.03, "mean r after settling {mean}");
+    assert_close!(mean, 0.1, 0.03, "mean r after settling {mean}");
     assert!(run.mean_speed_mps < 1.0 && run.mean_speed_mps > 0.6, "mean speed {}", run.mean_speed_mps);
     assert!(run.max_cmd_over_vmax <= 1e-12);
 }

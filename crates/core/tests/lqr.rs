@@ -4,6 +4,7 @@ use lqri_core::discretize::{DiscreteSystem, c2d_zoh};
 use lqri_core::error::LqrError;
 use lqri_core::lqr::{DlqrOptions, LqrWeights, dlqr, finite_horizon_lqr};
 use lqri_core::model::DiffDrive;
+use lqri_testing::assert_close;
 use nalgebra::{DMatrix, Matrix2, Matrix3, Matrix3x2};
 use proptest::prelude::*;
 
@@ -49,7 +50,7 @@ fn spec_reference_gains() {
         for (i, row) in want.iter().enumerate() {
             for (j, &w) in row.iter().enumerate() {
                 // The reference is printed to 9 decimals.
-                assert!((g.k[(i, j)] - w).abs() < 1e-9, "θ0={theta} K[{i}][{j}] = {} vs {w}", g.k[(i, j)]);
+                assert_close!(g.k[(i, j)], w, 1e-9, "θ0={theta} K[{i}][{j}] = {} vs {w}", g.k[(i, j)]);
             }
         }
     }
@@ -60,7 +61,7 @@ fn dare_detects_frozen_heading_model() {
     // SPEC §3: the lateral mode (eigenvalue 1) is uncontrollable with the heading frozen.
     let err = dlqr(&paper_system(0.3), &paper_weights(), DlqrOptions::default()).unwrap_err();
     match err {
-        LqrError::NotStabilisable { modulus, .. } => assert!((modulus - 1.0).abs() < 1e-9),
+        LqrError::NotStabilisable { modulus, .. } => assert_close!(modulus, 1.0, 1e-9),
         other => panic!("expected NotStabilisable, got {other:?}"),
     }
 }
@@ -85,7 +86,7 @@ fn dare_solves_a_stabilisable_system() {
     let k_want = [0.9170745631140932, 1.6355961850466294];
     let p_want = [[17.83493132218894, 10.012492197250374], [10.012492197250374, 17.856586460328806]];
     for j in 0..2 {
-        assert!((g.k[j] - k_want[j]).abs() < 1e-9, "K[{j}] = {}", g.k[j]);
+        assert_close!(g.k[j], k_want[j], 1e-9, "K[{j}] = {}", g.k[j]);
         for (i, row) in p_want.iter().enumerate() {
             assert!((g.p[(i, j)] - row[j]).abs() < 1e-9 * row[j], "P[{i}][{j}]");
         }

@@ -1,6 +1,7 @@
 //! The ratio meter against a slow DFT oracle, closed forms and its invariants.
 
 use lqri_core::ratio::{RatioConfig, RatioMeter, RatioScaling, WindowEnd, WindowFunction};
+use lqri_testing::assert_close;
 use proptest::prelude::*;
 use std::f64::consts::TAU;
 
@@ -121,7 +122,7 @@ fn literal_eq5_scales_the_fraction() {
     ));
     let c = RatioConfig { scaling: RatioScaling::LiteralEq5, ..Default::default() };
     let lit = ratio_of(run_window(&mut RatioMeter::new(&c, &[1.0]).unwrap(), &[x]));
-    assert!((lit - frac * 60.0 / 118.0).abs() < 1e-15);
+    assert_close!(lit, frac * 60.0 / 118.0, 1e-15);
 }
 
 #[test]

@@ -6,6 +6,7 @@ use lqri_core::config::{Axis, ControllerConfig, Gravity, STANDARD_GRAVITY_MPS2 a
 use lqri_core::controller::{DriveState, LqriController, StopReason};
 use lqri_core::model::Pose2;
 use lqri_core::ratio::WindowEnd;
+use lqri_testing::assert_close;
 use proptest::prelude::*;
 use std::f64::consts::TAU;
 
@@ -122,9 +123,9 @@ fn the_command_and_its_limit_change_no_faster_than_allowed() {
         let c = ctl.tick(t);
         assert_eq!(c.status.state, DriveState::Tracking);
         if k > 0 {
-            assert!((c.twist.linear_mps - prev.0).abs() <= a * 0.01 + 1e-12, "tick {k}");
-            assert!((c.twist.angular_radps - prev.1).abs() <= alpha * 0.01 + 1e-12, "tick {k}");
-            assert!((c.status.v_max_mps - prev.2).abs() <= a * 0.01 + 1e-12, "tick {k}");
+            assert_close!(c.twist.linear_mps, prev.0, a * 0.01 + 1e-12, "tick {k}");
+            assert_close!(c.twist.angular_radps, prev.1, alpha * 0.01 + 1e-12, "tick {k}");
+            assert_close!(c.status.v_max_mps, prev.2, a * 0.01 + 1e-12, "tick {k}");
         }
         assert!(c.wheels.body_speed_mps() <= c.status.v_max_mps + 1e-12);
         prev = (c.twist.linear_mps, c.twist.angular_radps, c.status.v_max_mps);
@@ -151,7 +152,7 @@ fn an_unused_limit_comes_down_to_the_measured_speed() {
         for k in 0..200 {
             ctl.tick(20.0 + f64::from(k) * 0.01);
         }
-        assert!((ctl.v_max_mps() - expect).abs() < 1e-9, "{}", ctl.v_max_mps());
+        assert_close!(ctl.v_max_mps(), expect, 1e-9, "{}", ctl.v_max_mps());
     }
 }
 

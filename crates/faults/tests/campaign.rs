@@ -3,6 +3,7 @@
 
 use lqri_core::Pose2;
 use lqri_faults::{FaultKind, RunMode, campaign, nav2::Nav2};
+use lqri_testing::assert_close;
 
 #[test]
 fn a_campaign_breaks_no_invariant_and_covers_every_fault() {
@@ -31,19 +32,19 @@ fn a_campaign_breaks_no_invariant_and_covers_every_fault() {
 fn the_nav2_stand_in_reads_zero_as_no_limit_and_an_absolute_limit_as_its_speed() {
     let pose = Pose2::default();
     let mut nav2 = Nav2::new(lqri_faults::plan::Nav2Kind::Rpp, [10.0, 0.0], 0.5, 2.0);
-    assert!((nav2.twist(&pose).linear_mps - 0.5).abs() < 1e-12);
+    assert_close!(nav2.twist(&pose).linear_mps, 0.5, 1e-12);
     nav2.set_speed_limit(0.2);
-    assert!((nav2.twist(&pose).linear_mps - 0.2).abs() < 1e-12);
+    assert_close!(nav2.twist(&pose).linear_mps, 0.2, 1e-12);
     // Regulated Pure Pursuit takes an absolute limit as its desired speed, even above base.
     nav2.set_speed_limit(0.8);
-    assert!((nav2.twist(&pose).linear_mps - 0.8).abs() < 1e-12);
+    assert_close!(nav2.twist(&pose).linear_mps, 0.8, 1e-12);
     nav2.set_speed_limit(0.0);
-    assert!((nav2.twist(&pose).linear_mps - 0.5).abs() < 1e-12);
+    assert_close!(nav2.twist(&pose).linear_mps, 0.5, 1e-12);
     // DWB ignores a limit at or above its base speed and keeps the one before.
     let mut dwb = Nav2::new(lqri_faults::plan::Nav2Kind::Dwb, [10.0, 0.0], 0.5, 2.0);
     dwb.set_speed_limit(0.01);
     dwb.set_speed_limit(0.5);
-    assert!((dwb.twist(&pose).linear_mps - 0.01).abs() < 1e-12);
+    assert_close!(dwb.twist(&pose).linear_mps, 0.01, 1e-12);
     dwb.set_speed_limit(0.3);
-    assert!((dwb.twist(&pose).linear_mps - 0.3).abs() < 1e-12);
+    assert_close!(dwb.twist(&pose).linear_mps, 0.3, 1e-12);
 }

@@ -1,6 +1,7 @@
 //! The fit inverts the simulator, real runs reduce to the same groups as `lqri analyze`
 //! would give, and the shipped Husky presets predict the committed BorealTC excerpt.
 
+use lqri_testing::assert_close;
 use std::path::PathBuf;
 
 use lqri_fit::{FitSettings, ModelSettings, fit_surface, groups, load_run, observe, simulated_group};
@@ -39,7 +40,7 @@ fn the_excerpt_is_one_steady_group_with_analyze_s_ratios() {
     assert_eq!(g.len(), 1, "{g:?}");
     // Every row of the wheel file has velL = velR = 0.5511811023622047 m/s (`cut -d, -f4,5
     // sandy_loam_pro_06_excerpt.csv | sort -u`): each window's mean, and their median, is that.
-    assert!((g[0].speed_mps - 0.5511811023622047).abs() < 1e-12, "{}", g[0].speed_mps);
+    assert_close!(g[0].speed_mps, 0.5511811023622047, 1e-12, "{}", g[0].speed_mps);
     // Every window of the excerpt drives straight at 0.551 m/s except, at most, the first.
     assert!(g[0].windows >= 10);
 }
@@ -63,7 +64,7 @@ fn a_fit_recovers_the_surface_that_made_the_data() {
         assert!((0.85..1.18).contains(&ratio), "{g:?}");
     }
     let s = &result.surface;
-    assert!((s.lug_relief_m / 8e-5 - 1.0).abs() < 0.3, "relief {}", s.lug_relief_m);
+    assert_close!(s.lug_relief_m / 8e-5, 1.0, 0.3, "relief {}", s.lug_relief_m);
     assert!((s.roughness.gd_n0() / 2e-4).ln().abs() < 1.5f64.ln() * 2.0, "G_d {}", s.roughness.gd_n0());
     // Between and beyond the fitted speeds the fitted surface predicts the truth.
     for v in [0.45, 0.9] {

@@ -1,6 +1,7 @@
 //! `analyze` on a real BorealTC excerpt against values computed independently with numpy
 //! (see `fixtures/borealtc/README.md`).
 
+use lqri_testing::assert_close;
 use std::path::PathBuf;
 
 use lqri_core::ratio::{RatioConfig, WindowFunction};
@@ -15,15 +16,15 @@ fn check(expected: &str, signals: &[&str], weights: &[f64], config: RatioConfig)
     let cols = read_csv_file(&fixture("sandy_loam_imu_06_excerpt.csv"), "time", signals).unwrap();
     let got = analyze(&cols, weights, &config, None).unwrap();
     let want: Value = serde_json::from_str(&std::fs::read_to_string(fixture(expected)).unwrap()).unwrap();
-    assert!((got.fs_hz - want["fs_hz"].as_f64().unwrap()).abs() < 1e-9);
+    assert_close!(got.fs_hz, want["fs_hz"].as_f64().unwrap(), 1e-9);
     assert_eq!(got.window_samples as u64, want["window_samples"].as_u64().unwrap());
     let windows = want["windows"].as_array().unwrap();
     assert_eq!(got.windows.len(), windows.len());
     assert_eq!(got.windows.len(), 12);
     for (g, w) in got.windows.iter().zip(windows) {
-        assert!((g.t_start_s - w["t_start_s"].as_f64().unwrap()).abs() < 1e-12);
+        assert_close!(g.t_start_s, w["t_start_s"].as_f64().unwrap(), 1e-12);
         let r = w["r"].as_f64().unwrap();
-        assert!((g.r - r).abs() < 1e-9, "{expected} at {}: {} vs {r}", g.t_start_s, g.r);
+        assert_close!(g.r, r, 1e-9, "{expected} at {}: {} vs {r}", g.t_start_s, g.r);
     }
     assert_eq!(got.rejected_samples, want["rejected_samples"].as_u64().unwrap());
 }

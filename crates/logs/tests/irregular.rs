@@ -3,6 +3,7 @@
 
 use lqri_core::ratio::RatioConfig;
 use lqri_logs::{Analysis, CsvColumns, analyze};
+use lqri_testing::assert_close;
 use proptest::prelude::*;
 
 const FS: f64 = 100.0;
@@ -64,7 +65,7 @@ fn duplicated_rows_are_dropped_and_counted() {
     assert_eq!(b.timing.duplicates, 100);
     assert_eq!(run(&clean, None).windows.len(), b.windows.len());
     for (x, y) in run(&clean, None).windows.iter().zip(&b.windows) {
-        assert!((x.r - y.r).abs() < 1e-12, "{x:?} vs {y:?}");
+        assert_close!(x.r, y.r, 1e-12, "{x:?} vs {y:?}");
     }
 }
 
@@ -75,7 +76,7 @@ fn a_gap_is_reported_and_only_the_windows_it_touches_are_skipped() {
     let gapped: Vec<f64> = full.iter().copied().filter(|t| !(4.2..4.7).contains(t)).collect();
     let (a, b) = (run(&log_at(&full), None), run(&log_at(&gapped), None));
     assert_eq!(b.timing.gaps, 1);
-    assert!((b.timing.longest_step_s - 0.51).abs() < 1e-9, "{}", b.timing.longest_step_s);
+    assert_close!(b.timing.longest_step_s, 0.51, 1e-9, "{}", b.timing.longest_step_s);
     assert_eq!(b.timing.skipped_windows, 1);
     // The windows keep their numbers on the grid: window 4 is missing, not renumbered away.
     let numbers: Vec<u64> = b.windows.iter().map(|w| w.index).collect();
@@ -83,8 +84,8 @@ fn a_gap_is_reported_and_only_the_windows_it_touches_are_skipped() {
     let kept: Vec<_> = a.windows.iter().filter(|w| w.t_start_s != 4.0).copied().collect();
     assert_eq!(kept.len(), b.windows.len());
     for (x, y) in kept.iter().zip(&b.windows) {
-        assert!((x.t_start_s - y.t_start_s).abs() < 1e-12);
-        assert!((x.r - y.r).abs() < 1e-12, "{x:?} vs {y:?}");
+        assert_close!(x.t_start_s, y.t_start_s, 1e-12);
+        assert_close!(x.r, y.r, 1e-12, "{x:?} vs {y:?}");
     }
 }
 
@@ -106,7 +107,7 @@ fn jittered_stamps_are_resampled_onto_the_grid() {
     assert_eq!(b.windows.len(), a.windows.len());
     for (x, y) in a.windows.iter().zip(&b.windows) {
         // Linear interpolation low-passes a 12 Hz tone at 100 Hz a little.
-        assert!((y.r / x.r - 1.0).abs() < 0.1, "{x:?} vs {y:?}");
+        assert_close!(y.r / x.r, 1.0, 0.1, "{x:?} vs {y:?}");
     }
 }
 
@@ -162,7 +163,7 @@ fn the_rate_is_measured_on_sorted_stamps() {
     reversed.signals[0].reverse();
     let a = run(&clean, None);
     for b in [run(&swapped, None), run(&reversed, None)] {
-        assert!((b.fs_hz - 100.0).abs() < 1e-9, "{}", b.fs_hz);
+        assert_close!(b.fs_hz, 100.0, 1e-9, "{}", b.fs_hz);
         assert_eq!(b.windows, a.windows);
     }
 }

@@ -2,6 +2,7 @@
 
 use lqri_core::ratio::RatioConfig;
 use lqri_logs::{LogError, analyze, read_csv};
+use lqri_testing::assert_close;
 use proptest::prelude::*;
 
 fn read(text: &[u8]) -> Result<lqri_logs::CsvColumns, LogError> {
@@ -104,7 +105,7 @@ fn non_finite_samples_are_rejected_and_counted() {
     let a = analyze(&cols, &[1.0], &RatioConfig::default(), None).unwrap();
     assert_eq!(a.window_samples, 100);
     assert_eq!((a.windows.len(), a.rejected_samples, a.discarded_windows), (1, 1, 1));
-    assert!((a.windows[0].t_start_s - 1.0).abs() < 1e-12);
+    assert_close!(a.windows[0].t_start_s, 1.0, 1e-12);
 }
 
 #[test]

@@ -2,6 +2,7 @@
 
 use lqri_logs::Ros2McapWriter;
 use lqri_msgs::{Imu, Message, Status, decode};
+use lqri_testing::assert_close;
 
 #[test]
 fn writes_a_ros2_profile_file_readable_back() {
@@ -268,7 +269,7 @@ fn csv_and_mcap_of_the_same_samples_agree() {
     assert_eq!(a.windows.len(), 11, "the gap costs one window of 12");
     for (x, y) in a.windows.iter().zip(&b.windows) {
         assert_eq!(x.r, y.r);
-        assert!((x.t_start_s - y.t_start_s).abs() < 1e-8);
+        assert_close!(x.t_start_s, y.t_start_s, 1e-8);
     }
     assert_eq!(a.timing, b.timing);
     assert_eq!((a.timing.out_of_order, a.timing.gaps, a.timing.skipped_windows), (1, 1, 1));

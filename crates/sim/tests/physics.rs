@@ -7,6 +7,7 @@ use lqri_sim::scenario::{SurfaceRef, VehicleRef};
 use lqri_sim::terrain::{IsoClass, RoadProfile, Roughness, Side, Surface};
 use lqri_sim::vehicle::{BodyInput, BodyModel, BodyState, Contact, VehicleParams};
 use lqri_sim::{Scenario, simulate};
+use lqri_testing::assert_close;
 use realfft::RealFftPlanner;
 use std::f64::consts::TAU;
 
@@ -90,7 +91,7 @@ fn body_heave_matches_its_transfer_function() {
         let num = (2.0 * k).hypot(2.0 * c * w);
         let den = (2.0 * k - m * w * w).hypot(2.0 * c * w);
         let want = amp * w * w * num / den;
-        assert!((peak / want - 1.0).abs() < 0.02, "{f} Hz: |z̈| {peak} vs {want}");
+        assert_close!(peak / want, 1.0, 0.02, "{f} Hz: |z̈| {peak} vs {want}");
     }
 }
 
@@ -104,8 +105,8 @@ fn imu_at_rest_reads_gravity_plus_noise() {
     let az: Vec<f64> = run.rows.iter().map(|r| r.az_mps2).collect();
     let mean = az.iter().sum::<f64>() / az.len() as f64;
     let sd = (az.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / az.len() as f64).sqrt();
-    assert!((mean - 9.80665).abs() < 4.0 * v.imu.bias_std_mps2, "mean {mean}");
-    assert!((sd / v.imu.noise_std_mps2 - 1.0).abs() < 0.15, "sd {sd}");
+    assert_close!(mean, 9.80665, 4.0 * v.imu.bias_std_mps2, "mean {mean}");
+    assert_close!(sd / v.imu.noise_std_mps2, 1.0, 0.15, "sd {sd}");
     assert!(run.rows.iter().all(|r| r.speed_mps == 0.0));
     // At rest the ratio is gravity's DC plus noise: essentially zero.
     assert!(run.windows.iter().all(|w| w.r < 1e-3));
