@@ -53,8 +53,9 @@ impl Value for &f64 {
 #[track_caller]
 pub fn check_close(actual: f64, expected: f64, tol: f64, what: &str, context: &str) {
     let diff = (actual - expected).abs();
-    // `!(diff <= tol)` so that a NaN fails.
-    if !(diff <= tol) {
+    // A NaN difference or tolerance compares as neither: it fails.
+    let within = matches!(diff.partial_cmp(&tol), Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal));
+    if !within {
         let context = if context.is_empty() { String::new() } else { format!(" ({context})") };
         panic!("{what} = {actual:e}, expected {expected:e} within {tol:e}: off by {diff:e}{context}");
     }
