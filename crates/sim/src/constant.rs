@@ -5,7 +5,7 @@ use lqri_core::ratio::RatioMeter;
 use lqri_core::{ControllerConfig, Mode};
 
 use crate::error::SimError;
-use crate::run::{Driver, RunResult, run_with};
+use crate::run::{ConstantSpeed, RunResult, run_with};
 use crate::scenario::{Scenario, SurfaceRef, TerrainSegment, VehicleRef};
 use crate::vehicle::VehicleParams;
 
@@ -52,7 +52,7 @@ pub fn constant_speed_run(
     let meter = RatioMeter::new(&resolved.scenario.controller.ratio, &[1.0])?;
     let run = run_with(
         &resolved,
-        Driver::Constant { speed_mps, meter: Box::new(meter), profile_length_m: settings.profile_length_m },
+        &mut ConstantSpeed { speed_mps, meter, profile_length_m: settings.profile_length_m },
     )?;
     Ok((run, settle_s(&resolved.vehicle, speed_mps)))
 }

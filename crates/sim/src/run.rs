@@ -94,27 +94,76 @@ pub struct RunResult {
     pub surface_starts_m: Vec<f64>,
 }
 
-/// How the wheels are commanded.
-pub enum Driver {
-    /// The LQR-I controller (closed or open loop, as configured).
-    Controller(Box<LqriController>),
-    /// Both wheels at a constant speed, m/s, with a ratio meter listening (terrain curves).
-    Constant {
-        /// The wheel speed command, m/s.
-        speed_mps: f64,
-        /// The meter.
-        meter: Box<RatioMeter>,
-        /// Length of terrain to generate, m; beyond it the terrain repeats. `None`: as long as
-        /// the run needs. Give [`path_profile_length_m`] to drive the very ground a
-        /// controller's run of the same scenario drives, over and over.
-        profile_length_m: Option<f64>,
-    },
+/// What commands the wheels of a run: the LQR-I controller, or a constant speed.
+pub trait Driver {
+    /// An IMU sample at `t_s`; what became of a window it completed.
+    fn push_imu(&mut self, t_s: f64, accel_mps2: [f64; 3]) -> Option<WindowEnd>;
+    /// The limit a completed window is recorded with, m/s.
+    fn window_limit_mps(&self) -> f64;
+    /// A tick at `t_s` with the robot at `pose` and `speed_mps`: the wheel command, `V_max`,
+    /// and whether it has arrived.
+    fn tick(&mut self, t_s: f64, pose: Pose2, speed_mps: f64) -> (WheelSpeeds, f64, bool);
+    /// Length of terrain the run drives, m, for `resolved` (beyond it the terrain repeats).
+    fn profile_length_m(&self, resolved: &Resolved) -> f64;
+}
+
+/// The LQR-I controller (closed or open loop, as configured) drives as on a robot.
+impl Driver for LqriController {
+    fn push_imu(&mut self, t_s: f64, accel_mps2: [f64; 3]) -> Option<WindowEnd> {
+        LqriController::push_imu(self, t_s, accel_mps2)
+    }
+
+    fn window_limit_mps(&self) -> f64 {
+        self.target_limit_mps()
+    }
+
+    fn tick(&mut self, t_s: f64, pose: Pose2, speed_mps: f64) -> (WheelSpeeds, f64, bool) {
+        self.update_pose(t_s, pose);
+        self.update_speed(t_s, speed_mps);
+        let out = LqriController::tick(self, t_s);
+        (out.wheels, out.status.v_max_mps, out.status.state == DriveState::Arrived)
+    }
+
+    fn profile_length_m(&self, resolved: &Resolved) -> f64 {
+        path_profile_length_m(resolved)
+    }
+}
+
+/// Both wheels at a constant speed, with a ratio meter listening (terrain curves).
+pub struct ConstantSpeed {
+    /// The wheel speed command, m/s.
+    pub speed_mps: f64,
+    /// The meter.
+    pub meter: RatioMeter,
+    /// Length of terrain to generate, m; beyond it the terrain repeats. `None`: as long as the
+    /// run needs. Give [`path_profile_length_m`] to drive the very ground a controller's run
+    /// of the same scenario drives, over and over.
+    pub profile_length_m: Option<f64>,
+}
+
+impl Driver for ConstantSpeed {
+    fn push_imu(&mut self, _t_s: f64, accel_mps2: [f64; 3]) -> Option<WindowEnd> {
+        self.meter.push(&[accel_mps2[2]])
+    }
+
+    fn window_limit_mps(&self) -> f64 {
+        self.speed_mps
+    }
+
+    fn tick(&mut self, _t_s: f64, _pose: Pose2, _speed_mps: f64) -> (WheelSpeeds, f64, bool) {
+        (WheelSpeeds { left_mps: self.speed_mps, right_mps: self.speed_mps }, self.speed_mps, false)
+    }
+
+    fn profile_length_m(&self, resolved: &Resolved) -> f64 {
+        self.profile_length_m
+            .unwrap_or_else(|| (self.speed_mps.abs() * resolved.scenario.time_limit_s + 5.0).max(20.0))
+    }
 }
 
 /// Runs a resolved scenario with its controller.
 pub fn simulate(resolved: &Resolved) -> Result<RunResult, SimError> {
-    let controller = LqriController::new(&resolved.scenario.controller.validate()?);
-    run_with(resolved, Driver::Controller(Box::new(controller)))
+    let mut controller = LqriController::new(&resolved.scenario.controller.validate()?);
+    run_with(resolved, &mut controller)
 }
 
 /// The profile a scenario drives on.
@@ -144,14 +193,9 @@ fn path_length_m(resolved: &Resolved) -> f64 {
 }
 
 /// Runs a resolved scenario with `driver` commanding the wheels.
-pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, SimError> {
+pub fn run_with(resolved: &Resolved, driver: &mut dyn Driver) -> Result<RunResult, SimError> {
     let sc = &resolved.scenario;
-    let length = match &driver {
-        Driver::Controller(_) => path_profile_length_m(resolved),
-        Driver::Constant { profile_length_m: Some(l), .. } => *l,
-        Driver::Constant { speed_mps, .. } => (speed_mps.abs() * sc.time_limit_s + 5.0).max(20.0),
-    };
-    let profile = profile_for(resolved, length)?;
+    let profile = profile_for(resolved, driver.profile_length_m(resolved))?;
     let mut run = RunResult {
         name: sc.name.clone(),
         mode: sc.controller.mode,
@@ -189,11 +233,11 @@ pub fn run_with(resolved: &Resolved, mut driver: Driver) -> Result<RunResult, Si
             let t_tick = next_tick as f64 / ctrl_hz;
             match due.peek() {
                 Some(s) if s.t_s <= t_tick => {
-                    rec.on_imu(&mut driver, **s, &physics.world, &mut run);
+                    rec.on_imu(driver, **s, &physics.world, &mut run);
                     due.next();
                 }
                 _ if t_tick <= t1 => {
-                    command = rec.on_tick(&mut driver, t_tick, &physics.world, &mut run);
+                    command = rec.on_tick(driver, t_tick, &physics.world, &mut run);
                     if let Some(t) = run.reached_at_s.filter(|&t| t == t_tick) {
                         end_s = end_s.min(t + sc.after_arrival_s);
                     }
@@ -222,21 +266,15 @@ impl Recorder {
     }
 
     /// An IMU sample: recorded, given to the driver, and a completed window recorded.
-    fn on_imu(&mut self, driver: &mut Driver, sample: ImuRecord, world: &World, run: &mut RunResult) {
+    fn on_imu(&mut self, driver: &mut dyn Driver, sample: ImuRecord, world: &World, run: &mut RunResult) {
         let (t_imu, a) = (sample.t_s, sample.accel_mps2);
         self.last_az = a[2];
         run.imu.push(sample);
         self.window_speed_sum += world.speed_mps();
         self.window_speed_n += 1;
-        let end = match driver {
-            Driver::Controller(c) => c.push_imu(t_imu, a),
-            Driver::Constant { meter, .. } => meter.push(&[a[2]]),
-        };
+        let end = driver.push_imu(t_imu, a);
         if let Some(WindowEnd::Ratio(r)) = end {
-            let v_max_mps = match driver {
-                Driver::Controller(c) => c.target_limit_mps(),
-                Driver::Constant { speed_mps, .. } => *speed_mps,
-            };
+            let v_max_mps = driver.window_limit_mps();
             run.windows.push(WindowRecord {
                 t_s: t_imu,
                 r,
@@ -256,25 +294,15 @@ impl Recorder {
     /// noted in `run.reached_at_s`.
     fn on_tick(
         &mut self,
-        driver: &mut Driver,
+        driver: &mut dyn Driver,
         t_tick: f64,
         world: &World,
         run: &mut RunResult,
     ) -> WheelSpeeds {
-        let (cmd, v_max_mps) = match driver {
-            Driver::Controller(c) => {
-                c.update_pose(t_tick, world.pose);
-                c.update_speed(t_tick, world.speed_mps());
-                let out = c.tick(t_tick);
-                if out.status.state == DriveState::Arrived && run.reached_at_s.is_none() {
-                    run.reached_at_s = Some(t_tick);
-                }
-                (out.wheels, out.status.v_max_mps)
-            }
-            Driver::Constant { speed_mps, .. } => {
-                (WheelSpeeds { left_mps: *speed_mps, right_mps: *speed_mps }, *speed_mps)
-            }
-        };
+        let (cmd, v_max_mps, arrived) = driver.tick(t_tick, world.pose, world.speed_mps());
+        if arrived && run.reached_at_s.is_none() {
+            run.reached_at_s = Some(t_tick);
+        }
         let cmd_twist = self.command_geometry.twist(cmd);
         run.rows.push(Row {
             t_s: t_tick,
