@@ -17,7 +17,10 @@
 //! ```
 #![forbid(unsafe_code)]
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 mod definitions;
 mod types;
@@ -110,14 +113,14 @@ pub fn encode<M: Message>(message: &M) -> Result<Vec<u8>, MsgError> {
 /// A message from its serialized form (encapsulation header included). Big-endian CDR
 /// (`00 00`) is accepted too.
 pub fn decode<M: Message>(bytes: &[u8]) -> Result<M, MsgError> {
-    if bytes.len() < 4 {
+    let [b0, b1, _, _, payload @ ..] = bytes else {
         return Err(MsgError::TooShort(bytes.len()));
-    }
+    };
     let err = |e: cdr_encoding::Error| MsgError::Cdr { type_name: M::NAME, message: e.to_string() };
-    match [bytes[0], bytes[1]] {
-        [0x00, 0x01] => cdr_encoding::from_bytes::<M, LittleEndian>(&bytes[4..]).map(|(m, _)| m).map_err(err),
+    match [*b0, *b1] {
+        [0x00, 0x01] => cdr_encoding::from_bytes::<M, LittleEndian>(payload).map(|(m, _)| m).map_err(err),
         [0x00, 0x00] => {
-            cdr_encoding::from_bytes::<M, byteorder::BigEndian>(&bytes[4..]).map(|(m, _)| m).map_err(err)
+            cdr_encoding::from_bytes::<M, byteorder::BigEndian>(payload).map(|(m, _)| m).map_err(err)
         }
         other => Err(MsgError::Encapsulation(other)),
     }

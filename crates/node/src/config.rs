@@ -251,7 +251,7 @@ impl NodeConfig {
             }
             // One name for two of the node's topics would join a publisher and a subscriber,
             // or two message types, on one topic.
-            if let Some((other, _)) = topics[..i].iter().find(|(_, n)| self.resolve(n) == full) {
+            if let Some((other, _)) = topics.iter().take(i).find(|(_, n)| self.resolve(n) == full) {
                 return Err(ConfigError::new(
                     format!("ros.topics.{field}"),
                     *name,

@@ -10,7 +10,10 @@
 //! - [`clock`]: the injected clock.
 #![forbid(unsafe_code)]
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 pub mod bridge;
 pub mod clock;
