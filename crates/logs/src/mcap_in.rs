@@ -1,4 +1,6 @@
 //! Reading `sensor_msgs/msg/Imu` samples from a ROS 2 MCAP file.
+// A parser of bytes from any file: every access is checked, none indexes.
+#![deny(clippy::indexing_slicing)]
 
 use lqri_msgs::{Imu, Message, decode};
 
@@ -25,34 +27,33 @@ pub enum TimeSource {
 pub fn framing_fault(bytes: &[u8]) -> Option<String> {
     let mut pos = MCAP_MAGIC.len();
     let end = bytes.len();
-    while pos < end {
-        if bytes[pos..].starts_with(MCAP_MAGIC) && pos + MCAP_MAGIC.len() == end {
+    while let Some(rest) = bytes.get(pos..).filter(|r| !r.is_empty()) {
+        if rest == MCAP_MAGIC {
             return None;
         }
-        if end - pos < 9 {
+        let len = rest.get(1..9).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes);
+        let (Some(&opcode), Some(len)) = (rest.first(), len) else {
             return Some(format!(
                 "the file ends at byte {end} inside the record header at byte offset {pos}"
             ));
-        }
-        let mut len = [0u8; 8];
-        len.copy_from_slice(&bytes[pos + 1..pos + 9]);
-        let len = u64::from_le_bytes(len);
-        let body = pos as u64 + 9;
-        if body.saturating_add(len) > end as u64 {
+        };
+        let start = pos + 9;
+        let Some(body) = usize::try_from(len)
+            .ok()
+            .and_then(|l| start.checked_add(l))
+            .and_then(|next| bytes.get(start..next))
+        else {
             return Some(format!(
-                "the record at byte offset {pos} (opcode 0x{:02x}) claims {len} bytes but the file ends at byte {end}",
-                bytes[pos]
+                "the record at byte offset {pos} (opcode 0x{opcode:02x}) claims {len} bytes but the file ends at byte {end}"
             ));
-        }
-        let next = (body + len) as usize;
+        };
         // A chunk's own contents are checked by `integrity_fault`; here only its header must parse.
-        if let Err(e) = mcap::parse_record(bytes[pos], &bytes[body as usize..next]) {
+        if let Err(e) = mcap::parse_record(opcode, body) {
             return Some(format!(
-                "the record at byte offset {pos} (opcode 0x{:02x}) does not parse: {e}",
-                bytes[pos]
+                "the record at byte offset {pos} (opcode 0x{opcode:02x}) does not parse: {e}"
             ));
         }
-        pos = next;
+        pos = start + body.len();
     }
     Some(format!("no closing magic: the file ends at byte {end} after its last whole record"))
 }
@@ -96,9 +97,10 @@ pub fn integrity_fault(bytes: &[u8]) -> Option<String> {
             .and_then(|l| start.checked_add(l))
             .map_or(bytes.len(), |e| e.min(bytes.len()));
         let body = bytes.get(start..end)?;
+        let opcode = *bytes.get(pos)?;
         // Data End: the CRC of every byte before it, where the writer stored one (a file
         // without chunks has no other check on its messages).
-        if bytes[pos] == 0x0f
+        if opcode == 0x0f
             && let Some(saved) = body.get(..4).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes)
             && saved != 0
         {
@@ -109,7 +111,7 @@ pub fn integrity_fault(bytes: &[u8]) -> Option<String> {
                 ));
             }
         }
-        if bytes[pos] == 0x06
+        if opcode == 0x06
             && let Some(fault) = chunk_fault(pos, body)
         {
             return Some(fault);
@@ -204,10 +206,10 @@ fn inner_record_fault(plain: &[u8]) -> Option<String> {
                 "holds a record at offset {pos} of its contents longer than the rest of them"
             ));
         };
-        if let Err(e) = mcap::parse_record(plain[pos], body) {
+        let opcode = plain.get(pos).copied().unwrap_or_default();
+        if let Err(e) = mcap::parse_record(opcode, body) {
             return Some(format!(
-                "holds a record at offset {pos} of its contents (opcode 0x{:02x}) that does not parse: {e}",
-                plain[pos]
+                "holds a record at offset {pos} of its contents (opcode 0x{opcode:02x}) that does not parse: {e}"
             ));
         }
         pos = next;
@@ -236,12 +238,12 @@ pub fn read_mcap_imu(
     if !is_mcap(bytes) {
         return Err(err("not an MCAP file (no MCAP magic at offset 0)".into()));
     }
-    let axis_index: Vec<usize> = axes
+    let axis_of: Vec<fn(&lqri_msgs::Vector3) -> f64> = axes
         .iter()
         .map(|a| match a.trim_start_matches('a') {
-            "x" => Ok(0),
-            "y" => Ok(1),
-            "z" => Ok(2),
+            "x" => Ok((|v: &lqri_msgs::Vector3| v.x) as fn(&lqri_msgs::Vector3) -> f64),
+            "y" => Ok((|v: &lqri_msgs::Vector3| v.y) as fn(&lqri_msgs::Vector3) -> f64),
+            "z" => Ok((|v: &lqri_msgs::Vector3| v.z) as fn(&lqri_msgs::Vector3) -> f64),
             _ => Err(LogError::Config(lqri_core::ConfigError::new("signal", a, "x, y or z (or ax, ay, az)"))),
         })
         .collect::<Result<_, _>>()?;
@@ -281,9 +283,8 @@ pub fn read_mcap_imu(
             TimeSource::Header => imu.header.stamp.seconds(),
             TimeSource::Log => message.log_time as f64 * 1e-9,
         });
-        let a = [imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z];
-        for (col, &i) in out.signals.iter_mut().zip(&axis_index) {
-            col.push(a[i]);
+        for (col, axis) in out.signals.iter_mut().zip(&axis_of) {
+            col.push(axis(&imu.linear_acceleration));
         }
     }
     if out.time_s.is_empty() {
