@@ -100,9 +100,9 @@ fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
     if steps.is_empty() {
         return Err(LogError::Timing {
             file: columns.source.clone(),
-            message: "the stamps hold no two increasing finite values to measure the sampling rate from \
-                      (give the sampling rate)"
+            message: "the stamps hold no two increasing finite values to measure the sampling rate from"
                 .to_owned(),
+            needs_rate: true,
         });
     }
     steps.sort_by(f64::total_cmp);
@@ -145,7 +145,15 @@ fn analyze_counted(
             timing.gaps += 1;
         }
     }
-    let mut grid = Grid { columns, order: &order, n, period, meter: &mut meter, windows: Vec::new() };
+    let mut grid = Grid {
+        columns,
+        order: &order,
+        n,
+        period,
+        meter: &mut meter,
+        sample: vec![0.0; columns.signals.len()],
+        windows: Vec::new(),
+    };
     let examined = grid.lay(&mut timing);
     let windows = grid.windows;
     let counts = meter.counts();
@@ -199,12 +207,13 @@ fn meter_for(
                 message: format!(
                     "the stamps' median step gives a rate of {} Hz, at which a window of {} s holds {} samples \
                      (a window needs 4 to {}); stamps must be in seconds (convert milliseconds or \
-                     nanoseconds first), or give the sampling rate",
+                     nanoseconds first)",
                     short(fs_hz),
                     short(asked_window_s),
                     short(fs_hz * asked_window_s),
                     lqri_core::ratio::MAX_WINDOW_SAMPLES,
                 ),
+                needs_rate: true,
             })
         }
         Err(e) => Err(e.into()),
@@ -218,6 +227,8 @@ struct Grid<'a> {
     n: usize,
     period: f64,
     meter: &'a mut RatioMeter,
+    /// One sample of every signal, as it is fed (reused, window after window).
+    sample: Vec<f64>,
     windows: Vec<WindowRatio>,
 }
 
@@ -284,12 +295,11 @@ impl Grid<'_> {
 
     /// Window `index`, its samples on the grid from `cursor`: fed as they are.
     fn push_on_grid(&mut self, index: u64, cursor: usize) {
-        let mut sample = vec![0.0; self.columns.signals.len()];
         for j in 0..self.n {
-            for (s, col) in sample.iter_mut().zip(&self.columns.signals) {
+            for (s, col) in self.sample.iter_mut().zip(&self.columns.signals) {
                 *s = col[self.order[cursor + j]];
             }
-            if let Some(WindowEnd::Ratio(r)) = self.meter.push(&sample) {
+            if let Some(WindowEnd::Ratio(r)) = self.meter.push(&self.sample) {
                 self.windows.push(WindowRatio { index, t_start_s: self.stamp(cursor), r });
             }
         }
@@ -303,14 +313,13 @@ impl Grid<'_> {
         let Some(brackets) = brackets else {
             return false;
         };
-        let mut sample = vec![0.0; self.columns.signals.len()];
         let last = self.order.len() - 1;
         for &(i, f) in &brackets {
-            for (s, col) in sample.iter_mut().zip(&self.columns.signals) {
+            for (s, col) in self.sample.iter_mut().zip(&self.columns.signals) {
                 let (a, b) = (col[self.order[i]], col[self.order[(i + 1).min(last)]]);
                 *s = if f == 0.0 { a } else { a + (b - a) * f };
             }
-            if let Some(WindowEnd::Ratio(r)) = self.meter.push(&sample) {
+            if let Some(WindowEnd::Ratio(r)) = self.meter.push(&self.sample) {
                 self.windows.push(WindowRatio { index, t_start_s: grid(0), r });
             }
         }

@@ -82,12 +82,15 @@ pub enum LogError {
         message: String,
     },
     /// The time column does not give a sampling rate.
-    #[error("{file}: {message}")]
+    #[error("{file}: {message}{}", if *.needs_rate { "; give the sampling rate" } else { "" })]
     Timing {
         /// The file.
         file: String,
         /// What is wrong.
         message: String,
+        /// Giving the rate would let the log be read: a caller that knows how (a flag, a
+        /// field) says so.
+        needs_rate: bool,
     },
     /// An MCAP file could not be written or read.
     #[error("{file}: {message}")]

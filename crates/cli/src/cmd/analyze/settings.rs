@@ -103,9 +103,10 @@ pub(super) fn rename_fields(e: lqri_logs::LogError, args: &AnalyzeArgs) -> lqri_
             lqri_logs::LogError::Config(ConfigError { field, value, allowed: c.allowed })
         }
         // The library asks for the rate; here the flag that gives it is known.
-        lqri_logs::LogError::Timing { file, message } => lqri_logs::LogError::Timing {
+        lqri_logs::LogError::Timing { file, message, needs_rate: true } => lqri_logs::LogError::Timing {
             file,
-            message: message.replace("give the sampling rate", "give the sampling rate with --fs"),
+            message: format!("{message}; give the sampling rate with --fs"),
+            needs_rate: false,
         },
         other => other,
     }
