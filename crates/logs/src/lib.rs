@@ -4,7 +4,8 @@
 //! - [`open`]: a log recognised by its first bytes (CSV, MCAP, a ROS 2 bag) and read once;
 //! - [`csv_log`], [`mcap_in`]: the readers, with every malformed byte named by line or offset;
 //! - [`speed`]: a second source of speed (BorealTC's wheel file, MCAP odometry);
-//! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all;
+//! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all (its time
+//!   grid in `grid`);
 //! - [`mcap_out`]: ROS 2 MCAP files written as `ros2 bag record` writes them;
 //! - [`files`]: output files named safely and written atomically.
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
@@ -14,6 +15,7 @@ pub mod analyze;
 pub mod csv_log;
 pub mod error;
 pub mod files;
+mod grid;
 pub mod mcap_in;
 pub mod mcap_out;
 pub mod open;
