@@ -76,10 +76,34 @@ pub fn require_mcap_name(path: &std::path::Path, out_dir: &std::path::Path) -> R
             out_dir.join("run.mcap").display()
         )));
     }
-    if path.is_dir() {
+    if path.is_dir() || path.as_os_str().to_string_lossy().ends_with('/') {
         return Err(usage_error(format!("--mcap {}: is a folder; give a file name", path.display())));
     }
-    Ok(())
+    require_folder_for(path, "--mcap")?;
+    // The MCAP file goes in a folder that is there already, or in `--out`, which is made.
+    let made = |parent: &std::path::Path| lqri_logs::files::overwrites_input(parent, [out_dir]).is_some();
+    match path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(parent) if !parent.is_dir() && !made(parent) => Err(usage_error(format!(
+            "--mcap {}: the folder {} does not exist",
+            path.display(),
+            parent.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// The folder an output goes in must be one, or not exist yet (then it is made): checked
+/// before any work, so that a run is not lost to a typo in its output path.
+pub fn require_folder_for(path: &std::path::Path, flag: &str) -> Result<(), Failure> {
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
+    match parent.and_then(|p| p.ancestors().find(|a| a.exists() && !a.as_os_str().is_empty())) {
+        Some(existing) if !existing.is_dir() => Err(usage_error(format!(
+            "{flag} {}: {} is a file, not a folder",
+            path.display(),
+            existing.display()
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// One line on stderr. A stderr that cannot be written (`2>/dev/full`) loses the line but does

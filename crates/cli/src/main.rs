@@ -84,10 +84,14 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         // Help, the version, or a usage error: clap's text and code, unless the text cannot be
         // written (`lqri --help > /dev/full` said nothing and exited 0).
+        // A usage error keeps its code when stderr is gone; help to a reader that went away
+        // (`lqri analyze --help | head`) is not an error.
         Err(e) => {
-            let code = e.exit_code();
+            let code = ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(failure::EXIT_USAGE));
             return match e.print() {
-                Ok(()) => ExitCode::from(u8::try_from(code).unwrap_or(failure::EXIT_USAGE)),
+                Ok(()) => code,
+                Err(_) if e.use_stderr() => code,
+                Err(io) if io.kind() == std::io::ErrorKind::BrokenPipe => code,
                 Err(_) => ExitCode::from(failure::EXIT_DATA),
             };
         }

@@ -485,3 +485,39 @@ fn a_controller_error_in_a_scenario_is_said_once() {
     assert_eq!(err.matches("is out of range").count(), 1, "{err}");
     assert!(err.contains("controller.regulator.ki = -1"), "{err}");
 }
+
+#[test]
+fn output_paths_that_cannot_be_written_are_refused_before_any_work() {
+    let dir = std::env::temp_dir().join(format!("lqri-cli-outpaths-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("afile");
+    std::fs::write(&file, "x").unwrap();
+    let under = file.join("x.mcap");
+    let out = dir.join("o");
+    for args in [
+        vec!["simulate", "--out", s(&out), "--mcap", s(&under)],
+        vec!["simulate", "--out", s(&under)],
+        vec!["experiment", "concrete", "--out", s(&under)],
+    ] {
+        let (code, err) = failure(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("is a file, not a folder"), "{err}");
+    }
+    assert!(!out.exists(), "nothing was written before the refusal");
+    // A wheel file that is an MCAP log is named as one, not parsed as CSV.
+    let mcap = dir.join("run.mcap");
+    let ok = lqri(&["simulate", "--out", s(&out), "--mcap", s(&mcap)]);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let (code, err) = failure(&["analyze", s(&fixture()), "--wheels", s(&mcap)]);
+    assert_eq!(code, 2);
+    assert!(err.contains("an MCAP file"), "{err}");
+}
+
+#[test]
+fn a_usage_error_keeps_its_code_when_stderr_is_full() {
+    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+        return; // no /dev/full on this system
+    };
+    let out = Command::new(env!("CARGO_BIN_EXE_lqri")).arg("bogus").stderr(full).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

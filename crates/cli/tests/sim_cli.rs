@@ -189,9 +189,11 @@ fn simulate_writes_mcap() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let bytes = std::fs::read(&file).unwrap();
     assert_eq!(&bytes[..8], b"\x89MCAP0\r\n");
-    let out = lqri(&["simulate", "--out", dir.to_str().unwrap(), "--mcap", "/nonexistent/dir/run.mcap"]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/dir/run.mcap"));
+    // A folder that is not there is refused before the run (it was found after it, exit 1).
+    let missing = dir.join("no-such-folder").join("run.mcap");
+    let out = lqri(&["simulate", "--out", dir.to_str().unwrap(), "--mcap", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("does not exist"));
 }
 
 #[test]

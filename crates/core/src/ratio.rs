@@ -130,7 +130,12 @@ pub fn validate_weights(weights: &[f64], field: &str) -> Result<(), ConfigError>
     }
     let sum: f64 = weights.iter().sum();
     if (sum - 1.0).abs() > 1e-6 {
-        return Err(ConfigError::new(field, format!("{weights:?} (sum {sum})"), "weights summing to 1"));
+        let listed: Vec<String> = weights.iter().map(|w| crate::error::echo(*w)).collect();
+        return Err(ConfigError::new(
+            field,
+            format!("[{}] (sum {})", listed.join(", "), crate::error::short(sum)),
+            "weights summing to 1",
+        ));
     }
     Ok(())
 }

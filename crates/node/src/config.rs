@@ -212,13 +212,14 @@ impl NodeConfig {
         let r = &self.ros;
         // rmw's node name rule: letters, digits and _, not starting with a digit.
         if r.node_name.is_empty()
+            || r.node_name.len() > 255
             || !r.node_name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
             || r.node_name.starts_with(|c: char| c.is_ascii_digit())
         {
             return Err(ConfigError::new(
                 "ros.node_name",
                 &r.node_name,
-                "letters, digits and _, not starting with a digit",
+                "letters, digits and _, not starting with a digit, at most 255 of them (rmw's limit)",
             ));
         }
         let named = std::iter::once(("namespace".to_owned(), r.namespace.as_str()))

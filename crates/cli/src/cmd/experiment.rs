@@ -177,6 +177,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if dir.exists() && !dir.is_dir() {
         return Err(usage_error(format!("--out {}: not a folder", dir.display())));
     }
+    crate::failure::require_folder_for(&dir, "--out")?;
     if let Some(mcap) = &args.mcap {
         crate::failure::require_mcap_name(mcap, &dir)?;
     }

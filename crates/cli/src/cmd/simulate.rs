@@ -67,6 +67,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     if dir.exists() && !dir.is_dir() {
         return Err(usage_error(format!("--out {}: not a folder", dir.display())));
     }
+    crate::failure::require_folder_for(dir, "--out")?;
     // The scenario's name is free text: the files take a safe stem of it, inside --out.
     let stem = dir.join(lqri_logs::files::safe_stem(&resolved.scenario.name, "scenario"));
     let csv = lqri_logs::files::with_ext(&stem, "csv");

@@ -10,10 +10,21 @@ pub(super) fn speed_track(
     args: &AnalyzeArgs,
     mcap: Option<&[u8]>,
 ) -> Result<Option<lqri_logs::SpeedTrack>, Failure> {
+    // The wheel file is recognised as the log is: a folder, a bag or an MCAP file is named.
     let read = |path: &std::path::Path| {
-        std::fs::read(path)
-            .map_err(|error| lqri_logs::LogError::Io { file: path.display().to_string(), error })
-            .data()
+        let name = path.display().to_string();
+        match lqri_logs::open_log(path).data()? {
+            lqri_logs::OpenLog::Csv(mut reader) => {
+                let mut bytes = Vec::new();
+                std::io::Read::read_to_end(&mut reader, &mut bytes)
+                    .map_err(|error| lqri_logs::LogError::Io { file: name, error })
+                    .data()?;
+                Ok(bytes)
+            }
+            lqri_logs::OpenLog::Mcap(_) => Err(crate::failure::usage_error(format!(
+                "--wheels {name}: an MCAP file; give its odometry topic with --odom on an MCAP log instead"
+            ))),
+        }
     };
     match (&args.wheels, &args.odom) {
         (Some(_), Some(_)) => Err(crate::failure::usage_error("give --wheels or --odom, not both")),
