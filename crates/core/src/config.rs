@@ -81,12 +81,13 @@ pub enum Axis {
 }
 
 impl Axis {
-    /// Index into `[a_x, a_y, a_z]`.
-    pub fn index(self) -> usize {
+    /// This axis's component of `[a_x, a_y, a_z]`.
+    pub fn of(self, accel: [f64; 3]) -> f64 {
+        let [x, y, z] = accel;
         match self {
-            Axis::X => 0,
-            Axis::Y => 1,
-            Axis::Z => 2,
+            Axis::X => x,
+            Axis::Y => y,
+            Axis::Z => z,
         }
     }
 }
@@ -295,7 +296,7 @@ impl ControllerConfig {
             ));
         }
         for (i, s) in signals.iter().enumerate() {
-            if signals[..i].iter().any(|other| other.axis == s.axis) {
+            if signals.iter().take(i).any(|other| other.axis == s.axis) {
                 return Err(ConfigError::new(
                     format!("imu.signals[{i}].axis"),
                     format!("{:?}", s.axis).to_lowercase(),

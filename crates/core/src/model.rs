@@ -55,7 +55,7 @@ impl WheelSpeeds {
 
     /// Wheel speeds from the input vector `u = [v_L, v_R]`.
     pub fn from_input(u: Vector2<f64>) -> Self {
-        Self { left_mps: u[0], right_mps: u[1] }
+        Self { left_mps: u.x, right_mps: u.y }
     }
 
     /// Speed of the body centre, `|v_L + v_R| / 2`, m/s: `V_cmd` of eq. 7, which equals
@@ -129,9 +129,12 @@ impl DiffDrive {
     /// `A_c = ∂f/∂x` has `−v0·sinθ0` and `v0·cosθ0` in its heading column; `B_c` as in eq. 3.
     /// With `v0 = 0` this is [`DiffDrive::frozen_heading`].
     pub fn jacobian(&self, theta0_rad: f64, v0_mps: f64) -> (Matrix3<f64>, Matrix3x2<f64>) {
-        let mut a = Matrix3::zeros();
-        a[(0, 2)] = -v0_mps * theta0_rad.sin();
-        a[(1, 2)] = v0_mps * theta0_rad.cos();
+        #[rustfmt::skip]
+        let a = Matrix3::new(
+            0.0, 0.0, -v0_mps * theta0_rad.sin(),
+            0.0, 0.0, v0_mps * theta0_rad.cos(),
+            0.0, 0.0, 0.0,
+        );
         (a, self.input_matrix(theta0_rad))
     }
 

@@ -272,8 +272,11 @@ impl RatioMeter {
     /// completed it.
     pub fn push(&mut self, sample: &[f64]) -> Option<WindowEnd> {
         if sample.len() == self.weights.len() && sample.iter().all(|v| v.is_finite()) {
-            for (i, &v) in sample.iter().enumerate() {
-                self.samples[i * self.n + self.filled] = v;
+            // `samples` holds one window per signal, back to back.
+            for (window, &v) in self.samples.chunks_exact_mut(self.n).zip(sample) {
+                if let Some(slot) = window.get_mut(self.filled) {
+                    *slot = v;
+                }
             }
         } else {
             self.counts.rejected_samples += 1;
@@ -312,8 +315,7 @@ impl RatioMeter {
 
     fn compute_ratio(&mut self) -> Option<f64> {
         self.power.fill(0.0);
-        for (i, &beta) in self.weights.iter().enumerate() {
-            let window = &self.samples[i * self.n..(i + 1) * self.n];
+        for (window, &beta) in self.samples.chunks_exact(self.n).zip(&self.weights) {
             let mean = if self.config.remove_mean { window.iter().sum::<f64>() / self.n as f64 } else { 0.0 };
             for ((dst, &src), &w) in self.fft_in.iter_mut().zip(window).zip(&self.taper) {
                 *dst = (src - mean) * w;

@@ -59,8 +59,8 @@ pub const MAX_WEIGHT: f64 = 1e6;
 impl LqrConfig {
     /// Validated weights.
     pub fn weights(&self, prefix: &str) -> Result<LqrWeights<3, 2>, ConfigError> {
-        let q = Matrix3::from_fn(|i, j| self.q[i][j]);
-        let r = Matrix2::from_fn(|i, j| self.r[i][j]);
+        let q = Matrix3::from_row_iterator(self.q.iter().flatten().copied());
+        let r = Matrix2::from_row_iterator(self.r.iter().flatten().copied());
         LqrWeights::new(q, r).map_err(|e| {
             let (name, allowed) = match e {
                 LqrError::NotSymmetric { name: "R", .. } | LqrError::NonFinite { name: "R" } => {

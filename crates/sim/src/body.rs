@@ -49,8 +49,15 @@ impl Contact {
     /// Both axles on the ground.
     pub const BOTH: Self = Self { front: true, rear: true };
 
-    fn index(self) -> usize {
-        usize::from(self.front) | (usize::from(self.rear) << 1)
+    /// This contact's entry of a regime table indexed by bit 0 the front axle, bit 1 the rear.
+    fn regime<T>(self, table: &[T; 4]) -> &T {
+        let [neither, front, rear, both] = table;
+        match (self.front, self.rear) {
+            (false, false) => neither,
+            (true, false) => front,
+            (false, true) => rear,
+            (true, true) => both,
+        }
     }
 }
 
@@ -150,12 +157,13 @@ impl BodyModel {
     /// the end of the previous step.
     pub fn step(&self, x: &BodyState, contact: Contact, w0: &BodyInput, w1: &BodyInput) -> BodyStep {
         let mean = (w0 + w1) * 0.5;
-        let w = RegimeInput::new(mean[0], mean[1], mean[2], mean[3], mean[4], 1.0);
-        let (a_d, b_d) = &self.regimes[contact.index()];
+        let [u_f, du_f, u_r, du_r, a_x]: [f64; 5] = mean.into();
+        let w = RegimeInput::new(u_f, du_f, u_r, du_r, a_x, 1.0);
+        let (a_d, b_d) = contact.regime(&self.regimes);
         let x = a_d * x + b_d * w;
         let (front, rear) = self.axle_forces(&x, w1);
         let contact = Contact { front: front > -self.axle_load_n, rear: rear > -self.axle_load_n };
-        let (z_dd_mps2, phi_dd_radps2) = self.accelerations_from(front, rear, w1[4]);
+        let (z_dd_mps2, phi_dd_radps2) = self.accelerations_from(front, rear, w1.a);
         BodyStep { x, z_dd_mps2, phi_dd_radps2, contact }
     }
 

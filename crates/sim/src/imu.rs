@@ -45,9 +45,9 @@ impl Imu {
     pub(crate) fn sample(&mut self, t_s: f64, t0: f64, t1: f64, a0: &[f64; 3], a1: &[f64; 3]) -> [f64; 3] {
         let f = ((t_s - t0) / (t1 - t0)).clamp(0.0, 1.0);
         let mut out = [0.0; 3];
-        for (i, o) in out.iter_mut().enumerate() {
+        for (((o, p), q), b) in out.iter_mut().zip(a0).zip(a1).zip(self.bias) {
             let noise = self.noise.map_or(0.0, |n| n.sample(&mut self.rng));
-            *o = a0[i] + (a1[i] - a0[i]) * f + self.bias[i] + noise;
+            *o = p + (q - p) * f + b + noise;
         }
         self.next += 1;
         out
@@ -89,7 +89,7 @@ impl Physics {
             samples.push(ImuRecord {
                 t_s: t,
                 accel_mps2: a,
-                gyro_radps: [0.0, self.world.x[3], self.world.yaw_rate_radps()],
+                gyro_radps: [0.0, self.world.pitch_rate_radps(), self.world.yaw_rate_radps()],
             });
         }
     }

@@ -207,11 +207,12 @@ pub(crate) fn validate_segments(segments: &[(f64, Surface)]) -> Result<(), SimEr
         return Err(SimError::range("terrain[0].from_m", first, "0 (the first surface starts at the start)"));
     }
     for (i, pair) in segments.windows(2).enumerate() {
-        if !(pair[1].0.is_finite() && pair[1].0 > pair[0].0) {
+        let [(from_m, _), (next_m, _)] = pair else { continue };
+        if !(next_m.is_finite() && next_m > from_m) {
             return Err(SimError::range(
                 format!("terrain[{}].from_m", i + 1),
-                pair[1].0,
-                format!("a finite distance after terrain[{i}].from_m = {}", pair[0].0),
+                *next_m,
+                format!("a finite distance after terrain[{i}].from_m = {from_m}"),
             ));
         }
     }

@@ -35,9 +35,9 @@ impl SyntheticRobot {
     /// One Euler step of `dt_s` with the wheels at `wheels` on `model`.
     pub fn drive(&mut self, model: &DiffDrive, wheels: WheelSpeeds, dt_s: f64) {
         let d = model.state_derivative(self.pose.theta_rad, wheels);
-        self.pose.x_m += d[0] * dt_s;
-        self.pose.y_m += d[1] * dt_s;
-        self.pose.theta_rad += d[2] * dt_s;
+        self.pose.x_m += d.x * dt_s;
+        self.pose.y_m += d.y * dt_s;
+        self.pose.theta_rad += d.z * dt_s;
         self.speed_mps = wheels.body_speed_mps();
     }
 }

@@ -122,13 +122,17 @@ impl RoadProfile {
 
     /// The profile samples of one side (grid starts at `s = −2 m`).
     pub fn samples(&self, side: Side) -> &[f64] {
-        &self.z_m[side as usize]
+        let [left, right] = &self.z_m;
+        match side {
+            Side::Left => left,
+            Side::Right => right,
+        }
     }
 
     /// Height `z(s)` and slope `dz/ds` of one wheel track at distance `s_m`, by linear
     /// interpolation on the grid.
     pub fn height_and_slope(&self, side: Side, s_m: f64) -> (f64, f64) {
-        interpolate(&self.z_m[side as usize], self.dx_m, s_m)
+        interpolate(self.samples(side), self.dx_m, s_m)
     }
 
     /// Height and slope of an axle (the mean of both tracks) at distance `s_m`.
@@ -229,6 +233,9 @@ fn smooth_size(n: usize) -> usize {
 /// Linear interpolation on a periodic grid starting at `−MARGIN_M`: value and slope.
 fn interpolate(z: &[f64], dx_m: f64, s_m: f64) -> (f64, f64) {
     let m = z.len();
+    if m == 0 {
+        return (0.0, 0.0);
+    }
     let x = (s_m + MARGIN_M) / dx_m;
     let floor = x.floor();
     let frac = x - floor;
@@ -236,7 +243,7 @@ fn interpolate(z: &[f64], dx_m: f64, s_m: f64) -> (f64, f64) {
     // The common case needs no modulo.
     let i = if (0..m as i64 - 1).contains(&k) { k as usize } else { k.rem_euclid(m as i64) as usize };
     let j = if i + 1 == m { 0 } else { i + 1 };
-    let (a, b) = (z[i], z[j]);
+    let (Some(&a), Some(&b)) = (z.get(i), z.get(j)) else { return (0.0, 0.0) };
     (a + (b - a) * frac, (b - a) / dx_m)
 }
 
@@ -305,8 +312,9 @@ fn add_bumps(
         let n = (len / dx_m).ceil() as usize;
         for j in 0..n {
             let s = j as f64 * dx_m / len;
-            let i = (first + j) % layer.len();
-            layer[i] += h * 0.5 * (1.0 - (std::f64::consts::TAU * s).cos());
+            if let Some(z) = layer.get_mut((first + j) % layer.len()) {
+                *z += h * 0.5 * (1.0 - (std::f64::consts::TAU * s).cos());
+            }
         }
     }
 }
@@ -316,10 +324,11 @@ fn add_bumps(
 /// highest at its centre. Unlike a flat average it has no spectral nulls at multiples of
 /// 1/patch, which would make the ratio's rise with speed artificially abrupt.
 fn patch_filter(z: &mut [f64], taps: usize) {
-    if taps <= 1 {
+    let m = z.len();
+    // A patch longer than the whole profile has nothing to average over.
+    if taps <= 1 || taps > m {
         return;
     }
-    let m = z.len();
     let weights: Vec<f64> = (0..taps)
         .map(|j| 0.5 - 0.5 * (std::f64::consts::TAU * (j as f64 + 0.5) / taps as f64).cos())
         .collect();
@@ -327,9 +336,10 @@ fn patch_filter(z: &mut [f64], taps: usize) {
     let half = taps / 2;
     // The profile is periodic: pad it with its own ends, then convolve without wrapping.
     let mut padded = Vec::with_capacity(m + taps);
-    padded.extend_from_slice(&z[m - half..]);
+    let (Some(tail), Some(head)) = (z.get(m - half..), z.get(..taps - half)) else { return };
+    padded.extend_from_slice(tail);
     padded.extend_from_slice(z);
-    padded.extend_from_slice(&z[..taps - half]);
+    padded.extend_from_slice(head);
     for (out, window) in z.iter_mut().zip(padded.windows(taps)) {
         *out = window.iter().zip(&weights).map(|(v, w)| v * w).sum::<f64>() / norm;
     }

@@ -76,13 +76,24 @@ impl LugTables {
         Some(Self { pitch_m: tread.lug_pitch_m, tables })
     }
 
-    /// Hub height per unit amplitude, and its derivative per metre rolled, of `wheel` after
-    /// rolling `rolled_m`.
-    pub(crate) fn at(&self, wheel: usize, rolled_m: f64) -> (f64, f64) {
+    /// Mean hub height per unit amplitude of one axle's two wheels, and its rate, m/s per
+    /// unit, after rolling `rolled_m` (left, right) at `speeds_mps` (left, right).
+    pub(crate) fn axle(&self, rear: bool, rolled_m: [f64; 2], speeds_mps: [f64; 2]) -> (f64, f64) {
+        let [front_left, front_right, rear_left, rear_right] = &self.tables;
+        let wheels = if rear { [rear_left, rear_right] } else { [front_left, front_right] };
+        wheels.into_iter().zip(rolled_m).zip(speeds_mps).fold((0.0, 0.0), |(z, dz), ((table, rolled), v)| {
+            let (h, slope) = self.at(table, rolled);
+            (z + 0.5 * h, dz + 0.5 * slope * v)
+        })
+    }
+
+    /// Hub height per unit amplitude, and its derivative per metre rolled, of the wheel with
+    /// `table` after rolling `rolled_m`.
+    fn at(&self, table: &[f64], rolled_m: f64) -> (f64, f64) {
         let x = (rolled_m / self.pitch_m).rem_euclid(1.0) * POINTS as f64;
         let i = (x as usize).min(POINTS - 1);
-        let table = &self.tables[wheel];
-        let (a, b) = (table[i], table[i + 1]);
+        // Every table holds POINTS + 1 entries.
+        let Some(&[a, b]) = table.get(i..i + 2) else { return (0.0, 0.0) };
         (a + (b - a) * (x - i as f64), (b - a) * POINTS as f64 / self.pitch_m)
     }
 }

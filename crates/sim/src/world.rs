@@ -88,19 +88,12 @@ impl World {
         let (mut ur, mut dur) = axle(s_r);
         if let Some(lugs) = &self.lugs {
             let speeds = [self.wheels.left_mps, self.wheels.right_mps];
-            // Each axle follows the mean of its two hubs.
-            let hubs = |first: usize| {
-                (0..2).fold((0.0, 0.0), |(z, dz), side| {
-                    let (h, slope) = lugs.at(first + side, self.rolled_m[side]);
-                    (z + 0.5 * h, dz + 0.5 * slope * speeds[side])
-                })
-            };
-            for ((u, du), (s, first)) in
-                [(&mut uf, &mut duf), (&mut ur, &mut dur)].into_iter().zip([(s_f, 0), (s_r, 2)])
+            for ((u, du), (s, rear)) in
+                [(&mut uf, &mut duf), (&mut ur, &mut dur)].into_iter().zip([(s_f, false), (s_r, true)])
             {
                 let relief = self.profile.lug_relief_m(s);
                 if relief > 0.0 {
-                    let (h, dh) = hubs(first);
+                    let (h, dh) = lugs.axle(rear, self.rolled_m, speeds);
                     *u += relief * h;
                     *du += relief * dh;
                 }
@@ -124,15 +117,17 @@ impl World {
         self.pose.theta_rad += turn;
         self.heading = rotate(self.heading, turn);
         self.distance_m += v * self.dt_s;
-        self.rolled_m[0] += self.wheels.left_mps * self.dt_s;
-        self.rolled_m[1] += self.wheels.right_mps * self.dt_s;
+        let [left_m, right_m] = &mut self.rolled_m;
+        *left_m += self.wheels.left_mps * self.dt_s;
+        *right_m += self.wheels.right_mps * self.dt_s;
         let mut w_old = self.w;
-        w_old[4] = a_x;
+        // The longitudinal acceleration (input 5, `a_x`) is held over the step, not averaged.
+        w_old.a = a_x;
         self.w = self.road_input(v, a_x);
         let step = self.body.step(&self.x, self.contact, &w_old, &self.w);
         (self.x, self.contact) = (step.x, step.contact);
         let (z_dd, phi_dd) = (step.z_dd_mps2, step.phi_dd_radps2);
-        let phi = self.x[2];
+        let phi = self.x.z;
         // Gravity's body-frame components (small pitch), unless the driver removes them.
         let g = G_MPS2 * self.gravity_scale;
         let raw = [a_x - g * phi, v * omega, g + z_dd + self.imu_x_m * phi_dd];
@@ -149,6 +144,11 @@ impl World {
 
     pub(crate) fn speed_mps(&self) -> f64 {
         self.geometry.twist(self.wheels).linear_mps
+    }
+
+    /// The body's pitch rate `φ̇`, rad/s.
+    pub(crate) fn pitch_rate_radps(&self) -> f64 {
+        self.x.w
     }
 
     pub(crate) fn yaw_rate_radps(&self) -> f64 {

@@ -143,7 +143,7 @@ impl LqriController {
         let mut values = [0.0; 3];
         let mut used = 0;
         for (v, s) in values.iter_mut().zip(&self.signals) {
-            *v = accel[s.axis.index()];
+            *v = s.axis.of(accel);
             used += 1;
         }
         let values = values.get(..used).unwrap_or(&[]);
