@@ -2,7 +2,10 @@
 //! the claims C1–C7 checked with their numbers, figures (drawn by `lqri-plot`), CSV
 //! series and a Markdown report.
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 pub mod claims;
 pub mod definitions;
@@ -124,7 +127,7 @@ pub fn run(
             o
         })
         .collect::<Result<Vec<_>, SimError>>()?;
-    let base = &specs[0].scenario.controller.regulator;
+    let base = specs.first().map(|s| s.scenario.controller.regulator.clone()).unwrap_or_default();
     let setting = Setting { r0: base.r0, v0_mps: base.v0_mps, v_lim_mps: base.v_lim_mps };
     let by_id: BTreeMap<RunId, RunResult> = runs.iter().map(|r| (r.spec.id, r.result.clone())).collect();
     let claims = claims::evaluate(&by_id, setting);

@@ -110,14 +110,13 @@ impl Robustness {
     pub fn new(outcomes: &[Outcome]) -> Self {
         let mut checks: Vec<CheckCount> = Vec::new();
         let mut record = |id: String, seed: u64, pass: bool| {
-            let i = checks.iter().position(|c| c.id == id).unwrap_or_else(|| {
-                checks.push(CheckCount { id, passed: 0, failed_seeds: vec![] });
-                checks.len() - 1
-            });
-            if pass {
-                checks[i].passed += 1;
-            } else {
-                checks[i].failed_seeds.push(seed);
+            let new = || CheckCount { id: id.clone(), passed: 0, failed_seeds: vec![] };
+            if let Some(check) = entry(&mut checks, |c| c.id == id, new) {
+                if pass {
+                    check.passed += 1;
+                } else {
+                    check.failed_seeds.push(seed);
+                }
             }
         };
         for o in outcomes {
@@ -131,17 +130,13 @@ impl Robustness {
         }
         let mut oracle_means: Vec<OracleMean> = Vec::new();
         for c in outcomes.iter().flat_map(oracle_comparisons) {
-            let i = oracle_means.iter().position(|m| m.terrain == c.terrain).unwrap_or_else(|| {
-                oracle_means.push(OracleMean {
-                    terrain: c.terrain.clone(),
-                    time_difference: 0.0,
-                    exceed_difference: 0.0,
-                });
-                oracle_means.len() - 1
-            });
-            let n = outcomes.len() as f64;
-            oracle_means[i].time_difference += c.time_difference() / n;
-            oracle_means[i].exceed_difference += (c.closed_exceed - c.oracle_exceed) / n;
+            let new =
+                || OracleMean { terrain: c.terrain.clone(), time_difference: 0.0, exceed_difference: 0.0 };
+            if let Some(mean) = entry(&mut oracle_means, |m| m.terrain == c.terrain, new) {
+                let n = outcomes.len() as f64;
+                mean.time_difference += c.time_difference() / n;
+                mean.exceed_difference += (c.closed_exceed - c.oracle_exceed) / n;
+            }
         }
         Self {
             experiment: outcomes.first().map_or("", |o| o.experiment.name()),
@@ -178,5 +173,17 @@ impl Robustness {
             );
         }
         s
+    }
+}
+
+/// The first item of `items` that `matches`, made and appended if there is none (always
+/// `Some`).
+fn entry<T>(items: &mut Vec<T>, matches: impl Fn(&T) -> bool, make: impl FnOnce() -> T) -> Option<&mut T> {
+    match items.iter().position(matches) {
+        Some(at) => items.get_mut(at),
+        None => {
+            items.push(make());
+            items.last_mut()
+        }
     }
 }

@@ -15,7 +15,10 @@
 //! the invariants on every tick (`check` keeps what failed); [`nav2`] obeys the published
 //! limit as Nav2's controllers do.
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 mod channel;
 mod check;

@@ -189,9 +189,15 @@ fn uniform(rng: &mut ChaCha8Rng, low: f64, high: f64) -> f64 {
     low + (high - low) * rng.random::<f64>()
 }
 
+/// One of `items`, uniformly.
 fn pick<T: Copy>(rng: &mut ChaCha8Rng, items: &[T]) -> T {
-    let i = ((rng.random::<f64>() * items.len() as f64) as usize).min(items.len().saturating_sub(1));
-    items[i]
+    cyclic(items, (rng.random::<f64>() * items.len() as f64) as usize)
+}
+
+/// Item `i mod len` of `items`: the crate's own constant lists, none of them empty.
+#[allow(clippy::indexing_slicing)] // i % len < len, and no list is empty
+fn cyclic<T: Copy>(items: &[T], i: usize) -> T {
+    items[i % items.len()]
 }
 
 impl RunPlan {
@@ -205,7 +211,7 @@ impl RunPlan {
         let distance_m = uniform(&mut rng, 6.0, 14.0);
         let bearing = uniform(&mut rng, -0.6, 0.6);
         let goal = [distance_m * bearing.cos(), distance_m * bearing.sin()];
-        let mut kinds = vec![FaultKind::ALL[id % FaultKind::ALL.len()]];
+        let mut kinds = vec![cyclic(&FaultKind::ALL, id)];
         for _ in 0..(rng.random::<f64>() * 3.0) as usize {
             let k = pick(&mut rng, &FaultKind::ALL);
             if !kinds.contains(&k) {

@@ -73,8 +73,11 @@ pub fn oracle_speed(points: &[CurvePoint], r0: f64) -> Option<f64> {
     if points.first().is_some_and(|p| p.r_median >= r0) {
         return points.first().map(|p| p.speed_mps);
     }
-    points.windows(2).find(|w| w[0].r_median < r0 && w[1].r_median >= r0).map(|w| {
-        let f = (r0 - w[0].r_median) / (w[1].r_median - w[0].r_median);
-        w[0].speed_mps + f * (w[1].speed_mps - w[0].speed_mps)
+    points.windows(2).find_map(|w| match w {
+        [a, b] if a.r_median < r0 && b.r_median >= r0 => {
+            let f = (r0 - a.r_median) / (b.r_median - a.r_median);
+            Some(a.speed_mps + f * (b.speed_mps - a.speed_mps))
+        }
+        _ => None,
     })
 }

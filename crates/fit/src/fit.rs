@@ -91,7 +91,7 @@ pub fn fit_surface(
         measured
             .iter()
             .map(|(_, g)| {
-                let s = &sim[speed_index(g.speed_mps)];
+                let Some(s) = sim.get(speed_index(g.speed_mps)) else { return f64::INFINITY };
                 let w = g.windows as f64 / (g.windows as f64 + 10.0);
                 w * (log_error(s.r_median, g.r_median).powi(2)
                     + LOW_WEIGHT * log_error(s.r_low_median, g.r_low_median).powi(2))
@@ -114,10 +114,12 @@ pub fn fit_surface(
     let fitted = simulate(x)?;
     let groups = measured
         .iter()
-        .map(|(run, g)| GroupFit {
-            run: (*run).to_owned(),
-            measured: (*g).clone(),
-            fitted: fitted[speed_index(g.speed_mps)].clone(),
+        .filter_map(|(run, g)| {
+            Some(GroupFit {
+                run: (*run).to_owned(),
+                measured: (*g).clone(),
+                fitted: fitted.get(speed_index(g.speed_mps))?.clone(),
+            })
         })
         .collect();
     Ok(FitResult {
@@ -162,9 +164,8 @@ fn nelder_mead(
     let along = |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
     while evals.get() < max_evals {
         simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let size = (1..3)
-            .map(|i| (simplex[i].0[0] - simplex[0].0[0]).hypot(simplex[i].0[1] - simplex[0].0[1]))
-            .fold(0.0, f64::max);
+        let [(best, _), others @ ..] = &simplex;
+        let size = others.iter().map(|(p, _)| (p[0] - best[0]).hypot(p[1] - best[1])).fold(0.0, f64::max);
         if size < 0.005 {
             break;
         }

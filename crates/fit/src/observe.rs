@@ -91,16 +91,14 @@ pub fn groups(windows: &[WindowObs]) -> Vec<SpeedGroup> {
         .collect();
     steady.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out = Vec::new();
-    let mut start = 0;
-    while start < steady.len() {
-        let end = steady[start..]
-            .iter()
-            .position(|w| w.0 > steady[start].0 + GROUP_WIDTH_MPS)
-            .map_or(steady.len(), |p| start + p);
-        if end - start >= MIN_GROUP_WINDOWS {
-            out.push(group_of(&steady[start..end]));
+    let mut rest = steady.as_slice();
+    while let Some(&(first_mps, _, _)) = rest.first() {
+        let len = rest.iter().position(|w| w.0 > first_mps + GROUP_WIDTH_MPS).unwrap_or(rest.len());
+        let (group, later) = rest.split_at(len);
+        if group.len() >= MIN_GROUP_WINDOWS {
+            out.push(group_of(group));
         }
-        start = end;
+        rest = later;
     }
     out
 }

@@ -95,8 +95,12 @@ pub fn median_rate_hz(columns: &CsvColumns) -> Result<f64, LogError> {
 
 fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
     let t = &columns.time_s;
-    let mut steps: Vec<f64> =
-        order.windows(2).map(|w| t[w[1]] - t[w[0]]).filter(|d| d.is_finite() && *d > 0.0).collect();
+    let mut steps: Vec<f64> = order
+        .iter()
+        .zip(order.iter().skip(1))
+        .map(|(&a, &b)| row(t, b) - row(t, a))
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .collect();
     if steps.is_empty() {
         return Err(LogError::Timing {
             file: columns.source.clone(),
@@ -137,8 +141,8 @@ fn analyze_counted(
     let period = 1.0 / fs_hz;
     // Beyond this magnitude a double's spacing exceeds a quarter of the grid tolerance.
     let (order, mut timing, bad_stamps) = ordered(columns, ON_GRID * period / (4.0 * f64::EPSILON));
-    for pair in order.windows(2) {
-        let step = columns.time_s[pair[1]] - columns.time_s[pair[0]];
+    for (&a, &b) in order.iter().zip(order.iter().skip(1)) {
+        let step = row(&columns.time_s, b) - row(&columns.time_s, a);
         timing.longest_step_s = timing.longest_step_s.max(step);
         if step > GAP_PERIODS * period {
             timing.gaps += 1;
@@ -158,7 +162,7 @@ fn analyze_counted(
     let counts = meter.counts();
     // The meter saw only the samples of complete windows; count every non-finite value.
     let bad_values =
-        order.iter().filter(|&&i| columns.signals.iter().any(|c| !c[i].is_finite())).count() as u64;
+        order.iter().filter(|&&i| columns.signals.iter().any(|c| !row(c, i).is_finite())).count() as u64;
     let analysis = Analysis {
         fs_hz,
         window_samples: n,
@@ -222,18 +226,26 @@ fn meter_for(
 /// Indices of the samples with stamps within `largest_s` of 0, in time order without
 /// repeated stamps; the counts of out-of-order and duplicated stamps; the number of stamps
 /// dropped (non-finite or too large).
+/// Row `i` of `column`; the rows of every column are those of the stamps, so the NaN (a
+/// missing value) never shows in practice.
+fn row(column: &[f64], i: usize) -> f64 {
+    column.get(i).copied().unwrap_or(f64::NAN)
+}
+
 fn ordered(columns: &CsvColumns, largest_s: f64) -> (Vec<usize>, TimingReport, u64) {
     let t = &columns.time_s;
     let mut timing = TimingReport::default();
     let mut order: Vec<usize> =
-        (0..t.len()).filter(|&i| t[i].is_finite() && t[i].abs() <= largest_s).collect();
+        t.iter().enumerate().filter(|(_, s)| s.is_finite() && s.abs() <= largest_s).map(|(i, _)| i).collect();
     let bad_stamps = (t.len() - order.len()) as u64;
-    timing.out_of_order = order.windows(2).filter(|p| t[p[1]] < t[p[0]]).count() as u64;
+    let at = |i: usize| row(t, i);
+    timing.out_of_order =
+        order.iter().zip(order.iter().skip(1)).filter(|&(&a, &b)| at(b) < at(a)).count() as u64;
     if timing.out_of_order > 0 {
-        order.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
+        order.sort_by(|&a, &b| at(a).total_cmp(&at(b)));
     }
     let before = order.len();
-    order.dedup_by(|later, earlier| t[*later] == t[*earlier]);
+    order.dedup_by(|later, earlier| at(*later) == at(*earlier));
     timing.duplicates = (before - order.len()) as u64;
     (order, timing, bad_stamps)
 }

@@ -43,7 +43,7 @@ pub fn read_csv<R: Read>(
 ) -> Result<CsvColumns, LogError> {
     let mut csv = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(reader);
     let header = csv.byte_headers().map_err(|e| csv_error(source, &e))?.clone();
-    if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
+    if header.len() <= 1 && header.iter().all(<[u8]>::is_empty) {
         return Err(LogError::Empty { file: source.to_owned() });
     }
     let names: Vec<String> = header.iter().map(|h| String::from_utf8_lossy(h).into_owned()).collect();

@@ -90,19 +90,11 @@ fn canonical(path: &Path) -> Option<PathBuf> {
     }
     let absolute =
         if path.is_absolute() { path.to_path_buf() } else { std::env::current_dir().ok()?.join(path) };
-    let parts: Vec<_> = absolute.components().collect();
-    let mut split = parts.len();
-    let mut base = loop {
-        split -= 1;
-        let prefix: PathBuf = parts[..split].iter().collect();
-        if let Ok(c) = prefix.canonicalize() {
-            break c;
-        }
-        if split == 0 {
-            return None;
-        }
-    };
-    for part in &parts[split..] {
+    let (mut base, rest) = absolute
+        .ancestors()
+        .skip(1)
+        .find_map(|start| Some((start.canonicalize().ok()?, absolute.strip_prefix(start).ok()?)))?;
+    for part in rest.components() {
         match part {
             std::path::Component::ParentDir => {
                 base.pop();

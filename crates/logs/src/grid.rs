@@ -22,19 +22,25 @@ pub(crate) struct Grid<'a> {
     pub(crate) windows: Vec<WindowRatio>,
 }
 
+/// The value of `column` at the `k`-th sample in time order. Every column is as long as the
+/// stamps and `order` indexes them, so the NaN (a missing value) never shows in practice.
+pub(crate) fn in_order(column: &[f64], order: &[usize], k: usize) -> f64 {
+    order.get(k).and_then(|&i| column.get(i)).copied().unwrap_or(f64::NAN)
+}
+
 impl Grid<'_> {
-    fn stamp(&self, i: usize) -> f64 {
-        self.columns.time_s[self.order[i]]
+    fn stamp(&self, k: usize) -> f64 {
+        in_order(&self.columns.time_s, self.order, k)
     }
 
     /// Lays window after window, counting resampled and skipped ones in `timing`; returns how
     /// many windows the loop examined (linear in the samples, whatever the stamps).
     pub(crate) fn lay(&mut self, timing: &mut TimingReport) -> u64 {
         let mut examined = 0u64;
-        let (Some(&first), Some(&last)) = (self.order.first(), self.order.last()) else {
+        let Some(last) = self.order.len().checked_sub(1) else {
             return examined;
         };
-        let (t0, t_last) = (self.columns.time_s[first], self.columns.time_s[last]);
+        let (t0, t_last) = (self.stamp(0), self.stamp(last));
         let (n, period) = (self.n, self.period);
         let mut cursor = 0;
         let window_s = n as f64 * period;
@@ -87,7 +93,7 @@ impl Grid<'_> {
     fn push_on_grid(&mut self, index: u64, cursor: usize) {
         for j in 0..self.n {
             for (s, col) in self.sample.iter_mut().zip(&self.columns.signals) {
-                *s = col[self.order[cursor + j]];
+                *s = in_order(col, self.order, cursor + j);
             }
             if let Some(WindowEnd::Ratio(r)) = self.meter.push(&self.sample) {
                 self.windows.push(WindowRatio { index, t_start_s: self.stamp(cursor), r });
@@ -103,10 +109,10 @@ impl Grid<'_> {
         let Some(brackets) = brackets else {
             return false;
         };
-        let last = self.order.len() - 1;
+        let last = self.order.len().saturating_sub(1);
         for &(i, f) in &brackets {
             for (s, col) in self.sample.iter_mut().zip(&self.columns.signals) {
-                let (a, b) = (col[self.order[i]], col[self.order[(i + 1).min(last)]]);
+                let (a, b) = (in_order(col, self.order, i), in_order(col, self.order, (i + 1).min(last)));
                 *s = if f == 0.0 { a } else { a + (b - a) * f };
             }
             if let Some(WindowEnd::Ratio(r)) = self.meter.push(&self.sample) {
@@ -121,9 +127,9 @@ impl Grid<'_> {
 /// the fraction of the way to sample `i + 1`, if both exist and are at most a gap apart.
 /// A sample on `t` (within the grid tolerance) is taken as it is.
 fn bracket(order: &[usize], columns: &CsvColumns, from: usize, t: f64, period: f64) -> Option<(usize, f64)> {
-    let stamp = |i: usize| columns.time_s[order[i]];
+    let stamp = |k: usize| in_order(&columns.time_s, order, k);
     // `from` may be just after `t` when the window starts in a gap's shadow: step back.
-    let mut i = from.min(order.len() - 1);
+    let mut i = from.min(order.len().saturating_sub(1));
     while i > 0 && stamp(i) > t + ON_GRID * period {
         i -= 1;
     }

@@ -9,7 +9,10 @@
 //! - [`mcap_out`]: ROS 2 MCAP files written as `ros2 bag record` writes them;
 //! - [`files`]: output files named safely and written atomically.
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 pub mod analyze;
 pub mod csv_log;

@@ -99,9 +99,12 @@ impl SpeedTrack {
 /// (`time,curL,curR,velL,velR`), with the Husky's track width `w`.
 pub fn read_wheels_csv(text: &[u8], source: &str) -> Result<SpeedTrack, LogError> {
     let CsvColumns { time_s, signals, .. } = read_csv(text, source, "time", &["velL", "velR"])?;
-    let twists: Vec<lqri_core::Twist2> = signals[0]
+    let [left, right] = signals.as_slice() else {
+        return Err(LogError::Empty { file: source.to_owned() });
+    };
+    let twists: Vec<lqri_core::Twist2> = left
         .iter()
-        .zip(&signals[1])
+        .zip(right)
         .map(|(&left_mps, &right_mps)| BOREALTC_DRIVE.twist(WheelSpeeds { left_mps, right_mps }))
         .collect();
     let speed_mps: Vec<f64> = twists.iter().map(|t| t.linear_mps).collect();

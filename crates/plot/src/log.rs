@@ -53,7 +53,8 @@ where
     let t_end = ratios.last().map_or(1.0, |w| w.0 + 1.0).max(t0 + 1.0);
     let areas: Vec<_> = if speeds.is_some() { root.split_evenly((2, 1)) } else { vec![root.clone()] };
     let r_max = ratios.iter().map(|w| w.1).fold(0.0, f64::max).max(1e-6) * 1.1;
-    let mut chart = panel(&areas[0], t0, t_end, r_max, "ratio r_k")?;
+    let Some(top) = areas.first() else { return Ok(()) };
+    let mut chart = panel(top, t0, t_end, r_max, "ratio r_k")?;
     chart.draw_series(LineSeries::new(ratios.iter().copied(), BLUE.stroke_width(2)))?;
     chart.draw_series(ratios.iter().map(|&p| Circle::new(p, 3, BLUE.filled())))?;
     if let (Some(speeds), Some(area)) = (speeds, areas.get(1)) {

@@ -5,7 +5,10 @@
 //! odometry (reliable), and drives its wheels by the last command, stopping when commands
 //! stop for `cmd_timeout_s` (as a Jackal does).
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;

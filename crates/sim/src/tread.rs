@@ -111,13 +111,13 @@ mod tests {
     fn the_table_is_periodic_in_the_pitch_and_its_slope_is_consistent() {
         let tread = Tread { lug_pitch_m: 0.058, harmonic_decay: 1.5, harmonics: 4 };
         let lugs = LugTables::new(&tread, 7).unwrap();
-        for wheel in 0..4 {
+        for (wheel, table) in lugs.tables.iter().enumerate() {
             for s in [0.0, 0.0137, 0.3, 2.71] {
-                let (z0, _) = lugs.at(wheel, s);
-                let (z1, _) = lugs.at(wheel, s + 3.0 * tread.lug_pitch_m);
+                let (z0, _) = lugs.at(table, s);
+                let (z1, _) = lugs.at(table, s + 3.0 * tread.lug_pitch_m);
                 assert!((z0 - z1).abs() < 1e-9, "wheel {wheel} at {s}: {z0} vs {z1}");
                 let h = 1e-6;
-                let (zp, slope) = lugs.at(wheel, s + h);
+                let (zp, slope) = lugs.at(table, s + h);
                 assert!(((zp - z0) / h - slope).abs() < 1e-6 * slope.abs().max(1.0));
             }
         }
@@ -132,7 +132,7 @@ mod tests {
         let (mut c, mut s) = (0.0, 0.0);
         for i in 0..n {
             let u = i as f64 / n as f64;
-            let (z, _) = lugs.at(0, u * tread.lug_pitch_m);
+            let (z, _) = lugs.at(&lugs.tables[0], u * tread.lug_pitch_m);
             c += z * (std::f64::consts::TAU * u).cos();
             s += z * (std::f64::consts::TAU * u).sin();
         }

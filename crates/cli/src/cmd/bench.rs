@@ -107,8 +107,11 @@ impl Second {
                 && (index * IMU_PER_S + self.samples) as f64 / IMU_PER_S as f64 <= t
             {
                 let ti = (index * IMU_PER_S + self.samples) as f64 / IMU_PER_S as f64;
-                self.imu[self.samples] = (ti, robot.az(ti));
-                shadow.push_imu(ti, [0.0, 0.0, self.imu[self.samples].1]);
+                let az = robot.az(ti);
+                if let Some(slot) = self.imu.get_mut(self.samples) {
+                    *slot = (ti, az);
+                }
+                shadow.push_imu(ti, [0.0, 0.0, az]);
                 self.samples += 1;
             }
             *slot = (t, robot.pose);
@@ -135,7 +138,7 @@ impl Second {
         waypoints: &[[f64; 2]],
         window_ns: &mut Vec<f64>,
     ) -> Result<f64, ConfigError> {
-        for &(t, az) in &self.imu[..self.samples] {
+        for &(t, az) in self.imu.iter().take(self.samples) {
             let start = Instant::now();
             let end = measured.push_imu(t, [0.0, 0.0, az]);
             let ns = start.elapsed().as_nanos() as f64;
@@ -144,7 +147,7 @@ impl Second {
             }
         }
         let start = Instant::now();
-        for (k, &(t, pose)) in self.poses[..self.ticks].iter().enumerate() {
+        for (k, &(t, pose)) in self.poses.iter().take(self.ticks).enumerate() {
             measured.update_pose(t, pose);
             black_box(measured.tick(t));
             if self.restart_at == Some(k) {

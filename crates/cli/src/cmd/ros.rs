@@ -123,10 +123,10 @@ pub fn node(args: &NodeArgs) -> Result<String, Failure> {
     }
     if let Some(goal) = &args.goal {
         let xy = crate::parse::parse_numbers(goal, "--goal")?;
-        if xy.len() != 2 {
+        let [x, y] = xy.as_slice() else {
             return Err(lqri_core::ConfigError::new("--goal", goal, "X,Y in metres")).usage();
-        }
-        config.controller.tracking.waypoints = vec![[xy[0], xy[1]]];
+        };
+        config.controller.tracking.waypoints = vec![[*x, *y]];
     }
     config
         .validate()

@@ -61,7 +61,7 @@ pub(super) fn json(
     speeds: Option<&[Option<f64>]>,
     track: Option<&SpeedTrack>,
 ) -> Result<String, Failure> {
-    let speed_of = |i: usize| speeds.and_then(|s| s[i]);
+    let speed_of = |i: usize| speeds.and_then(|s| s.get(i).copied().flatten());
     let speed_counts = track.map(SpeedJson::of);
     let json = AnalysisJson {
         fs_hz: analysis.fs_hz,
@@ -151,7 +151,7 @@ fn print_table(out: &mut String, file: &Path, a: &Analysis, speeds: Option<&[Opt
         if speeds.is_some() { "    speed_mps" } else { "" }
     );
     for (i, w) in a.windows.iter().enumerate() {
-        let speed = match speeds.map(|s| s[i]) {
+        let speed = match speeds.map(|s| s.get(i).copied().flatten()) {
             Some(Some(v)) => format!(" {:>12}", lqri_core::error::fixed(v, 3)),
             Some(None) => format!(" {:>12}", "—"),
             None => String::new(),
