@@ -9,6 +9,8 @@
 //!
 //! - [`curve`]: a surface's median `r` against constant speed, and the oracle speed;
 //! - [`observe`]: windows of a log and their grouping by speed;
+//! - [`power_law`]: `r = c·v^s` fitted to windows, what `lqri tune` and the scale-free
+//!   regulator use;
 //! - [`runs`]: reading a run (BorealTC's `imu_XX.csv,pro_XX.csv`, or an MCAP file);
 //! - [`model`]: the simulated groups of a surface;
 //! - [`fit`]: the search.
@@ -24,6 +26,7 @@ pub mod error;
 pub mod fit;
 pub mod model;
 pub mod observe;
+pub mod power_law;
 pub mod runs;
 
 pub use error::FitError;

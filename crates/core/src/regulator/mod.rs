@@ -1,107 +1,30 @@
-//! The speed limit: an integral regulator with projection (paper §4.3, eq. 6) and the scaling
-//! of the tracking command down to it (eq. 7). SPEC §6–7.
+//! The speed limit: an integral regulator with projection (paper §4.3, eq. 6, or the
+//! scale-free law of docs/REGULATOR.md) and the scaling of the tracking command down to it
+//! (eq. 7). SPEC §6–7.
 
-use serde::{Deserialize, Serialize};
+mod config;
 
-use crate::error::{ConfigError, field_path};
+pub use config::{DEFAULT_GAIN, DEFAULT_SLOPE, MAX_SPEED_MPS, MIN_FLOOR_MPS, RegulatorConfig, RegulatorLaw};
+
+use crate::error::ConfigError;
 use crate::model::WheelSpeeds;
 
-/// Gains and limits of the speed regulator (paper defaults, SPEC §6).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RegulatorConfig {
-    /// Nominal speed `V0`, m/s: the limit before any window has been measured.
-    pub v0_mps: f64,
-    /// Largest speed limit `V_lim`, m/s, at least `V0`.
-    pub v_lim_mps: f64,
-    /// Set point `r0` of the high-frequency content ratio, in `(0, 1)`.
-    pub r0: f64,
-    /// Integral gain `K_i`, (m/s) per unit ratio per second; 4 on one surface, 2 on rough or
-    /// mixed terrain in the paper.
-    pub ki: f64,
-    /// Floor of the limit `V_min`, m/s, in `[0, V0]`: the projection's lower bound (the paper:
-    /// 0, so a rough surface can stop the robot). A regulator at its floor is reported as such.
-    pub v_min_mps: f64,
-    /// Anti-windup headroom, m/s: after a window in which the robot's peak measured speed `v`
-    /// stayed more than half of it below `V_max`, the limit may not rise above `v + headroom`
-    /// and comes down to it (never below the floor); a window with no speed measured counts
-    /// as unused. `inf` turns it off (the paper's regulator, whose limit winds up to `V_lim`
-    /// near the waypoint: claim C4).
-    pub windup_headroom_mps: f64,
-}
+/// The scale-free law takes `r/r0` within `[1/RATIO_RANGE, RATIO_RANGE]`: a window with no
+/// high-frequency content at all (`r = 0`) moves `ln V` a bounded step, not an infinite one.
+pub const RATIO_RANGE: f64 = 1e3;
 
-impl Default for RegulatorConfig {
-    fn default() -> Self {
-        Self { v_min_mps: 0.1, windup_headroom_mps: 0.1, ..Self::paper() }
-    }
-}
-
-impl RegulatorConfig {
-    /// The paper's regulator (SPEC §6): eq. 6 with no floor and no anti-windup.
-    pub fn paper() -> Self {
-        Self {
-            v0_mps: 1.0,
-            v_lim_mps: 2.0,
-            r0: 0.1,
-            ki: 4.0,
-            v_min_mps: 0.0,
-            windup_headroom_mps: f64::INFINITY,
-        }
-    }
-}
-
-impl RegulatorConfig {
-    /// Checks every field; `prefix` is the table the fields sit in.
-    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
-        let field = |name: &str| field_path(prefix, name);
-        if !(self.v0_mps.is_finite() && self.v0_mps > 0.0 && self.v0_mps <= MAX_SPEED_MPS) {
-            return Err(ConfigError::new(field("v0_mps"), self.v0_mps, format!("(0, {MAX_SPEED_MPS}] m/s")));
-        }
-        if !(self.v_lim_mps.is_finite() && self.v_lim_mps >= self.v0_mps && self.v_lim_mps <= MAX_SPEED_MPS) {
-            return Err(ConfigError::new(
-                field("v_lim_mps"),
-                self.v_lim_mps,
-                format!("a speed from v0_mps = {} to {MAX_SPEED_MPS} m/s", self.v0_mps),
-            ));
-        }
-        if !(self.v_min_mps.is_finite() && self.v_min_mps >= 0.0 && self.v_min_mps <= self.v0_mps) {
-            return Err(ConfigError::new(
-                field("v_min_mps"),
-                self.v_min_mps,
-                format!("a speed from 0 to v0_mps = {} m/s", self.v0_mps),
-            ));
-        }
-        if self.windup_headroom_mps.is_nan() || self.windup_headroom_mps <= 0.0 {
-            return Err(ConfigError::new(
-                field("windup_headroom_mps"),
-                self.windup_headroom_mps,
-                "a speed above 0 m/s (inf: no anti-windup)",
-            ));
-        }
-        if !(self.r0.is_finite() && self.r0 > 0.0 && self.r0 < 1.0) {
-            return Err(ConfigError::new(field("r0"), self.r0, "(0, 1)"));
-        }
-        if !(self.ki.is_finite() && self.ki > 0.0 && self.ki <= 1e6) {
-            return Err(ConfigError::new(
-                field("ki"),
-                self.ki,
-                "a gain above 0, at most 1e6 (m/s per unit ratio per s)",
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// Largest speed any limit may take, m/s: far above every ground robot this is for.
-pub const MAX_SPEED_MPS: f64 = 20.0;
-
-/// Eq. 6: `I ← proj_[V_min−V0, V_lim−V0](I + K_i·(r0 − r)·Δt_win)`, `V_max = V0 + I`, with
+/// The speed limit, window after window. With the paper's law, eq. 6:
+/// `I ← proj_[V_min−V0, V_lim−V0](I + K_i·(r0 − r)·Δt_win)`, `V_max = V0 + I`. With the
+/// scale-free law: `ln V ← proj_[ln V_min, ln V_lim](ln V + (g/s)·ln(r0/r))`. Either way with
 /// the anti-windup bound of [`RegulatorConfig::windup_headroom_mps`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedRegulator {
     config: RegulatorConfig,
     window_s: f64,
+    /// The paper's integrator `I`, m/s.
     integral_mps: f64,
+    /// The scale-free law's `ln V_max` (V in m/s).
+    ln_v: f64,
     /// Eq. 6's last step was cut by the floor.
     at_floor: bool,
 }
@@ -118,7 +41,13 @@ impl SpeedRegulator {
 
     /// A regulator from settings already validated.
     pub(crate) fn from_valid(config: &RegulatorConfig, window_s: f64) -> Self {
-        Self { config: config.clone(), window_s, integral_mps: 0.0, at_floor: false }
+        Self {
+            config: config.clone(),
+            window_s,
+            integral_mps: 0.0,
+            ln_v: config.v0_mps.ln(),
+            at_floor: false,
+        }
     }
 
     /// The settings the regulator was made with.
@@ -128,7 +57,12 @@ impl SpeedRegulator {
 
     /// Current speed limit `V_max`, m/s, in `[V_min, V_lim]`.
     pub fn v_max_mps(&self) -> f64 {
-        (self.config.v0_mps + self.integral_mps).clamp(self.config.v_min_mps, self.config.v_lim_mps)
+        let c = &self.config;
+        let v = match c.law {
+            RegulatorLaw::Paper => c.v0_mps + self.integral_mps,
+            RegulatorLaw::ScaleFree => self.ln_v.exp(),
+        };
+        v.clamp(c.v_min_mps, c.v_lim_mps)
     }
 
     /// True when eq. 6's last step was cut by the floor `V_min`: the ground is rougher than
@@ -137,9 +71,12 @@ impl SpeedRegulator {
         self.at_floor
     }
 
-    /// Integrator state `I`, m/s.
+    /// Integrator state `I = V_max − V0`, m/s.
     pub fn integral_mps(&self) -> f64 {
-        self.integral_mps
+        match self.config.law {
+            RegulatorLaw::Paper => self.integral_mps,
+            RegulatorLaw::ScaleFree => self.v_max_mps() - self.config.v0_mps,
+        }
     }
 
     /// One window's update with its ratio `r` and the robot's peak measured speed during the
@@ -147,27 +84,54 @@ impl SpeedRegulator {
     /// ignored (the limit holds).
     pub fn update(&mut self, r: f64, used_speed_mps: Option<f64>) -> f64 {
         if r.is_finite() {
-            let c = &self.config;
-            let (low, high) = (c.v_min_mps - c.v0_mps, c.v_lim_mps - c.v0_mps);
-            let raw = self.integral_mps + c.ki * (c.r0 - r) * self.window_s;
-            self.at_floor = raw <= low;
-            let mut integral = raw.clamp(low, high);
-            if c.windup_headroom_mps.is_finite() {
-                let used = used_speed_mps.filter(|v| v.is_finite()).map_or(0.0, f64::abs);
-                // Half the headroom of hysteresis, so a robot driving steadily below the limit
-                // holds it still instead of making it hop.
-                if self.v_max_mps() > used + 0.5 * c.windup_headroom_mps {
-                    integral = integral.min((used + c.windup_headroom_mps - c.v0_mps).max(low));
-                }
+            let used = used_speed_mps.filter(|v| v.is_finite()).map(f64::abs);
+            match self.config.law {
+                RegulatorLaw::Paper => self.update_paper(r, used),
+                RegulatorLaw::ScaleFree => self.update_scale_free(r, used),
             }
-            self.integral_mps = integral;
         }
         self.v_max_mps()
+    }
+
+    /// The anti-windup bound on the new limit, m/s, if the last window did not use the limit.
+    fn windup_bound_mps(&self, used_mps: Option<f64>) -> Option<f64> {
+        let c = &self.config;
+        let used = used_mps.unwrap_or(0.0);
+        // Half the headroom of hysteresis, so a robot driving steadily below the limit holds
+        // it still instead of making it hop.
+        (c.windup_headroom_mps.is_finite() && self.v_max_mps() > used + 0.5 * c.windup_headroom_mps)
+            .then(|| (used + c.windup_headroom_mps).max(c.v_min_mps))
+    }
+
+    fn update_paper(&mut self, r: f64, used_mps: Option<f64>) {
+        let c = &self.config;
+        let (low, high) = (c.v_min_mps - c.v0_mps, c.v_lim_mps - c.v0_mps);
+        let raw = self.integral_mps + c.ki * (c.r0 - r) * self.window_s;
+        self.at_floor = raw <= low;
+        let mut integral = raw.clamp(low, high);
+        if let Some(bound) = self.windup_bound_mps(used_mps) {
+            integral = integral.min(bound - c.v0_mps);
+        }
+        self.integral_mps = integral;
+    }
+
+    fn update_scale_free(&mut self, r: f64, used_mps: Option<f64>) {
+        let c = &self.config;
+        let ratio = (r.max(0.0) / c.r0).clamp(RATIO_RANGE.recip(), RATIO_RANGE);
+        let raw = self.ln_v - (c.gain / c.slope) * ratio.ln();
+        let (low, high) = (c.v_min_mps.ln(), c.v_lim_mps.ln());
+        self.at_floor = raw <= low;
+        let mut ln_v = raw.clamp(low, high);
+        if let Some(bound) = self.windup_bound_mps(used_mps) {
+            ln_v = ln_v.min(bound.ln());
+        }
+        self.ln_v = ln_v;
     }
 
     /// Back to `I = 0`, `V_max = V0`.
     pub fn reset(&mut self) {
         self.integral_mps = 0.0;
+        self.ln_v = self.config.v0_mps.ln();
         self.at_floor = false;
     }
 }

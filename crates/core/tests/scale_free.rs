@@ -1,0 +1,138 @@
+//! The scale-free law against its closed form: on ground where `r = c·v^s'` exactly, the
+//! error in `ln V_max` is multiplied by `1 − g·s'/s` each window (docs/REGULATOR.md).
+
+use lqri_core::regulator::{RATIO_RANGE, RegulatorConfig, RegulatorLaw, SpeedRegulator};
+use lqri_testing::assert_close;
+use proptest::prelude::*;
+
+fn scale_free(gain: f64, slope: f64) -> RegulatorConfig {
+    RegulatorConfig {
+        law: RegulatorLaw::ScaleFree,
+        gain,
+        slope,
+        v0_mps: 1.0,
+        v_lim_mps: 5.0,
+        v_min_mps: 0.05,
+        windup_headroom_mps: f64::INFINITY,
+        ..RegulatorConfig::default()
+    }
+}
+
+/// `V_max` window after window on ground with `r = c·v^s'`, the robot at the limit.
+fn trajectory(config: &RegulatorConfig, c: f64, true_slope: f64, windows: usize) -> Vec<f64> {
+    let mut reg = SpeedRegulator::new(config, 1.0).unwrap();
+    let mut v = vec![reg.v_max_mps()];
+    for _ in 0..windows {
+        let speed = reg.v_max_mps();
+        v.push(reg.update(c * speed.powf(true_slope), Some(speed)));
+    }
+    v
+}
+
+proptest! {
+    #[test]
+    fn the_log_error_shrinks_by_one_minus_the_loop_gain(
+        gain in 0.05..1.95f64,
+        slope in 0.5..6.0f64,
+        true_slope in 0.5..6.0f64,
+        v_star in 0.3..3.0f64,
+    ) {
+        let loop_gain = gain * true_slope / slope;
+        prop_assume!(loop_gain < 1.9);
+        let r0 = 0.01;
+        let c = r0 / v_star.powf(true_slope);
+        let config = RegulatorConfig { r0, ..scale_free(gain, slope) };
+        let v = trajectory(&config, c, true_slope, 6);
+        for pair in v.windows(2) {
+            let (e0, e1) = ((pair[0] / v_star).ln(), (pair[1] / v_star).ln());
+            // Where the projection is not met.
+            // Nor the ratio's range.
+            let inside = pair[1] > 0.05 * 1.000_001 && pair[1] < 5.0 * 0.999_999 && e0.abs() * true_slope < RATIO_RANGE.ln();
+            if inside && e0.abs() > 1e-9 {
+                assert_close!(e1, (1.0 - loop_gain) * e0, 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_loop_gain_below_two_converges_and_above_two_does_not() {
+    let (r0, v_star, s) = (0.05, 0.8f64, 2.0);
+    let c = r0 / v_star.powf(s);
+    // The law assumes slope 2; the ground's is 2 too, so the loop gain is g.
+    let converging = trajectory(&RegulatorConfig { r0, ..scale_free(1.9, s) }, c, s, 200);
+    assert_close!(converging.last().copied().unwrap(), v_star, 1e-6);
+    // Ground four times steeper than assumed: loop gain 1.2·4 = 4.8 > 2.
+    let steep = 4.0 * s;
+    let c = r0 / v_star.powf(steep);
+    let diverging = trajectory(&RegulatorConfig { r0, ..scale_free(1.2, s) }, c, steep, 200);
+    let tail = &diverging[150..];
+    let (low, high) = tail.iter().fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
+    assert!(high / low > 10.0, "a limit cycle between the bounds: {low}..{high}");
+}
+
+#[test]
+fn the_law_does_not_care_about_the_scale_of_r_or_of_speed() {
+    let (v_star, s) = (0.7f64, 2.5);
+    let base = RegulatorConfig { r0: 0.1, ..scale_free(0.5, 2.0) };
+    let reference = trajectory(&base, 0.1 / v_star.powf(s), s, 30);
+    // r a thousand times smaller (another IMU), r0 with it.
+    let small = RegulatorConfig { r0: 1e-4, ..base.clone() };
+    for (a, b) in reference.iter().zip(trajectory(&small, 1e-4 / v_star.powf(s), s, 30)) {
+        assert_close!(b, *a, 1e-12 * a);
+    }
+    // Every speed three times larger (another robot).
+    let k = 3.0;
+    let fast = RegulatorConfig {
+        v0_mps: k * base.v0_mps,
+        v_lim_mps: k * base.v_lim_mps,
+        v_min_mps: k * base.v_min_mps,
+        ..base.clone()
+    };
+    for (a, b) in reference.iter().zip(trajectory(&fast, 0.1 / (k * v_star).powf(s), s, 30)) {
+        assert_close!(b, k * a, 1e-12 * k * a);
+    }
+}
+
+#[test]
+fn a_window_with_no_content_moves_the_limit_a_bounded_step() {
+    let config = RegulatorConfig { v_lim_mps: 10.0, ..scale_free(0.5, 2.0) };
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let step = (0.5 / 2.0 * RATIO_RANGE.ln()).exp();
+    assert_close!(reg.update(0.0, Some(1.0)), step, 1e-12);
+    // Rough beyond the range: down by the same bounded factor, and never below the floor.
+    let config = RegulatorConfig { r0: 1e-4, ..config };
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    assert_close!(reg.update(1.0, Some(1.0)), (1.0 / step).max(0.05), 1e-12);
+    for _ in 0..20 {
+        reg.update(1.0, Some(1.0));
+    }
+    assert_close!(reg.v_max_mps(), 0.05, 1e-15);
+    assert!(reg.at_floor());
+    let held = reg.v_max_mps();
+    assert_eq!(reg.update(f64::NAN, Some(1.0)), held, "a NaN ratio holds the limit");
+}
+
+#[test]
+fn an_unused_limit_comes_down_to_the_speed_used() {
+    let config = RegulatorConfig { windup_headroom_mps: 0.1, ..scale_free(0.5, 2.0) };
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    // Smooth ground while the robot crawls at 0.3 m/s: the limit comes down to 0.4.
+    for _ in 0..5 {
+        reg.update(1e-6, Some(0.3));
+    }
+    assert_close!(reg.v_max_mps(), 0.4, 1e-12);
+}
+
+#[test]
+fn validation_names_the_field_and_its_range() {
+    let bad = |c: RegulatorConfig| c.validate("regulator").unwrap_err();
+    let e = bad(RegulatorConfig { v_min_mps: 0.0, ..scale_free(0.5, 2.0) });
+    assert_eq!(e.field, "regulator.v_min_mps");
+    assert!(e.to_string().contains("scale-free"), "{e}");
+    assert_eq!(bad(RegulatorConfig { gain: 2.0, ..scale_free(0.5, 2.0) }).field, "regulator.gain");
+    assert_eq!(bad(RegulatorConfig { slope: 0.0, ..scale_free(0.5, 2.0) }).field, "regulator.slope");
+    // The paper's law needs no floor.
+    let paper = RegulatorConfig { v_min_mps: 0.0, ..RegulatorConfig::paper() };
+    assert!(paper.validate("regulator").is_ok());
+}

@@ -1,0 +1,99 @@
+//! `r = c·v^s`: the ratio against speed as a straight line in log–log, fitted by least squares
+//! to windows `(v, r)`, with the scatter of its residuals. What `lqri tune` fits, and what the
+//! scale-free regulator's slope is.
+
+use serde::Serialize;
+
+/// A fitted `ln r = ln c + s·ln v`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PowerLaw {
+    /// `ln c` (`c` in units of ratio at 1 m/s).
+    pub ln_c: f64,
+    /// The slope `s = d ln r / d ln v`.
+    pub slope: f64,
+    /// Standard deviation of the residuals in `ln r`: a window's `r` is within a factor
+    /// `exp(±scatter)` of the line about two times in three.
+    pub scatter_ln: f64,
+    /// Windows behind the fit.
+    pub windows: usize,
+    /// Lowest and highest speed among them, m/s: the fit says nothing outside.
+    pub speed_range_mps: (f64, f64),
+}
+
+impl PowerLaw {
+    /// The fit to `windows` of `(speed m/s, r)`; those with a speed or `r` that is not finite
+    /// and above 0 are left out. `None` with fewer than three windows or a single speed.
+    pub fn fit(windows: &[(f64, f64)]) -> Option<Self> {
+        let points: Vec<(f64, f64)> = windows
+            .iter()
+            .filter(|(v, r)| v.is_finite() && *v > 0.0 && r.is_finite() && *r > 0.0)
+            .map(|(v, r)| (v.ln(), r.ln()))
+            .collect();
+        let n = points.len();
+        if n < 3 {
+            return None;
+        }
+        let mean = |f: fn(&(f64, f64)) -> f64| points.iter().map(f).sum::<f64>() / n as f64;
+        let (mx, my) = (mean(|p| p.0), mean(|p| p.1));
+        let sxx: f64 = points.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+        let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+        // A spread of speeds under 1 % leaves the slope undetermined.
+        if sxx < n as f64 * 1e-4 {
+            return None;
+        }
+        let slope = sxy / sxx;
+        let ln_c = my - slope * mx;
+        let residual: f64 = points.iter().map(|(x, y)| (y - ln_c - slope * x).powi(2)).sum();
+        let scatter_ln = (residual / (n.saturating_sub(2).max(1)) as f64).sqrt();
+        let speeds = windows.iter().map(|w| w.0).filter(|v| v.is_finite() && *v > 0.0);
+        let speed_range_mps = speeds.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        Some(Self { ln_c, slope, scatter_ln, windows: n, speed_range_mps })
+    }
+
+    /// The fitted median `r` at `speed_mps`.
+    pub fn ratio_at(&self, speed_mps: f64) -> f64 {
+        (self.ln_c + self.slope * speed_mps.ln()).exp()
+    }
+
+    /// The speed at which the fitted `r` is `r0`, m/s (`None` for a slope that is not above 0).
+    pub fn speed_at(&self, r0: f64) -> Option<f64> {
+        (self.slope > 0.0).then(|| ((r0.ln() - self.ln_c) / self.slope).exp())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lqri_testing::assert_close;
+
+    #[test]
+    fn an_exact_power_law_is_found_again() {
+        let w: Vec<(f64, f64)> =
+            [0.2, 0.3, 0.5, 0.8, 1.1].iter().map(|&v: &f64| (v, 0.02 * v.powf(2.5))).collect();
+        let p = PowerLaw::fit(&w).unwrap();
+        assert_close!(p.slope, 2.5, 1e-12);
+        assert_close!(p.ln_c, 0.02f64.ln(), 1e-12);
+        assert!(p.scatter_ln < 1e-12);
+        assert_close!(p.ratio_at(0.5), 0.02 * 0.5f64.powf(2.5), 1e-15);
+        assert_close!(p.speed_at(p.ratio_at(0.7)).unwrap(), 0.7, 1e-12);
+        assert_eq!(p.speed_range_mps, (0.2, 1.1));
+    }
+
+    #[test]
+    fn scatter_is_the_residuals_standard_deviation() {
+        // Residuals ±0.1 in ln r alternating over 4 points at 2 speeds: sum of squares 0.04,
+        // over n − 2 = 2 degrees of freedom.
+        let e = 0.1f64.exp();
+        let w = [(0.5, 0.01 * e), (0.5, 0.01 / e), (1.0, 0.04 * e), (1.0, 0.04 / e)];
+        let p = PowerLaw::fit(&w).unwrap();
+        assert_close!(p.slope, 2.0, 1e-12);
+        assert_close!(p.scatter_ln, (0.04f64 / 2.0).sqrt(), 1e-12);
+    }
+
+    #[test]
+    fn too_little_or_one_speed_gives_no_fit() {
+        assert!(PowerLaw::fit(&[(0.5, 0.1), (1.0, 0.2)]).is_none());
+        assert!(PowerLaw::fit(&[(0.5, 0.1), (0.5, 0.2), (0.5, 0.3)]).is_none());
+        assert!(PowerLaw::fit(&[(0.5, 0.0), (1.0, f64::NAN), (0.0, 0.1), (2.0, 0.3)]).is_none());
+    }
+}
