@@ -7,6 +7,7 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
 )]
 
+pub mod benchmark;
 pub mod claims;
 pub mod definitions;
 pub mod metrics;

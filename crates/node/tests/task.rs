@@ -156,16 +156,25 @@ fn windows_to_act(controller: ControllerConfig) -> f64 {
 
 #[test]
 fn limit_mode_uses_odometry_so_the_limit_acts_within_two_windows_of_rough_ground() {
-    // r = 0.2 = 2·r0 on the rough ground. The paper's regulator has wound up to V_lim = 2 m/s
-    // meanwhile and needs four windows of −0.4 m/s to come below 0.4 m/s.
-    let with = windows_to_act(ControllerConfig::default());
+    use lqri_core::regulator::{RegulatorConfig, RegulatorLaw};
+    // r = 0.2 = 2·r0 on the rough ground. The paper's regulator without anti-windup has wound
+    // up to V_lim = 2 m/s meanwhile and needs four windows of −0.4 m/s to come below 0.4 m/s;
+    // with it, the limit waits at 0.4 + 0.1 m/s and one window brings it below.
+    let paper_law = RegulatorConfig { law: RegulatorLaw::Paper, ..RegulatorConfig::default() };
+    let with = windows_to_act(ControllerConfig { regulator: paper_law, ..ControllerConfig::default() });
     let without = windows_to_act(ControllerConfig {
-        regulator: lqri_core::regulator::RegulatorConfig::paper(),
+        regulator: RegulatorConfig::paper(),
         ..ControllerConfig::default()
     });
     eprintln!("rough ground: the limit acts after {with:.2} s with anti-windup, {without:.2} s without");
     assert!(with <= 2.1, "{with} s");
     assert!(without >= 3.9, "{without} s");
+    // The scale-free law (the default) from the same 0.5 m/s: ln(0.5/0.4) / ((g/s)·ln 2) =
+    // 2.6 windows, so below 0.4 m/s at the end of the third.
+    let c = RegulatorConfig::default();
+    let windows = (0.5f64 / 0.4).ln() / (c.gain / c.slope * 2f64.ln());
+    let scale_free = windows_to_act(ControllerConfig::default());
+    assert!(scale_free <= windows.ceil() + 1.1, "{scale_free} s for {windows:.2} windows");
 }
 
 #[test]

@@ -12,31 +12,38 @@ use crate::failure::{Classify, Failure, usage_error};
 /// Flags of `lqri experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// concrete, grass, mulch, concrete-mulch, ki-sweep, paper (all of them), or faults (the
-    /// node under injected faults, invariants checked on every tick).
-    name: String,
+    /// concrete, grass, mulch, concrete-mulch, ki-sweep, paper (all of them), faults (the
+    /// node under injected faults, invariants checked on every tick), or benchmark (50 m runs
+    /// on every terrain of a vehicle against the oracle).
+    pub(crate) name: String,
     /// Folder for figures, CSV series and report.md [default: out/NAME].
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Seed of every run.
     #[arg(long, default_value_t = 1)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Run seeds SEED … SEED+N−1 and report how often each claim and quality bar holds
     /// (writes no figures).
     #[arg(long, value_name = "N")]
-    seeds: Option<u64>,
+    pub(crate) seeds: Option<u64>,
     /// One JSON object on stdout instead of the table.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
     /// Also write every run to one ROS 2 MCAP file, each under /<run name> (with `-` as `_`).
     #[arg(long, value_name = "FILE")]
-    mcap: Option<PathBuf>,
+    pub(crate) mcap: Option<PathBuf>,
     /// `faults`: how many runs [default: 1000].
     #[arg(long, value_name = "N")]
-    runs: Option<usize>,
+    pub(crate) runs: Option<usize>,
+    /// `benchmark`: the robot, jackal or husky.
+    #[arg(long)]
+    pub(crate) vehicle: Option<String>,
+    /// `benchmark`: the regulator's law, paper or scale-free [default: scale-free].
+    #[arg(long)]
+    pub(crate) regulator: Option<String>,
 }
 
-fn progress_bar(what: &str, unit: &str) -> Option<indicatif::ProgressBar> {
+pub(crate) fn progress_bar(what: &str, unit: &str) -> Option<indicatif::ProgressBar> {
     std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
@@ -56,9 +63,9 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     if !(1..=100_000).contains(&runs) {
         return Err(lqri_core::ConfigError::new("--runs", runs, "1 to 100000")).usage();
     }
-    if args.seeds.is_some() || args.mcap.is_some() {
+    if args.seeds.is_some() || args.mcap.is_some() || args.vehicle.is_some() || args.regulator.is_some() {
         return Err(usage_error(
-            "experiment faults takes --runs, --seed, --json and --out (not --seeds or --mcap)",
+            "experiment faults takes --runs, --seed, --json and --out (not --seeds, --mcap, --vehicle or --regulator)",
         ));
     }
     if let Some(dir) = &args.out
@@ -137,9 +144,19 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if args.name == "faults" {
         return faults(args);
     }
+    if args.name == "benchmark" {
+        return super::benchmark::run(args);
+    }
+    if args.vehicle.is_some() || args.regulator.is_some() {
+        return Err(usage_error("--vehicle and --regulator are for experiment benchmark"));
+    }
     let experiment = Experiment::from_name(&args.name).ok_or_else(|| {
         let known: Vec<&str> = Experiment::ALL.iter().map(|e| e.name()).collect();
-        usage_error(format!("unknown experiment `{}`: known are {}, faults", args.name, known.join(", ")))
+        usage_error(format!(
+            "unknown experiment `{}`: known are {}, faults, benchmark",
+            args.name,
+            known.join(", ")
+        ))
     })?;
     if args.runs.is_some() {
         return Err(usage_error(format!(

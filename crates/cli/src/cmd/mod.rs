@@ -2,6 +2,7 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod benchmark;
 pub mod config;
 pub mod experiment;
 pub mod gain;

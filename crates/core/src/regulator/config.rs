@@ -153,7 +153,7 @@ impl RegulatorConfig {
 }
 
 /// The scale-free law's default gain `g`.
-pub const DEFAULT_GAIN: f64 = 0.5;
+pub const DEFAULT_GAIN: f64 = 0.25;
 /// The scale-free law's default slope `s`.
 pub const DEFAULT_SLOPE: f64 = 2.0;
 /// Lowest floor the scale-free law accepts, m/s.

@@ -1,0 +1,264 @@
+//! `lqri experiment benchmark`: 50 m straight runs in closed loop on every terrain preset of
+//! a vehicle, each against the oracle on the same ground (the constant speed at which the
+//! median `r` is `r0`), seed by seed.
+
+use lqri_core::regulator::RegulatorLaw;
+use lqri_core::{ControllerConfig, Mode};
+use lqri_fit::curve::{constant_speed_ratios, curve, oracle_speed};
+use lqri_fit::power_law::PowerLaw;
+use lqri_sim::constant::{CurveSettings, constant_speed_run, settle_s};
+use lqri_sim::scenario::{SurfaceRef, TerrainSegment, VehicleRef};
+use lqri_sim::{Scenario, SimError, simulate};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::metrics::{self, EXCEED_FACTOR};
+use crate::{ORACLE_CURVE_S, ORACLE_SHARE_S};
+
+/// Length of every benchmark run, m.
+pub const PATH_M: f64 = 50.0;
+/// The Husky's set point is tuned for this speed on asphalt, m/s.
+pub const HUSKY_TARGET_MPS: f64 = 0.5;
+/// Speeds of the simulated logs a vehicle is tuned on, m/s.
+const TUNE_SPEEDS_MPS: [f64; 6] = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8];
+/// Seeds of those logs: ground the benchmark's runs (seeds from 1 up) do not drive.
+const TUNE_SEEDS: [u64; 3] = [1_000_001, 1_000_002, 1_000_003];
+/// Length of each of those logs, s.
+const TUNE_LOG_S: f64 = 60.0;
+
+/// The robots the benchmark knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BenchVehicle {
+    /// Clearpath Jackal, the paper's robot: the paper's `r0`.
+    Jackal,
+    /// Clearpath Husky: `r0` tuned on simulated asphalt logs.
+    Husky,
+}
+
+impl BenchVehicle {
+    /// The vehicle called `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "jackal" => Some(Self::Jackal),
+            "husky" => Some(Self::Husky),
+            _ => None,
+        }
+    }
+
+    /// Its preset's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Jackal => "jackal",
+            Self::Husky => "husky",
+        }
+    }
+
+    /// Its terrain presets.
+    pub fn terrains(self) -> &'static [&'static str] {
+        match self {
+            Self::Jackal => &["concrete", "grass", "mulch"],
+            Self::Husky => &["asphalt", "flooring", "ice", "sandy-loam", "snow"],
+        }
+    }
+
+    fn preset(self) -> VehicleRef {
+        VehicleRef::Preset(self.name().into())
+    }
+}
+
+/// One closed-loop run and its oracle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchRun {
+    /// The terrain preset.
+    pub terrain: String,
+    /// The seed of the ground and the IMU.
+    pub seed: u64,
+    /// Travel time of the closed loop, s (`None`: not reached in the time limit).
+    pub time_s: Option<f64>,
+    /// Travel time of the oracle, s.
+    pub oracle_time_s: Option<f64>,
+    /// The oracle's constant speed, m/s.
+    pub oracle_speed_mps: f64,
+    /// Share of the closed loop's windows after the first 5 s with `r > 1.2·r0`.
+    pub exceed_fraction: f64,
+    /// The same share for the oracle's constant speed.
+    pub oracle_exceed_fraction: f64,
+    /// The closed loop reached the end of the path.
+    pub reached: bool,
+}
+
+impl BenchRun {
+    /// Travel time relative to the oracle's, minus 1 (`None` if either did not arrive).
+    pub fn time_difference(&self) -> Option<f64> {
+        Some(self.time_s? / self.oracle_time_s? - 1.0)
+    }
+
+    /// Within ±10 % of the oracle's time.
+    pub fn time_ok(&self) -> bool {
+        self.time_difference().is_some_and(|d| d.abs() <= 0.1)
+    }
+
+    /// Share above 1.2·r0 at most the oracle's + 10 points.
+    pub fn exceed_ok(&self) -> bool {
+        self.exceed_fraction <= self.oracle_exceed_fraction + 0.1
+    }
+}
+
+/// Everything a benchmark produced.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Benchmark {
+    /// The robot.
+    pub vehicle: BenchVehicle,
+    /// The regulator's law.
+    pub regulator: RegulatorLaw,
+    /// The set point the runs used.
+    pub r0: f64,
+    /// Their start speed `V0`, m/s.
+    pub v0_mps: f64,
+    /// The slope `d ln r / d ln v` the tuning logs gave (the law keeps its default).
+    pub slope: f64,
+    /// Every run, terrain by terrain, seed by seed.
+    pub runs: Vec<BenchRun>,
+}
+
+/// The controller every run of `vehicle` gets: the robot defaults with `law`, the vehicle's
+/// track width, its top speed as `V_lim`, and the tuned set point and start speed.
+pub fn controller(
+    vehicle: BenchVehicle,
+    law: RegulatorLaw,
+    tuned: &Tuned,
+) -> Result<ControllerConfig, SimError> {
+    let params = vehicle.preset().params()?;
+    let mut c = ControllerConfig::default();
+    c.regulator.law = law;
+    c.regulator.r0 = tuned.r0;
+    c.vehicle.track_width_m = params.track_width_m;
+    c.regulator.v_lim_mps = params.max_speed_mps;
+    c.regulator.v0_mps = tuned.v0_mps.clamp(c.regulator.v_min_mps, params.max_speed_mps);
+    c.tracking.waypoints = vec![[PATH_M, 0.0]];
+    Ok(c)
+}
+
+/// What tuning on simulated logs gave a vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tuned {
+    /// The set point.
+    pub r0: f64,
+    /// The speed the fit puts at `r0` on the tuning ground: the start speed `V0`, m/s.
+    pub v0_mps: f64,
+    /// The fit.
+    pub fit: PowerLaw,
+}
+
+/// Tunes `vehicle` as `lqri tune` would a robot's own logs: straight runs at constant speeds
+/// on its first terrain (on seeds the benchmark does not use), `r = c·v^s` fitted to their
+/// windows; then on the Jackal the paper's `r0` and the speed it gives, on the Husky the `r0`
+/// of [`HUSKY_TARGET_MPS`].
+pub fn tune(vehicle: BenchVehicle) -> Result<Tuned, SimError> {
+    let preset = vehicle.preset();
+    let params = preset.params()?;
+    let ground = SurfaceRef::Preset(vehicle.terrains().first().copied().unwrap_or("asphalt").into());
+    let mut windows = Vec::new();
+    for seed in TUNE_SEEDS {
+        let settings = CurveSettings { duration_s: TUNE_LOG_S, seed, ..CurveSettings::default() };
+        for v in TUNE_SPEEDS_MPS {
+            let (run, _) = constant_speed_run(&preset, &ground, v, &settings)?;
+            let settled = settle_s(&params, v) + 1.0;
+            windows.extend(run.windows.iter().filter(|w| w.t_s > settled).map(|w| (v, w.r)));
+        }
+    }
+    let fit = PowerLaw::fit(&windows)
+        .ok_or_else(|| SimError::field("benchmark", "simulated logs with a ratio to fit"))?;
+    let (r0, v0_mps) = match vehicle {
+        BenchVehicle::Jackal => {
+            let r0 = ControllerConfig::paper().regulator.r0;
+            (r0, fit.speed_at(r0).unwrap_or(params.max_speed_mps))
+        }
+        BenchVehicle::Husky => (fit.ratio_at(HUSKY_TARGET_MPS), HUSKY_TARGET_MPS),
+    };
+    Ok(Tuned { r0, v0_mps, fit })
+}
+
+/// Runs the benchmark of `vehicle` with `law` over `seeds`, on all cores; `progress` hears
+/// each finished run with the number done and the total.
+pub fn run(
+    vehicle: BenchVehicle,
+    law: RegulatorLaw,
+    seeds: &[u64],
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Benchmark, SimError> {
+    let tuned = tune(vehicle)?;
+    let base = controller(vehicle, law, &tuned)?;
+    let cases: Vec<(&str, u64)> =
+        vehicle.terrains().iter().flat_map(|&t| seeds.iter().map(move |&s| (t, s))).collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let runs = cases
+        .par_iter()
+        .map(|&(terrain, seed)| {
+            let run = one(vehicle, &base, terrain, seed);
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, cases.len());
+            run
+        })
+        .collect::<Result<Vec<_>, SimError>>()?;
+    Ok(Benchmark {
+        vehicle,
+        regulator: law,
+        r0: tuned.r0,
+        v0_mps: tuned.v0_mps,
+        slope: tuned.fit.slope,
+        runs,
+    })
+}
+
+fn one(
+    vehicle: BenchVehicle,
+    base: &ControllerConfig,
+    terrain: &str,
+    seed: u64,
+) -> Result<BenchRun, SimError> {
+    let r0 = base.regulator.r0;
+    let v_lim = base.regulator.v_lim_mps;
+    let scenario = Scenario {
+        name: format!("{}-{terrain}-{seed}", vehicle.name()),
+        seed,
+        time_limit_s: 2.0 * PATH_M / base.regulator.v_min_mps.max(0.05),
+        after_arrival_s: 0.0,
+        physics_hz: 1000.0,
+        vehicle: vehicle.preset(),
+        terrain: vec![TerrainSegment { from_m: 0.0, surface: SurfaceRef::Preset(terrain.into()) }],
+        controller: ControllerConfig { mode: Mode::ClosedLoop, ..base.clone() },
+    };
+    let resolved = scenario.resolve_with_imu_rate()?;
+    let closed = simulate(&resolved)?;
+    // The oracle drives the very ground of the run (looped).
+    let ground = lqri_sim::run::path_profile_length_m(&resolved);
+    let settings = CurveSettings {
+        seed,
+        duration_s: ORACLE_CURVE_S,
+        controller: resolved.scenario.controller.clone(),
+        profile_length_m: Some(ground),
+    };
+    let (preset, surface) = (vehicle.preset(), SurfaceRef::Preset(terrain.into()));
+    let points = curve(&preset, &surface, &lqri_fit::curve::curve_speeds(v_lim), &settings)?;
+    let oracle_speed_mps = oracle_speed(&points, r0).unwrap_or(v_lim);
+    let long = CurveSettings { duration_s: ORACLE_SHARE_S, ..settings };
+    let ratios = constant_speed_ratios(&preset, &surface, oracle_speed_mps, &long)?;
+    let oracle_exceed_fraction = metrics::share(&ratios, |r| *r > EXCEED_FACTOR * r0);
+    let mut open = scenario.clone();
+    open.controller.mode = Mode::OpenLoop;
+    open.controller.regulator.v0_mps = oracle_speed_mps;
+    open.controller.regulator.v_lim_mps = v_lim.max(oracle_speed_mps);
+    open.controller.regulator.v_min_mps = open.controller.regulator.v_min_mps.min(oracle_speed_mps);
+    let oracle = simulate(&open.resolve_with_imu_rate()?)?;
+    Ok(BenchRun {
+        terrain: terrain.into(),
+        seed,
+        time_s: closed.reached_at_s,
+        oracle_time_s: oracle.reached_at_s,
+        oracle_speed_mps,
+        exceed_fraction: metrics::exceed_fraction(&closed, r0),
+        oracle_exceed_fraction,
+        reached: closed.reached_at_s.is_some(),
+    })
+}
