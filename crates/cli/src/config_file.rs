@@ -43,8 +43,12 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
 /// The TOML file `path` (a configuration, scenario, surface or vehicle) parsed as `T`: every
 /// input file of the command line is read and its errors worded here.
 pub fn parse_file<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Failure> {
-    let text = read_text(path)?;
-    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}{}", path.display(), one_line(&e, &text))).usage()
+    parse_text(path, &read_text(path)?)
+}
+
+/// `text`, read from `path`, parsed as `T`.
+pub fn parse_text<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, Failure> {
+    toml::from_str(text).map_err(|e| anyhow::anyhow!("{}{}", path.display(), one_line(&e, text))).usage()
 }
 
 /// The configuration in `path` (validated), or the defaults when there is none.

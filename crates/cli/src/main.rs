@@ -60,6 +60,8 @@ enum Command {
     /// Terrain tools: the ratio against speed, the oracle speed, and surfaces fitted to real runs.
     #[command(subcommand)]
     Terrain(cmd::terrain::TerrainCommand),
+    /// A controller configuration from a robot's own logs: r against speed, r0 and the slope.
+    Tune(cmd::tune::TuneArgs),
     /// Reproduce the paper's experiments on the simulator, with figures and the claims C1–C7.
     Experiment(cmd::experiment::ExperimentArgs),
     /// Run the controller as a ROS 2 node (IMU and odometry in; cmd_vel or a Nav2 speed limit out).
@@ -76,6 +78,7 @@ fn run(cli: &Cli) -> Result<String, Failure> {
         Command::Config(a) => cmd::config::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),
         Command::Terrain(c) => cmd::terrain::run(c),
+        Command::Tune(a) => cmd::tune::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Node(a) => cmd::ros::node(a),
         Command::SimRobot(a) => cmd::ros::sim_robot(a),

@@ -13,7 +13,8 @@
 //!   regulator use;
 //! - [`runs`]: reading a run (BorealTC's `imu_XX.csv,pro_XX.csv`, or an MCAP file);
 //! - [`model`]: the simulated groups of a surface;
-//! - [`fit`]: the search.
+//! - [`fit`]: the search;
+//! - [`tune`]: a robot's logs to the set point and slope of its controller.
 #![forbid(unsafe_code)]
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
 #![cfg_attr(
@@ -28,6 +29,7 @@ pub mod model;
 pub mod observe;
 pub mod power_law;
 pub mod runs;
+pub mod tune;
 
 pub use error::FitError;
 pub use fit::{FitResult, FitSettings, GroupFit, fit_surface};

@@ -24,11 +24,7 @@ impl PowerLaw {
     /// The fit to `windows` of `(speed m/s, r)`; those with a speed or `r` that is not finite
     /// and above 0 are left out. `None` with fewer than three windows or a single speed.
     pub fn fit(windows: &[(f64, f64)]) -> Option<Self> {
-        let points: Vec<(f64, f64)> = windows
-            .iter()
-            .filter(|(v, r)| v.is_finite() && *v > 0.0 && r.is_finite() && *r > 0.0)
-            .map(|(v, r)| (v.ln(), r.ln()))
-            .collect();
+        let points = log_points(windows);
         let n = points.len();
         if n < 3 {
             return None;
@@ -45,9 +41,40 @@ impl PowerLaw {
         let ln_c = my - slope * mx;
         let residual: f64 = points.iter().map(|(x, y)| (y - ln_c - slope * x).powi(2)).sum();
         let scatter_ln = (residual / (n.saturating_sub(2).max(1)) as f64).sqrt();
-        let speeds = windows.iter().map(|w| w.0).filter(|v| v.is_finite() && *v > 0.0);
-        let speed_range_mps = speeds.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
-        Some(Self { ln_c, slope, scatter_ln, windows: n, speed_range_mps })
+        Some(Self { ln_c, slope, scatter_ln, windows: n, speed_range_mps: speed_range(windows) })
+    }
+
+    /// The fit with its slope fixed at `slope` (from other logs): only the level `ln c`, the
+    /// mean of `ln r − s·ln v`, is fitted. `None` without a window to fit.
+    pub fn with_slope(windows: &[(f64, f64)], slope: f64) -> Option<Self> {
+        let points = log_points(windows);
+        let n = points.len();
+        if n == 0 {
+            return None;
+        }
+        let ln_c = points.iter().map(|(x, y)| y - slope * x).sum::<f64>() / n as f64;
+        let residual: f64 = points.iter().map(|(x, y)| (y - ln_c - slope * x).powi(2)).sum();
+        let scatter_ln = (residual / (n.saturating_sub(1).max(1)) as f64).sqrt();
+        Some(Self { ln_c, slope, scatter_ln, windows: n, speed_range_mps: speed_range(windows) })
+    }
+
+    /// The slope common to several groups of windows, each with a level of its own (least
+    /// squares on the deviations from each group's means); `None` if no group spans speeds.
+    pub fn common_slope(groups: &[&[(f64, f64)]]) -> Option<f64> {
+        let (mut sxx, mut sxy, mut n) = (0.0, 0.0, 0usize);
+        for windows in groups {
+            let points = log_points(windows);
+            if points.is_empty() {
+                continue;
+            }
+            let m = points.len() as f64;
+            let (mx, my) =
+                (points.iter().map(|p| p.0).sum::<f64>() / m, points.iter().map(|p| p.1).sum::<f64>() / m);
+            sxx += points.iter().map(|(x, _)| (x - mx).powi(2)).sum::<f64>();
+            sxy += points.iter().map(|(x, y)| (x - mx) * (y - my)).sum::<f64>();
+            n += points.len();
+        }
+        (n > 0 && sxx >= n as f64 * 1e-4).then(|| sxy / sxx)
     }
 
     /// The fitted median `r` at `speed_mps`.
@@ -59,6 +86,20 @@ impl PowerLaw {
     pub fn speed_at(&self, r0: f64) -> Option<f64> {
         (self.slope > 0.0).then(|| ((r0.ln() - self.ln_c) / self.slope).exp())
     }
+}
+
+/// `(ln v, ln r)` of the windows with a finite speed and ratio above 0.
+fn log_points(windows: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    windows
+        .iter()
+        .filter(|(v, r)| v.is_finite() && *v > 0.0 && r.is_finite() && *r > 0.0)
+        .map(|(v, r)| (v.ln(), r.ln()))
+        .collect()
+}
+
+fn speed_range(windows: &[(f64, f64)]) -> (f64, f64) {
+    let speeds = windows.iter().map(|w| w.0).filter(|v| v.is_finite() && *v > 0.0);
+    speeds.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)))
 }
 
 #[cfg(test)]
@@ -88,6 +129,18 @@ mod tests {
         let p = PowerLaw::fit(&w).unwrap();
         assert_close!(p.slope, 2.0, 1e-12);
         assert_close!(p.scatter_ln, (0.04f64 / 2.0).sqrt(), 1e-12);
+    }
+
+    #[test]
+    fn groups_share_a_slope_and_keep_their_levels() {
+        let a: Vec<(f64, f64)> = [0.3, 0.6].iter().map(|&v: &f64| (v, 0.01 * v.powf(3.0))).collect();
+        let b: Vec<(f64, f64)> = [0.4, 0.9].iter().map(|&v: &f64| (v, 0.2 * v.powf(3.0))).collect();
+        let one_speed = [(0.5, 0.05)];
+        let s = PowerLaw::common_slope(&[&a, &b, &one_speed]).unwrap();
+        assert_close!(s, 3.0, 1e-12);
+        let p = PowerLaw::with_slope(&one_speed, s).unwrap();
+        assert_close!(p.ratio_at(0.5), 0.05, 1e-15);
+        assert!(PowerLaw::common_slope(&[&one_speed]).is_none());
     }
 
     #[test]

@@ -10,3 +10,4 @@ pub mod ros;
 pub mod simulate;
 pub mod terrain;
 pub mod terrain_fit;
+pub mod tune;

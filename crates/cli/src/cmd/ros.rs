@@ -33,7 +33,8 @@ pub enum CmdTypeArg {
 /// Flags shared by both commands: they override the configuration file.
 #[derive(Debug, Args)]
 pub struct RosFlags {
-    /// Node configuration (TOML: [ros] and [controller]) [default: a Jackal's topics].
+    /// Node configuration (TOML: [ros] and [controller]), or a controller configuration alone
+    /// (`lqri config`, `lqri tune`) with the default [ros] [default: a Jackal's topics].
     #[arg(long)]
     config: Option<PathBuf>,
     /// Namespace of the topics: NS/sensors/imu_0/data, NS/platform/odom/filtered, NS/cmd_vel,
@@ -93,8 +94,17 @@ fn load_config(flags: &RosFlags) -> Result<NodeConfig, Failure> {
     Ok(config)
 }
 
+/// A node configuration (`[ros]` and `[controller]`), or a bare controller configuration
+/// (what `lqri config` and `lqri tune` write), which runs with the node's default wiring.
 fn read_config(path: &Path) -> Result<NodeConfig, Failure> {
-    crate::config_file::parse_file(path)
+    use crate::config_file::{parse_text, read_text};
+    let text = read_text(path)?;
+    let tables: toml::Table = parse_text(path, &text)?;
+    if tables.contains_key("ros") || tables.contains_key("controller") {
+        return parse_text(path, &text);
+    }
+    let controller: lqri_core::ControllerConfig = parse_text(path, &text)?;
+    Ok(NodeConfig { controller, ..NodeConfig::default() })
 }
 
 /// SIGINT and SIGTERM set the returned flag.

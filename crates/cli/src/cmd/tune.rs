@@ -1,0 +1,199 @@
+//! `lqri tune`: a controller configuration from a robot's own logs.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use lqri_core::ControllerConfig;
+use lqri_core::regulator::RegulatorLaw;
+use lqri_fit::load_run;
+use lqri_fit::tune::{LogWindows, Tuning, tune};
+use serde::Serialize;
+
+use super::terrain::vehicle_ref;
+use crate::failure::{Classify, Failure, usage_error};
+
+/// Flags of `lqri tune`.
+#[derive(Debug, Args)]
+pub struct TuneArgs {
+    /// Logs: a BorealTC-style pair IMU.csv,WHEELS.csv (columns found by name: time, az;
+    /// time, velL, velR), or an MCAP file with sensor_msgs/Imu and nav_msgs/Odometry.
+    #[arg(required = true, value_name = "LOG")]
+    logs: Vec<String>,
+    /// The robot: a vehicle preset (jackal, husky) or a TOML file of one (its track width and
+    /// top speed go into the configuration).
+    #[arg(long)]
+    vehicle: String,
+    /// The speed the robot should drive at on the first group's ground, m/s: r0 is the fitted
+    /// r there, and it is the start speed V0.
+    #[arg(long)]
+    target_speed_mps: f64,
+    /// Set point r0 to use instead of the first group's r at the target speed.
+    #[arg(long)]
+    r0: Option<f64>,
+    /// A group label per log, in order [default: each log its own group].
+    #[arg(long)]
+    label: Vec<String>,
+    /// Write the controller configuration to this TOML file (`lqri config --config` checks
+    /// it, `lqri node --config` runs it).
+    #[arg(long, value_name = "FILE.toml")]
+    out: Option<PathBuf>,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct TuneJson<'a> {
+    r0: f64,
+    slope: f64,
+    slope_source: lqri_fit::tune::SlopeSource,
+    fs_hz: f64,
+    groups: Vec<GroupJson<'a>>,
+    config: &'a ControllerConfig,
+}
+
+#[derive(Serialize)]
+struct GroupJson<'a> {
+    label: &'a str,
+    logs: &'a [String],
+    windows: usize,
+    left_out: usize,
+    fit: &'a lqri_fit::power_law::PowerLaw,
+    oracle_speed_mps: Option<f64>,
+}
+
+/// Runs `lqri tune`.
+pub fn run(args: &TuneArgs) -> Result<String, Failure> {
+    let (_, vehicle) = vehicle_ref(&args.vehicle)?;
+    let top = vehicle.max_speed_mps;
+    if !(args.target_speed_mps.is_finite() && args.target_speed_mps > 0.0 && args.target_speed_mps <= top) {
+        return Err(lqri_core::ConfigError::new(
+            "--target-speed-mps",
+            args.target_speed_mps,
+            format!("a speed above 0, at most the vehicle's top speed {top} m/s"),
+        ))
+        .usage();
+    }
+    if let Some(r0) = args.r0
+        && !(r0.is_finite() && r0 > 0.0 && r0 < 1.0)
+    {
+        return Err(lqri_core::ConfigError::new("--r0", r0, "(0, 1)")).usage();
+    }
+    if !args.label.is_empty() && args.label.len() != args.logs.len() {
+        return Err(usage_error(format!(
+            "--label: {} labels for {} logs; give one per log, in order, or none",
+            args.label.len(),
+            args.logs.len()
+        )));
+    }
+    if let Some(path) = &args.out {
+        crate::failure::require_folder_for(path, "--out")?;
+    }
+    let mut windows = Vec::with_capacity(args.logs.len());
+    for (i, spec) in args.logs.iter().enumerate() {
+        let label = args.label.get(i).unwrap_or(spec);
+        let log = load_run(spec).data()?;
+        windows.push(LogWindows::of(&log, label).with_context(|| spec.clone()).data()?);
+    }
+    let tuning = tune(&windows, args.target_speed_mps, args.r0).data()?;
+    let config = configuration(&tuning, &vehicle, args.target_speed_mps)?;
+    if let Some(path) = &args.out {
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))
+                .data()?;
+        }
+        std::fs::write(path, config.to_commented_toml())
+            .with_context(|| format!("writing {}", path.display()))
+            .data()?;
+        crate::failure::note(&format!("wrote {}", path.display()));
+    }
+    if args.json {
+        let groups = tuning
+            .groups
+            .iter()
+            .map(|g| GroupJson {
+                label: &g.label,
+                logs: &g.logs,
+                windows: g.windows,
+                left_out: g.left_out,
+                fit: &g.fit,
+                oracle_speed_mps: g.oracle_speed_mps,
+            })
+            .collect();
+        let json = TuneJson {
+            r0: tuning.r0,
+            slope: tuning.slope,
+            slope_source: tuning.slope_source,
+            fs_hz: tuning.fs_hz,
+            groups,
+            config: &config,
+        };
+        return Ok(format!("{}\n", serde_json::to_string(&json).data()?));
+    }
+    Ok(table(&tuning, &config))
+}
+
+/// The robot's controller: the defaults with the scale-free law, the tuned set point, slope,
+/// rate and gravity, the vehicle's track and top speed, and the target as `V0`.
+fn configuration(
+    tuning: &Tuning,
+    vehicle: &lqri_sim::vehicle::VehicleParams,
+    target_mps: f64,
+) -> Result<ControllerConfig, Failure> {
+    let mut c = ControllerConfig::default();
+    c.regulator.law = RegulatorLaw::ScaleFree;
+    c.regulator.r0 = tuning.r0;
+    c.regulator.slope = tuning.slope.clamp(0.1, 20.0);
+    c.regulator.v_lim_mps = vehicle.max_speed_mps;
+    c.regulator.v0_mps = target_mps;
+    c.regulator.v_min_mps = c.regulator.v_min_mps.min(target_mps);
+    c.vehicle.track_width_m = vehicle.track_width_m;
+    c.ratio.fs_hz = tuning.fs_hz;
+    c.imu.gravity = tuning.gravity;
+    c.validate().context("the tuned configuration").usage()?;
+    Ok(c)
+}
+
+fn table(t: &Tuning, c: &ControllerConfig) -> String {
+    let mut out = String::new();
+    let fixed = lqri_core::error::fixed;
+    let _ = writeln!(
+        out,
+        "r0 = {} (slope {}, {}; sampling {} Hz, gravity {})\n",
+        fixed(t.r0, 6),
+        fixed(c.regulator.slope, 3),
+        match t.slope_source {
+            lqri_fit::tune::SlopeSource::Fitted => "fitted to the groups that span speeds",
+            lqri_fit::tune::SlopeSource::Default => "the default: no group spans speeds",
+        },
+        fixed(t.fs_hz, 1),
+        c.imu.gravity.as_str()
+    );
+    let _ = writeln!(
+        out,
+        "{:<24} {:>8} {:>9} {:>12} {:>9} {:>14} {:>12}",
+        "group", "windows", "left out", "r at 1 m/s", "scatter", "speeds m/s", "oracle m/s"
+    );
+    for g in &t.groups {
+        let (lo, hi) = g.fit.speed_range_mps;
+        let _ = writeln!(
+            out,
+            "{:<24} {:>8} {:>9} {:>12} {:>8}× {:>14} {:>12}",
+            g.label,
+            g.windows,
+            g.left_out,
+            fixed(g.fit.ln_c.exp(), 6),
+            fixed(g.fit.scatter_ln.exp(), 2),
+            format!("{}–{}", fixed(lo, 2), fixed(hi, 2)),
+            g.oracle_speed_mps.map_or("—".to_owned(), |v| fixed(v, 3))
+        );
+    }
+    out += "\nwindows: straight, steady driving; left out: turning (a skid-steer robot turning scrubs its\n\
+            tyres, a vibration of its own), changing speed, standing still or without a speed.\n\
+            scatter: a window's r is within ×/÷ this of the fit about two times in three.\n\
+            oracle: the speed at which the fitted r is r0 on that group's ground.\n";
+    out
+}

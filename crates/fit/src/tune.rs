@@ -1,0 +1,155 @@
+//! `lqri tune`: a robot's own logs reduced to `(speed, r)` on straight, steady driving, a
+//! power law fitted per group, and the set point, slope and sampling rate a controller needs.
+
+use lqri_core::Gravity;
+use lqri_core::config::STANDARD_GRAVITY_MPS2;
+use serde::Serialize;
+
+use lqri_core::regulator::DEFAULT_SLOPE;
+
+use crate::error::FitError;
+use crate::observe::{WindowObs, observe};
+use crate::power_law::PowerLaw;
+use crate::runs::RunLog;
+
+/// The windows of one log, sorted into what the fit can use and what it cannot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogWindows {
+    /// The log's name.
+    pub name: String,
+    /// Its group's label.
+    pub label: String,
+    /// `(speed m/s, r)` of the steady, straight windows.
+    pub steady: Vec<(f64, f64)>,
+    /// Windows left out: turning, changing speed, standing still, or without a speed.
+    pub left_out: usize,
+    /// The log's sampling rate, Hz.
+    pub fs_hz: f64,
+    /// Mean vertical acceleration, m/s².
+    pub mean_az_mps2: f64,
+}
+
+impl LogWindows {
+    /// The windows of `log`, in the group `label`.
+    pub fn of(log: &RunLog, label: &str) -> Result<Self, FitError> {
+        let fs_hz = lqri_logs::median_rate_hz(&log.az)?;
+        let windows: Vec<WindowObs> = observe(&log.az, &log.track, Some(fs_hz))?;
+        let steady: Vec<(f64, f64)> =
+            windows.iter().filter(|w| w.steady).filter_map(|w| w.speed_mps.map(|v| (v.abs(), w.r))).collect();
+        let az: Vec<f64> = log
+            .az
+            .signals
+            .first()
+            .map_or(&[][..], Vec::as_slice)
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        let mean_az_mps2 = if az.is_empty() { f64::NAN } else { az.iter().sum::<f64>() / az.len() as f64 };
+        Ok(Self {
+            name: log.name.clone(),
+            label: label.to_owned(),
+            left_out: windows.len() - steady.len(),
+            steady,
+            fs_hz,
+            mean_az_mps2,
+        })
+    }
+}
+
+/// One group's fit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupTune {
+    /// Its label.
+    pub label: String,
+    /// Its logs.
+    pub logs: Vec<String>,
+    /// Steady windows behind the fit.
+    pub windows: usize,
+    /// Windows left out (turning, changing speed, standing still).
+    pub left_out: usize,
+    /// `r = c·v^s` with its scatter.
+    pub fit: PowerLaw,
+    /// The speed at which the fitted `r` is `r0`, m/s: the oracle speed the tuned controller
+    /// drives at on this ground.
+    pub oracle_speed_mps: Option<f64>,
+}
+
+/// Where the slope came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SlopeSource {
+    /// Fitted to the groups that span speeds.
+    Fitted,
+    /// No group spans speeds: the regulator's default.
+    Default,
+}
+
+/// What tuning found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Tuning {
+    /// The set point.
+    pub r0: f64,
+    /// The slope `d ln r / d ln v` common to the groups.
+    pub slope: f64,
+    /// Where it came from.
+    pub slope_source: SlopeSource,
+    /// The logs' sampling rate, Hz (the first log's).
+    pub fs_hz: f64,
+    /// Whether the logs' vertical acceleration holds gravity.
+    pub gravity: Gravity,
+    /// The groups in order, the first the one `r0` is set on.
+    pub groups: Vec<GroupTune>,
+}
+
+/// Tunes on `logs` (grouped by label, in order of first appearance): `r0` given, or the first
+/// group's fitted `r` at `target_speed_mps`.
+pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Result<Tuning, FitError> {
+    let mut labels: Vec<&str> = Vec::new();
+    for log in logs {
+        if !labels.contains(&log.label.as_str()) {
+            labels.push(&log.label);
+        }
+    }
+    let members = |label: &str| -> Vec<&LogWindows> { logs.iter().filter(|l| l.label == label).collect() };
+    let pooled: Vec<Vec<(f64, f64)>> = labels
+        .iter()
+        .map(|label| members(label).iter().flat_map(|l| l.steady.iter().copied()).collect())
+        .collect();
+    let slices: Vec<&[(f64, f64)]> = pooled.iter().map(Vec::as_slice).collect();
+    // One slope for every group, each group its level: a log at a single speed says where its
+    // ground is, not how r grows with speed.
+    let (slope, slope_source) = match PowerLaw::common_slope(&slices) {
+        Some(s) if s.is_finite() && s > 0.0 => (s, SlopeSource::Fitted),
+        _ => (DEFAULT_SLOPE, SlopeSource::Default),
+    };
+    let mut groups = Vec::with_capacity(labels.len());
+    for (label, windows) in labels.iter().zip(&pooled) {
+        let names: Vec<String> = members(label).iter().map(|l| l.name.clone()).collect();
+        let fit = PowerLaw::with_slope(windows, slope).ok_or_else(|| FitError::NothingToFit {
+            detail: format!("group {label} ({}): no straight, steady window", names.join(", ")),
+        })?;
+        let left_out = members(label).iter().map(|l| l.left_out).sum();
+        groups.push(GroupTune {
+            label: (*label).to_owned(),
+            logs: names,
+            windows: windows.len(),
+            left_out,
+            fit,
+            oracle_speed_mps: None,
+        });
+    }
+    let Some(first) = groups.first() else {
+        return Err(FitError::NothingToFit { detail: "no log given".into() });
+    };
+    let r0 = r0.unwrap_or_else(|| first.fit.ratio_at(target_speed_mps));
+    for g in &mut groups {
+        g.oracle_speed_mps = g.fit.speed_at(r0);
+    }
+    let fs_hz = logs.first().map_or(f64::NAN, |l| l.fs_hz);
+    let mean_az =
+        logs.iter().map(|l| l.mean_az_mps2).filter(|v| v.is_finite()).sum::<f64>() / logs.len().max(1) as f64;
+    // Gravity included reads about +g; removed about 0: the midpoint decides.
+    let gravity = if mean_az > 0.5 * STANDARD_GRAVITY_MPS2 { Gravity::Included } else { Gravity::Removed };
+    Ok(Tuning { r0, slope, slope_source, fs_hz, gravity, groups })
+}
