@@ -32,8 +32,10 @@ pub struct LogWindows {
 impl LogWindows {
     /// The windows of `log`, in the group `label`.
     pub fn of(log: &RunLog, label: &str) -> Result<Self, FitError> {
-        let fs_hz = lqri_logs::median_rate_hz(&log.az)?;
-        let windows: Vec<WindowObs> = observe(&log.az, &log.track, Some(fs_hz))?;
+        // Stamps in floating-point seconds give 100.0000000000199 Hz for a 100 Hz driver: the
+        // millihertz is far below what a rate is known to.
+        let fs_hz = (lqri_logs::median_rate_hz(&log.az)? * 1e3).round() / 1e3;
+        let windows: Vec<WindowObs> = observe(&log.az, &log.track, None)?;
         let steady: Vec<(f64, f64)> =
             windows.iter().filter(|w| w.steady).filter_map(|w| w.speed_mps.map(|v| (v.abs(), w.r))).collect();
         let az: Vec<f64> = log
