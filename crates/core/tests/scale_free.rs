@@ -1,7 +1,7 @@
 //! The scale-free law against its closed form: on ground where `r = c·v^s'` exactly, the
 //! error in `ln V_max` is multiplied by `1 − g·s'/s` each window (docs/REGULATOR.md).
 
-use lqri_core::regulator::{RATIO_RANGE, RegulatorConfig, RegulatorLaw, SpeedRegulator};
+use lqri_core::regulator::{RATIO_RANGE, RegulatorConfig, RegulatorLaw, SpeedRegulator, WindowSpeeds};
 use lqri_testing::assert_close;
 use proptest::prelude::*;
 
@@ -24,7 +24,7 @@ fn trajectory(config: &RegulatorConfig, c: f64, true_slope: f64, windows: usize)
     let mut v = vec![reg.v_max_mps()];
     for _ in 0..windows {
         let speed = reg.v_max_mps();
-        v.push(reg.update(c * speed.powf(true_slope), Some(speed)));
+        v.push(reg.update(c * speed.powf(true_slope), Some(WindowSpeeds::steady(speed))));
     }
     v
 }
@@ -99,18 +99,18 @@ fn a_window_with_no_content_moves_the_limit_a_bounded_step() {
     let config = RegulatorConfig { v_lim_mps: 10.0, ..scale_free(0.5, 2.0) };
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
     let step = (0.5 / 2.0 * RATIO_RANGE.ln()).exp();
-    assert_close!(reg.update(0.0, Some(1.0)), step, 1e-12);
+    assert_close!(reg.update(0.0, Some(WindowSpeeds::steady(1.0))), step, 1e-12);
     // Rough beyond the range: down by the same bounded factor, and never below the floor.
     let config = RegulatorConfig { r0: 1e-4, ..config };
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
-    assert_close!(reg.update(1.0, Some(1.0)), (1.0 / step).max(0.05), 1e-12);
+    assert_close!(reg.update(1.0, Some(WindowSpeeds::steady(1.0))), (1.0 / step).max(0.05), 1e-12);
     for _ in 0..20 {
-        reg.update(1.0, Some(1.0));
+        reg.update(1.0, Some(WindowSpeeds::steady(1.0)));
     }
     assert_close!(reg.v_max_mps(), 0.05, 1e-15);
     assert!(reg.at_floor());
     let held = reg.v_max_mps();
-    assert_eq!(reg.update(f64::NAN, Some(1.0)), held, "a NaN ratio holds the limit");
+    assert_eq!(reg.update(f64::NAN, Some(WindowSpeeds::steady(1.0))), held, "a NaN ratio holds the limit");
 }
 
 #[test]
@@ -119,7 +119,7 @@ fn an_unused_limit_comes_down_to_the_speed_used() {
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
     // Smooth ground while the robot crawls at 0.3 m/s: the limit comes down to 0.4.
     for _ in 0..5 {
-        reg.update(1e-6, Some(0.3));
+        reg.update(1e-6, Some(WindowSpeeds::steady(0.3)));
     }
     assert_close!(reg.v_max_mps(), 0.4, 1e-12);
 }

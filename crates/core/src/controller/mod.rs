@@ -9,7 +9,7 @@ use crate::config::{Gravity, Mode, STANDARD_GRAVITY_MPS2, SignalConfig, ValidCon
 use crate::error::ConfigError;
 use crate::model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 use crate::ratio::{MeterCounts, RatioMeter, WindowEnd};
-use crate::regulator::{SpeedRegulator, limit_speed};
+use crate::regulator::{SpeedRegulator, WindowSpeeds, limit_speed};
 use crate::schedule::GainSchedule;
 use crate::tracking::{WaypointTracker, track};
 
@@ -47,7 +47,7 @@ pub struct LqriController {
     last_ratio: Option<f64>,
     window_z: WindowMean,
     /// Peak measured speed since the last window ended, m/s.
-    window_speed_mps: Option<f64>,
+    window_speed: Option<WindowSpeeds>,
     gravity_fault: Option<GravityFault>,
     /// The last window's vertical acceleration was one value repeated.
     frozen: bool,
@@ -87,7 +87,7 @@ impl LqriController {
             last_good_imu_s: None,
             last_ratio: None,
             window_z: WindowMean::default(),
-            window_speed_mps: None,
+            window_speed: None,
             gravity_fault: None,
             frozen: false,
             last_twist: Twist2::default(),
@@ -156,7 +156,7 @@ impl LqriController {
         let end = self.meter.push(values);
         if end.is_some() {
             let gravity_ok = self.check_gravity();
-            let used_speed = self.window_speed_mps.take();
+            let used_speed = self.window_speed.take();
             if let Some(WindowEnd::Ratio(r)) = end {
                 self.last_ratio = Some(r);
                 if self.mode == Mode::ClosedLoop && gravity_ok {
@@ -199,7 +199,7 @@ impl LqriController {
     pub fn update_speed(&mut self, t_s: f64, speed_mps: f64) {
         if t_s.is_finite() && speed_mps.is_finite() {
             let v = speed_mps.abs();
-            self.window_speed_mps = Some(self.window_speed_mps.map_or(v, |peak| peak.max(v)));
+            self.window_speed = Some(self.window_speed.map_or(WindowSpeeds::steady(v), |w| w.with(v)));
         }
     }
 

@@ -9,6 +9,33 @@ pub use config::{DEFAULT_GAIN, DEFAULT_SLOPE, MAX_SPEED_MPS, MIN_FLOOR_MPS, Regu
 use crate::error::ConfigError;
 use crate::model::WheelSpeeds;
 
+/// The robot's measured speeds over one window, m/s (magnitudes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowSpeeds {
+    /// The lowest.
+    pub min_mps: f64,
+    /// The highest.
+    pub peak_mps: f64,
+}
+
+impl WindowSpeeds {
+    /// A window driven at one speed.
+    pub fn steady(speed_mps: f64) -> Self {
+        Self { min_mps: speed_mps, peak_mps: speed_mps }
+    }
+
+    /// With one more measured speed.
+    pub fn with(self, speed_mps: f64) -> Self {
+        Self { min_mps: self.min_mps.min(speed_mps), peak_mps: self.peak_mps.max(speed_mps) }
+    }
+
+    /// The robot started, stopped or braked hard within the window (its lowest speed under
+    /// half its highest): the window's `r` was not measured at one speed.
+    pub fn changing(&self) -> bool {
+        self.min_mps < 0.5 * self.peak_mps
+    }
+}
+
 /// The scale-free law takes `r/r0` within `[1/RATIO_RANGE, RATIO_RANGE]`: a window with no
 /// high-frequency content at all (`r = 0`) moves `ln V` a bounded step, not an infinite one.
 pub const RATIO_RANGE: f64 = 1e3;
@@ -79,14 +106,18 @@ impl SpeedRegulator {
         }
     }
 
-    /// One window's update with its ratio `r` and the robot's peak measured speed during the
-    /// window, m/s (`None`: not measured); returns the new `V_max`. A non-finite `r` is
-    /// ignored (the limit holds).
-    pub fn update(&mut self, r: f64, used_speed_mps: Option<f64>) -> f64 {
+    /// One window's update with its ratio `r` and the robot's measured speeds during the
+    /// window (`None`: not measured); returns the new `V_max`. A non-finite `r` is ignored
+    /// (the limit holds); so, with the scale-free law, is a window over which the speed
+    /// [changed](WindowSpeeds::changing).
+    pub fn update(&mut self, r: f64, speeds: Option<WindowSpeeds>) -> f64 {
         if r.is_finite() {
-            let used = used_speed_mps.filter(|v| v.is_finite()).map(f64::abs);
+            let used = speeds.map(|w| w.peak_mps).filter(|v| v.is_finite()).map(f64::abs);
             match self.config.law {
                 RegulatorLaw::Paper => self.update_paper(r, used),
+                // The scale-free law estimates where r meets r0 from r at the speed driven: a
+                // window that spans a start or a stop holds the limit instead.
+                RegulatorLaw::ScaleFree if speeds.is_some_and(|w| w.changing()) => {}
                 RegulatorLaw::ScaleFree => self.update_scale_free(r, used),
             }
         }
@@ -164,7 +195,7 @@ mod tests {
         assert!(reg.at_floor());
         // r = 0: +0.4 per window, up to V_lim, whatever the robot does (no anti-windup).
         for _ in 0..10 {
-            reg.update(0.0, Some(0.0));
+            reg.update(0.0, Some(WindowSpeeds::steady(0.0)));
         }
         assert_eq!(reg.v_max_mps(), 2.0);
         assert_eq!(reg.update(f64::NAN, None), 2.0);
@@ -175,11 +206,11 @@ mod tests {
         let c = RegulatorConfig { v_min_mps: 0.25, ..RegulatorConfig::paper() };
         let mut reg = SpeedRegulator::new(&c, 1.0).unwrap();
         for _ in 0..10 {
-            reg.update(0.9, Some(1.0));
+            reg.update(0.9, Some(WindowSpeeds::steady(1.0)));
         }
         assert_eq!(reg.v_max_mps(), 0.25);
         assert!(reg.at_floor());
-        reg.update(0.05, Some(0.25));
+        reg.update(0.05, Some(WindowSpeeds::steady(0.25)));
         assert!(!reg.at_floor() && reg.v_max_mps() > 0.25);
     }
 
@@ -190,13 +221,13 @@ mod tests {
         // Smooth ground (r = 0) while the robot drives at 0.5 m/s under a limit of 1 m/s: the
         // paper's law would climb to V_lim; this one comes down to 0.5 + 0.1.
         for _ in 0..10 {
-            reg.update(0.0, Some(0.5));
+            reg.update(0.0, Some(WindowSpeeds::steady(0.5)));
         }
         assert!((reg.v_max_mps() - 0.6).abs() < 1e-12, "{}", reg.v_max_mps());
         // Used (within the headroom): eq. 6 as usual, +0.4 per window.
-        assert!((reg.update(0.0, Some(0.55)) - 1.0).abs() < 1e-12);
+        assert!((reg.update(0.0, Some(WindowSpeeds::steady(0.55))) - 1.0).abs() < 1e-12);
         // Rough ground: down as eq. 6 says, whatever the speed.
-        assert!((reg.update(0.2, Some(0.2)) - 0.3).abs() < 1e-12);
+        assert!((reg.update(0.2, Some(WindowSpeeds::steady(0.2))) - 0.3).abs() < 1e-12);
         // No speed measured: the limit is not known to be used, so it does not rise.
         let v = reg.v_max_mps();
         assert!(reg.update(0.0, None) <= v);
