@@ -83,7 +83,8 @@ fn logs_to_tune_to_a_controller_that_drives_at_the_target_speed() {
     let logs: Vec<String> = [0.3, 0.5, 0.7].iter().map(|&v| log_at(&dir, v)).collect();
     let tuned = dir.join("tuned.toml");
     let mut args = vec!["tune", "--vehicle", "husky", "--target-speed-mps", "0.5", "--json"];
-    args.extend(["--out", tuned.to_str().unwrap()]);
+    let figure = dir.join("fit.svg");
+    args.extend(["--out", tuned.to_str().unwrap(), "--plot", figure.to_str().unwrap()]);
     for log in &logs {
         args.extend([log.as_str(), "--label", "asphalt"]);
     }
@@ -98,6 +99,7 @@ fn logs_to_tune_to_a_controller_that_drives_at_the_target_speed() {
     assert_eq!(v["fs_hz"], 100.0);
     assert_eq!(v["slope_source"], "fitted");
     assert!((group["oracle_speed_mps"].as_f64().unwrap() - 0.5).abs() < 1e-9);
+    assert!(std::fs::read_to_string(&figure).unwrap().contains("<svg"));
     // The file is a complete controller configuration.
     ok(lqri(&["config", "--config", tuned.to_str().unwrap()]));
     let mut controller: toml::Table = toml::from_str(&std::fs::read_to_string(&tuned).unwrap()).unwrap();
@@ -143,5 +145,50 @@ fn tune_refuses_what_it_cannot_use() {
     assert_eq!(e.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&e.stderr).contains("2 logs"), "{}", String::from_utf8_lossy(&e.stderr));
     let e = lqri(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.5", "--r0", "0", "x.mcap"]);
+    assert_eq!(e.status.code(), Some(2));
+}
+
+#[test]
+fn benchmark_json_contract() {
+    let dir = tmp("bench");
+    let out = ok(lqri(&[
+        "experiment",
+        "benchmark",
+        "--vehicle",
+        "jackal",
+        "--seeds",
+        "1",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["vehicle"], "jackal");
+    assert_eq!(v["regulator"], "scale-free");
+    assert_eq!(v["r0"], 0.1);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3, "one run per terrain");
+    for run in runs {
+        for key in [
+            "terrain",
+            "seed",
+            "time_s",
+            "oracle_time_s",
+            "oracle_speed_mps",
+            "exceed_fraction",
+            "oracle_exceed_fraction",
+            "reached",
+        ] {
+            assert!(!run[key].is_null(), "{key} in {run}");
+        }
+        // Both drive the same 50 m: the closed loop's time and the oracle's agree to within
+        // what a constant speed can differ from a regulated one.
+        let ratio = run["time_s"].as_f64().unwrap() / run["oracle_time_s"].as_f64().unwrap();
+        assert!((0.7..1.3).contains(&ratio), "{run}");
+    }
+    assert!(dir.join("benchmark-jackal-scale-free.svg").is_file());
+    let e = lqri(&["experiment", "benchmark", "--vehicle", "rover"]);
+    assert_eq!(e.status.code(), Some(2));
+    let e = lqri(&["experiment", "concrete", "--regulator", "paper"]);
     assert_eq!(e.status.code(), Some(2));
 }

@@ -2,7 +2,9 @@
 //! and PNG with a bundled font (DejaVu Sans, `assets/`), so no system font library is needed.
 //!
 //! - [`run`]: a simulated run in the style of the paper's figures 4–9;
-//! - [`log`]: a log's ratio (and speed) per window.
+//! - [`log`]: a log's ratio (and speed) per window;
+//! - [`scatter`]: `r` against speed with its fits (`lqri tune`), and the benchmark's runs
+//!   against the oracle.
 #![forbid(unsafe_code)]
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
 #![cfg_attr(
@@ -19,6 +21,7 @@ use plotters::style::FontStyle;
 
 pub mod log;
 pub mod run;
+pub mod scatter;
 
 pub use log::write_log_figure;
 pub use run::write_run_figure;

@@ -35,6 +35,12 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         )));
     };
     let seeds: Vec<u64> = (args.seed..=last).collect();
+    if let Some(dir) = &args.out
+        && dir.exists()
+        && !dir.is_dir()
+    {
+        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+    }
     let bar = progress_bar(&format!("experiment benchmark {}", vehicle.name()), "runs");
     let result = benchmark::run(vehicle, law, &seeds, &|done, total| {
         if let Some(b) = &bar {
@@ -46,10 +52,45 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         b.finish_and_clear();
     }
     let result = result.usage()?;
+    if !args.json || args.out.is_some() {
+        let dir = args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("benchmark"));
+        figure(&dir, &result)?;
+    }
     if args.json {
         return Ok(format!("{}\n", serde_json::to_string(&result).data()?));
     }
     Ok(table(&result))
+}
+
+/// The runs against the oracle, as `DIR/benchmark-VEHICLE-LAW.svg` and `.png`.
+fn figure(dir: &std::path::Path, b: &Benchmark) -> Result<(), Failure> {
+    use anyhow::Context;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display())).data()?;
+    let points: Vec<lqri_plot::scatter::BenchPoint<'_>> = b
+        .runs
+        .iter()
+        .filter_map(|r| {
+            Some(lqri_plot::scatter::BenchPoint {
+                terrain: &r.terrain,
+                time_difference: r.time_difference()?,
+                exceed_difference: r.exceed_fraction - r.oracle_exceed_fraction,
+            })
+        })
+        .collect();
+    let title = format!(
+        "{} with the {} law against the oracle: {} runs, r0 = {}",
+        b.vehicle.name(),
+        b.regulator.as_str(),
+        b.runs.len(),
+        lqri_core::error::fixed(b.r0, 6)
+    );
+    let stem = dir.join(format!("benchmark-{}-{}", b.vehicle.name(), b.regulator.as_str()));
+    for ext in ["svg", "png"] {
+        let path = lqri_logs::files::with_ext(&stem, ext);
+        lqri_plot::scatter::write_bench_figure(&path, &title, &points).data()?;
+        crate::failure::note(&format!("wrote {}", path.display()));
+    }
+    Ok(())
 }
 
 /// Per terrain: how many runs arrived, how many met each bar, and the median differences.

@@ -42,6 +42,9 @@ pub struct TuneArgs {
     /// One JSON object on stdout.
     #[arg(long)]
     json: bool,
+    /// Draw r against speed, each group's fit and its scatter band, and r0 (SVG or PNG).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -88,8 +91,10 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
             args.logs.len()
         )));
     }
-    if let Some(path) = &args.out {
-        crate::failure::require_folder_for(path, "--out")?;
+    for (path, flag) in [(&args.out, "--out"), (&args.plot, "--plot")] {
+        if let Some(path) = path {
+            crate::failure::require_folder_for(path, flag)?;
+        }
     }
     let mut windows = Vec::with_capacity(args.logs.len());
     for (i, spec) in args.logs.iter().enumerate() {
@@ -109,6 +114,9 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
             .with_context(|| format!("writing {}", path.display()))
             .data()?;
         crate::failure::note(&format!("wrote {}", path.display()));
+    }
+    if let Some(path) = &args.plot {
+        plot(path, &tuning, &windows)?;
     }
     if args.json {
         let groups = tuning
@@ -134,6 +142,37 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
         return Ok(format!("{}\n", serde_json::to_string(&json).data()?));
     }
     Ok(table(&tuning, &config))
+}
+
+fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<(), Failure> {
+    let pooled: Vec<Vec<(f64, f64)>> = tuning
+        .groups
+        .iter()
+        .map(|g| logs.iter().filter(|l| l.label == g.label).flat_map(|l| l.steady.iter().copied()).collect())
+        .collect();
+    let groups: Vec<lqri_plot::scatter::FitGroup<'_>> = tuning
+        .groups
+        .iter()
+        .zip(&pooled)
+        .map(|(g, windows)| lqri_plot::scatter::FitGroup {
+            label: &g.label,
+            windows,
+            ln_c: g.fit.ln_c,
+            slope: g.fit.slope,
+            scatter_ln: g.fit.scatter_ln,
+        })
+        .collect();
+    let title = format!(
+        "r against speed: r0 = {}, slope {}",
+        lqri_core::error::fixed(tuning.r0, 6),
+        lqri_core::error::fixed(tuning.slope, 2)
+    );
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display())).data()?;
+    }
+    lqri_plot::scatter::write_fit_figure(path, &title, &groups, tuning.r0).data()?;
+    crate::failure::note(&format!("wrote {}", path.display()));
+    Ok(())
 }
 
 /// The robot's controller: the defaults with the scale-free law, the tuned set point, slope,
