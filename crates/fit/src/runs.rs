@@ -17,10 +17,13 @@ pub struct RunLog {
     pub track: SpeedTrack,
 }
 
-/// Reads a run given as `imu_XX.csv,pro_XX.csv` (BorealTC: `az` and the wheel speeds) or as
-/// an MCAP file (the first `sensor_msgs/msg/Imu` topic by header stamp, and the first
-/// `nav_msgs/msg/Odometry` topic).
+/// Reads a run given as `imu_XX.csv,pro_XX.csv` (BorealTC: `az` and the wheel speeds), as an
+/// MCAP file or as a rosbag2 folder (MCAP or SQLite storage): the first `sensor_msgs/msg/Imu`
+/// topic by header stamp, and the first `nav_msgs/msg/Odometry` topic.
 pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
+    if lqri_logs::bag::is_bag(Path::new(spec)) {
+        return load_bag(spec);
+    }
     for path in spec.split(',') {
         if let Some(e) = lqri_logs::not_a_log(Path::new(path)) {
             return Err(FitError::Log(e));
@@ -48,4 +51,29 @@ pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
     let az = lqri_logs::read_mcap_imu(&bytes, spec, None, TimeSource::Header, &["z"])?;
     let track = lqri_logs::read_mcap_odometry(&bytes, spec, None)?;
     Ok(RunLog { name: spec.to_owned(), az, track })
+}
+
+/// A rosbag2 folder: its storage files one after the other.
+fn load_bag(spec: &str) -> Result<RunLog, FitError> {
+    let bag = lqri_logs::bag::open_bag(Path::new(spec))?;
+    let mut az: Option<CsvColumns> = None;
+    let mut tracks = Vec::with_capacity(bag.files.len());
+    for (name, bytes) in lqri_logs::bag::mcap_files(&bag)? {
+        let part = lqri_logs::read_mcap_imu(&bytes, &name, None, TimeSource::Header, &["z"])?;
+        match &mut az {
+            None => az = Some(CsvColumns { source: spec.to_owned(), ..part }),
+            Some(all) => {
+                all.time_s.extend(part.time_s);
+                for (column, more) in all.signals.iter_mut().zip(part.signals) {
+                    column.extend(more);
+                }
+            }
+        }
+        tracks.push(lqri_logs::read_mcap_odometry(&bytes, &name, None)?);
+    }
+    let az = az.ok_or_else(|| FitError::RunSpec {
+        run: spec.to_owned(),
+        message: "a bag with no storage file".into(),
+    })?;
+    Ok(RunLog { name: spec.to_owned(), az, track: SpeedTrack::joined(&tracks) })
 }

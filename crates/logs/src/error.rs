@@ -22,6 +22,14 @@ pub enum LogError {
         /// What it is and how to read it.
         what: String,
     },
+    /// A rosbag2 folder that cannot be read: its metadata or its storage.
+    #[error("{file}: {message}")]
+    Bag {
+        /// The file at fault.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
     /// Nothing at all, not even a header row.
     #[error("{file}: empty file: expected a header row naming its columns")]
     Empty {

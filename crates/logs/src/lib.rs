@@ -3,6 +3,7 @@
 //!
 //! - [`open`]: a log recognised by its first bytes (CSV, MCAP, a ROS 2 bag) and read once;
 //! - [`csv_log`], [`mcap_in`]: the readers, with every malformed byte named by line or offset;
+//! - [`bag`]: rosbag2 folders, MCAP or SQLite storage;
 //! - [`speed`]: a second source of speed (BorealTC's wheel file, MCAP odometry);
 //! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all (its time
 //!   grid in `grid`);
@@ -15,6 +16,7 @@
 )]
 
 pub mod analyze;
+pub mod bag;
 pub mod csv_log;
 pub mod error;
 pub mod files;

@@ -32,6 +32,18 @@ const BOREALTC_DRIVE: DiffDrive = match DiffDrive::new(BOREALTC_TRACK_M) {
 };
 
 impl SpeedTrack {
+    /// One track of several read one after the other (a bag split into files), with their
+    /// counts added up.
+    pub fn joined(tracks: &[SpeedTrack]) -> Self {
+        let cat = |f: fn(&SpeedTrack) -> &Vec<f64>| -> Vec<f64> {
+            tracks.iter().flat_map(|t| f(t).iter().copied()).collect()
+        };
+        let mut out = Self::new(&cat(|t| &t.time_s), &cat(|t| &t.speed_mps), &cat(|t| &t.yaw_rate_radps));
+        out.rejected += tracks.iter().map(|t| t.rejected).sum::<u64>();
+        out.out_of_order += tracks.iter().map(|t| t.out_of_order).sum::<u64>();
+        out
+    }
+
     /// The track of these samples, in any order: a sample with a non-finite stamp, speed or
     /// yaw rate is dropped and counted, the rest sorted by time (stable, so equal stamps keep
     /// the order they were read in).

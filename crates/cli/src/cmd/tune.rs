@@ -18,7 +18,8 @@ use crate::failure::{Classify, Failure, usage_error};
 #[derive(Debug, Args)]
 pub struct TuneArgs {
     /// Logs: a BorealTC-style pair IMU.csv,WHEELS.csv (columns found by name: time, az;
-    /// time, velL, velR), or an MCAP file with sensor_msgs/Imu and nav_msgs/Odometry.
+    /// time, velL, velR), an MCAP file with sensor_msgs/Imu and nav_msgs/Odometry, or a
+    /// rosbag2 folder (metadata.yaml; MCAP or SQLite .db3 storage).
     #[arg(required = true, value_name = "LOG")]
     logs: Vec<String>,
     /// The robot: a vehicle preset (jackal, husky) or a TOML file of one (its track width and
