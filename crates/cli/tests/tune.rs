@@ -124,6 +124,44 @@ fn logs_to_tune_to_a_controller_that_drives_at_the_target_speed() {
     // Cruising: after 20 s of settling, for 60 s.
     let speed = mean_column(&csv, "speed_mps", 20.0, 80.0);
     assert!((speed - 0.5).abs() <= 0.05, "cruised at {speed} m/s for a target of 0.5 m/s");
+    // The node task, as `lqri node --config tuned.toml` runs it, driving the simulated robot.
+    let node_speed = node_task_cruise(&tuned, &file);
+    eprintln!("target 0.5 m/s: simulate cruised at {speed:.4} m/s, the node task at {node_speed:.4} m/s");
+    let speed = node_speed;
+    assert!((speed - 0.5).abs() <= 0.05, "the node cruised at {speed} m/s for a target of 0.5 m/s");
+}
+
+/// The node task with the configuration in `tuned` (a bare controller configuration, as
+/// `lqri node --config` takes it) driving the robot of `scenario` in track mode; its mean
+/// true speed from 20 s to 80 s, m/s.
+fn node_task_cruise(tuned: &Path, scenario: &Path) -> f64 {
+    use lqri_node::task::{ImuMsg, OdomMsg};
+    use lqri_node::{Inputs, NodeConfig, NodeMode, NodeTask};
+    let mut controller: lqri_core::ControllerConfig =
+        toml::from_str(&std::fs::read_to_string(tuned).unwrap()).unwrap();
+    controller.tracking.waypoints = vec![[60.0, 0.0]];
+    let mut config = NodeConfig { controller, ..NodeConfig::default() };
+    config.ros.mode = NodeMode::Track;
+    let mut task = NodeTask::new(&config).unwrap();
+    let world: lqri_sim::Scenario = toml::from_str(&std::fs::read_to_string(scenario).unwrap()).unwrap();
+    let mut robot = lqri_sim::robot::Robot::new(&world.resolve().unwrap()).unwrap();
+    let (mut samples, mut wheels, mut speeds) = (Vec::new(), lqri_core::WheelSpeeds::ZERO, Vec::new());
+    for k in 0..=8000u32 {
+        let t = f64::from(k) * 0.01;
+        samples.clear();
+        robot.advance(t, wheels, &mut samples);
+        let imu: Vec<ImuMsg> =
+            samples.iter().map(|s| ImuMsg { stamp_s: s.t_s, accel_mps2: s.accel_mps2 }).collect();
+        let truth = robot.odometry();
+        let odom = [OdomMsg { stamp_s: truth.t_s, pose: truth.pose, speed_mps: truth.speed_mps }];
+        let out = task.step(t, &Inputs { imu: &imu, odom: &odom, goal: None, shutdown: false });
+        let twist = out.command.unwrap_or_default();
+        wheels = robot.wheels_for(twist.linear_mps, twist.angular_radps);
+        if t >= 20.0 {
+            speeds.push(truth.speed_mps);
+        }
+    }
+    speeds.iter().sum::<f64>() / speeds.len() as f64
 }
 
 #[test]
