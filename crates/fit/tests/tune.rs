@@ -1,0 +1,49 @@
+//! `tune`'s reading of logs whose columns come in another order or with other companions
+//! (`time,ax,ay,az,…` or `time,wx,wy,wz,ax,ay,az`; wheel files with `velR` before `velL`).
+
+use std::path::{Path, PathBuf};
+
+use lqri_fit::load_run;
+use lqri_fit::tune::{LogWindows, tune};
+
+const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../logs/tests/fixtures/borealtc");
+
+/// `source` rewritten with its columns in `order` (by name) into `name` under a fresh folder.
+fn reordered(source: &Path, order: &[&str], name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(source).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at: Vec<usize> = order.iter().map(|c| header.iter().position(|h| h == c).unwrap()).collect();
+    let mut out = order.join(",") + "\n";
+    for line in lines {
+        let fields: Vec<&str> = line.split(',').collect();
+        out += &(at.iter().map(|&i| fields[i]).collect::<Vec<_>>().join(",") + "\n");
+    }
+    let dir = std::env::temp_dir().join(format!("lqri-fit-tune-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+#[test]
+fn column_order_does_not_change_the_windows() {
+    let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
+    let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
+    let spec = |a: &Path, b: &Path| format!("{},{}", a.display(), b.display());
+    let original = LogWindows::of(&load_run(&spec(&imu, &wheels)).unwrap(), "g").unwrap();
+    let imu2 = reordered(&imu, &["time", "ax", "ay", "az", "wx", "wy", "wz"], "imu.csv");
+    let wheels2 = reordered(&wheels, &["velR", "time", "velL", "curR", "curL"], "wheels.csv");
+    let other = LogWindows::of(&load_run(&spec(&imu2, &wheels2)).unwrap(), "g").unwrap();
+    assert!(!original.steady.is_empty());
+    assert_eq!(original.steady, other.steady);
+    assert_eq!(original.left_out, other.left_out);
+    assert_eq!(original.fs_hz, 100.0);
+    // One speed only: the level is fitted, the slope is the default, and r0 is the fit at the
+    // target speed.
+    let t = tune(&[original], 0.55, None).unwrap();
+    assert_eq!(t.slope_source, lqri_fit::tune::SlopeSource::Default);
+    let g = &t.groups[0];
+    assert!((g.fit.ratio_at(0.55) - t.r0).abs() < 1e-15);
+    assert_eq!(t.gravity, lqri_core::Gravity::Included);
+}
