@@ -184,6 +184,28 @@ fn tune_refuses_what_it_cannot_use() {
     assert!(String::from_utf8_lossy(&e.stderr).contains("2 logs"), "{}", String::from_utf8_lossy(&e.stderr));
     let e = lqri(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.5", "--r0", "0", "x.mcap"]);
     assert_eq!(e.status.code(), Some(2));
+    // Outputs over inputs or each other, bad figure names, a log twice: refused before any work.
+    let dir = tmp("refuse");
+    let log = dir.join("log.mcap");
+    std::fs::write(&log, b"not read").unwrap();
+    let log = log.to_str().unwrap();
+    for (extra, said) in [
+        (vec!["--out", log], "that is the log"),
+        (vec!["--plot", "f.txt"], ".svg or .png"),
+        (vec!["--plot", "same.svg", "--out", "same.svg"], "the same file"),
+        (vec![log], "given twice"),
+    ] {
+        let mut args = vec!["tune", "--vehicle", "husky", "--target-speed-mps", "0.5", log];
+        args.extend(extra);
+        let e = lqri(&args);
+        assert_eq!(e.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&e.stderr).contains(said),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&e.stderr)
+        );
+    }
+    assert_eq!(std::fs::read(dir.join("log.mcap")).unwrap(), b"not read");
 }
 
 #[test]

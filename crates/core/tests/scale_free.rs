@@ -1,7 +1,9 @@
 //! The scale-free law against its closed form: on ground where `r = c·v^s'` exactly, the
 //! error in `ln V_max` is multiplied by `1 − g·s'/s` each window (docs/REGULATOR.md).
 
-use lqri_core::regulator::{RATIO_RANGE, RegulatorConfig, RegulatorLaw, SpeedRegulator, WindowSpeeds};
+use lqri_core::regulator::{
+    FAST_DOWN_RATIO, RATIO_RANGE, RegulatorConfig, RegulatorLaw, SpeedRegulator, WindowSpeeds,
+};
 use lqri_testing::assert_close;
 use proptest::prelude::*;
 
@@ -47,7 +49,11 @@ proptest! {
             let (e0, e1) = ((pair[0] / v_star).ln(), (pair[1] / v_star).ln());
             // Where the projection is not met.
             // Nor the ratio's range.
-            let inside = pair[1] > 0.05 * 1.000_001 && pair[1] < 5.0 * 0.999_999 && e0.abs() * true_slope < RATIO_RANGE.ln();
+            // Nor the fast way down, beyond twice r0.
+            let inside = pair[1] > 0.05 * 1.000_001
+                && pair[1] < 5.0 * 0.999_999
+                && e0.abs() * true_slope < RATIO_RANGE.ln()
+                && e0 * true_slope < FAST_DOWN_RATIO.ln();
             if inside && e0.abs() > 1e-9 {
                 assert_close!(e1, (1.0 - loop_gain) * e0, 1e-9);
             }
@@ -100,10 +106,12 @@ fn a_window_with_no_content_moves_the_limit_a_bounded_step() {
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
     let step = (0.5 / 2.0 * RATIO_RANGE.ln()).exp();
     assert_close!(reg.update(0.0, Some(WindowSpeeds::steady(1.0))), step, 1e-12);
-    // Rough beyond the range: down by the same bounded factor, and never below the floor.
+    // Rough beyond the range: down the whole way the slope says (gain 1, far above r0), by
+    // a bounded factor, and never below the floor.
     let config = RegulatorConfig { r0: 1e-4, ..config };
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
-    assert_close!(reg.update(1.0, Some(WindowSpeeds::steady(1.0))), (1.0 / step).max(0.05), 1e-12);
+    let down = (-RATIO_RANGE.ln() / 2.0).exp();
+    assert_close!(reg.update(1.0, Some(WindowSpeeds::steady(1.0))), down.max(0.05), 1e-12);
     for _ in 0..20 {
         reg.update(1.0, Some(WindowSpeeds::steady(1.0)));
     }
@@ -135,4 +143,21 @@ fn validation_names_the_field_and_its_range() {
     // The paper's law needs no floor.
     let paper = RegulatorConfig { v_min_mps: 0.0, ..RegulatorConfig::paper() };
     assert!(paper.validate("regulator").is_ok());
+}
+
+#[test]
+fn far_above_the_set_point_the_limit_comes_down_at_once() {
+    // r = 4·r0 at 1 m/s on ground of slope 2: r0 is at 1/√4 = 0.5 m/s, reached in one window
+    // (gain 1), where the default gain would go a quarter of the log way.
+    let config = scale_free(0.25, 2.0);
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    assert_close!(reg.update(4.0 * config.r0, Some(WindowSpeeds::steady(1.0))), 0.5, 1e-12);
+    // Just under twice r0: the default gain.
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let r = 1.99 * config.r0;
+    assert_close!(
+        reg.update(r, Some(WindowSpeeds::steady(1.0))),
+        (-(0.25 / 2.0) * 1.99f64.ln()).exp(),
+        1e-12
+    );
 }

@@ -6,6 +6,7 @@ use lqri_core::regulator::RegulatorLaw;
 use lqri_core::{ControllerConfig, Mode};
 use lqri_fit::curve::{constant_speed_ratios, curve, oracle_speed};
 use lqri_fit::power_law::PowerLaw;
+use lqri_fit::tune::LogWindows;
 use lqri_sim::constant::{CurveSettings, constant_speed_run, settle_s};
 use lqri_sim::scenario::{SurfaceRef, TerrainSegment, VehicleRef};
 use lqri_sim::{Scenario, SimError, simulate};
@@ -151,33 +152,45 @@ pub struct Tuned {
     pub fit: PowerLaw,
 }
 
-/// Tunes `vehicle` as `lqri tune` would a robot's own logs: straight runs at constant speeds
-/// on its first terrain (on seeds the benchmark does not use), `r = c·v^s` fitted to their
-/// windows; then on the Jackal the paper's `r0` and the speed it gives, on the Husky the `r0`
-/// of [`HUSKY_TARGET_MPS`].
+/// Tunes `vehicle` with `lqri tune`'s code on simulated logs: straight runs at constant speeds
+/// on its first terrain (on seeds the benchmark does not use), one group; then on the Jackal
+/// the paper's `r0` and the oracle speed it gives on that group, on the Husky the `r0` of
+/// [`HUSKY_TARGET_MPS`] and that speed.
 pub fn tune(vehicle: BenchVehicle) -> Result<Tuned, SimError> {
     let preset = vehicle.preset();
     let params = preset.params()?;
     let ground = SurfaceRef::Preset(vehicle.terrains().first().copied().unwrap_or("asphalt").into());
-    let mut windows = Vec::new();
+    let mut logs = Vec::new();
     for seed in TUNE_SEEDS {
         let settings = CurveSettings { duration_s: TUNE_LOG_S, seed, ..CurveSettings::default() };
         for v in TUNE_SPEEDS_MPS {
             let (run, _) = constant_speed_run(&preset, &ground, v, &settings)?;
+            // The windows once at speed are the straight, steady ones a log of this run gives.
             let settled = settle_s(&params, v) + 1.0;
-            windows.extend(run.windows.iter().filter(|w| w.t_s > settled).map(|w| (v, w.r)));
+            let steady: Vec<(f64, f64)> =
+                run.windows.iter().filter(|w| w.t_s > settled).map(|w| (v, w.r)).collect();
+            let az: Vec<f64> = run.imu.iter().map(|s| s.accel_mps2[2]).collect();
+            logs.push(LogWindows {
+                name: format!("{}-{v}-{seed}", vehicle.name()),
+                label: "tuning".into(),
+                left_out: run.windows.len() - steady.len(),
+                windows: run.windows.len(),
+                without_speed: 0,
+                steady,
+                fs_hz: params.imu.rate_hz,
+                mean_az_mps2: az.iter().sum::<f64>() / az.len().max(1) as f64,
+            });
         }
     }
-    let fit = PowerLaw::fit(&windows)
-        .ok_or_else(|| SimError::field("benchmark", "simulated logs with a ratio to fit"))?;
-    let (r0, v0_mps) = match vehicle {
-        BenchVehicle::Jackal => {
-            let r0 = ControllerConfig::paper().regulator.r0;
-            (r0, fit.speed_at(r0).unwrap_or(params.max_speed_mps))
-        }
-        BenchVehicle::Husky => (fit.ratio_at(HUSKY_TARGET_MPS), HUSKY_TARGET_MPS),
+    let given = (vehicle == BenchVehicle::Jackal).then(|| ControllerConfig::paper().regulator.r0);
+    let tuning = lqri_fit::tune::tune(&logs, HUSKY_TARGET_MPS, given)
+        .map_err(|e| SimError::field("benchmark", format!("simulated logs to tune on ({e})")))?;
+    let group = tuning.groups.first().ok_or_else(|| SimError::field("benchmark", "a tuning group"))?;
+    let v0_mps = match vehicle {
+        BenchVehicle::Jackal => group.oracle_speed_mps.unwrap_or(params.max_speed_mps),
+        BenchVehicle::Husky => HUSKY_TARGET_MPS,
     };
-    Ok(Tuned { r0, v0_mps, fit })
+    Ok(Tuned { r0: tuning.r0, v0_mps, fit: group.fit })
 }
 
 /// Runs the benchmark of `vehicle` with `law` over `seeds`, on all cores; `progress` hears

@@ -23,6 +23,10 @@ pub struct LogWindows {
     pub steady: Vec<(f64, f64)>,
     /// Windows left out: turning, changing speed, standing still, or without a speed.
     pub left_out: usize,
+    /// Windows in all.
+    pub windows: usize,
+    /// Windows the speed source does not cover (its stamps may not overlap the IMU's).
+    pub without_speed: usize,
     /// The log's sampling rate, Hz.
     pub fs_hz: f64,
     /// Mean vertical acceleration, m/s².
@@ -30,32 +34,60 @@ pub struct LogWindows {
 }
 
 impl LogWindows {
-    /// The windows of `log`, in the group `label`.
+    /// The windows of `log`, in the group `label`, with `r` as the node computes it: a log
+    /// whose vertical acceleration has gravity removed (mean about 0) gets `g` added back, as
+    /// `imu.gravity = "removed"` does. A mean far from both +g and 0 (an axis in g, a sensor
+    /// mounted upside down) is refused: the node's `r` would not be the one fitted.
     pub fn of(log: &RunLog, label: &str) -> Result<Self, FitError> {
         // Stamps in floating-point seconds give 100.0000000000199 Hz for a 100 Hz driver: the
         // millihertz is far below what a rate is known to.
         let fs_hz = (lqri_logs::median_rate_hz(&log.az)? * 1e3).round() / 1e3;
-        let windows: Vec<WindowObs> = observe(&log.az, &log.track, None)?;
+        let column = log.az.signals.first().map_or(&[][..], Vec::as_slice);
+        let finite: Vec<f64> = column.iter().copied().filter(|v| v.is_finite()).collect();
+        let mean_az_mps2 = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+        let gravity = gravity_of(mean_az_mps2).ok_or_else(|| FitError::RunSpec {
+            run: log.name.clone(),
+            message: format!(
+                "mean vertical acceleration {mean_az_mps2:.3} m/s²: expected about +{STANDARD_GRAVITY_MPS2} \
+                 (gravity included, REP 145) or about 0 (removed); an axis in g or pointing down is not read"
+            ),
+        })?;
+        let mut az = log.az.clone();
+        if gravity == Gravity::Removed {
+            for column in &mut az.signals {
+                column.iter_mut().for_each(|v| *v += STANDARD_GRAVITY_MPS2);
+            }
+        }
+        let windows: Vec<WindowObs> = observe(&az, &log.track, None)?;
         let steady: Vec<(f64, f64)> =
             windows.iter().filter(|w| w.steady).filter_map(|w| w.speed_mps.map(|v| (v.abs(), w.r))).collect();
-        let az: Vec<f64> = log
-            .az
-            .signals
-            .first()
-            .map_or(&[][..], Vec::as_slice)
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect();
-        let mean_az_mps2 = if az.is_empty() { f64::NAN } else { az.iter().sum::<f64>() / az.len() as f64 };
+        let without_speed = windows.iter().filter(|w| w.speed_mps.is_none()).count();
         Ok(Self {
             name: log.name.clone(),
             label: label.to_owned(),
             left_out: windows.len() - steady.len(),
+            without_speed,
+            windows: windows.len(),
             steady,
             fs_hz,
             mean_az_mps2,
         })
+    }
+}
+
+/// A gravity-removed IMU's mean vertical acceleration is within this of 0, m/s²: an axis in
+/// g (mean about 1) is not.
+const REMOVED_WITHIN_MPS2: f64 = 0.5;
+
+/// Gravity included reads about +g (within a quarter of it: slopes up to about 40°); removed,
+/// about 0; anything else is neither.
+fn gravity_of(mean_az_mps2: f64) -> Option<Gravity> {
+    if (mean_az_mps2 - STANDARD_GRAVITY_MPS2).abs() < 0.25 * STANDARD_GRAVITY_MPS2 {
+        Some(Gravity::Included)
+    } else if mean_az_mps2.abs() < REMOVED_WITHIN_MPS2 {
+        Some(Gravity::Removed)
+    } else {
+        None
     }
 }
 
@@ -128,8 +160,14 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
     let mut groups = Vec::with_capacity(labels.len());
     for (label, windows) in labels.iter().zip(&pooled) {
         let names: Vec<String> = members(label).iter().map(|l| l.name.clone()).collect();
-        let fit = PowerLaw::with_slope(windows, slope).ok_or_else(|| FitError::NothingToFit {
-            detail: format!("group {label} ({}): no straight, steady window", names.join(", ")),
+        let fit = PowerLaw::with_slope(windows, slope).ok_or_else(|| {
+            let (all, no_speed) = members(label).iter().fold((0, 0), |(a, n), l| (a + l.windows, n + l.without_speed));
+            FitError::NothingToFit {
+                detail: format!(
+                    "group {label} ({}): no straight, steady window with vibration in it, of {all} windows ({no_speed} without a speed: do the IMU's and the speed's stamps overlap?)",
+                    names.join(", ")
+                ),
+            }
         })?;
         let left_out = members(label).iter().map(|l| l.left_out).sum();
         groups.push(GroupTune {
@@ -149,9 +187,21 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
         g.oracle_speed_mps = g.fit.speed_at(r0);
     }
     let fs_hz = logs.first().map_or(f64::NAN, |l| l.fs_hz);
-    let mean_az =
-        logs.iter().map(|l| l.mean_az_mps2).filter(|v| v.is_finite()).sum::<f64>() / logs.len().max(1) as f64;
-    // Gravity included reads about +g; removed about 0: the midpoint decides.
-    let gravity = if mean_az > 0.5 * STANDARD_GRAVITY_MPS2 { Gravity::Included } else { Gravity::Removed };
+    let gravities: Vec<Option<Gravity>> = logs.iter().map(|l| gravity_of(l.mean_az_mps2)).collect();
+    let gravity = match gravities.first().copied().flatten() {
+        Some(g) if gravities.iter().all(|o| *o == Some(g)) => g,
+        _ => {
+            return Err(FitError::NothingToFit {
+                detail: "the logs disagree on gravity (some hold it in az, some do not): tune one IMU setting at a time".into(),
+            });
+        }
+    };
+    if !(0.1..=20.0).contains(&slope) {
+        return Err(FitError::NothingToFit {
+            detail: format!(
+                "the fitted slope d ln r / d ln v is {slope:.3}, outside [0.1, 20]: r hardly grows with speed in these logs, so a speed limit cannot be set from it"
+            ),
+        });
+    }
     Ok(Tuning { r0, slope, slope_source, fs_hz, gravity, groups })
 }

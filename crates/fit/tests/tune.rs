@@ -47,3 +47,44 @@ fn column_order_does_not_change_the_windows() {
     assert!((g.fit.ratio_at(0.55) - t.r0).abs() < 1e-15);
     assert_eq!(t.gravity, lqri_core::Gravity::Included);
 }
+
+/// `source` with `f` applied to its `az` column, into `name`.
+fn with_az(source: &Path, f: fn(f64) -> f64, name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(source).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let az = header.split(',').position(|h| h == "az").unwrap();
+    let mut out = format!("{header}\n");
+    for line in lines {
+        let mut fields: Vec<String> = line.split(',').map(str::to_owned).collect();
+        fields[az] = format!("{}", f(fields[az].parse().unwrap()));
+        out += &(fields.join(",") + "\n");
+    }
+    let dir = std::env::temp_dir().join(format!("lqri-fit-tune-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+#[test]
+fn gravity_removed_is_put_back_and_other_scales_are_refused() {
+    let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
+    let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
+    let spec = |a: &Path| format!("{},{}", a.display(), wheels.display());
+    let included = LogWindows::of(&load_run(&spec(&imu)).unwrap(), "g").unwrap();
+    let removed_file = with_az(&imu, |a| a - lqri_core::config::STANDARD_GRAVITY_MPS2, "removed.csv");
+    let removed = LogWindows::of(&load_run(&spec(&removed_file)).unwrap(), "g").unwrap();
+    // The node adds g back to a gravity-removed IMU: the ratios it sees are the original's.
+    assert_eq!(included.steady.len(), removed.steady.len());
+    for (a, b) in included.steady.iter().zip(&removed.steady) {
+        assert!((a.1 - b.1).abs() <= 1e-9 * a.1, "{a:?} {b:?}");
+    }
+    let t = tune(&[removed], 0.55, None).unwrap();
+    assert_eq!(t.gravity, lqri_core::Gravity::Removed);
+    // In g, or upside down: neither +g nor 0.
+    for (f, name) in [((|a| a / 9.80665) as fn(f64) -> f64, "in_g.csv"), (|a: f64| -a, "down.csv")] {
+        let e = LogWindows::of(&load_run(&spec(&with_az(&imu, f, name))).unwrap(), "g").unwrap_err();
+        assert!(e.to_string().contains("mean vertical acceleration"), "{e}");
+    }
+}

@@ -49,16 +49,28 @@ pub fn open_bag(dir: &Path) -> Result<Bag, LogError> {
         .ok_or_else(|| bad("no rosbag2_bagfile_information.relative_file_paths".into()))?
         .iter()
         .map(|p| {
-            p.as_str().map(|p| dir.join(p)).ok_or_else(|| bad("a relative file path that is not text".into()))
+            p.as_str()
+                .map(|p| storage_path(dir, p))
+                .ok_or_else(|| bad("a relative file path that is not text".into()))
         })
         .collect::<Result<_, _>>()?;
     if files.is_empty() {
         return Err(bad("no storage file listed".into()));
     }
     if let Some(missing) = files.iter().find(|f| !f.is_file()) {
-        return Err(bad(format!("lists {}, which is not there", missing.display())));
+        return Err(bad(format!("lists {}, which is not a file", missing.display())));
     }
     Ok(Bag { storage, files })
+}
+
+/// Where a listed storage file is: relative to the bag's folder, or (bags of metadata
+/// version 4 and before, which list `BAG/BAG_0.db3`) to the folder above it.
+fn storage_path(dir: &Path, listed: &str) -> PathBuf {
+    let inside = dir.join(listed);
+    match dir.parent() {
+        Some(parent) if !inside.is_file() && parent.join(listed).is_file() => parent.join(listed),
+        _ => inside,
+    }
 }
 
 /// Each storage file of `bag` as MCAP bytes, in order.
@@ -163,7 +175,7 @@ mod tests {
             &format!("{HEAD}  storage_identifier: sqlite3\n  relative_file_paths:\n    - gone_0.db3\n"),
         );
         let e = open_bag(&dir).unwrap_err().to_string();
-        assert!(e.contains("gone_0.db3") && e.contains("not there"), "{e}");
+        assert!(e.contains("gone_0.db3") && e.contains("not a file"), "{e}");
         let dir = folder("yaml", "rosbag2_bagfile_information: [\n");
         assert!(open_bag(&dir).unwrap_err().to_string().contains("not YAML"));
     }

@@ -23,7 +23,7 @@ pub struct ExperimentArgs {
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
     /// Run seeds SEED … SEED+N−1 and report how often each claim and quality bar holds
-    /// (writes no figures).
+    /// (the paper's experiments then write no figures; benchmark draws all its runs in one).
     #[arg(long, value_name = "N")]
     pub(crate) seeds: Option<u64>,
     /// One JSON object on stdout instead of the table.

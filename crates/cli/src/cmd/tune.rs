@@ -72,11 +72,13 @@ struct GroupJson<'a> {
 pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     let (_, vehicle) = vehicle_ref(&args.vehicle)?;
     let top = vehicle.max_speed_mps;
-    if !(args.target_speed_mps.is_finite() && args.target_speed_mps > 0.0 && args.target_speed_mps <= top) {
+    let lowest = lqri_core::regulator::MIN_FLOOR_MPS;
+    if !(args.target_speed_mps.is_finite() && args.target_speed_mps >= lowest && args.target_speed_mps <= top)
+    {
         return Err(lqri_core::ConfigError::new(
             "--target-speed-mps",
             args.target_speed_mps,
-            format!("a speed above 0, at most the vehicle's top speed {top} m/s"),
+            format!("a speed from {lowest} m/s to the vehicle's top speed, {top} m/s"),
         ))
         .usage();
     }
@@ -92,11 +94,7 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
             args.logs.len()
         )));
     }
-    for (path, flag) in [(&args.out, "--out"), (&args.plot, "--plot")] {
-        if let Some(path) = path {
-            crate::failure::require_folder_for(path, flag)?;
-        }
-    }
+    check_outputs(args)?;
     let mut windows = Vec::with_capacity(args.logs.len());
     for (i, spec) in args.logs.iter().enumerate() {
         let label = args.label.get(i).unwrap_or(spec);
@@ -104,6 +102,18 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
         windows.push(LogWindows::of(&log, label).with_context(|| spec.clone()).data()?);
     }
     let tuning = tune(&windows, args.target_speed_mps, args.r0).data()?;
+    if let Some(first) = tuning.groups.first() {
+        let (lo, hi) = first.fit.speed_range_mps;
+        if args.r0.is_none() && !(lo..=hi).contains(&args.target_speed_mps) {
+            crate::failure::note(&format!(
+                "warning: the target {} m/s is outside the speeds of group {} ({}–{} m/s): r0 is extrapolated",
+                args.target_speed_mps,
+                first.label,
+                lqri_core::error::fixed(lo, 2),
+                lqri_core::error::fixed(hi, 2)
+            ));
+        }
+    }
     let config = configuration(&tuning, &vehicle, args.target_speed_mps)?;
     if let Some(path) = &args.out {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
@@ -173,6 +183,44 @@ fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<
     }
     lqri_plot::scatter::write_fit_figure(path, &title, &groups, tuning.r0).data()?;
     crate::failure::note(&format!("wrote {}", path.display()));
+    Ok(())
+}
+
+/// Outputs that cannot be written, or would overwrite a log or each other, are refused
+/// before any work; so are a log given twice and an empty label.
+fn check_outputs(args: &TuneArgs) -> Result<(), Failure> {
+    for (i, log) in args.logs.iter().enumerate() {
+        if args.logs.iter().take(i).any(|earlier| earlier == log) {
+            return Err(usage_error(format!("{log} is given twice: its windows would count twice")));
+        }
+    }
+    if args.label.iter().any(String::is_empty) {
+        return Err(usage_error("--label: a label cannot be empty"));
+    }
+    let inputs: Vec<&std::path::Path> =
+        args.logs.iter().flat_map(|l| l.split(',')).map(std::path::Path::new).collect();
+    for (path, flag) in [(&args.out, "--out"), (&args.plot, "--plot")] {
+        let Some(path) = path else { continue };
+        crate::failure::require_folder_for(path, flag)?;
+        if let Some(input) = lqri_logs::files::overwrites_input(path, inputs.iter().copied()) {
+            return Err(usage_error(format!(
+                "{flag} {}: that is the log {}; give another file",
+                path.display(),
+                input.display()
+            )));
+        }
+    }
+    if let (Some(out), Some(plot)) = (&args.out, &args.plot)
+        && lqri_logs::files::overwrites_input(out, [plot.as_path()]).is_some()
+    {
+        return Err(usage_error(format!("--out and --plot name the same file, {}", out.display())));
+    }
+    if let Some(plot) = &args.plot {
+        let ext = plot.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if !matches!(ext.as_deref(), Some("svg" | "png")) {
+            return Err(usage_error(format!("--plot {}: a .svg or .png file", plot.display())));
+        }
+    }
     Ok(())
 }
 

@@ -39,6 +39,8 @@ impl WindowSpeeds {
 /// The scale-free law takes `r/r0` within `[1/RATIO_RANGE, RATIO_RANGE]`: a window with no
 /// high-frequency content at all (`r = 0`) moves `ln V` a bounded step, not an infinite one.
 pub const RATIO_RANGE: f64 = 1e3;
+/// Above this multiple of `r0`, the scale-free law takes a window at gain 1 (at least).
+pub const FAST_DOWN_RATIO: f64 = 2.0;
 
 /// The speed limit, window after window. With the paper's law, eq. 6:
 /// `I ← proj_[V_min−V0, V_lim−V0](I + K_i·(r0 − r)·Δt_win)`, `V_max = V0 + I`. With the
@@ -149,7 +151,10 @@ impl SpeedRegulator {
     fn update_scale_free(&mut self, r: f64, used_mps: Option<f64>) {
         let c = &self.config;
         let ratio = (r.max(0.0) / c.r0).clamp(RATIO_RANGE.recip(), RATIO_RANGE);
-        let raw = self.ln_v - (c.gain / c.slope) * ratio.ln();
+        // Far rougher than the set point, the limit comes down at once to where the slope puts
+        // r0 (gain 1) rather than a fraction of the way: the payload is being shaken now.
+        let gain = if ratio > FAST_DOWN_RATIO { c.gain.max(1.0) } else { c.gain };
+        let raw = self.ln_v - (gain / c.slope) * ratio.ln();
         let (low, high) = (c.v_min_mps.ln(), c.v_lim_mps.ln());
         self.at_floor = raw <= low;
         let mut ln_v = raw.clamp(low, high);
