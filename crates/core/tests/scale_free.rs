@@ -161,3 +161,13 @@ fn far_above_the_set_point_the_limit_comes_down_at_once() {
         1e-12
     );
 }
+
+#[test]
+fn a_start_or_stop_holds_the_limit_unless_the_window_shook_far_beyond_r0() {
+    let config = scale_free(0.25, 2.0);
+    let braking = WindowSpeeds { min_mps: 0.2, peak_mps: 1.0 };
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    assert_eq!(reg.update(0.5 * config.r0, Some(braking)), 1.0, "held");
+    assert_eq!(reg.update(1.5 * config.r0, Some(braking)), 1.0, "held");
+    assert!(reg.update(4.0 * config.r0, Some(braking)) < 1.0, "far too rough: down");
+}

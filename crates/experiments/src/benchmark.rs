@@ -58,8 +58,8 @@ impl BenchVehicle {
     /// Its terrain presets.
     pub fn terrains(self) -> &'static [&'static str] {
         match self {
-            Self::Jackal => &["concrete", "grass", "mulch"],
-            Self::Husky => &["asphalt", "flooring", "ice", "sandy-loam", "snow"],
+            Self::Jackal => &lqri_sim::presets::JACKAL_SURFACES,
+            Self::Husky => &lqri_sim::presets::HUSKY_SURFACES,
         }
     }
 

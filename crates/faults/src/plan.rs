@@ -131,8 +131,8 @@ impl Vehicle {
     /// Its surface presets.
     pub fn surfaces(self) -> &'static [&'static str] {
         match self {
-            Vehicle::Jackal => &["concrete", "grass", "mulch"],
-            Vehicle::Husky => &["asphalt", "flooring", "ice", "sandy-loam", "snow"],
+            Vehicle::Jackal => &lqri_sim::presets::JACKAL_SURFACES,
+            Vehicle::Husky => &lqri_sim::presets::HUSKY_SURFACES,
         }
     }
 

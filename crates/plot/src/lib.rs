@@ -46,6 +46,40 @@ pub struct FigureError {
     pub message: String,
 }
 
+/// What a drawing returns.
+pub(crate) type Drawn = Result<(), Box<dyn std::error::Error>>;
+
+/// Writes `path` (atomically) as SVG or PNG by its extension, `size` pixels, drawn by
+/// `svg_draw` or `png_draw`: the same generic drawing on each backend.
+pub(crate) fn write_figure(
+    path: &std::path::Path,
+    size: (u32, u32),
+    svg_draw: impl Fn(&DrawingArea<SVGBackend, Shift>) -> Drawn,
+    png_draw: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Drawn,
+) -> Result<(), FigureError> {
+    register_font();
+    let fail = |e: Box<dyn std::error::Error>| FigureError {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let svg = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    lqri_logs::files::write_atomic(
+        path,
+        |partial| {
+            if svg {
+                let root = SVGBackend::new(partial, size).into_drawing_area();
+                svg_draw(&root).map_err(fail)?;
+                root.present().map_err(|e| fail(Box::new(e)))
+            } else {
+                let root = BitMapBackend::new(partial, size).into_drawing_area();
+                png_draw(&root).map_err(fail)?;
+                root.present().map_err(|e| fail(Box::new(e)))
+            }
+        },
+        |e| fail(Box::new(e)),
+    )
+}
+
 pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// One panel over time: axes, grid and labels.

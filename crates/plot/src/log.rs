@@ -5,7 +5,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::{FigureError, panel, register_font};
+use crate::{FigureError, panel, write_figure};
 
 /// A figure of a log's analysis: `r` per window (at window starts, s) and, if given, the mean
 /// speed per window, m/s. SVG or PNG by `path`'s extension.
@@ -15,26 +15,11 @@ pub fn write_log_figure(
     ratios: &[(f64, f64)],
     speeds: Option<&[(f64, f64)]>,
 ) -> Result<(), FigureError> {
-    register_font();
-    let fail = |e: Box<dyn std::error::Error>| FigureError {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    let svg = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    lqri_logs::files::write_atomic(
+    write_figure(
         path,
-        |partial| {
-            if svg {
-                let root = SVGBackend::new(partial, (1000, 640)).into_drawing_area();
-                draw_log(&root, title, ratios, speeds).map_err(fail)?;
-                root.present().map_err(|e| fail(Box::new(e)))
-            } else {
-                let root = BitMapBackend::new(partial, (1000, 640)).into_drawing_area();
-                draw_log(&root, title, ratios, speeds).map_err(fail)?;
-                root.present().map_err(|e| fail(Box::new(e)))
-            }
-        },
-        |e| fail(Box::new(e)),
+        (1000, 640),
+        |root| draw_log(root, title, ratios, speeds),
+        |root| draw_log(root, title, ratios, speeds),
     )
 }
 

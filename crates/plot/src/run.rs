@@ -8,35 +8,20 @@ use lqri_sim::RunResult;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::{FigureError, finish, panel, register_font};
+use crate::{FigureError, finish, panel, write_figure};
 
 /// Writes `stem.svg` and `stem.png` for `run`, with set point `r0` and limit `v_lim_mps`.
 pub fn write_run_figure(stem: &Path, run: &RunResult, r0: f64, v_lim_mps: f64) -> Result<(), FigureError> {
-    register_font();
-    let svg = lqri_logs::files::with_ext(stem, "svg");
-    let png = lqri_logs::files::with_ext(stem, "png");
-    let err = |p: &Path| {
-        let path = p.display().to_string();
-        move |e: Box<dyn std::error::Error>| FigureError { path: path.clone(), message: e.to_string() }
-    };
-    lqri_logs::files::write_atomic(
-        &svg,
-        |partial| {
-            let root = SVGBackend::new(partial, (1000, 640)).into_drawing_area();
-            draw(&root, run, r0, v_lim_mps).map_err(err(&svg))?;
-            root.present().map_err(|e| err(&svg)(Box::new(e)))
-        },
-        |e| err(&svg)(Box::new(e)),
-    )?;
-    lqri_logs::files::write_atomic(
-        &png,
-        |partial| {
-            let root = BitMapBackend::new(partial, (1000, 640)).into_drawing_area();
-            draw(&root, run, r0, v_lim_mps).map_err(err(&png))?;
-            root.present().map_err(|e| err(&png)(Box::new(e)))
-        },
-        |e| err(&png)(Box::new(e)),
-    )
+    for ext in ["svg", "png"] {
+        let path = lqri_logs::files::with_ext(stem, ext);
+        write_figure(
+            &path,
+            (1000, 640),
+            |root| draw(root, run, r0, v_lim_mps),
+            |root| draw(root, run, r0, v_lim_mps),
+        )?;
+    }
+    Ok(())
 }
 
 /// Times at which the distance travelled crosses each surface start after the first.

@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::{FigureError, register_font};
+use crate::{Drawn, FigureError, write_figure};
 
 /// One group of `lqri tune`: its windows `(speed m/s, r)` and its fit `r = exp(ln_c)·v^slope`
 /// with the scatter `exp(±scatter_ln)`.
@@ -42,38 +42,6 @@ fn colour(i: usize) -> RGBColor {
     PALETTE.get(i % PALETTE.len()).copied().unwrap_or(BLUE)
 }
 
-type Drawn = Result<(), Box<dyn std::error::Error>>;
-
-/// Writes `path` as SVG or PNG (by its extension), drawn by `svg` or `png`: the same generic
-/// drawing on each backend.
-fn write(
-    path: &Path,
-    svg_draw: impl Fn(&DrawingArea<SVGBackend, Shift>) -> Drawn,
-    png_draw: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Drawn,
-) -> Result<(), FigureError> {
-    register_font();
-    let fail = |e: Box<dyn std::error::Error>| FigureError {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    let svg = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    lqri_logs::files::write_atomic(
-        path,
-        |partial| {
-            if svg {
-                let root = SVGBackend::new(partial, (1000, 700)).into_drawing_area();
-                svg_draw(&root).map_err(fail)?;
-                root.present().map_err(|e| fail(Box::new(e)))
-            } else {
-                let root = BitMapBackend::new(partial, (1000, 700)).into_drawing_area();
-                png_draw(&root).map_err(fail)?;
-                root.present().map_err(|e| fail(Box::new(e)))
-            }
-        },
-        |e| fail(Box::new(e)),
-    )
-}
-
 /// `r` against speed on log–log axes: each group's windows, its fit and its ±1 scatter band,
 /// and the set point `r0`. SVG or PNG by `path`'s extension.
 pub fn write_fit_figure(
@@ -88,7 +56,7 @@ pub fn write_fit_figure(
     let (v_lo, v_hi) = if v_lo.is_finite() { (0.0, v_hi * 1.15) } else { (0.0, 1.0) };
     let (r_lo, r_hi) = (r_lo * 0.5, r_hi * 2.0);
     let frame = FitFrame { title, groups, r0, v: (v_lo, v_hi), r: (r_lo, r_hi) };
-    write(path, |root| draw_fit(root, &frame), |root| draw_fit(root, &frame))
+    write_figure(path, (1000, 700), |root| draw_fit(root, &frame), |root| draw_fit(root, &frame))
 }
 
 struct FitFrame<'a> {
@@ -182,7 +150,7 @@ pub fn write_bench_figure(path: &Path, title: &str, points: &[BenchPoint<'_>]) -
     let x_max = points.iter().map(|p| (100.0 * p.time_difference).abs()).fold(15.0, f64::max) * 1.1;
     let y_max = points.iter().map(|p| (100.0 * p.exceed_difference).abs()).fold(15.0, f64::max) * 1.1;
     let frame = BenchFrame { title, points, terrains: &terrains, x_max, y_max };
-    write(path, |root| draw_bench(root, &frame), |root| draw_bench(root, &frame))
+    write_figure(path, (1000, 700), |root| draw_bench(root, &frame), |root| draw_bench(root, &frame))
 }
 
 struct BenchFrame<'a> {

@@ -42,6 +42,11 @@ pub const SURFACE_PRESETS: [&str; 16] = [
     "iso-h",
 ];
 
+/// The surfaces made for the Jackal: the paper's three.
+pub const JACKAL_SURFACES: [&str; 3] = ["concrete", "grass", "mulch"];
+/// The surfaces fitted to BorealTC's Husky runs.
+pub const HUSKY_SURFACES: [&str; 5] = ["asphalt", "flooring", "ice", "sandy-loam", "snow"];
+
 /// The fitted Husky surfaces, as TOML.
 const FITTED: [(&str, &str); 5] = [
     ("asphalt", include_str!("../presets/asphalt.toml")),

@@ -118,8 +118,10 @@ impl SpeedRegulator {
             match self.config.law {
                 RegulatorLaw::Paper => self.update_paper(r, used),
                 // The scale-free law estimates where r meets r0 from r at the speed driven: a
-                // window that spans a start or a stop holds the limit instead.
-                RegulatorLaw::ScaleFree if speeds.is_some_and(|w| w.changing()) => {}
+                // window that spans a start or a stop holds the limit instead, unless it shook
+                // the robot far beyond r0, which lowers the limit whatever the speed did.
+                RegulatorLaw::ScaleFree
+                    if speeds.is_some_and(|w| w.changing()) && r <= FAST_DOWN_RATIO * self.config.r0 => {}
                 RegulatorLaw::ScaleFree => self.update_scale_free(r, used),
             }
         }
