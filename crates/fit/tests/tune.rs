@@ -8,6 +8,15 @@ use lqri_fit::tune::{LogWindows, tune};
 
 const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../logs/tests/fixtures/borealtc");
 
+/// `text` written as `name` in this test run's folder.
+fn write_temp(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lqri-fit-tune-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 /// `source` rewritten with its columns in `order` (by name) into `name` under a fresh folder.
 fn reordered(source: &Path, order: &[&str], name: &str) -> PathBuf {
     let text = std::fs::read_to_string(source).unwrap();
@@ -19,11 +28,7 @@ fn reordered(source: &Path, order: &[&str], name: &str) -> PathBuf {
         let fields: Vec<&str> = line.split(',').collect();
         out += &(at.iter().map(|&i| fields[i]).collect::<Vec<_>>().join(",") + "\n");
     }
-    let dir = std::env::temp_dir().join(format!("lqri-fit-tune-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, out).unwrap();
-    path
+    write_temp(name, &out)
 }
 
 #[test]
@@ -60,11 +65,7 @@ fn with_az(source: &Path, f: fn(f64) -> f64, name: &str) -> PathBuf {
         fields[az] = format!("{}", f(fields[az].parse().unwrap()));
         out += &(fields.join(",") + "\n");
     }
-    let dir = std::env::temp_dir().join(format!("lqri-fit-tune-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, out).unwrap();
-    path
+    write_temp(name, &out)
 }
 
 #[test]

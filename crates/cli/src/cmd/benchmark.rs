@@ -23,18 +23,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         Some(name) => RegulatorLaw::from_name(name)
             .ok_or_else(|| usage_error(format!("--regulator {name}: paper or scale-free")))?,
     };
-    let n = args.seeds.unwrap_or(1);
-    if !(1..=1000).contains(&n) {
-        return Err(lqri_core::ConfigError::new("--seeds", n, "1 to 1000")).usage();
-    }
-    let Some(last) = args.seed.checked_add(n - 1) else {
-        return Err(usage_error(format!(
-            "--seed {} --seeds {n}: the seeds would run past {}",
-            args.seed,
-            u64::MAX
-        )));
-    };
-    let seeds: Vec<u64> = (args.seed..=last).collect();
+    let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
     if let Some(dir) = &args.out
         && dir.exists()
         && !dir.is_dir()

@@ -110,6 +110,20 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     Ok(out)
 }
 
+/// Seeds `first` … `first + n − 1` of `--seed first --seeds n`, n from 1 to 1000.
+pub(crate) fn seed_range(first: u64, n: u64) -> Result<std::ops::RangeInclusive<u64>, Failure> {
+    if !(1..=1000).contains(&n) {
+        return Err(lqri_core::ConfigError::new("--seeds", n, "1 to 1000")).usage();
+    }
+    let Some(last) = first.checked_add(n - 1) else {
+        return Err(usage_error(format!(
+            "--seed {first} --seeds {n}: the seeds would run past {}; give a smaller --seed",
+            u64::MAX
+        )));
+    };
+    Ok(first..=last)
+}
+
 /// `--seeds N`: the experiment over seeds SEED … SEED+N−1, and how often each claim and bar
 /// holds; `done` hears each finished seed.
 fn seeds(
@@ -121,18 +135,8 @@ fn seeds(
     if args.mcap.is_some() {
         return Err(usage_error("--mcap records the runs of one seed; give it without --seeds"));
     }
-    if !(1..=1000).contains(&n) {
-        return Err(lqri_core::ConfigError::new("--seeds", n, "1 to 1000")).usage();
-    }
-    let Some(last) = args.seed.checked_add(n - 1) else {
-        return Err(usage_error(format!(
-            "--seed {} --seeds {n}: the seeds would run past {}; give a smaller --seed",
-            args.seed,
-            u64::MAX
-        )));
-    };
     let mut outcomes = Vec::with_capacity(n as usize);
-    for seed in args.seed..=last {
+    for seed in seed_range(args.seed, n)? {
         outcomes.push(lqri_experiments::run(experiment, seed, &|_, _| {}).usage()?);
         done();
     }
