@@ -7,7 +7,9 @@ float64 ratio
 float64 v_max
 # "closed-loop" or "open-loop".
 string mode
-# "tracking", "arrived", or "stopped: <reason>" (no-pose, pose-stale, imu-stale, ...).
+# Track mode: "tracking", "tracking: at floor" (V_max at the regulator's floor) or "arrived";
+# limit mode: "limiting" or "limiting: at floor"; either mode: "stopped: <reason>" with the
+# reason no-pose, pose-stale, imu-stale, bad-time, numerical-fault, imu-gravity or imu-frozen.
 string state
 # Surface under the robot when simulated; empty on a robot.
 string surface

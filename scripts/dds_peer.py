@@ -12,7 +12,12 @@ into its pose, and shakes its IMU in proportion to its speed. It checks that
    one tick;
 3. in limit mode the node publishes absolute `nav2_msgs/SpeedLimit` messages equal to V_max,
    which come down when the robot vibrates, and the stop limit (never 0, which Nav2 reads
-   as "no limit") when the IMU goes silent.
+   as "no limit") when the IMU goes silent;
+4. ROS 2's habits: `--ros-args -r __ns:=` sets the namespace and a parameter file the mode;
+   `/diagnostics` arrives at 1 Hz with the state; `lqri/ratio` and `lqri/v_max` arrive as
+   `std_msgs/msg/Float64`; `--record` writes an MCAP that rosbags reads with every topic;
+   with `use_sim_time` the node's stamps follow a published `/clock` and it waits while the
+   clock stands still; a goal in a frame other than the odometry's is refused.
 
     python3 scripts/dds_peer.py --lqri target/release/lqri [--domain 77]
 
@@ -21,6 +26,7 @@ Exit status 0 when every check passes.
 import argparse
 import math
 import os
+from pathlib import Path
 import random
 import subprocess
 import tempfile
@@ -32,7 +38,7 @@ from cyclonedds.core import Qos, Policy
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
-from cyclonedds.idl.types import array, float64, int32, uint32, uint64
+from cyclonedds.idl.types import array, float64, int32, sequence, uint8, uint32, uint64
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
@@ -160,6 +166,49 @@ class Status(IdlStruct, typename="lqri_msgs::msg::dds_::Status_"):
     discarded_windows: uint64 = 0
 
 
+@final
+@dataclass
+class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
+    header: Header = field(default_factory=Header)
+    pose: Pose = field(default_factory=Pose)
+
+
+@final
+@dataclass
+class Float64(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
+    data: float64 = 0.0
+
+
+@final
+@dataclass
+class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
+    clock: Time = field(default_factory=Time)
+
+
+@final
+@dataclass
+class KeyValue(IdlStruct, typename="diagnostic_msgs::msg::dds_::KeyValue_"):
+    key: str = ""
+    value: str = ""
+
+
+@final
+@dataclass
+class DiagnosticStatus(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticStatus_"):
+    level: uint8 = 0
+    name: str = ""
+    message: str = ""
+    hardware_id: str = ""
+    values: sequence[KeyValue] = field(default_factory=list)
+
+
+@final
+@dataclass
+class DiagnosticArray(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticArray_"):
+    header: Header = field(default_factory=Header)
+    status: sequence[DiagnosticStatus] = field(default_factory=list)
+
+
 RELIABLE = Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.History.KeepLast(50))
 BEST_EFFORT = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(10))
 LATCHED = Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.Durability.TransientLocal,
@@ -189,17 +238,19 @@ def key(t):
 class Robot:
     """A kinematic differential-drive robot whose IMU shakes with its speed."""
 
-    def __init__(self, dp, prefix, gravity=9.81, shake=None):
+    def __init__(self, dp, prefix, gravity=9.81, shake=None, clock=time.time):
         # gravity: what the driver leaves of g on z (0 for a driver that removes it); shake: a
-        # fixed vibration amplitude, m/s², instead of one proportional to speed.
-        self.gravity, self.shake = gravity, shake
-        self.imu_w = DataWriter(dp, Topic(dp, f"rt{prefix}/sensors/imu_0/data", Imu), qos=BEST_EFFORT)
+        # fixed vibration amplitude, m/s², instead of one proportional to speed; clock: the
+        # time the robot stamps by (simulated time for a use_sim_time node).
+        self.gravity, self.shake, self.clock = gravity, shake, clock
+        # A stock J100's topics (the node's defaults).
+        self.imu_w = DataWriter(dp, Topic(dp, f"rt{prefix}/platform/sensors/imu_0/data", Imu), qos=BEST_EFFORT)
         self.odom_w = DataWriter(dp, Topic(dp, f"rt{prefix}/platform/odom/filtered", Odometry), qos=RELIABLE)
         self.x = self.y = self.theta = self.v = self.w = 0.0
         self.rng = random.Random(7)
         self.t = 0.0
         # An IMU stamps its samples by its own clock: the nominal sample times.
-        self.wall0, self.samples = time.time(), 0
+        self.wall0, self.samples = clock(), 0
 
     def step(self, dt, v_cmd, w_cmd, imu_on):
         self.v, self.w = v_cmd, w_cmd
@@ -219,7 +270,7 @@ class Robot:
 
     def publish_odom(self):
         q = Quaternion(z=math.sin(self.theta / 2), w=math.cos(self.theta / 2))
-        self.odom_w.write(Odometry(header=Header(stamp=stamp_now(), frame_id="odom"), child_frame_id="base_link",
+        self.odom_w.write(Odometry(header=Header(stamp=stamp_at(self.clock()), frame_id="odom"), child_frame_id="base_link",
                                    pose=PoseWithCovariance(pose=Pose(position=Point(x=self.x, y=self.y), orientation=q)),
                                    twist=TwistWithCovariance(twist=Twist(linear=Vector3(x=self.v),
                                                                          angular=Vector3(z=self.w)))))
@@ -507,6 +558,171 @@ def gravity_removed(lqri, domain):
         domain += 1
 
 
+def conventions(lqri, domain):
+    """`-r __ns:=` sets the namespace and a ROS 2 parameter file the mode; /diagnostics at
+    1 Hz; lqri/ratio and lqri/v_max as std_msgs/Float64; --record read back by rosbags."""
+    from mcap.reader import make_reader
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    ns, d = "/j100_0003", tempfile.mkdtemp()
+    params, rec = os.path.join(d, "lqri.yaml"), os.path.join(d, "run.mcap")
+    with open(params, "w") as f:
+        f.write("/**:\n  ros__parameters:\n    ros:\n      mode: limit\n      nav2_max_speed_mps: 2.5\n")
+    dp = DomainParticipant(domain)
+    robot = Robot(dp, ns)
+    lim_r = DataReader(dp, Topic(dp, f"rt{ns}/speed_limit", SpeedLimit), qos=LATCHED)
+    status_r = DataReader(dp, Topic(dp, f"rt{ns}/lqri/status", Status), qos=RELIABLE)
+    diag_r = DataReader(dp, Topic(dp, "rt/diagnostics", DiagnosticArray), qos=RELIABLE)
+    ratio_r = DataReader(dp, Topic(dp, f"rt{ns}/lqri/ratio", Float64), qos=RELIABLE)
+    vmax_r = DataReader(dp, Topic(dp, f"rt{ns}/lqri/v_max", Float64), qos=RELIABLE)
+    started = time.time()
+    node = start_node(lqri, domain, ["--record", rec, "--ros-args", "-r", f"__ns:={ns}", "--params-file", params])
+    report(wait_matched(lim_r), f"ros-args: {ns}/speed_limit matched (-r __ns:= set the namespace, the params file limit mode)")
+    diags, ratios, vmaxes, limits = [], [], [], []
+
+    def take(t):
+        status_r.take(N=1000)
+        limits.extend(m.speed_limit for m in lim_r.take(N=1000))
+        diags.extend((time.time(), a) for a in diag_r.take(N=100))
+        ratios.extend(m.data for m in ratio_r.take(N=100))
+        vmaxes.extend(m.data for m in vmax_r.take(N=1000))
+        return min(1.0, limits[-1] if limits else 1.0), 0.0
+
+    drive(robot, 7.0, take)
+    _, err = stop_node(node)
+    ended = time.time()
+    ours = [(t, st) for t, a in diags for st in a.status if st.name.startswith("lqri:")]
+    gaps = [b[0] - a[0] for a, b in zip(ours, ours[1:])]
+    values = {kv.key: kv.value for kv in ours[-1][1].values} if ours else {}
+    level = ours[-1][1].level if ours else None
+    report(len(ours) >= 5 and all(0.8 <= g <= 1.2 for g in gaps) and values.get("state", "").startswith("limiting")
+           and level in (0, 1, 2) and abs(float(values.get("imu_rate_hz", "nan")) - IMU_HZ) < 0.1 * IMU_HZ,
+           f"diagnostics: {len(ours)} reports, {min(gaps, default=0):.3f}–{max(gaps, default=0):.3f} s apart, level {level}, "
+           f"state {values.get('state')!r}, IMU {values.get('imu_rate_hz')} Hz, name {ours[-1][1].name if ours else None!r}")
+    report(len(ratios) >= 5 and all(math.isfinite(r) and r > 0 for r in ratios)
+           and len(vmaxes) > 300 and all(0 < v <= V_LIM for v in vmaxes),
+           f"Float64: {len(ratios)} on lqri/ratio (one a window, last {ratios[-1] if ratios else None}), "
+           f"{len(vmaxes)} on lqri/v_max within (0, V_lim]")
+    want = {
+        f"{ns}/platform/sensors/imu_0/data": "sensor_msgs/msg/Imu",
+        f"{ns}/platform/odom/filtered": "nav_msgs/msg/Odometry",
+        f"{ns}/speed_limit": "nav2_msgs/msg/SpeedLimit",
+        f"{ns}/lqri/status": "lqri_msgs/msg/Status",
+        f"{ns}/lqri/ratio": "std_msgs/msg/Float64",
+        f"{ns}/lqri/v_max": "std_msgs/msg/Float64",
+        "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+    }
+    counts, times, types = {}, [], {}
+    try:
+        with AnyReader([Path(rec)], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as r:
+            types = {c.topic: c.msgtype for c in r.connections}
+            for conn, t, raw in r.messages():
+                r.deserialize(raw, conn.msgtype)
+                counts[conn.topic] = counts.get(conn.topic, 0) + 1
+                times.append(t * 1e-9)
+        with open(rec, "rb") as f:
+            meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    except Exception as e:  # the check reports any reader failure
+        report(False, f"record: rosbags cannot read {rec}: {e}")
+        return
+    every = all(types.get(t) == ty and counts.get(t, 0) > 0 for t, ty in want.items())
+    wall = bool(times) and started - 1 <= min(times) and max(times) <= ended + 1
+    lq = meta.get("lqri", {})
+    report(every and wall and lq.get("version") and 'mode = "limit"' in lq.get("configuration", "") and "wrote" in err,
+           f"record: rosbags reads {sum(counts.values())} messages on {len(counts)} topics "
+           f"({', '.join(f'{t} {counts.get(t, 0)}' for t in want)}), wall-clock times {wall}, metadata {sorted(lq)}")
+
+
+def sim_time(lqri, domain):
+    """With use_sim_time the node's stamps follow /clock, and it waits while the clock stands
+    still."""
+    dp = DomainParticipant(domain)
+    sim = {"t": 5000.0}
+    clock_w = DataWriter(dp, Topic(dp, "rt/clock", Clock), qos=RELIABLE)
+    robot = Robot(dp, "", clock=lambda: sim["t"])
+    cmd_r = DataReader(dp, Topic(dp, "rt/cmd_vel", TwistStamped), qos=RELIABLE)
+    node = start_node(lqri, domain, ["--cmd-type", "twist-stamped", "--goal", "3,0", "--ros-args", "-p", "use_sim_time:=true"])
+    report(wait_matched(cmd_r), "use_sim_time: cmd_vel matched")
+    commands = []
+    start = last = time.time()
+    next_imu = next_odom = 0.0
+    pause = (4.0, 5.0)
+    v_cmd = w_cmd = 0.0
+    while time.time() - start < 8.0:
+        now = time.time()
+        wall_t = now - start
+        paused = pause[0] <= wall_t < pause[1]
+        dt = 0.0 if paused else now - last
+        sim["t"] += dt
+        clock_w.write(Clock(clock=stamp_at(sim["t"])))
+        for c in cmd_r.take(N=1000):
+            commands.append((c.header.stamp.sec + c.header.stamp.nanosec * 1e-9, sim["t"], wall_t))
+            v_cmd, w_cmd = c.twist.linear.x, c.twist.angular.z
+        robot.step(dt, v_cmd, w_cmd, False)
+        t = sim["t"] - 5000.0
+        while next_imu <= t:
+            robot.step(0.0, v_cmd, w_cmd, True)
+            next_imu += 1 / IMU_HZ
+        if next_odom <= t:
+            robot.publish_odom()
+            next_odom += 1 / ODOM_HZ
+        last = now
+        time.sleep(0.002)
+    stop_node(node)
+    lags = sorted(abs(s - c) for s, c, _ in commands)
+    near = lags[int(0.95 * len(lags))] if lags else float("inf")
+    report(len(commands) > 200 and all(5000.0 <= s <= sim["t"] + 0.05 for s, _, _ in commands) and near < 0.1,
+           f"use_sim_time: {len(commands)} commands stamped by /clock (from 5000 s), 95 % within {near:.3f} s of it")
+    during = [w for _, _, w in commands if pause[0] + 0.2 <= w < pause[1]]
+    after = [w for _, _, w in commands if w >= pause[1] + 0.2]
+    report(not during and after and robot.x > 0.3,
+           f"use_sim_time: {len(during)} commands while /clock stood still for 1 s, {len(after)} after; "
+           f"the robot drove to x = {robot.x:.2f} m")
+
+
+def foreign_goal(lqri, domain):
+    """A goal in a frame other than the odometry's is refused and counted; one in the
+    odometry's frame is taken."""
+    dp = DomainParticipant(domain)
+    robot = Robot(dp, "")
+    cmd_r = DataReader(dp, Topic(dp, "rt/cmd_vel", Twist), qos=RELIABLE)
+    goal_w = DataWriter(dp, Topic(dp, "rt/lqri/goal", PoseStamped), qos=RELIABLE)
+    diag_r = DataReader(dp, Topic(dp, "rt/diagnostics", DiagnosticArray), qos=RELIABLE)
+    node = start_node(lqri, domain, ["--goal", "0,0"])
+    report(wait_matched(cmd_r), "goal: cmd_vel matched")
+    deadline = time.time() + 20
+    while goal_w.get_publication_matched_status().current_count == 0 and time.time() < deadline:
+        time.sleep(0.01)
+    top = {"map": 0.0, "odom": 0.0}
+    phase, refused = [None], [None]
+    cmd = [0.0, 0.0]
+
+    def take(t):
+        if t >= 1.5 and phase[0] is None:
+            phase[0] = "map"
+            goal_w.write(PoseStamped(header=Header(stamp=stamp_now(), frame_id="map"), pose=Pose(position=Point(x=3.0))))
+        if t >= 4.5 and phase[0] == "map":
+            phase[0] = "odom"
+            goal_w.write(PoseStamped(header=Header(stamp=stamp_now(), frame_id="odom"), pose=Pose(position=Point(x=1.5))))
+        for c in cmd_r.take(N=1000):
+            cmd[:] = [c.linear.x, c.angular.z]
+            if phase[0]:
+                top[phase[0]] = max(top[phase[0]], abs(c.linear.x))
+        for a in diag_r.take(N=100):
+            for st in a.status:
+                values = {kv.key: kv.value for kv in st.values}
+                refused[0] = values.get("goals_refused", refused[0])
+        return cmd[0], cmd[1]
+
+    drive(robot, 8.0, take)
+    _, err = stop_node(node)
+    told = "goal refused" in err and '"map"' in err
+    report(top["map"] < 1e-9 and top["odom"] > 0.1 and refused[0] == "1" and told,
+           f"goal: one in \"map\" refused (top command {top['map']:.3f} m/s, told on stderr {told}, "
+           f"diagnostics goals_refused {refused[0]}); one in \"odom\" driven to (top {top['odom']:.2f} m/s)")
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--lqri", required=True)
@@ -517,6 +733,9 @@ def main():
     limit(a.lqri, a.domain + 2)
     strong_vibration(a.lqri, a.domain + 3)
     gravity_removed(a.lqri, a.domain + 4)
+    conventions(a.lqri, a.domain + 6)
+    sim_time(a.lqri, a.domain + 7)
+    foreign_goal(a.lqri, a.domain + 8)
     print(f"dds_peer: {results['passed']} passed, {results['failed']} failed")
     sys.exit(1 if results["failed"] else 0)
 

@@ -15,6 +15,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
@@ -57,11 +58,23 @@ def stamp(msg):
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
+def metadata(path):
+    with open(path, "rb") as f:
+        return {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+
+
 def check_run(path, csv_path, prefix=""):
     rows = list(csv.DictReader(open(csv_path)))
     types, rb = read_rosbags(path)
     mr = read_mcap_ros2(path)
     name = os.path.basename(path) + (f" {prefix}" if prefix else "")
+    # Simulated time 0 is the file's time origin, a date (not 1970), named in its metadata.
+    meta = metadata(path).get("lqri", {})
+    origin = int(meta.get("time_origin_s", "0"))
+    report(origin >= 1_700_000_000 and meta.get("version") and meta.get("command", "").startswith("lqri "),
+           f"{name}: metadata record lqri {sorted(meta)}, time origin {origin} s")
+    for r in rows:
+        r["t_s"] = str(float(r["t_s"]) + origin)
     for topic, ty in TOPICS.items():
         report(types.get(prefix + topic) == ty, f"{name}: {prefix}{topic} is {ty} (rosbags sees {types.get(prefix + topic)})")
     odom, cmd, status = rb[prefix + "/odom"], rb[prefix + "/cmd_vel"], rb[prefix + "/lqri/status"]
@@ -88,7 +101,7 @@ def check_run(path, csv_path, prefix=""):
     bad = 0
     for row in rows:
         tt = float(row["t_s"])
-        last = [m for t, m in by_time if t <= tt + 1e-9]
+        last = [m for t, m in by_time if t <= tt + 1e-6]
         if last and not close(last[-1].linear_acceleration.z, float(row["az_mps2"])):
             bad += 1
     report(bad == 0 and all(len(m.orientation_covariance) == 9 and m.orientation_covariance[0] == -1.0 for _, m in imu),

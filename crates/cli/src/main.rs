@@ -36,8 +36,11 @@ use failure::Failure;
 #[global_allocator]
 static ALLOC: lqri_alloc_counter::CountingAllocator = lqri_alloc_counter::CountingAllocator;
 
-/// LQR-I: vibration-aware speed control for unmanned ground vehicles: experiments, simulation,
-/// terrain curves and fits, log analysis, gains, benchmarks, configuration, and the ROS 2 node.
+/// LQR-I: vibration-aware speed control for unmanned ground vehicles. The paper's experiments,
+/// the benchmark and the fault campaign (experiment), one simulated run (simulate),
+/// calibration from a robot's logs (tune), log analysis (analyze), terrain curves and fits
+/// (terrain), LQR gains (gain), the controller's cost (bench), configuration (config), the
+/// ROS 2 node (node) and a simulated ROS 2 robot (sim-robot).
 #[derive(Debug, Parser)]
 #[command(name = "lqri", version, about, long_about = None)]
 struct Cli {
@@ -47,7 +50,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Print A_d, B_d and the finite-horizon LQR gain K for one heading.
+    /// Print A_d, B_d and the finite-horizon LQR gain K for one heading (applied as
+    /// u = K(x_des − x); python-control's u = −Kx has the same K).
     Gain(cmd::gain::GainArgs),
     /// Compute the high-frequency content ratio per window of a CSV log.
     Analyze(cmd::analyze::AnalyzeArgs),
@@ -70,7 +74,10 @@ enum Command {
     SimRobot(cmd::ros::SimRobotArgs),
 }
 
-fn run(cli: &Cli) -> Result<String, Failure> {
+fn run(cli: &Cli, ros_args: &[String]) -> Result<String, Failure> {
+    if !ros_args.is_empty() && !matches!(cli.command, Command::Node(_) | Command::SimRobot(_)) {
+        return Err(failure::usage_error("--ros-args: only lqri node and lqri sim-robot take ROS arguments"));
+    }
     match &cli.command {
         Command::Gain(a) => cmd::gain::run(a),
         Command::Analyze(a) => cmd::analyze::run(a),
@@ -80,13 +87,41 @@ fn run(cli: &Cli) -> Result<String, Failure> {
         Command::Terrain(c) => cmd::terrain::run(c),
         Command::Tune(a) => cmd::tune::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
-        Command::Node(a) => cmd::ros::node(a),
-        Command::SimRobot(a) => cmd::ros::sim_robot(a),
+        Command::Node(a) => cmd::ros::node(a, ros_args),
+        Command::SimRobot(a) => cmd::ros::sim_robot(a, ros_args),
     }
 }
 
+/// The command line without its `--ros-args … [--]` blocks, and those blocks' arguments (as
+/// rcl splits them: `--ros-args` opens a block, a lone `--` closes it).
+fn split_ros_args(args: Vec<std::ffi::OsString>) -> Result<(Vec<std::ffi::OsString>, Vec<String>), Failure> {
+    let (mut rest, mut ros, mut inside) = (Vec::new(), Vec::new(), false);
+    for arg in args {
+        if arg == "--ros-args" {
+            inside = true;
+        } else if inside && arg == "--" {
+            inside = false;
+        } else if inside {
+            let text = arg
+                .into_string()
+                .map_err(|a| failure::usage_error(format!("--ros-args: {a:?} is not UTF-8 text")))?;
+            ros.push(text);
+        } else {
+            rest.push(arg);
+        }
+    }
+    Ok((rest, ros))
+}
+
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let (argv, ros_args) = match split_ros_args(std::env::args_os().collect()) {
+        Ok(split) => split,
+        Err(failure) => {
+            failure::note(&format!("lqri: {failure}"));
+            return ExitCode::from(failure.code);
+        }
+    };
+    let cli = match Cli::try_parse_from(argv) {
         Ok(cli) => cli,
         // Help, the version, or a usage error: clap's text and code, unless the text cannot be
         // written (`lqri --help > /dev/full` said nothing and exited 0).
@@ -102,7 +137,7 @@ fn main() -> ExitCode {
             };
         }
     };
-    match run(&cli) {
+    match run(&cli, &ros_args) {
         Ok(text) => write_stdout(&text),
         Err(failure) => {
             failure::note(&format!("lqri: {failure}"));

@@ -52,7 +52,7 @@ pub use error::{ConfigError, LqrError};
 pub use model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 pub use ratio::{RatioConfig, RatioMeter, WindowEnd};
 
-// The README's Rust example is compiled and run as a doctest.
+// The library page's Rust example is compiled and run as a doctest.
 #[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
-struct ReadmeDoctests;
+#[doc = include_str!("../../../docs/LIBRARY.md")]
+struct LibraryDoctests;

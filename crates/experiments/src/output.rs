@@ -8,7 +8,7 @@ use lqri_sim::RunResult;
 use serde::Serialize;
 
 use crate::{Outcome, RunOutcome};
-use lqri_plot::write_run_figure;
+use lqri_plot::{RunLabels, write_run_figure};
 
 pub use crate::quality::{
     CheckCount, ORACLE_EXCEED_MARGIN, ORACLE_TIME_TOLERANCE, OracleComparison, OracleMean, Robustness,
@@ -66,9 +66,23 @@ pub fn write_all(outcome: &Outcome, dir: &Path) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir)
         .map_err(|error| OutputError::Io { path: dir.display().to_string(), error })?;
     let s = outcome.setting;
-    for run in outcome.runs.iter().map(|r| &r.result).chain(outcome.oracles.iter().map(|o| &o.run)) {
+    let oracle_of = |surface: Option<&String>| {
+        surface.and_then(|t| outcome.oracles.iter().find(|o| o.terrain == *t)).map(|o| o.speed_mps)
+    };
+    let labels = |run: &lqri_sim::RunResult, v0_mps: f64| RunLabels {
+        r0: s.r0,
+        v0_mps,
+        v_lim_mps: s.v_lim_mps,
+        oracle_mps: [oracle_of(run.surfaces.first()), oracle_of(run.surfaces.get(1))],
+    };
+    for run in outcome.runs.iter().map(|r| &r.result) {
         write(&dir.join(format!("{}.csv", run.name)), &series_csv(run))?;
-        write_run_figure(&dir.join(&run.name), run, s.r0, s.v_lim_mps)?;
+        write_run_figure(&dir.join(&run.name), run, &labels(run, s.v0_mps))?;
+    }
+    // An oracle's run is open loop at the oracle speed.
+    for o in &outcome.oracles {
+        write(&dir.join(format!("{}.csv", o.run.name)), &series_csv(&o.run))?;
+        write_run_figure(&dir.join(&o.run.name), &o.run, &labels(&o.run, o.speed_mps))?;
     }
     write(&dir.join("report.md"), &report_markdown(outcome))
 }

@@ -3,7 +3,7 @@
 //! The invariants are checked on every tick.
 
 use lqri_core::{ControllerConfig, Gravity, Twist2, WheelSpeeds};
-use lqri_node::task::{Inputs, NodeTask, Outputs};
+use lqri_node::task::{GoalMsg, Inputs, NodeTask, Outputs};
 use lqri_node::{NodeConfig, NodeMode};
 use lqri_sim::Scenario;
 use lqri_sim::robot::{Odometry, Robot};
@@ -235,7 +235,15 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         // The sensors through their faults; Nav2 sees the true pose.
         let (truth, goal) = sensors.sense(plan, t, &mut robot, wheels, &mut nav2);
         let (last_imu_s, last_odom_s) = (sensors.last_imu_s, sensors.last_odom_s);
-        let out = task.step(t, &Inputs { imu: &sensors.imu, odom: &sensors.odom, goal, shutdown: false });
+        // The stand-in robot's odometry is in `odom`, and so are the goals sent to it.
+        let inputs = Inputs {
+            imu: &sensors.imu,
+            odom: &sensors.odom,
+            odom_frame: (!sensors.odom.is_empty()).then_some("odom"),
+            goal: goal.map(|xy| GoalMsg { xy, frame_id: "odom" }),
+            shutdown: false,
+        };
+        let out = task.step(t, &inputs);
         let status = out.status;
         final_state = out.state;
         if status.v_max_mps > v_lim + EPS || !status.v_max_mps.is_finite() {

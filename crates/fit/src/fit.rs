@@ -72,6 +72,21 @@ pub fn fit_surface(
     runs: &[(String, Vec<SpeedGroup>)],
     settings: &FitSettings,
 ) -> Result<FitResult, FitError> {
+    fit_surface_tracked(vehicle, runs, settings, &|_, _| {})
+}
+
+/// Most cost evaluations of a fit: the grid's, then the refinement's at most.
+const MAX_EVALUATIONS: usize = 13 * 11 + REFINE_EVALUATIONS;
+const REFINE_EVALUATIONS: usize = 80;
+
+/// [`fit_surface`], telling `progress(done, most)` after each cost evaluation (a fit takes
+/// seconds to minutes; the refinement usually stops before `most`).
+pub fn fit_surface_tracked(
+    vehicle: &VehicleRef,
+    runs: &[(String, Vec<SpeedGroup>)],
+    settings: &FitSettings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<FitResult, FitError> {
     let measured: Vec<(&str, &SpeedGroup)> =
         runs.iter().flat_map(|(name, gs)| gs.iter().map(move |g| (name.as_str(), g))).collect();
     if measured.is_empty() {
@@ -98,7 +113,12 @@ pub fn fit_surface(
             })
             .sum()
     };
-    let cost = |x: [f64; 2]| simulate(x).map(|sim| cost_of(&sim));
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let cost = |x: [f64; 2]| {
+        let c = simulate(x).map(|sim| cost_of(&sim));
+        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, MAX_EVALUATIONS);
+        c
+    };
 
     let grid: Vec<[f64; 2]> = steps(LOG_ROUGHNESS_RANGE, 13)
         .flat_map(|a| steps(LOG_RELIEF_RANGE, 11).map(move |b| [a, b]))
@@ -110,7 +130,7 @@ pub fn fit_surface(
         .min_by(|a, b| a.1.total_cmp(b.1))
         .map(|(x, c)| (*x, *c))
         .unwrap_or(([-5.0, -4.0], f64::INFINITY));
-    let (x, c, refine_evals) = nelder_mead(&cost, best, [0.25, 0.2], 80)?;
+    let (x, c, refine_evals) = nelder_mead(&cost, best, [0.25, 0.2], REFINE_EVALUATIONS)?;
     let fitted = simulate(x)?;
     let groups = measured
         .iter()

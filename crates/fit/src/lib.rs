@@ -32,7 +32,7 @@ pub mod runs;
 pub mod tune;
 
 pub use error::FitError;
-pub use fit::{FitResult, FitSettings, GroupFit, fit_surface};
+pub use fit::{FitResult, FitSettings, GroupFit, fit_surface, fit_surface_tracked};
 pub use model::{ModelSettings, simulated_group};
 pub use observe::{SpeedGroup, WindowObs, groups, observe};
 pub use runs::{RunLog, load_run};

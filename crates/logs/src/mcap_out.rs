@@ -77,6 +77,26 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
         self.writer.write_to_known_channel(&header, &data).map_err(|e| mcap_error(&self.name, &e))
     }
 
+    /// Writes `bytes`, a message already in CDR (its encapsulation header included), on
+    /// `topic` at `time_ns`.
+    pub fn write_encoded(&mut self, topic: Topic, time_ns: u64, bytes: &[u8]) -> Result<(), LogError> {
+        let header = mcap::records::MessageHeader {
+            channel_id: topic.channel_id,
+            sequence: self.sequence,
+            log_time: time_ns,
+            publish_time: time_ns,
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        self.writer.write_to_known_channel(&header, bytes).map_err(|e| mcap_error(&self.name, &e))
+    }
+
+    /// Writes a metadata record `name` (MCAP's key–value record: what wrote the file, and
+    /// how it was configured).
+    pub fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<(), LogError> {
+        let record = mcap::records::Metadata { name: name.to_owned(), metadata: entries };
+        self.writer.write_metadata(&record).map_err(|e| mcap_error(&self.name, &e))
+    }
+
     /// Writes the summary and index; the file is complete after this.
     pub fn finish(mut self) -> Result<(), LogError> {
         self.writer.finish().map(|_| ()).map_err(|e| mcap_error(&self.name, &e))

@@ -36,6 +36,25 @@ const MSGS: &[(&str, &str)] = &[
     ),
     ("nav2_msgs/msg/SpeedLimit", "std_msgs/Header header\nbool percentage\nfloat64 speed_limit\n"),
     ("lqri_msgs/msg/Status", STATUS_MSG),
+    ("std_msgs/msg/Float64", "float64 data\n"),
+    ("rosgraph_msgs/msg/Clock", "builtin_interfaces/Time clock\n"),
+    ("diagnostic_msgs/msg/KeyValue", "string key\nstring value\n"),
+    (
+        "diagnostic_msgs/msg/DiagnosticStatus",
+        "byte OK=0\n\
+         byte WARN=1\n\
+         byte ERROR=2\n\
+         byte STALE=3\n\
+         byte level\n\
+         string name\n\
+         string message\n\
+         string hardware_id\n\
+         diagnostic_msgs/KeyValue[] values\n",
+    ),
+    (
+        "diagnostic_msgs/msg/DiagnosticArray",
+        "std_msgs/Header header\ndiagnostic_msgs/DiagnosticStatus[] status\n",
+    ),
 ];
 
 fn own_text(name: &str) -> Option<&'static str> {

@@ -98,6 +98,11 @@ message! {
     Odometry => "nav_msgs/msg/Odometry",
     SpeedLimit => "nav2_msgs/msg/SpeedLimit",
     Status => "lqri_msgs/msg/Status",
+    Float64 => "std_msgs/msg/Float64",
+    Clock => "rosgraph_msgs/msg/Clock",
+    KeyValue => "diagnostic_msgs/msg/KeyValue",
+    DiagnosticStatus => "diagnostic_msgs/msg/DiagnosticStatus",
+    DiagnosticArray => "diagnostic_msgs/msg/DiagnosticArray",
 }
 
 /// The message as ROS 2 sends it: `CDR_LE` header, then the CDR payload.

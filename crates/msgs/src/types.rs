@@ -217,7 +217,8 @@ pub struct Status {
     pub v_max: f64,
     /// `closed-loop` or `open-loop`.
     pub mode: String,
-    /// `tracking`, `arrived`, or `stopped: <reason>`.
+    /// `tracking`, `tracking: at floor`, `arrived`, `limiting`, `limiting: at floor`, or
+    /// `stopped: <reason>` (`msg/Status.msg` lists them).
     pub state: String,
     /// Surface under the robot when simulated; empty on a robot.
     pub surface: String,
@@ -227,4 +228,62 @@ pub struct Status {
     pub rejected_poses: u64,
     /// Windows discarded.
     pub discarded_windows: u64,
+}
+
+/// `std_msgs/msg/Float64`: one number, for `ros2 topic echo` and plotting tools.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Float64 {
+    /// The value.
+    pub data: f64,
+}
+
+/// `rosgraph_msgs/msg/Clock`: simulated time, on `/clock`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Clock {
+    /// The time.
+    pub clock: Time,
+}
+
+/// `diagnostic_msgs/msg/KeyValue`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct KeyValue {
+    /// What the value is.
+    pub key: String,
+    /// The value, as text.
+    pub value: String,
+}
+
+/// `diagnostic_msgs/msg/DiagnosticStatus`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    /// [`DiagnosticStatus::OK`], `WARN`, `ERROR` or `STALE`.
+    pub level: u8,
+    /// `node: task`, as diagnostic_updater names a status.
+    pub name: String,
+    /// One line on the state.
+    pub message: String,
+    /// The hardware the status is about (empty: none).
+    pub hardware_id: String,
+    /// The numbers behind the message.
+    pub values: Vec<KeyValue>,
+}
+
+impl DiagnosticStatus {
+    /// All is well.
+    pub const OK: u8 = 0;
+    /// Working, with something to look at.
+    pub const WARN: u8 = 1;
+    /// Not working.
+    pub const ERROR: u8 = 2;
+    /// No recent data.
+    pub const STALE: u8 = 3;
+}
+
+/// `diagnostic_msgs/msg/DiagnosticArray`, on `/diagnostics`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct DiagnosticArray {
+    /// Stamp.
+    pub header: Header,
+    /// One status per task.
+    pub status: Vec<DiagnosticStatus>,
 }

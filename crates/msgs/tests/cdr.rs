@@ -82,6 +82,48 @@ fn names_and_definitions() {
 }
 
 #[test]
+fn diagnostics_bytes_follow_the_cdr_rules() {
+    let array = DiagnosticArray {
+        header: Header { stamp: Time { sec: 1, nanosec: 0 }, frame_id: String::new() },
+        status: vec![DiagnosticStatus {
+            level: DiagnosticStatus::WARN,
+            name: "n".into(),
+            message: String::new(),
+            hardware_id: String::new(),
+            values: vec![KeyValue { key: "k".into(), value: "v".into() }],
+        }],
+    };
+    // sec, nanosec, frame "" (length 1: its NUL) + 3 bytes padding, 1 status; level 1 + 3
+    // padding; "n"; ""; "" (each a length and its NUL, padded to 4); 1 value: "k", "v".
+    #[rustfmt::skip]
+    let want = [
+        0, 1, 0, 0,
+        1, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0,
+        1, 0, 0, 0,
+        1, 0, 0, 0,
+        2, 0, 0, 0, b'n', 0, 0, 0,
+        1, 0, 0, 0, 0, 0, 0, 0,
+        1, 0, 0, 0, 0, 0, 0, 0,
+        1, 0, 0, 0,
+        2, 0, 0, 0, b'k', 0, 0, 0,
+        2, 0, 0, 0, b'v', 0,
+    ];
+    assert_eq!(encode(&array).unwrap(), want);
+    assert_eq!(decode::<DiagnosticArray>(&want).unwrap(), array);
+    let f = Float64 { data: 0.25 };
+    assert_eq!(encode(&f).unwrap()[4..], 0.25f64.to_le_bytes());
+    let c = Clock { clock: Time { sec: 7, nanosec: 8 } };
+    assert_eq!(decode::<Clock>(&encode(&c).unwrap()).unwrap(), c);
+    let d = DiagnosticArray::definition();
+    for dep in
+        ["MSG: diagnostic_msgs/DiagnosticStatus\n", "MSG: diagnostic_msgs/KeyValue\n", "byte ERROR=2\n"]
+    {
+        assert_eq!(d.matches(dep).count(), 1, "{dep} once in\n{d}");
+    }
+    assert_eq!(Clock::NAME, "rosgraph_msgs/msg/Clock");
+}
+
+#[test]
 fn malformed_bytes_are_errors() {
     assert!(matches!(decode::<Imu>(&[0, 1]), Err(MsgError::TooShort(2))));
     assert!(matches!(decode::<Imu>(&[0, 7, 0, 0, 1]), Err(MsgError::Encapsulation(_))));

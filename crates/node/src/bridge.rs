@@ -1,7 +1,7 @@
 //! Between ROS 2 messages and the controller core: pure conversions, no I/O.
 
 use lqri_core::{DriveState, Pose2, Status, StopReason, Twist2};
-use lqri_msgs::{Header, Imu, Odometry, PoseStamped, SpeedLimit, Time, Twist, TwistStamped, Vector3};
+use lqri_msgs::{Header, Imu, Odometry, SpeedLimit, Time, Twist, TwistStamped, Vector3};
 
 /// Maps a sender's stamps onto the node's clock. The core needs one clock for samples and
 /// ticks (the watchdog compares them); the stamps keep the samples' true spacing, which the
@@ -66,12 +66,6 @@ pub fn pose_of(odom: &Odometry) -> Pose2 {
     let q = odom.pose.pose.orientation;
     let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
     Pose2::new(p.x, p.y, yaw)
-}
-
-/// A goal's position (taken in the odometry frame, whatever its `frame_id`), if finite.
-pub fn goal_of(goal: &PoseStamped) -> Option<[f64; 2]> {
-    let p = goal.pose.position;
-    (p.x.is_finite() && p.y.is_finite()).then_some([p.x, p.y])
 }
 
 /// A body twist as a message.

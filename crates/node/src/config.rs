@@ -44,7 +44,7 @@ pub struct Topics {
     pub imu: String,
     /// `nav_msgs/Odometry` in.
     pub odom: String,
-    /// `geometry_msgs/PoseStamped` goals in.
+    /// `geometry_msgs/PoseStamped` goals in, in the odometry's frame.
     pub goal: String,
     /// The command out.
     pub cmd_vel: String,
@@ -52,21 +52,48 @@ pub struct Topics {
     pub speed_limit: String,
     /// `lqri_msgs/Status` out.
     pub status: String,
+    /// `std_msgs/Float64` out: `r` of each completed window.
+    pub ratio: String,
+    /// `std_msgs/Float64` out: `V_max`, m/s, every tick.
+    pub v_max: String,
+    /// `diagnostic_msgs/DiagnosticArray` out, once a second.
+    pub diagnostics: String,
+    /// `rosgraph_msgs/Clock` in, with `ros.use_sim_time`.
+    pub clock: String,
 }
 
 impl Default for Topics {
     fn default() -> Self {
-        // A Jackal's topics under its namespace.
+        // A stock Clearpath J100's topics under its namespace: the platform IMU is
+        // `platform/sensors/imu_0/data` (the output of the imu_filter_madgwick node that
+        // clearpath_generator_robot's launch generator starts for the J100;
+        // `sensors/imu_0` is the first add-on IMU), the EKF's odometry is
+        // `platform/odom/filtered`, and `cmd_vel` is the external input of Clearpath's
+        // twist_mux (clearpath_control/config/twist_mux.yaml). The goal is the node's own:
+        // Nav2's bt_navigator subscribes to `goal_pose`.
         Self {
-            imu: "sensors/imu_0/data".into(),
+            imu: "platform/sensors/imu_0/data".into(),
             odom: "platform/odom/filtered".into(),
-            goal: "goal_pose".into(),
+            goal: "lqri/goal".into(),
             cmd_vel: "cmd_vel".into(),
             speed_limit: "speed_limit".into(),
             status: "lqri/status".into(),
+            ratio: "lqri/ratio".into(),
+            v_max: "lqri/v_max".into(),
+            diagnostics: "/diagnostics".into(),
+            clock: "/clock".into(),
         }
     }
 }
+
+/// A stock J100's track width for the controller's model, m: the `wheel_separation` of
+/// Clearpath's J100 controller configuration, 0.37559 m, times its
+/// `wheel_separation_multiplier`, 1.5 (clearpath_control/config/j100/control.yaml). The
+/// robot's diff_drive_controller turns the command's yaw rate into wheel speeds with this
+/// effective width (a skid-steer robot scrubs, so it turns as if its wheels were further
+/// apart), and the controller must use the same one for its wheel-speed limit to bound the
+/// wheels the robot actually drives.
+pub const J100_TRACK_WIDTH_M: f64 = 0.37559 * 1.5;
 
 /// The ROS 2 side of the node.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -99,6 +126,10 @@ pub struct RosConfig {
     /// take a limit above their base speed as a faster speed. The default is nav2_bringup's
     /// DWB `max_speed_xy`; set it to your controller's.
     pub nav2_max_speed_mps: f64,
+    /// Follow `/clock` (`rosgraph_msgs/Clock`) instead of the machine's clock, as a ROS 2
+    /// node does with the parameter `use_sim_time` (Gazebo, `ros2 bag play --clock`). The
+    /// node ticks as simulated time advances and waits while it stands still.
+    pub use_sim_time: bool,
     /// Topics.
     pub topics: Topics,
 }
@@ -116,6 +147,7 @@ impl Default for RosConfig {
             stop_limit_mps: 0.01,
             limit_rate_hz: 10.0,
             nav2_max_speed_mps: 0.26,
+            use_sim_time: false,
             topics: Topics::default(),
         }
     }
@@ -123,13 +155,22 @@ impl Default for RosConfig {
 
 /// The node's whole configuration file: `[ros]` and `[controller]` (the tables of
 /// `lqri config --print-default` under `controller.`).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NodeConfig {
     /// ROS 2 wiring.
     pub ros: RosConfig,
     /// The controller.
     pub controller: ControllerConfig,
+}
+
+impl Default for NodeConfig {
+    /// A stock J100: its topics, and its effective track width in the controller.
+    fn default() -> Self {
+        let mut controller = ControllerConfig::default();
+        controller.vehicle.track_width_m = J100_TRACK_WIDTH_M;
+        Self { ros: RosConfig::default(), controller }
+    }
 }
 
 impl NodeConfig {
@@ -195,7 +236,7 @@ impl NodeConfig {
     }
 
     /// The node's topics by field name (under `ros.topics`).
-    fn topics(&self) -> [(&'static str, &str); 6] {
+    pub fn topics(&self) -> [(&'static str, &str); 10] {
         let t = &self.ros.topics;
         [
             ("imu", t.imu.as_str()),
@@ -204,6 +245,27 @@ impl NodeConfig {
             ("cmd_vel", t.cmd_vel.as_str()),
             ("speed_limit", t.speed_limit.as_str()),
             ("status", t.status.as_str()),
+            ("ratio", t.ratio.as_str()),
+            ("v_max", t.v_max.as_str()),
+            ("diagnostics", t.diagnostics.as_str()),
+            ("clock", t.clock.as_str()),
+        ]
+    }
+
+    /// The node's topics by field name, mutable (for remapping).
+    pub fn topics_mut(&mut self) -> [(&'static str, &mut String); 10] {
+        let t = &mut self.ros.topics;
+        [
+            ("imu", &mut t.imu),
+            ("odom", &mut t.odom),
+            ("goal", &mut t.goal),
+            ("cmd_vel", &mut t.cmd_vel),
+            ("speed_limit", &mut t.speed_limit),
+            ("status", &mut t.status),
+            ("ratio", &mut t.ratio),
+            ("v_max", &mut t.v_max),
+            ("diagnostics", &mut t.diagnostics),
+            ("clock", &mut t.clock),
         ]
     }
 
@@ -281,7 +343,7 @@ mod tests {
     #[test]
     fn topics_resolve_under_the_namespace() {
         let mut c = NodeConfig::default();
-        assert_eq!(c.resolve(&c.ros.topics.imu), "/sensors/imu_0/data");
+        assert_eq!(c.resolve(&c.ros.topics.imu), "/platform/sensors/imu_0/data");
         c.ros.namespace = "j100_0042".into();
         assert_eq!(c.resolve(&c.ros.topics.odom), "/j100_0042/platform/odom/filtered");
         assert_eq!(c.resolve("/diagnostics"), "/diagnostics");

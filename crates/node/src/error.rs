@@ -11,6 +11,17 @@ pub enum NodeError {
     /// DDS or ROS 2 set-up failed (participant, node, topic, publisher, subscription).
     #[error("ROS 2 set-up: {0}")]
     Setup(String),
+    /// The ROS arguments or a parameter file.
+    #[error(transparent)]
+    Param(#[from] crate::params::ParamError),
+    /// The recording (`--record`) could not be written.
+    #[error("recording {file}: {message}")]
+    Record {
+        /// The file.
+        file: String,
+        /// What went wrong.
+        message: String,
+    },
     /// A message could not be published.
     #[error("publishing on {topic}: {message}")]
     Publish {

@@ -7,7 +7,11 @@
 //! - [`bridge`]: messages to and from the core, pure;
 //! - [`dds`]: context, topics, QoS profiles, the spinner;
 //! - [`controller_node`]: `lqri node`, the thin DDS adapter around the task;
-//! - [`clock`]: the injected clock.
+//! - [`clock`]: the injected clock, and [`sim_time`] the one that follows `/clock`;
+//! - [`health`]: what `/diagnostics` says, pure;
+//! - [`params`]: `--ros-args` (remappings, parameters, parameter files) applied to the
+//!   configuration;
+//! - [`record`]: `--record`, every message in and out to an MCAP file, off the control thread.
 #![forbid(unsafe_code)]
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
 #![cfg_attr(
@@ -21,9 +25,15 @@ pub mod config;
 pub mod controller_node;
 pub mod dds;
 pub mod error;
+pub mod health;
+pub mod params;
+pub mod record;
+pub mod sim_time;
 pub mod task;
+pub mod wiring;
 
 pub use clock::{Clock, SystemClock};
-pub use config::{CmdType, NodeConfig, NodeMode, Reliability, RosConfig, Topics};
+pub use config::{CmdType, J100_TRACK_WIDTH_M, NodeConfig, NodeMode, Reliability, RosConfig, Topics};
 pub use error::NodeError;
-pub use task::{Inputs, NodeTask, Outputs};
+pub use params::{ParamError, RosArgs};
+pub use task::{GoalMsg, Inputs, NodeTask, Outputs};

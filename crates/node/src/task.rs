@@ -29,6 +29,15 @@ pub struct OdomMsg {
     pub speed_mps: f64,
 }
 
+/// A goal as the task needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GoalMsg<'a> {
+    /// Position `[x, y]`, m.
+    pub xy: [f64; 2],
+    /// The frame it is in: it must be the odometry's.
+    pub frame_id: &'a str,
+}
+
 /// What arrived since the last step.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Inputs<'a> {
@@ -36,8 +45,10 @@ pub struct Inputs<'a> {
     pub imu: &'a [ImuMsg],
     /// Odometry messages, in arrival order.
     pub odom: &'a [OdomMsg],
-    /// The latest goal `[x, y]`, m, in the odometry frame, if one came.
-    pub goal: Option<[f64; 2]>,
+    /// The `header.frame_id` of the latest odometry message, if one came.
+    pub odom_frame: Option<&'a str>,
+    /// The latest goal, if one came.
+    pub goal: Option<GoalMsg<'a>>,
     /// The node is shutting down: this is the last step.
     pub shutdown: bool,
 }
@@ -58,8 +69,8 @@ pub enum Notice {
     },
     /// A goal replaced the path.
     Goal([f64; 2]),
-    /// A goal was refused (non-finite or out of range).
-    GoalRefused,
+    /// A goal was refused, and counted.
+    GoalRefused(GoalRefusal),
     /// Limit mode has had no odometry for 2 s: without the measured speed the anti-windup
     /// keeps the limit from rising.
     NoOdometry,
@@ -76,12 +87,38 @@ impl std::fmt::Display for Notice {
                  set it to the IMU's rate"
             ),
             Notice::Goal(g) => write!(f, "goal ({:.2}, {:.2}) m", g[0], g[1]),
-            Notice::GoalRefused => write!(f, "goal refused: coordinates must be finite, within ±1e6 m"),
+            Notice::GoalRefused(why) => write!(f, "goal refused: {}", why.as_str()),
             Notice::NoOdometry => write!(
                 f,
                 "warning: no odometry for 2 s: the limit cannot rise without the robot's measured speed \
                  (check ros.topics.odom)"
             ),
+        }
+    }
+}
+
+/// Why a goal was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GoalRefusal {
+    /// A coordinate is not finite.
+    NotFinite,
+    /// Outside ±1e6 m.
+    OutOfRange,
+    /// No odometry yet, so its frame cannot be checked.
+    NoOdometry,
+    /// In a frame other than the odometry's (a goal in `map` taken as `odom` would send the
+    /// robot wherever the two frames differ).
+    ForeignFrame,
+}
+
+impl GoalRefusal {
+    /// The reason in words.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GoalRefusal::NotFinite => "coordinates must be finite",
+            GoalRefusal::OutOfRange => "coordinates must be within ±1e6 m",
+            GoalRefusal::NoOdometry => "no odometry yet to check its frame against",
+            GoalRefusal::ForeignFrame => "its header.frame_id is not the odometry's",
         }
     }
 }
@@ -154,6 +191,13 @@ pub struct NodeTask {
     imu_messages: u64,
     odom_messages: u64,
     steps: u64,
+    /// The odometry's frame, as its last message said (empty before the first).
+    odom_frame: String,
+    goals_refused: u64,
+    /// The rate check's finding, kept for the health report.
+    rate_mismatch: Option<(f64, f64)>,
+    health: crate::health::HealthMemory,
+    first_step_s: Option<f64>,
 }
 
 /// A published limit this far above the last one is published at once, m/s (any fall is).
@@ -184,6 +228,11 @@ impl NodeTask {
             imu_messages: 0,
             odom_messages: 0,
             steps: 0,
+            odom_frame: String::new(),
+            goals_refused: 0,
+            rate_mismatch: None,
+            health: crate::health::HealthMemory::default(),
+            first_step_s: None,
         })
     }
 
@@ -197,8 +246,19 @@ impl NodeTask {
         (self.imu_messages, self.odom_messages, self.steps)
     }
 
+    /// Goals refused (non-finite, out of range, or in a frame not the odometry's).
+    pub fn goals_refused(&self) -> u64 {
+        self.goals_refused
+    }
+
+    /// The odometry's frame as its last message said (empty before the first).
+    pub fn odom_frame(&self) -> &str {
+        &self.odom_frame
+    }
+
     /// One step at `now_s` on the node's clock with what arrived since the last.
     pub fn step(&mut self, now_s: f64, inputs: &Inputs<'_>) -> Outputs {
+        self.first_step_s.get_or_insert(now_s);
         let mut notices = Notices::default();
         for m in inputs.imu {
             let t = self.imu_map.map(m.stamp_s, now_s);
@@ -214,13 +274,23 @@ impl NodeTask {
             self.odom_messages += 1;
             self.last_odom_s = Some(now_s);
         }
+        if let Some(frame) = inputs.odom_frame
+            && frame != self.odom_frame
+        {
+            // Only when it changes: no allocation on the steady path.
+            frame.clone_into(&mut self.odom_frame);
+        }
         if let Some(goal) = inputs.goal {
-            match self.controller.set_waypoints(&[goal]) {
-                Ok(()) => notices.push(Notice::Goal(goal)),
-                Err(_) => notices.push(Notice::GoalRefused),
+            match self.take_goal(&goal) {
+                Ok(()) => notices.push(Notice::Goal(goal.xy)),
+                Err(why) => {
+                    self.goals_refused += 1;
+                    notices.push(Notice::GoalRefused(why));
+                }
             }
         }
         if let Some((measured_hz, configured_hz)) = self.rate.check() {
+            self.rate_mismatch = Some((measured_hz, configured_hz));
             notices.push(Notice::Rate { measured_hz, configured_hz });
         }
         let (command, speed_limit_mps, status, state) = match self.mode {
@@ -251,6 +321,47 @@ impl NodeTask {
         }
         self.steps += 1;
         Outputs { command, speed_limit_mps, status, state, notices }
+    }
+
+    /// A goal's frame checked against the odometry's (leading `/` aside, as tf2 ignores it),
+    /// then the goal set as the one waypoint.
+    fn take_goal(&mut self, goal: &GoalMsg<'_>) -> Result<(), GoalRefusal> {
+        let [x, y] = goal.xy;
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(GoalRefusal::NotFinite);
+        }
+        if self.odom_messages == 0 {
+            return Err(GoalRefusal::NoOdometry);
+        }
+        if goal.frame_id.trim_start_matches('/') != self.odom_frame.trim_start_matches('/') {
+            return Err(GoalRefusal::ForeignFrame);
+        }
+        self.controller.set_waypoints(&[goal.xy]).map_err(|_| GoalRefusal::OutOfRange)
+    }
+
+    /// The node's health since the last call, for `/diagnostics`; `dropped` counts the
+    /// messages the adapter could not decode so far.
+    pub fn health(&mut self, now_s: f64, dropped: u64) -> crate::health::Health {
+        let status = self.controller.status(DriveState::Arrived);
+        let counts = crate::health::Counters {
+            imu_messages: self.imu_messages,
+            odom_messages: self.odom_messages,
+            rejected_imu: status.counts.rejected_imu,
+            rejected_pose: status.counts.rejected_pose,
+            discarded_windows: status.counts.discarded_windows,
+            goals_refused: self.goals_refused,
+            dropped,
+        };
+        let odom_missing = self.mode == NodeMode::Limit && self.odom_missing_told;
+        let findings = crate::health::Findings { rate_mismatch: self.rate_mismatch, odom_missing };
+        self.health.report(
+            now_s,
+            self.first_step_s.unwrap_or(now_s),
+            &status,
+            self.last_state,
+            counts,
+            findings,
+        )
     }
 
     /// Limit mode's tick: the limit to publish now, if one is due (every fall, a rise of

@@ -2,7 +2,7 @@
 //! are deterministic and need no DDS (the end-to-end DDS tests are in the binary's tests).
 
 use lqri_core::{ControllerConfig, Gravity, Pose2, Twist2};
-use lqri_node::task::{ImuMsg, Inputs, NodeTask, Notice, OdomMsg, Outputs};
+use lqri_node::task::{GoalMsg, GoalRefusal, ImuMsg, Inputs, NodeTask, Notice, OdomMsg, Outputs};
 use lqri_node::{NodeConfig, NodeMode};
 use std::f64::consts::TAU;
 
@@ -26,6 +26,16 @@ impl Bench {
     }
 
     fn step(&mut self, speed_mps: f64, vibration: impl Fn(f64) -> f64) -> Outputs {
+        self.step_with_goal(speed_mps, vibration, None)
+    }
+
+    /// A step whose odometry is in `odom`, with a goal if one is given.
+    fn step_with_goal(
+        &mut self,
+        speed_mps: f64,
+        vibration: impl Fn(f64) -> f64,
+        goal: Option<GoalMsg<'_>>,
+    ) -> Outputs {
         let mut imu = vec![];
         while self.next_imu as f64 / 60.0 <= self.t_s {
             let ts = self.next_imu as f64 / 60.0;
@@ -40,7 +50,8 @@ impl Bench {
             pose: Pose2::new(speed_mps * self.t_s, 0.0, 0.0),
             speed_mps,
         }];
-        let out = self.task.step(self.t_s, &Inputs { imu: &imu, odom: &odom, goal: None, shutdown: false });
+        let inputs = Inputs { imu: &imu, odom: &odom, odom_frame: Some("odom"), goal, shutdown: false };
+        let out = self.task.step(self.t_s, &inputs);
         self.t_s += TICK_S;
         out
     }
@@ -241,7 +252,7 @@ fn limit_mode_without_odometry_is_told() {
         .flat_map(|k| {
             let t = k as f64 * TICK_S;
             let imu = [ImuMsg { stamp_s: 1000.0 + t, accel_mps2: [0.0, 0.0, G + (t * 90.0).sin()] }];
-            task.step(t, &Inputs { imu: &imu, odom: &[], goal: None, shutdown: false })
+            task.step(t, &Inputs { imu: &imu, odom: &[], odom_frame: None, goal: None, shutdown: false })
                 .notices
                 .iter()
                 .map(|n| n.to_string())
@@ -269,4 +280,112 @@ fn node_timing_settings_that_disagree_are_refused() {
     let mut c = NodeConfig::default();
     c.ros.nav2_max_speed_mps = 0.0;
     assert_eq!(c.validate().unwrap_err().field, "ros.nav2_max_speed_mps");
+}
+
+#[test]
+fn every_state_the_node_says_is_listed_in_status_msg() {
+    use lqri_core::{DriveState, StopReason};
+    use lqri_node::task::{limit_state_text, track_state_text};
+    let msg = include_str!("../../../msg/Status.msg");
+    let mut status = NodeTask::new(&NodeConfig::default()).unwrap().controller().status(DriveState::Tracking);
+    let reasons = [
+        StopReason::NoPose,
+        StopReason::PoseStale,
+        StopReason::ImuStale,
+        StopReason::BadTime,
+        StopReason::NumericalFault,
+        StopReason::ImuGravity,
+        StopReason::ImuFrozen,
+    ];
+    let states =
+        [DriveState::Tracking, DriveState::Arrived].into_iter().chain(reasons.map(DriveState::Stopped));
+    for state in states {
+        for at_floor in [false, true] {
+            status.state = state;
+            status.at_floor = at_floor;
+            for text in [track_state_text(&status), limit_state_text(&status)] {
+                let listed = match text.strip_prefix("stopped: ") {
+                    Some(reason) => msg.contains(reason),
+                    None => msg.contains(&format!("\"{text}\"")),
+                };
+                assert!(listed, "{text:?} is not in msg/Status.msg");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_goal_in_a_frame_other_than_the_odometrys_is_refused_and_counted() {
+    let mut config = node(ControllerConfig::default(), NodeMode::Track);
+    config.controller.tracking.waypoints = vec![[0.0, 0.0]];
+    let mut bench = Bench::new(&config);
+    let goal = |frame_id| Some(GoalMsg { xy: [3.0, 0.0], frame_id });
+    // Before any odometry its frame is unknown: refused.
+    let imu: [ImuMsg; 0] = [];
+    let first = Inputs { imu: &imu, odom: &[], odom_frame: None, goal: goal("odom"), shutdown: false };
+    let out = bench.task.step(0.0, &first);
+    assert!(out.notices.iter().any(|n| *n == Notice::GoalRefused(GoalRefusal::NoOdometry)));
+    for frame in ["map", "", "base_link"] {
+        let out = bench.step_with_goal(0.0, |_| 0.0, goal(frame));
+        assert!(
+            out.notices.iter().any(|n| *n == Notice::GoalRefused(GoalRefusal::ForeignFrame)),
+            "{frame:?}"
+        );
+    }
+    let out = bench.step_with_goal(0.0, |_| 0.0, Some(GoalMsg { xy: [f64::NAN, 0.0], frame_id: "odom" }));
+    assert!(out.notices.iter().any(|n| *n == Notice::GoalRefused(GoalRefusal::NotFinite)));
+    let out = bench.step_with_goal(0.0, |_| 0.0, Some(GoalMsg { xy: [2e6, 0.0], frame_id: "odom" }));
+    assert!(out.notices.iter().any(|n| *n == Notice::GoalRefused(GoalRefusal::OutOfRange)));
+    assert_eq!(bench.task.goals_refused(), 6);
+    // tf2's leading slash is no other frame.
+    let out = bench.step_with_goal(0.0, |_| 0.0, goal("/odom"));
+    assert!(out.notices.iter().any(|n| *n == Notice::Goal([3.0, 0.0])), "{:?}", out.notices);
+    assert_eq!(bench.task.goals_refused(), 6);
+    assert_eq!(bench.task.odom_frame(), "odom");
+}
+
+#[test]
+fn health_is_ok_warn_or_error_with_the_reason() {
+    use lqri_msgs::DiagnosticStatus;
+    let config = node(ControllerConfig::default(), NodeMode::Track);
+    let mut bench = Bench::new(&config);
+    // Before odometry the robot is held: an error.
+    let imu: [ImuMsg; 0] = [];
+    let out = bench.task.step(0.0, &Inputs { imu: &imu, ..Inputs::default() });
+    assert!(out.state.starts_with("stopped"), "{}", out.state);
+    let first = bench.task.health(0.0, 0);
+    assert_eq!(first.level, DiagnosticStatus::ERROR, "{first:?}");
+    // 60 Hz IMU against the default fs_hz: the rate check warns once it has 200 samples.
+    let mut out = bench.step(0.3, |_| 0.2);
+    for _ in 0..500 {
+        out = bench.step(0.3, |_| 0.2);
+    }
+    let h = bench.task.health(bench_time(&bench), 0);
+    let values: std::collections::HashMap<_, _> = h.values.iter().cloned().collect();
+    assert_eq!(values["state"], out.state);
+    let imu_hz: f64 = values["imu_rate_hz"].parse().unwrap();
+    assert!((imu_hz - 60.0).abs() < 1.0, "{imu_hz}");
+    assert!((values["odom_rate_hz"].parse::<f64>().unwrap() - 100.0).abs() < 1.0);
+    if config.controller.ratio.fs_hz == 60.0 {
+        assert_eq!(h.level, DiagnosticStatus::OK, "{h:?}");
+    } else {
+        assert_eq!(h.level, DiagnosticStatus::WARN, "{h:?}");
+        assert!(h.message.contains("IMU arrives at 60.0 Hz"), "{}", h.message);
+    }
+    // Dropped messages since the last report are a warning, named.
+    let h = bench.task.health(bench_time(&bench) + 1.0, 3);
+    assert_eq!(h.level, DiagnosticStatus::WARN);
+    assert!(h.message.contains("3 messages undecodable"), "{}", h.message);
+    // A silent IMU holds the robot: an error.
+    bench.imu_on = false;
+    for _ in 0..100 {
+        bench.step(0.3, |_| 0.2);
+    }
+    let h = bench.task.health(bench_time(&bench) + 2.0, 3);
+    assert_eq!(h.level, DiagnosticStatus::ERROR);
+    assert!(h.message.starts_with("stopped: imu-stale"), "{}", h.message);
+}
+
+fn bench_time(bench: &Bench) -> f64 {
+    bench.t_s
 }

@@ -24,7 +24,7 @@ pub mod run;
 pub mod scatter;
 
 pub use log::write_log_figure;
-pub use run::write_run_figure;
+pub use run::{RunLabels, run_title, write_run_figure};
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -82,27 +82,53 @@ pub(crate) fn write_figure(
 
 pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// One panel over time: axes, grid and labels.
+/// Pixels a legend row takes (14 px text and its spacing), and the legend box's padding.
+const LEGEND_ROW_PX: f64 = 20.0;
+const LEGEND_PAD_PX: f64 = 22.0;
+/// Pixels of a panel that are not its plotting area: the x labels and the margins.
+const PANEL_FRAME_PX: f64 = 35.0 + 20.0;
+
+/// One panel over time: axes, grid and labels. Its y axis reaches above `data_max` far
+/// enough that a legend of `legend_rows` rows in the upper right covers no data; returns the
+/// chart and the top of its y axis.
 pub(crate) fn panel<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     t_start: f64,
     t_end: f64,
-    y_max: f64,
+    data_max: f64,
     y_desc: &str,
-) -> Result<Chart<'a, DB>, Box<dyn std::error::Error>>
+    legend_rows: usize,
+) -> Result<(Chart<'a, DB>, f64), Box<dyn std::error::Error>>
 where
     DB::ErrorType: 'static,
 {
+    let plot_px = (f64::from(area.dim_in_pixel().1) - PANEL_FRAME_PX).max(50.0);
+    let legend_px = legend_rows as f64 * LEGEND_ROW_PX + LEGEND_PAD_PX;
+    let data_share = ((plot_px - legend_px) / plot_px).clamp(0.3, 0.95);
+    let y_max = data_max.max(1e-9) / data_share;
     let mut chart = ChartBuilder::on(area)
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(70)
         .build_cartesian_2d(t_start..t_end, 0.0..y_max)?;
     chart.configure_mesh().x_desc("time (s)").y_desc(y_desc).label_style(("sans-serif", 14)).draw()?;
-    Ok(chart)
+    Ok((chart, y_max))
 }
 
-/// The surface transitions as dashed red lines, then the legend.
+/// A legend swatch at `(x, y)` dashed like its line (a macro: the composed element's type
+/// is the backend's, which only the legend's closure knows).
+macro_rules! dashed_swatch {
+    ($x:expr, $y:expr, $style:expr) => {{
+        let style: ShapeStyle = $style.into();
+        EmptyElement::at(($x, $y))
+            + PathElement::new(vec![(0, 0), (6, 0)], style)
+            + PathElement::new(vec![(9, 0), (14, 0)], style)
+            + PathElement::new(vec![(17, 0), (20, 0)], style)
+    }};
+}
+pub(crate) use dashed_swatch;
+
+/// The surface transitions as dashed red lines (in the legend once), then the legend.
 pub(crate) fn finish<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     transitions: &[f64],
@@ -111,12 +137,17 @@ pub(crate) fn finish<'a, DB: DrawingBackend + 'a>(
 where
     DB::ErrorType: 'static,
 {
-    for &t in transitions {
-        chart.draw_series(DashedLineSeries::new(vec![(t, 0.0), (t, y_max)], 6, 4, RED.stroke_width(2)))?;
+    for (k, &t) in transitions.iter().enumerate() {
+        let red = RED.stroke_width(2);
+        let series = chart.draw_series(DashedLineSeries::new(vec![(t, 0.0), (t, y_max)], 6, 4, red))?;
+        if k == 0 {
+            series.label("surface changes").legend(move |(x, y)| dashed_swatch!(x, y, red));
+        }
     }
     chart
         .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
         .draw()?;

@@ -1,25 +1,27 @@
-//! A log's analysis: the ratio per window and, if given, the mean speed per window.
+//! A log's analysis: the ratio per window and, if given, the mean speed per window, each at
+//! its window's end as in the simulation's figures, with the set point dashed when known.
 
 use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::{FigureError, panel, write_figure};
+use crate::{FigureError, dashed_swatch, finish, panel, write_figure};
 
-/// A figure of a log's analysis: `r` per window (at window starts, s) and, if given, the mean
-/// speed per window, m/s. SVG or PNG by `path`'s extension.
+/// A figure of a log's analysis: `r` per window (at window ends, s), the set point `r0` if
+/// given, and the mean speed per window, m/s, if given. SVG or PNG by `path`'s extension.
 pub fn write_log_figure(
     path: &Path,
     title: &str,
     ratios: &[(f64, f64)],
     speeds: Option<&[(f64, f64)]>,
+    r0: Option<f64>,
 ) -> Result<(), FigureError> {
     write_figure(
         path,
         (1000, 640),
-        |root| draw_log(root, title, ratios, speeds),
-        |root| draw_log(root, title, ratios, speeds),
+        |root| draw_log(root, title, ratios, speeds, r0),
+        |root| draw_log(root, title, ratios, speeds, r0),
     )
 }
 
@@ -28,37 +30,40 @@ fn draw_log<DB: DrawingBackend>(
     title: &str,
     ratios: &[(f64, f64)],
     speeds: Option<&[(f64, f64)]>,
+    r0: Option<f64>,
 ) -> Result<(), Box<dyn std::error::Error>>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
-    let root = root.titled(title, ("sans-serif", 22))?;
-    let t0 = ratios.first().map_or(0.0, |w| w.0);
-    let t_end = ratios.last().map_or(1.0, |w| w.0 + 1.0).max(t0 + 1.0);
+    let root = root.titled(title, ("sans-serif", 20))?;
+    let t0 = ratios.first().map_or(0.0, |w| w.0 - 1.0).max(0.0);
+    let t_end = ratios.last().map_or(1.0, |w| w.0).max(t0 + 1.0);
     let areas: Vec<_> = if speeds.is_some() { root.split_evenly((2, 1)) } else { vec![root.clone()] };
-    let r_max = ratios.iter().map(|w| w.1).fold(0.0, f64::max).max(1e-6) * 1.1;
+    let r_data = ratios.iter().map(|w| w.1).fold(r0.unwrap_or(0.0), f64::max).max(1e-6);
     let Some(top) = areas.first() else { return Ok(()) };
-    let mut chart = panel(top, t0, t_end, r_max, "ratio r_k")?;
-    chart.draw_series(LineSeries::new(ratios.iter().copied(), BLUE.stroke_width(2)))?;
+    let (mut chart, _) = panel(top, t0, t_end, r_data, "ratio r_k", 1 + usize::from(r0.is_some()))?;
+    chart
+        .draw_series(LineSeries::new(ratios.iter().copied(), BLUE.stroke_width(2)))?
+        .label("r_k (at each window's end)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
     chart.draw_series(ratios.iter().map(|&p| Circle::new(p, 3, BLUE.filled())))?;
-    if let (Some(speeds), Some(area)) = (speeds, areas.get(1)) {
-        let v_max = speeds.iter().map(|s| s.1.abs()).fold(0.0, f64::max).max(0.1) * 1.1;
-        let mut chart = ChartBuilder::on(area)
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(70)
-            .build_cartesian_2d(t0..t_end, 0.0..v_max)?;
+    if let Some(r0) = r0 {
         chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("mean speed (m/s)")
-            .label_style(("sans-serif", 14))
-            .draw()?;
-        chart.draw_series(LineSeries::new(
-            speeds.iter().map(|s| (s.0, s.1.abs())),
-            RGBColor(0, 140, 60).stroke_width(2),
-        ))?;
+            .draw_series(DashedLineSeries::new(vec![(t0, r0), (t_end, r0)], 8, 5, BLACK.stroke_width(1)))?
+            .label(format!("r0 = {r0}"))
+            .legend(|(x, y)| dashed_swatch!(x, y, BLACK.stroke_width(1)));
+    }
+    finish(&mut chart, &[], 0.0)?;
+    if let (Some(speeds), Some(area)) = (speeds, areas.get(1)) {
+        let v_data = speeds.iter().map(|s| s.1.abs()).fold(0.0, f64::max).max(0.1);
+        let (mut chart, _) = panel(area, t0, t_end, v_data, "mean speed (m/s)", 1)?;
+        let green = RGBColor(0, 140, 60);
+        chart
+            .draw_series(LineSeries::new(speeds.iter().map(|s| (s.0, s.1.abs())), green.stroke_width(2)))?
+            .label("mean speed over the window")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], green.stroke_width(2)));
+        finish(&mut chart, &[], 0.0)?;
     }
     Ok(())
 }

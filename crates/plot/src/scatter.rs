@@ -110,7 +110,7 @@ where
         chart
             .draw_series(DashedLineSeries::new(vec![(v_lo, r0), (v_hi, r0)], 8, 5, BLACK.stroke_width(2)))?
             .label("r0")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 8, y), (x + 12, y), (x + 20, y)], BLACK));
+            .legend(|(x, y)| crate::dashed_swatch!(x, y, BLACK.stroke_width(2)));
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperLeft)

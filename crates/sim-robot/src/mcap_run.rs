@@ -1,6 +1,10 @@
 //! A simulated run as ROS 2 messages in an MCAP file: `/imu/data`, `/odom`, `/cmd_vel` and
-//! `/lqri/status`, under an optional topic prefix.
+//! `/lqri/status`, under an optional topic prefix, and a metadata record `lqri` saying what
+//! wrote it. Simulated time 0 is [`SIM_EPOCH_S`] on the files' clock: a file's times are
+//! plausible dates to every tool that shows them, and the same on every run (a simulation
+//! is a function of its configuration and seed).
 
+use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
 use lqri_logs::mcap_out::to_ns;
@@ -10,8 +14,23 @@ use lqri_sim::RunResult;
 
 use crate::messages::{imu_message, odometry_message};
 
+/// Simulated time 0 in the files, s since the Unix epoch: 2025-01-01T00:00:00Z.
+pub const SIM_EPOCH_S: u32 = 1_735_689_600;
+
+/// The stamp of simulated time `t_s`, exact to the nanosecond of `t_s` (the epoch is added
+/// to the whole seconds, not to a float that would round it).
+pub fn sim_stamp(t_s: f64) -> Time {
+    let t = Time::from_seconds(t_s);
+    Time { sec: t.sec.saturating_add(SIM_EPOCH_S as i32), nanosec: t.nanosec }
+}
+
+/// The MCAP log time of simulated time `t_s`, ns.
+pub fn sim_log_ns(t_s: f64) -> u64 {
+    u64::from(SIM_EPOCH_S) * 1_000_000_000 + to_ns(t_s)
+}
+
 fn header(t_s: f64, frame: &str) -> Header {
-    Header { stamp: Time::from_seconds(t_s), frame_id: frame.to_owned() }
+    Header { stamp: sim_stamp(t_s), frame_id: frame.to_owned() }
 }
 
 /// Writes `run`'s messages, topics under `prefix` (empty, or `/name`).
@@ -28,11 +47,11 @@ pub fn write_run<W: Write + Seek>(
     for row in &run.rows {
         // IMU samples up to this tick first, so the file is in time order.
         while let Some(s) = run.imu.get(i).filter(|s| s.t_s <= row.t_s) {
-            mcap.write(imu_topic, to_ns(s.t_s), &imu_message(Time::from_seconds(s.t_s), s))?;
+            mcap.write(imu_topic, sim_log_ns(s.t_s), &imu_message(sim_stamp(s.t_s), s))?;
             i += 1;
         }
-        let t = to_ns(row.t_s);
-        let odom = odometry_message(Time::from_seconds(row.t_s), row.pose, row.speed_mps, row.yaw_rate_radps);
+        let t = sim_log_ns(row.t_s);
+        let odom = odometry_message(sim_stamp(row.t_s), row.pose, row.speed_mps, row.yaw_rate_radps);
         mcap.write(odom_topic, t, &odom)?;
         let cmd = Twist {
             linear: Vector3 { x: row.cmd_speed_mps, ..Vector3::default() },
@@ -58,7 +77,15 @@ pub fn write_run<W: Write + Seek>(
 }
 
 /// Writes `runs` to the MCAP file `path`; with several runs each goes under `/<run name>`.
-pub fn write_file(path: &std::path::Path, runs: &[&RunResult]) -> Result<(), LogError> {
+/// `about` goes into the metadata record `lqri` (what was run, its configuration), with the
+/// version and the time origin.
+pub fn write_file(
+    path: &std::path::Path,
+    runs: &[&RunResult],
+    mut about: BTreeMap<String, String>,
+) -> Result<(), LogError> {
+    about.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+    about.insert("time_origin_s".into(), SIM_EPOCH_S.to_string());
     let name = path.display().to_string();
     let io = |error| LogError::Io { file: name.clone(), error };
     lqri_logs::files::write_atomic(
@@ -66,6 +93,7 @@ pub fn write_file(path: &std::path::Path, runs: &[&RunResult]) -> Result<(), Log
         |partial| {
             let file = std::fs::File::create(partial).map_err(io)?;
             let mut mcap = Ros2McapWriter::new(std::io::BufWriter::new(file), &name)?;
+            mcap.metadata("lqri", about.clone())?;
             for run in runs {
                 let prefix =
                     if runs.len() == 1 { String::new() } else { format!("/{}", run.name.replace('-', "_")) };

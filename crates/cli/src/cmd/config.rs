@@ -4,8 +4,27 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use anyhow::Context;
+
 use crate::config_file;
-use crate::failure::{Failure, usage_error};
+use crate::failure::{Classify, Failure, usage_error};
+
+/// A commented controller configuration with each `[table]` header put under `prefix`.
+fn prefix_tables(text: &str, prefix: &str) -> String {
+    let mut out = String::with_capacity(text.len() + 256);
+    for line in text.lines() {
+        match line.strip_prefix('[') {
+            Some(rest) if !line.starts_with("[[") => {
+                out.push('[');
+                out.push_str(prefix);
+                out.push_str(rest);
+            }
+            _ => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    out
+}
 
 /// Flags of `lqri config`.
 #[derive(Debug, Args)]
@@ -13,7 +32,9 @@ pub struct ConfigArgs {
     /// Print the default configuration as commented TOML.
     #[arg(long, conflicts_with = "config")]
     print_default: bool,
-    /// Check this configuration file and print it in full, defaults filled in.
+    /// Check this configuration file and print it in full, defaults filled in: a controller
+    /// configuration, or a node configuration ([ros] and [controller], as `lqri node
+    /// --config` takes).
     #[arg(long)]
     config: Option<PathBuf>,
 }
@@ -23,6 +44,26 @@ pub fn run(args: &ConfigArgs) -> Result<String, Failure> {
     let mut out = String::new();
     if !args.print_default && args.config.is_none() {
         return Err(usage_error("say --print-default, or --config FILE to check a file"));
+    }
+    if let Some(path) = &args.config {
+        let text = config_file::read_text(path)?;
+        let tables: toml::Table = config_file::parse_text(path, &text)?;
+        if tables.contains_key("ros") || tables.contains_key("controller") {
+            let node = super::ros::read_config(path)?;
+            node.validate().with_context(|| path.display().to_string()).usage()?;
+            // The node's wiring as TOML, then the controller's part commented, as
+            // `--print-default` prints it.
+            let ros = toml::to_string(&toml::Table::from_iter([(
+                "ros".to_owned(),
+                toml::Value::try_from(&node.ros).data()?,
+            )]))
+            .data()?;
+            outln!(out, "# lqri node configuration: [ros], then the controller under [controller.*]\n");
+            out.push_str(&ros);
+            out.push('\n');
+            out.push_str(&prefix_tables(&node.controller.to_commented_toml(), "controller."));
+            return Ok(out);
+        }
     }
     out.push_str(&config_file::load(args.config.as_deref())?.to_commented_toml());
     Ok(out)

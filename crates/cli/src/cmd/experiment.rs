@@ -188,11 +188,11 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
             b.finish_and_clear();
         }
         let summary = summary?;
-        return if args.json {
-            Ok(format!("{}\n", serde_json::to_string(&summary).data()?))
-        } else {
-            Ok(summary.table())
-        };
+        let json = format!("{}\n", serde_json::to_string(&summary).data()?);
+        if let Some(dir) = &args.out {
+            write_seeds_report(dir, experiment, args.seed, n, &summary.table(), &json)?;
+        }
+        return Ok(if args.json { json } else { summary.table() });
     }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
     if dir.exists() && !dir.is_dir() {
@@ -206,10 +206,20 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    output::write_all(&outcome, &dir).with_context(|| format!("writing {}", dir.display())).data()?;
+    // With --json the output is the JSON: files only where --out says.
+    let write_files = !args.json || args.out.is_some();
+    if write_files {
+        output::write_all(&outcome, &dir).with_context(|| format!("writing {}", dir.display())).data()?;
+        crate::failure::note(&format!("wrote figures, CSV series and report.md to {}", dir.display()));
+    }
     if let Some(path) = &args.mcap {
         let runs: Vec<&lqri_sim::RunResult> = outcome.runs.iter().map(|r| &r.result).collect();
-        lqri_sim_robot::mcap_run::write_file(path, &runs).data()?;
+        let about = std::collections::BTreeMap::from([
+            ("command".to_owned(), format!("lqri experiment {}", experiment.name())),
+            ("seed".to_owned(), args.seed.to_string()),
+        ]);
+        lqri_sim_robot::mcap_run::write_file(path, &runs, about).data()?;
+        crate::failure::note(&format!("wrote {}", path.display()));
     }
     if args.json {
         return output::to_json(&outcome).data().map(|mut s| {
@@ -225,6 +235,36 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         outcome.compute_s,
         outcome.simulated_s / outcome.compute_s.max(1e-9)
     );
-    outln!(out, "wrote figures, CSV series and report.md to {}", dir.display());
     Ok(out)
+}
+
+/// `--seeds N --out DIR`: the table as `DIR/seeds-S-N.md` and the JSON beside it.
+fn write_seeds_report(
+    dir: &std::path::Path,
+    experiment: Experiment,
+    first: u64,
+    n: u64,
+    table: &str,
+    json: &str,
+) -> Result<(), Failure> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display())).data()?;
+    let stem = dir.join(format!("{}-seeds-{first}-{}", experiment.name(), first + n - 1));
+    let md = stem.with_extension("md");
+    let text = format!(
+        "# lqri experiment {} over seeds {first}–{}\n\n```text\n{table}```\n",
+        experiment.name(),
+        first + n - 1
+    );
+    lqri_logs::files::write_text(&md, &text)
+        .with_context(|| format!("{}: cannot write", md.display()))
+        .data()?;
+    let js = stem.with_extension("json");
+    lqri_logs::files::write_text(&js, json)
+        .with_context(|| format!("{}: cannot write", js.display()))
+        .data()?;
+    crate::failure::note(&format!("wrote {} and {}", md.display(), js.display()));
+    Ok(())
 }

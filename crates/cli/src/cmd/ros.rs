@@ -30,15 +30,17 @@ pub enum CmdTypeArg {
     TwistStamped,
 }
 
-/// Flags shared by both commands: they override the configuration file.
+/// Flags shared by both commands: they override the configuration file, and ROS arguments
+/// (`--ros-args -r __ns:=/NS -p NAME:=VALUE --params-file FILE.yaml`) override them.
 #[derive(Debug, Args)]
 pub struct RosFlags {
     /// Node configuration (TOML: [ros] and [controller]), or a controller configuration alone
-    /// (`lqri config`, `lqri tune`) with the default [ros] [default: a Jackal's topics].
+    /// (`lqri config`, `lqri tune`) with the default [ros] [default: a stock Clearpath J100's
+    /// topics and track width].
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Namespace of the topics: NS/sensors/imu_0/data, NS/platform/odom/filtered, NS/cmd_vel,
-    /// NS/speed_limit.
+    /// Namespace of the topics: NS/platform/sensors/imu_0/data, NS/platform/odom/filtered,
+    /// NS/cmd_vel, NS/speed_limit (the same as `--ros-args -r __ns:=/NS`).
     #[arg(long, value_name = "NS")]
     namespace: Option<String>,
     /// Message type of the command.
@@ -57,10 +59,14 @@ pub struct NodeArgs {
     /// One waypoint X,Y in metres in the odometry frame (replaces the configuration's).
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     goal: Option<String>,
-    /// Print the node configuration it would run (the defaults, the file and the flags),
-    /// validated, as TOML, and stop without starting DDS.
+    /// Print the node configuration it would run (the defaults, the file, the flags and the
+    /// ROS arguments), validated, as TOML, and stop without starting DDS.
     #[arg(long)]
     print_config: bool,
+    /// Record every message the node takes and sends to this new MCAP file (with the
+    /// configuration in its metadata); `lqri analyze` and `lqri tune` read it.
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
 }
 
 /// Flags of `lqri sim-robot`.
@@ -94,9 +100,23 @@ fn load_config(flags: &RosFlags) -> Result<NodeConfig, Failure> {
     Ok(config)
 }
 
+/// The ROS arguments applied to `config`, after the file and the flags; what they say is
+/// told on stderr as `who: …`.
+fn apply_ros_args(config: &mut NodeConfig, ros_args: &[String], who: &str) -> Result<(), Failure> {
+    if ros_args.is_empty() {
+        return Ok(());
+    }
+    let parsed = lqri_node::RosArgs::parse(ros_args).usage()?;
+    let read = |path: &Path| crate::config_file::read_text(path).map_err(|f| f.to_string());
+    for note in parsed.apply(config, &read).usage()? {
+        crate::failure::note(&format!("{who}: {note}"));
+    }
+    Ok(())
+}
+
 /// A node configuration (`[ros]` and `[controller]`), or a bare controller configuration
 /// (what `lqri config` and `lqri tune` write), which runs with the node's default wiring.
-fn read_config(path: &Path) -> Result<NodeConfig, Failure> {
+pub fn read_config(path: &Path) -> Result<NodeConfig, Failure> {
     use crate::config_file::{parse_text, read_text};
     let text = read_text(path)?;
     let tables: toml::Table = parse_text(path, &text)?;
@@ -123,7 +143,7 @@ fn domain() -> Result<u16, Failure> {
 }
 
 /// Runs `lqri node`.
-pub fn node(args: &NodeArgs) -> Result<String, Failure> {
+pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
     let mut config = load_config(&args.ros)?;
     if let Some(m) = args.mode {
         config.ros.mode = match m {
@@ -138,6 +158,7 @@ pub fn node(args: &NodeArgs) -> Result<String, Failure> {
         };
         config.controller.tracking.waypoints = vec![[*x, *y]];
     }
+    apply_ros_args(&mut config, ros_args, "lqri node")?;
     config
         .validate()
         .with_context(|| {
@@ -148,16 +169,30 @@ pub fn node(args: &NodeArgs) -> Result<String, Failure> {
         // The configuration the node would run, after the file and the flags, validated.
         return toml::to_string(&config).data();
     }
+    // The recording is opened as a new file: an existing one (an input above all) is refused.
+    if let Some(path) = &args.record
+        && !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+    {
+        return Err(crate::failure::usage_error(format!(
+            "--record {}: give a file named *.mcap",
+            path.display()
+        )));
+    }
     let shutdown = shutdown_flag()?;
-    let report =
-        lqri_node::controller_node::run(&config, domain()?, &SystemClock::new(), &shutdown, &mut |e| {
-            crate::failure::note(&format!("lqri node: {e}"))
-        })
-        .data()?;
+    let options = lqri_node::controller_node::RunOptions { record: args.record.as_deref() };
+    let report = lqri_node::controller_node::run(
+        &config,
+        domain()?,
+        &SystemClock::new(),
+        &shutdown,
+        options,
+        &mut |e| crate::failure::note(&format!("lqri node: {e}")),
+    )
+    .data()?;
     let c = report.counts;
-    Ok(format!(
+    let mut out = format!(
         "lqri node stopped after {} ticks: {} IMU and {} odometry messages, {} undecodable; last state {}\n\
-         IMU samples rejected {}, gaps {}; windows completed {}, discarded {}; poses rejected {}\n",
+         IMU samples rejected {}, gaps {}; windows completed {}, discarded {}; poses rejected {}; goals refused {}\n",
         report.ticks,
         report.imu_messages,
         report.odom_messages,
@@ -167,13 +202,20 @@ pub fn node(args: &NodeArgs) -> Result<String, Failure> {
         c.imu_gaps,
         c.completed_windows,
         c.discarded_windows,
-        c.rejected_pose
-    ))
+        c.rejected_pose,
+        report.goals_refused,
+    );
+    if let Some(r) = &report.record {
+        crate::failure::note(&format!("lqri node: wrote {}", r.file));
+        outln!(out, "recorded {} messages to {} ({} dropped)", r.written, r.file, r.dropped);
+    }
+    Ok(out)
 }
 
 /// Runs `lqri sim-robot`.
-pub fn sim_robot(args: &SimRobotArgs) -> Result<String, Failure> {
-    let config = load_config(&args.ros)?;
+pub fn sim_robot(args: &SimRobotArgs, ros_args: &[String]) -> Result<String, Failure> {
+    let mut config = load_config(&args.ros)?;
+    apply_ros_args(&mut config, ros_args, "lqri sim-robot")?;
     let scenario = match &args.scenario {
         Some(path) => super::simulate::load_scenario(path)?,
         None => super::simulate::default_scenario(),

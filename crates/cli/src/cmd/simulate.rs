@@ -18,8 +18,8 @@ pub struct SimulateArgs {
     /// Scenario (TOML) [default: the paper's closed-loop run on concrete].
     #[arg(long)]
     scenario: Option<PathBuf>,
-    /// Folder for the CSV series and the figure.
-    #[arg(long, required_unless_present = "print_scenario")]
+    /// Folder for the CSV series and the figure [default: out/simulate].
+    #[arg(long)]
     out: Option<PathBuf>,
     /// Print the default scenario as commented TOML and stop.
     #[arg(long)]
@@ -37,9 +37,25 @@ pub fn default_scenario() -> Scenario {
     Scenario::paper("concrete-closed-loop", &[(0.0, "concrete")], Mode::ClosedLoop, 4.0, 1)
 }
 
-/// Reads and parses a scenario file.
+/// Reads and parses a scenario file. A surface or vehicle named by a file (`surface =
+/// "ice.toml"`, as `lqri terrain fit --out` writes one) is read from beside the scenario.
 pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, Failure> {
-    crate::config_file::parse_file(path)
+    let mut scenario: Scenario = crate::config_file::parse_file(path)?;
+    let beside = |name: &str| path.parent().unwrap_or(std::path::Path::new("")).join(name);
+    for segment in &mut scenario.terrain {
+        if let lqri_sim::scenario::SurfaceRef::Preset(name) = &segment.surface
+            && name.ends_with(".toml")
+        {
+            let file = beside(name);
+            segment.surface = super::terrain::surface_ref(&file.display().to_string())?;
+        }
+    }
+    if let lqri_sim::scenario::VehicleRef::Preset(name) = &scenario.vehicle
+        && name.ends_with(".toml")
+    {
+        scenario.vehicle = super::terrain::vehicle_ref(&beside(name).display().to_string())?.0;
+    }
+    Ok(scenario)
 }
 
 /// Runs `lqri simulate`.
@@ -63,7 +79,8 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
             "{label}: controller.tracking.waypoints is empty: a simulation needs a waypoint to drive to"
         )));
     }
-    let dir = args.out.as_ref().ok_or_else(|| usage_error("--out DIR is required"))?;
+    let default_dir = PathBuf::from("out").join("simulate");
+    let dir = args.out.as_ref().unwrap_or(&default_dir);
     if dir.exists() && !dir.is_dir() {
         return Err(usage_error(format!("--out {}: not a folder", dir.display())));
     }
@@ -91,9 +108,19 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         .with_context(|| format!("{}: cannot write", csv.display()))
         .data()?;
     let reg = &resolved.scenario.controller.regulator;
-    write_run_figure(&stem, &run, reg.r0, reg.v_lim_mps).data()?;
+    let labels = lqri_plot::RunLabels {
+        r0: reg.r0,
+        v0_mps: reg.v0_mps,
+        v_lim_mps: reg.v_lim_mps,
+        oracle_mps: [None, None],
+    };
+    write_run_figure(&stem, &run, &labels).data()?;
     if let Some(path) = &args.mcap {
-        lqri_sim_robot::mcap_run::write_file(path, &[&run]).data()?;
+        let about = std::collections::BTreeMap::from([
+            ("command".to_owned(), "lqri simulate".to_owned()),
+            ("scenario".to_owned(), toml::to_string(&resolved.scenario).unwrap_or_default()),
+        ]);
+        lqri_sim_robot::mcap_run::write_file(path, &[&run], about).data()?;
     }
     let m = metrics(&run, reg.r0);
     outln!(
@@ -117,6 +144,9 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         100.0 * m.exceed_fraction,
         m.max_speed_mps
     );
-    outln!(out, "wrote {} and {}.svg/.png", csv.display(), stem.display());
+    let mut written =
+        vec![csv.display().to_string(), format!("{}.svg", stem.display()), format!("{}.png", stem.display())];
+    written.extend(args.mcap.iter().map(|p| p.display().to_string()));
+    crate::failure::note(&format!("wrote {}", written.join(", ")));
     Ok(out)
 }

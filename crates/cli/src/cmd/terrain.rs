@@ -33,8 +33,9 @@ pub struct CurveArgs {
     /// Husky; iso-a … iso-h) or a TOML file of one.
     #[arg(long)]
     terrain: String,
-    /// A vehicle preset (jackal, husky) or a TOML file of one.
-    #[arg(long, default_value = "jackal")]
+    /// A vehicle preset (jackal, husky) or a TOML file of one; no default, as each terrain
+    /// preset is one vehicle's.
+    #[arg(long)]
     vehicle: String,
     /// Set point r0 of the oracle speed.
     #[arg(long, default_value_t = 0.1)]

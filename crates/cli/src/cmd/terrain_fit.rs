@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
-use lqri_fit::{FitResult, FitSettings, ModelSettings, SpeedGroup, fit_surface, groups, load_run, observe};
+use lqri_fit::{FitResult, FitSettings, ModelSettings, SpeedGroup, groups, load_run, observe};
 use lqri_sim::presets;
 use lqri_sim::scenario::SurfaceRef;
 use lqri_sim::terrain::Surface;
@@ -33,8 +33,9 @@ pub struct FitArgs {
 /// How the simulator stands in for the vehicle, for both commands.
 #[derive(Debug, Args)]
 pub struct ModelFlags {
-    /// A vehicle preset (jackal, husky) or a TOML file of one.
-    #[arg(long, default_value = "husky")]
+    /// A vehicle preset (jackal, husky) or a TOML file of one; no default, as each terrain
+    /// preset is one vehicle's.
+    #[arg(long)]
     vehicle: String,
     /// Simulated time per speed, s.
     #[arg(long, default_value_t = 90.0)]
@@ -131,7 +132,18 @@ pub fn fit(args: &FitArgs) -> Result<String, Failure> {
         name,
         model: ModelSettings { duration_s: args.model.duration_s, seed: args.model.seed },
     };
-    let result = fit_surface(&vehicle, &runs, &settings).data()?;
+    let bar = super::experiment::progress_bar("terrain fit", "simulations");
+    // Evaluations finish out of order on rayon's threads: count them, do not place them.
+    let result = lqri_fit::fit_surface_tracked(&vehicle, &runs, &settings, &|_, most| {
+        if let Some(b) = &bar {
+            b.set_length(most as u64);
+            b.inc(1);
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let result = result.data()?;
     let table = fit_table(&result, &args.model.vehicle);
     if let Some(path) = &args.out {
         let body = toml::to_string(&result.surface).data()?;

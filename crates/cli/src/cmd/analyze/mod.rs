@@ -114,7 +114,13 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
             .collect::<Vec<_>>()
     });
     if let Some(path) = &args.plot {
-        report::plot(path, &args.file, &analysis, speeds.as_deref())?;
+        // The set point is the configuration's, when one is given: a log alone has none.
+        let r0 = match &args.config {
+            Some(_) => Some(crate::config_file::load(args.config.as_deref())?.regulator.r0),
+            None => None,
+        };
+        report::plot(path, &args.file, &analysis, speeds.as_deref(), r0)?;
+        crate::failure::note(&format!("wrote {}", path.display()));
     }
     if args.json {
         report::json(&analysis, speeds.as_deref(), track.as_ref())

@@ -93,23 +93,28 @@ pub(super) fn json(
     Ok(format!("{}\n", serde_json::to_string(&json).data()?))
 }
 
-/// The figure: `r` per window and, with a second source, the mean speed.
+/// The figure: `r` per window and, with a second source, the mean speed, each at its
+/// window's end (as the simulation's figures and the controller have them); `r0` dashed.
 pub(super) fn plot(
     path: &Path,
     file: &Path,
     analysis: &Analysis,
     speeds: Option<&[Option<f64>]>,
+    r0: Option<f64>,
 ) -> Result<(), Failure> {
-    let ratios: Vec<(f64, f64)> = analysis.windows.iter().map(|w| (w.t_start_s, w.r)).collect();
-    let speed_points: Option<Vec<(f64, f64)>> = speeds
-        .map(|s| analysis.windows.iter().zip(s).filter_map(|(w, v)| v.map(|v| (w.t_start_s, v))).collect());
-    lqri_plot::write_log_figure(
-        path,
-        &format!("{}: high-frequency content ratio", file.display()),
-        &ratios,
-        speed_points.as_deref(),
-    )
-    .data()
+    let window_s = analysis.window_samples as f64 / analysis.fs_hz;
+    let end = |w: &lqri_logs::analyze::WindowRatio| w.t_start_s + window_s;
+    let ratios: Vec<(f64, f64)> = analysis.windows.iter().map(|w| (end(w), w.r)).collect();
+    let speed_points: Option<Vec<(f64, f64)>> =
+        speeds.map(|s| analysis.windows.iter().zip(s).filter_map(|(w, v)| v.map(|v| (end(w), v))).collect());
+    let name =
+        file.file_name().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let title = format!(
+        "{name}: r of {} windows of {window_s} s at {:.1} Hz",
+        analysis.windows.len(),
+        analysis.fs_hz
+    );
+    lqri_plot::write_log_figure(path, &title, &ratios, speed_points.as_deref(), r0).data()
 }
 
 /// The table, with the speed source's counts when it had irregular rows.

@@ -1,0 +1,128 @@
+//! `lqri node --record FILE.mcap`: every message the node takes and sends, in an MCAP file
+//! as `ros2 bag record -s mcap` writes one (profile `ros2`, `ros2msg` schemas, CDR), with a
+//! metadata record `lqri` (version, configuration) and wall-clock log times. The control
+//! loop only encodes a message and hands it to a bounded queue; a thread of its own writes
+//! the file, so a slow disk costs dropped (and counted) records, never a late tick. Recording
+//! is opt-in: encoding allocates, which the node without `--record` never does per tick.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::thread::JoinHandle;
+
+use lqri_logs::{LogError, Ros2McapWriter, Topic};
+use lqri_msgs::{Message, encode};
+
+use crate::error::NodeError;
+
+/// Records waiting for the writer at most: about 4 s of a 100 Hz node with a 200 Hz IMU.
+const QUEUE: usize = 8192;
+
+type Writer = Ros2McapWriter<BufWriter<File>>;
+
+struct Entry {
+    topic: Topic,
+    time_ns: u64,
+    bytes: Vec<u8>,
+}
+
+/// A recording being set up: topics are added before it starts.
+pub struct RecorderSetup {
+    writer: Writer,
+    name: String,
+}
+
+impl RecorderSetup {
+    /// A new MCAP file at `path` (refused if it exists: a recording is never overwritten),
+    /// with the metadata record `lqri` holding `metadata`.
+    pub fn create(path: &Path, metadata: BTreeMap<String, String>) -> Result<Self, NodeError> {
+        let name = path.display().to_string();
+        let failed = |e: String| NodeError::Record { file: name.clone(), message: e };
+        let file = File::options().write(true).create_new(true).open(path).map_err(|e| {
+            failed(if e.kind() == std::io::ErrorKind::AlreadyExists {
+                "exists: a recording is never overwritten, give a new name".into()
+            } else {
+                e.to_string()
+            })
+        })?;
+        let mut writer =
+            Ros2McapWriter::new(BufWriter::new(file), &name).map_err(|e| failed(e.to_string()))?;
+        writer.metadata("lqri", metadata).map_err(|e| failed(e.to_string()))?;
+        Ok(Self { writer, name })
+    }
+
+    /// Adds the topic `full_name` carrying `M`.
+    pub fn topic<M: Message>(&mut self, full_name: &str) -> Result<Topic, NodeError> {
+        self.writer
+            .topic::<M>(full_name)
+            .map_err(|e| NodeError::Record { file: self.name.clone(), message: e.to_string() })
+    }
+
+    /// Starts the writing thread.
+    pub fn start(self) -> Result<Recorder, NodeError> {
+        let (tx, rx) = sync_channel::<Entry>(QUEUE);
+        let Self { writer, name } = self;
+        let thread = std::thread::Builder::new()
+            .name("lqri-record".into())
+            .spawn(move || write_all(writer, &rx))
+            .map_err(|e| NodeError::Record { file: name.clone(), message: format!("writer thread: {e}") })?;
+        Ok(Recorder { tx, thread, dropped: 0, name })
+    }
+}
+
+fn write_all(mut writer: Writer, rx: &Receiver<Entry>) -> Result<u64, LogError> {
+    let mut written = 0;
+    while let Ok(e) = rx.recv() {
+        writer.write_encoded(e.topic, e.time_ns, &e.bytes)?;
+        written += 1;
+    }
+    writer.finish()?;
+    Ok(written)
+}
+
+/// A running recording.
+pub struct Recorder {
+    tx: SyncSender<Entry>,
+    thread: JoinHandle<Result<u64, LogError>>,
+    dropped: u64,
+    name: String,
+}
+
+/// What a recording wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordReport {
+    /// The file.
+    pub file: String,
+    /// Messages written.
+    pub written: u64,
+    /// Messages dropped because the writer fell behind (or could not encode them).
+    pub dropped: u64,
+}
+
+impl Recorder {
+    /// Queues `message` on `topic` at `time_ns` (wall clock); never blocks.
+    pub fn record<M: Message>(&mut self, topic: Topic, time_ns: u64, message: &M) {
+        let Ok(bytes) = encode(message) else {
+            self.dropped += 1;
+            return;
+        };
+        match self.tx.try_send(Entry { topic, time_ns, bytes }) {
+            Ok(()) => {}
+            Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) => self.dropped += 1,
+        }
+    }
+
+    /// Closes the queue, waits for the writer and completes the file (summary and index).
+    pub fn finish(self) -> Result<RecordReport, NodeError> {
+        let Self { tx, thread, dropped, name } = self;
+        drop(tx);
+        let failed = |message: String| NodeError::Record { file: name.clone(), message };
+        let written = thread
+            .join()
+            .map_err(|_| failed("the writer thread failed".into()))?
+            .map_err(|e| failed(e.to_string()))?;
+        Ok(RecordReport { file: name.clone(), written, dropped })
+    }
+}
