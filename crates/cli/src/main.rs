@@ -51,7 +51,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Print A_d, B_d and the finite-horizon LQR gain K for one heading (applied as
-    /// u = K(x_des − x); python-control's u = −Kx has the same K).
+    /// u = K(x_des − x): python-control's u = −K e with e = x − x_des).
     Gain(cmd::gain::GainArgs),
     /// Compute the high-frequency content ratio per window of a CSV log.
     Analyze(cmd::analyze::AnalyzeArgs),

@@ -107,10 +107,10 @@ fn squash(s: &str) -> String {
 /// One shown line against one printed line.
 fn line_matches(shown: &str, printed: &str) -> bool {
     let (shown, printed) = (squash(shown), squash(printed));
-    let parts: Vec<&str> = shown.split("...").collect();
+    let parts: Vec<&str> = shown.split("...").map(str::trim).collect();
+    let Some((last, init)) = parts.split_last() else { return printed.is_empty() };
     let mut rest = printed.as_str();
-    for (k, part) in parts.iter().enumerate() {
-        let part = part.trim();
+    for (k, part) in init.iter().enumerate() {
         if part.is_empty() {
             continue;
         }
@@ -119,7 +119,13 @@ fn line_matches(shown: &str, printed: &str) -> bool {
             _ => return false,
         }
     }
-    parts.last().is_some_and(|p| p.trim().is_empty()) || rest.trim().is_empty()
+    // The last part ends the line (unless the shown line ends in `...`), and starts it too
+    // when it is the only part.
+    match (parts.len(), last.is_empty()) {
+        (1, _) => printed == *last,
+        (_, true) => true,
+        _ => rest.trim_end().ends_with(last),
+    }
 }
 
 /// The shown output against the printed, `...` lines matching any run of lines.
@@ -206,12 +212,21 @@ fn run_file(doc: &str) {
         for shown in block {
             let at = format!("{}:{}: $ {}", shown.file, shown.line, shown.command);
             if let Some(cmd) = shown.command.strip_suffix('&') {
-                background.push(shell(&dir, &format!("exec {}", cmd.trim())).spawn().unwrap());
+                let env =
+                    if cmd.split_whitespace().next().is_some_and(|w| w.contains('=')) { "env " } else { "" };
+                background.push(shell(&dir, &format!("exec {env}{}", cmd.trim())).spawn().unwrap());
                 std::thread::sleep(Duration::from_secs(1));
                 continue;
             }
             let stop = runs_until_stopped(&shown.command);
-            let script = if stop { format!("exec {}", shown.command) } else { shown.command.clone() };
+            // `exec` so that the signal reaches lqri itself (through `env` when the command
+            // starts with variable assignments).
+            let env = if shown.command.split_whitespace().next().is_some_and(|w| w.contains('=')) {
+                "env "
+            } else {
+                ""
+            };
+            let script = if stop { format!("exec {env}{}", shown.command) } else { shown.command.clone() };
             let limit = Duration::from_secs(if stop { RUNS_UNTIL_STOPPED_S } else { TIMEOUT_S });
             match finish(shell(&dir, &script).spawn().unwrap(), limit, stop) {
                 Err(e) => failures.push(format!("{at}\n  {e}")),
@@ -267,7 +282,8 @@ fn run_file(doc: &str) {
 #[test]
 fn the_matcher_reads_ellipses_as_the_docs_use_them() {
     assert!(line_matches("oracle speed: ... m/s", "oracle speed:  0.615 m/s"));
-    assert!(line_matches("{\"a\":1,...}", "{\"a\":1,\"b\":2}"));
+    assert!(line_matches("{\"a\":1,...}", "{\"a\":1,\"b\":{\"c\":2}}"));
+    assert!(!line_matches("{\"a\":1,...}", "{\"a\":1,\"b\":2"));
     assert!(!line_matches("oracle speed: 0.615 m/s", "oracle speed: 0.616 m/s"));
     assert!(!line_matches("tail", "head tail"));
     let printed = ["a", "b", "c", "d"];

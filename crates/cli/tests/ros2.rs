@@ -81,10 +81,20 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
         subscribe::<Odometry>(&mut obs, "/platform/odom/filtered", Qos::Sensor(Reliability::BestEffort, 64))
             .unwrap();
     let imu =
-        subscribe::<Imu>(&mut obs, "/sensors/imu_0/data", Qos::Sensor(Reliability::BestEffort, 256)).unwrap();
+        subscribe::<Imu>(&mut obs, "/platform/sensors/imu_0/data", Qos::Sensor(Reliability::BestEffort, 256))
+            .unwrap();
     let robot =
         Proc::start("sim-robot", d, &["sim-robot", "--cmd-type", "twist-stamped", "--mute-imu-after-s", "9"]);
-    let node = Proc::start("node", d, &["node", "--cmd-type", "twist-stamped", "--goal", "3,0"]);
+    let dir = std::env::temp_dir().join(format!("lqri-ros2-record-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let record = dir.join("node.mcap");
+    let record_arg = record.display().to_string();
+    let node = Proc::start(
+        "node",
+        d,
+        &["node", "--cmd-type", "twist-stamped", "--goal", "3,0", "--record", &record_arg],
+    );
     wait_for(Duration::from_secs(20), "the node's command and the robot's odometry", || {
         cmd.get_publisher_count(&obs) > 0
             && odom.get_publisher_count(&obs) > 0
@@ -149,6 +159,15 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
     assert!(delay <= 0.5 + 0.01 + 0.05, "stopped {delay:.3} s after the last IMU message");
     // The final command, at SIGINT, is zero.
     assert_eq!(commands.last().map(|c| c.0), Some(0.0));
+    // The recording reads back: `analyze` finds the IMU in it, stamped by the robot's clock.
+    assert!(node_err.contains(&format!("wrote {record_arg}")), "{node_err}");
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_lqri")).args(["analyze", &record_arg, "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let windows = json["windows"].as_array().map_or(0, Vec::len);
+    assert!(windows >= 6, "{windows} windows in the recording");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -157,7 +176,8 @@ fn the_watchdog_stops_a_moving_robot_within_the_timeout_plus_one_tick() {
     let (_ctx, mut obs) = start_node(d, "", "observer").unwrap();
     let cmd = subscribe::<Twist>(&mut obs, "/cmd_vel", Qos::Command).unwrap();
     let imu =
-        subscribe::<Imu>(&mut obs, "/sensors/imu_0/data", Qos::Sensor(Reliability::BestEffort, 256)).unwrap();
+        subscribe::<Imu>(&mut obs, "/platform/sensors/imu_0/data", Qos::Sensor(Reliability::BestEffort, 256))
+            .unwrap();
     let robot = Proc::start("sim-robot", d, &["sim-robot", "--mute-imu-after-s", "6"]);
     let node = Proc::start("node", d, &["node", "--goal", "50,0"]);
     wait_for(Duration::from_secs(20), "the node and the robot", || {
@@ -253,10 +273,10 @@ fn limit_mode_publishes_v_max_as_a_nav2_speed_limit_that_a_follower_obeys() {
 }
 
 #[test]
-fn a_goal_on_goal_pose_replaces_the_configured_path() {
+fn a_goal_on_lqri_goal_replaces_the_configured_path() {
     let d = domain(3);
     let (_ctx, mut obs) = start_node(d, "", "observer").unwrap();
-    let goal = advertise::<lqri_msgs::PoseStamped>(&mut obs, "/goal_pose", Qos::Command).unwrap();
+    let goal = advertise::<lqri_msgs::PoseStamped>(&mut obs, "/lqri/goal", Qos::Command).unwrap();
     let status = subscribe::<Status>(&mut obs, "/lqri/status", Qos::Command).unwrap();
     let odom =
         subscribe::<Odometry>(&mut obs, "/platform/odom/filtered", Qos::Sensor(Reliability::BestEffort, 64))
@@ -293,7 +313,7 @@ fn a_goal_on_goal_pose_replaces_the_configured_path() {
 fn non_finite_imu_data_hold_the_robot_until_good_data_come_back() {
     let d = domain(4);
     let (_ctx, mut obs) = start_node(d, "", "robot_stand_in").unwrap();
-    let imu = advertise::<Imu>(&mut obs, "/sensors/imu_0/data", Qos::SensorOut).unwrap();
+    let imu = advertise::<Imu>(&mut obs, "/platform/sensors/imu_0/data", Qos::SensorOut).unwrap();
     let odom = advertise::<Odometry>(&mut obs, "/platform/odom/filtered", Qos::Command).unwrap();
     let status = subscribe::<Status>(&mut obs, "/lqri/status", Qos::Command).unwrap();
     let node = Proc::start("node", d, &["node", "--goal", "5,0"]);

@@ -164,7 +164,7 @@ fn terrain_curve_json() {
     assert_eq!(points.last().unwrap()["speed_mps"], 2.0);
     let oracle = v["oracle_speed_mps"].as_f64().unwrap();
     assert!((0.2..1.0).contains(&oracle), "{oracle}");
-    let out = lqri(&["terrain", "curve", "--terrain", "lava"]);
+    let out = lqri(&["terrain", "curve", "--terrain", "lava", "--vehicle", "jackal"]);
     assert_eq!(out.status.code(), Some(2));
     let dir = tmp("surface");
     let file = dir.join("surface.toml");
@@ -174,6 +174,8 @@ fn terrain_curve_json() {
         "curve",
         "--terrain",
         file.to_str().unwrap(),
+        "--vehicle",
+        "jackal",
         "--duration-s",
         "10",
         "--json",
@@ -276,7 +278,17 @@ fn terrain_predict_prints_the_contract_for_presets_and_files() {
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../sim/presets/asphalt.toml")).unwrap(),
     )
     .unwrap();
-    let out = lqri(&["terrain", "predict", "--terrain", file.to_str().unwrap(), "--speed", "0.5", "--json"]);
+    let out = lqri(&[
+        "terrain",
+        "predict",
+        "--terrain",
+        file.to_str().unwrap(),
+        "--vehicle",
+        "husky",
+        "--speed",
+        "0.5",
+        "--json",
+    ]);
     let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(w["r_median"], v["r_median"]);
 }
@@ -311,6 +323,8 @@ fn terrain_fit_writes_a_surface_every_command_takes() {
         "predict",
         "--terrain",
         out_file.to_str().unwrap(),
+        "--vehicle",
+        "husky",
         "--speed",
         "0.551",
         "--duration-s",
@@ -338,15 +352,32 @@ fn terrain_fit_writes_a_surface_every_command_takes() {
 #[test]
 fn terrain_fit_and_predict_refuse_bad_input_clearly() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["terrain", "predict", "--terrain", "asphalt", "--speed", "0"], "--speed"),
-        (vec!["terrain", "predict", "--terrain", "asphalt", "--speed", "1.5"], "the vehicle's top speed"),
-        (vec!["terrain", "predict", "--terrain", "tarmac", "--speed", "0.5"], "asphalt"),
+        (vec!["terrain", "predict", "--terrain", "asphalt", "--speed", "0", "--vehicle", "husky"], "--speed"),
         (
-            vec!["terrain", "predict", "--terrain", "asphalt", "--speed", "0.5", "--duration-s", "1"],
+            vec!["terrain", "predict", "--terrain", "asphalt", "--speed", "1.5", "--vehicle", "husky"],
+            "the vehicle's top speed",
+        ),
+        (
+            vec!["terrain", "predict", "--terrain", "tarmac", "--speed", "0.5", "--vehicle", "husky"],
+            "asphalt",
+        ),
+        (
+            vec![
+                "terrain",
+                "predict",
+                "--terrain",
+                "asphalt",
+                "--speed",
+                "0.5",
+                "--duration-s",
+                "1",
+                "--vehicle",
+                "husky",
+            ],
             "--duration-s",
         ),
-        (vec!["terrain", "fit", "a.csv,b.csv,c.csv"], "expected IMU.csv,WHEELS.csv"),
-        (vec!["terrain", "fit", "nowhere_imu.csv,nowhere_pro.csv"], "nowhere_imu.csv"),
+        (vec!["terrain", "fit", "a.csv,b.csv,c.csv", "--vehicle", "husky"], "expected IMU.csv,WHEELS.csv"),
+        (vec!["terrain", "fit", "nowhere_imu.csv,nowhere_pro.csv", "--vehicle", "husky"], "nowhere_imu.csv"),
     ];
     for (args, needle) in cases {
         let out = lqri(&args);
@@ -482,7 +513,18 @@ fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
 #[test]
 fn a_surface_above_r0_at_every_speed_has_no_oracle_speed() {
     // It used to print the slowest speed tried, 0.100 m/s, as the oracle speed.
-    let out = lqri(&["terrain", "curve", "--terrain", "iso-h", "--r0", "0.001", "--duration-s", "5"]);
+    let out = lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        "iso-h",
+        "--vehicle",
+        "jackal",
+        "--r0",
+        "0.001",
+        "--duration-s",
+        "5",
+    ]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("no speed meets r0 = 0.001"), "{text}");
@@ -491,6 +533,8 @@ fn a_surface_above_r0_at_every_speed_has_no_oracle_speed() {
         "curve",
         "--terrain",
         "iso-h",
+        "--vehicle",
+        "jackal",
         "--r0",
         "0.001",
         "--duration-s",

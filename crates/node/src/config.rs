@@ -351,6 +351,24 @@ mod tests {
     }
 
     #[test]
+    fn the_defaults_are_a_stock_j100s() {
+        // Clearpath's J100 on its ROS 2 stack (clearpath_robot's launch generator, its
+        // twist_mux and control configurations): the names a node must find there.
+        let mut c = NodeConfig::default();
+        c.ros.namespace = "j100_0000".into();
+        assert_eq!(c.resolve(&c.ros.topics.imu), "/j100_0000/platform/sensors/imu_0/data");
+        assert_eq!(c.resolve(&c.ros.topics.odom), "/j100_0000/platform/odom/filtered");
+        assert_eq!(c.resolve(&c.ros.topics.cmd_vel), "/j100_0000/cmd_vel");
+        assert_eq!(c.resolve(&c.ros.topics.speed_limit), "/j100_0000/speed_limit");
+        assert_eq!(c.resolve(&c.ros.topics.goal), "/j100_0000/lqri/goal");
+        assert_eq!(c.resolve(&c.ros.topics.diagnostics), "/diagnostics");
+        assert_eq!(c.resolve(&c.ros.topics.clock), "/clock");
+        assert_eq!(c.ros.node_name, "lqri");
+        assert!((c.controller.vehicle.track_width_m - 0.563385).abs() < 1e-12);
+        c.validate().unwrap();
+    }
+
+    #[test]
     fn bad_fields_are_named() {
         let mut c = NodeConfig::default();
         c.ros.namespace = "9lives".into();

@@ -129,7 +129,10 @@ pub fn run(args: &GainArgs) -> Result<String, Failure> {
         print_matrix(&mut out, "A_d", &rows(&sys.a), &["x", "y", "θ"], &["x", "y", "θ"]);
         print_matrix(&mut out, "B_d", &rows(&sys.b), &["x", "y", "θ"], &["v_L", "v_R"]);
         print_matrix(&mut out, "K", &rows(&gain.k), &["v_L", "v_R"], &["x", "y", "θ"]);
-        outln!(out, "\nu = K (x_des − x): python-control's dlqr gives the same K for u = −K x");
+        outln!(
+            out,
+            "\nu = K (x_des − x), i.e. u = −K e with e = x − x_des: python-control's sign convention"
+        );
     }
     Ok(out)
 }

@@ -155,6 +155,7 @@ pub fn fit(args: &FitArgs) -> Result<String, Failure> {
         lqri_logs::files::write_text(path, &text)
             .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))
             .data()?;
+        crate::failure::note(&format!("wrote {}", path.display()));
     }
     let mut out = String::new();
     if args.model.json {
@@ -178,9 +179,6 @@ pub fn fit(args: &FitArgs) -> Result<String, Failure> {
         outln!(out, "{}", serde_json::to_string(&json).data()?);
     } else {
         out.push_str(&table);
-        if let Some(path) = &args.out {
-            outln!(out, "wrote {}", path.display());
-        }
     }
     Ok(out)
 }

@@ -104,7 +104,9 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     let tuning = tune(&windows, args.target_speed_mps, args.r0).data()?;
     if let Some(first) = tuning.groups.first() {
         let (lo, hi) = first.fit.speed_range_mps;
-        if args.r0.is_none() && !(lo..=hi).contains(&args.target_speed_mps) {
+        // Within a steady window's own spread (0.05 m/s) of the logs' speeds is not beyond them.
+        let spread = lqri_fit::observe::MAX_SPEED_SPREAD_MPS;
+        if args.r0.is_none() && !(lo - spread..=hi + spread).contains(&args.target_speed_mps) {
             crate::failure::note(&format!(
                 "warning: the target {} m/s is outside the speeds of group {} ({}–{} m/s): r0 is extrapolated",
                 args.target_speed_mps,
