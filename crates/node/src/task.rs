@@ -74,6 +74,9 @@ pub enum Notice {
     /// Limit mode has had no odometry for 2 s: without the measured speed the anti-windup
     /// keeps the limit from rising.
     NoOdometry,
+    /// The node's clock went back by this many seconds (a simulation reset, a bag played
+    /// again): the controller started over.
+    ClockBack(f64),
 }
 
 impl std::fmt::Display for Notice {
@@ -92,6 +95,11 @@ impl std::fmt::Display for Notice {
                 f,
                 "warning: no odometry for 2 s: the limit cannot rise without the robot's measured speed \
                  (check ros.topics.odom)"
+            ),
+            Notice::ClockBack(s) => write!(
+                f,
+                "the clock went back by {s:.3} s: the controller starts over (the configured path, the \
+                 robot held until fresh IMU and odometry arrive)"
             ),
         }
     }
@@ -173,6 +181,9 @@ pub struct Outputs {
 #[derive(Debug)]
 pub struct NodeTask {
     controller: LqriController,
+    /// The configuration the controller was built from, to start over when the clock goes back.
+    valid: lqri_core::ValidConfig,
+    last_now_s: Option<f64>,
     mode: NodeMode,
     stop_limit_mps: f64,
     /// The highest limit published: just below Nav2's base speed.
@@ -206,6 +217,8 @@ const LIMIT_CHANGE_MPS: f64 = 0.005;
 const NAV2_MARGIN_MPS: f64 = 0.001;
 /// Limit mode without odometry for this long is told, s.
 const ODOM_MISSING_S: f64 = 2.0;
+/// A step this much earlier than the last one is the clock going back, s.
+const CLOCK_BACK_S: f64 = 1e-3;
 
 impl NodeTask {
     /// The task of a node configuration, validated here.
@@ -213,6 +226,8 @@ impl NodeTask {
         let valid = config.validate()?;
         Ok(Self {
             controller: LqriController::new(&valid),
+            valid,
+            last_now_s: None,
             mode: config.ros.mode,
             stop_limit_mps: config.ros.stop_limit_mps,
             top_limit_mps: config.ros.nav2_max_speed_mps - NAV2_MARGIN_MPS,
@@ -260,6 +275,17 @@ impl NodeTask {
     pub fn step(&mut self, now_s: f64, inputs: &Inputs<'_>) -> Outputs {
         self.first_step_s.get_or_insert(now_s);
         let mut notices = Notices::default();
+        // Samples and poses stamped before a jump back would look fresh until the clock caught
+        // up with them: the robot would drive on a frozen pose. Start over instead.
+        if let Some(last) = self.last_now_s
+            && now_s < last - CLOCK_BACK_S
+        {
+            self.start_over();
+            notices.push(Notice::ClockBack(last - now_s));
+        }
+        if now_s.is_finite() {
+            self.last_now_s = Some(now_s);
+        }
         for m in inputs.imu {
             let t = self.imu_map.map(m.stamp_s, now_s);
             self.controller.push_imu(t, m.accel_mps2);
@@ -321,6 +347,17 @@ impl NodeTask {
         }
         self.steps += 1;
         Outputs { command, speed_limit_mps, status, state, notices }
+    }
+
+    /// A fresh controller and stamp mappers (a rare event: this allocates).
+    fn start_over(&mut self) {
+        self.controller = LqriController::new(&self.valid);
+        self.imu_map = StampMapper::default();
+        self.odom_map = StampMapper::default();
+        self.last_odom_s = None;
+        self.odom_missing_told = false;
+        self.last_limit = None;
+        self.gravity_told = false;
     }
 
     /// A goal's frame checked against the odometry's (leading `/` aside, as tf2 ignores it),

@@ -389,3 +389,27 @@ fn health_is_ok_warn_or_error_with_the_reason() {
 fn bench_time(bench: &Bench) -> f64 {
     bench.t_s
 }
+
+#[test]
+fn a_clock_that_goes_back_starts_the_controller_over_and_holds_the_robot() {
+    // A simulation reset: time goes from 30 s back to 1 s. The poses and samples of before
+    // would look fresh for 29 s, and the robot would drive on a frozen pose.
+    let config = node(ControllerConfig::default(), NodeMode::Track);
+    let mut bench = Bench::new(&config);
+    for _ in 0..3000 {
+        bench.step(0.5, |_| 0.2);
+    }
+    assert_eq!(
+        bench.task.controller().status(lqri_core::DriveState::Tracking).state,
+        lqri_core::DriveState::Tracking
+    );
+    let imu: [ImuMsg; 0] = [];
+    let out = bench.task.step(1.0, &Inputs { imu: &imu, ..Inputs::default() });
+    assert!(
+        out.notices.iter().any(|n| matches!(n, Notice::ClockBack(d) if (*d - 29.0).abs() < 0.1)),
+        "{:?}",
+        out.notices
+    );
+    assert!(out.state.starts_with("stopped: no-pose"), "{}", out.state);
+    assert_eq!(out.command, Some(Twist2::default()));
+}
