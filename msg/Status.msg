@@ -7,7 +7,8 @@ float64 ratio
 float64 v_max
 # "closed-loop" or "open-loop".
 string mode
-# Track mode: "tracking", "tracking: at floor" (V_max at the regulator's floor) or "arrived";
+# Track mode: "waiting: no goal", "tracking", "tracking: at floor" (V_max at the regulator's
+# floor) or "arrived";
 # limit mode: "limiting" or "limiting: at floor"; either mode: "stopped: <reason>" with the
 # reason no-pose, pose-stale, imu-stale, bad-time, numerical-fault, imu-gravity or imu-frozen.
 string state

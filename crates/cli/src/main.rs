@@ -53,7 +53,7 @@ enum Command {
     /// Print A_d, B_d and the finite-horizon LQR gain K for one heading (applied as
     /// u = K(x_des − x): python-control's u = −K e with e = x − x_des).
     Gain(cmd::gain::GainArgs),
-    /// Compute the high-frequency content ratio per window of a CSV log.
+    /// Compute the high-frequency content ratio per window of an IMU log (CSV or MCAP).
     Analyze(cmd::analyze::AnalyzeArgs),
     /// Measure the controller's cost per tick, per window and per gain.
     Bench(cmd::bench::BenchArgs),
@@ -69,8 +69,11 @@ enum Command {
     /// Reproduce the paper's experiments on the simulator, with figures and the claims C1–C7.
     Experiment(cmd::experiment::ExperimentArgs),
     /// Run the controller as a ROS 2 node (IMU and odometry in; cmd_vel or a Nav2 speed limit out).
+    /// ROS arguments follow `--ros-args`: `-r __ns:=/NS`, `-r FROM:=TO`, `-p NAME:=VALUE`
+    /// (the configuration's dotted field names, and use_sim_time), `--params-file FILE.yaml`.
     Node(cmd::ros::NodeArgs),
     /// Run the simulator as a ROS 2 robot (IMU and odometry out; cmd_vel in), in real time.
+    /// Takes `--ros-args` as `lqri node` does.
     SimRobot(cmd::ros::SimRobotArgs),
 }
 

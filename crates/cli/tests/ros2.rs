@@ -282,7 +282,7 @@ fn a_goal_on_lqri_goal_replaces_the_configured_path() {
         subscribe::<Odometry>(&mut obs, "/platform/odom/filtered", Qos::Sensor(Reliability::BestEffort, 64))
             .unwrap();
     let robot = Proc::start("sim-robot", d, &["sim-robot"]);
-    // The configured path is (15, 0); the goal sent below replaces it.
+    // No path configured: the node waits for the goal sent below.
     let node = Proc::start("node", d, &["node"]);
     wait_for(Duration::from_secs(20), "the node's goal subscription", || {
         goal.get_subscription_count(&obs) > 0 && odom.get_publisher_count(&obs) > 0
@@ -297,6 +297,7 @@ fn a_goal_on_lqri_goal_replaces_the_configured_path() {
     while start.elapsed() < Duration::from_secs(15) && !arrived {
         drain(&odom, 10_000, |o: Odometry| pose = [o.pose.pose.position.x, o.pose.pose.position.y]);
         drain(&status, 10_000, |s: Status| arrived |= s.state == "arrived");
+        // Before the goal the node waits ("waiting: no goal"), so "arrived" is the goal's.
         std::thread::sleep(Duration::from_millis(5));
     }
     let (node_ok, node_err) = node.stop();

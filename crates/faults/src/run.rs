@@ -111,7 +111,10 @@ fn setup(plan: &RunPlan) -> Result<Setup, String> {
     }
     let config = node_config(plan, &vehicle, nominal_rate_hz);
     let distance_m = plan.goal[0].hypot(plan.goal[1]);
-    let time_limit_s = (distance_m / config.controller.regulator.v_min_mps + 20.0).min(200.0);
+    // The whole way at the floor speed, and once more after a pose reset: the odometry then
+    // says the robot is back at its start, so it drives the whole way again.
+    let reset_s = fault(plan, FaultKind::PoseReset).map_or(0.0, |f| f.t_s);
+    let time_limit_s = (distance_m / config.controller.regulator.v_min_mps + 20.0).min(200.0) + reset_s;
     let mut scenario = Scenario::paper("fault-run", &[], lqri_core::Mode::ClosedLoop, 4.0, plan.seed);
     scenario.vehicle = VehicleRef::Params(Box::new(vehicle.clone()));
     scenario.terrain = plan

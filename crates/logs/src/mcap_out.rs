@@ -35,11 +35,22 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
         name: &str,
         compression: Option<mcap::Compression>,
     ) -> Result<Self, LogError> {
-        let writer = mcap::WriteOptions::new()
-            .profile("ros2")
-            .compression(compression)
-            .create(sink)
-            .map_err(|e| mcap_error(name, &e))?;
+        Self::with_options(sink, name, compression, None)
+    }
+
+    /// A writer whose chunks hold about `chunk_bytes` (the mcap crate's default when `None`):
+    /// a recording that may be cut short keeps all but its last chunk.
+    pub fn with_options(
+        sink: W,
+        name: &str,
+        compression: Option<mcap::Compression>,
+        chunk_bytes: Option<u64>,
+    ) -> Result<Self, LogError> {
+        let mut options = mcap::WriteOptions::new().profile("ros2").compression(compression);
+        if let Some(bytes) = chunk_bytes {
+            options = options.chunk_size(Some(bytes));
+        }
+        let writer = options.create(sink).map_err(|e| mcap_error(name, &e))?;
         Ok(Self { writer, schemas: BTreeMap::new(), sequence: 0, name: name.to_owned() })
     }
 

@@ -165,10 +165,12 @@ pub struct NodeConfig {
 }
 
 impl Default for NodeConfig {
-    /// A stock J100: its topics, and its effective track width in the controller.
+    /// A stock J100: its topics, and its effective track width in the controller. No
+    /// waypoint: the node holds the robot until a goal comes (`lqri/goal`, or `--goal`).
     fn default() -> Self {
         let mut controller = ControllerConfig::default();
         controller.vehicle.track_width_m = J100_TRACK_WIDTH_M;
+        controller.tracking.waypoints = Vec::new();
         Self { ros: RosConfig::default(), controller }
     }
 }
@@ -365,6 +367,8 @@ mod tests {
         assert_eq!(c.resolve(&c.ros.topics.clock), "/clock");
         assert_eq!(c.ros.node_name, "lqri");
         assert!((c.controller.vehicle.track_width_m - 0.563385).abs() < 1e-12);
+        // Nowhere to drive until a goal comes.
+        assert!(c.controller.tracking.waypoints.is_empty());
         c.validate().unwrap();
     }
 

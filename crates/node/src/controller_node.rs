@@ -88,7 +88,8 @@ pub fn run(
             let sim = SimClock::new(ClockTopic(&sub), shutdown);
             event(&format!("use_sim_time: waiting for {}", config.resolve(&config.ros.topics.clock)));
             if !sim.wait_for_first() {
-                return finish(task, wiring, NodeReport::default());
+                let report = NodeReport { last_state: "waiting for /clock".into(), ..NodeReport::default() };
+                return finish(task, wiring, report);
             }
             event(&format!("use_sim_time: the clock is at {:.3} s", sim.now_s()));
             spin(config, task, wiring, &sim, wall, shutdown, event)
@@ -113,7 +114,8 @@ fn spin(
     let mut odom_frame = String::with_capacity(64);
     let period_s = 1.0 / config.ros.tick_hz;
     let mut next_s = clock.now_s();
-    let mut next_diagnostics_s = next_s;
+    // The first report after a second: rates need time to measure.
+    let mut next_diagnostics_s = next_s + DIAGNOSTICS_PERIOD_S;
     let mut last_state;
     loop {
         let stopping = shutdown.load(Ordering::Relaxed);

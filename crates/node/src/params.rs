@@ -20,7 +20,10 @@ pub enum ParamError {
     /// An argument after `--ros-args` that rcl would not take either.
     #[error("--ros-args: {0}")]
     Args(String),
-    /// A parameter file that cannot be read or is not a ROS 2 parameter file.
+    /// A parameter file that cannot be read (the reader's message names the file).
+    #[error("{0}")]
+    Read(String),
+    /// A parameter file that is not a ROS 2 parameter file.
     #[error("{file}: {message}")]
     File {
         /// The file.
@@ -91,9 +94,14 @@ impl RosArgs {
                     out.params.push((name.to_owned(), v.to_owned()));
                 }
                 "--params-file" => out.params_files.push(PathBuf::from(value(arg)?)),
-                "--log-level" | "--log-config-file" | "-e" | "--enclave" => {
+                "--log-level" | "--log-config-file" => {
                     let v = value(arg)?;
                     out.ignored.push(format!("{arg} {v}"));
+                }
+                "-e" | "--enclave" => {
+                    return Err(ParamError::Args(format!(
+                        "{arg}: this node has no SROS2 security; refused rather than run unsecured"
+                    )));
                 }
                 flag if LOG_FLAGS.contains(&flag) => out.ignored.push(flag.to_owned()),
                 other => {
@@ -121,21 +129,12 @@ impl RosArgs {
             .map(|a| format!("{a}: taken, without effect (the node logs to stderr)"))
             .collect();
         // The node's name and namespace first: they select the parameter files' sections.
-        for (node, from, to) in &self.remaps {
-            if node.as_deref().is_some_and(|n| n != config.ros.node_name) {
-                continue;
-            }
-            match from.as_str() {
-                "__ns" => config.ros.namespace = to.trim_end_matches('/').to_owned(),
-                "__node" | "__name" => config.ros.node_name = to.clone(),
-                _ => {}
-            }
-        }
+        self.name_remaps(config);
         let mut values = toml::Value::try_from(&*config)
             .map_err(|e| ParamError::Args(format!("the configuration as parameters: {e}")))?;
         for path in &self.params_files {
             let file = path.display().to_string();
-            let text = read(path).map_err(|message| ParamError::File { file: file.clone(), message })?;
+            let text = read(path).map_err(ParamError::Read)?;
             let fqn = full_node_name(config);
             let params = file_params(&text, &fqn)
                 .map_err(|message| ParamError::File { file: file.clone(), message })?;
@@ -155,6 +154,10 @@ impl RosArgs {
             set(&mut values, name, value, &mut notes)?;
         }
         *config = values.try_into().map_err(|e: toml::de::Error| ParamError::Args(e.to_string()))?;
+        // Remappings win over parameters, as in rcl.
+        self.name_remaps(config);
+        // rcl applies the first rule that matches a name, once.
+        let mut remapped = [false; 10];
         for (node, from, to) in &self.remaps {
             if from.starts_with("__") || node.as_deref().is_some_and(|n| n != config.ros.node_name) {
                 continue;
@@ -162,10 +165,10 @@ impl RosArgs {
             let (from_full, to) = (config.resolve(from), to.clone());
             let mut matched = false;
             let ns = config.ros.namespace.clone();
-            for (_, topic) in config.topics_mut() {
-                if *topic == *from || resolve_in(&ns, topic) == from_full {
+            for ((_, topic), done) in config.topics_mut().into_iter().zip(remapped.iter_mut()) {
+                if !*done && (*topic == *from || resolve_in(&ns, topic) == from_full) {
                     topic.clone_from(&to);
-                    matched = true;
+                    (matched, *done) = (true, true);
                 }
             }
             if !matched {
@@ -177,6 +180,22 @@ impl RosArgs {
             }
         }
         Ok(notes)
+    }
+}
+
+impl RosArgs {
+    /// `__ns`, `__node` and `__name` applied to `config`.
+    fn name_remaps(&self, config: &mut NodeConfig) {
+        for (node, from, to) in &self.remaps {
+            if node.as_deref().is_some_and(|n| n != config.ros.node_name) {
+                continue;
+            }
+            match from.as_str() {
+                "__ns" => config.ros.namespace = to.trim_end_matches('/').to_owned(),
+                "__node" | "__name" => config.ros.node_name = to.clone(),
+                _ => {}
+            }
+        }
     }
 }
 
@@ -235,7 +254,10 @@ fn segments_match(pattern: &[&str], name: &[&str]) -> bool {
 /// The parameters a ROS 2 parameter file gives the node `fqn`, as (dotted name, value), or
 /// `None` when no section of it is for this node.
 fn file_params(text: &str, fqn: &str) -> Result<Option<Vec<(String, toml::Value)>>, String> {
-    let docs = yaml_rust2::YamlLoader::load_from_str(text).map_err(|e| format!("not YAML: {e}"))?;
+    let docs = load_yaml(text).map_err(|e| format!("not YAML: {e}"))?;
+    if docs.len() > 1 {
+        return Err(format!("{} YAML documents: a parameter file is one", docs.len()));
+    }
     let Some(Yaml::Hash(top)) = docs.first() else {
         return Err("not a ROS 2 parameter file: a map of node names, each over `ros__parameters:`".into());
     };
@@ -252,6 +274,28 @@ fn file_params(text: &str, fqn: &str) -> Result<Option<Vec<(String, toml::Value)
         }
     }
     Ok(found)
+}
+
+/// YAML without aliases: a few hundred bytes of nested aliases expand to gigabytes (the
+/// "billion laughs"), and a parameter file has no use for them. The events are scanned
+/// first, which expands nothing.
+fn load_yaml(text: &str) -> Result<Vec<Yaml>, String> {
+    let mut parser = yaml_rust2::parser::Parser::new_from_str(text);
+    loop {
+        match parser.next_token() {
+            Ok((yaml_rust2::parser::Event::StreamEnd, _)) => break,
+            Ok((yaml_rust2::parser::Event::Alias(_), mark)) => {
+                return Err(format!(
+                    "an alias (*name) at line {}, column {}: aliases are not taken",
+                    mark.line(),
+                    mark.col() + 1
+                ));
+            }
+            Ok(_) => {}
+            Err(e) => return Err(e.to_string()),
+        }
+    }
+    yaml_rust2::YamlLoader::load_from_str(text).map_err(|e| e.to_string())
 }
 
 /// Each `ros__parameters` map with the node key above it (nested keys joined by `/`).
@@ -301,7 +345,7 @@ fn flatten(node: &Yaml, prefix: &str, out: &mut Vec<(String, toml::Value)>) -> R
 
 /// A `-p` value, read as YAML as rcl reads it.
 fn yaml_value(text: &str) -> Result<toml::Value, String> {
-    let docs = yaml_rust2::YamlLoader::load_from_str(text).map_err(|e| format!("not a YAML value: {e}"))?;
+    let docs = load_yaml(text).map_err(|e| format!("not a YAML value: {e}"))?;
     match docs.first() {
         Some(Yaml::Hash(_)) => Err("a single value or a list, not a map".into()),
         Some(v) => to_toml(v),
@@ -485,10 +529,28 @@ mod tests {
         let e = RosArgs::parse(&args("--params-file bad.yaml")).unwrap().apply(&mut c, &read).unwrap_err();
         assert!(e.to_string().starts_with("bad.yaml: not YAML") && e.to_string().contains("line"), "{e}");
         assert!(RosArgs::parse(&args("--frobnicate")).unwrap_err().to_string().contains("--frobnicate"));
+        assert!(RosArgs::parse(&args("--enclave /e")).unwrap_err().to_string().contains("SROS2"));
+        let laughs = "a: &a [x, x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a, *a]\n";
+        let read = |_: &Path| Ok(format!("/**:\n  ros__parameters:\n    {}", laughs.replace('\n', "\n    ")));
+        let e = RosArgs::parse(&args("--params-file l.yaml")).unwrap().apply(&mut c, &read).unwrap_err();
+        assert!(e.to_string().contains("alias"), "{e}");
+        let read = |_: &Path| Ok("/**:\n  ros__parameters:\n    ros.mode: limit\n---\nx: 1\n".to_owned());
+        let e = RosArgs::parse(&args("--params-file two.yaml")).unwrap().apply(&mut c, &read).unwrap_err();
+        assert!(e.to_string().contains("2 YAML documents"), "{e}");
         assert!(RosArgs::parse(&args("-p")).unwrap_err().to_string().contains("needs a value"));
         assert!(RosArgs::parse(&args("-p novalue")).unwrap_err().to_string().contains("NAME:=VALUE"));
         // The configuration is untouched by a refused parameter.
         assert_eq!(c, NodeConfig::default());
+    }
+
+    #[test]
+    fn remappings_win_over_parameters_and_apply_once() {
+        let mut c = NodeConfig::default();
+        let ros = RosArgs::parse(&args("-r __ns:=/x -p ros.namespace:=/y -r cmd_vel:=a -r a:=b")).unwrap();
+        let notes = ros.apply(&mut c, &no_files).unwrap();
+        assert_eq!(c.ros.namespace, "/x");
+        assert_eq!(c.ros.topics.cmd_vel, "a");
+        assert!(notes.iter().any(|n| n.contains("-r a:=b matches none")), "{notes:?}");
     }
 
     #[test]

@@ -17,6 +17,10 @@ use lqri_msgs::{Message, encode};
 
 use crate::error::NodeError;
 
+/// Chunk size of a recording, bytes: a node killed outright (SIGKILL, power) loses its last
+/// chunk, about a third of a second of a 100 Hz node, and the summary.
+const CHUNK_BYTES: u64 = 64 * 1024;
+
 /// Records waiting for the writer at most: about 4 s of a 100 Hz node with a 200 Hz IMU.
 const QUEUE: usize = 8192;
 
@@ -47,8 +51,8 @@ impl RecorderSetup {
                 e.to_string()
             })
         })?;
-        let mut writer =
-            Ros2McapWriter::new(BufWriter::new(file), &name).map_err(|e| failed(e.to_string()))?;
+        let mut writer = Ros2McapWriter::with_options(BufWriter::new(file), &name, None, Some(CHUNK_BYTES))
+            .map_err(|e| failed(e.to_string()))?;
         writer.metadata("lqri", metadata).map_err(|e| failed(e.to_string()))?;
         Ok(Self { writer, name })
     }

@@ -69,6 +69,8 @@ pub enum Notice {
     },
     /// A goal replaced the path.
     Goal([f64; 2]),
+    /// A goal came before any odometry: it waits for the first, to check its frame.
+    GoalPending,
     /// A goal was refused, and counted.
     GoalRefused(GoalRefusal),
     /// Limit mode has had no odometry for 2 s: without the measured speed the anti-windup
@@ -90,6 +92,9 @@ impl std::fmt::Display for Notice {
                  set it to the IMU's rate"
             ),
             Notice::Goal(g) => write!(f, "goal ({:.2}, {:.2}) m", g[0], g[1]),
+            Notice::GoalPending => {
+                write!(f, "goal waits for the first odometry message, to check its frame against it")
+            }
             Notice::GoalRefused(why) => write!(f, "goal refused: {}", why.as_str()),
             Notice::NoOdometry => write!(
                 f,
@@ -112,8 +117,6 @@ pub enum GoalRefusal {
     NotFinite,
     /// Outside ±1e6 m.
     OutOfRange,
-    /// No odometry yet, so its frame cannot be checked.
-    NoOdometry,
     /// In a frame other than the odometry's (a goal in `map` taken as `odom` would send the
     /// robot wherever the two frames differ).
     ForeignFrame,
@@ -125,7 +128,6 @@ impl GoalRefusal {
         match self {
             GoalRefusal::NotFinite => "coordinates must be finite",
             GoalRefusal::OutOfRange => "coordinates must be within ±1e6 m",
-            GoalRefusal::NoOdometry => "no odometry yet to check its frame against",
             GoalRefusal::ForeignFrame => "its header.frame_id is not the odometry's",
         }
     }
@@ -209,6 +211,11 @@ pub struct NodeTask {
     rate_mismatch: Option<(f64, f64)>,
     health: crate::health::HealthMemory,
     first_step_s: Option<f64>,
+    /// A goal that came before any odometry, with its frame.
+    pending_goal: Option<([f64; 2], String)>,
+    /// The configuration has a path; and whether the robot has one now.
+    configured_path: bool,
+    has_path: bool,
 }
 
 /// A published limit this far above the last one is published at once, m/s (any fall is).
@@ -217,6 +224,8 @@ const LIMIT_CHANGE_MPS: f64 = 0.005;
 const NAV2_MARGIN_MPS: f64 = 0.001;
 /// Limit mode without odometry for this long is told, s.
 const ODOM_MISSING_S: f64 = 2.0;
+/// Track mode's state before any goal, with no path configured.
+pub const WAITING_FOR_GOAL: &str = "waiting: no goal";
 /// A step this much earlier than the last one is the clock going back, s.
 const CLOCK_BACK_S: f64 = 1e-3;
 
@@ -248,6 +257,9 @@ impl NodeTask {
             rate_mismatch: None,
             health: crate::health::HealthMemory::default(),
             first_step_s: None,
+            pending_goal: None,
+            configured_path: !config.controller.tracking.waypoints.is_empty(),
+            has_path: !config.controller.tracking.waypoints.is_empty(),
         })
     }
 
@@ -306,14 +318,19 @@ impl NodeTask {
             // Only when it changes: no allocation on the steady path.
             frame.clone_into(&mut self.odom_frame);
         }
-        if let Some(goal) = inputs.goal {
-            match self.take_goal(&goal) {
-                Ok(()) => notices.push(Notice::Goal(goal.xy)),
-                Err(why) => {
-                    self.goals_refused += 1;
-                    notices.push(Notice::GoalRefused(why));
+        match inputs.goal {
+            Some(goal) if self.odom_messages == 0 => {
+                // Rare: a goal's frame is kept (allocated) only until odometry comes.
+                self.pending_goal = Some((goal.xy, goal.frame_id.to_owned()));
+                notices.push(Notice::GoalPending);
+            }
+            Some(goal) => self.goal(goal, &mut notices),
+            None if self.odom_messages > 0 => {
+                if let Some((xy, frame)) = self.pending_goal.take() {
+                    self.goal(GoalMsg { xy, frame_id: &frame }, &mut notices);
                 }
             }
+            None => {}
         }
         if let Some((measured_hz, configured_hz)) = self.rate.check() {
             self.rate_mismatch = Some((measured_hz, configured_hz));
@@ -325,7 +342,11 @@ impl NodeTask {
                 if inputs.shutdown {
                     cmd.twist = Twist2::default();
                 }
-                let state = track_state_text(&cmd.status);
+                let state = if cmd.status.state == DriveState::Arrived && !self.has_path {
+                    WAITING_FOR_GOAL
+                } else {
+                    track_state_text(&cmd.status)
+                };
                 (Some(cmd.twist), None, cmd.status, state)
             }
             NodeMode::Limit => {
@@ -358,6 +379,22 @@ impl NodeTask {
         self.odom_missing_told = false;
         self.last_limit = None;
         self.gravity_told = false;
+        self.pending_goal = None;
+        self.has_path = self.configured_path;
+    }
+
+    /// A goal taken, or refused and counted.
+    fn goal(&mut self, goal: GoalMsg<'_>, notices: &mut Notices) {
+        match self.take_goal(&goal) {
+            Ok(()) => {
+                self.has_path = true;
+                notices.push(Notice::Goal(goal.xy));
+            }
+            Err(why) => {
+                self.goals_refused += 1;
+                notices.push(Notice::GoalRefused(why));
+            }
+        }
     }
 
     /// A goal's frame checked against the odometry's (leading `/` aside, as tf2 ignores it),
@@ -366,9 +403,6 @@ impl NodeTask {
         let [x, y] = goal.xy;
         if !(x.is_finite() && y.is_finite()) {
             return Err(GoalRefusal::NotFinite);
-        }
-        if self.odom_messages == 0 {
-            return Err(GoalRefusal::NoOdometry);
         }
         if goal.frame_id.trim_start_matches('/') != self.odom_frame.trim_start_matches('/') {
             return Err(GoalRefusal::ForeignFrame);

@@ -287,6 +287,7 @@ fn every_state_the_node_says_is_listed_in_status_msg() {
     use lqri_core::{DriveState, StopReason};
     use lqri_node::task::{limit_state_text, track_state_text};
     let msg = include_str!("../../../msg/Status.msg");
+    assert!(msg.contains(&format!("\"{}\"", lqri_node::task::WAITING_FOR_GOAL)));
     let mut status = NodeTask::new(&NodeConfig::default()).unwrap().controller().status(DriveState::Tracking);
     let reasons = [
         StopReason::NoPose,
@@ -317,14 +318,21 @@ fn every_state_the_node_says_is_listed_in_status_msg() {
 #[test]
 fn a_goal_in_a_frame_other_than_the_odometrys_is_refused_and_counted() {
     let mut config = node(ControllerConfig::default(), NodeMode::Track);
-    config.controller.tracking.waypoints = vec![[0.0, 0.0]];
+    config.controller.tracking.waypoints = Vec::new();
     let mut bench = Bench::new(&config);
     let goal = |frame_id| Some(GoalMsg { xy: [3.0, 0.0], frame_id });
-    // Before any odometry its frame is unknown: refused.
+    // Before any odometry its frame is unknown: the goal waits for the first (in "map": then
+    // refused).
     let imu: [ImuMsg; 0] = [];
-    let first = Inputs { imu: &imu, odom: &[], odom_frame: None, goal: goal("odom"), shutdown: false };
+    let first = Inputs { imu: &imu, odom: &[], odom_frame: None, goal: goal("map"), shutdown: false };
     let out = bench.task.step(0.0, &first);
-    assert!(out.notices.iter().any(|n| *n == Notice::GoalRefused(GoalRefusal::NoOdometry)));
+    assert!(out.notices.iter().any(|n| *n == Notice::GoalPending), "{:?}", out.notices);
+    let out = bench.step_with_goal(0.0, |_| 0.0, None);
+    assert!(
+        out.notices.iter().any(|n| *n == Notice::GoalRefused(GoalRefusal::ForeignFrame)),
+        "{:?}",
+        out.notices
+    );
     for frame in ["map", "", "base_link"] {
         let out = bench.step_with_goal(0.0, |_| 0.0, goal(frame));
         assert!(
@@ -337,10 +345,13 @@ fn a_goal_in_a_frame_other_than_the_odometrys_is_refused_and_counted() {
     let out = bench.step_with_goal(0.0, |_| 0.0, Some(GoalMsg { xy: [2e6, 0.0], frame_id: "odom" }));
     assert!(out.notices.iter().any(|n| *n == Notice::GoalRefused(GoalRefusal::OutOfRange)));
     assert_eq!(bench.task.goals_refused(), 6);
+    // With no path, the robot waits for a goal.
+    assert_eq!(out.state, lqri_node::task::WAITING_FOR_GOAL);
     // tf2's leading slash is no other frame.
     let out = bench.step_with_goal(0.0, |_| 0.0, goal("/odom"));
     assert!(out.notices.iter().any(|n| *n == Notice::Goal([3.0, 0.0])), "{:?}", out.notices);
     assert_eq!(bench.task.goals_refused(), 6);
+    assert_eq!(out.state, "tracking");
     assert_eq!(bench.task.odom_frame(), "odom");
 }
 

@@ -38,7 +38,8 @@ where
     root.fill(&WHITE)?;
     let root = root.titled(title, ("sans-serif", 20))?;
     let t0 = ratios.first().map_or(0.0, |w| w.0 - 1.0).max(0.0);
-    let t_end = ratios.last().map_or(1.0, |w| w.0).max(t0 + 1.0);
+    // Half a window of room on the right, so the last point is not cut by the frame.
+    let t_end = ratios.last().map_or(1.0, |w| w.0 + 0.5).max(t0 + 1.0);
     let areas: Vec<_> = if speeds.is_some() { root.split_evenly((2, 1)) } else { vec![root.clone()] };
     let r_data = ratios.iter().map(|w| w.1).fold(r0.unwrap_or(0.0), f64::max).max(1e-6);
     let Some(top) = areas.first() else { return Ok(()) };

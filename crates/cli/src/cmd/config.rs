@@ -58,9 +58,9 @@ pub fn run(args: &ConfigArgs) -> Result<String, Failure> {
                 toml::Value::try_from(&node.ros).data()?,
             )]))
             .data()?;
-            outln!(out, "# lqri node configuration: [ros], then the controller under [controller.*]\n");
+            outln!(out, "# lqri node configuration: [ros], then the controller under [controller]\n");
             out.push_str(&ros);
-            out.push('\n');
+            outln!(out, "\n[controller]");
             out.push_str(&prefix_tables(&node.controller.to_commented_toml(), "controller."));
             return Ok(out);
         }

@@ -108,7 +108,12 @@ fn apply_ros_args(config: &mut NodeConfig, ros_args: &[String], who: &str) -> Re
     }
     let parsed = lqri_node::RosArgs::parse(ros_args).usage()?;
     let read = |path: &Path| crate::config_file::read_text(path).map_err(|f| f.to_string());
-    for note in parsed.apply(config, &read).usage()? {
+    // A file that cannot be read is a data error, as a --config file is; the rest is usage.
+    let notes = parsed.apply(config, &read).map_err(|e| match e {
+        lqri_node::ParamError::Read(_) => Failure { code: crate::failure::EXIT_DATA, error: e.into() },
+        e => crate::failure::usage_error(e),
+    })?;
+    for note in notes {
         crate::failure::note(&format!("{who}: {note}"));
     }
     Ok(())
@@ -116,15 +121,44 @@ fn apply_ros_args(config: &mut NodeConfig, ros_args: &[String], who: &str) -> Re
 
 /// A node configuration (`[ros]` and `[controller]`), or a bare controller configuration
 /// (what `lqri config` and `lqri tune` write), which runs with the node's default wiring.
+/// Whatever the file leaves out is the node's default, not the controller library's: a stock
+/// J100's track width, and no waypoint (the robot waits for a goal).
 pub fn read_config(path: &Path) -> Result<NodeConfig, Failure> {
     use crate::config_file::{parse_text, read_text};
     let text = read_text(path)?;
     let tables: toml::Table = parse_text(path, &text)?;
-    if tables.contains_key("ros") || tables.contains_key("controller") {
-        return parse_text(path, &text);
+    let node_file = tables.contains_key("ros") || tables.contains_key("controller");
+    // Read as written first, so that an error names its line.
+    let file = if node_file {
+        parse_text::<NodeConfig>(path, &text)?;
+        tables
+    } else {
+        parse_text::<lqri_core::ControllerConfig>(path, &text)?;
+        toml::Table::from_iter([("controller".to_owned(), toml::Value::Table(tables))])
+    };
+    let mut merged = toml::Value::try_from(NodeConfig::default()).data()?;
+    merge(&mut merged, toml::Value::Table(file));
+    merged
+        .try_into()
+        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}: {}", path.display(), e.message()))
+        .usage()
+}
+
+/// `over` laid on `base`, table by table; any other value replaces.
+fn merge(base: &mut toml::Value, over: toml::Value) {
+    match (base, over) {
+        (toml::Value::Table(b), toml::Value::Table(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(bv) => merge(bv, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o,
     }
-    let controller: lqri_core::ControllerConfig = parse_text(path, &text)?;
-    Ok(NodeConfig { controller, ..NodeConfig::default() })
 }
 
 /// SIGINT and SIGTERM set the returned flag.
@@ -166,6 +200,11 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
         })
         .usage()?;
     if args.print_config {
+        if args.record.is_some() {
+            return Err(crate::failure::usage_error(
+                "--record records a running node; --print-config starts none: give one of them",
+            ));
+        }
         // The configuration the node would run, after the file and the flags, validated.
         return toml::to_string(&config).data();
     }

@@ -23,7 +23,8 @@ pub struct TuneArgs {
     #[arg(required = true, value_name = "LOG")]
     logs: Vec<String>,
     /// The robot: a vehicle preset (jackal, husky) or a TOML file of one (its track width and
-    /// top speed go into the configuration).
+    /// top speed go into the configuration; for the jackal, the J100's effective track width,
+    /// 0.5634 m, as its diff_drive_controller turns with it).
     #[arg(long)]
     vehicle: String,
     /// The speed the robot should drive at on the first group's ground, m/s: r0 is the fitted
@@ -116,7 +117,12 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
             ));
         }
     }
-    let config = configuration(&tuning, &vehicle, args.target_speed_mps)?;
+    let mut config = configuration(&tuning, &vehicle, args.target_speed_mps)?;
+    if args.vehicle == "jackal" {
+        // The controller's wheel speeds must be the ones Clearpath's diff_drive_controller
+        // drives (docs/ROS2.md); the simulator's 0.4 m is the paper's.
+        config.vehicle.track_width_m = lqri_node::J100_TRACK_WIDTH_M;
+    }
     if let Some(path) = &args.out {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(parent)
@@ -241,6 +247,9 @@ fn configuration(
     c.regulator.v0_mps = target_mps;
     c.regulator.v_min_mps = c.regulator.v_min_mps.min(target_mps);
     c.vehicle.track_width_m = vehicle.track_width_m;
+    // No waypoint: a robot given this file waits for a goal rather than drive to the
+    // library's default one.
+    c.tracking.waypoints = Vec::new();
     c.ratio.fs_hz = tuning.fs_hz;
     c.imu.gravity = tuning.gravity;
     c.validate().context("the tuned configuration").usage()?;

@@ -103,14 +103,17 @@ pub(super) fn plot(
     r0: Option<f64>,
 ) -> Result<(), Failure> {
     let window_s = analysis.window_samples as f64 / analysis.fs_hz;
-    let end = |w: &lqri_logs::analyze::WindowRatio| w.t_start_s + window_s;
+    // Time from the first window's start: a log's stamps are often Unix times (1.7e9 s),
+    // which no axis label can show.
+    let t0 = analysis.windows.first().map_or(0.0, |w| w.t_start_s);
+    let end = |w: &lqri_logs::analyze::WindowRatio| w.t_start_s - t0 + window_s;
     let ratios: Vec<(f64, f64)> = analysis.windows.iter().map(|w| (end(w), w.r)).collect();
     let speed_points: Option<Vec<(f64, f64)>> =
         speeds.map(|s| analysis.windows.iter().zip(s).filter_map(|(w, v)| v.map(|v| (end(w), v))).collect());
     let name =
         file.file_name().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into_owned());
     let title = format!(
-        "{name}: r of {} windows of {window_s} s at {:.1} Hz",
+        "{name}: r of {} windows of {window_s:.3} s at {:.1} Hz, from t = {t0:.3} s",
         analysis.windows.len(),
         analysis.fs_hz
     );
