@@ -62,6 +62,9 @@ pub struct RunOutcome {
     pub ticks: Vec<Tick>,
 }
 
+/// Time a run is allowed to recover from each fault, s.
+const RECOVERY_S: f64 = 10.0;
+
 /// The node configuration a run's robot gets: the robot defaults, its IMU rate and track,
 /// and an `r0` in the range its IMU measures (the Jackal's is the paper's; the Husky's r is
 /// 20 times smaller: SPEC §12).
@@ -111,10 +114,15 @@ fn setup(plan: &RunPlan) -> Result<Setup, String> {
     }
     let config = node_config(plan, &vehicle, nominal_rate_hz);
     let distance_m = plan.goal[0].hypot(plan.goal[1]);
-    // The whole way at the floor speed, and once more after a pose reset: the odometry then
-    // says the robot is back at its start, so it drives the whole way again.
+    // The whole way at the floor speed; once more after a pose reset (the odometry then says
+    // the robot is back at its start, so it drives the whole way again); and each fault's
+    // length, with time to recover from it (a frozen IMU holds the robot until a window of
+    // live data has come).
     let reset_s = fault(plan, FaultKind::PoseReset).map_or(0.0, |f| f.t_s);
-    let time_limit_s = (distance_m / config.controller.regulator.v_min_mps + 20.0).min(200.0) + reset_s;
+    let faults_s: f64 =
+        plan.faults.iter().filter(|f| !f.kind.whole_run()).map(|f| f.duration_s + RECOVERY_S).sum();
+    let time_limit_s =
+        (distance_m / config.controller.regulator.v_min_mps + 20.0).min(200.0) + reset_s + faults_s;
     let mut scenario = Scenario::paper("fault-run", &[], lqri_core::Mode::ClosedLoop, 4.0, plan.seed);
     scenario.vehicle = VehicleRef::Params(Box::new(vehicle.clone()));
     scenario.terrain = plan
