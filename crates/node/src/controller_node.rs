@@ -156,6 +156,11 @@ fn spin(
         };
         let out = task.step(now_s, &inputs);
         wiring.publish(&Published { out: &out, stamp, wall_ns })?;
+        // A clock that went back (use_sim_time) must not silence the reports until it
+        // catches up.
+        if now_s < next_diagnostics_s - DIAGNOSTICS_PERIOD_S {
+            next_diagnostics_s = now_s;
+        }
         if now_s >= next_diagnostics_s || stopping {
             next_diagnostics_s = now_s + DIAGNOSTICS_PERIOD_S;
             let health = task.health(now_s, report.bad_messages);

@@ -63,6 +63,8 @@ impl HealthMemory {
         findings: Findings,
     ) -> Health {
         let (since_s, before) = match self.last {
+            // A clock that went back: measure from now on.
+            Some((t, _)) if t > now_s => (0.0, counters),
             Some((t, c)) => (now_s - t, c),
             None => (now_s - start_s, Counters::default()),
         };

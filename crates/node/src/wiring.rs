@@ -245,7 +245,8 @@ impl Wiring {
         self.record.put(self.v_max.recorded, wall_ns, &v_max);
         let _ = self.v_max.publisher.publish(v_max);
         let windows = out.status.counts.completed_windows;
-        if let (true, Some(r)) = (windows > self.windows_published, out.status.last_ratio) {
+        // A new window (or a controller started over, whose count begins again).
+        if let (true, Some(r)) = (windows != self.windows_published && windows > 0, out.status.last_ratio) {
             self.windows_published = windows;
             let ratio = Float64 { data: r };
             self.record.put(self.ratio.recorded, wall_ns, &ratio);
