@@ -78,14 +78,7 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
     pub fn write<M: Message>(&mut self, topic: Topic, time_ns: u64, message: &M) -> Result<(), LogError> {
         let data = encode(message)
             .map_err(|e| LogError::Mcap { file: self.name.clone(), message: e.to_string() })?;
-        let header = mcap::records::MessageHeader {
-            channel_id: topic.channel_id,
-            sequence: self.sequence,
-            log_time: time_ns,
-            publish_time: time_ns,
-        };
-        self.sequence = self.sequence.wrapping_add(1);
-        self.writer.write_to_known_channel(&header, &data).map_err(|e| mcap_error(&self.name, &e))
+        self.write_encoded(topic, time_ns, &data)
     }
 
     /// Writes `bytes`, a message already in CDR (its encapsulation header included), on

@@ -172,15 +172,7 @@ mod tests {
 
     #[test]
     fn state_text_names_the_stop_reason_as_the_core_does() {
-        for reason in [
-            StopReason::NoPose,
-            StopReason::PoseStale,
-            StopReason::ImuStale,
-            StopReason::BadTime,
-            StopReason::NumericalFault,
-            StopReason::ImuGravity,
-            StopReason::ImuFrozen,
-        ] {
+        for reason in StopReason::ALL {
             assert_eq!(state_text(DriveState::Stopped(reason)), format!("stopped: {}", reason.as_str()));
         }
     }

@@ -289,17 +289,9 @@ fn every_state_the_node_says_is_listed_in_status_msg() {
     let msg = include_str!("../../../msg/Status.msg");
     assert!(msg.contains(&format!("\"{}\"", lqri_node::task::WAITING_FOR_GOAL)));
     let mut status = NodeTask::new(&NodeConfig::default()).unwrap().controller().status(DriveState::Tracking);
-    let reasons = [
-        StopReason::NoPose,
-        StopReason::PoseStale,
-        StopReason::ImuStale,
-        StopReason::BadTime,
-        StopReason::NumericalFault,
-        StopReason::ImuGravity,
-        StopReason::ImuFrozen,
-    ];
-    let states =
-        [DriveState::Tracking, DriveState::Arrived].into_iter().chain(reasons.map(DriveState::Stopped));
+    let states = [DriveState::Tracking, DriveState::Arrived]
+        .into_iter()
+        .chain(StopReason::ALL.map(DriveState::Stopped));
     for state in states {
         for at_floor in [false, true] {
             status.state = state;

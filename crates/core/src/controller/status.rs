@@ -26,6 +26,17 @@ pub enum StopReason {
 }
 
 impl StopReason {
+    /// Every reason, for whatever must name or list them all.
+    pub const ALL: [StopReason; 7] = [
+        StopReason::NoPose,
+        StopReason::PoseStale,
+        StopReason::ImuStale,
+        StopReason::BadTime,
+        StopReason::NumericalFault,
+        StopReason::ImuGravity,
+        StopReason::ImuFrozen,
+    ];
+
     /// A short name for status messages.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -109,4 +120,24 @@ pub struct GravityFault {
     /// The setting the data fit, if either does (`None`: the z axis does not point up, or
     /// the unit is not m/s²).
     pub fits: Option<Gravity>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::StopReason;
+
+    #[test]
+    fn all_lists_every_reason_once() {
+        // The match fails to compile when a reason is added, until it is numbered here.
+        let index = |r: StopReason| match r {
+            StopReason::NoPose => 0,
+            StopReason::PoseStale => 1,
+            StopReason::ImuStale => 2,
+            StopReason::BadTime => 3,
+            StopReason::NumericalFault => 4,
+            StopReason::ImuGravity => 5,
+            StopReason::ImuFrozen => 6,
+        };
+        assert_eq!(StopReason::ALL.map(index), [0, 1, 2, 3, 4, 5, 6]);
+    }
 }
