@@ -409,6 +409,26 @@ fn set(
         },
         (_, v) => v,
     };
+    // A value of another kind than the field's, told in the field's terms (serde would say
+    // "invalid type: unit variant").
+    if let Some(toml::Value::Table(group)) = table.get(*leaf)
+        && !matches!(value, toml::Value::Table(_))
+    {
+        let fields: Vec<String> = group.keys().take(4).map(|k| format!("{path}.{k}")).collect();
+        return Err(bad(format!(
+            "is a group of parameters: give one of its fields ({}, …)",
+            fields.join(", ")
+        )));
+    }
+    if let Some(current) = table.get(*leaf)
+        && current.type_str() != value.type_str()
+    {
+        let example = match current {
+            toml::Value::String(s) => format!(" (now \"{s}\")"),
+            other => format!(" (now {other})"),
+        };
+        return Err(bad(format!("expects {}{example}, not {}", kind(current), kind(&value))));
+    }
     let before = table.insert((*leaf).to_owned(), value);
     if let Err(e) = values.clone().try_into::<NodeConfig>() {
         let message = e.message().to_owned();
@@ -423,6 +443,19 @@ fn set(
         return Err(bad(message));
     }
     Ok(())
+}
+
+/// A TOML value's kind in words.
+fn kind(v: &toml::Value) -> &'static str {
+    match v {
+        toml::Value::String(_) => "text",
+        toml::Value::Integer(_) => "a whole number",
+        toml::Value::Float(_) => "a number",
+        toml::Value::Boolean(_) => "true or false",
+        toml::Value::Datetime(_) => "a date",
+        toml::Value::Array(_) => "a list",
+        toml::Value::Table(_) => "a group of parameters",
+    }
 }
 
 fn lookup<'a>(
@@ -521,6 +554,14 @@ mod tests {
         );
         let e = RosArgs::parse(&args("-p ros.mode:=fast")).unwrap().apply(&mut c, &no_files).unwrap_err();
         assert!(e.to_string().contains("ros.mode") && e.to_string().contains("track"), "{e}");
+        let e = RosArgs::parse(&args("-p ros.mode:=1")).unwrap().apply(&mut c, &no_files).unwrap_err();
+        assert_eq!(e.to_string(), "parameter ros.mode: expects text (now \"track\"), not a whole number");
+        let e = RosArgs::parse(&args("-p ros:=5")).unwrap().apply(&mut c, &no_files).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("parameter ros: is a group of parameters: give one of its fields (ros."),
+            "{e}"
+        );
         let e = RosArgs::parse(&args("-p ros.tick_hz:=[1")).unwrap().apply(&mut c, &no_files).unwrap_err();
         assert!(e.to_string().starts_with("parameter ros.tick_hz"), "{e}");
         let e = RosArgs::parse(&args("-p lqr.dt_s:=0.1")).unwrap().apply(&mut c, &no_files).unwrap_err();
