@@ -17,7 +17,9 @@ into its pose, and shakes its IMU in proportion to its speed. It checks that
    `/diagnostics` arrives at 1 Hz with the state; `lqri/ratio` and `lqri/v_max` arrive as
    `std_msgs/msg/Float64`; `--record` writes an MCAP that rosbags reads with every topic;
    with `use_sim_time` the node's stamps follow a published `/clock` and it waits while the
-   clock stands still; a goal in a frame other than the odometry's is refused.
+   clock stands still; a goal in a frame other than the odometry's is refused;
+5. a speed limit from Nav2's speed filter, remapped to the node's `speed_limit_in`, caps the
+   published limit, and its end (0) gives the node's own back.
 
     python3 scripts/dds_peer.py --lqri target/release/lqri [--domain 77]
 
@@ -723,6 +725,41 @@ def foreign_goal(lqri, domain):
            f"diagnostics goals_refused {refused[0]}); one in \"odom\" driven to (top {top['odom']:.2f} m/s)")
 
 
+def speed_filter(lqri, domain):
+    """Nav2's speed filter remapped to the node's speed_limit_in: the published limit is the
+    lower of the zone's and V_max, and the node's own again when the zone ends (0)."""
+    dp = DomainParticipant(domain)
+    robot = Robot(dp, "")
+    lim_r = DataReader(dp, Topic(dp, "rt/speed_limit", SpeedLimit), qos=LATCHED)
+    zone_w = DataWriter(dp, Topic(dp, "rt/speed_filter_limit", SpeedLimit), qos=RELIABLE)
+    node = start_node(lqri, domain, ["--mode", "limit", "--ros-args", "-p", "ros.topics.speed_limit_in:=speed_filter_limit",
+                                     "-p", "ros.nav2_max_speed_mps:=2.5"])
+    report(wait_matched(lim_r), "speed filter: the node's speed_limit matched")
+    deadline = time.time() + 20
+    while zone_w.get_publication_matched_status().current_count == 0 and time.time() < deadline:
+        time.sleep(0.01)
+    limits, sent = [], []
+
+    def take(t):
+        if t >= 3.0 and not sent:
+            zone_w.write(SpeedLimit(header=Header(stamp=stamp_now()), percentage=False, speed_limit=0.2))
+            sent.append(t)
+        if t >= 6.0 and len(sent) == 1:
+            zone_w.write(SpeedLimit(header=Header(stamp=stamp_now()), percentage=False, speed_limit=0.0))
+            sent.append(t)
+        limits.extend((t, m.speed_limit) for m in lim_r.take(N=1000))
+        cap = limits[-1][1] if limits else 1.0
+        return min(1.0, cap), 0.0
+
+    drive(robot, 9.0, take)
+    stop_node(node)
+    zone = [v for t, v in limits if 3.3 <= t < 6.0]
+    after = [v for t, v in limits if t >= 6.3]
+    report(zone and max(zone) <= 0.2 + 1e-12 and after and max(after) > 0.2,
+           f"speed filter: in the zone {len(zone)} limits, highest {max(zone, default=float('nan')):.3f} m/s (zone 0.2); "
+           f"after it {len(after)}, highest {max(after, default=float('nan')):.3f} m/s")
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--lqri", required=True)
@@ -736,6 +773,7 @@ def main():
     conventions(a.lqri, a.domain + 6)
     sim_time(a.lqri, a.domain + 7)
     foreign_goal(a.lqri, a.domain + 8)
+    speed_filter(a.lqri, a.domain + 9)
     print(f"dds_peer: {results['passed']} passed, {results['failed']} failed")
     sys.exit(1 if results["failed"] else 0)
 

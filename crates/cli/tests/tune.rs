@@ -154,8 +154,7 @@ fn node_task_cruise(tuned: &Path, scenario: &Path) -> f64 {
             samples.iter().map(|s| ImuMsg { stamp_s: s.t_s, accel_mps2: s.accel_mps2 }).collect();
         let truth = robot.odometry();
         let odom = [OdomMsg { stamp_s: truth.t_s, pose: truth.pose, speed_mps: truth.speed_mps }];
-        let out =
-            task.step(t, &Inputs { imu: &imu, odom: &odom, odom_frame: None, goal: None, shutdown: false });
+        let out = task.step(t, &Inputs { imu: &imu, odom: &odom, ..Inputs::default() });
         let twist = out.command.unwrap_or_default();
         wheels = robot.wheels_for(twist.linear_mps, twist.angular_radps);
         if t >= 20.0 {

@@ -252,7 +252,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
             odom: &sensors.odom,
             odom_frame: (!sensors.odom.is_empty()).then_some("odom"),
             goal: goal.map(|xy| GoalMsg { xy, frame_id: "odom" }),
-            shutdown: false,
+            ..Inputs::default()
         };
         let out = task.step(t, &inputs);
         let status = out.status;

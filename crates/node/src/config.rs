@@ -50,6 +50,10 @@ pub struct Topics {
     pub cmd_vel: String,
     /// `nav2_msgs/SpeedLimit` out (limit mode).
     pub speed_limit: String,
+    /// `nav2_msgs/SpeedLimit` in (limit mode), from another source such as Nav2's speed
+    /// filter remapped here: the node publishes the lower of its own and this one. Empty:
+    /// none.
+    pub speed_limit_in: String,
     /// `lqri_msgs/Status` out.
     pub status: String,
     /// `std_msgs/Float64` out: `r` of each completed window.
@@ -77,6 +81,7 @@ impl Default for Topics {
             goal: "lqri/goal".into(),
             cmd_vel: "cmd_vel".into(),
             speed_limit: "speed_limit".into(),
+            speed_limit_in: String::new(),
             status: "lqri/status".into(),
             ratio: "lqri/ratio".into(),
             v_max: "lqri/v_max".into(),
@@ -238,7 +243,7 @@ impl NodeConfig {
     }
 
     /// The node's topics by field name (under `ros.topics`).
-    pub fn topics(&self) -> [(&'static str, &str); 10] {
+    pub fn topics(&self) -> [(&'static str, &str); 11] {
         let t = &self.ros.topics;
         [
             ("imu", t.imu.as_str()),
@@ -246,6 +251,7 @@ impl NodeConfig {
             ("goal", t.goal.as_str()),
             ("cmd_vel", t.cmd_vel.as_str()),
             ("speed_limit", t.speed_limit.as_str()),
+            ("speed_limit_in", t.speed_limit_in.as_str()),
             ("status", t.status.as_str()),
             ("ratio", t.ratio.as_str()),
             ("v_max", t.v_max.as_str()),
@@ -255,7 +261,7 @@ impl NodeConfig {
     }
 
     /// The node's topics by field name, mutable (for remapping).
-    pub fn topics_mut(&mut self) -> [(&'static str, &mut String); 10] {
+    pub fn topics_mut(&mut self) -> [(&'static str, &mut String); 11] {
         let t = &mut self.ros.topics;
         [
             ("imu", &mut t.imu),
@@ -263,6 +269,7 @@ impl NodeConfig {
             ("goal", &mut t.goal),
             ("cmd_vel", &mut t.cmd_vel),
             ("speed_limit", &mut t.speed_limit),
+            ("speed_limit_in", &mut t.speed_limit_in),
             ("status", &mut t.status),
             ("ratio", &mut t.ratio),
             ("v_max", &mut t.v_max),
@@ -286,8 +293,13 @@ impl NodeConfig {
                 "letters, digits and _, not starting with a digit, at most 255 of them (rmw's limit)",
             ));
         }
-        let named = std::iter::once(("namespace".to_owned(), r.namespace.as_str()))
-            .chain(self.topics().into_iter().map(|(f, n)| (format!("topics.{f}"), n)));
+        // The one optional topic is left out when empty.
+        let named = std::iter::once(("namespace".to_owned(), r.namespace.as_str())).chain(
+            self.topics()
+                .into_iter()
+                .filter(|(f, n)| !(*f == "speed_limit_in" && n.is_empty()))
+                .map(|(f, n)| (format!("topics.{f}"), n)),
+        );
         for (field, name) in named {
             let ok = name.split('/').filter(|p| !p.is_empty()).all(|p| {
                 p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
@@ -302,7 +314,7 @@ impl NodeConfig {
                 ));
             }
         }
-        let topics = self.topics();
+        let topics: Vec<(&str, &str)> = self.topics().into_iter().filter(|(_, n)| !n.is_empty()).collect();
         for (i, (field, name)) in topics.iter().enumerate() {
             // rmw refuses a full topic name over RMW_TOPIC_MAX_NAME_LENGTH = 255 − 8 characters
             // (8 reserved for the DDS prefixes; rmw/validate_full_topic_name.h).

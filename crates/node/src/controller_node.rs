@@ -17,7 +17,7 @@ use crate::dds::{drain, linger, start_node};
 use crate::error::NodeError;
 use crate::record::{RecordReport, RecorderSetup};
 use crate::sim_time::{ClockSource, SimClock};
-use crate::task::{GoalMsg, GoalRefusal, ImuMsg, Inputs, NodeTask, Notice, OdomMsg};
+use crate::task::{GoalMsg, GoalRefusal, ImuMsg, Inputs, LimitMsg, NodeTask, Notice, OdomMsg};
 use crate::wiring::{Published, Wiring, wire};
 
 /// Most messages read from one subscription in one tick.
@@ -141,6 +141,13 @@ fn spin(
                 goal = Some(g);
             });
         }
+        let mut external_limit = None;
+        if let Some(sub) = &wiring.limit_in {
+            report.bad_messages += drain(sub, MAX_PER_TICK, |m: lqri_msgs::SpeedLimit| {
+                rec.limit_in(wall_ns, &m);
+                external_limit = Some(LimitMsg { percentage: m.percentage, speed_limit: m.speed_limit });
+            });
+        }
         let now_s = clock.now_s();
         let stamp = clock.stamp();
         wiring.record.clock(wall_ns, stamp);
@@ -148,6 +155,7 @@ fn spin(
             .as_ref()
             .map(|g| GoalMsg { xy: [g.pose.position.x, g.pose.position.y], frame_id: &g.header.frame_id });
         let inputs = Inputs {
+            external_limit,
             imu: &imu,
             odom: &odom,
             odom_frame: odom_came.then_some(odom_frame.as_str()),

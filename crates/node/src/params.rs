@@ -157,7 +157,7 @@ impl RosArgs {
         // Remappings win over parameters, as in rcl.
         self.name_remaps(config);
         // rcl applies the first rule that matches a name, once.
-        let mut remapped = [false; 10];
+        let mut remapped = [false; 11];
         for (node, from, to) in &self.remaps {
             if from.starts_with("__") || node.as_deref().is_some_and(|n| n != config.ros.node_name) {
                 continue;

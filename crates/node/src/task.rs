@@ -38,9 +38,21 @@ pub struct GoalMsg<'a> {
     pub frame_id: &'a str,
 }
 
+/// A `nav2_msgs/SpeedLimit` from another source (Nav2's speed filter), for limit mode to
+/// combine with its own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimitMsg {
+    /// `speed_limit` is a percentage of Nav2's base speed (else m/s).
+    pub percentage: bool,
+    /// The limit; 0 is no limit.
+    pub speed_limit: f64,
+}
+
 /// What arrived since the last step.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Inputs<'a> {
+    /// The latest speed limit from another source (limit mode), if one came.
+    pub external_limit: Option<LimitMsg>,
     /// IMU messages, in arrival order.
     pub imu: &'a [ImuMsg],
     /// Odometry messages, in arrival order.
@@ -76,6 +88,8 @@ pub enum Notice {
     /// Limit mode has had no odometry for 2 s: without the measured speed the anti-windup
     /// keeps the limit from rising.
     NoOdometry,
+    /// A speed limit from the other source that is not a finite non-negative number: ignored.
+    BadExternalLimit,
     /// The node's clock went back by this many seconds (a simulation reset, a bag played
     /// again): the controller started over.
     ClockBack(f64),
@@ -100,6 +114,10 @@ impl std::fmt::Display for Notice {
                 f,
                 "warning: no odometry for 2 s: the limit cannot rise without the robot's measured speed \
                  (check ros.topics.odom)"
+            ),
+            Notice::BadExternalLimit => write!(
+                f,
+                "warning: a speed limit on ros.topics.speed_limit_in that is not a finite number of at least 0 was ignored"
             ),
             Notice::ClockBack(s) => write!(
                 f,
@@ -146,9 +164,9 @@ pub fn describe_gravity(g: &GravityFault) -> String {
     )
 }
 
-/// Up to four notices of one step.
+/// Up to six notices of one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Notices([Option<Notice>; 4]);
+pub struct Notices([Option<Notice>; 6]);
 
 impl Notices {
     fn push(&mut self, n: Notice) {
@@ -216,6 +234,10 @@ pub struct NodeTask {
     /// The configuration has a path; and whether the robot has one now.
     configured_path: bool,
     has_path: bool,
+    /// Limit mode: the other source's limit, m/s (`None`: it sets none).
+    external_mps: Option<f64>,
+    /// Nav2's base speed, for a percentage limit, m/s.
+    nav2_base_mps: f64,
 }
 
 /// A published limit this far above the last one is published at once, m/s (any fall is).
@@ -260,6 +282,8 @@ impl NodeTask {
             pending_goal: None,
             configured_path: !config.controller.tracking.waypoints.is_empty(),
             has_path: !config.controller.tracking.waypoints.is_empty(),
+            external_mps: None,
+            nav2_base_mps: config.ros.nav2_max_speed_mps,
         })
     }
 
@@ -281,6 +305,11 @@ impl NodeTask {
     /// The odometry's frame as its last message said (empty before the first).
     pub fn odom_frame(&self) -> &str {
         &self.odom_frame
+    }
+
+    /// Limit mode: the other source's limit now, m/s (`None`: none).
+    pub fn external_limit_mps(&self) -> Option<f64> {
+        self.external_mps
     }
 
     /// One step at `now_s` on the node's clock with what arrived since the last.
@@ -335,6 +364,17 @@ impl NodeTask {
         if let Some((measured_hz, configured_hz)) = self.rate.check() {
             self.rate_mismatch = Some((measured_hz, configured_hz));
             notices.push(Notice::Rate { measured_hz, configured_hz });
+        }
+        if let Some(m) = inputs.external_limit {
+            // Nav2's reading: 0 is no limit, a percentage is of the base speed. A limit that
+            // is not a finite non-negative number is ignored and told.
+            if m.speed_limit.is_finite() && m.speed_limit >= 0.0 {
+                self.external_mps = (m.speed_limit > 0.0).then(|| {
+                    if m.percentage { m.speed_limit / 100.0 * self.nav2_base_mps } else { m.speed_limit }
+                });
+            } else {
+                notices.push(Notice::BadExternalLimit);
+            }
         }
         let (command, speed_limit_mps, status, state) = match self.mode {
             NodeMode::Track => {
@@ -441,7 +481,9 @@ impl NodeTask {
         let status = self.controller.limit_tick(now_s);
         let live = status.state == DriveState::Tracking && !shutdown;
         let limit = if live {
-            status.v_max_mps.min(self.top_limit_mps).max(self.stop_limit_mps)
+            // The lower of the two sources, never under the stop limit (Nav2's 0 is no limit).
+            let own = status.v_max_mps.min(self.top_limit_mps);
+            self.external_mps.map_or(own, |e| own.min(e)).max(self.stop_limit_mps)
         } else {
             self.stop_limit_mps
         };

@@ -37,6 +37,7 @@ pub struct Recording {
     odom: Option<Topic>,
     goal: Option<Topic>,
     clock: Option<Topic>,
+    limit_in: Option<Topic>,
 }
 
 impl Recording {
@@ -61,6 +62,11 @@ impl Recording {
         self.put(self.goal, wall_ns, m);
     }
 
+    /// Another source's speed limit taken.
+    pub fn limit_in(&mut self, wall_ns: u64, m: &SpeedLimit) {
+        self.put(self.limit_in, wall_ns, m);
+    }
+
     /// The simulated time of a tick (`use_sim_time`).
     pub fn clock(&mut self, wall_ns: u64, stamp: Time) {
         self.put(self.clock, wall_ns, &Clock { clock: stamp });
@@ -82,6 +88,8 @@ pub struct Wiring {
     pub goal: Option<Subscription<PoseStamped>>,
     /// `/clock` in (`use_sim_time`).
     pub clock: Option<Subscription<Clock>>,
+    /// Another source's speed limit in (limit mode, `ros.topics.speed_limit_in`).
+    pub limit_in: Option<Subscription<SpeedLimit>>,
     cmd: Option<(CmdOut, String, Option<Topic>)>,
     limit: Option<Out<SpeedLimit>>,
     status: Out<Status>,
@@ -155,6 +163,16 @@ pub fn wire(
     } else {
         None
     };
+    // Nav2's speed filter publishes reliable and volatile (rclcpp::QoS(10)): a reliable,
+    // volatile reader matches it, and a transient-local writer too.
+    let limit_in = if !track && !ros.topics.speed_limit_in.is_empty() {
+        let name = topic(&ros.topics.speed_limit_in);
+        record.limit_in = recorded::<SpeedLimit>(s, &name)?;
+        event(&format!("speed limit in {name}: the lower of it and V_max is published"));
+        Some(subscribe::<SpeedLimit>(node, &name, Qos::Command)?)
+    } else {
+        None
+    };
     let cmd = if track {
         let name = topic(&ros.topics.cmd_vel);
         let (out, rec) = match ros.cmd_type {
@@ -201,6 +219,7 @@ pub fn wire(
         odom,
         goal,
         clock,
+        limit_in,
         cmd,
         limit,
         status,

@@ -50,7 +50,7 @@ impl Bench {
             pose: Pose2::new(speed_mps * self.t_s, 0.0, 0.0),
             speed_mps,
         }];
-        let inputs = Inputs { imu: &imu, odom: &odom, odom_frame: Some("odom"), goal, shutdown: false };
+        let inputs = Inputs { imu: &imu, odom: &odom, odom_frame: Some("odom"), goal, ..Inputs::default() };
         let out = self.task.step(self.t_s, &inputs);
         self.t_s += TICK_S;
         out
@@ -252,7 +252,7 @@ fn limit_mode_without_odometry_is_told() {
         .flat_map(|k| {
             let t = k as f64 * TICK_S;
             let imu = [ImuMsg { stamp_s: 1000.0 + t, accel_mps2: [0.0, 0.0, G + (t * 90.0).sin()] }];
-            task.step(t, &Inputs { imu: &imu, odom: &[], odom_frame: None, goal: None, shutdown: false })
+            task.step(t, &Inputs { imu: &imu, ..Inputs::default() })
                 .notices
                 .iter()
                 .map(|n| n.to_string())
@@ -316,7 +316,7 @@ fn a_goal_in_a_frame_other_than_the_odometrys_is_refused_and_counted() {
     // Before any odometry its frame is unknown: the goal waits for the first (in "map": then
     // refused).
     let imu: [ImuMsg; 0] = [];
-    let first = Inputs { imu: &imu, odom: &[], odom_frame: None, goal: goal("map"), shutdown: false };
+    let first = Inputs { imu: &imu, goal: goal("map"), ..Inputs::default() };
     let out = bench.task.step(0.0, &first);
     assert!(out.notices.iter().any(|n| *n == Notice::GoalPending), "{:?}", out.notices);
     let out = bench.step_with_goal(0.0, |_| 0.0, None);
@@ -415,4 +415,50 @@ fn a_clock_that_goes_back_starts_the_controller_over_and_holds_the_robot() {
     );
     assert!(out.state.starts_with("stopped: no-pose"), "{}", out.state);
     assert_eq!(out.command, Some(Twist2::default()));
+}
+
+#[test]
+fn limit_mode_publishes_the_lower_of_its_limit_and_another_sources() {
+    use lqri_node::task::LimitMsg;
+    let mut config = node(ControllerConfig::default(), NodeMode::Limit);
+    config.ros.topics.speed_limit_in = "speed_filter_limit".into();
+    config.ros.nav2_max_speed_mps = 2.0;
+    config.validate().unwrap();
+    let mut bench = Bench::new(&config);
+    let step = |bench: &mut Bench, external: Option<LimitMsg>| {
+        let imu: Vec<ImuMsg> = Vec::new();
+        let odom = [OdomMsg { stamp_s: 1000.0 + bench.t_s, pose: Pose2::new(0.0, 0.0, 0.0), speed_mps: 0.3 }];
+        let t = bench.t_s;
+        bench.t_s += TICK_S;
+        let imu_now: Vec<ImuMsg> = (0..1)
+            .map(|_| ImuMsg { stamp_s: 1000.0 + t, accel_mps2: [0.0, 0.0, G + 0.01 * (t * 97.0).sin()] })
+            .chain(imu)
+            .collect();
+        bench
+            .task
+            .step(t, &Inputs { imu: &imu_now, odom: &odom, external_limit: external, ..Inputs::default() })
+    };
+    let mut last = None;
+    for _ in 0..200 {
+        last = step(&mut bench, None).speed_limit_mps.or(last);
+    }
+    let own = last.expect("a limit");
+    assert!(own > 0.5, "{own}");
+    // A speed zone at 0.2 m/s: the lower one goes out at once.
+    let out = step(&mut bench, Some(LimitMsg { percentage: false, speed_limit: 0.2 }));
+    assert_eq!(out.speed_limit_mps, Some(0.2));
+    assert_eq!(bench.task.external_limit_mps(), Some(0.2));
+    // 25 % of Nav2's base speed of 2 m/s.
+    let out = step(&mut bench, Some(LimitMsg { percentage: true, speed_limit: 25.0 }));
+    assert_eq!(out.speed_limit_mps, Some(0.5));
+    // Under the stop limit it is the stop limit, never 0.
+    let out = step(&mut bench, Some(LimitMsg { percentage: false, speed_limit: 0.001 }));
+    assert_eq!(out.speed_limit_mps, Some(config.ros.stop_limit_mps));
+    // 0 is no limit: the node's own again.
+    let out = step(&mut bench, Some(LimitMsg { percentage: false, speed_limit: 0.0 }));
+    assert!(out.speed_limit_mps.is_some_and(|l| l > 0.5), "{out:?}");
+    assert_eq!(bench.task.external_limit_mps(), None);
+    // Nonsense is ignored and told.
+    let out = step(&mut bench, Some(LimitMsg { percentage: false, speed_limit: f64::NAN }));
+    assert!(out.notices.iter().any(|n| *n == Notice::BadExternalLimit));
 }
