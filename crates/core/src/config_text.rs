@@ -34,7 +34,8 @@ pub(crate) const FIELDS: &[Field] = &[
     Field {
         table: "vehicle",
         key: "track_width_m",
-        comment: "Track width w, m (Clearpath Jackal: 0.4).",
+        comment: "Track width w, m: the paper's Jackal 0.4; a J100 on Clearpath's ROS 2 stack turns \
+                  with wheel_separation × multiplier = 0.5634 (docs/ROS2.md), the node's default.",
         quoted: false,
         value: |c| float(c.vehicle.track_width_m),
     },
@@ -76,7 +77,7 @@ pub(crate) const FIELDS: &[Field] = &[
     Field {
         table: "tracking",
         key: "waypoints",
-        comment: "Waypoints [x_m, y_m] in the odometry frame, visited in order.",
+        comment: "Waypoints [x_m, y_m] in the odometry frame, visited in order. None by default: the\nrobot holds still until a goal comes (lqri node: lqri/goal or --goal).",
         quoted: false,
         value: |c| waypoints(c),
     },

@@ -28,8 +28,10 @@ pub struct TrackingConfig {
 }
 
 impl Default for TrackingConfig {
+    /// A robot's: no waypoint of its own (a robot given no path must not drive off to the
+    /// paper's 15 m), and a lookahead.
     fn default() -> Self {
-        Self { lookahead_m: 1.0, ..Self::paper() }
+        Self { waypoints: Vec::new(), lookahead_m: 1.0, ..Self::paper() }
     }
 }
 

@@ -10,7 +10,12 @@ use lqri_testing::assert_close;
 use proptest::prelude::*;
 use std::f64::consts::TAU;
 
+/// A controller with somewhere to drive: the robot defaults have no waypoint.
 fn controller(config: &ControllerConfig) -> LqriController {
+    let mut config = config.clone();
+    if config.tracking.waypoints.is_empty() {
+        config.tracking.waypoints = vec![[15.0, 0.0]];
+    }
     LqriController::new(&config.validate().expect("valid configuration"))
 }
 

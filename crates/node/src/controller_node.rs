@@ -112,6 +112,9 @@ fn spin(
     let (mut imu, mut odom) =
         (Vec::<ImuMsg>::with_capacity(MAX_PER_TICK), Vec::<OdomMsg>::with_capacity(MAX_PER_TICK));
     let mut odom_frame = String::with_capacity(64);
+    // The frame of the last goal that came, for a refusal told later (a goal waits for
+    // the first odometry).
+    let mut goal_frame = String::new();
     let period_s = 1.0 / config.ros.tick_hz;
     let mut next_s = clock.now_s();
     // The first report after a second: rates need time to measure.
@@ -148,6 +151,9 @@ fn spin(
                 external_limit = Some(LimitMsg { percentage: m.percentage, speed_limit: m.speed_limit });
             });
         }
+        if let Some(g) = &goal {
+            goal_frame.clone_from(&g.header.frame_id);
+        }
         let now_s = clock.now_s();
         let stamp = clock.stamp();
         wiring.record.clock(wall_ns, stamp);
@@ -177,8 +183,7 @@ fn spin(
         for notice in out.notices.iter() {
             match notice {
                 Notice::GoalRefused(GoalRefusal::ForeignFrame) => event(&format!(
-                    "{notice}: the goal is in {:?}, the odometry in {:?}",
-                    goal.as_ref().map_or("", |g| g.header.frame_id.as_str()),
+                    "{notice}: the goal is in {goal_frame:?}, the odometry in {:?}",
                     task.odom_frame()
                 )),
                 _ => event(&notice.to_string()),

@@ -346,6 +346,9 @@ fn flatten(node: &Yaml, prefix: &str, out: &mut Vec<(String, toml::Value)>) -> R
 /// A `-p` value, read as YAML as rcl reads it.
 fn yaml_value(text: &str) -> Result<toml::Value, String> {
     let docs = load_yaml(text).map_err(|e| format!("not a YAML value: {e}"))?;
+    if docs.len() > 1 {
+        return Err(format!("{} YAML documents: a value is one", docs.len()));
+    }
     match docs.first() {
         Some(Yaml::Hash(_)) => Err("a single value or a list, not a map".into()),
         Some(v) => to_toml(v),

@@ -21,13 +21,15 @@ pub trait ClockSource {
 pub struct SimClock<'a, S: ClockSource> {
     source: S,
     now: Cell<Option<Time>>,
+    /// The latest time seen, s: a reading below it is the clock going back.
+    high_s: Cell<f64>,
     shutdown: &'a AtomicBool,
 }
 
 impl<'a, S: ClockSource> SimClock<'a, S> {
     /// A clock on `source`; a wait ends early when `shutdown` is set.
     pub fn new(source: S, shutdown: &'a AtomicBool) -> Self {
-        Self { source, now: Cell::new(None), shutdown }
+        Self { source, now: Cell::new(None), high_s: Cell::new(f64::NEG_INFINITY), shutdown }
     }
 
     fn poll(&self) -> Option<Time> {
@@ -64,9 +66,17 @@ impl<S: ClockSource> Clock for SimClock<'_, S> {
             if self.shutdown.load(Ordering::Relaxed) {
                 return deadline_s;
             }
+            // Simulated time went back, by any amount (a simulation reset, a bag played
+            // again): tick now, so that the task sees it and starts over, rather than wait for
+            // the old time while stale poses look fresh.
+            if now < self.high_s.get() - 1e-6 {
+                self.high_s.set(now);
+                return now;
+            }
+            self.high_s.set(self.high_s.get().max(now));
             // Simulated time ran ahead by more than ten periods (a simulation faster than
-            // real time, or a jump forward), or went back (a bag played again): aim from now.
-            if now > deadline_s + 10.0 * period_s || now < deadline_s - 10.0 * period_s - 1.0 {
+            // real time, or a jump forward): aim from now.
+            if now > deadline_s + 10.0 * period_s {
                 return now;
             }
             if now >= deadline_s {
@@ -102,9 +112,11 @@ mod tests {
         // Waits until the clock reaches the deadline, then aims at it.
         assert_eq!(clock.sleep_until(1000.01, 0.01), 1000.01);
         assert!(clock.now_s() > 1000.009);
-        // A clock that jumped back (a bag looped): aim from now, do not wait for the old time.
-        let clock = SimClock::new(Script(RefCell::new(vec![Time::from_seconds(5.0)])), &stop);
-        assert_eq!(clock.sleep_until(1000.0, 0.01), 5.0);
+        // A clock that jumped back, even by 0.2 s: aim from now, do not wait for the old time.
+        let times = [999.0, 998.8].map(Time::from_seconds).to_vec();
+        let clock = SimClock::new(Script(RefCell::new(times)), &stop);
+        assert!((clock.sleep_until(999.0, 0.01) - 999.0).abs() < 1e-6);
+        assert!((clock.sleep_until(999.01, 0.01) - 998.8).abs() < 1e-6);
     }
 
     #[test]

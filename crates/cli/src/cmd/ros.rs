@@ -172,7 +172,20 @@ fn shutdown_flag() -> Result<Arc<AtomicBool>, Failure> {
     Ok(flag)
 }
 
+/// SROS2 asked for by the environment: this node has no DDS security, so it refuses rather
+/// than run unsecured where security was asked for.
+fn refuse_security() -> Result<(), Failure> {
+    let asked = std::env::var("ROS_SECURITY_ENABLE").is_ok_and(|v| v.trim().eq_ignore_ascii_case("true"));
+    if asked {
+        return Err(crate::failure::usage_error(
+            "ROS_SECURITY_ENABLE=true: this node has no SROS2 security; refused rather than run unsecured",
+        ));
+    }
+    Ok(())
+}
+
 fn domain() -> Result<u16, Failure> {
+    refuse_security()?;
     lqri_node::dds::domain_from_env().usage()
 }
 
@@ -216,6 +229,13 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
             "--record {}: give a file named *.mcap",
             path.display()
         )));
+    }
+    if (config.controller.vehicle.track_width_m - lqri_node::J100_TRACK_WIDTH_M).abs() > 1e-9 {
+        crate::failure::note(&format!(
+            "lqri node: controller.vehicle.track_width_m = {} m (a stock J100 turns with {} m: docs/ROS2.md)",
+            config.controller.vehicle.track_width_m,
+            lqri_node::J100_TRACK_WIDTH_M
+        ));
     }
     let shutdown = shutdown_flag()?;
     let options = lqri_node::controller_node::RunOptions { record: args.record.as_deref() };
