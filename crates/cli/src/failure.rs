@@ -94,6 +94,16 @@ pub fn require_mcap_name(path: &std::path::Path, out_dir: &std::path::Path) -> R
 
 /// The folder an output goes in must be one, or not exist yet (then it is made): checked
 /// before any work, so that a run is not lost to a typo in its output path.
+/// An `--out` folder: refused when it is a file, or when a file stands where one of its
+/// parents should be (checked before any work is done).
+pub fn require_out_folder(dir: &std::path::Path) -> Result<(), Failure> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+    }
+    require_folder_for(dir, "--out")
+}
+
+/// Refuses `path` when a file stands where one of its parent folders should be.
 pub fn require_folder_for(path: &std::path::Path, flag: &str) -> Result<(), Failure> {
     let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
     match parent.and_then(|p| p.ancestors().find(|a| a.exists() && !a.as_os_str().is_empty())) {

@@ -91,6 +91,9 @@ impl Default for Topics {
     }
 }
 
+/// How many topics the node has ([`NodeConfig::topics`]).
+pub const TOPICS: usize = 11;
+
 /// A stock J100's track width for the controller's model, m: the `wheel_separation` of
 /// Clearpath's J100 controller configuration, 0.37559 m, times its
 /// `wheel_separation_multiplier`, 1.5 (clearpath_control/config/j100/control.yaml). The
@@ -243,7 +246,7 @@ impl NodeConfig {
     }
 
     /// The node's topics by field name (under `ros.topics`).
-    pub fn topics(&self) -> [(&'static str, &str); 11] {
+    pub fn topics(&self) -> [(&'static str, &str); TOPICS] {
         let t = &self.ros.topics;
         [
             ("imu", t.imu.as_str()),
@@ -261,7 +264,7 @@ impl NodeConfig {
     }
 
     /// The node's topics by field name, mutable (for remapping).
-    pub fn topics_mut(&mut self) -> [(&'static str, &mut String); 11] {
+    pub fn topics_mut(&mut self) -> [(&'static str, &mut String); TOPICS] {
         let t = &mut self.ros.topics;
         [
             ("imu", &mut t.imu),
@@ -342,12 +345,18 @@ impl NodeConfig {
     /// The full name of `topic` under the namespace: `/ns/topic`, or `topic` itself when it
     /// is absolute.
     pub fn resolve(&self, topic: &str) -> String {
-        if topic.starts_with('/') {
-            return topic.to_owned();
-        }
-        let ns = self.ros.namespace.trim_matches('/');
-        if ns.is_empty() { format!("/{topic}") } else { format!("/{ns}/{topic}") }
+        resolve_name(&self.ros.namespace, topic)
     }
+}
+
+/// The full name of `name` under `namespace`: `/ns/name`, or `name` itself when it is
+/// absolute.
+pub fn resolve_name(namespace: &str, name: &str) -> String {
+    if name.starts_with('/') {
+        return name.to_owned();
+    }
+    let ns = namespace.trim_matches('/');
+    if ns.is_empty() { format!("/{name}") } else { format!("/{ns}/{name}") }
 }
 
 #[cfg(test)]

@@ -124,7 +124,8 @@ fn spin(
         let stopping = shutdown.load(Ordering::Relaxed);
         imu.clear();
         odom.clear();
-        let wall_ns = to_ns(wall.stamp().seconds());
+        // Wall-clock time only for the recording.
+        let wall_ns = if wiring.record.is_on() { to_ns(wall.stamp().seconds()) } else { 0 };
         let rec = &mut wiring.record;
         report.bad_messages += drain(&wiring.imu, MAX_PER_TICK, |m: Imu| {
             imu.push(imu_in(&m));

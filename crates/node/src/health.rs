@@ -52,7 +52,6 @@ pub struct HealthMemory {
 impl HealthMemory {
     /// The report at `now_s` of `state` (the status text), rates and increases measured
     /// since the last report (the first: since `start_s`, the task's first step).
-    #[allow(clippy::too_many_arguments)]
     pub fn report(
         &mut self,
         now_s: f64,

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 use yaml_rust2::Yaml;
 
-use crate::config::NodeConfig;
+use crate::config::{NodeConfig, TOPICS, resolve_name};
 
 /// What is wrong with the ROS arguments or a parameter.
 #[derive(Debug, Error, PartialEq)]
@@ -135,7 +135,7 @@ impl RosArgs {
         for path in &self.params_files {
             let file = path.display().to_string();
             let text = read(path).map_err(ParamError::Read)?;
-            let fqn = full_node_name(config);
+            let fqn = config.resolve(&config.ros.node_name);
             let params = file_params(&text, &fqn)
                 .map_err(|message| ParamError::File { file: file.clone(), message })?;
             if params.is_none() {
@@ -157,7 +157,7 @@ impl RosArgs {
         // Remappings win over parameters, as in rcl.
         self.name_remaps(config);
         // rcl applies the first rule that matches a name, once.
-        let mut remapped = [false; 11];
+        let mut remapped = [false; TOPICS];
         for (node, from, to) in &self.remaps {
             if from.starts_with("__") || node.as_deref().is_some_and(|n| n != config.ros.node_name) {
                 continue;
@@ -166,7 +166,7 @@ impl RosArgs {
             let mut matched = false;
             let ns = config.ros.namespace.clone();
             for ((_, topic), done) in config.topics_mut().into_iter().zip(remapped.iter_mut()) {
-                if !*done && (*topic == *from || resolve_in(&ns, topic) == from_full) {
+                if !*done && (*topic == *from || resolve_name(&ns, topic) == from_full) {
                     topic.clone_from(&to);
                     (matched, *done) = (true, true);
                 }
@@ -212,22 +212,6 @@ fn remap_rule(rule: &str) -> Result<(Option<String>, String, String), ParamError
         return Err(ParamError::Args(format!("-r {rule}: FROM and TO must both be names")));
     }
     Ok((node, from.to_owned(), to.to_owned()))
-}
-
-/// `/ns/name`.
-fn full_node_name(config: &NodeConfig) -> String {
-    let ns = config.ros.namespace.trim_matches('/');
-    if ns.is_empty() {
-        format!("/{}", config.ros.node_name)
-    } else {
-        format!("/{ns}/{}", config.ros.node_name)
-    }
-}
-
-fn resolve_in(ns: &str, topic: &str) -> String {
-    let mut c = NodeConfig::default();
-    c.ros.namespace = ns.to_owned();
-    c.resolve(topic)
 }
 
 /// Whether a parameter file's node key (`/**`, `lqri`, `/ns/lqri`, `/**/lqri`, `/*/lqri`)

@@ -56,8 +56,10 @@ impl<S: ClockSource> Clock for SimClock<'_, S> {
         self.poll().map_or(0.0, Time::seconds)
     }
 
+    /// The time [`Clock::now_s`] last read: a tick's stamps are its own time, not a later
+    /// message's.
     fn stamp(&self) -> Time {
-        self.poll().unwrap_or_default()
+        self.now.get().unwrap_or_default()
     }
 
     fn sleep_until(&self, deadline_s: f64, period_s: f64) -> f64 {
@@ -107,7 +109,9 @@ mod tests {
         let times = [1000.0, 1000.005, 1000.01, 1000.02].map(Time::from_seconds).to_vec();
         let clock = SimClock::new(Script(RefCell::new(times)), &stop);
         assert!(clock.wait_for_first());
-        // Each reading takes the newest message waiting.
+        // A stamp is the time read last; each reading takes the newest message waiting.
+        assert_eq!(clock.stamp(), Time::from_seconds(1000.0));
+        assert!((clock.now_s() - 1000.005).abs() < 1e-6);
         assert_eq!(clock.stamp(), Time::from_seconds(1000.005));
         // Waits until the clock reaches the deadline, then aims at it.
         assert_eq!(clock.sleep_until(1000.01, 0.01), 1000.01);

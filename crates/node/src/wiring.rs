@@ -47,6 +47,11 @@ impl Recording {
         }
     }
 
+    /// Whether a recording runs.
+    pub fn is_on(&self) -> bool {
+        self.recorder.is_some()
+    }
+
     /// An IMU message taken.
     pub fn imu(&mut self, wall_ns: u64, m: &Imu) {
         self.put(self.imu, wall_ns, m);

@@ -358,7 +358,6 @@ fn health_is_ok_warn_or_error_with_the_reason() {
     assert!(out.state.starts_with("stopped"), "{}", out.state);
     let first = bench.task.health(0.0, 0);
     assert_eq!(first.level, DiagnosticStatus::ERROR, "{first:?}");
-    // 60 Hz IMU against the default fs_hz: the rate check warns once it has 200 samples.
     let mut out = bench.step(0.3, |_| 0.2);
     for _ in 0..500 {
         out = bench.step(0.3, |_| 0.2);
@@ -369,12 +368,23 @@ fn health_is_ok_warn_or_error_with_the_reason() {
     let imu_hz: f64 = values["imu_rate_hz"].parse().unwrap();
     assert!((imu_hz - 60.0).abs() < 1.0, "{imu_hz}");
     assert!((values["odom_rate_hz"].parse::<f64>().unwrap() - 100.0).abs() < 1.0);
-    if config.controller.ratio.fs_hz == 60.0 {
-        assert_eq!(h.level, DiagnosticStatus::OK, "{h:?}");
-    } else {
-        assert_eq!(h.level, DiagnosticStatus::WARN, "{h:?}");
-        assert!(h.message.contains("IMU arrives at 60.0 Hz"), "{}", h.message);
+    // The IMU's 60 Hz is the configured rate: all is well.
+    assert_eq!(config.controller.ratio.fs_hz, 60.0);
+    assert_eq!(h.level, DiagnosticStatus::OK, "{h:?}");
+    // The same IMU against a configured 100 Hz: a warning, named.
+    let mut other = node(ControllerConfig::default(), NodeMode::Track);
+    other.controller.ratio.fs_hz = 100.0;
+    let mut wrong = Bench::new(&other);
+    for _ in 0..500 {
+        wrong.step(0.3, |_| 0.2);
     }
+    let w = wrong.task.health(bench_time(&wrong), 0);
+    assert_eq!(w.level, DiagnosticStatus::WARN, "{w:?}");
+    assert!(
+        w.message.contains("the IMU arrives at") && w.message.contains("fs_hz = 100 Hz"),
+        "{}",
+        w.message
+    );
     // Dropped messages since the last report are a warning, named.
     let h = bench.task.health(bench_time(&bench) + 1.0, 3);
     assert_eq!(h.level, DiagnosticStatus::WARN);

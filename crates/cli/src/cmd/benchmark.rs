@@ -24,11 +24,8 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
             .ok_or_else(|| usage_error(format!("--regulator {name}: paper or scale-free")))?,
     };
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
-    if let Some(dir) = &args.out
-        && dir.exists()
-        && !dir.is_dir()
-    {
-        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+    if let Some(dir) = &args.out {
+        crate::failure::require_out_folder(dir)?;
     }
     let bar = progress_bar(&format!("experiment benchmark {}", vehicle.name()), "runs");
     let result = benchmark::run(vehicle, law, &seeds, &|done, total| {

@@ -68,11 +68,8 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
             "experiment faults takes --runs, --seed, --json and --out (not --seeds, --mcap, --vehicle or --regulator)",
         ));
     }
-    if let Some(dir) = &args.out
-        && dir.exists()
-        && !dir.is_dir()
-    {
-        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+    if let Some(dir) = &args.out {
+        crate::failure::require_out_folder(dir)?;
     }
     let bar = progress_bar("experiment faults", "runs");
     if let Some(b) = &bar {
@@ -176,6 +173,10 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         }
     };
     if let Some(n) = args.seeds {
+        // Before the seeds run: their report goes there.
+        if let Some(dir) = &args.out {
+            crate::failure::require_out_folder(dir)?;
+        }
         if let Some(b) = &bar {
             b.set_length(n);
         }
@@ -195,10 +196,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         return Ok(if args.json { json } else { summary.table() });
     }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
-    if dir.exists() && !dir.is_dir() {
-        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
-    }
-    crate::failure::require_folder_for(&dir, "--out")?;
+    crate::failure::require_out_folder(&dir)?;
     if let Some(mcap) = &args.mcap {
         crate::failure::require_mcap_name(mcap, &dir)?;
     }
@@ -247,9 +245,6 @@ fn write_seeds_report(
     table: &str,
     json: &str,
 ) -> Result<(), Failure> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
-    }
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display())).data()?;
     let stem = dir.join(format!("{}-seeds-{first}-{}", experiment.name(), first + n - 1));
     let md = stem.with_extension("md");

@@ -81,10 +81,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     }
     let default_dir = PathBuf::from("out").join("simulate");
     let dir = args.out.as_ref().unwrap_or(&default_dir);
-    if dir.exists() && !dir.is_dir() {
-        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
-    }
-    crate::failure::require_folder_for(dir, "--out")?;
+    crate::failure::require_out_folder(dir)?;
     // The scenario's name is free text: the files take a safe stem of it, inside --out.
     let stem = dir.join(lqri_logs::files::safe_stem(&resolved.scenario.name, "scenario"));
     let csv = lqri_logs::files::with_ext(&stem, "csv");
