@@ -195,6 +195,13 @@ impl NodeConfig {
     /// The node's rates and limits, and the controller settings that must agree with them.
     fn validate_rates(&self) -> Result<(), ConfigError> {
         let r = &self.ros;
+        if r.mode == NodeMode::Track && !r.topics.speed_limit_in.is_empty() {
+            return Err(ConfigError::new(
+                "ros.topics.speed_limit_in",
+                &r.topics.speed_limit_in,
+                "empty in track mode: another source's speed limit is combined in limit mode only",
+            ));
+        }
         if !(r.tick_hz.is_finite() && (1.0..=1000.0).contains(&r.tick_hz)) {
             return Err(ConfigError::new("ros.tick_hz", r.tick_hz, "[1, 1000] Hz"));
         }

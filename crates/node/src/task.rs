@@ -212,6 +212,8 @@ pub struct NodeTask {
     /// When odometry last arrived (limit mode needs it for the anti-windup), and whether its
     /// absence was told.
     last_odom_s: Option<f64>,
+    /// When the controller started (or started over), on the node's clock.
+    started_s: Option<f64>,
     odom_missing_told: bool,
     imu_map: StampMapper,
     odom_map: StampMapper,
@@ -263,6 +265,7 @@ impl NodeTask {
             stop_limit_mps: config.ros.stop_limit_mps,
             top_limit_mps: config.ros.nav2_max_speed_mps - NAV2_MARGIN_MPS,
             last_odom_s: None,
+            started_s: None,
             odom_missing_told: false,
             limit_period_s: 1.0 / config.ros.limit_rate_hz,
             imu_map: StampMapper::default(),
@@ -315,13 +318,16 @@ impl NodeTask {
     /// One step at `now_s` on the node's clock with what arrived since the last.
     pub fn step(&mut self, now_s: f64, inputs: &Inputs<'_>) -> Outputs {
         self.first_step_s.get_or_insert(now_s);
+        if self.started_s.is_none() && now_s.is_finite() {
+            self.started_s = Some(now_s);
+        }
         let mut notices = Notices::default();
         // Samples and poses stamped before a jump back would look fresh until the clock caught
         // up with them: the robot would drive on a frozen pose. Start over instead.
         if let Some(last) = self.last_now_s
             && now_s < last - CLOCK_BACK_S
         {
-            self.start_over();
+            self.start_over(now_s);
             notices.push(Notice::ClockBack(last - now_s));
         }
         if now_s.is_finite() {
@@ -410,12 +416,15 @@ impl NodeTask {
         Outputs { command, speed_limit_mps, status, state, notices }
     }
 
-    /// A fresh controller and stamp mappers (a rare event: this allocates).
-    fn start_over(&mut self) {
+    /// A fresh controller, stamp mappers and rate check at `now_s` (a rare event: this
+    /// allocates).
+    fn start_over(&mut self, now_s: f64) {
         self.controller = LqriController::new(&self.valid);
         self.imu_map = StampMapper::default();
         self.odom_map = StampMapper::default();
         self.last_odom_s = None;
+        self.started_s = Some(now_s);
+        self.rate = RateCheck::new(self.rate.fs_hz);
         self.odom_missing_told = false;
         self.last_limit = None;
         self.gravity_told = false;
@@ -498,7 +507,10 @@ impl NodeTask {
                     || age_s.is_nan()
             }
         };
-        let odom_age = self.last_odom_s.map_or(now_s, |t| now_s - t);
+        // Since the last odometry, or since the controller (re)started when none came yet: a
+        // node on simulated time starts at thousands of seconds, not at 0.
+        let since = self.last_odom_s.or(self.started_s).unwrap_or(now_s);
+        let odom_age = now_s - since;
         if odom_age > ODOM_MISSING_S && !self.odom_missing_told {
             notices.push(Notice::NoOdometry);
             self.odom_missing_told = true;

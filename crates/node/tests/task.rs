@@ -428,6 +428,38 @@ fn a_clock_that_goes_back_starts_the_controller_over_and_holds_the_robot() {
 }
 
 #[test]
+fn the_imu_rate_is_measured_afresh_after_the_clock_goes_back() {
+    // A reset 1 s in, before the rate check has its 200 samples: counting the samples of
+    // before with those of after once measured 150–650 Hz of a 60 Hz IMU.
+    let config = node(ControllerConfig::default(), NodeMode::Track);
+    let mut bench = Bench::new(&config);
+    for _ in 0..100 {
+        bench.step(0.5, |_| 0.2);
+    }
+    (bench.t_s, bench.next_imu) = (0.0, 0);
+    let imu: [ImuMsg; 0] = [];
+    bench.task.step(0.0, &Inputs { imu: &imu, ..Inputs::default() });
+    for _ in 0..600 {
+        let out = bench.step(0.5, |_| 0.2);
+        assert!(!out.notices.iter().any(|n| matches!(n, Notice::Rate { .. })), "{:?}", out.notices);
+    }
+}
+
+#[test]
+fn limit_mode_on_simulated_time_does_not_call_the_first_tick_two_seconds_without_odometry() {
+    // A node on /clock starts at 5000 s: odometry's absence is measured from there.
+    let config = node(ControllerConfig::default(), NodeMode::Limit);
+    let mut task = NodeTask::new(&config).unwrap();
+    let imu: [ImuMsg; 0] = [];
+    for k in 0..150 {
+        let out = task.step(5000.0 + k as f64 * TICK_S, &Inputs { imu: &imu, ..Inputs::default() });
+        assert!(!out.notices.iter().any(|n| *n == Notice::NoOdometry), "at tick {k}");
+    }
+    let out = task.step(5002.1, &Inputs { imu: &imu, ..Inputs::default() });
+    assert!(out.notices.iter().any(|n| *n == Notice::NoOdometry), "{:?}", out.notices);
+}
+
+#[test]
 fn limit_mode_publishes_the_lower_of_its_limit_and_another_sources() {
     use lqri_node::task::LimitMsg;
     let mut config = node(ControllerConfig::default(), NodeMode::Limit);
