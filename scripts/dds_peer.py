@@ -166,6 +166,7 @@ class Status(IdlStruct, typename="lqri_msgs::msg::dds_::Status_"):
     rejected_imu_samples: uint64 = 0
     rejected_poses: uint64 = 0
     discarded_windows: uint64 = 0
+    warning: str = ""
 
 
 @final

@@ -144,7 +144,7 @@ impl Default for ImuConfig {
 
 /// Limits on how fast the command may change (against controller-induced vibration: the
 /// paper's conclusion). `inf` is no limit (the paper).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CommandConfig {
     /// Largest change of the forward speed command, and of the speed limit it is held to,
@@ -170,7 +170,7 @@ impl CommandConfig {
 }
 
 /// Limits on how old sensor data may be before the robot is stopped.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WatchdogConfig {
     /// Largest age of the last good pose, s, before the command goes to zero.
@@ -312,6 +312,12 @@ impl ControllerConfig {
     /// where its default comes from. Parsing the text gives `self` back.
     pub fn to_commented_toml(&self) -> String {
         crate::config_text::commented_toml(self)
+    }
+
+    /// Every field's dotted name (`regulator.r0`) with what it means, its unit and its range,
+    /// as the commented file says them.
+    pub fn field_docs() -> impl Iterator<Item = (String, &'static str)> {
+        crate::config_text::field_docs()
     }
 }
 

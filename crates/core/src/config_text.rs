@@ -297,6 +297,15 @@ fn signals(c: &ControllerConfig) -> String {
 }
 
 /// `c` as commented TOML.
+/// Each field's dotted name (`regulator.r0`) and what it means, its unit and range: the
+/// comments of the commented file, for tools that describe a field (ROS 2 parameters).
+pub(crate) fn field_docs() -> impl Iterator<Item = (String, &'static str)> {
+    FIELDS.iter().map(|f| {
+        let name = if f.table.is_empty() { f.key.to_owned() } else { format!("{}.{}", f.table, f.key) };
+        (name, f.comment)
+    })
+}
+
 pub(crate) fn commented_toml(c: &ControllerConfig) -> String {
     let comment = |text: &str| text.lines().map(|l| format!("# {l}\n")).collect::<String>();
     let mut s = comment(HEADER);

@@ -2,7 +2,7 @@
 //! every type it depends on, each after a line of `=` and `MSG: package/Type`.
 
 /// The project's own status message, as committed in the repository.
-const STATUS_MSG: &str = include_str!("../../../msg/Status.msg");
+const STATUS_MSG: &str = include_str!("../../../ros/lqri_msgs/msg/Status.msg");
 
 /// (ROS 2 name, `.msg` text). Field types are fully qualified so that any reader resolves them.
 const MSGS: &[(&str, &str)] = &[

@@ -206,7 +206,7 @@ pub struct SpeedLimit {
 }
 
 /// `lqri_msgs/msg/Status`: the controller's state (defined in the repository's
-/// `msg/Status.msg`).
+/// `ros/lqri_msgs/msg/Status.msg`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Status {
     /// Stamp.
@@ -218,7 +218,7 @@ pub struct Status {
     /// `closed-loop` or `open-loop`.
     pub mode: String,
     /// `tracking`, `tracking: at floor`, `arrived`, `limiting`, `limiting: at floor`, or
-    /// `stopped: <reason>` (`msg/Status.msg` lists them).
+    /// `stopped: <reason>` (`ros/lqri_msgs/msg/Status.msg` lists them).
     pub state: String,
     /// Surface under the robot when simulated; empty on a robot.
     pub surface: String,
@@ -228,6 +228,8 @@ pub struct Status {
     pub rejected_poses: u64,
     /// Windows discarded.
     pub discarded_windows: u64,
+    /// A finding that stands, in a few words (empty: none): the output reaching nobody.
+    pub warning: String,
 }
 
 /// `std_msgs/msg/Float64`: one number, for `ros2 topic echo` and plotting tools.

@@ -120,7 +120,13 @@ pub fn state_text(state: DriveState) -> &'static str {
 }
 
 /// The status message.
-pub fn status_of(status: &Status, state: &str, stamp: Time, surface: &str) -> lqri_msgs::Status {
+pub fn status_of(
+    status: &Status,
+    state: &str,
+    stamp: Time,
+    surface: &str,
+    warning: &str,
+) -> lqri_msgs::Status {
     lqri_msgs::Status {
         header: Header { stamp, frame_id: String::new() },
         ratio: status.last_ratio.unwrap_or(f64::NAN),
@@ -131,6 +137,7 @@ pub fn status_of(status: &Status, state: &str, stamp: Time, surface: &str) -> lq
         rejected_imu_samples: status.counts.rejected_imu,
         rejected_poses: status.counts.rejected_pose,
         discarded_windows: status.counts.discarded_windows,
+        warning: warning.to_owned(),
     }
 }
 

@@ -18,11 +18,66 @@ pub enum NodeMode {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CmdType {
-    /// `geometry_msgs/Twist` (Humble and a Jackal on Humble).
+    /// The distribution's: `ROS_DISTRO` read when the node starts ([`CmdType::resolve`]).
     #[default]
+    Auto,
+    /// `geometry_msgs/msg/Twist`: what a robot on Humble or Iron takes.
     Twist,
-    /// `geometry_msgs/TwistStamped` (Jazzy).
+    /// `geometry_msgs/msg/TwistStamped`: what a robot on Jazzy or later takes.
     TwistStamped,
+}
+
+/// Distributions whose `diff_drive_controller` and twist_mux take a plain `Twist` (before
+/// Jazzy, where ros2_controllers' `use_stamped_vel` defaults to false and then goes away).
+const PLAIN_TWIST_DISTROS: [&str; 6] = ["ardent", "bouncy", "crystal", "dashing", "eloquent", "foxy"];
+const PLAIN_TWIST_LATER: [&str; 3] = ["galactic", "humble", "iron"];
+
+impl CmdType {
+    /// The message type's ROS 2 name.
+    pub fn message_name(self) -> &'static str {
+        match self {
+            CmdType::Auto => "the distribution's command type",
+            CmdType::Twist => "geometry_msgs/msg/Twist",
+            CmdType::TwistStamped => "geometry_msgs/msg/TwistStamped",
+        }
+    }
+
+    /// The value the configuration takes for this type.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CmdType::Auto => "auto",
+            CmdType::Twist => "twist",
+            CmdType::TwistStamped => "twist-stamped",
+        }
+    }
+
+    /// The type to publish, with why: `Auto` follows `ros_distro` (the `ROS_DISTRO` of a sourced
+    /// ROS 2 shell): Humble, Iron and older take `Twist`, Jazzy and later (and `rolling`, or a
+    /// name this table does not know, taken as newer) `TwistStamped`; with no `ROS_DISTRO`,
+    /// `Twist`. Any other setting is kept.
+    pub fn resolve(self, ros_distro: Option<&str>) -> (CmdType, String) {
+        if self != CmdType::Auto {
+            return (self, format!("ros.cmd_type = \"{}\"", self.as_str()));
+        }
+        match ros_distro.map(str::trim).filter(|d| !d.is_empty()) {
+            None => (CmdType::Twist, "no ROS_DISTRO set: a Humble robot's type".to_owned()),
+            Some(d) => {
+                let lower = d.to_ascii_lowercase();
+                let plain = PLAIN_TWIST_DISTROS.contains(&lower.as_str())
+                    || PLAIN_TWIST_LATER.contains(&lower.as_str());
+                let t = if plain { CmdType::Twist } else { CmdType::TwistStamped };
+                (t, format!("ROS_DISTRO={d}"))
+            }
+        }
+    }
+
+    /// The other command type, and the setting that picks it.
+    pub fn other(self) -> (CmdType, &'static str) {
+        match self {
+            CmdType::TwistStamped => (CmdType::Twist, "--cmd-type twist (ros.cmd_type = \"twist\")"),
+            _ => (CmdType::TwistStamped, "--cmd-type twist-stamped (ros.cmd_type = \"twist-stamped\")"),
+        }
+    }
 }
 
 /// Reliability a subscription asks for.
@@ -117,6 +172,9 @@ pub struct RosConfig {
     pub cmd_type: CmdType,
     /// Frame of a `TwistStamped` command.
     pub cmd_frame_id: String,
+    /// The `hardware_id` of `/diagnostics` (empty: the namespace, or the node's name when
+    /// there is none).
+    pub hardware_id: String,
     /// Controller rate on the node's clock, Hz.
     pub tick_hz: f64,
     /// Reliability of the IMU and odometry subscriptions.
@@ -148,8 +206,9 @@ impl Default for RosConfig {
             node_name: "lqri".into(),
             namespace: String::new(),
             mode: NodeMode::Track,
-            cmd_type: CmdType::Twist,
+            cmd_type: CmdType::Auto,
             cmd_frame_id: "base_link".into(),
+            hardware_id: String::new(),
             tick_hz: 100.0,
             sensor_reliability: Reliability::BestEffort,
             stop_limit_mps: 0.01,
@@ -349,6 +408,19 @@ impl NodeConfig {
         Ok(())
     }
 
+    /// The `hardware_id` `/diagnostics` reports: the setting, else the namespace, else the
+    /// node's name.
+    pub fn hardware_id(&self) -> &str {
+        let ns = self.ros.namespace.trim_matches('/');
+        if !self.ros.hardware_id.is_empty() {
+            &self.ros.hardware_id
+        } else if !ns.is_empty() {
+            ns
+        } else {
+            &self.ros.node_name
+        }
+    }
+
     /// The full name of `topic` under the namespace: `/ns/topic`, or `topic` itself when it
     /// is absolute.
     pub fn resolve(&self, topic: &str) -> String {
@@ -398,6 +470,36 @@ mod tests {
         // Nowhere to drive until a goal comes.
         assert!(c.controller.tracking.waypoints.is_empty());
         c.validate().unwrap();
+    }
+
+    #[test]
+    fn the_command_type_follows_the_distribution() {
+        for (distro, want) in [
+            (Some("jazzy"), CmdType::TwistStamped),
+            (Some("kilted"), CmdType::TwistStamped),
+            (Some("rolling"), CmdType::TwistStamped),
+            (Some("Humble"), CmdType::Twist),
+            (Some("iron"), CmdType::Twist),
+            (Some("foxy"), CmdType::Twist),
+            (Some(""), CmdType::Twist),
+            (None, CmdType::Twist),
+        ] {
+            assert_eq!(CmdType::Auto.resolve(distro).0, want, "{distro:?}");
+        }
+        // A setting wins over the distribution.
+        assert_eq!(CmdType::Twist.resolve(Some("jazzy")).0, CmdType::Twist);
+        assert_eq!(CmdType::TwistStamped.resolve(Some("humble")).0, CmdType::TwistStamped);
+        assert_eq!(NodeConfig::default().ros.cmd_type, CmdType::Auto);
+    }
+
+    #[test]
+    fn the_hardware_id_is_the_robots_namespace() {
+        let mut c = NodeConfig::default();
+        assert_eq!(c.hardware_id(), "lqri");
+        c.ros.namespace = "/j100_0042".into();
+        assert_eq!(c.hardware_id(), "j100_0042");
+        c.ros.hardware_id = "jackal-7".into();
+        assert_eq!(c.hardware_id(), "jackal-7");
     }
 
     #[test]

@@ -1,10 +1,15 @@
 //! `lqri node`: the DDS adapter around [`NodeTask`]. It drains the subscriptions, hands the
-//! messages and the time to the task, publishes what the task returns and paces the loop on
-//! the injected clock (or on `/clock` with `ros.use_sim_time`). Every decision is the task's.
+//! messages, the time, the live settings and the output's verdict to the task, publishes what
+//! the task returns and paces the loop on the injected clock (or on `/clock` with
+//! `ros.use_sim_time`). Every decision is the task's; the log, the parameter services and the
+//! discovery check run on threads of their own ([`crate::log`], [`crate::side`]).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use ros2_client::NodeOptions;
 
 use lqri_core::DriveState;
 use lqri_logs::mcap_out::to_ns;
@@ -13,9 +18,12 @@ use lqri_msgs::{Imu, Odometry, PoseStamped};
 use crate::bridge::{imu_in, odom_in};
 use crate::clock::Clock;
 use crate::config::NodeConfig;
-use crate::dds::{drain, linger, start_node};
+use crate::dds::{drain, linger, start_node_with};
 use crate::error::NodeError;
+use crate::log::{Level, Log, Say, Sink, Writer};
+use crate::parameters::services::ParamServices;
 use crate::record::{RecordReport, RecorderSetup};
+use crate::side::Side;
 use crate::sim_time::{ClockSource, SimClock};
 use crate::task::{GoalMsg, GoalRefusal, ImuMsg, Inputs, LimitMsg, NodeTask, Notice, OdomMsg};
 use crate::wiring::{Published, Wiring, wire};
@@ -46,11 +54,31 @@ pub struct NodeReport {
     pub record: Option<RecordReport>,
 }
 
+/// How the node logs: at which level and above, and to which of stderr and `/rosout`
+/// (`--ros-args --log-level LEVEL --disable-stdout-logs --disable-rosout-logs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LogSettings {
+    /// The lowest level written.
+    pub level: Level,
+    /// Lines on stderr.
+    pub stdout: bool,
+    /// Lines on `/rosout`.
+    pub rosout: bool,
+}
+
+impl Default for LogSettings {
+    fn default() -> Self {
+        Self { level: Level::Info, stdout: true, rosout: true }
+    }
+}
+
 /// Options of a run beyond the configuration.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RunOptions<'a> {
     /// Record every message in and out to this new MCAP file.
     pub record: Option<&'a Path>,
+    /// The log.
+    pub log: LogSettings,
 }
 
 /// `/clock` from its subscription: the newest message waiting.
@@ -64,50 +92,109 @@ impl ClockSource for ClockTopic<'_> {
     }
 }
 
+/// The node's time as the stamp of a log line or an event, ns since the epoch.
+fn ns_of(t: lqri_msgs::Time) -> i64 {
+    i64::from(t.sec) * 1_000_000_000 + i64::from(t.nanosec)
+}
+
+/// The node's log on stderr (prefixed `lqri node`) and `/rosout`, as `settings` says.
+fn start_log(
+    settings: LogSettings,
+    node: &ros2_client::Node,
+    name: &str,
+) -> Result<(Log, Writer), NodeError> {
+    let mut sinks: Vec<Box<dyn Sink>> = Vec::new();
+    if settings.stdout {
+        sinks.push(Box::new(crate::log_sinks::Stderr { prefix: "lqri node".into() }));
+    }
+    if settings.rosout {
+        let logger = crate::log::logger_name(node.namespace(), name);
+        sinks.push(Box::new(crate::log_sinks::Rosout { handle: node.logging_handle(), logger }));
+    }
+    Log::start(settings.level, sinks).map_err(|e| NodeError::Setup(format!("log thread: {e}")))
+}
+
 /// Runs the controller node until `shutdown` is set, then publishes a final zero command
 /// (track mode) or the stop limit (limit mode). `wall` is the machine's clock (the node's
-/// clock too, unless `ros.use_sim_time`); `event` hears state changes and warnings.
+/// clock too, unless `ros.use_sim_time`). `ros.cmd_type = "auto"` is resolved here, from
+/// `ROS_DISTRO`.
 pub fn run(
     config: &NodeConfig,
     domain_id: u16,
     wall: &dyn Clock,
     shutdown: &AtomicBool,
     options: RunOptions<'_>,
-    event: &mut dyn FnMut(&str),
 ) -> Result<NodeReport, NodeError> {
-    let task = NodeTask::new(config)?;
+    let mut config = config.clone();
+    let (cmd_type, why) = config.ros.cmd_type.resolve(std::env::var("ROS_DISTRO").ok().as_deref());
+    config.ros.cmd_type = cmd_type;
+    let task = NodeTask::new(&config)?;
     let recorder = match options.record {
-        Some(path) => Some(RecorderSetup::create(path, metadata(config))?),
+        Some(path) => Some(RecorderSetup::create(path, metadata(&config))?),
         None => None,
     };
-    let (_context, mut node) = start_node(domain_id, &config.ros.namespace, &config.ros.node_name)?;
-    event(&format!("lqri node {} on domain {domain_id}", node.fully_qualified_name()));
-    let mut wiring = wire(config, &mut node, recorder, event)?;
-    match wiring.clock.take() {
+    let node_options = NodeOptions::new().enable_rosout(options.log.rosout).start_parameter_services(false);
+    let (context, mut node) =
+        start_node_with(domain_id, &config.ros.namespace, &config.ros.node_name, node_options)?;
+    let (log, writer) = start_log(options.log, &node, &config.ros.node_name)?;
+    let now = || ns_of(wall.stamp());
+    log.text(Level::Info, now(), format!("lqri node {} on domain {domain_id}", node.fully_qualified_name()));
+    if config.ros.mode == crate::config::NodeMode::Track {
+        log.text(Level::Info, now(), format!("command type {} ({why})", cmd_type.message_name()));
+    }
+    let mut wiring = wire(&config, &mut node, recorder, &mut |e| log.text(Level::Info, now(), e))?;
+    let services = ParamServices::create(
+        &mut node,
+        &context.get_parameter_events_topic(),
+        context.domain_participant(),
+    )?;
+    let side = Side::start(&config, services, context.domain_participant(), log.clone())?;
+    let result = match wiring.clock.take() {
         Some(sub) => {
             let sim = SimClock::new(ClockTopic(&sub), shutdown);
-            event(&format!("use_sim_time: waiting for {}", config.resolve(&config.ros.topics.clock)));
-            if !sim.wait_for_first() {
+            log.text(
+                Level::Info,
+                now(),
+                format!("use_sim_time: waiting for {}", config.resolve(&config.ros.topics.clock)),
+            );
+            if sim.wait_for_first() {
+                log.text(Level::Info, now(), format!("use_sim_time: the clock is at {:.3} s", sim.now_s()));
+                spin(&config, task, wiring, Loop { clock: &sim, wall, shutdown, log: &log, side: &side })
+            } else {
                 let report = NodeReport { last_state: "waiting for /clock".into(), ..NodeReport::default() };
-                return finish(task, wiring, report);
+                finish(task, wiring, report)
             }
-            event(&format!("use_sim_time: the clock is at {:.3} s", sim.now_s()));
-            spin(config, task, wiring, &sim, wall, shutdown, event)
         }
-        None => spin(config, task, wiring, wall, wall, shutdown, event),
+        None => spin(&config, task, wiring, Loop { clock: wall, wall, shutdown, log: &log, side: &side }),
+    };
+    side.stop();
+    if let Ok(Some(r)) = result.as_ref().map(|r| r.record.as_ref()) {
+        log.text(Level::Info, now(), format!("wrote {}", r.file));
     }
+    drop(log);
+    // A stderr nobody reads must not keep the node from exiting.
+    writer.close(Duration::from_secs(1));
+    result
 }
 
-/// The node's loop on `clock`; `wall` stamps the recording.
+/// What the loop runs on: its clock, the wall clock for the recording, the shutdown flag, the
+/// log and the side thread.
+struct Loop<'a> {
+    clock: &'a dyn Clock,
+    wall: &'a dyn Clock,
+    shutdown: &'a AtomicBool,
+    log: &'a Log,
+    side: &'a Side,
+}
+
+/// The node's loop on `lp.clock`; `lp.wall` stamps the recording.
 fn spin(
     config: &NodeConfig,
     mut task: NodeTask,
     mut wiring: Wiring,
-    clock: &dyn Clock,
-    wall: &dyn Clock,
-    shutdown: &AtomicBool,
-    event: &mut dyn FnMut(&str),
+    lp: Loop<'_>,
 ) -> Result<NodeReport, NodeError> {
+    let (clock, wall, shutdown, log) = (lp.clock, lp.wall, lp.shutdown, lp.log);
     let mut report = NodeReport::default();
     let (mut imu, mut odom) =
         (Vec::<ImuMsg>::with_capacity(MAX_PER_TICK), Vec::<OdomMsg>::with_capacity(MAX_PER_TICK));
@@ -157,6 +244,8 @@ fn spin(
         }
         let now_s = clock.now_s();
         let stamp = clock.stamp();
+        let stamp_ns = ns_of(stamp);
+        lp.side.set_clock_ns(stamp_ns);
         wiring.record.clock(wall_ns, stamp);
         let goal_in = goal
             .as_ref()
@@ -168,6 +257,8 @@ fn spin(
             odom_frame: odom_came.then_some(odom_frame.as_str()),
             goal: goal_in,
             shutdown: stopping,
+            live: lp.side.live(),
+            output: lp.side.output(),
         };
         let out = task.step(now_s, &inputs);
         wiring.publish(&Published { out: &out, stamp, wall_ns })?;
@@ -179,15 +270,20 @@ fn spin(
         if now_s >= next_diagnostics_s || stopping {
             next_diagnostics_s = now_s + DIAGNOSTICS_PERIOD_S;
             let health = task.health(now_s, report.bad_messages);
-            wiring.diagnose(&health, &config.ros.node_name, stamp, wall_ns);
+            wiring.diagnose(&health, &config.ros.node_name, config.hardware_id(), stamp, wall_ns);
         }
         for notice in out.notices.iter() {
             match notice {
-                Notice::GoalRefused(GoalRefusal::ForeignFrame) => event(&format!(
-                    "{notice}: the goal is in {goal_frame:?}, the odometry in {:?}",
-                    task.odom_frame()
-                )),
-                _ => event(&notice.to_string()),
+                // Rare, and with the frames' names: a text.
+                Notice::GoalRefused(GoalRefusal::ForeignFrame) => log.text(
+                    notice.level(),
+                    stamp_ns,
+                    format!(
+                        "{notice}: the goal is in {goal_frame:?}, the odometry in {:?}",
+                        task.odom_frame()
+                    ),
+                ),
+                _ => log.say(notice.level(), stamp_ns, Say::Notice(*notice)),
             }
         }
         last_state = out.state;

@@ -1,6 +1,5 @@
-//! ROS 2 over DDS with `ros2-client`: the context on a domain, topics of the project's own
-//! message types, the QoS profiles, and the spinner that keeps the graph (matched
-//! publishers and subscribers) up to date.
+//! ROS 2 over DDS with `ros2-client`: the context on a domain, a node on it, topics of the
+//! project's own message types, and the QoS profiles.
 
 use std::time::Duration;
 
@@ -30,24 +29,38 @@ pub fn domain_from_env() -> Result<u16, NodeError> {
     }
 }
 
-/// A node on `domain_id` named `/namespace/name`, with its spinner running on a thread of
-/// its own.
+/// A node on `domain_id` named `/namespace/name`, with no `/rosout` writer and no parameter
+/// services: a peer's or a stand-in robot's.
 pub fn start_node(domain_id: u16, namespace: &str, name: &str) -> Result<(Context, Node), NodeError> {
+    start_node_with(
+        domain_id,
+        namespace,
+        name,
+        NodeOptions::new().enable_rosout(false).start_parameter_services(false),
+    )
+}
+
+/// A node on `domain_id` named `/namespace/name` with `options`.
+///
+/// No `ros2-client` spinner runs: it would subscribe `/clock` as `builtin_interfaces/msg/Time`
+/// on every node (a second type on the topic beside Gazebo's `rosgraph_msgs/msg/Clock`), and
+/// the node needs none of what else it does. DDS discovery runs on the participant's own
+/// threads, the graph information (`ros_discovery_info`) is published as entities are made,
+/// and the node serves its parameters itself ([`crate::parameters::services`]).
+pub fn start_node_with(
+    domain_id: u16,
+    namespace: &str,
+    name: &str,
+    options: NodeOptions,
+) -> Result<(Context, Node), NodeError> {
     let context = Context::with_options(ContextOptions::new().domain_id(domain_id))
         .map_err(|e| NodeError::Setup(format!("DDS participant on domain {domain_id}: {e:?}")))?;
     let ns = format!("/{}", namespace.trim_matches('/'));
     let node_name =
         NodeName::new(&ns, name).map_err(|e| NodeError::Setup(format!("node name {ns}/{name}: {e:?}")))?;
-    let mut node = context
-        .new_node(node_name, NodeOptions::new())
+    let node = context
+        .new_node(node_name, options)
         .map_err(|e| NodeError::Setup(format!("node {ns}/{name}: {e:?}")))?;
-    let spinner = node.spinner().map_err(|e| NodeError::Setup(format!("spinner: {e:?}")))?;
-    std::thread::Builder::new()
-        .name("ros2-spinner".into())
-        .spawn(move || {
-            let _ = futures::executor::block_on(spinner.spin());
-        })
-        .map_err(|e| NodeError::Setup(format!("spinner thread: {e}")))?;
     Ok((context, node))
 }
 

@@ -30,6 +30,8 @@ pub struct Findings {
     pub rate_mismatch: Option<(f64, f64)>,
     /// Limit mode without odometry for 2 s.
     pub odom_missing: bool,
+    /// Nobody of its type has taken the output for a few seconds.
+    pub output: Option<crate::notice::OutputNotice>,
 }
 
 /// One report.
@@ -98,8 +100,15 @@ impl HealthMemory {
                 warnings.push(format!("{} {what} in the last {since_s:.1} s", now - then));
             }
         }
+        let wrong_type = findings.output.is_some_and(|o| o.verdict == crate::graph::OutputMatch::OtherType);
+        if let Some(o) = findings.output {
+            warnings
+                .push(o.to_string().trim_start_matches("error: ").trim_start_matches("warning: ").to_owned());
+        }
         let (level, message) = if state.starts_with("stopped") {
             (DiagnosticStatus::ERROR, format!("{state}: the robot is held"))
+        } else if wrong_type {
+            (DiagnosticStatus::ERROR, format!("{state}; {}", warnings.join("; ")))
         } else if warnings.is_empty() {
             (DiagnosticStatus::OK, state.to_owned())
         } else {

@@ -5,13 +5,18 @@
 //!   publish out;
 //! - [`config`]: topics, namespace, mode (track or limit), command type, QoS;
 //! - [`bridge`]: messages to and from the core, pure;
-//! - [`dds`]: context, topics, QoS profiles, the spinner;
+//! - [`dds`]: context, node, topics, QoS profiles;
 //! - [`controller_node`]: `lqri node`, the thin DDS adapter around the task;
 //! - [`clock`]: the injected clock, and [`sim_time`] the one that follows `/clock`;
 //! - [`health`]: what `/diagnostics` says, pure;
 //! - [`params`]: `--ros-args` (remappings, parameters, parameter files) applied to the
 //!   configuration;
-//! - [`record`]: `--record`, every message in and out to an MCAP file, off the control thread.
+//! - [`record`]: `--record`, every message in and out to an MCAP file, off the control thread;
+//! - [`parameters`]: every configuration field as a ROS 2 parameter, the live ones changed
+//!   while the node runs ([`live`]), served by the [`side`] thread with the output's
+//!   discovery check ([`graph`]);
+//! - [`log`]: the log off the control path, to stderr and `/rosout` ([`log_sinks`]);
+//! - [`notice`]: what the task tells the operator.
 #![forbid(unsafe_code)]
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
 #![cfg_attr(
@@ -25,9 +30,16 @@ pub mod config;
 pub mod controller_node;
 pub mod dds;
 pub mod error;
+pub mod graph;
 pub mod health;
+pub mod live;
+pub mod log;
+pub mod log_sinks;
+pub mod notice;
+pub mod parameters;
 pub mod params;
 pub mod record;
+pub mod side;
 pub mod sim_time;
 pub mod task;
 pub mod wiring;

@@ -50,19 +50,18 @@ pub struct RosArgs {
     pub params: Vec<(String, String)>,
     /// `--params-file FILE`, in order.
     pub params_files: Vec<PathBuf>,
-    /// Arguments taken but without effect here (logging flags), to be told.
+    /// Arguments taken but without effect here, to be told.
     pub ignored: Vec<String>,
+    /// `--log-level [NAME:=]LEVEL`, in order.
+    pub log_levels: Vec<(Option<String>, String)>,
+    /// `--enable-stdout-logs` / `--disable-stdout-logs`, the last one given.
+    pub stdout_logs: Option<bool>,
+    /// `--enable-rosout-logs` / `--disable-rosout-logs`, the last one given.
+    pub rosout_logs: Option<bool>,
 }
 
-/// rcl's logging flags: accepted, but the node logs to stderr only.
-const LOG_FLAGS: [&str; 6] = [
-    "--enable-rosout-logs",
-    "--disable-rosout-logs",
-    "--enable-stdout-logs",
-    "--disable-stdout-logs",
-    "--enable-external-lib-logs",
-    "--disable-external-lib-logs",
-];
+/// rcl's logging flags that mean nothing here (the node writes no log file of rcl's).
+const LOG_FLAGS: [&str; 2] = ["--enable-external-lib-logs", "--disable-external-lib-logs"];
 
 /// Parameters a launch file may set on any node, which mean nothing here: told, not refused.
 const FOREIGN_PARAMS: [&str; 2] = ["start_type_description_service", "qos_overrides."];
@@ -94,10 +93,27 @@ impl RosArgs {
                     out.params.push((name.to_owned(), v.to_owned()));
                 }
                 "--params-file" => out.params_files.push(PathBuf::from(value(arg)?)),
-                "--log-level" | "--log-config-file" => {
+                "--log-level" => {
+                    let v = value(arg)?;
+                    let (name, level) = match v.split_once(":=") {
+                        Some((n, l)) => (Some(n.to_owned()), l.to_owned()),
+                        None => (None, v.clone()),
+                    };
+                    if crate::log::Level::parse(&level).is_none() {
+                        return Err(ParamError::Args(format!(
+                            "--log-level {v}: the level is one of debug, info, warn, error, fatal"
+                        )));
+                    }
+                    out.log_levels.push((name, level));
+                }
+                "--log-config-file" => {
                     let v = value(arg)?;
                     out.ignored.push(format!("{arg} {v}"));
                 }
+                "--enable-stdout-logs" => out.stdout_logs = Some(true),
+                "--disable-stdout-logs" => out.stdout_logs = Some(false),
+                "--enable-rosout-logs" => out.rosout_logs = Some(true),
+                "--disable-rosout-logs" => out.rosout_logs = Some(false),
                 "-e" | "--enclave" => {
                     return Err(ParamError::Args(format!(
                         "{arg}: this node has no SROS2 security; refused rather than run unsecured"
@@ -126,7 +142,7 @@ impl RosArgs {
         let mut notes: Vec<String> = self
             .ignored
             .iter()
-            .map(|a| format!("{a}: taken, without effect (the node logs to stderr)"))
+            .map(|a| format!("{a}: taken, without effect (the node logs to stderr and /rosout)"))
             .collect();
         // The node's name and namespace first: they select the parameter files' sections.
         self.name_remaps(config);
@@ -184,6 +200,22 @@ impl RosArgs {
 }
 
 impl RosArgs {
+    /// How the node logs: `--log-level` (a level for all, or `NAME:=LEVEL` for the logger
+    /// `logger`, rcl's name of this node), and the stdout and rosout switches.
+    pub fn log_settings(&self, logger: &str) -> crate::controller_node::LogSettings {
+        let mut settings = crate::controller_node::LogSettings::default();
+        for (name, level) in &self.log_levels {
+            if name.as_deref().is_none_or(|n| n == logger)
+                && let Some(l) = crate::log::Level::parse(level)
+            {
+                settings.level = l;
+            }
+        }
+        settings.stdout = self.stdout_logs.unwrap_or(true);
+        settings.rosout = self.rosout_logs.unwrap_or(true);
+        settings
+    }
+
     /// `__ns`, `__node` and `__name` applied to `config`.
     fn name_remaps(&self, config: &mut NodeConfig) {
         for (node, from, to) in &self.remaps {
@@ -355,7 +387,7 @@ fn to_toml(v: &Yaml) -> Result<toml::Value, String> {
 
 /// Sets the parameter `name` in `values` (the configuration as a TOML tree) and checks that
 /// the configuration still reads, so that an error names this parameter.
-fn set(
+pub(crate) fn set(
     values: &mut toml::Value,
     name: &str,
     value: toml::Value,
@@ -395,6 +427,11 @@ fn set(
             _ => toml::Value::String(s),
         },
         (_, v) => v,
+    };
+    // The flat form `ros2 param dump` writes (a matrix as one list, tables as inline TOML).
+    let value = match table.get(*leaf) {
+        Some(current) => crate::parameters::values::unflatten(name, value, current).map_err(bad)?,
+        None => value,
     };
     // A value of another kind than the field's, told in the field's terms (serde would say
     // "invalid type: unit variant").

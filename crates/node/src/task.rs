@@ -4,10 +4,14 @@
 //! adapter ([`crate::controller_node`]) and the simulator's fault campaign drive this same
 //! task, so what is tested without DDS is what drives the robot.
 
-use lqri_core::{ConfigError, DriveState, GravityFault, LqriController, Pose2, Status, StopReason, Twist2};
+use lqri_core::{ConfigError, DriveState, LqriController, Pose2, Status, StopReason, Twist2};
+
+pub use crate::notice::{GoalRefusal, Notice, Notices, OutputNotice, describe_gravity};
 
 use crate::bridge::StampMapper;
 use crate::config::{NodeConfig, NodeMode};
+use crate::graph::{OutputMatch, OutputWatch};
+use crate::live::LiveSettings;
 
 /// An IMU message as the task needs it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,122 +67,11 @@ pub struct Inputs<'a> {
     pub goal: Option<GoalMsg<'a>>,
     /// The node is shutting down: this is the last step.
     pub shutdown: bool,
-}
-
-/// Something the operator should hear of (on stderr, in the log).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Notice {
-    /// The state changed to this.
-    State(&'static str),
-    /// The IMU's vertical acceleration contradicts `imu.gravity`.
-    Gravity(GravityFault),
-    /// The IMU's measured rate is more than 5 % off `ratio.fs_hz`.
-    Rate {
-        /// Measured, Hz.
-        measured_hz: f64,
-        /// Configured, Hz.
-        configured_hz: f64,
-    },
-    /// A goal replaced the path.
-    Goal([f64; 2]),
-    /// A goal came before any odometry: it waits for the first, to check its frame.
-    GoalPending,
-    /// A goal was refused, and counted.
-    GoalRefused(GoalRefusal),
-    /// Limit mode has had no odometry for 2 s: without the measured speed the anti-windup
-    /// keeps the limit from rising.
-    NoOdometry,
-    /// A speed limit from the other source that is not a finite non-negative number: ignored.
-    BadExternalLimit,
-    /// The node's clock went back by this many seconds (a simulation reset, a bag played
-    /// again): the controller started over.
-    ClockBack(f64),
-}
-
-impl std::fmt::Display for Notice {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Notice::State(s) => write!(f, "state: {s}"),
-            Notice::Gravity(g) => write!(f, "{}", describe_gravity(g)),
-            Notice::Rate { measured_hz, configured_hz } => write!(
-                f,
-                "warning: the IMU arrives at {measured_hz:.1} Hz but controller.ratio.fs_hz = {configured_hz} Hz: \
-                 set it to the IMU's rate"
-            ),
-            Notice::Goal(g) => write!(f, "goal ({:.2}, {:.2}) m", g[0], g[1]),
-            Notice::GoalPending => {
-                write!(f, "goal waits for the first odometry message, to check its frame against it")
-            }
-            Notice::GoalRefused(why) => write!(f, "goal refused: {}", why.as_str()),
-            Notice::NoOdometry => write!(
-                f,
-                "warning: no odometry for 2 s: the limit cannot rise without the robot's measured speed \
-                 (check ros.topics.odom)"
-            ),
-            Notice::BadExternalLimit => write!(
-                f,
-                "warning: a speed limit on ros.topics.speed_limit_in that is not a finite number of at least 0 was ignored"
-            ),
-            Notice::ClockBack(s) => write!(
-                f,
-                "the clock went back by {s:.3} s: the controller starts over (the configured path, the \
-                 robot held until fresh IMU and odometry arrive)"
-            ),
-        }
-    }
-}
-
-/// Why a goal was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GoalRefusal {
-    /// A coordinate is not finite.
-    NotFinite,
-    /// Outside ±1e6 m.
-    OutOfRange,
-    /// In a frame other than the odometry's (a goal in `map` taken as `odom` would send the
-    /// robot wherever the two frames differ).
-    ForeignFrame,
-}
-
-impl GoalRefusal {
-    /// The reason in words.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            GoalRefusal::NotFinite => "coordinates must be finite",
-            GoalRefusal::OutOfRange => "coordinates must be within ±1e6 m",
-            GoalRefusal::ForeignFrame => "its header.frame_id is not the odometry's",
-        }
-    }
-}
-
-/// What the IMU's gravity says and which setting fits.
-pub fn describe_gravity(g: &GravityFault) -> String {
-    let fix = match g.fits {
-        Some(fit) => format!("set controller.imu.gravity = \"{}\"", fit.as_str()),
-        None => "neither setting fits: is the IMU's z axis up, and in m/s²?".into(),
-    };
-    format!(
-        "the IMU's mean vertical acceleration is {:.2} m/s² but controller.imu.gravity = \"{}\": the robot is stopped; {fix}",
-        g.mean_z_mps2,
-        g.setting.as_str()
-    )
-}
-
-/// Up to six notices of one step.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Notices([Option<Notice>; 6]);
-
-impl Notices {
-    fn push(&mut self, n: Notice) {
-        if let Some(slot) = self.0.iter_mut().find(|s| s.is_none()) {
-            *slot = Some(n);
-        }
-    }
-
-    /// The notices, in the order they arose.
-    pub fn iter(&self) -> impl Iterator<Item = &Notice> {
-        self.0.iter().flatten()
-    }
+    /// New live settings (a parameter changed), to take from this step on.
+    pub live: Option<LiveSettings>,
+    /// What DDS discovery says of the subscribers of the output (the command, or the speed
+    /// limit).
+    pub output: OutputMatch,
 }
 
 /// What to publish after a step.
@@ -195,6 +88,8 @@ pub struct Outputs {
     pub state: &'static str,
     /// What the operator should hear of.
     pub notices: Notices,
+    /// A finding that stands (empty: none), for the status message.
+    pub warning: &'static str,
 }
 
 /// The node's decisions, with no I/O and no clock of its own.
@@ -240,6 +135,12 @@ pub struct NodeTask {
     external_mps: Option<f64>,
     /// Nav2's base speed, for a percentage limit, m/s.
     nav2_base_mps: f64,
+    /// The live settings in force (a controller started over takes them again).
+    live: LiveSettings,
+    /// Who takes the output, over time, and the names to tell it with.
+    output: OutputWatch,
+    output_finding: Option<OutputMatch>,
+    output_names: OutputNotice,
 }
 
 /// A published limit this far above the last one is published at once, m/s (any fall is).
@@ -257,6 +158,8 @@ impl NodeTask {
     /// The task of a node configuration, validated here.
     pub fn new(config: &NodeConfig) -> Result<Self, ConfigError> {
         let valid = config.validate()?;
+        let live = LiveSettings::of(config, &valid);
+        let output_names = output_names(config);
         Ok(Self {
             controller: LqriController::new(&valid),
             valid,
@@ -287,6 +190,10 @@ impl NodeTask {
             has_path: !config.controller.tracking.waypoints.is_empty(),
             external_mps: None,
             nav2_base_mps: config.ros.nav2_max_speed_mps,
+            live,
+            output: OutputWatch::default(),
+            output_finding: None,
+            output_names,
         })
     }
 
@@ -333,6 +240,7 @@ impl NodeTask {
         if now_s.is_finite() {
             self.last_now_s = Some(now_s);
         }
+        self.intake_settings(now_s, inputs, &mut notices);
         for m in inputs.imu {
             let t = self.imu_map.map(m.stamp_s, now_s);
             self.controller.push_imu(t, m.accel_mps2);
@@ -413,13 +321,48 @@ impl NodeTask {
             Some(_) => {}
         }
         self.steps += 1;
-        Outputs { command, speed_limit_mps, status, state, notices }
+        Outputs { command, speed_limit_mps, status, state, notices, warning: self.warning() }
+    }
+
+    /// New live settings, and the output's verdict, taken at the start of a step.
+    fn intake_settings(&mut self, now_s: f64, inputs: &Inputs<'_>, notices: &mut Notices) {
+        if let Some(live) = &inputs.live {
+            self.retune(live);
+        }
+        let (finding, tell) = self.output.step(now_s, inputs.output);
+        self.output_finding = finding;
+        if let (Some(verdict), true) = (finding, tell) {
+            notices.push(Notice::Output(OutputNotice { verdict, ..self.output_names }));
+        }
+    }
+
+    /// Takes new live settings without starting over: the controller keeps its limit and
+    /// goes on with the new set point, gains and limits; limit mode's own settings apply from
+    /// this step.
+    pub fn retune(&mut self, live: &LiveSettings) {
+        self.controller.retune(&live.controller);
+        self.live = *live;
+        self.top_limit_mps = live.nav2_max_speed_mps - NAV2_MARGIN_MPS;
+        self.nav2_base_mps = live.nav2_max_speed_mps;
+        self.stop_limit_mps = live.stop_limit_mps;
+        self.limit_period_s = 1.0 / live.limit_rate_hz;
+    }
+
+    /// The standing finding, for the status message (static text: nothing to allocate).
+    fn warning(&self) -> &'static str {
+        match self.output_finding {
+            Some(OutputMatch::OtherType) => {
+                "the output's subscribers take the other command type: nothing drives the robot"
+            }
+            Some(_) => "nobody subscribes to the output",
+            None => "",
+        }
     }
 
     /// A fresh controller, stamp mappers and rate check at `now_s` (a rare event: this
     /// allocates).
     fn start_over(&mut self, now_s: f64) {
-        self.controller = LqriController::new(&self.valid);
+        self.controller = LqriController::restarted(&self.valid, &self.live.controller);
         self.imu_map = StampMapper::default();
         self.odom_map = StampMapper::default();
         self.last_odom_s = None;
@@ -473,7 +416,8 @@ impl NodeTask {
             dropped,
         };
         let odom_missing = self.mode == NodeMode::Limit && self.odom_missing_told;
-        let findings = crate::health::Findings { rate_mismatch: self.rate_mismatch, odom_missing };
+        let output = self.output_finding.map(|verdict| OutputNotice { verdict, ..self.output_names });
+        let findings = crate::health::Findings { rate_mismatch: self.rate_mismatch, odom_missing, output };
         self.health.report(
             now_s,
             self.first_step_s.unwrap_or(now_s),
@@ -522,6 +466,30 @@ impl NodeTask {
             self.last_limit = Some((now_s, limit));
         }
         (status, publish.then_some(limit))
+    }
+}
+
+/// The output's names, to tell who does not take it: the command and its other type in
+/// track mode (a type left to `auto` here is taken as without `ROS_DISTRO`: the adapter
+/// resolves it first), the speed limit in limit mode.
+fn output_names(config: &NodeConfig) -> OutputNotice {
+    match config.ros.mode {
+        NodeMode::Track => {
+            let ours = config.ros.cmd_type.resolve(None).0;
+            let (other, fix) = ours.other();
+            OutputNotice {
+                verdict: OutputMatch::NoSubscriber,
+                field: "ros.topics.cmd_vel",
+                ours: ours.message_name(),
+                other: Some((other.message_name(), fix)),
+            }
+        }
+        NodeMode::Limit => OutputNotice {
+            verdict: OutputMatch::NoSubscriber,
+            field: "ros.topics.speed_limit",
+            ours: "nav2_msgs/msg/SpeedLimit",
+            other: None,
+        },
     }
 }
 

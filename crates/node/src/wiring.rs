@@ -180,8 +180,9 @@ pub fn wire(
     };
     let cmd = if track {
         let name = topic(&ros.topics.cmd_vel);
-        let (out, rec) = match ros.cmd_type {
-            CmdType::Twist => {
+        // `auto` is resolved from ROS_DISTRO before the node is wired; alone, it is a Twist.
+        let (out, rec) = match ros.cmd_type.resolve(None).0 {
+            CmdType::Twist | CmdType::Auto => {
                 (CmdOut::Twist(advertise::<Twist>(node, &name, Qos::Command)?), recorded::<Twist>(s, &name)?)
             }
             CmdType::TwistStamped => (
@@ -262,7 +263,7 @@ impl Wiring {
         }
         // What follows is for people and tools: a message that cannot be sent must not stop
         // the control loop, the command went out.
-        let status = status_of(&out.status, out.state, stamp, "");
+        let status = status_of(&out.status, out.state, stamp, "", out.warning);
         self.record.put(self.status.recorded, wall_ns, &status);
         let _ = self.status.publisher.publish(status);
         let v_max = Float64 { data: out.status.v_max_mps };
@@ -281,12 +282,19 @@ impl Wiring {
 
     /// Publishes the health report on `/diagnostics`, named as diagnostic_updater names a
     /// task (`node: task`).
-    pub fn diagnose(&mut self, health: &Health, node_name: &str, stamp: Time, wall_ns: u64) {
+    pub fn diagnose(
+        &mut self,
+        health: &Health,
+        node_name: &str,
+        hardware_id: &str,
+        stamp: Time,
+        wall_ns: u64,
+    ) {
         let status = DiagnosticStatus {
             level: health.level,
             name: format!("{node_name}: vibration speed limit"),
             message: health.message.clone(),
-            hardware_id: String::new(),
+            hardware_id: hardware_id.to_owned(),
             values: health
                 .values
                 .iter()

@@ -286,7 +286,7 @@ fn node_timing_settings_that_disagree_are_refused() {
 fn every_state_the_node_says_is_listed_in_status_msg() {
     use lqri_core::{DriveState, StopReason};
     use lqri_node::task::{limit_state_text, track_state_text};
-    let msg = include_str!("../../../msg/Status.msg");
+    let msg = include_str!("../../../ros/lqri_msgs/msg/Status.msg");
     assert!(msg.contains(&format!("\"{}\"", lqri_node::task::WAITING_FOR_GOAL)));
     let mut status = NodeTask::new(&NodeConfig::default()).unwrap().controller().status(DriveState::Tracking);
     let states = [DriveState::Tracking, DriveState::Arrived]
@@ -301,7 +301,7 @@ fn every_state_the_node_says_is_listed_in_status_msg() {
                     Some(reason) => msg.contains(reason),
                     None => msg.contains(&format!("\"{text}\"")),
                 };
-                assert!(listed, "{text:?} is not in msg/Status.msg");
+                assert!(listed, "{text:?} is not in ros/lqri_msgs/msg/Status.msg");
             }
         }
     }

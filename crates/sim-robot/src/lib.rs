@@ -85,8 +85,10 @@ pub fn run(
     let cmd_name = config.resolve(&ros.topics.cmd_vel);
     let imu_pub = advertise::<Imu>(&mut node, &imu_name, Qos::SensorOut)?;
     let odom_pub = advertise::<Odometry>(&mut node, &odom_name, Qos::Command)?;
-    let (twist_sub, stamped_sub) = match ros.cmd_type {
-        CmdType::Twist => (Some(subscribe::<Twist>(&mut node, &cmd_name, Qos::Command)?), None),
+    let (twist_sub, stamped_sub) = match ros.cmd_type.resolve(None).0 {
+        CmdType::Twist | CmdType::Auto => {
+            (Some(subscribe::<Twist>(&mut node, &cmd_name, Qos::Command)?), None)
+        }
         CmdType::TwistStamped => (None, Some(subscribe::<TwistStamped>(&mut node, &cmd_name, Qos::Command)?)),
     };
     event(&format!(

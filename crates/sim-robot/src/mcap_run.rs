@@ -70,6 +70,7 @@ pub fn write_run<W: Write + Seek>(
             rejected_imu_samples: 0,
             rejected_poses: 0,
             discarded_windows: 0,
+            warning: String::new(),
         };
         mcap.write(status_topic, t, &status)?;
     }

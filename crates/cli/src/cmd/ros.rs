@@ -24,9 +24,12 @@ pub enum ModeArg {
 /// `--cmd-type`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum CmdTypeArg {
-    /// geometry_msgs/Twist (Humble).
+    /// geometry_msgs/msg/TwistStamped on Jazzy and later, geometry_msgs/msg/Twist on Humble
+    /// and Iron, from ROS_DISTRO (Twist without it).
+    Auto,
+    /// geometry_msgs/msg/Twist (Humble, Iron).
     Twist,
-    /// geometry_msgs/TwistStamped (Jazzy).
+    /// geometry_msgs/msg/TwistStamped (Jazzy and later).
     TwistStamped,
 }
 
@@ -43,7 +46,7 @@ pub struct RosFlags {
     /// NS/cmd_vel, NS/speed_limit (the same as `--ros-args -r __ns:=/NS`).
     #[arg(long, value_name = "NS")]
     namespace: Option<String>,
-    /// Message type of the command.
+    /// Message type of the command [default: auto, the type ROS_DISTRO's robots take].
     #[arg(long, value_enum)]
     cmd_type: Option<CmdTypeArg>,
 }
@@ -93,6 +96,7 @@ fn load_config(flags: &RosFlags) -> Result<NodeConfig, Failure> {
     }
     if let Some(t) = flags.cmd_type {
         config.ros.cmd_type = match t {
+            CmdTypeArg::Auto => CmdType::Auto,
             CmdTypeArg::Twist => CmdType::Twist,
             CmdTypeArg::TwistStamped => CmdType::TwistStamped,
         };
@@ -102,11 +106,15 @@ fn load_config(flags: &RosFlags) -> Result<NodeConfig, Failure> {
 
 /// The ROS arguments applied to `config`, after the file and the flags; what they say is
 /// told on stderr as `who: …`.
-fn apply_ros_args(config: &mut NodeConfig, ros_args: &[String], who: &str) -> Result<(), Failure> {
-    if ros_args.is_empty() {
-        return Ok(());
-    }
+fn apply_ros_args(
+    config: &mut NodeConfig,
+    ros_args: &[String],
+    who: &str,
+) -> Result<lqri_node::RosArgs, Failure> {
     let parsed = lqri_node::RosArgs::parse(ros_args).usage()?;
+    if ros_args.is_empty() {
+        return Ok(parsed);
+    }
     let read = |path: &Path| crate::config_file::read_text(path).map_err(|f| f.to_string());
     // A file that cannot be read is a data error, as a --config file is; the rest is usage.
     let notes = parsed.apply(config, &read).map_err(|e| match e {
@@ -116,7 +124,7 @@ fn apply_ros_args(config: &mut NodeConfig, ros_args: &[String], who: &str) -> Re
     for note in notes {
         crate::failure::note(&format!("{who}: {note}"));
     }
-    Ok(())
+    Ok(parsed)
 }
 
 /// A node configuration (`[ros]` and `[controller]`), or a bare controller configuration
@@ -205,7 +213,7 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
         };
         config.controller.tracking.waypoints = vec![[*x, *y]];
     }
-    apply_ros_args(&mut config, ros_args, "lqri node")?;
+    let ros = apply_ros_args(&mut config, ros_args, "lqri node")?;
     config
         .validate()
         .with_context(|| {
@@ -238,16 +246,13 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
         ));
     }
     let shutdown = shutdown_flag()?;
-    let options = lqri_node::controller_node::RunOptions { record: args.record.as_deref() };
-    let report = lqri_node::controller_node::run(
-        &config,
-        domain()?,
-        &SystemClock::new(),
-        &shutdown,
-        options,
-        &mut |e| crate::failure::note(&format!("lqri node: {e}")),
-    )
-    .data()?;
+    let logger = lqri_node::log::logger_name(&config.ros.namespace, &config.ros.node_name);
+    let options = lqri_node::controller_node::RunOptions {
+        record: args.record.as_deref(),
+        log: ros.log_settings(&logger),
+    };
+    let report = lqri_node::controller_node::run(&config, domain()?, &SystemClock::new(), &shutdown, options)
+        .data()?;
     let c = report.counts;
     let mut out = format!(
         "lqri node stopped after {} ticks: {} IMU and {} odometry messages, {} undecodable; last state {}\n\
@@ -265,7 +270,6 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
         report.goals_refused,
     );
     if let Some(r) = &report.record {
-        crate::failure::note(&format!("lqri node: wrote {}", r.file));
         outln!(out, "recorded {} messages to {} ({} dropped)", r.written, r.file, r.dropped);
     }
     Ok(out)
@@ -275,6 +279,8 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
 pub fn sim_robot(args: &SimRobotArgs, ros_args: &[String]) -> Result<String, Failure> {
     let mut config = load_config(&args.ros)?;
     apply_ros_args(&mut config, ros_args, "lqri sim-robot")?;
+    // The stand-in robot takes the command type a robot of ROS_DISTRO takes, as the node sends.
+    config.ros.cmd_type = config.ros.cmd_type.resolve(std::env::var("ROS_DISTRO").ok().as_deref()).0;
     let scenario = match &args.scenario {
         Some(path) => super::simulate::load_scenario(path)?,
         None => super::simulate::default_scenario(),

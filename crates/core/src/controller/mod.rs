@@ -13,8 +13,11 @@ use crate::regulator::{SpeedRegulator, WindowSpeeds, limit_speed};
 use crate::schedule::GainSchedule;
 use crate::tracking::{WaypointTracker, track};
 
+mod live;
 mod status;
 mod window_check;
+
+pub use live::LiveConfig;
 
 pub use status::{Command, Counts, DriveState, GravityFault, Status, StopReason};
 use window_check::{Verdict, WindowMean};

@@ -33,7 +33,7 @@ impl RegulatorLaw {
 }
 
 /// Gains and limits of the speed regulator (paper defaults, SPEC §6).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RegulatorConfig {
     /// The law: `paper` (eq. 6) or `scale-free`.

@@ -70,13 +70,7 @@ impl SpeedRegulator {
 
     /// A regulator from settings already validated.
     pub(crate) fn from_valid(config: &RegulatorConfig, window_s: f64) -> Self {
-        Self {
-            config: config.clone(),
-            window_s,
-            integral_mps: 0.0,
-            ln_v: config.v0_mps.ln(),
-            at_floor: false,
-        }
+        Self { config: *config, window_s, integral_mps: 0.0, ln_v: config.v0_mps.ln(), at_floor: false }
     }
 
     /// The settings the regulator was made with.
@@ -164,6 +158,19 @@ impl SpeedRegulator {
             ln_v = ln_v.min(bound.ln());
         }
         self.ln_v = ln_v;
+    }
+
+    /// New settings from the next window on, `V_max` kept where it is (within the new
+    /// `[V_min, V_lim]`): a set point or a gain changed while the robot drives takes effect
+    /// without a jump back to `V0`. Under either law the state is re-expressed from `V_max`,
+    /// so a change of law keeps the limit too.
+    pub fn retune(&mut self, config: &RegulatorConfig) {
+        let v = self.v_max_mps().clamp(config.v_min_mps, config.v_lim_mps);
+        self.config = *config;
+        self.integral_mps = v - config.v0_mps;
+        // The paper's law may sit at 0; the scale-free law's floor is above 0 (validated), so
+        // its logarithm is finite whenever it is used.
+        self.ln_v = v.ln();
     }
 
     /// Back to `I = 0`, `V_max = V0`.

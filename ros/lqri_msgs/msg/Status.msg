@@ -20,3 +20,7 @@ uint64 rejected_imu_samples
 uint64 rejected_poses
 # Ratio windows discarded because they lost samples.
 uint64 discarded_windows
+# A finding that stands, in a few words; empty when there is none. Today: the output reaches
+# nobody of its type ("nobody subscribes to the output", or its subscribers take the other
+# command type). /diagnostics says more.
+string warning
