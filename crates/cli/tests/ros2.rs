@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use lqri_msgs::{Imu, Odometry, SpeedLimit, Status, Twist, TwistStamped};
 use lqri_node::Reliability;
-use lqri_node::dds::{Qos, advertise, drain, start_node, subscribe};
+use lqri_node::dds::{Qos, advertise, drain, start_node_spinning as start_node, subscribe};
 
 /// A child process that gets SIGINT when dropped, and its stderr.
 struct Proc {

@@ -30,8 +30,8 @@ fn the_paper_configuration_has_the_papers_values() {
     assert_eq!(d.lqr.relinearize_period_s, 0.1);
     d.lqr = c.lqr.clone();
     d.tracking = c.tracking.clone();
-    d.regulator = c.regulator.clone();
-    d.command = c.command.clone();
+    d.regulator = c.regulator;
+    d.command = c.command;
     assert_eq!(d, c);
 }
 

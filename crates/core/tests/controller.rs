@@ -216,3 +216,15 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_controller_restarted_with_live_settings_starts_at_their_v0() {
+    let config = lqri_core::ControllerConfig::default();
+    let mut tuned = config.clone();
+    tuned.regulator.v0_mps = 0.7;
+    tuned.regulator.r0 = 0.05;
+    let live = lqri_core::LiveConfig::of(&tuned.validate().unwrap());
+    let ctl = lqri_core::LqriController::restarted(&config.validate().unwrap(), &live);
+    assert_eq!(ctl.v_max_mps(), 0.7);
+    assert_eq!(ctl.target_limit_mps(), 0.7);
+}

@@ -1,10 +1,10 @@
 //! A tick allocates nothing once the controller is built: counted by a global allocator over
 //! many ticks that complete windows, update the regulator, recompute gains, change waypoints'
-//! progress and hit the watchdog.
+//! progress, take new live settings and hit the watchdog.
 
 use lqri_alloc_counter::{CountingAllocator, allocations};
 use lqri_core::config::{Axis, ControllerConfig, SignalConfig};
-use lqri_core::controller::LqriController;
+use lqri_core::controller::{LiveConfig, LqriController};
 use lqri_core::model::Pose2;
 use lqri_core::ratio::WindowFunction;
 
@@ -13,6 +13,11 @@ static ALLOC: CountingAllocator = CountingAllocator;
 
 fn exercise(config: &ControllerConfig) -> u64 {
     let mut ctl = LqriController::new(&config.validate().unwrap());
+    // Settings changed while it runs (a parameter set in the field), taken mid-run.
+    let mut retuned = config.clone();
+    retuned.regulator.r0 *= 0.5;
+    retuned.command.max_accel_mps2 = 2.0;
+    let live = LiveConfig::of(&retuned.validate().unwrap());
     let mut pose = Pose2::default();
     let before = allocations();
     let mut windows = 0;
@@ -27,6 +32,9 @@ fn exercise(config: &ControllerConfig) -> u64 {
         }
         if k % 2 == 0 {
             ctl.update_pose(t, if k % 1500 == 0 { Pose2::new(f64::NAN, 0.0, 0.0) } else { pose });
+        }
+        if k == 5000 {
+            ctl.retune(&live);
         }
         let cmd = ctl.tick(t);
         let d = ctl.model().state_derivative(pose.theta_rad, cmd.wheels);

@@ -83,7 +83,7 @@ fn the_law_does_not_care_about_the_scale_of_r_or_of_speed() {
     let base = RegulatorConfig { r0: 0.1, ..scale_free(0.5, 2.0) };
     let reference = trajectory(&base, 0.1 / v_star.powf(s), s, 30);
     // r a thousand times smaller (another IMU), r0 with it.
-    let small = RegulatorConfig { r0: 1e-4, ..base.clone() };
+    let small = RegulatorConfig { r0: 1e-4, ..base };
     for (a, b) in reference.iter().zip(trajectory(&small, 1e-4 / v_star.powf(s), s, 30)) {
         assert_close!(b, *a, 1e-12 * a);
     }
@@ -93,7 +93,7 @@ fn the_law_does_not_care_about_the_scale_of_r_or_of_speed() {
         v0_mps: k * base.v0_mps,
         v_lim_mps: k * base.v_lim_mps,
         v_min_mps: k * base.v_min_mps,
-        ..base.clone()
+        ..base
     };
     for (a, b) in reference.iter().zip(trajectory(&fast, 0.1 / (k * v_star).powf(s), s, 30)) {
         assert_close!(b, k * a, 1e-12 * k * a);

@@ -128,7 +128,7 @@ pub fn run(
             o
         })
         .collect::<Result<Vec<_>, SimError>>()?;
-    let base = specs.first().map(|s| s.scenario.controller.regulator.clone()).unwrap_or_default();
+    let base = specs.first().map(|s| s.scenario.controller.regulator).unwrap_or_default();
     let setting = Setting { r0: base.r0, v0_mps: base.v0_mps, v_lim_mps: base.v_lim_mps };
     let by_id: BTreeMap<RunId, RunResult> = runs.iter().map(|r| (r.spec.id, r.result.clone())).collect();
     let claims = claims::evaluate(&by_id, setting);

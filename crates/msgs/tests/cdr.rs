@@ -52,6 +52,7 @@ fn every_type_round_trips() {
         rejected_imu_samples: 3,
         rejected_poses: 0,
         discarded_windows: 1,
+        warning: "nobody subscribes to the output".into(),
     };
     assert_eq!(decode::<Status>(&encode(&status).unwrap()).unwrap(), status);
     let goal = PoseStamped::default();
@@ -79,6 +80,8 @@ fn names_and_definitions() {
         assert_eq!(d.matches(&format!("{dep}\n")).count(), 1, "{dep} once in\n{d}");
     }
     assert!(Status::definition().contains("float64 ratio"));
+    // The warning field, as ros/lqri_msgs/msg/Status.msg (the interface package) has it.
+    assert!(Status::definition().contains("\nstring warning\n"));
 }
 
 #[test]

@@ -40,6 +40,26 @@ pub fn start_node(domain_id: u16, namespace: &str, name: &str) -> Result<(Contex
     )
 }
 
+/// A peer's node with `ros2-client`'s spinner running on a thread of its own, for a test that
+/// waits for its publishers and subscriptions to match (`get_subscription_count` counts what
+/// the spinner saw matched). The spinner also subscribes `/clock` as
+/// `builtin_interfaces/msg/Time`: fine for a test's observer, not for the node.
+pub fn start_node_spinning(
+    domain_id: u16,
+    namespace: &str,
+    name: &str,
+) -> Result<(Context, Node), NodeError> {
+    let (context, mut node) = start_node(domain_id, namespace, name)?;
+    let spinner = node.spinner().map_err(|e| NodeError::Setup(format!("spinner: {e:?}")))?;
+    std::thread::Builder::new()
+        .name("ros2-spinner".into())
+        .spawn(move || {
+            let _ = futures::executor::block_on(spinner.spin());
+        })
+        .map_err(|e| NodeError::Setup(format!("spinner thread: {e}")))?;
+    Ok((context, node))
+}
+
 /// A node on `domain_id` named `/namespace/name` with `options`.
 ///
 /// No `ros2-client` spinner runs: it would subscribe `/clock` as `builtin_interfaces/msg/Time`

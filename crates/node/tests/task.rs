@@ -2,69 +2,12 @@
 //! are deterministic and need no DDS (the end-to-end DDS tests are in the binary's tests).
 
 use lqri_core::{ControllerConfig, Gravity, Pose2, Twist2};
-use lqri_node::task::{GoalMsg, GoalRefusal, ImuMsg, Inputs, NodeTask, Notice, OdomMsg, Outputs};
+use lqri_node::task::{GoalMsg, GoalRefusal, ImuMsg, Inputs, NodeTask, Notice, OdomMsg};
 use lqri_node::{NodeConfig, NodeMode};
-use std::f64::consts::TAU;
 
-const G: f64 = 9.80665;
-const TICK_S: f64 = 0.01;
+mod common;
 
-/// A robot driving straight at `speed_mps`, its 60 Hz IMU shaken at 15 Hz with an amplitude
-/// `vibration(t)` m/s², stepped through the task at 100 Hz. The IMU's stamps run on a clock
-/// 1000 s ahead of the node's.
-struct Bench {
-    task: NodeTask,
-    t_s: f64,
-    next_imu: u64,
-    gravity: f64,
-    imu_on: bool,
-}
-
-impl Bench {
-    fn new(config: &NodeConfig) -> Self {
-        Self { task: NodeTask::new(config).expect("valid"), t_s: 0.0, next_imu: 0, gravity: G, imu_on: true }
-    }
-
-    fn step(&mut self, speed_mps: f64, vibration: impl Fn(f64) -> f64) -> Outputs {
-        self.step_with_goal(speed_mps, vibration, None)
-    }
-
-    /// A step whose odometry is in `odom`, with a goal if one is given.
-    fn step_with_goal(
-        &mut self,
-        speed_mps: f64,
-        vibration: impl Fn(f64) -> f64,
-        goal: Option<GoalMsg<'_>>,
-    ) -> Outputs {
-        let mut imu = vec![];
-        while self.next_imu as f64 / 60.0 <= self.t_s {
-            let ts = self.next_imu as f64 / 60.0;
-            if self.imu_on {
-                let z = self.gravity + vibration(ts) * (TAU * 15.0 * ts).sin();
-                imu.push(ImuMsg { stamp_s: 1000.0 + ts, accel_mps2: [0.0, 0.0, z] });
-            }
-            self.next_imu += 1;
-        }
-        let odom = [OdomMsg {
-            stamp_s: 1000.0 + self.t_s,
-            pose: Pose2::new(speed_mps * self.t_s, 0.0, 0.0),
-            speed_mps,
-        }];
-        let inputs = Inputs { imu: &imu, odom: &odom, odom_frame: Some("odom"), goal, ..Inputs::default() };
-        let out = self.task.step(self.t_s, &inputs);
-        self.t_s += TICK_S;
-        out
-    }
-}
-
-fn node(controller: ControllerConfig, mode: NodeMode) -> NodeConfig {
-    let mut config = NodeConfig { controller, ..NodeConfig::default() };
-    config.ros.mode = mode;
-    // A Nav2 whose base speed is above every limit here, so the cap plays no part.
-    config.ros.nav2_max_speed_mps = 2.5;
-    config.controller.tracking.waypoints = vec![[100.0, 0.0]];
-    config
-}
+use common::{Bench, G, TICK_S, node};
 
 #[test]
 fn limit_mode_never_tells_nav2_no_limit_at_the_roughest_moment() {

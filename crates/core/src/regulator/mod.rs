@@ -248,6 +248,30 @@ mod tests {
     }
 
     #[test]
+    fn retuning_keeps_the_limit_and_takes_the_new_settings_from_the_next_window() {
+        let mut reg = SpeedRegulator::new(&RegulatorConfig::default(), 1.0).unwrap();
+        for _ in 0..5 {
+            let v = reg.v_max_mps();
+            reg.update(0.2, Some(WindowSpeeds::steady(v)));
+        }
+        let v = reg.v_max_mps();
+        assert!(v < 0.9, "{v}");
+        // A new set point and a new V0: the limit stays where it was.
+        let c = RegulatorConfig { r0: 0.05, v0_mps: 1.5, ..RegulatorConfig::default() };
+        reg.retune(&c);
+        assert!((reg.v_max_mps() - v).abs() < 1e-12);
+        // The next window is judged against the new set point: r = 0.1 is now too rough.
+        assert!(reg.update(0.1, Some(WindowSpeeds::steady(v))) < v - 1e-3);
+        // A V_lim under the limit brings it down at once, and a change of law keeps it.
+        let low = RegulatorConfig { v_lim_mps: 0.3, v0_mps: 0.3, ..c };
+        reg.retune(&low);
+        assert!((reg.v_max_mps() - 0.3).abs() < 1e-12);
+        reg.retune(&RegulatorConfig { law: RegulatorLaw::Paper, ..low });
+        assert!((reg.v_max_mps() - 0.3).abs() < 1e-12);
+        assert!((reg.integral_mps() - 0.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn scaling_caps_body_speed_and_keeps_direction() {
         let w = WheelSpeeds { left_mps: 3.0, right_mps: 5.0 };
         let l = limit_speed(w, 1.0);

@@ -214,13 +214,10 @@ fn allowed_of(tree: &toml::Value, name: &str) -> Option<String> {
     let mut probed = tree.clone();
     let field = field_of(name);
     let mut notes = Vec::new();
-    match crate::params::set(&mut probed, field, probe, &mut notes) {
-        // Refused as it was read: a choice among names (serde lists them).
-        Err(e) => {
-            let text = e.to_string();
-            return text.split_once("expected ").map(|(_, list)| list.replace('`', "").trim().to_owned());
-        }
-        Ok(()) => {}
+    // Refused as it was read: a choice among names (serde lists them).
+    if let Err(e) = crate::params::set(&mut probed, field, probe, &mut notes) {
+        let text = e.to_string();
+        return text.split_once("expected ").map(|(_, list)| list.replace('`', "").trim().to_owned());
     }
     let config: NodeConfig = probed.try_into().ok()?;
     match config.validate() {
