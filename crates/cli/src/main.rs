@@ -140,13 +140,30 @@ fn main() -> ExitCode {
             };
         }
     };
-    match run(&cli, &ros_args) {
+    // A node runs until a signal, often with its output into a pipe: one nobody reads must not
+    // keep it from exiting once it stopped (the robot was already told to stop).
+    let until_signal = matches!(cli.command, Command::Node(_) | Command::SimRobot(_));
+    let result = run(&cli, &ros_args);
+    let code = match &result {
+        Ok(_) => ExitCode::SUCCESS,
+        Err(failure) => ExitCode::from(failure.code),
+    };
+    let report = move || match result {
         Ok(text) => write_stdout(&text),
         Err(failure) => {
             failure::note(&format!("lqri: {failure}"));
-            ExitCode::from(failure.code)
+            code
         }
-    }
+    };
+    if until_signal { within(std::time::Duration::from_secs(1), report).unwrap_or(code) } else { report() }
+}
+
+/// `f` on a thread of its own, waited for at most `limit` (`None`: it did not finish then,
+/// and is left behind as the process exits).
+fn within(limit: std::time::Duration, f: impl FnOnce() -> ExitCode + Send + 'static) -> Option<ExitCode> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::Builder::new().spawn(move || tx.send(f())).ok()?;
+    rx.recv_timeout(limit).ok()
 }
 
 /// Writes the output; a reader that went away (`lqri analyze … | head`) is not an error.

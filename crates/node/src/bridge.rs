@@ -64,8 +64,20 @@ pub fn imu_acceleration(imu: &Imu) -> [f64; 3] {
 pub fn pose_of(odom: &Odometry) -> Pose2 {
     let p = odom.pose.pose.position;
     let q = odom.pose.pose.orientation;
-    let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-    Pose2::new(p.x, p.y, yaw)
+    Pose2::new(p.x, p.y, yaw_of(q.x, q.y, q.z, q.w))
+}
+
+/// The yaw of the quaternion `(x, y, z, w)`, rad, from its homogeneous form: the same for any
+/// scale of it, so a driver that sends a quaternion not quite of unit length turns the robot
+/// as it means to (the unit-length form `1 − 2(y² + z²)` read a quaternion scaled by 0.1 as
+/// a heading ever off, and the robot spun in place). A quaternion that is no rotation (zero,
+/// or not finite, or overflowing) gives NaN, and the pose is rejected.
+pub fn yaw_of(x: f64, y: f64, z: f64, w: f64) -> f64 {
+    let norm2 = x * x + y * y + z * z + w * w;
+    if !(norm2.is_finite() && norm2 > 1e-12) {
+        return f64::NAN;
+    }
+    (2.0 * (w * z + x * y)).atan2(w * w + x * x - y * y - z * z)
 }
 
 /// A body twist as a message.
@@ -182,6 +194,18 @@ mod tests {
         for reason in StopReason::ALL {
             assert_eq!(state_text(DriveState::Stopped(reason)), format!("stopped: {}", reason.as_str()));
         }
+    }
+
+    #[test]
+    fn the_yaw_does_not_depend_on_the_quaternions_scale_and_a_non_rotation_is_refused() {
+        let yaw: f64 = -2.0;
+        let (z, w) = ((yaw / 2.0).sin(), (yaw / 2.0).cos());
+        for scale in [1.0, 0.1, 7.0, 1e-5] {
+            assert!((yaw_of(0.0, 0.0, scale * z, scale * w) - yaw).abs() < 1e-12, "scale {scale}");
+        }
+        assert!(yaw_of(0.0, 0.0, 0.0, 0.0).is_nan());
+        assert!(yaw_of(1e308, 1e308, 1e308, 1e308).is_nan());
+        assert!(yaw_of(f64::NAN, 0.0, 0.0, 1.0).is_nan());
     }
 
     #[test]

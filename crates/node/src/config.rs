@@ -289,13 +289,23 @@ impl NodeConfig {
                 format!("the node's tick, 1/ros.tick_hz = {tick_s} s"),
             ));
         }
-        let timeout = c.watchdog.imu_timeout_s.min(c.watchdog.pose_timeout_s);
-        if r.tick_hz * timeout < 2.0 {
-            return Err(ConfigError::new(
-                "ros.tick_hz",
-                r.tick_hz,
-                format!("at least two ticks per watchdog timeout: {} Hz or more", 2.0 / timeout),
-            ));
+        // Named as the timeout's error: the tick is structural, the timeout the setting a user
+        // turns (live, even).
+        for (field, timeout) in [
+            ("controller.watchdog.pose_timeout_s", c.watchdog.pose_timeout_s),
+            ("controller.watchdog.imu_timeout_s", c.watchdog.imu_timeout_s),
+        ] {
+            if r.tick_hz * timeout < 2.0 {
+                return Err(ConfigError::new(
+                    field,
+                    timeout,
+                    format!(
+                        "at least two ticks of ros.tick_hz = {} Hz: {} s or more",
+                        r.tick_hz,
+                        2.0 / r.tick_hz
+                    ),
+                ));
+            }
         }
         if c.ratio.fs_hz / r.tick_hz > 32.0 {
             return Err(ConfigError::new(

@@ -153,9 +153,12 @@ pub fn describe_gravity(g: &GravityFault) -> String {
         Some(fit) => format!("set controller.imu.gravity = \"{}\"", fit.as_str()),
         None => "neither setting fits: is the IMU's z axis up, and in m/s²?".into(),
     };
+    // Two decimals for an acceleration an IMU can give; six figures past that (a 1e308
+    // sample printed 309 digits).
+    let z = g.mean_z_mps2;
+    let z = if z.abs() < 1e6 { format!("{z:.2}") } else { lqri_core::error::short(z) };
     format!(
-        "the IMU's mean vertical acceleration is {:.2} m/s² but controller.imu.gravity = \"{}\": the robot is stopped; {fix}",
-        g.mean_z_mps2,
+        "the IMU's mean vertical acceleration is {z} m/s² but controller.imu.gravity = \"{}\": the robot is stopped; {fix}",
         g.setting.as_str()
     )
 }
@@ -203,5 +206,14 @@ mod tests {
             n.push(k);
         }
         assert_eq!(n.iter().count(), Notice::KINDS);
+    }
+
+    #[test]
+    fn an_absurd_gravity_reading_prints_short() {
+        let g = GravityFault { mean_z_mps2: 1e308, setting: lqri_core::Gravity::Included, fits: None };
+        let text = describe_gravity(&g);
+        assert!(text.contains("is 1e308 m/s²"), "{text}");
+        let g = GravityFault { mean_z_mps2: 0.123, ..g };
+        assert!(describe_gravity(&g).contains("is 0.12 m/s²"));
     }
 }

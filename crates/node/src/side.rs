@@ -21,6 +21,8 @@ use crate::parameters::services::ParamServices;
 
 /// How often discovery is asked about the output.
 const GRAPH_PERIOD: Duration = Duration::from_millis(500);
+/// Changes named in one log line at most.
+const SAID: usize = 10;
 /// How long the thread sleeps between rounds.
 const POLL: Duration = Duration::from_millis(5);
 
@@ -145,10 +147,20 @@ impl Round {
         let mut next_look = Instant::now();
         while !self.stop.load(Ordering::Relaxed) {
             if let Some(change) = self.services.serve(&mut store, now_ns()) {
-                let said: Vec<String> =
-                    change.changed.iter().map(|(n, v)| format!("{n} = {}", shown(v))).collect();
+                let said: Vec<String> = change
+                    .changed
+                    .iter()
+                    .take(SAID)
+                    .map(|(n, v)| format!("{n} = {}", crate::parameters::values::shown(v)))
+                    .collect();
+                let more = change.changed.len().saturating_sub(SAID);
                 if !said.is_empty() {
-                    self.log.text(Level::Info, now_ns(), format!("parameters set: {}", said.join(", ")));
+                    let more = if more > 0 { format!(" and {more} more") } else { String::new() };
+                    self.log.text(
+                        Level::Info,
+                        now_ns(),
+                        format!("parameters set: {}{more}", said.join(", ")),
+                    );
                 }
                 pending = Some(change.live);
             }
@@ -172,17 +184,5 @@ impl Round {
             }
             std::thread::sleep(POLL);
         }
-    }
-}
-
-/// A parameter value as `ros2 param get` shows it.
-fn shown(v: &ros2_client::ParameterValue) -> String {
-    use ros2_client::ParameterValue as V;
-    match v {
-        V::Double(d) => d.to_string(),
-        V::Integer(i) => i.to_string(),
-        V::Boolean(b) => b.to_string(),
-        V::String(s) => s.clone(),
-        other => format!("{other:?}"),
     }
 }

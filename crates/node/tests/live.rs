@@ -64,6 +64,12 @@ fn a_refused_value_changes_nothing() {
         assert!(e.contains(why), "{name}: {e}");
         assert_eq!(store.config(), &config, "{name} changed the configuration");
     }
+    // A refusal in another field's terms says which setting it refuses.
+    let e = store.set(&[("controller.regulator.v0_mps".into(), ParameterValue::Double(3.0))]).unwrap_err();
+    assert!(e.starts_with("controller.regulator.v0_mps = 3 refused: controller.regulator.v_lim_mps"), "{e}");
+    let e =
+        store.set(&[("controller.watchdog.imu_timeout_s".into(), ParameterValue::Double(1e-9))]).unwrap_err();
+    assert!(e.starts_with("controller.watchdog.imu_timeout_s = 0.000000001 is out of range"), "{e}");
     // All or none: one bad value among good ones sets none of them.
     let both = [
         ("controller.regulator.gain".to_owned(), ParameterValue::Double(0.5)),

@@ -216,7 +216,10 @@ fn node_timing_settings_that_disagree_are_refused() {
     c.ros.tick_hz = 2.0;
     c.ros.limit_rate_hz = 2.0;
     c.controller.lqr.dt_s = 0.5;
-    assert_eq!(c.validate().unwrap_err().field, "ros.tick_hz");
+    // Two ticks per watchdog timeout: named as the timeout's error, which can be set live.
+    let e = c.validate().unwrap_err();
+    assert_eq!(e.field, "controller.watchdog.pose_timeout_s");
+    assert!(e.allowed.contains("ros.tick_hz = 2 Hz: 1 s or more"), "{e}");
     let mut c = NodeConfig::default();
     c.controller.ratio.fs_hz = 4000.0;
     assert_eq!(c.validate().unwrap_err().field, "controller.ratio.fs_hz");

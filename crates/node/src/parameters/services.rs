@@ -79,8 +79,7 @@ impl<Req: Message + Clone + 'static, Resp: Message + 'static> Endpoint<Req, Resp
         let now = Instant::now();
         let mut kept = Vec::new();
         for (id, response, deadline) in self.outbox.drain(..) {
-            let prefix = GUID::from(id.writer_gid).prefix;
-            let heard = readers.iter().any(|(g, t)| g.prefix == prefix && *t == self.reply_topic);
+            let heard = hears(readers, &self.reply_topic, GUID::from(id.writer_gid));
             if heard || now >= deadline {
                 let _ = self.server.send_response(id, response);
             } else {
@@ -126,8 +125,11 @@ impl ParamServices {
         participant: DomainParticipant,
     ) -> Result<Self, NodeError> {
         let fqn = node.fully_qualified_name();
+        // rclcpp's rmw_qos_profile_parameter_events: reliable, volatile, the last 1000 (a
+        // subscriber that comes later must not act on changes made before it).
+        let qos = QosProfile::publisher_default().history(History::KeepLast { depth: 1000 });
         let events = node
-            .create_publisher::<raw::ParameterEvent>(events, None)
+            .create_publisher::<raw::ParameterEvent>(events, Some(qos))
             .map_err(|e| NodeError::Setup(format!("/parameter_events: {e:?}")))?;
         Ok(Self {
             get: Endpoint::new(node, &fqn, "get_parameters", "GetParameters")?,
@@ -148,9 +150,17 @@ impl ParamServices {
     }
 
     /// Answers every request waiting (up to a bound per service) from `store`; `stamp_ns` is
-    /// the node clock's time for the events. Returns the last accepted change, if any.
+    /// the node clock's time for the events. Returns what the accepted changes did, all of them
+    /// (the live settings are the last's, which hold every change before it), if any.
     pub fn serve(&mut self, store: &mut ParamStore, stamp_ns: i64) -> Option<Change> {
-        let mut last = None;
+        let mut last: Option<Change> = None;
+        let keep = |c: Change, last: &mut Option<Change>| match last {
+            Some(l) => {
+                l.changed.extend(c.changed);
+                l.live = c.live;
+            }
+            None => *last = Some(c),
+        };
         let got: Vec<_> = self.get.requests().collect();
         for (id, req) in got {
             let values = req.names.iter().map(|n| raw::ParameterValue::from(store.get(n))).collect();
@@ -178,7 +188,7 @@ impl ParamServices {
             let mut results = Vec::new();
             for p in req.parameter.into_iter().map(Parameter::from) {
                 let outcome = self.apply(store, &[(p.name, p.value)], stamp_ns);
-                results.push(result_of(outcome.map(|c| last = Some(c))));
+                results.push(result_of(outcome.map(|c| keep(c, &mut last))));
             }
             self.set.answer(id, SetParametersResponse { results });
         }
@@ -187,7 +197,7 @@ impl ParamServices {
             let all: Vec<(String, ParameterValue)> =
                 req.parameter.into_iter().map(Parameter::from).map(|p| (p.name, p.value)).collect();
             let outcome = self.apply(store, &all, stamp_ns);
-            let result = result_of(outcome.map(|c| last = Some(c)));
+            let result = result_of(outcome.map(|c| keep(c, &mut last)));
             self.set_atomically.answer(id, SetParametersAtomicallyResponse { result });
         }
         self.flush();
@@ -209,6 +219,7 @@ impl ParamServices {
             .participant
             .discovered_readers()
             .into_iter()
+            .filter(|r| r.subscription_topic_data.topic_name().starts_with("rr"))
             .map(|r| (r.reader_proxy.remote_reader_guid, r.subscription_topic_data.topic_name().clone()))
             .collect();
         self.get.flush(&readers);
@@ -243,6 +254,20 @@ impl ParamServices {
             let _ = self.events.publish(event);
         }
         Ok(change)
+    }
+}
+
+/// Whether the client that sent a request identified as `requester` has a reader on
+/// `reply_topic` that discovery knows of. rmw_fastrtps clients name their reply reader itself
+/// in the request's identity (so that a server can wait for that very reader): then that
+/// reader must be known. Other clients name their request writer: then a reader of the reply
+/// topic in the same participant is taken as theirs (the participant's other clients share
+/// it, so an answer may still go out before a second client's reader matched).
+fn hears(readers: &[(GUID, String)], reply_topic: &str, requester: GUID) -> bool {
+    if requester.entity_id.entity_kind.is_reader() {
+        readers.iter().any(|(g, t)| *g == requester && t == reply_topic)
+    } else {
+        readers.iter().any(|(g, t)| g.prefix == requester.prefix && t == reply_topic)
     }
 }
 

@@ -134,7 +134,14 @@ impl ParamStore {
         }
         let config: NodeConfig =
             tree.clone().try_into().map_err(|e: toml::de::Error| e.message().to_owned())?;
-        let valid = config.validate().map_err(|e| e.to_string())?;
+        // A refusal that names another field than the one set (V0 against V_lim) says which
+        // setting it refuses.
+        let valid = config.validate().map_err(|e| match changes.first() {
+            Some((name, value)) if !changes.iter().any(|(n, _)| field_of(n) == e.field) => {
+                format!("{name} = {} refused: {e}", super::values::shown(value))
+            }
+            _ => e.to_string(),
+        })?;
         let live = LiveSettings::of(&config, &valid);
         let mut changed = Vec::new();
         for (name, value) in flatten(&tree) {

@@ -85,6 +85,19 @@ fn inline_table(value: &toml::Value) -> Option<String> {
     Some(format!("{{ {} }}", fields.join(", ")))
 }
 
+/// A value as `ros2 param get` shows it.
+pub fn shown(v: &ParameterValue) -> String {
+    match v {
+        ParameterValue::Double(d) => d.to_string(),
+        ParameterValue::Integer(i) => i.to_string(),
+        ParameterValue::Boolean(b) => b.to_string(),
+        ParameterValue::String(s) => s.clone(),
+        ParameterValue::DoubleArray(a) => format!("{a:?}"),
+        ParameterValue::StringArray(a) => format!("{a:?}"),
+        other => format!("{other:?}"),
+    }
+}
+
 /// The type's name as `ros2 param` prints it.
 pub fn type_name(value: &ParameterValue) -> &'static str {
     match value {
