@@ -4,7 +4,8 @@
 1. `lqri gain --json` for random headings, track widths, periods, horizons and weights:
    A_d, B_d against scipy.signal.cont2discrete(method="zoh"), K against a numpy Riccati
    recursion written from SPEC section 3, to 1e-9.
-2. python-control's dlqr on the frozen-heading model fails (SPEC section 3), and on a
+2. python-control's dlqr on the frozen-heading model finds no stabilising gain (SPEC section 3:
+   it refuses, or its closed loop keeps an eigenvalue on the unit circle), and on a
    stabilisable system it agrees with our recursion run long.
 3. `lqri analyze --json` against scripts/ratio_oracle.py (numpy.fft) to 1e-9, on the shipped
    BorealTC excerpt, on synthetic logs (several rates, NaN samples, several signals), and on
@@ -95,11 +96,18 @@ def check_gains(lqri, cases, rng):
 def check_dlqr():
     a, b = frozen_heading(0.3, 0.4)
     ad, bd, *_ = scipy.signal.cont2discrete((a, b, np.eye(3), np.zeros((3, 2))), 0.01, method="zoh")
+    # The heading's mode is uncontrollable with eigenvalue 1, so no stabilising solution exists.
+    # Depending on the LAPACK build's rounding, python-control either refuses, or returns a
+    # gain whose closed loop keeps that eigenvalue on the unit circle: both say so. A gain that
+    # stabilised the loop would contradict SPEC.
     try:
-        control.dlqr(ad, bd, np.diag([5, 5, 0.5]), np.eye(2))
-        report(False, "dlqr: python-control solved the frozen-heading DARE (SPEC says it cannot)")
-    except Exception as e:  # noqa: BLE001 - any failure is the expected outcome
+        _, _, poles = control.dlqr(ad, bd, np.diag([5, 5, 0.5]), np.eye(2))
+    except Exception as e:  # noqa: BLE001 - any failure is one of the expected outcomes
         report(True, f"dlqr: python-control refuses the frozen-heading model ({str(e).splitlines()[0][:70]})")
+        return
+    radius = float(np.max(np.abs(poles)))
+    report(radius >= 1.0 - 1e-9,
+           f"dlqr: python-control's frozen-heading 'solution' does not stabilise (spectral radius {radius:.12f})")
 
 
 def compare_analysis(lqri, path, label, oracle_kwargs, flags):

@@ -3,56 +3,7 @@
 use lqri_core::{DriveState, Pose2, Status, StopReason, Twist2};
 use lqri_msgs::{Header, Imu, Odometry, SpeedLimit, Time, Twist, TwistStamped, Vector3};
 
-/// Maps a sender's stamps onto the node's clock. The core needs one clock for samples and
-/// ticks (the watchdog compares them); the stamps keep the samples' true spacing, which the
-/// arrival times blur. The offset follows the least delayed messages: it drops at once to a
-/// smaller `arrival − stamp` and creeps up towards a larger one by 1 % a message (so a
-/// sender's clock that drifts is followed within about a hundred messages); it is re-learnt
-/// when the sender's clock jumps by more than [`StampMapper::JUMP_S`]. A mapped time is never
-/// later than the arrival.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct StampMapper {
-    offset_s: Option<f64>,
-    /// The last stamp taken and the time it was mapped to.
-    last: Option<(f64, f64)>,
-}
-
-impl StampMapper {
-    /// A stamp this far from its arrival (after the offset) means the sender's clock jumped.
-    pub const JUMP_S: f64 = 1.0;
-
-    /// The node-clock time of a message stamped `stamp_s` that arrived at `arrival_s`. A
-    /// zero or non-finite stamp (a sender that does not stamp) gives the arrival time. A stamp
-    /// that does not advance (repeated, or a step back of less than [`StampMapper::JUMP_S`])
-    /// gives the time the last one was mapped to, so that the controller rejects it as not
-    /// new: a sender that keeps republishing one message is not fresh data.
-    pub fn map(&mut self, stamp_s: f64, arrival_s: f64) -> f64 {
-        if !(stamp_s.is_finite() && stamp_s > 0.0) {
-            return arrival_s;
-        }
-        if let Some((last_stamp, last_mapped)) = self.last
-            && stamp_s <= last_stamp
-            && last_stamp - stamp_s <= Self::JUMP_S
-        {
-            return last_mapped;
-        }
-        let lag = arrival_s - stamp_s;
-        let offset = match self.offset_s {
-            Some(o) if (lag - o).abs() <= Self::JUMP_S => {
-                if lag < o {
-                    lag
-                } else {
-                    o + 0.01 * (lag - o)
-                }
-            }
-            _ => lag,
-        };
-        self.offset_s = Some(offset);
-        let mapped = (stamp_s + offset).min(arrival_s);
-        self.last = Some((stamp_s, mapped));
-        mapped
-    }
-}
+pub use crate::stamps::StampMapper;
 
 /// `[a_x, a_y, a_z]` of an Imu message, m/s².
 pub fn imu_acceleration(imu: &Imu) -> [f64; 3] {
@@ -156,38 +107,6 @@ pub fn status_of(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn stamps_keep_their_spacing_on_the_node_clock() {
-        let mut m = StampMapper::default();
-        // Sender clock 1000 s ahead; arrivals delayed by 1–3 ms of jitter.
-        let arrivals = [0.003, 0.011, 0.021, 0.032, 0.041];
-        let mapped: Vec<f64> =
-            arrivals.iter().enumerate().map(|(i, a)| m.map(1000.0 + 0.01 * i as f64, *a)).collect();
-        // After the least delayed message (the 2nd, 1 ms) the spacing stays within 1 % of
-        // the jitter of 10 ms.
-        for pair in mapped[1..].windows(2) {
-            assert!((pair[1] - pair[0] - 0.01).abs() < 1e-4, "{mapped:?}");
-        }
-        assert!(mapped.iter().zip(&arrivals).all(|(t, a)| t <= a));
-        // A clock jump re-learns the offset; an unstamped message keeps its arrival time.
-        assert!((m.map(5.0, 0.05) - 0.05).abs() < 1e-12);
-        assert_eq!(m.map(0.0, 0.06), 0.06);
-    }
-
-    #[test]
-    fn a_message_republished_with_the_same_stamp_never_looks_new() {
-        // A sender stuck on one message: its mapped time must not advance, or the watchdog
-        // would take it for fresh data (the offset's re-learning once made it so every 1.4 s).
-        let mut m = StampMapper::default();
-        let first = m.map(100.0, 0.0);
-        for k in 1..1000 {
-            assert_eq!(m.map(100.0, k as f64 * 0.02), first, "message {k}");
-        }
-        // A small step back is not new either; a clock reset (a jump back over 1 s) is.
-        assert_eq!(m.map(99.5, 20.0), first);
-        assert_eq!(m.map(50.0, 20.02), 20.02);
-    }
 
     #[test]
     fn state_text_names_the_stop_reason_as_the_core_does() {

@@ -4,7 +4,8 @@
 //! - [`task`]: every decision of the node as a pure task: messages and time in, what to
 //!   publish out;
 //! - [`config`]: topics, namespace, mode (track or limit), command type, QoS;
-//! - [`bridge`]: messages to and from the core, pure;
+//! - [`bridge`]: messages to and from the core, pure; [`stamps`]: senders' stamps on the
+//!   node's clock;
 //! - [`dds`]: context, node, topics, QoS profiles;
 //! - [`controller_node`]: `lqri node`, the thin DDS adapter around the task;
 //! - [`clock`]: the injected clock, and [`sim_time`] the one that follows `/clock`;
@@ -41,6 +42,7 @@ pub mod params;
 pub mod record;
 pub mod side;
 pub mod sim_time;
+pub mod stamps;
 pub mod task;
 pub mod wiring;
 

@@ -35,6 +35,8 @@ pub enum Notice {
     ClockBack(f64),
     /// For a few seconds nobody took the output: no subscriber of its type on its topic.
     Output(OutputNotice),
+    /// The odometry's frame changed: the path (in the old frame) is dropped, the robot held.
+    FrameChanged,
 }
 
 /// What [`Notice::Output`] says: the verdict and the names to tell it with.
@@ -70,7 +72,7 @@ impl std::fmt::Display for OutputNotice {
 
 impl Notice {
     /// How many kinds of notice there are: one step can raise each once.
-    pub const KINDS: usize = 10;
+    pub const KINDS: usize = 11;
 
     /// Its severity in the log.
     pub fn level(&self) -> crate::log::Level {
@@ -85,6 +87,7 @@ impl Notice {
             | Notice::NoOdometry
             | Notice::BadExternalLimit
             | Notice::ClockBack(_)
+            | Notice::FrameChanged
             | Notice::Output(_) => Level::Warn,
         }
     }
@@ -120,6 +123,11 @@ impl std::fmt::Display for Notice {
                  robot held until fresh IMU and odometry arrive)"
             ),
             Notice::Output(o) => write!(f, "{o}"),
+            Notice::FrameChanged => write!(
+                f,
+                "warning: the odometry's header.frame_id changed: the path, in the old frame, is dropped \
+                 and the robot held until a goal in the new frame comes"
+            ),
         }
     }
 }
@@ -199,6 +207,7 @@ mod tests {
             Notice::BadExternalLimit,
             Notice::ClockBack(1.0),
             Notice::Output(out),
+            Notice::FrameChanged,
         ];
         assert_eq!(all.len(), Notice::KINDS);
         let mut n = Notices::default();

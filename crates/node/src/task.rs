@@ -111,6 +111,8 @@ pub struct NodeTask {
     started_s: Option<f64>,
     odom_missing_told: bool,
     imu_map: StampMapper,
+    /// IMU messages with no stamp, laid out at the IMU's period.
+    imu_unstamped: crate::stamps::Unstamped,
     odom_map: StampMapper,
     rate: RateCheck,
     last_limit: Option<(f64, f64)>,
@@ -172,6 +174,7 @@ impl NodeTask {
             odom_missing_told: false,
             limit_period_s: 1.0 / config.ros.limit_rate_hz,
             imu_map: StampMapper::default(),
+            imu_unstamped: crate::stamps::Unstamped::new(config.controller.ratio.fs_hz),
             odom_map: StampMapper::default(),
             rate: RateCheck::new(config.controller.ratio.fs_hz),
             last_limit: None,
@@ -241,8 +244,15 @@ impl NodeTask {
             self.last_now_s = Some(now_s);
         }
         self.intake_settings(now_s, inputs, &mut notices);
+        let unstamped = inputs.imu.iter().filter(|m| !(m.stamp_s.is_finite() && m.stamp_s > 0.0)).count();
+        let mut k = 0;
         for m in inputs.imu {
-            let t = self.imu_map.map(m.stamp_s, now_s);
+            let t = if m.stamp_s.is_finite() && m.stamp_s > 0.0 {
+                self.imu_map.map(m.stamp_s, now_s)
+            } else {
+                k += 1;
+                self.imu_unstamped.time(now_s, k - 1, unstamped)
+            };
             self.controller.push_imu(t, m.accel_mps2);
             self.rate.push(t);
             self.imu_messages += 1;
@@ -258,6 +268,14 @@ impl NodeTask {
         if let Some(frame) = inputs.odom_frame
             && frame != self.odom_frame
         {
+            // A path is points in the odometry's frame: in another one (odom → map) it would
+            // send the robot wherever the two frames differ. It is dropped, the robot held
+            // until a goal in the new frame comes.
+            if !self.odom_frame.is_empty() && self.has_path {
+                let _ = self.controller.set_waypoints(&[]);
+                self.has_path = false;
+                notices.push(Notice::FrameChanged);
+            }
             // Only when it changes: no allocation on the steady path.
             frame.clone_into(&mut self.odom_frame);
         }
@@ -364,6 +382,7 @@ impl NodeTask {
     fn start_over(&mut self, now_s: f64) {
         self.controller = LqriController::restarted(&self.valid, &self.live.controller);
         self.imu_map = StampMapper::default();
+        self.imu_unstamped = crate::stamps::Unstamped::new(self.rate.fs_hz);
         self.odom_map = StampMapper::default();
         self.last_odom_s = None;
         self.started_s = Some(now_s);

@@ -24,6 +24,10 @@ pub struct Bench {
     pub live: Option<LiveSettings>,
     /// What discovery says of the output, every step.
     pub output: OutputMatch,
+    /// The IMU sends no stamps.
+    pub unstamped: bool,
+    /// The odometry's frame.
+    pub frame: &'static str,
 }
 
 impl Bench {
@@ -36,6 +40,8 @@ impl Bench {
             imu_on: true,
             live: None,
             output: OutputMatch::Matched,
+            unstamped: false,
+            frame: "odom",
         }
     }
 
@@ -55,7 +61,8 @@ impl Bench {
             let ts = self.next_imu as f64 / 60.0;
             if self.imu_on {
                 let z = self.gravity + vibration(ts) * (TAU * 15.0 * ts).sin();
-                imu.push(ImuMsg { stamp_s: 1000.0 + ts, accel_mps2: [0.0, 0.0, z] });
+                let stamp_s = if self.unstamped { 0.0 } else { 1000.0 + ts };
+                imu.push(ImuMsg { stamp_s, accel_mps2: [0.0, 0.0, z] });
             }
             self.next_imu += 1;
         }
@@ -67,7 +74,7 @@ impl Bench {
         let inputs = Inputs {
             imu: &imu,
             odom: &odom,
-            odom_frame: Some("odom"),
+            odom_frame: Some(self.frame),
             goal,
             live: self.live.take(),
             output: self.output,
