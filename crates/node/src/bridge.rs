@@ -3,8 +3,6 @@
 use lqri_core::{DriveState, Pose2, Status, StopReason, Twist2};
 use lqri_msgs::{Header, Imu, Odometry, SpeedLimit, Time, Twist, TwistStamped, Vector3};
 
-pub use crate::stamps::StampMapper;
-
 /// `[a_x, a_y, a_z]` of an Imu message, m/s².
 pub fn imu_acceleration(imu: &Imu) -> [f64; 3] {
     let a = imu.linear_acceleration;

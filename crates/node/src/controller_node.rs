@@ -276,14 +276,14 @@ fn spin(
             match notice {
                 // Rare, and with the frames' names: a text.
                 Notice::GoalRefused(GoalRefusal::ForeignFrame) => log.text(
-                    notice.level(),
+                    crate::log::level_of(notice),
                     stamp_ns,
                     format!(
                         "{notice}: the goal is in {goal_frame:?}, the odometry in {:?}",
                         task.odom_frame()
                     ),
                 ),
-                _ => log.say(notice.level(), stamp_ns, Say::Notice(*notice)),
+                _ => log.say(crate::log::level_of(notice), stamp_ns, Say::Notice(*notice)),
             }
         }
         last_state = out.state;

@@ -10,7 +10,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::time::{Duration, Instant};
 
-use crate::task::Notice;
+use crate::graph::OutputMatch;
+use crate::notice::Notice;
 
 /// Lines waiting for the writer at most.
 const QUEUE: usize = 256;
@@ -196,6 +197,23 @@ impl Budget {
         }
         self.used += 1;
         self.used <= MAX_LINES_PER_S
+    }
+}
+
+/// A notice's severity in the log.
+pub fn level_of(notice: &Notice) -> Level {
+    match notice {
+        Notice::State(s) if s.starts_with("stopped") => Level::Warn,
+        Notice::State(_) | Notice::Goal(_) | Notice::GoalPending => Level::Info,
+        Notice::Gravity(_) => Level::Error,
+        Notice::Output(o) if o.verdict == OutputMatch::OtherType => Level::Error,
+        Notice::Rate { .. }
+        | Notice::GoalRefused(_)
+        | Notice::NoOdometry
+        | Notice::BadExternalLimit
+        | Notice::ClockBack(_)
+        | Notice::FrameChanged
+        | Notice::Output(_) => Level::Warn,
     }
 }
 

@@ -73,24 +73,6 @@ impl std::fmt::Display for OutputNotice {
 impl Notice {
     /// How many kinds of notice there are: one step can raise each once.
     pub const KINDS: usize = 11;
-
-    /// Its severity in the log.
-    pub fn level(&self) -> crate::log::Level {
-        use crate::log::Level;
-        match self {
-            Notice::State(s) if s.starts_with("stopped") => Level::Warn,
-            Notice::State(_) | Notice::Goal(_) | Notice::GoalPending => Level::Info,
-            Notice::Gravity(_) => Level::Error,
-            Notice::Output(o) if o.verdict == OutputMatch::OtherType => Level::Error,
-            Notice::Rate { .. }
-            | Notice::GoalRefused(_)
-            | Notice::NoOdometry
-            | Notice::BadExternalLimit
-            | Notice::ClockBack(_)
-            | Notice::FrameChanged
-            | Notice::Output(_) => Level::Warn,
-        }
-    }
 }
 
 impl std::fmt::Display for Notice {

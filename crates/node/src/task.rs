@@ -8,10 +8,10 @@ use lqri_core::{ConfigError, DriveState, LqriController, Pose2, Status, StopReas
 
 pub use crate::notice::{GoalRefusal, Notice, Notices, OutputNotice, describe_gravity};
 
-use crate::bridge::StampMapper;
 use crate::config::{NodeConfig, NodeMode};
 use crate::graph::{OutputMatch, OutputWatch};
 use crate::live::LiveSettings;
+use crate::stamps::StampMapper;
 
 /// An IMU message as the task needs it.
 #[derive(Debug, Clone, Copy, PartialEq)]
