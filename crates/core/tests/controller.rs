@@ -228,3 +228,33 @@ fn a_controller_restarted_with_live_settings_starts_at_their_v0() {
     assert_eq!(ctl.v_max_mps(), 0.7);
     assert_eq!(ctl.target_limit_mps(), 0.7);
 }
+
+#[test]
+fn absurd_but_finite_poses_are_rejected_and_the_watchdog_stops_the_robot() {
+    // A driver sending (1e300, -1e300): finite, and no robot's. It used to be driven on (up to
+    // 1.87 m/s, reversing).
+    let mut config = lqri_core::ControllerConfig::default();
+    config.tracking.waypoints = vec![[10.0, 0.0]];
+    let mut ctl = LqriController::new(&config.validate().unwrap());
+    let mut moving_at = None;
+    for k in 0..300u32 {
+        let t = f64::from(k) * 0.01;
+        if k % 2 == 0 {
+            ctl.push_imu(t, [0.0, 0.0, 9.81 + (t * 90.0).sin()]);
+        }
+        let pose =
+            if k < 100 { Pose2::new(0.01 * f64::from(k), 0.0, 0.0) } else { Pose2::new(1e300, -1e300, 0.0) };
+        ctl.update_pose(t, pose);
+        // An absurd measured speed is not the robot's either.
+        ctl.update_speed(t, if k < 100 { 0.5 } else { 1e6 });
+        let cmd = ctl.tick(t);
+        if k >= 100 && cmd.twist.linear_mps.abs() > 1e-9 {
+            moving_at = Some(t);
+        }
+    }
+    let counts = ctl.status(DriveState::Arrived).counts;
+    assert_eq!(counts.rejected_pose, 200, "{counts:?}");
+    // Driven on the last good pose until the pose timeout (0.5 s), then stopped for good.
+    assert!(moving_at.is_none_or(|t| t <= 1.0 + 0.5 + 0.01), "moving at {moving_at:?}");
+    assert_eq!(ctl.tick(3.0).status.state, DriveState::Stopped(StopReason::PoseStale));
+}

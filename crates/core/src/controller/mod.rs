@@ -9,9 +9,9 @@ use crate::config::{Gravity, Mode, STANDARD_GRAVITY_MPS2, SignalConfig, ValidCon
 use crate::error::ConfigError;
 use crate::model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 use crate::ratio::{MeterCounts, RatioMeter, WindowEnd};
-use crate::regulator::{SpeedRegulator, WindowSpeeds, limit_speed};
+use crate::regulator::{MAX_SPEED_MPS, SpeedRegulator, WindowSpeeds, limit_speed};
 use crate::schedule::GainSchedule;
-use crate::tracking::{WaypointTracker, track};
+use crate::tracking::{MAX_COORDINATE_M, WaypointTracker, track};
 
 mod live;
 mod status;
@@ -197,21 +197,25 @@ impl LqriController {
     }
 
     /// The robot's measured forward speed, m/s, at `t_s` (odometry's twist): the
-    /// regulator's anti-windup needs to know whether the limit is used. A non-finite speed is
+    /// regulator's anti-windup needs to know whether the limit is used. A non-finite speed, or
+    /// one no ground robot makes (above `regulator::MAX_SPEED_MPS`, the largest `V_lim`), is
     /// ignored.
     pub fn update_speed(&mut self, t_s: f64, speed_mps: f64) {
-        if t_s.is_finite() && speed_mps.is_finite() {
+        if t_s.is_finite() && speed_mps.is_finite() && speed_mps.abs() <= MAX_SPEED_MPS {
             let v = speed_mps.abs();
             self.window_speed = Some(self.window_speed.map_or(WindowSpeeds::steady(v), |w| w.with(v)));
         }
     }
 
-    /// One pose in the odometry frame, stamped `t_s`. A non-finite pose or stamp, or one older
-    /// than the last, is rejected and counted. The distance from the previous pose over the
+    /// One pose in the odometry frame, stamped `t_s`. A non-finite pose or stamp, a position
+    /// beyond ±`tracking::MAX_COORDINATE_M` (1000 km from the odometry's origin, where no goal
+    /// can be either), or a stamp older than the last, is rejected and counted: only such
+    /// poses, and the watchdog stops the robot. The distance from the previous pose over the
     /// time between them is taken as a measured speed (see [`LqriController::update_speed`]).
     pub fn update_pose(&mut self, t_s: f64, pose: Pose2) -> bool {
         let stale = self.pose.is_some_and(|(last, _)| t_s < last);
-        if !t_s.is_finite() || !pose.is_finite() || stale {
+        let absurd = pose.x_m.abs() > MAX_COORDINATE_M || pose.y_m.abs() > MAX_COORDINATE_M;
+        if !t_s.is_finite() || !pose.is_finite() || absurd || stale {
             self.rejected_pose += 1;
             return false;
         }
