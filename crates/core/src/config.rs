@@ -134,11 +134,23 @@ pub struct ImuConfig {
     /// Whether the driver's linear acceleration includes gravity. Every window's mean vertical
     /// acceleration is checked against it: one that contradicts it stops the robot.
     pub gravity: Gravity,
+    /// The accelerometer's range, m/s², in `(0, 10000]`: a reading beyond it on any axis is
+    /// no measurement (rejected, counted, its window dropped), and one at it is clipped (the
+    /// window is taken as rougher than the set point at once). The default is ±16 g, the
+    /// largest range of common MEMS accelerometers.
+    pub range_mps2: f64,
 }
+
+/// The default accelerometer range, m/s²: ±16 g.
+pub const DEFAULT_IMU_RANGE_MPS2: f64 = 16.0 * STANDARD_GRAVITY_MPS2;
 
 impl Default for ImuConfig {
     fn default() -> Self {
-        Self { signals: vec![SignalConfig { axis: Axis::Z, weight: 1.0 }], gravity: Gravity::Included }
+        Self {
+            signals: vec![SignalConfig { axis: Axis::Z, weight: 1.0 }],
+            gravity: Gravity::Included,
+            range_mps2: DEFAULT_IMU_RANGE_MPS2,
+        }
     }
 }
 
@@ -243,6 +255,10 @@ impl ControllerConfig {
         self.tracking.validate("tracking")?;
         self.ratio.validate("ratio")?;
         self.validate_signals()?;
+        let range = self.imu.range_mps2;
+        if !(range.is_finite() && range > 0.0 && range <= 1e4) {
+            return Err(ConfigError::new("imu.range_mps2", range, "(0, 10000] m/s²"));
+        }
         self.regulator.validate("regulator")?;
         for (name, v) in
             [("pose_timeout_s", self.watchdog.pose_timeout_s), ("imu_timeout_s", self.watchdog.imu_timeout_s)]

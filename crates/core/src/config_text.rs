@@ -152,6 +152,13 @@ pub(crate) const FIELDS: &[Field] = &[
         value: |c| c.imu.gravity.as_str().to_owned(),
     },
     Field {
+        table: "imu",
+        key: "range_mps2",
+        comment: "The accelerometer's range, m/s^2, in (0, 10000] (default ±16 g): a reading beyond it on any\naxis is rejected and its window dropped; one at it is clipped, and its window taken as\nrougher than r0 at once.",
+        quoted: false,
+        value: |c| float(c.imu.range_mps2),
+    },
+    Field {
         table: "regulator",
         key: "law",
         comment: "\"scale-free\": ln V_max integrates (gain/slope)·ln(r0/r), the same gain for any robot,\nIMU and ground (docs/REGULATOR.md). \"paper\": eq. 6, V_max = V0 + I with I integrating\nki·(r0 − r)·Δt_win.",

@@ -258,3 +258,50 @@ fn absurd_but_finite_poses_are_rejected_and_the_watchdog_stops_the_robot() {
     assert!(moving_at.is_none_or(|t| t <= 1.0 + 0.5 + 0.01), "moving at {moving_at:?}");
     assert_eq!(ctl.tick(3.0).status.state, DriveState::Stopped(StopReason::PoseStale));
 }
+
+/// A robot standing still at the origin, its 60 Hz IMU reading `z(t)` for `seconds`; the
+/// controller's V_max after each tick, and the controller.
+fn imu_run(z: impl Fn(f64) -> f64, seconds: f64) -> (Vec<f64>, LqriController) {
+    let mut config = lqri_core::ControllerConfig::default();
+    config.tracking.waypoints = vec![[10.0, 0.0]];
+    let mut ctl = LqriController::new(&config.validate().unwrap());
+    let mut v = Vec::new();
+    let mut next_sample = 0u32;
+    for k in 0..(seconds * 100.0) as u32 {
+        let t = f64::from(k) * 0.01;
+        while f64::from(next_sample) / 60.0 <= t {
+            let ts = f64::from(next_sample) / 60.0;
+            ctl.push_imu(ts, [0.0, 0.0, z(ts)]);
+            next_sample += 1;
+        }
+        ctl.update_pose(t, Pose2::new(0.0, 0.0, 0.0));
+        ctl.update_speed(t, 1.0);
+        v.push(ctl.tick(t).status.v_max_mps);
+    }
+    (v, ctl)
+}
+
+#[test]
+fn readings_beyond_the_accelerometers_range_are_no_vibration() {
+    // ±1e6 m/s²: once taken as vibration (a stop for 0.75 s, then driving again at 0.56 m/s).
+    let (_, mut ctl) = imu_run(|t| if (t * 60.0).round() as u32 % 2 == 0 { 1e6 } else { -1e6 }, 3.0);
+    let counts = ctl.status(DriveState::Arrived).counts;
+    assert!(counts.rejected_imu >= 179 && counts.completed_windows == 0, "{counts:?}");
+    assert_eq!(ctl.tick(3.0).status.state, DriveState::Stopped(StopReason::ImuStale));
+}
+
+#[test]
+fn a_saturated_accelerometer_brings_the_limit_down_at_the_first_window() {
+    // A slow swing of ±16 g about g, clipped at the range: little content above f_th, so r
+    // alone would say smooth ground, but the accelerometer saturated, and the ground shakes
+    // harder than it can tell.
+    let range = lqri_core::config::DEFAULT_IMU_RANGE_MPS2;
+    let g = lqri_core::config::STANDARD_GRAVITY_MPS2;
+    let (v, ctl) = imu_run(|t| (g + 16.0 * g * (std::f64::consts::TAU * t).sin()).clamp(-range, range), 2.5);
+    assert_eq!(ctl.status(DriveState::Arrived).counts.completed_windows, 2);
+    // V0 = 1 m/s before the first window (1 s); after it the limit has halved at least: the
+    // scale-free law takes r as 4·r0 at gain 1 and slope 2 (ln V falls by ln 4 / 2).
+    // (V_max follows the regulator's limit at max_accel_mps2 = 1 m/s²: there 0.5 s later.)
+    let after = v[180];
+    assert!(after <= 0.5 + 1e-9, "V_max {after} m/s after the first saturated window");
+}

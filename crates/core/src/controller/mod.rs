@@ -20,6 +20,7 @@ mod window_check;
 pub use live::LiveConfig;
 
 pub use status::{Command, Counts, DriveState, GravityFault, Status, StopReason};
+pub use window_check::SATURATED_RATIO;
 use window_check::{Verdict, WindowMean};
 
 /// The LQR-I controller. Configuration is fixed at construction; the state is the integrator,
@@ -30,6 +31,9 @@ pub struct LqriController {
     model: DiffDrive,
     signals: Vec<SignalConfig>,
     gravity: Gravity,
+    imu_range_mps2: f64,
+    /// A sample of the current window read the accelerometer's range (it was clipped).
+    window_saturated: bool,
     pose_timeout_s: f64,
     imu_timeout_s: f64,
     imu_gap_s: f64,
@@ -74,6 +78,8 @@ impl LqriController {
             model: config.model,
             signals: config.imu.signals.clone(),
             gravity: config.imu.gravity,
+            imu_range_mps2: config.imu.range_mps2,
+            window_saturated: false,
             pose_timeout_s: config.watchdog.pose_timeout_s,
             imu_timeout_s: config.watchdog.imu_timeout_s,
             imu_gap_s: crate::ratio::GAP_PERIODS / config.ratio.fs_hz,
@@ -137,9 +143,11 @@ impl LqriController {
             self.imu_gaps += 1;
             self.meter.restart();
             self.window_z = WindowMean::default();
+            self.window_saturated = false;
         }
         self.last_imu_stamp_s = Some(t_s);
-        let mut accel = accel_mps2;
+        let (mut accel, saturated) = window_check::screen(accel_mps2, self.imu_range_mps2);
+        self.window_saturated |= saturated;
         if self.gravity == Gravity::Removed {
             accel[2] += STANDARD_GRAVITY_MPS2;
         }
@@ -160,8 +168,12 @@ impl LqriController {
         if end.is_some() {
             let gravity_ok = self.check_gravity();
             let used_speed = self.window_speed.take();
+            let saturated = std::mem::take(&mut self.window_saturated);
             if let Some(WindowEnd::Ratio(r)) = end {
                 self.last_ratio = Some(r);
+                // A saturated window's r is a bound from below: taken as far above r0, so the
+                // limit comes down at once (the fast way down of the scale-free law).
+                let r = if saturated { r.max(SATURATED_RATIO * self.regulator.config().r0) } else { r };
                 if self.mode == Mode::ClosedLoop && gravity_ok {
                     self.regulator.update(r, used_speed);
                 }

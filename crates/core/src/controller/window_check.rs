@@ -67,3 +67,19 @@ impl WindowMean {
         Verdict::Contradicts(GravityFault { mean_z_mps2: published, setting: gravity, fits })
     }
 }
+
+/// A window in which the accelerometer saturated counts as at least this multiple of `r0`
+/// (twice the scale-free law's fast-way-down threshold).
+pub const SATURATED_RATIO: f64 = 4.0;
+
+/// One reading against the accelerometer's `range_mps2`: beyond it on any axis a reading is no
+/// measurement (±1e6 m/s² taken as vibration drove the robot again within a second), and
+/// becomes non-finite, so its window is dropped as a NaN's is; at the range (within 1e-6), the
+/// accelerometer saturated: the ground shakes harder than it can say (`true`).
+pub(super) fn screen(accel_mps2: [f64; 3], range_mps2: f64) -> ([f64; 3], bool) {
+    if accel_mps2.iter().any(|a| a.abs() > range_mps2 * (1.0 + 1e-9)) {
+        ([f64::NAN; 3], false)
+    } else {
+        (accel_mps2, accel_mps2.iter().any(|a| a.abs() >= range_mps2 * (1.0 - 1e-6)))
+    }
+}
