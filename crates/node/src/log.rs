@@ -235,11 +235,12 @@ mod tests {
         }
     }
 
-    /// A sink that never returns: stderr into a pipe nobody drains.
-    struct Stuck;
+    /// A sink that never returns (stderr into a pipe nobody drains), and says when it is stuck.
+    struct Stuck(std::sync::mpsc::Sender<()>);
 
     impl Sink for Stuck {
         fn write(&mut self, _: Level, _: i64, _: &str) {
+            let _ = self.0.send(());
             std::thread::sleep(Duration::from_secs(3600));
         }
     }
@@ -261,14 +262,18 @@ mod tests {
 
     #[test]
     fn a_blocked_sink_never_blocks_the_caller() {
-        let (log, writer) = Log::start(Level::Info, vec![Box::new(Stuck)]).unwrap();
+        let (stuck_tx, stuck) = std::sync::mpsc::channel();
+        let (log, writer) = Log::start(Level::Info, vec![Box::new(Stuck(stuck_tx))]).unwrap();
+        // The writer takes a first line and blocks on it (having told the drops so far: none).
+        log.text(Level::Warn, 0, "first");
+        stuck.recv_timeout(Duration::from_secs(5)).unwrap();
         let start = Instant::now();
         for k in 0..10_000 {
             log.text(Level::Warn, 0, format!("line {k}"));
         }
         assert!(start.elapsed() < Duration::from_secs(2), "the caller waited {:?}", start.elapsed());
-        // The queue holds 256 and the writer holds one: the rest are counted as dropped.
-        assert!(log.dropped() >= 10_000 - QUEUE as u64 - 1, "{}", log.dropped());
+        // The queue holds 256, the writer is stuck on the first: the rest are counted as dropped.
+        assert_eq!(log.dropped(), 10_000 - QUEUE as u64, "{}", log.dropped());
         drop(log);
         assert!(!writer.close(Duration::from_millis(50)));
     }
