@@ -112,11 +112,6 @@ impl Log {
         Ok((Log { tx: Some(tx), level, dropped }, Writer { done }))
     }
 
-    /// A log that writes nothing (tests, and a node with every log sink off).
-    pub fn off() -> Log {
-        Log { tx: None, level: Level::Fatal, dropped: Arc::new(AtomicU64::new(0)) }
-    }
-
     /// Queues `say` at `level` if the log takes that level; never waits.
     pub fn say(&self, level: Level, stamp_ns: i64, say: Say) {
         let Some(tx) = self.tx.as_ref().filter(|_| level >= self.level) else { return };

@@ -244,19 +244,7 @@ impl NodeTask {
             self.last_now_s = Some(now_s);
         }
         self.intake_settings(now_s, inputs, &mut notices);
-        let unstamped = inputs.imu.iter().filter(|m| !(m.stamp_s.is_finite() && m.stamp_s > 0.0)).count();
-        let mut k = 0;
-        for m in inputs.imu {
-            let t = if m.stamp_s.is_finite() && m.stamp_s > 0.0 {
-                self.imu_map.map(m.stamp_s, now_s)
-            } else {
-                k += 1;
-                self.imu_unstamped.time(now_s, k - 1, unstamped)
-            };
-            self.controller.push_imu(t, m.accel_mps2);
-            self.rate.push(t);
-            self.imu_messages += 1;
-        }
+        self.intake_imu(now_s, inputs.imu);
         for m in inputs.odom {
             let t = self.odom_map.map(m.stamp_s, now_s);
             if self.controller.update_pose(t, m.pose) {
@@ -265,19 +253,8 @@ impl NodeTask {
             self.odom_messages += 1;
             self.last_odom_s = Some(now_s);
         }
-        if let Some(frame) = inputs.odom_frame
-            && frame != self.odom_frame
-        {
-            // A path is points in the odometry's frame: in another one (odom → map) it would
-            // send the robot wherever the two frames differ. It is dropped, the robot held
-            // until a goal in the new frame comes.
-            if !self.odom_frame.is_empty() && self.has_path {
-                let _ = self.controller.set_waypoints(&[]);
-                self.has_path = false;
-                notices.push(Notice::FrameChanged);
-            }
-            // Only when it changes: no allocation on the steady path.
-            frame.clone_into(&mut self.odom_frame);
+        if let Some(frame) = inputs.odom_frame {
+            self.intake_frame(frame, &mut notices);
         }
         match inputs.goal {
             Some(goal) if self.odom_messages == 0 => {
@@ -340,6 +317,40 @@ impl NodeTask {
         }
         self.steps += 1;
         Outputs { command, speed_limit_mps, status, state, notices, warning: self.warning() }
+    }
+
+    /// IMU messages into the controller: stamped ones on the node's clock, unstamped ones laid
+    /// out at the IMU's period.
+    fn intake_imu(&mut self, now_s: f64, imu: &[ImuMsg]) {
+        let unstamped = imu.iter().filter(|m| !(m.stamp_s.is_finite() && m.stamp_s > 0.0)).count();
+        let mut k = 0;
+        for m in imu {
+            let t = if m.stamp_s.is_finite() && m.stamp_s > 0.0 {
+                self.imu_map.map(m.stamp_s, now_s)
+            } else {
+                k += 1;
+                self.imu_unstamped.time(now_s, k - 1, unstamped)
+            };
+            self.controller.push_imu(t, m.accel_mps2);
+            self.rate.push(t);
+            self.imu_messages += 1;
+        }
+    }
+
+    /// The odometry's frame as its latest message says it.
+    fn intake_frame(&mut self, frame: &str, notices: &mut Notices) {
+        if frame != self.odom_frame {
+            // A path is points in the odometry's frame: in another one (odom → map) it would
+            // send the robot wherever the two frames differ. It is dropped, the robot held
+            // until a goal in the new frame comes.
+            if !self.odom_frame.is_empty() && self.has_path {
+                let _ = self.controller.set_waypoints(&[]);
+                self.has_path = false;
+                notices.push(Notice::FrameChanged);
+            }
+            // Only when it changes: no allocation on the steady path.
+            frame.clone_into(&mut self.odom_frame);
+        }
     }
 
     /// New live settings, and the output's verdict, taken at the start of a step.
