@@ -12,7 +12,8 @@ use crate::failure::{Classify, Failure};
 /// costs neither time nor memory.
 pub const MAX_TEXT_BYTES: u64 = 4 << 20;
 
-/// The text of a TOML input file, refused up front when larger than [`MAX_TEXT_BYTES`].
+/// The text of a TOML or YAML input file, refused up front when larger than [`MAX_TEXT_BYTES`],
+/// and refused when it is not a regular file or sets nothing.
 pub fn read_text(path: &Path) -> Result<String, Failure> {
     use std::io::Read;
     let too_large = || {
@@ -22,6 +23,13 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
             MAX_TEXT_BYTES >> 20
         )
     };
+    // A FIFO would block the open until a writer comes; a device or a folder is no file.
+    if let Ok(meta) = std::fs::metadata(path)
+        && !meta.is_file()
+    {
+        let what = if meta.is_dir() { "a folder" } else { "not a regular file (a pipe or a device)" };
+        return Err(anyhow::anyhow!("{}: {what}; give a configuration file", path.display())).usage();
+    }
     // A file that cannot be read is a data error, whatever it holds (README, exit codes).
     let file =
         std::fs::File::open(path).with_context(|| format!("{}: cannot read", path.display())).data()?;
@@ -37,7 +45,18 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
     if bytes.len() as u64 > MAX_TEXT_BYTES {
         return Err(too_large()).usage();
     }
-    String::from_utf8(bytes).map_err(|_| anyhow::anyhow!("{}: not UTF-8 text", path.display())).usage()
+    let text = String::from_utf8(bytes)
+        .map_err(|_| anyhow::anyhow!("{}: not UTF-8 text", path.display()))
+        .usage()?;
+    // An empty file (a write cut by a full disk) used to load as the defaults, silently.
+    if text.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#')) {
+        return Err(anyhow::anyhow!(
+            "{}: empty (no setting, only blank lines or comments); to run on the defaults give no file (`lqri config` prints them)",
+            path.display()
+        ))
+        .usage();
+    }
+    Ok(text)
 }
 
 /// The TOML file `path` (a configuration, scenario, surface or vehicle) parsed as `T`: every

@@ -118,7 +118,9 @@ pub fn require_folder_for(path: &std::path::Path, flag: &str) -> Result<(), Fail
 
 /// One line on stderr. A stderr that cannot be written (`2>/dev/full`) loses the line but does
 /// not change the exit code (`eprintln!` would panic, exit 101).
+///
+/// Control characters (from a file name, a label, a log's cell) are written as escapes.
 pub fn note(line: &str) {
     use std::io::Write;
-    let _ = writeln!(std::io::stderr().lock(), "{line}");
+    let _ = writeln!(std::io::stderr().lock(), "{}", lqri_core::error::terminal_safe(line));
 }

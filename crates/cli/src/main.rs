@@ -170,6 +170,9 @@ fn within(limit: std::time::Duration, f: impl FnOnce() -> ExitCode + Send + 'sta
 fn write_stdout(text: &str) -> ExitCode {
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
+    // A table names files and labels as given: their control characters are escaped too
+    // (JSON escapes its own).
+    let text = lqri_core::error::terminal_safe(text);
     match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,

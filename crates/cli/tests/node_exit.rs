@@ -52,3 +52,35 @@ fn the_node_exits_on_sigint_with_its_output_into_a_full_pipe() {
     // and its report.
     assert!(after < Duration::from_secs(4), "exited {after:?} after SIGINT");
 }
+
+#[test]
+fn a_recording_on_a_full_disk_says_why_and_keeps_the_report() {
+    // A file size limit stands in for a full disk (EFBIG, "File too large"; SIGXFSZ ignored
+    // as a shell's `trap` leaves it). The writer's error used to be the mcap crate's "I/O
+    // error from writing", and the node's report was lost with it.
+    let dir = std::env::temp_dir().join(format!("lqri-record-full-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("r.mcap");
+    let domain = 130 + (std::process::id() % 40) as u16;
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 64; exec '{}' node --goal 5,0 --record '{}'",
+        env!("CARGO_BIN_EXE_lqri"),
+        file.display()
+    );
+    let child = Command::new("sh")
+        .args(["-c", &script])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // 100 ticks a second of status, ratio and command messages fill 32 KiB within a second.
+    std::thread::sleep(Duration::from_secs(3));
+    let _ = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+    let out = child.wait_with_output().unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stdout.contains("lqri node stopped after") && stdout.contains("recorded"), "{stdout}");
+    assert!(stderr.contains("File too large") && stderr.contains("the recording stopped there"), "{stderr}");
+}

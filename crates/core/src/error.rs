@@ -108,6 +108,31 @@ impl ConfigError {
     }
 }
 
+/// `text` fit for a terminal: every control character but a line break and a tab written as
+/// its escape (`\u{1b}`), so a file name, a label or a peer's frame id cannot move the
+/// cursor, recolour or retitle the terminal it is shown on.
+pub fn terminal_safe(text: &str) -> std::borrow::Cow<'_, str> {
+    let unsafe_char = |c: char| c.is_control() && c != '\n' && c != '\t';
+    if !text.chars().any(unsafe_char) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 16);
+    for c in text.chars() {
+        if unsafe_char(c) {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// A measured value shown with `decimals` decimals where that is short (`|v| < 10⁶`), and as
+/// [`short`] past it: a 1e300 sample once printed 300 digits.
+pub fn measured(v: f64, decimals: usize) -> String {
+    if v.abs() < 1e6 { format!("{v:.decimals$}") } else { short(v) }
+}
+
 /// `v` with at most six significant digits, as a person reads a limit: `50.000000000001066`
 /// prints as `50`, `1e308` as `1e308`.
 pub fn short(v: f64) -> String {

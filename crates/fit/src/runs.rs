@@ -37,9 +37,13 @@ pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
             });
         }
         let az = lqri_logs::read_csv_file(Path::new(imu), "time", &["az"])?;
-        let bytes = std::fs::read(wheels)
-            .map_err(|error| FitError::Log(LogError::Io { file: wheels.to_owned(), error }))?;
-        let track = lqri_logs::read_wheels_csv(&bytes, wheels)?;
+        let OpenLog::Csv(reader) = lqri_logs::open_log(Path::new(wheels))? else {
+            return Err(FitError::Log(LogError::NotALog {
+                file: wheels.to_owned(),
+                what: "an MCAP file, where the wheel speeds' CSV is expected".into(),
+            }));
+        };
+        let track = lqri_logs::read_wheels_csv(reader, wheels)?;
         return Ok(RunLog { name: spec.to_owned(), az, track });
     }
     let OpenLog::Mcap(bytes) = lqri_logs::open_log(Path::new(spec))? else {
@@ -58,7 +62,8 @@ fn load_bag(spec: &str) -> Result<RunLog, FitError> {
     let bag = lqri_logs::bag::open_bag(Path::new(spec))?;
     let mut az: Option<CsvColumns> = None;
     let mut tracks = Vec::with_capacity(bag.files.len());
-    for (name, bytes) in lqri_logs::bag::mcap_files(&bag)? {
+    for file in lqri_logs::bag::mcap_files(&bag) {
+        let (name, bytes) = file?;
         let part = lqri_logs::read_mcap_imu(&bytes, &name, None, TimeSource::Header, &["z"])?;
         match &mut az {
             None => az = Some(CsvColumns { source: spec.to_owned(), ..part }),

@@ -48,8 +48,9 @@ impl LogWindows {
         let gravity = gravity_of(mean_az_mps2).ok_or_else(|| FitError::RunSpec {
             run: log.name.clone(),
             message: format!(
-                "mean vertical acceleration {mean_az_mps2:.3} m/s²: expected about +{STANDARD_GRAVITY_MPS2} \
-                 (gravity included, REP 145) or about 0 (removed); an axis in g or pointing down is not read"
+                "mean vertical acceleration {} m/s²: expected about +{STANDARD_GRAVITY_MPS2} \
+                 (gravity included, REP 145) or about 0 (removed); an axis in g or pointing down is not read",
+                lqri_core::error::measured(mean_az_mps2, 3)
             ),
         })?;
         let mut az = log.az.clone();

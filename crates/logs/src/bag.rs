@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::error::LogError;
+use crate::inputs::{MAX_LOG_BYTES, MAX_METADATA_BYTES, read_bounded};
 
 /// How a bag stores its messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,8 +36,10 @@ pub fn open_bag(dir: &Path) -> Result<Bag, LogError> {
     let meta = dir.join("metadata.yaml");
     let file = meta.display().to_string();
     let bad = |message: String| LogError::Bag { file: file.clone(), message };
-    let text = std::fs::read_to_string(&meta).map_err(|error| LogError::Io { file: file.clone(), error })?;
-    let docs = yaml_rust2::YamlLoader::load_from_str(&text).map_err(|e| bad(format!("not YAML: {e}")))?;
+    let bytes = read_bounded(&meta, MAX_METADATA_BYTES, "a bag's metadata.yaml")?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| bad(format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
+    let docs = crate::yaml::load_plain(&text).map_err(|e| bad(format!("not YAML: {e}")))?;
     let info = &docs.first().ok_or_else(|| bad("empty".into()))?["rosbag2_bagfile_information"];
     let storage = match info["storage_identifier"].as_str() {
         Some("mcap") => Storage::Mcap,
@@ -60,6 +63,24 @@ pub fn open_bag(dir: &Path) -> Result<Bag, LogError> {
     if let Some(missing) = files.iter().find(|f| !f.is_file()) {
         return Err(bad(format!("lists {}, which is not a file", missing.display())));
     }
+    for (i, f) in files.iter().enumerate() {
+        if let Some(earlier) = files.iter().take(i).find(|e| crate::inputs::same_file(f, e)) {
+            return Err(bad(format!(
+                "lists {} again (as {}): its messages would be read twice",
+                earlier.display(),
+                f.display()
+            )));
+        }
+    }
+    // Each file is read whole in its turn: their sum is held to the one limit of a log.
+    let total: u64 = files.iter().map(|f| std::fs::metadata(f).map_or(0, |m| m.len())).sum();
+    if total > MAX_LOG_BYTES {
+        return Err(LogError::TooLarge {
+            file,
+            limit: crate::inputs::size_text(MAX_LOG_BYTES),
+            what: format!("a log (its {} storage files hold {total} bytes)", files.len()),
+        });
+    }
     Ok(Bag { storage, files })
 }
 
@@ -73,21 +94,17 @@ fn storage_path(dir: &Path, listed: &str) -> PathBuf {
     }
 }
 
-/// Each storage file of `bag` as MCAP bytes, in order.
-pub fn mcap_files(bag: &Bag) -> Result<Vec<(String, Vec<u8>)>, LogError> {
-    bag.files
-        .iter()
-        .map(|path| {
-            let name = path.display().to_string();
-            let bytes = match bag.storage {
-                Storage::Mcap => {
-                    std::fs::read(path).map_err(|error| LogError::Io { file: name.clone(), error })?
-                }
-                Storage::Sqlite3 => sqlite_as_mcap(path)?,
-            };
-            Ok((name, bytes))
-        })
-        .collect()
+/// Each storage file of `bag` as MCAP bytes, in order, read one at a time as the iterator
+/// is advanced (a bag's files are never all in memory at once).
+pub fn mcap_files(bag: &Bag) -> impl Iterator<Item = Result<(String, Vec<u8>), LogError>> + '_ {
+    bag.files.iter().map(|path| {
+        let name = path.display().to_string();
+        let bytes = match bag.storage {
+            Storage::Mcap => read_bounded(path, MAX_LOG_BYTES, "a log")?,
+            Storage::Sqlite3 => sqlite_as_mcap(path)?,
+        };
+        Ok((name, bytes))
+    })
 }
 
 /// The messages of a rosbag2 SQLite file (its `topics` and `messages` tables: rosbag2's
@@ -198,7 +215,7 @@ mod tests {
         drop(db);
         let bag = open_bag(&dir).unwrap();
         assert_eq!(bag.storage, Storage::Sqlite3);
-        let files = mcap_files(&bag).unwrap();
+        let files: Vec<_> = mcap_files(&bag).collect::<Result<_, _>>().unwrap();
         let (_, bytes) = &files[0];
         let messages: Vec<_> = mcap::MessageStream::new(bytes).unwrap().map(Result::unwrap).collect();
         assert_eq!(messages.len(), 2);
@@ -207,6 +224,8 @@ mod tests {
         assert_eq!(messages[0].channel.topic, "/x");
         assert_eq!(messages[1].data.as_ref(), &[0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xf0, 0x3f]);
         let e = mcap_files(&Bag { storage: Storage::Sqlite3, files: vec![dir.join("metadata.yaml")] })
+            .next()
+            .unwrap()
             .unwrap_err();
         assert!(e.to_string().contains("metadata.yaml"), "{e}");
     }

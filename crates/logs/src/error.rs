@@ -30,6 +30,16 @@ pub enum LogError {
         /// What is wrong.
         message: String,
     },
+    /// An input larger than this reader takes.
+    #[error("{file}: larger than {limit}, the limit for {what}")]
+    TooLarge {
+        /// The path.
+        file: String,
+        /// The limit, as a size (`4 GiB`).
+        limit: String,
+        /// What the limit is of.
+        what: String,
+    },
     /// Nothing at all, not even a header row.
     #[error("{file}: empty file: expected a header row naming its columns")]
     Empty {

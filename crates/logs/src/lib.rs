@@ -8,7 +8,9 @@
 //! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all (its time
 //!   grid in `grid`);
 //! - [`mcap_out`]: ROS 2 MCAP files written as `ros2 bag record` writes them;
-//! - [`files`]: output files named safely and written atomically.
+//! - [`files`]: output files named safely and written atomically;
+//! - [`inputs`]: the files a log argument resolves to, and reads bounded by a stated limit;
+//! - [`yaml`]: the one YAML policy (no aliases) for bags and parameter files.
 // Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
 #![cfg_attr(
     not(test),
@@ -21,10 +23,12 @@ pub mod csv_log;
 pub mod error;
 pub mod files;
 mod grid;
+pub mod inputs;
 pub mod mcap_in;
 pub mod mcap_out;
 pub mod open;
 pub mod speed;
+pub mod yaml;
 
 pub use analyze::{Analysis, TimingReport, WindowRatio, analyze, median_rate_hz};
 pub use csv_log::{CsvColumns, read_csv};

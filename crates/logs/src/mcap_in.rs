@@ -81,7 +81,8 @@ pub(crate) fn message_stream(bytes: &[u8]) -> Result<mcap::MessageStream<'_>, St
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
 const MAX_CHUNK_RATIO: u64 = 2000;
 
-/// The first chunk that cannot be read safely, as a place in the file: one that states a
+/// The first record that cannot be read safely, as a place in the file: one whose length runs
+/// past the end of the file, or a chunk that states a
 /// decompressed size its records cannot hold (more than 2000 times and 1 MiB more than their
 /// length, or 1 GiB), does not decompress to it, fails its CRC, or holds a record longer than
 /// its contents or that does not parse; or a data section that fails the CRC its Data End
@@ -91,13 +92,17 @@ pub fn integrity_fault(bytes: &[u8]) -> Option<String> {
     while pos + 9 <= bytes.len() {
         let len = u64::from_le_bytes(bytes.get(pos + 1..pos + 9)?.try_into().ok()?);
         let start = pos + 9;
-        // A record cut short by the end of the file is still read up to there by the reader.
-        let end = usize::try_from(len)
-            .ok()
-            .and_then(|l| start.checked_add(l))
-            .map_or(bytes.len(), |e| e.min(bytes.len()));
-        let body = bytes.get(start..end)?;
         let opcode = *bytes.get(pos)?;
+        // The reader slices and reserves a record's stated length before it looks at the
+        // file's size: a length past the end panicked it (u64::MAX) or reserved 4 GiB.
+        let Some(body) =
+            usize::try_from(len).ok().and_then(|l| start.checked_add(l)).and_then(|e| bytes.get(start..e))
+        else {
+            return Some(format!(
+                "the record at byte offset {pos} (opcode 0x{opcode:02x}) claims {len} bytes but the file ends at byte {}",
+                bytes.len()
+            ));
+        };
         // Data End: the CRC of every byte before it, where the writer stored one (a file
         // without chunks has no other check on its messages).
         if opcode == 0x0f
@@ -116,10 +121,7 @@ pub fn integrity_fault(bytes: &[u8]) -> Option<String> {
         {
             return Some(fault);
         }
-        match usize::try_from(len).ok().and_then(|l| start.checked_add(l)) {
-            Some(next) if next <= bytes.len() => pos = next,
-            _ => return None,
-        }
+        pos = start + body.len();
     }
     None
 }

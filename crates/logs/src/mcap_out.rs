@@ -108,7 +108,13 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
 }
 
 fn mcap_error(file: &str, e: &mcap::McapError) -> LogError {
-    LogError::Mcap { file: file.to_owned(), message: e.to_string() }
+    // The crate's own words for an I/O error hide it ("I/O error from writing, or reading a
+    // compression stream"): a full disk must say "No space left on device".
+    let message = match e {
+        mcap::McapError::Io(io) => io.to_string(),
+        other => other.to_string(),
+    };
+    LogError::Mcap { file: file.to_owned(), message }
 }
 
 /// Seconds to MCAP's nanoseconds (negative and non-finite times become 0).

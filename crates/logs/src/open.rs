@@ -6,6 +6,7 @@ use std::path::Path;
 
 use crate::csv_log::{CsvColumns, LineLimit, read_csv};
 use crate::error::LogError;
+use crate::inputs::MAX_LOG_BYTES;
 
 /// A log opened and recognised.
 pub enum OpenLog {
@@ -34,8 +35,14 @@ pub fn open_log(path: &Path) -> Result<OpenLog, LogError> {
         return Err(LogError::NotALog { file, what: SQLITE.to_owned() });
     }
     if crate::mcap_in::is_mcap(&head) {
+        // A file, or a pipe that may never end: held to the limit of a log either way.
+        let rest = MAX_LOG_BYTES.saturating_sub(head.len() as u64);
+        let Some(more) = crate::inputs::read_bounded_from(reader, rest).map_err(io)? else {
+            let limit = crate::inputs::size_text(MAX_LOG_BYTES);
+            return Err(LogError::TooLarge { file, limit, what: "a log read whole (an MCAP file)".into() });
+        };
         let mut bytes = head;
-        reader.read_to_end(&mut bytes).map_err(io)?;
+        bytes.extend_from_slice(&more);
         return Ok(OpenLog::Mcap(bytes));
     }
     Ok(OpenLog::Csv(Box::new(std::io::Cursor::new(head).chain(reader))))

@@ -4,7 +4,7 @@
 use lqri_core::{DiffDrive, WheelSpeeds};
 use lqri_msgs::{Message, Odometry, decode};
 
-use crate::csv_log::{CsvColumns, read_csv};
+use crate::csv_log::{CsvColumns, LineLimit, read_csv};
 use crate::error::LogError;
 use crate::mcap_in::with_offset;
 
@@ -109,8 +109,10 @@ impl SpeedTrack {
 
 /// Body speed `(velL + velR)/2` and yaw rate `(velR − velL)/w` from a BorealTC `pro_XX.csv`
 /// (`time,curL,curR,velL,velR`), with the Husky's track width `w`.
-pub fn read_wheels_csv(text: &[u8], source: &str) -> Result<SpeedTrack, LogError> {
-    let CsvColumns { time_s, signals, .. } = read_csv(text, source, "time", &["velL", "velR"])?;
+/// Read as the IMU's CSV is, as a stream with its line length bounded: never whole.
+pub fn read_wheels_csv(text: impl std::io::Read, source: &str) -> Result<SpeedTrack, LogError> {
+    let limited = LineLimit::new(std::io::BufReader::new(text));
+    let CsvColumns { time_s, signals, .. } = read_csv(limited, source, "time", &["velL", "velR"])?;
     let [left, right] = signals.as_slice() else {
         return Err(LogError::Empty { file: source.to_owned() });
     };

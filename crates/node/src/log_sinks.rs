@@ -6,8 +6,8 @@ use ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
 
 use crate::log::{Level, Sink};
 
-/// Lines on stderr, as `PREFIX: text`. A write that fails is dropped: the log must not stop
-/// the node.
+/// Lines on stderr, as `PREFIX: text`, control characters escaped (a peer's frame id reaches
+/// the text). A write that fails is dropped: the log must not stop the node.
 pub struct Stderr {
     /// `lqri node`.
     pub prefix: String,
@@ -16,7 +16,7 @@ pub struct Stderr {
 impl Sink for Stderr {
     fn write(&mut self, _level: Level, _stamp_ns: i64, text: &str) {
         let mut err = std::io::stderr().lock();
-        let _ = writeln!(err, "{}: {text}", self.prefix);
+        let _ = writeln!(err, "{}: {}", self.prefix, lqri_core::error::terminal_safe(text));
     }
 }
 

@@ -145,8 +145,7 @@ pub fn describe_gravity(g: &GravityFault) -> String {
     };
     // Two decimals for an acceleration an IMU can give; six figures past that (a 1e308
     // sample printed 309 digits).
-    let z = g.mean_z_mps2;
-    let z = if z.abs() < 1e6 { format!("{z:.2}") } else { lqri_core::error::short(z) };
+    let z = lqri_core::error::measured(g.mean_z_mps2, 2);
     format!(
         "the IMU's mean vertical acceleration is {z} m/s² but controller.imu.gravity = \"{}\": the robot is stopped; {fix}",
         g.setting.as_str()

@@ -270,7 +270,7 @@ fn segments_match(pattern: &[&str], name: &[&str]) -> bool {
 /// The parameters a ROS 2 parameter file gives the node `fqn`, as (dotted name, value), or
 /// `None` when no section of it is for this node.
 fn file_params(text: &str, fqn: &str) -> Result<Option<Vec<(String, toml::Value)>>, String> {
-    let docs = load_yaml(text).map_err(|e| format!("not YAML: {e}"))?;
+    let docs = lqri_logs::yaml::load_plain(text).map_err(|e| format!("not YAML: {e}"))?;
     if docs.len() > 1 {
         return Err(format!("{} YAML documents: a parameter file is one", docs.len()));
     }
@@ -290,28 +290,6 @@ fn file_params(text: &str, fqn: &str) -> Result<Option<Vec<(String, toml::Value)
         }
     }
     Ok(found)
-}
-
-/// YAML without aliases: a few hundred bytes of nested aliases expand to gigabytes (the
-/// "billion laughs"), and a parameter file has no use for them. The events are scanned
-/// first, which expands nothing.
-fn load_yaml(text: &str) -> Result<Vec<Yaml>, String> {
-    let mut parser = yaml_rust2::parser::Parser::new_from_str(text);
-    loop {
-        match parser.next_token() {
-            Ok((yaml_rust2::parser::Event::StreamEnd, _)) => break,
-            Ok((yaml_rust2::parser::Event::Alias(_), mark)) => {
-                return Err(format!(
-                    "an alias (*name) at line {}, column {}: aliases are not taken",
-                    mark.line(),
-                    mark.col() + 1
-                ));
-            }
-            Ok(_) => {}
-            Err(e) => return Err(e.to_string()),
-        }
-    }
-    yaml_rust2::YamlLoader::load_from_str(text).map_err(|e| e.to_string())
 }
 
 /// Each `ros__parameters` map with the node key above it (nested keys joined by `/`).
@@ -361,7 +339,7 @@ fn flatten(node: &Yaml, prefix: &str, out: &mut Vec<(String, toml::Value)>) -> R
 
 /// A `-p` value, read as YAML as rcl reads it.
 fn yaml_value(text: &str) -> Result<toml::Value, String> {
-    let docs = load_yaml(text).map_err(|e| format!("not a YAML value: {e}"))?;
+    let docs = lqri_logs::yaml::load_plain(text).map_err(|e| format!("not a YAML value: {e}"))?;
     if docs.len() > 1 {
         return Err(format!("{} YAML documents: a value is one", docs.len()));
     }

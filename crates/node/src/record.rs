@@ -76,20 +76,24 @@ impl RecorderSetup {
     }
 }
 
-fn write_all(mut writer: Writer, rx: &Receiver<Entry>) -> Result<u64, LogError> {
+/// Writes what comes until the queue closes or the first write fails (a full disk): then
+/// the queue is dropped, so what follows counts as dropped, and the error is kept for the
+/// report rather than losing the report to it.
+fn write_all(mut writer: Writer, rx: &Receiver<Entry>) -> (u64, Option<LogError>) {
     let mut written = 0;
     while let Ok(e) = rx.recv() {
-        writer.write_encoded(e.topic, e.time_ns, &e.bytes)?;
+        if let Err(error) = writer.write_encoded(e.topic, e.time_ns, &e.bytes) {
+            return (written, Some(error));
+        }
         written += 1;
     }
-    writer.finish()?;
-    Ok(written)
+    (written, writer.finish().err())
 }
 
 /// A running recording.
 pub struct Recorder {
     tx: SyncSender<Entry>,
-    thread: JoinHandle<Result<u64, LogError>>,
+    thread: JoinHandle<(u64, Option<LogError>)>,
     dropped: u64,
     name: String,
 }
@@ -101,8 +105,11 @@ pub struct RecordReport {
     pub file: String,
     /// Messages written.
     pub written: u64,
-    /// Messages dropped because the writer fell behind (or could not encode them).
+    /// Messages dropped because the writer fell behind (or could not encode them, or had
+    /// failed).
     pub dropped: u64,
+    /// Why the writer stopped early, if it did (a full disk): the file holds what came before.
+    pub error: Option<String>,
 }
 
 impl Recorder {
@@ -123,10 +130,11 @@ impl Recorder {
         let Self { tx, thread, dropped, name } = self;
         drop(tx);
         let failed = |message: String| NodeError::Record { file: name.clone(), message };
-        let written = thread
-            .join()
-            .map_err(|_| failed("the writer thread failed".into()))?
-            .map_err(|e| failed(e.to_string()))?;
-        Ok(RecordReport { file: name.clone(), written, dropped })
+        let (written, error) = thread.join().map_err(|_| failed("the writer thread failed".into()))?;
+        let error = error.map(|e| match e {
+            LogError::Mcap { message, .. } => message,
+            other => other.to_string(),
+        });
+        Ok(RecordReport { file: name.clone(), written, dropped, error })
     }
 }

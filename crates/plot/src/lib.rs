@@ -71,9 +71,25 @@ pub(crate) fn write_figure(
                 svg_draw(&root).map_err(fail)?;
                 root.present().map_err(|e| fail(Box::new(e)))
             } else {
-                let root = BitMapBackend::new(partial, size).into_drawing_area();
-                png_draw(&root).map_err(fail)?;
-                root.present().map_err(|e| fail(Box::new(e)))
+                // Drawn into memory and encoded there, then written: a full disk is an
+                // io::Error in its own words ("No space left on device"), not the bitmap
+                // backend's debug dump of one.
+                let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+                {
+                    let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+                    png_draw(&root).map_err(fail)?;
+                    root.present().map_err(|e| fail(Box::new(e)))?;
+                }
+                let mut png = Vec::new();
+                image::ImageEncoder::write_image(
+                    image::codecs::png::PngEncoder::new(&mut png),
+                    &pixels,
+                    size.0,
+                    size.1,
+                    image::ColorType::Rgb8,
+                )
+                .map_err(|e| fail(Box::new(e)))?;
+                std::fs::write(partial, png).map_err(|e| fail(Box::new(e)))
             }
         },
         |e| fail(Box::new(e)),

@@ -101,7 +101,10 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     };
     if campaign.violations_total > 0 {
         // The report is the evidence: it goes to stdout as always, and the exit code says.
-        let _ = std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes());
+        let _ = std::io::Write::write_all(
+            &mut std::io::stdout().lock(),
+            lqri_core::error::terminal_safe(&out).as_bytes(),
+        );
         return Err(anyhow::anyhow!("{} invariant violations", campaign.violations_total)).data();
     }
     Ok(out)
@@ -132,8 +135,10 @@ fn seeds(
     if args.mcap.is_some() {
         return Err(usage_error("--mcap records the runs of one seed; give it without --seeds"));
     }
-    let mut outcomes = Vec::with_capacity(n as usize);
-    for seed in seed_range(args.seed, n)? {
+    // The range is checked before anything is sized by it (`--seeds 10⁹` reserved 128 GB).
+    let range = seed_range(args.seed, n)?;
+    let mut outcomes = Vec::new();
+    for seed in range {
         outcomes.push(lqri_experiments::run(experiment, seed, &|_, _| {}).usage()?);
         done();
     }
@@ -173,6 +178,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         }
     };
     if let Some(n) = args.seeds {
+        seed_range(args.seed, n)?;
         // Before the seeds run: their report goes there.
         if let Some(dir) = &args.out {
             crate::failure::require_out_folder(dir)?;

@@ -115,10 +115,17 @@ fn apply_ros_args(
     if ros_args.is_empty() {
         return Ok(parsed);
     }
-    let read = |path: &Path| crate::config_file::read_text(path).map_err(|f| f.to_string());
-    // A file that cannot be read is a data error, as a --config file is; the rest is usage.
+    // A file is read as a --config file is, and fails with its code: 1 when it cannot be
+    // read, 2 when it is too large, empty or not UTF-8.
+    let read_code = std::cell::Cell::new(crate::failure::EXIT_DATA);
+    let read = |path: &Path| {
+        crate::config_file::read_text(path).map_err(|f| {
+            read_code.set(f.code);
+            f.to_string()
+        })
+    };
     let notes = parsed.apply(config, &read).map_err(|e| match e {
-        lqri_node::ParamError::Read(_) => Failure { code: crate::failure::EXIT_DATA, error: e.into() },
+        lqri_node::ParamError::Read(_) => Failure { code: read_code.get(), error: e.into() },
         e => crate::failure::usage_error(e),
     })?;
     for note in notes {
@@ -271,6 +278,18 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
     );
     if let Some(r) = &report.record {
         outln!(out, "recorded {} messages to {} ({} dropped)", r.written, r.file, r.dropped);
+        if let Some(e) = &r.error {
+            // The report is the evidence: it goes to stdout as always, and the exit code says.
+            let _ = std::io::Write::write_all(
+                &mut std::io::stdout().lock(),
+                lqri_core::error::terminal_safe(&out).as_bytes(),
+            );
+            return Err(anyhow::anyhow!(
+                "recording {}: {e}; the recording stopped there (its file holds the chunks written before, without a summary)",
+                r.file
+            ))
+            .data();
+        }
     }
     Ok(out)
 }
@@ -281,6 +300,13 @@ pub fn sim_robot(args: &SimRobotArgs, ros_args: &[String]) -> Result<String, Fai
     apply_ros_args(&mut config, ros_args, "lqri sim-robot")?;
     // The stand-in robot takes the command type a robot of ROS_DISTRO takes, as the node sends.
     config.ros.cmd_type = config.ros.cmd_type.resolve(std::env::var("ROS_DISTRO").ok().as_deref()).0;
+    // A bad field is a usage error here as it is for the node (it used to exit 1).
+    config
+        .validate()
+        .with_context(|| {
+            args.ros.config.as_ref().map_or("the node configuration".to_owned(), |p| p.display().to_string())
+        })
+        .usage()?;
     let scenario = match &args.scenario {
         Some(path) => super::simulate::load_scenario(path)?,
         None => super::simulate::default_scenario(),

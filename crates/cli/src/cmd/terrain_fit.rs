@@ -103,11 +103,12 @@ fn surface_of(arg: &str) -> Result<Surface, Failure> {
 pub fn fit(args: &FitArgs) -> Result<String, Failure> {
     check_duration(args.model.duration_s)?;
     if let Some(out) = &args.out {
-        let inputs: Vec<&std::path::Path> = args
-            .runs
+        // Every file a run reads, a bag's own files too.
+        let files: Vec<std::path::PathBuf> =
+            args.runs.iter().flat_map(|spec| lqri_logs::inputs::resolved_files(spec)).collect();
+        let inputs: Vec<&std::path::Path> = files
             .iter()
-            .flat_map(|spec| spec.split(','))
-            .map(std::path::Path::new)
+            .map(std::path::PathBuf::as_path)
             .chain(std::iter::once(std::path::Path::new(&args.model.vehicle)))
             .collect();
         crate::failure::refuse_overwrite(out, "--out", &inputs)?;

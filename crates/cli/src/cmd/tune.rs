@@ -129,7 +129,9 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
                 .with_context(|| format!("creating {}", parent.display()))
                 .data()?;
         }
-        std::fs::write(path, config.to_commented_toml())
+        // Atomically, as every output: a full disk must not leave an empty configuration
+        // (which used to load as the defaults), nor may a symlink be written through.
+        lqri_logs::files::write_text(path, &config.to_commented_toml())
             .with_context(|| format!("writing {}", path.display()))
             .data()?;
         crate::failure::note(&format!("wrote {}", path.display()));
@@ -197,16 +199,24 @@ fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<
 /// Outputs that cannot be written, or would overwrite a log or each other, are refused
 /// before any work; so are a log given twice and an empty label.
 fn check_outputs(args: &TuneArgs) -> Result<(), Failure> {
-    for (i, log) in args.logs.iter().enumerate() {
-        if args.logs.iter().take(i).any(|earlier| earlier == log) {
-            return Err(usage_error(format!("{log} is given twice: its windows would count twice")));
+    // Each log as the files it reads: `./a.mcap` and `a.mcap`, or a bag and its own file,
+    // are the same windows.
+    let resolved: Vec<(&String, Vec<std::path::PathBuf>)> =
+        args.logs.iter().map(|l| (l, lqri_logs::inputs::resolved_files(l))).collect();
+    for (i, (log, files)) in resolved.iter().enumerate() {
+        let same = |other: &[std::path::PathBuf]| {
+            files.iter().any(|f| other.iter().any(|e| lqri_logs::inputs::same_file(f, e)))
+        };
+        if let Some((first, _)) = resolved.iter().take(i).find(|(_, earlier)| same(earlier)) {
+            let again = if log == first { String::new() } else { format!(" (as {first} and {log})") };
+            return Err(usage_error(format!("{log} is given twice{again}: its windows would count twice")));
         }
     }
     if args.label.iter().any(String::is_empty) {
         return Err(usage_error("--label: a label cannot be empty"));
     }
     let inputs: Vec<&std::path::Path> =
-        args.logs.iter().flat_map(|l| l.split(',')).map(std::path::Path::new).collect();
+        resolved.iter().flat_map(|(_, files)| files).map(std::path::PathBuf::as_path).collect();
     for (path, flag) in [(&args.out, "--out"), (&args.plot, "--plot")] {
         let Some(path) = path else { continue };
         crate::failure::require_folder_for(path, flag)?;

@@ -14,13 +14,7 @@ pub(super) fn speed_track(
     let read = |path: &std::path::Path| {
         let name = path.display().to_string();
         match lqri_logs::open_log(path).data()? {
-            lqri_logs::OpenLog::Csv(mut reader) => {
-                let mut bytes = Vec::new();
-                std::io::Read::read_to_end(&mut reader, &mut bytes)
-                    .map_err(|error| lqri_logs::LogError::Io { file: name, error })
-                    .data()?;
-                Ok(bytes)
-            }
+            lqri_logs::OpenLog::Csv(reader) => Ok(reader),
             lqri_logs::OpenLog::Mcap(_) => Err(crate::failure::usage_error(format!(
                 "--wheels {name}: an MCAP file; give its odometry topic with --odom on an MCAP log instead"
             ))),
@@ -29,8 +23,8 @@ pub(super) fn speed_track(
     match (&args.wheels, &args.odom) {
         (Some(_), Some(_)) => Err(crate::failure::usage_error("give --wheels or --odom, not both")),
         (Some(path), None) => {
-            let bytes = read(path)?;
-            lqri_logs::read_wheels_csv(&bytes, &path.display().to_string()).data().map(Some)
+            let reader = read(path)?;
+            lqri_logs::read_wheels_csv(reader, &path.display().to_string()).data().map(Some)
         }
         (None, Some(topic)) => {
             let bytes = mcap.ok_or_else(|| crate::failure::usage_error("--odom needs an MCAP log"))?;
