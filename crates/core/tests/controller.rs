@@ -114,9 +114,9 @@ fn watchdog_stops_without_fresh_data() {
 #[test]
 fn bad_samples_are_rejected_counted_and_never_reach_the_command() {
     let mut ctl = LqriController::new(&ControllerConfig::paper().validate().unwrap());
-    assert!(ctl.update_pose(0.0, Pose2::default()));
-    assert!(!ctl.update_pose(0.01, Pose2::new(f64::NAN, 0.0, 0.0)));
-    assert!(!ctl.update_pose(f64::INFINITY, Pose2::default()));
+    assert!(ctl.update_pose(0.0, Pose2::default()).taken());
+    assert!(!ctl.update_pose(0.01, Pose2::new(f64::NAN, 0.0, 0.0)).taken());
+    assert!(!ctl.update_pose(f64::INFINITY, Pose2::default()).taken());
     // A full window with one NaN: discarded, V_max holds at V0.
     let mut ends = vec![];
     for k in 0..60 {

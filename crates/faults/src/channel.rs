@@ -31,11 +31,28 @@ pub(crate) struct ImuLink {
     frozen: Option<ImuMsg>,
     stuck: Option<[f64; 3]>,
     last_stamp_sent: f64,
+    /// The accelerometer's range, m/s² (the node's `imu.range_mps2`).
+    range_mps2: f64,
+    /// Samples sent: the sign of a saturated or absurd reading alternates with it.
+    sent: u64,
 }
 
 impl ImuLink {
-    pub(crate) fn new() -> Self {
-        Self { last_stamp_sent: f64::NEG_INFINITY, ..Self::default() }
+    pub(crate) fn new(range_mps2: f64) -> Self {
+        Self { last_stamp_sent: f64::NEG_INFINITY, range_mps2, ..Self::default() }
+    }
+
+    /// `accel` as the saturated or absurd IMU faults change it.
+    fn out_of_range(&mut self, plan: &RunPlan, t: f64, mut accel: [f64; 3]) -> [f64; 3] {
+        self.sent += 1;
+        let sign = if self.sent % 2 == 0 { 1.0 } else { -1.0 };
+        if active(plan, FaultKind::SaturatedImu, t) {
+            accel[2] = sign * self.range_mps2;
+        }
+        if let Some(f) = fault(plan, FaultKind::AbsurdImu).filter(|f| f.active(t)) {
+            accel[2] = sign * if f.size > 0.5 { 1e300 } else { 1e6 };
+        }
+        accel
     }
 
     /// Puts in `out` what reaches the node at tick `t` of the robot's `samples`; true when a
@@ -67,7 +84,14 @@ impl ImuLink {
                     };
                     accel[2] = bad;
                 }
-                let mut msg = ImuMsg { stamp_s: s.t_s + SENDER_OFFSET_S + jump_s, accel_mps2: accel };
+                accel = self.out_of_range(plan, t, accel);
+                // An unstamped driver sends 0: the node takes the arrival time.
+                let stamp_s = if active(plan, FaultKind::UnstampedImu, t) {
+                    0.0
+                } else {
+                    s.t_s + SENDER_OFFSET_S + jump_s
+                };
+                let mut msg = ImuMsg { stamp_s, accel_mps2: accel };
                 if active(plan, FaultKind::FrozenImu, t) {
                     msg = *self.frozen.get_or_insert(msg);
                 } else {
@@ -85,8 +109,11 @@ impl ImuLink {
             }
         }
         let mut new_message = false;
+        let range = self.range_mps2;
+        let good = |m: &ImuMsg| m.accel_mps2.iter().all(|a| a.is_finite() && a.abs() <= range);
         for m in out.iter() {
-            if m.accel_mps2.iter().all(|a| a.is_finite()) && m.stamp_s > self.last_stamp_sent {
+            // An unstamped message is new by its arrival.
+            if good(m) && (m.stamp_s > self.last_stamp_sent || m.stamp_s == 0.0) {
                 new_message = true;
             }
             if m.stamp_s > self.last_stamp_sent {
@@ -94,9 +121,7 @@ impl ImuLink {
             }
         }
         // A clock that jumps back makes later stamps look old: its messages count as new.
-        if fault(plan, FaultKind::StampJumpBack).is_some_and(|f| t >= f.t_s)
-            && out.iter().any(|m| m.accel_mps2.iter().all(|a| a.is_finite()))
-        {
+        if fault(plan, FaultKind::StampJumpBack).is_some_and(|f| t >= f.t_s) && out.iter().any(good) {
             new_message = true;
         }
         new_message
@@ -107,15 +132,30 @@ impl ImuLink {
 pub(crate) struct OdomLink {
     next_s: f64,
     error_m: [f64; 2],
+    /// The messages of the last 2 s, newest last (what a replaying driver has cached).
+    history: std::collections::VecDeque<OdomMsg>,
+    /// The two messages replayed in turn, once the replay began.
+    replay: Option<[OdomMsg; 2]>,
+    replayed: u64,
 }
 
 impl OdomLink {
     pub(crate) fn new() -> Self {
-        Self { next_s: 0.0, error_m: [0.0; 2] }
+        Self { next_s: 0.0, error_m: [0.0; 2], history: Default::default(), replay: None, replayed: 0 }
+    }
+
+    /// The odometry's frame at `t`.
+    pub(crate) fn frame(plan: &RunPlan, t: f64) -> &'static str {
+        if fault(plan, FaultKind::FrameChange).is_some_and(|f| t >= f.t_s) { "map" } else { "odom" }
+    }
+
+    /// `goal` in the odometry the node reads (its slip and reset errors added).
+    pub(crate) fn in_odometry(&self, goal: [f64; 2]) -> [f64; 2] {
+        [goal[0] + self.error_m[0], goal[1] + self.error_m[1]]
     }
 
     /// Puts in `out` the odometry that reaches the node at tick `t`, of the robot's `truth`;
-    /// true when a message was sent.
+    /// true when a good message was sent (an absurd or replayed one is none).
     pub(crate) fn send(&mut self, plan: &RunPlan, t: f64, truth: &Odometry, out: &mut Vec<OdomMsg>) -> bool {
         let slipping = active(plan, FaultKind::WheelSlip, t);
         if slipping {
@@ -135,11 +175,30 @@ impl OdomLink {
             return false;
         }
         let p = truth.pose;
-        out.push(OdomMsg {
+        let msg = OdomMsg {
             stamp_s: truth.t_s + SENDER_OFFSET_S,
             pose: Pose2::new(p.x_m + self.error_m[0], p.y_m + self.error_m[1], p.theta_rad),
             speed_mps: truth.speed_mps * if slipping { 1.3 } else { 1.0 },
-        });
+        };
+        if active(plan, FaultKind::ReplayedPair, t) {
+            let oldest = self.history.front().copied().unwrap_or(msg);
+            let newest = self.history.back().copied().unwrap_or(msg);
+            let pair = *self.replay.get_or_insert([newest, oldest]);
+            self.replayed += 1;
+            out.push(if self.replayed % 2 == 0 { pair[0] } else { pair[1] });
+            return false;
+        }
+        self.replay = None;
+        if let Some(f) = fault(plan, FaultKind::AbsurdPose).filter(|f| f.active(t)) {
+            let far = if f.size > 0.5 { 1e300 } else { 1e7 };
+            out.push(OdomMsg { pose: Pose2::new(far, -far, p.theta_rad), ..msg });
+            return false;
+        }
+        self.history.push_back(msg);
+        while self.history.front().is_some_and(|m| msg.stamp_s - m.stamp_s > 2.0 + 1e-9) {
+            self.history.pop_front();
+        }
+        out.push(msg);
         true
     }
 
@@ -149,7 +208,7 @@ impl OdomLink {
         let p = truth.pose;
         let behind = [p.x_m - 4.0 * p.theta_rad.cos(), p.y_m - 4.0 * p.theta_rad.sin()];
         match plan.mode {
-            RunMode::Track => Some([behind[0] + self.error_m[0], behind[1] + self.error_m[1]]),
+            RunMode::Track => Some(self.in_odometry(behind)),
             RunMode::Limit => {
                 nav2.goal = behind;
                 None
@@ -175,9 +234,9 @@ pub(crate) struct Sensors {
 }
 
 impl Sensors {
-    pub(crate) fn new() -> Self {
+    pub(crate) fn new(range_mps2: f64) -> Self {
         Self {
-            imu_link: ImuLink::new(),
+            imu_link: ImuLink::new(range_mps2),
             odom_link: OdomLink::new(),
             samples: Vec::with_capacity(64),
             imu: Vec::with_capacity(64),
@@ -214,6 +273,17 @@ impl Sensors {
             self.goal_sent = true;
             goal = self.odom_link.goal_behind(plan, &truth, nav2);
         }
+        // The operator sends the goal again in the new frame once the node said it held.
+        let resend =
+            fault(plan, FaultKind::FrameChange).is_some_and(|f| t >= f.t_s + 1.0 && t - TICK_S < f.t_s + 1.0);
+        if active(plan, FaultKind::GoalFlood, t) || resend {
+            goal = Some(self.odom_link.in_odometry(plan.goal));
+        }
         (truth, goal)
+    }
+
+    /// The plan's goal in the odometry the node reads now (after a reset, say).
+    pub(crate) fn goal_in_odometry(&self, plan: &RunPlan) -> [f64; 2] {
+        self.odom_link.in_odometry(plan.goal)
     }
 }

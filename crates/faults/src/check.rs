@@ -2,7 +2,9 @@
 
 use serde::Serialize;
 
-use crate::plan::Fault;
+use lqri_core::{DriveState, Status};
+
+use crate::plan::{Fault, FaultKind, RunMode, RunPlan};
 
 /// An invariant that did not hold.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -58,6 +60,115 @@ impl SilenceWatch {
             && t_s < self.fault.t_s + self.fault.duration_s
         {
             self.delay_s = Some((stop - since).max(0.0));
+        }
+    }
+}
+
+/// The invariants of the hostile-sensor kinds that a silence check does not cover: a frame
+/// change holds the robot until a goal in the new frame comes; a saturated accelerometer
+/// brings the limit down within two windows; an unstamped IMU still completes its windows.
+pub(crate) struct HostileWatch {
+    frame_change_s: Option<f64>,
+    saturated_from_s: Option<f64>,
+    v_max_at_saturation: Option<f64>,
+    saturation_checked: bool,
+    unstamped: bool,
+}
+
+/// The faults that change what the IMU delivers, saturation aside.
+const IMU_KINDS: [FaultKind; 12] = [
+    FaultKind::ImuSilence,
+    FaultKind::NonFiniteBurst,
+    FaultKind::StampJumpBack,
+    FaultKind::StampJumpForward,
+    FaultKind::DuplicateMessages,
+    FaultKind::OutOfOrder,
+    FaultKind::ImuRateOff,
+    FaultKind::GravityRemoved,
+    FaultKind::FrozenImu,
+    FaultKind::StuckValues,
+    FaultKind::AbsurdImu,
+    FaultKind::UnstampedImu,
+];
+
+/// Commanded speeds up to this are a hold, m/s (the quality bar's 0.01 m/s).
+const HOLD_MPS: f64 = 0.01;
+
+impl HostileWatch {
+    pub(crate) fn new(plan: &RunPlan) -> Self {
+        let start = |kind| plan.faults.iter().find(|f| f.kind == kind).map(|f| f.t_s);
+        let saturated_from_s = start(FaultKind::SaturatedImu);
+        // Another fault of the IMU's (a silence, a frozen or rejected reading, a rate the
+        // windows do not fit) may keep the saturated windows from the regulator: the check is
+        // of saturation alone.
+        let other_imu_fault = plan.faults.iter().any(|f| {
+            IMU_KINDS.contains(&f.kind)
+                && saturated_from_s.is_some_and(|at| f.kind.whole_run() || f.t_s < at + 2.1)
+        });
+        Self {
+            frame_change_s: start(FaultKind::FrameChange).filter(|_| plan.mode == RunMode::Track),
+            saturated_from_s: saturated_from_s.filter(|_| !other_imu_fault),
+            v_max_at_saturation: None,
+            saturation_checked: false,
+            unstamped: start(FaultKind::UnstampedImu).is_some(),
+        }
+    }
+
+    /// A goal was sent at `t_s`: one in the new frame ends the hold.
+    pub(crate) fn goal_sent(&mut self, t_s: f64) {
+        if self.frame_change_s.is_some_and(|at| t_s >= at) {
+            self.frame_change_s = None;
+        }
+    }
+
+    /// At tick `t_s`: the command's speed and the status.
+    pub(crate) fn observe(&mut self, t_s: f64, cmd_mps: f64, status: &Status, check: &mut Checker) {
+        // The first odometry in the new frame comes within a period (20 ms); the goal in it
+        // 1 s after the change.
+        if let Some(at) = self.frame_change_s
+            && t_s > at + 0.05
+            && t_s < at + 1.0
+            && cmd_mps > HOLD_MPS
+        {
+            check.fail(
+                t_s,
+                "frame-change-holds",
+                format!("|v| {cmd_mps} m/s {:.2} s after the change", t_s - at),
+            );
+        }
+        if let Some(at) = self.saturated_from_s {
+            if t_s >= at && self.v_max_at_saturation.is_none() {
+                self.v_max_at_saturation = Some(status.v_max_mps);
+            }
+            // A window ends within 1 s of the start, the next, all saturated, within 2 s.
+            if let Some(before) = self.v_max_at_saturation
+                && t_s >= at + 2.0 + 0.05
+                && !self.saturation_checked
+            {
+                self.saturation_checked = true;
+                let lowered = status.v_max_mps < before - 1e-9 || status.at_floor;
+                if !lowered && !matches!(status.state, DriveState::Stopped(_)) {
+                    check.fail(
+                        t_s,
+                        "saturation-lowers-the-limit",
+                        format!("V_max {} m/s, {before} m/s when the IMU saturated", status.v_max_mps),
+                    );
+                }
+            }
+        }
+    }
+
+    /// At the end of a run of `simulated_s` with windows of `window_s`: an unstamped IMU
+    /// completed nearly every window (all but the first few and 20 % more).
+    pub(crate) fn finish(&self, simulated_s: f64, window_s: f64, status: &Status, check: &mut Checker) {
+        let expected = simulated_s / window_s;
+        let completed = status.counts.completed_windows as f64;
+        if self.unstamped && completed < 0.8 * expected - 3.0 {
+            check.fail(
+                simulated_s,
+                "unstamped-windows-complete",
+                format!("{completed} of about {expected:.0} windows completed"),
+            );
         }
     }
 }

@@ -39,11 +39,25 @@ pub enum FaultKind {
     FrozenImu,
     /// The IMU's stamps advance but its values stay at one reading, for 2–4 s.
     StuckValues,
+    /// Odometry poses no robot can have (±1e7 m or ±1e300 m) for 0.5–2 s.
+    AbsurdPose,
+    /// The odometry driver replays two cached messages in turn, stamps 2 s apart, for 1–3 s.
+    ReplayedPair,
+    /// The accelerometer saturates: z reads ±its range in turn (a ±16 g square wave) for 2–3 s.
+    SaturatedImu,
+    /// IMU readings beyond any accelerometer's range (±1e6 or ±1e300 m/s²) for 0.5–2 s.
+    AbsurdImu,
+    /// The IMU driver sends no stamps, the whole run: the node lays samples out at its period.
+    UnstampedImu,
+    /// The odometry's frame changes from `odom` to `map` once; a goal in `map` follows 1 s later.
+    FrameChange,
+    /// A goal every tick (the plan's own) for 1–3 s.
+    GoalFlood,
 }
 
 impl FaultKind {
     /// Every kind, in the order of the summary table.
-    pub const ALL: [FaultKind; 15] = [
+    pub const ALL: [FaultKind; 22] = [
         FaultKind::ImuSilence,
         FaultKind::NonFiniteBurst,
         FaultKind::StampJumpBack,
@@ -59,6 +73,13 @@ impl FaultKind {
         FaultKind::GoalBehind,
         FaultKind::FrozenImu,
         FaultKind::StuckValues,
+        FaultKind::AbsurdPose,
+        FaultKind::ReplayedPair,
+        FaultKind::SaturatedImu,
+        FaultKind::AbsurdImu,
+        FaultKind::UnstampedImu,
+        FaultKind::FrameChange,
+        FaultKind::GoalFlood,
     ];
 
     /// Its name in reports.
@@ -79,12 +100,25 @@ impl FaultKind {
             FaultKind::GoalBehind => "goal-behind",
             FaultKind::FrozenImu => "frozen-imu",
             FaultKind::StuckValues => "stuck-values",
+            FaultKind::AbsurdPose => "absurd-pose",
+            FaultKind::ReplayedPair => "replayed-pair",
+            FaultKind::SaturatedImu => "saturated-imu",
+            FaultKind::AbsurdImu => "absurd-imu",
+            FaultKind::UnstampedImu => "unstamped-imu",
+            FaultKind::FrameChange => "frame-change",
+            FaultKind::GoalFlood => "goal-flood",
         }
     }
 
     /// True for the kinds that hold for the whole run (their `t_s` is 0).
     pub fn whole_run(self) -> bool {
-        matches!(self, FaultKind::ImuRateOff | FaultKind::GravityRemoved | FaultKind::RoughSurface)
+        matches!(
+            self,
+            FaultKind::ImuRateOff
+                | FaultKind::GravityRemoved
+                | FaultKind::RoughSurface
+                | FaultKind::UnstampedImu
+        )
     }
 }
 
@@ -97,8 +131,9 @@ pub struct Fault {
     pub t_s: f64,
     /// How long it lasts, s (0 for a one-off event).
     pub duration_s: f64,
-    /// Its size: the jump in s, the rate factor, the pose offset in m, or whether the
-    /// node is configured for a gravity-removed driver (1) or not (0).
+    /// Its size: the jump in s, the rate factor, the pose offset in m, whether the node is
+    /// configured for a gravity-removed driver (1) or not (0), or which absurd value (0: the
+    /// smaller, 1: ±1e300).
     pub size: f64,
 }
 
@@ -202,7 +237,7 @@ fn cyclic<T: Copy>(items: &[T], i: usize) -> T {
 
 impl RunPlan {
     /// Run `id` of a campaign seeded `campaign_seed`. Every fault kind comes up in turn
-    /// (run `id` always has kind `id mod 15`), with up to two more drawn at random.
+    /// (run `id` always has kind `id mod 22`), with up to two more drawn at random.
     pub fn draw(id: usize, campaign_seed: u64) -> Self {
         let seed = campaign_seed.wrapping_mul(1_000_003).wrapping_add(id as u64);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -261,6 +296,12 @@ impl RunPlan {
             FaultKind::GoalBehind => (0.0, 0.0),
             FaultKind::FrozenImu => (uniform(rng, 1.0, 3.0), 0.0),
             FaultKind::StuckValues => (uniform(rng, 2.0, 4.0), 0.0),
+            FaultKind::AbsurdPose | FaultKind::AbsurdImu => {
+                (uniform(rng, 0.5, 2.0), if rng.random::<f64>() < 0.5 { 0.0 } else { 1.0 })
+            }
+            FaultKind::ReplayedPair | FaultKind::GoalFlood => (uniform(rng, 1.0, 3.0), 0.0),
+            FaultKind::SaturatedImu => (uniform(rng, 2.0, 3.0), 0.0),
+            FaultKind::UnstampedImu | FaultKind::FrameChange => (0.0, 0.0),
         };
         Fault { kind, t_s: if kind.whole_run() { 0.0 } else { t_s }, duration_s, size }
     }

@@ -3,7 +3,7 @@
 //! The invariants are checked on every tick.
 
 use lqri_core::{ControllerConfig, Gravity, Twist2, WheelSpeeds};
-use lqri_node::task::{GoalMsg, Inputs, NodeTask, Outputs};
+use lqri_node::task::{GoalMsg, Inputs, NodeTask, Notice, Outputs};
 use lqri_node::{NodeConfig, NodeMode};
 use lqri_sim::Scenario;
 use lqri_sim::robot::{Odometry, Robot};
@@ -11,9 +11,9 @@ use lqri_sim::scenario::{SurfaceRef, TerrainSegment, VehicleRef};
 use lqri_sim::vehicle::VehicleParams;
 use serde::Serialize;
 
-use crate::channel::{Sensors, fault};
+use crate::channel::{OdomLink, Sensors, fault};
 pub use crate::check::Violation;
-use crate::check::{Checker, SilenceWatch};
+use crate::check::{Checker, HostileWatch, SilenceWatch};
 use crate::nav2::Nav2;
 use crate::plan::{FaultKind, RunMode, RunPlan, Vehicle};
 
@@ -233,7 +233,11 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     let v_lim = config.controller.regulator.v_lim_mps;
     let (imu_timeout, pose_timeout) =
         (config.controller.watchdog.imu_timeout_s, config.controller.watchdog.pose_timeout_s);
-    let mut sensors = Sensors::new();
+    let mut sensors = Sensors::new(config.controller.imu.range_mps2);
+    let mut hostile = HostileWatch::new(plan);
+    // A goal the operator sends again: after the node said the odometry was reset.
+    let mut resend: Option<[f64; 2]> = None;
+    let mut last_status = None;
     let mut check = Checker::default();
     let mut ticks = Vec::new();
     let mut wheels = WheelSpeeds::ZERO;
@@ -246,16 +250,24 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         // The sensors through their faults; Nav2 sees the true pose.
         let (truth, goal) = sensors.sense(plan, t, &mut robot, wheels, &mut nav2);
         let (last_imu_s, last_odom_s) = (sensors.last_imu_s, sensors.last_odom_s);
-        // The stand-in robot's odometry is in `odom`, and so are the goals sent to it.
+        // The goals sent to the node are in the odometry's frame.
+        let frame = OdomLink::frame(plan, t);
         let inputs = Inputs {
             imu: &sensors.imu,
             odom: &sensors.odom,
-            odom_frame: (!sensors.odom.is_empty()).then_some("odom"),
-            goal: goal.map(|xy| GoalMsg { xy, frame_id: "odom" }),
+            odom_frame: (!sensors.odom.is_empty()).then_some(frame),
+            goal: goal.or(resend.take()).map(|xy| GoalMsg { xy, frame_id: frame }),
             ..Inputs::default()
         };
+        if inputs.goal.is_some() {
+            hostile.goal_sent(t);
+        }
         let out = task.step(t, &inputs);
+        if out.notices.iter().any(|n| *n == Notice::OdometryReset) && plan.mode == RunMode::Track {
+            resend = Some(sensors.goal_in_odometry(plan));
+        }
         let status = out.status;
+        last_status = Some(status);
         final_state = out.state;
         if status.v_max_mps > v_lim + EPS || !status.v_max_mps.is_finite() {
             check.fail(t, "v-max-within-v-lim", format!("V_max {} > V_lim {v_lim}", status.v_max_mps));
@@ -280,6 +292,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
             RunMode::Track => track_tick(&view, &robot, &mut watches, &mut check),
             RunMode::Limit => limit_tick(&view, &robot, &mut nav2, stop_limit, &mut watches, &mut check),
         };
+        hostile.observe(t, cmd_speed, &status, &mut check);
         if keep_ticks {
             ticks.push(Tick {
                 t_s: t,
@@ -300,6 +313,9 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         if reached_at.is_some_and(|r| t >= r + 1.0) {
             break;
         }
+    }
+    if let Some(status) = &last_status {
+        hostile.finish(robot.time_s(), config.controller.ratio.window_s, status, &mut check);
     }
     let reached = reached_at.is_some();
     if !reached && !final_state.starts_with("stopped") {

@@ -208,6 +208,8 @@ pub fn level_of(notice: &Notice) -> Level {
         | Notice::BadExternalLimit
         | Notice::ClockBack(_)
         | Notice::FrameChanged
+        | Notice::PoseJump(_)
+        | Notice::OdometryReset
         | Notice::Output(_) => Level::Warn,
     }
 }

@@ -37,6 +37,11 @@ pub enum Notice {
     Output(OutputNotice),
     /// The odometry's frame changed: the path (in the old frame) is dropped, the robot held.
     FrameChanged,
+    /// A pose this far from the last, m, farther than the robot can have gone: refused, with
+    /// those after it, until the odometry comes back or holds there as a reset.
+    PoseJump(f64),
+    /// The odometry held its new track after a jump: taken as a reset, the path dropped.
+    OdometryReset,
 }
 
 /// What [`Notice::Output`] says: the verdict and the names to tell it with.
@@ -72,7 +77,7 @@ impl std::fmt::Display for OutputNotice {
 
 impl Notice {
     /// How many kinds of notice there are: one step can raise each once.
-    pub const KINDS: usize = 11;
+    pub const KINDS: usize = 13;
 }
 
 impl std::fmt::Display for Notice {
@@ -109,6 +114,19 @@ impl std::fmt::Display for Notice {
                 f,
                 "warning: the odometry's header.frame_id changed: the path, in the old frame, is dropped \
                  and the robot held until a goal in the new frame comes"
+            ),
+            Notice::PoseJump(m) => write!(
+                f,
+                "warning: the odometry jumped {} m from its last pose, farther than the robot can go: \
+                 its poses are refused (the watchdog stops the robot) until it comes back, or holds \
+                 the new track for {} s, which is then taken as an odometry reset",
+                lqri_core::error::measured(*m, 2),
+                lqri_core::controller::pose_check::RESET_PROBATION_S
+            ),
+            Notice::OdometryReset => write!(
+                f,
+                "warning: the odometry held its new track after a jump: taken as a reset; the path, \
+                 in the old odometry, is dropped and the robot held until a new goal comes"
             ),
         }
     }
@@ -189,6 +207,8 @@ mod tests {
             Notice::ClockBack(1.0),
             Notice::Output(out),
             Notice::FrameChanged,
+            Notice::PoseJump(3.0),
+            Notice::OdometryReset,
         ];
         assert_eq!(all.len(), Notice::KINDS);
         let mut n = Notices::default();

@@ -1,7 +1,7 @@
 //! A sender's stamps on the node's clock. The core needs one clock for samples and ticks (the
 //! watchdog compares them); the stamps keep the samples' true spacing, which the arrival times
-//! blur. What is not fresh data must not look fresh: a stamp repeated or going back is the
-//! time the last one was mapped to (the controller rejects it), and a sender's clock that goes
+//! blur. What is not fresh data must not look fresh: a stamp repeated or going back has no
+//! time (NaN: the controller rejects it), and a sender's clock that goes
 //! back for good (a driver restarted) is believed only once its stamps have advanced again for
 //! [`StampMapper::RESET_S`] (a driver replaying cached messages never gets there).
 
@@ -16,8 +16,9 @@ pub struct StampMapper {
     offset_s: Option<f64>,
     /// The last stamp taken and the time it was mapped to.
     last: Option<(f64, f64)>,
-    /// After a jump back: the first stamp since and the latest, while they advance.
-    probation: Option<(f64, f64)>,
+    /// After a jump back: the first stamp since, the latest, and the first one's arrival,
+    /// while they advance.
+    probation: Option<(f64, f64, f64)>,
 }
 
 impl StampMapper {
@@ -30,19 +31,21 @@ impl StampMapper {
 
     /// The node-clock time of a message stamped `stamp_s` that arrived at `arrival_s`. A zero
     /// or non-finite stamp (a sender that does not stamp) gives the arrival time. A stamp that
-    /// does not advance past the last one taken gives the time the last one was mapped to, so
-    /// that the controller rejects it as not new.
+    /// does not advance past the last one taken is no time at all (NaN), which the controller
+    /// rejects and counts. (It used to be the time the last one was mapped to: when the
+    /// controller had refused that message for its values, an absurd pose, a replayed older
+    /// pose mapped there looked fresh, and the robot drove on it.)
     pub fn map(&mut self, stamp_s: f64, arrival_s: f64) -> f64 {
         if !(stamp_s.is_finite() && stamp_s > 0.0) {
             return arrival_s;
         }
-        if let Some((last_stamp, last_mapped)) = self.last
+        if let Some((last_stamp, _)) = self.last
             && stamp_s <= last_stamp
         {
             // A repeat, a small step back, or a clock gone back: stale unless the new clock has
             // advanced for long enough.
-            if last_stamp - stamp_s <= Self::JUMP_S || !self.advanced_since_jump(stamp_s) {
-                return last_mapped;
+            if last_stamp - stamp_s <= Self::JUMP_S || !self.advanced_since_jump(stamp_s, arrival_s) {
+                return f64::NAN;
             }
             self.offset_s = None;
         }
@@ -65,16 +68,17 @@ impl StampMapper {
     }
 
     /// A stamp far behind the last one taken: whether the stamps since the jump have advanced,
-    /// one after another, for [`StampMapper::RESET_S`]. One that does not advance starts the
-    /// count again.
-    fn advanced_since_jump(&mut self, stamp_s: f64) -> bool {
+    /// one after another, for [`StampMapper::RESET_S`] of their own time and of the node's.
+    /// One that does not advance starts the count again. (The node's time counts too: two
+    /// cached messages replayed in turn, stamps exactly 2 s apart, advanced 2 s in one step.)
+    fn advanced_since_jump(&mut self, stamp_s: f64, arrival_s: f64) -> bool {
         match self.probation {
-            Some((first, latest)) if stamp_s > latest => {
-                self.probation = Some((first, stamp_s));
-                stamp_s - first >= Self::RESET_S
+            Some((first, latest, since)) if stamp_s > latest => {
+                self.probation = Some((first, stamp_s, since));
+                stamp_s - first >= Self::RESET_S && arrival_s - since >= Self::RESET_S
             }
             _ => {
-                self.probation = Some((stamp_s, stamp_s));
+                self.probation = Some((stamp_s, stamp_s, arrival_s));
                 false
             }
         }
@@ -89,18 +93,26 @@ impl StampMapper {
 /// out.
 #[derive(Debug, Clone, Copy)]
 pub struct Unstamped {
+    /// The sender's period, s: the configured one until it is measured.
     period_s: f64,
     last_s: Option<f64>,
+    /// Since when arrivals are counted for the measured period, and how many.
+    since_s: Option<f64>,
+    count: u64,
 }
 
 impl Unstamped {
-    /// For a sender of `rate_hz` (the configured IMU rate).
+    /// Arrivals are counted this long for each measurement of the sender's period, s.
+    pub const MEASURE_S: f64 = 2.0;
+
+    /// For a sender of `rate_hz` (the configured IMU rate) until its own is measured.
     pub fn new(rate_hz: f64) -> Self {
-        Self { period_s: 1.0 / rate_hz, last_s: None }
+        Self { period_s: 1.0 / rate_hz, last_s: None, since_s: None, count: 0 }
     }
 
     /// The time of the `k`-th (from 0) of `n` unstamped messages that arrived by `arrival_s`.
     pub fn time(&mut self, arrival_s: f64, k: usize, n: usize) -> f64 {
+        self.measure(arrival_s);
         let n = n.max(k + 1);
         let latest = arrival_s - (n - 1 - k) as f64 * self.period_s;
         let t = match self.last_s {
@@ -113,6 +125,19 @@ impl Unstamped {
         };
         self.last_s = Some(t);
         t
+    }
+
+    /// The sender's period from its arrivals, every [`Self::MEASURE_S`]: laid out at the
+    /// configured period, an IMU 20 % slower than configured left a gap every few samples,
+    /// and not one window in 25 completed.
+    fn measure(&mut self, arrival_s: f64) {
+        let since = *self.since_s.get_or_insert(arrival_s);
+        self.count += 1;
+        let span = arrival_s - since;
+        if span >= Self::MEASURE_S && self.count > 1 {
+            self.period_s = span / (self.count - 1) as f64;
+            (self.since_s, self.count) = (Some(arrival_s), 1);
+        }
     }
 }
 
@@ -143,12 +168,12 @@ mod tests {
         // A sender stuck on one message: its mapped time must not advance, or the watchdog
         // would take it for fresh data (the offset's re-learning once made it so every 1.4 s).
         let mut m = StampMapper::default();
-        let first = m.map(100.0, 0.0);
+        m.map(100.0, 0.0);
         for k in 1..1000 {
-            assert_eq!(m.map(100.0, k as f64 * 0.02), first, "message {k}");
+            assert!(m.map(100.0, k as f64 * 0.02).is_nan(), "message {k}");
         }
         // A small step back is not new either.
-        assert_eq!(m.map(99.5, 20.0), first);
+        assert!(m.map(99.5, 20.0).is_nan());
     }
 
     #[test]
@@ -157,26 +182,33 @@ mod tests {
         // the later one is taken, neither is ever new again.
         let mut m = StampMapper::default();
         m.map(100.0, 0.0);
-        let second = m.map(102.0, 0.02);
+        m.map(102.0, 0.02);
         for k in 2..2000 {
             let stamp = if k % 2 == 0 { 100.0 } else { 102.0 };
-            assert_eq!(m.map(stamp, k as f64 * 0.02), second, "message {k}");
+            assert!(m.map(stamp, k as f64 * 0.02).is_nan(), "message {k}");
+        }
+        // The same pair replayed after later messages (a stream that moved on to 104 s): each
+        // step from the older to the newer is 2 s, which once passed the reset's probation.
+        let mut m = StampMapper::default();
+        m.map(104.0, 0.0);
+        for k in 1..2000 {
+            let stamp = if k % 2 == 0 { 100.0 } else { 102.0 };
+            assert!(m.map(stamp, k as f64 * 0.02).is_nan(), "message {k}");
         }
     }
 
     #[test]
     fn a_sender_clock_reset_is_believed_after_its_stamps_advance_for_two_seconds() {
         let mut m = StampMapper::default();
-        let mut last = 0.0;
         for k in 0..100 {
-            last = m.map(1000.0 + k as f64 * 0.01, k as f64 * 0.01);
+            m.map(1000.0 + k as f64 * 0.01, k as f64 * 0.01);
         }
         // The driver restarts: its stamps begin again at 5 s, at 100 Hz.
         let mut believed = None;
         for k in 0..400 {
             let (stamp, arrival) = (5.0 + k as f64 * 0.01, 1.0 + k as f64 * 0.01);
             let t = m.map(stamp, arrival);
-            if t != last && believed.is_none() {
+            if !t.is_nan() && believed.is_none() {
                 believed = Some(k);
                 assert!((t - arrival).abs() < 1e-9, "re-learnt: mapped {t}, arrived {arrival}");
             }
@@ -198,6 +230,32 @@ mod tests {
         assert!(t[0] > 1.02 && t.windows(2).all(|w| w[1] > w[0]) && (t[2] - 1.035).abs() < 1e-12, "{t:?}");
         // After a step with none, one: a period after the last, not its late arrival.
         assert!((u.time(1.055, 0, 1) - 1.045).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_unstamped_sender_off_its_configured_rate_is_laid_out_at_its_own() {
+        // 80 Hz and 120 Hz senders, configured 100 Hz, read by a 100 Hz node: after the first
+        // measurement, no step between two samples is a gap (1.5 configured periods).
+        for rate_hz in [80.0, 120.0] {
+            let mut u = Unstamped::new(100.0);
+            let mut times = Vec::new();
+            let mut sent = 0u64;
+            for step in 1..1000u64 {
+                let now = step as f64 * 0.01;
+                let due = (now * rate_hz).floor() as u64;
+                let n = (due - sent) as usize;
+                for k in 0..n {
+                    times.push((now, u.time(now, k, n)));
+                }
+                sent = due;
+            }
+            let settled: Vec<f64> = times.iter().filter(|(now, _)| *now > 3.0).map(|(_, t)| *t).collect();
+            for w in settled.windows(2) {
+                assert!(w[1] > w[0] && w[1] - w[0] < 0.015, "{rate_hz} Hz: {w:?}");
+            }
+            let mean = (settled[settled.len() - 1] - settled[0]) / (settled.len() - 1) as f64;
+            assert!((mean * rate_hz - 1.0).abs() < 0.02, "{rate_hz} Hz: mean spacing {mean}");
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! adapter ([`crate::controller_node`]) and the simulator's fault campaign drive this same
 //! task, so what is tested without DDS is what drives the robot.
 
+use lqri_core::controller::PoseVerdict;
 use lqri_core::{ConfigError, DriveState, LqriController, Pose2, Status, StopReason, Twist2};
 
 pub use crate::notice::{GoalRefusal, Notice, Notices, OutputNotice, describe_gravity};
@@ -133,6 +134,8 @@ pub struct NodeTask {
     /// The configuration has a path; and whether the robot has one now.
     configured_path: bool,
     has_path: bool,
+    /// A jump of the odometry was told, and no pose has been taken since.
+    jump_told: bool,
     /// Limit mode: the other source's limit, m/s (`None`: it sets none).
     external_mps: Option<f64>,
     /// Nav2's base speed, for a percentage limit, m/s.
@@ -191,6 +194,7 @@ impl NodeTask {
             pending_goal: None,
             configured_path: !config.controller.tracking.waypoints.is_empty(),
             has_path: !config.controller.tracking.waypoints.is_empty(),
+            jump_told: false,
             external_mps: None,
             nav2_base_mps: config.ros.nav2_max_speed_mps,
             live,
@@ -245,14 +249,7 @@ impl NodeTask {
         }
         self.intake_settings(now_s, inputs, &mut notices);
         self.intake_imu(now_s, inputs.imu);
-        for m in inputs.odom {
-            let t = self.odom_map.map(m.stamp_s, now_s);
-            if self.controller.update_pose(t, m.pose) {
-                self.controller.update_speed(t, m.speed_mps);
-            }
-            self.odom_messages += 1;
-            self.last_odom_s = Some(now_s);
-        }
+        self.intake_odom(now_s, inputs.odom, &mut notices);
         if let Some(frame) = inputs.odom_frame {
             self.intake_frame(frame, &mut notices);
         }
@@ -271,9 +268,10 @@ impl NodeTask {
             None => {}
         }
         if let Some((measured_hz, configured_hz)) = self.rate.check() {
-            self.rate_mismatch = Some((measured_hz, configured_hz));
             notices.push(Notice::Rate { measured_hz, configured_hz });
         }
+        // The diagnostics say the mismatch while it lasts, the last rate told.
+        self.rate_mismatch = self.rate.told_hz.map(|m| (m, self.rate.fs_hz));
         if let Some(m) = inputs.external_limit {
             // Nav2's reading: 0 is no limit, a percentage is of the base speed. A limit that
             // is not a finite non-negative number is ignored and told.
@@ -334,6 +332,32 @@ impl NodeTask {
             self.controller.push_imu(t, m.accel_mps2);
             self.rate.push(t);
             self.imu_messages += 1;
+        }
+    }
+
+    /// Odometry messages into the controller, on the node's clock. A jump is told once until
+    /// a pose is taken again; a reset drops the path, as a change of frame does.
+    fn intake_odom(&mut self, now_s: f64, odom: &[OdomMsg], notices: &mut Notices) {
+        for m in odom {
+            let t = self.odom_map.map(m.stamp_s, now_s);
+            match self.controller.update_pose(t, m.pose) {
+                PoseVerdict::Taken(_) => {
+                    self.controller.update_speed(t, m.speed_mps);
+                    self.jump_told = false;
+                }
+                PoseVerdict::Jump(m) if !self.jump_told => {
+                    notices.push(Notice::PoseJump(m));
+                    self.jump_told = true;
+                }
+                PoseVerdict::Reset => {
+                    self.has_path = false;
+                    self.jump_told = false;
+                    notices.push(Notice::OdometryReset);
+                }
+                PoseVerdict::Jump(_) | PoseVerdict::Rejected => {}
+            }
+            self.odom_messages += 1;
+            self.last_odom_s = Some(now_s);
         }
     }
 
@@ -541,20 +565,28 @@ pub fn limit_state_text(status: &Status) -> &'static str {
     }
 }
 
-/// Compares the IMU's measured rate with the configured `ratio.fs_hz` once, after 200
-/// samples: the ratio's windows count samples, so a wrong rate mislabels frequencies.
+/// Compares the IMU's measured rate with the configured `ratio.fs_hz` over each block of at
+/// least 200 samples and 2 s: the ratio's windows count samples, so a wrong rate mislabels
+/// frequencies. A mismatch is told when it begins and again when the rate moves by more than
+/// 20 % from the one told (a flood of messages is told once, not once a block); a rate back
+/// within 5 % clears it, so a later change is told again. (It was checked once, at start.)
 #[derive(Debug)]
 struct RateCheck {
     fs_hz: f64,
     first: Option<f64>,
     count: u64,
     last: f64,
-    done: bool,
+    /// The mismatched rate last told, while the mismatch lasts.
+    told_hz: Option<f64>,
 }
 
 impl RateCheck {
+    /// Samples and seconds a block needs at least.
+    const BLOCK_SAMPLES: u64 = 200;
+    const BLOCK_S: f64 = 2.0;
+
     fn new(fs_hz: f64) -> Self {
-        Self { fs_hz, first: None, count: 0, last: 0.0, done: false }
+        Self { fs_hz, first: None, count: 0, last: 0.0, told_hz: None }
     }
 
     fn push(&mut self, t: f64) {
@@ -565,14 +597,23 @@ impl RateCheck {
         }
     }
 
-    /// `(measured, configured)` once, if they differ by more than 5 %.
+    /// `(measured, configured)` at the end of a block, if they differ by more than 5 % and
+    /// that was not told yet.
     fn check(&mut self) -> Option<(f64, f64)> {
         let first = self.first?;
-        if self.done || self.count < 200 || self.last <= first {
+        if self.count < Self::BLOCK_SAMPLES || self.last - first < Self::BLOCK_S {
             return None;
         }
-        self.done = true;
         let measured = (self.count - 1) as f64 / (self.last - first);
-        ((measured / self.fs_hz - 1.0).abs() > 0.05).then_some((measured, self.fs_hz))
+        (self.first, self.count) = (None, 0);
+        if (measured / self.fs_hz - 1.0).abs() <= 0.05 {
+            self.told_hz = None;
+            return None;
+        }
+        if self.told_hz.is_some_and(|told| (measured / told - 1.0).abs() <= 0.2) {
+            return None;
+        }
+        self.told_hz = Some(measured);
+        Some((measured, self.fs_hz))
     }
 }

@@ -94,3 +94,80 @@ fn a_change_of_the_odometrys_frame_drops_the_goal_and_holds_the_robot() {
     let out = (0..200).map(|_| bench.step(0.5, |_| 1.0)).last().unwrap();
     assert_eq!(out.state, "tracking");
 }
+
+#[test]
+fn a_pose_jump_stops_the_robot_and_a_new_track_that_holds_is_a_reset() {
+    // A pose 10 km off at 0.5 m/s used to be driven on (up to 1.87 m/s, reversing).
+    let config = node(ControllerConfig::default(), NodeMode::Track);
+    let mut bench = Bench::new(&config);
+    let moving = (0..300).map(|_| bench.step(0.5, |_| 1.0)).last().unwrap();
+    assert!(moving.command.is_some_and(|c| c.linear_mps > 0.3), "{:?}", moving.command);
+    bench.pose_offset_m = 1e4;
+    let began = bench.t_s;
+    let out = bench.step(0.5, |_| 1.0);
+    assert!(out.notices.iter().any(|n| matches!(n, Notice::PoseJump(m) if *m > 9999.0)), "{:?}", out.notices);
+    let (mut stopped_at, mut reset_at) = (None, None);
+    for _ in 0..300 {
+        let t = bench.t_s;
+        let out = bench.step(0.5, |_| 1.0);
+        let speed = out.command.map_or(0.0, |c| c.linear_mps.abs());
+        if stopped_at.is_none() && speed == 0.0 {
+            stopped_at = Some(t - began);
+        } else if stopped_at.is_some() {
+            assert!(speed <= 0.01, "drove at {speed} m/s at {t} s after the jump");
+        }
+        if out.notices.iter().any(|n| *n == Notice::OdometryReset) {
+            reset_at = Some(t - began);
+        }
+    }
+    let stopped = stopped_at.expect("stopped");
+    // The pose timeout (0.5 s) after the last good pose, plus a tick.
+    assert!(stopped <= 0.5 + 2.0 * TICK_S, "stopped {stopped} s after the jump");
+    let reset = reset_at.expect("the new track was taken as a reset");
+    assert!((1.0..1.1).contains(&reset), "reset {reset} s after the jump");
+    // The path, in the old odometry, is gone: the robot holds until a goal.
+    let out = bench.step(0.5, |_| 1.0);
+    assert_eq!(out.state, "waiting: no goal");
+    // The jump and the probation's poses (1 s at 100 Hz; one more where the sum of ticks
+    // falls just short of it).
+    assert!((100..=101).contains(&out.status.counts.rejected_pose), "{:?}", out.status.counts);
+}
+
+#[test]
+fn a_later_change_of_the_imus_rate_is_told_and_a_flood_once() {
+    // 100 Hz for 6 s, a flood of 5 kHz (50 a step) for 10 s, 100 Hz for 6 s, then 130 Hz: the
+    // rate used to be checked once, at start, so neither the flood nor 130 Hz was told.
+    let mut config = node(ControllerConfig::default(), NodeMode::Track);
+    config.controller.ratio.fs_hz = 100.0;
+    let mut task = NodeTask::new(&config).unwrap();
+    let mut told = Vec::new();
+    let rate_at = |t: f64| match t {
+        t if t < 6.0 => 100.0,
+        t if t < 16.0 => 5000.0,
+        t if t < 22.0 => 100.0,
+        _ => 130.0,
+    };
+    let mut next_s = 0.0;
+    for step in 0..3000u64 {
+        let t = step as f64 * TICK_S;
+        let mut imu = Vec::new();
+        while next_s <= t + 1e-9 {
+            imu.push(ImuMsg { stamp_s: 1000.0 + next_s, accel_mps2: [0.0, 0.0, 9.81] });
+            next_s += 1.0 / rate_at(next_s);
+        }
+        let odom = [OdomMsg { stamp_s: 1000.0 + t, pose: Pose2::new(0.0, 0.0, 0.0), speed_mps: 0.0 }];
+        let inputs = Inputs { imu: &imu, odom: &odom, odom_frame: Some("odom"), ..Inputs::default() };
+        for n in task.step(t, &inputs).notices.iter() {
+            if let Notice::Rate { measured_hz, .. } = n {
+                told.push((t, *measured_hz));
+            }
+        }
+    }
+    // A block that spans a change measures a mix, which may be told as well: at most one
+    // notice a block, and the flood's own rate told once while it lasts.
+    let flood: Vec<_> = told.iter().filter(|(t, hz)| (6.0..16.0).contains(t) && *hz > 4000.0).collect();
+    assert_eq!(flood.len(), 1, "{told:?}");
+    assert!(flood[0].0 < 9.0, "{told:?}");
+    assert!(told.iter().any(|(t, hz)| *t > 22.0 && (hz / 130.0 - 1.0).abs() < 0.05), "{told:?}");
+    assert!(told.len() <= 5, "{told:?}");
+}

@@ -11,13 +11,15 @@ use crate::model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 use crate::ratio::{MeterCounts, RatioMeter, WindowEnd};
 use crate::regulator::{MAX_SPEED_MPS, SpeedRegulator, WindowSpeeds, limit_speed};
 use crate::schedule::GainSchedule;
-use crate::tracking::{MAX_COORDINATE_M, WaypointTracker, track};
+use crate::tracking::{WaypointTracker, track};
 
 mod live;
+pub mod pose_check;
 mod status;
 mod window_check;
 
 pub use live::LiveConfig;
+pub use pose_check::{PoseTrack, PoseVerdict};
 
 pub use status::{Command, Counts, DriveState, GravityFault, Status, StopReason};
 pub use window_check::SATURATED_RATIO;
@@ -46,7 +48,7 @@ pub struct LqriController {
     tracker: WaypointTracker,
     meter: RatioMeter,
     regulator: SpeedRegulator,
-    pose: Option<(f64, Pose2)>,
+    poses: PoseTrack,
     /// Stamp of the last IMU sample taken into the window, good or not.
     last_imu_stamp_s: Option<f64>,
     /// Stamp of the last IMU sample whose values were all finite (for the watchdog).
@@ -91,7 +93,7 @@ impl LqriController {
             meter: RatioMeter::from_valid(&config.ratio, &weights),
             limit_mps: regulator.v_max_mps(),
             regulator,
-            pose: None,
+            poses: PoseTrack::default(),
             last_imu_stamp_s: None,
             last_good_imu_s: None,
             last_ratio: None,
@@ -219,26 +221,21 @@ impl LqriController {
         }
     }
 
-    /// One pose in the odometry frame, stamped `t_s`. A non-finite pose or stamp, a position
-    /// beyond ±`tracking::MAX_COORDINATE_M` (1000 km from the odometry's origin, where no goal
-    /// can be either), or a stamp older than the last, is rejected and counted: only such
-    /// poses, and the watchdog stops the robot. The distance from the previous pose over the
-    /// time between them is taken as a measured speed (see [`LqriController::update_speed`]).
-    pub fn update_pose(&mut self, t_s: f64, pose: Pose2) -> bool {
-        let stale = self.pose.is_some_and(|(last, _)| t_s < last);
-        let absurd = pose.x_m.abs() > MAX_COORDINATE_M || pose.y_m.abs() > MAX_COORDINATE_M;
-        if !t_s.is_finite() || !pose.is_finite() || absurd || stale {
-            self.rejected_pose += 1;
-            return false;
+    /// One pose in the odometry frame, stamped `t_s`, judged by [`PoseTrack::intake`]: a pose
+    /// rejected (or a jump) is counted, and with only such poses the watchdog stops the robot;
+    /// an odometry reset drops the path (its points are in the old odometry). The distance
+    /// from the last pose over the time between them is a measured speed ([`Self::update_speed`]).
+    pub fn update_pose(&mut self, t_s: f64, pose: Pose2) -> PoseVerdict {
+        let verdict = self.poses.intake(t_s, pose, self.regulator.config().v_lim_mps);
+        match verdict {
+            PoseVerdict::Taken(Some(speed)) => self.update_speed(t_s, speed),
+            PoseVerdict::Taken(None) => {}
+            PoseVerdict::Rejected | PoseVerdict::Jump(_) => self.rejected_pose += 1,
+            PoseVerdict::Reset => {
+                let _ = self.set_waypoints(&[]);
+            }
         }
-        if let Some((last_t, last)) = self.pose
-            && t_s > last_t
-        {
-            let speed = (pose.x_m - last.x_m).hypot(pose.y_m - last.y_m) / (t_s - last_t);
-            self.update_speed(t_s, speed);
-        }
-        self.pose = Some((t_s, pose));
-        true
+        verdict
     }
 
     /// Age at `t_s` of the last good IMU sample, s (`None` before the first).
@@ -360,7 +357,7 @@ impl LqriController {
         if !t_s.is_finite() {
             return Err(StopReason::BadTime);
         }
-        let (pose_t, pose) = self.pose.ok_or(StopReason::NoPose)?;
+        let (pose_t, pose) = self.poses.last().ok_or(StopReason::NoPose)?;
         if t_s - pose_t > self.pose_timeout_s {
             return Err(StopReason::PoseStale);
         }

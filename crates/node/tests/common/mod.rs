@@ -28,6 +28,8 @@ pub struct Bench {
     pub unstamped: bool,
     /// The odometry's frame.
     pub frame: &'static str,
+    /// Added to the odometry's x, m (a jump, or a reset of the odometry).
+    pub pose_offset_m: f64,
 }
 
 impl Bench {
@@ -42,6 +44,7 @@ impl Bench {
             output: OutputMatch::Matched,
             unstamped: false,
             frame: "odom",
+            pose_offset_m: 0.0,
         }
     }
 
@@ -68,7 +71,7 @@ impl Bench {
         }
         let odom = [OdomMsg {
             stamp_s: 1000.0 + self.t_s,
-            pose: Pose2::new(speed_mps * self.t_s, 0.0, 0.0),
+            pose: Pose2::new(speed_mps * self.t_s + self.pose_offset_m, 0.0, 0.0),
             speed_mps,
         }];
         let inputs = Inputs {

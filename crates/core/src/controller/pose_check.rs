@@ -1,0 +1,156 @@
+//! Which odometry poses the controller takes: finite, within the bound of a coordinate, not
+//! stamped before the last, and not a jump no robot makes. The odometry frame is continuous
+//! (REP 105: "the pose of a mobile platform in the odom frame ... is guaranteed to be
+//! continuous"); a pose that leaps from the last is a fault, or a reset of the odometry,
+//! which keeps going from where it leapt to. A jump is refused; a new track that stays
+//! consistent for [`RESET_PROBATION_S`] is taken as a reset, which the caller must hear of
+//! (a path in the old odometry is meaningless in the new one).
+
+use crate::model::Pose2;
+use crate::tracking::MAX_COORDINATE_M;
+
+/// Distance a pose may move beyond what `2·V_lim` covers in the time from the last one, m:
+/// odometry noise and an EKF's corrections, which are centimetres, with room to spare.
+pub const JUMP_SLACK_M: f64 = 0.5;
+
+/// How long a new track after a jump must stay consistent to be taken as an odometry reset,
+/// s: longer than the watchdog's default pose timeout (0.5 s), so the robot has stopped
+/// before the new track is taken; short enough that a reset costs a pause, not the mission.
+pub const RESET_PROBATION_S: f64 = 1.0;
+
+/// What became of a pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PoseVerdict {
+    /// Taken, with the speed it implies from the last pose (if time passed between them).
+    Taken(Option<f64>),
+    /// Refused: not finite, beyond the bound, or stamped before the last.
+    Rejected,
+    /// Refused: this far from the last pose taken, m, farther than the robot can have gone.
+    Jump(f64),
+    /// Taken as the first pose of a reset odometry, after a consistent new track.
+    Reset,
+}
+
+impl PoseVerdict {
+    /// The pose is now the controller's (taken, or the first of a reset odometry).
+    pub fn taken(self) -> bool {
+        matches!(self, PoseVerdict::Taken(_) | PoseVerdict::Reset)
+    }
+}
+
+/// The last pose taken, and the track a jump may be starting.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PoseTrack {
+    last: Option<(f64, Pose2)>,
+    /// Since a jump: the last pose of the new track and when the track began.
+    candidate: Option<(f64, Pose2, f64)>,
+}
+
+impl PoseTrack {
+    /// The last pose taken, with its stamp.
+    pub fn last(&self) -> Option<(f64, Pose2)> {
+        self.last
+    }
+
+    /// Judges `pose` at `t_s` with `v_lim_mps` the fastest the robot drives: a non-finite
+    /// pose or stamp, a position beyond ±[`MAX_COORDINATE_M`] (1000 km from the odometry's
+    /// origin, where no goal can be either) or a stamp before the last is rejected; one
+    /// farther from the last than `2·V_lim` covers, plus [`JUMP_SLACK_M`], is a jump.
+    pub fn intake(&mut self, t_s: f64, pose: Pose2, v_lim_mps: f64) -> PoseVerdict {
+        let stale = self.last.is_some_and(|(last, _)| t_s < last);
+        let absurd = pose.x_m.abs() > MAX_COORDINATE_M || pose.y_m.abs() > MAX_COORDINATE_M;
+        if !t_s.is_finite() || !pose.is_finite() || absurd || stale {
+            return PoseVerdict::Rejected;
+        }
+        let reach = |from_t: f64, from: Pose2| {
+            let moved = (pose.x_m - from.x_m).hypot(pose.y_m - from.y_m);
+            moved <= JUMP_SLACK_M + 2.0 * v_lim_mps * (t_s - from_t).max(0.0)
+        };
+        let Some((last_t, last)) = self.last else {
+            self.last = Some((t_s, pose));
+            return PoseVerdict::Taken(None);
+        };
+        if reach(last_t, last) {
+            self.candidate = None;
+            self.last = Some((t_s, pose));
+            let dt = t_s - last_t;
+            let speed = (dt > 0.0).then(|| (pose.x_m - last.x_m).hypot(pose.y_m - last.y_m) / dt);
+            return PoseVerdict::Taken(speed);
+        }
+        match self.candidate {
+            Some((cand_t, cand, since)) if t_s >= cand_t && reach(cand_t, cand) => {
+                if t_s - since >= RESET_PROBATION_S {
+                    self.candidate = None;
+                    self.last = Some((t_s, pose));
+                    return PoseVerdict::Reset;
+                }
+                self.candidate = Some((t_s, pose, since));
+            }
+            _ => self.candidate = Some((t_s, pose, t_s)),
+        }
+        PoseVerdict::Jump((pose.x_m - last.x_m).hypot(pose.y_m - last.y_m))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(x_m: f64) -> Pose2 {
+        Pose2::new(x_m, 0.0, 0.0)
+    }
+
+    #[test]
+    fn a_robot_driving_at_its_top_speed_is_taken_with_its_speed() {
+        let mut track = PoseTrack::default();
+        assert_eq!(track.intake(0.0, at(0.0), 1.0), PoseVerdict::Taken(None));
+        for k in 1..100 {
+            let t = f64::from(k) * 0.02;
+            let PoseVerdict::Taken(Some(v)) = track.intake(t, at(t), 1.0) else { panic!("refused at {t}") };
+            assert!((v - 1.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_jump_is_refused_and_a_lone_one_never_becomes_a_reset() {
+        let mut track = PoseTrack::default();
+        track.intake(0.0, at(0.0), 1.0);
+        // 10 m in 20 ms at V_lim 1 m/s: refused. The old track goes on and is taken.
+        assert_eq!(track.intake(0.02, at(10.0), 1.0), PoseVerdict::Jump(10.0));
+        assert!(matches!(track.intake(0.04, at(0.04), 1.0), PoseVerdict::Taken(_)));
+        // Alternating between the two for 5 s never makes the jump a reset.
+        for k in 3..250 {
+            let t = f64::from(k) * 0.02;
+            let x = if k % 2 == 0 { 0.04 } else { 10.0 };
+            assert_ne!(track.intake(t, at(x), 1.0), PoseVerdict::Reset, "at {t}");
+        }
+    }
+
+    #[test]
+    fn a_new_track_that_holds_for_the_probation_is_a_reset() {
+        let mut track = PoseTrack::default();
+        track.intake(0.0, at(5.0), 1.0);
+        let mut reset_at = None;
+        for k in 1..100 {
+            let t = f64::from(k) * 0.02;
+            // The odometry is reset to 0 and the robot stands there.
+            if track.intake(t, at(0.0), 1.0) == PoseVerdict::Reset {
+                reset_at = Some(t);
+                break;
+            }
+        }
+        let t = reset_at.expect("taken as a reset");
+        assert!((t - 0.02 - RESET_PROBATION_S).abs() < 0.021, "{t}");
+        assert_eq!(track.last(), Some((t, at(0.0))));
+    }
+
+    #[test]
+    fn absurd_stale_and_non_finite_poses_are_refused() {
+        let mut track = PoseTrack::default();
+        assert_eq!(track.intake(0.0, at(1e300), 1.0), PoseVerdict::Rejected);
+        assert_eq!(track.intake(0.0, at(f64::NAN), 1.0), PoseVerdict::Rejected);
+        assert_eq!(track.intake(f64::INFINITY, at(0.0), 1.0), PoseVerdict::Rejected);
+        track.intake(1.0, at(0.0), 1.0);
+        assert_eq!(track.intake(0.5, at(0.0), 1.0), PoseVerdict::Rejected);
+    }
+}
