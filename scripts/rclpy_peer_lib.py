@@ -57,6 +57,9 @@ class Robot:
         self.t0 = clock()
         self.imu_on, self.samples, self.next_odom = True, 0, 0.0
         self.last = None
+        # What a faulty driver makes of a message: the messages to publish instead.
+        self.imu_hook = lambda m: [m]
+        self.odom_hook = lambda m: [m]
 
     def take(self, msg):
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
@@ -79,7 +82,8 @@ class Robot:
             m.header.stamp.sec, m.header.stamp.nanosec = stamp(self.t0 + ts)
             m.header.frame_id = "imu_link"
             m.linear_acceleration.z = 9.81 + 10.0 * abs(self.v) * math.sin(2 * math.pi * 15.0 * ts) + self.rng.gauss(0, 0.05)
-            self.imu.publish(m)
+            for out in self.imu_hook(m):
+                self.imu.publish(out)
         if self.next_odom <= t:
             self.next_odom = t + 1 / ODOM_HZ
             m = Odometry()
@@ -88,7 +92,8 @@ class Robot:
             m.pose.pose.position.x, m.pose.pose.position.y = self.x, self.y
             m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(self.theta / 2), math.cos(self.theta / 2)
             m.twist.twist.linear.x, m.twist.twist.angular.z = self.v, self.w
-            self.odom.publish(m)
+            for out in self.odom_hook(m):
+                self.odom.publish(out)
 
 
 class Peer:
@@ -150,12 +155,12 @@ def parameter(name, value):
     return Parameter(name=name, value=v)
 
 
-def start_node(lqri, args, distro):
+def start_node(lqri, args, distro, stderr=subprocess.PIPE):
     env = dict(os.environ)
     env.pop("ROS_DISTRO", None)
     if distro:
         env["ROS_DISTRO"] = distro
-    return subprocess.Popen([lqri, "node", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen([lqri, "node", *args], env=env, stdout=subprocess.PIPE, stderr=stderr, text=True)
 
 
 def stop_node(proc):

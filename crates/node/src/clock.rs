@@ -15,6 +15,11 @@ pub trait Clock {
     /// for: `deadline_s`, or now when the caller fell more than ten periods behind (the
     /// machine was suspended: do not race to catch up).
     fn sleep_until(&self, deadline_s: f64, period_s: f64) -> f64;
+    /// True while the clock has stood longer than its stall limit in wall time (simulated
+    /// time paused): the tick that [`Clock::sleep_until`] gave then is to stop the robot.
+    fn stalled(&self) -> bool {
+        false
+    }
 }
 
 /// The machine's clocks.

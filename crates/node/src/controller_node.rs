@@ -151,7 +151,8 @@ pub fn run(
     let side = Side::start(&config, services, context.domain_participant(), log.clone())?;
     let result = match wiring.clock.take() {
         Some(sub) => {
-            let sim = SimClock::new(ClockTopic(&sub), shutdown);
+            let w = &config.controller.watchdog;
+            let sim = SimClock::new(ClockTopic(&sub), shutdown, w.imu_timeout_s.min(w.pose_timeout_s));
             log.text(
                 Level::Info,
                 now(),
@@ -257,6 +258,7 @@ fn spin(
             odom_frame: odom_came.then_some(odom_frame.as_str()),
             goal: goal_in,
             shutdown: stopping,
+            clock_stalled: clock.stalled(),
             live: lp.side.live(),
             output: lp.side.output(),
         };

@@ -210,6 +210,7 @@ pub fn level_of(notice: &Notice) -> Level {
         | Notice::FrameChanged
         | Notice::PoseJump(_)
         | Notice::OdometryReset
+        | Notice::ClockStalled
         | Notice::Output(_) => Level::Warn,
     }
 }

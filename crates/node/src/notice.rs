@@ -42,6 +42,8 @@ pub enum Notice {
     PoseJump(f64),
     /// The odometry held its new track after a jump: taken as a reset, the path dropped.
     OdometryReset,
+    /// Simulated time has stood longer than the watchdog allows: a stop was published.
+    ClockStalled,
 }
 
 /// What [`Notice::Output`] says: the verdict and the names to tell it with.
@@ -77,7 +79,7 @@ impl std::fmt::Display for OutputNotice {
 
 impl Notice {
     /// How many kinds of notice there are: one step can raise each once.
-    pub const KINDS: usize = 13;
+    pub const KINDS: usize = 14;
 }
 
 impl std::fmt::Display for Notice {
@@ -122,6 +124,12 @@ impl std::fmt::Display for Notice {
                  the new track for {} s, which is then taken as an odometry reset",
                 lqri_core::error::measured(*m, 2),
                 lqri_core::controller::pose_check::RESET_PROBATION_S
+            ),
+            Notice::ClockStalled => write!(
+                f,
+                "warning: the clock (use_sim_time) has stood longer than the watchdog allows: a stop is \
+                 published (a zero command; in limit mode the stop limit, which stays until the clock \
+                 moves again), and the node waits for it"
             ),
             Notice::OdometryReset => write!(
                 f,
@@ -209,6 +217,7 @@ mod tests {
             Notice::FrameChanged,
             Notice::PoseJump(3.0),
             Notice::OdometryReset,
+            Notice::ClockStalled,
         ];
         assert_eq!(all.len(), Notice::KINDS);
         let mut n = Notices::default();

@@ -5,7 +5,7 @@
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use lqri_msgs::Time;
 
@@ -24,16 +24,36 @@ pub struct SimClock<'a, S: ClockSource> {
     /// The latest time seen, s: a reading below it is the clock going back.
     high_s: Cell<f64>,
     shutdown: &'a AtomicBool,
+    /// Wall time simulated time may stand before a tick stops the robot, and when it last
+    /// moved.
+    stall_limit: Duration,
+    moved_at: Cell<Instant>,
+    /// Since the stall tick, until the clock moves.
+    stalled: Cell<bool>,
 }
 
 impl<'a, S: ClockSource> SimClock<'a, S> {
     /// A clock on `source`; a wait ends early when `shutdown` is set.
-    pub fn new(source: S, shutdown: &'a AtomicBool) -> Self {
-        Self { source, now: Cell::new(None), high_s: Cell::new(f64::NEG_INFINITY), shutdown }
+    /// A clock that stands for `stall_limit_s` of wall time gives one tick to stop the
+    /// robot ([`Clock::stalled`]).
+    pub fn new(source: S, shutdown: &'a AtomicBool, stall_limit_s: f64) -> Self {
+        Self {
+            source,
+            now: Cell::new(None),
+            high_s: Cell::new(f64::NEG_INFINITY),
+            shutdown,
+            stall_limit: Duration::from_secs_f64(stall_limit_s.max(0.0)),
+            moved_at: Cell::new(Instant::now()),
+            stalled: Cell::new(false),
+        }
     }
 
     fn poll(&self) -> Option<Time> {
         if let Some(t) = self.source.latest() {
+            if self.now.get() != Some(t) {
+                self.moved_at.set(Instant::now());
+                self.stalled.set(false);
+            }
             self.now.set(Some(t));
         }
         self.now.get()
@@ -84,8 +104,19 @@ impl<S: ClockSource> Clock for SimClock<'_, S> {
             if now >= deadline_s {
                 return deadline_s;
             }
+            // Simulated time stands (a paused simulation, a paused bag): once it has stood
+            // longer than the watchdog allows, one tick, to stop the robot. The last command
+            // (1.05 m/s) used to stand as long as the clock did.
+            if !self.stalled.get() && self.moved_at.get().elapsed() >= self.stall_limit {
+                self.stalled.set(true);
+                return deadline_s;
+            }
             std::thread::sleep(Duration::from_millis(1));
         }
+    }
+
+    fn stalled(&self) -> bool {
+        self.stalled.get()
     }
 }
 
@@ -107,7 +138,7 @@ mod tests {
     fn simulated_time_is_the_latest_clock_message() {
         let stop = AtomicBool::new(false);
         let times = [1000.0, 1000.005, 1000.01, 1000.02].map(Time::from_seconds).to_vec();
-        let clock = SimClock::new(Script(RefCell::new(times)), &stop);
+        let clock = SimClock::new(Script(RefCell::new(times)), &stop, 10.0);
         assert!(clock.wait_for_first());
         // A stamp is the time read last; each reading takes the newest message waiting.
         assert_eq!(clock.stamp(), Time::from_seconds(1000.0));
@@ -118,15 +149,39 @@ mod tests {
         assert!(clock.now_s() > 1000.009);
         // A clock that jumped back, even by 0.2 s: aim from now, do not wait for the old time.
         let times = [999.0, 998.8].map(Time::from_seconds).to_vec();
-        let clock = SimClock::new(Script(RefCell::new(times)), &stop);
+        let clock = SimClock::new(Script(RefCell::new(times)), &stop, 10.0);
         assert!((clock.sleep_until(999.0, 0.01) - 999.0).abs() < 1e-6);
         assert!((clock.sleep_until(999.01, 0.01) - 998.8).abs() < 1e-6);
     }
 
     #[test]
+    fn a_clock_that_stands_gives_one_tick_to_stop_the_robot() {
+        let stop = AtomicBool::new(false);
+        let clock = SimClock::new(Script(RefCell::new(vec![Time::from_seconds(50.0)])), &stop, 0.05);
+        assert!(clock.wait_for_first());
+        assert!(!clock.stalled());
+        let waited = Instant::now();
+        // Simulated time never reaches 50.01: after 50 ms of wall time, the stall tick.
+        assert_eq!(clock.sleep_until(50.01, 0.01), 50.01);
+        assert!(waited.elapsed() >= Duration::from_millis(50), "{:?}", waited.elapsed());
+        assert!(clock.stalled());
+        assert_eq!(clock.now_s(), 50.0);
+        // One tick a stall: the next wait goes on until the clock moves (here, a shutdown).
+        stop.store(true, Ordering::Relaxed);
+        assert_eq!(clock.sleep_until(50.02, 0.01), 50.02);
+        // Time that moves again clears it.
+        let clock = SimClock::new(Script(RefCell::new(vec![Time::from_seconds(50.0)])), &stop, 0.0);
+        clock.poll();
+        clock.stalled.set(true);
+        clock.source.0.borrow_mut().push(Time::from_seconds(50.5));
+        clock.now_s();
+        assert!(!clock.stalled());
+    }
+
+    #[test]
     fn shutdown_ends_a_wait_for_a_clock_that_never_comes() {
         let stop = AtomicBool::new(true);
-        let clock = SimClock::new(Script(RefCell::new(Vec::new())), &stop);
+        let clock = SimClock::new(Script(RefCell::new(Vec::new())), &stop, 10.0);
         assert!(!clock.wait_for_first());
         assert_eq!(clock.sleep_until(3.0, 0.01), 3.0);
         assert_eq!(clock.now_s(), 0.0);

@@ -68,6 +68,9 @@ pub struct Inputs<'a> {
     pub goal: Option<GoalMsg<'a>>,
     /// The node is shutting down: this is the last step.
     pub shutdown: bool,
+    /// The node's clock (simulated time) has stood longer than the watchdog allows, in wall
+    /// time: the robot is told to stop (a zero command, the stop limit) as at shutdown.
+    pub clock_stalled: bool,
     /// New live settings (a parameter changed), to take from this step on.
     pub live: Option<LiveSettings>,
     /// What DDS discovery says of the subscribers of the output (the command, or the speed
@@ -136,6 +139,8 @@ pub struct NodeTask {
     has_path: bool,
     /// A jump of the odometry was told, and no pose has been taken since.
     jump_told: bool,
+    /// The last step was on a stalled clock (told when it began).
+    stall_told: bool,
     /// Limit mode: the other source's limit, m/s (`None`: it sets none).
     external_mps: Option<f64>,
     /// Nav2's base speed, for a percentage limit, m/s.
@@ -195,6 +200,7 @@ impl NodeTask {
             configured_path: !config.controller.tracking.waypoints.is_empty(),
             has_path: !config.controller.tracking.waypoints.is_empty(),
             jump_told: false,
+            stall_told: false,
             external_mps: None,
             nav2_base_mps: config.ros.nav2_max_speed_mps,
             live,
@@ -283,10 +289,15 @@ impl NodeTask {
                 notices.push(Notice::BadExternalLimit);
             }
         }
+        if inputs.clock_stalled && !self.stall_told {
+            notices.push(Notice::ClockStalled);
+        }
+        self.stall_told = inputs.clock_stalled;
+        let hold = inputs.shutdown || inputs.clock_stalled;
         let (command, speed_limit_mps, status, state) = match self.mode {
             NodeMode::Track => {
                 let mut cmd = self.controller.tick(now_s);
-                if inputs.shutdown {
+                if hold {
                     cmd.twist = Twist2::default();
                 }
                 let state = if cmd.status.state == DriveState::Arrived && !self.has_path {
@@ -297,7 +308,7 @@ impl NodeTask {
                 (Some(cmd.twist), None, cmd.status, state)
             }
             NodeMode::Limit => {
-                let (status, limit) = self.limit(now_s, inputs.shutdown, &mut notices);
+                let (status, limit) = self.limit(now_s, hold, &mut notices);
                 (None, limit, status, limit_state_text(&status))
             }
         };

@@ -171,3 +171,36 @@ fn a_later_change_of_the_imus_rate_is_told_and_a_flood_once() {
     assert!(told.iter().any(|(t, hz)| *t > 22.0 && (hz / 130.0 - 1.0).abs() < 0.05), "{told:?}");
     assert!(told.len() <= 5, "{told:?}");
 }
+
+#[test]
+fn a_clock_that_stands_gets_a_stop_once_in_both_modes() {
+    // With use_sim_time, a /clock that stood left the last command (1.05 m/s) in place: the
+    // adapter's clock now gives one tick with `clock_stalled` once it has stood longer than
+    // the watchdog allows in wall time.
+    for mode in [NodeMode::Track, NodeMode::Limit] {
+        let config = node(ControllerConfig::default(), mode);
+        let mut bench = Bench::new(&config);
+        let out = (0..300).map(|_| bench.step(0.5, |_| 1.0)).last().unwrap();
+        match mode {
+            NodeMode::Track => assert!(out.command.is_some_and(|c| c.linear_mps > 0.3), "{out:?}"),
+            NodeMode::Limit => {}
+        }
+        let inputs = Inputs { clock_stalled: true, odom_frame: Some("odom"), ..Inputs::default() };
+        let stalled = bench.task.step(bench.t_s, &inputs);
+        assert_eq!(stalled.notices.iter().filter(|n| **n == Notice::ClockStalled).count(), 1);
+        match mode {
+            NodeMode::Track => assert_eq!(stalled.command, Some(Twist2::default())),
+            NodeMode::Limit => {
+                assert_eq!(stalled.speed_limit_mps, Some(config.ros.stop_limit_mps), "{stalled:?}");
+            }
+        }
+        // The clock moves again: control resumes, and a later stall is told again.
+        let out = (0..100).map(|_| bench.step(0.5, |_| 1.0)).last().unwrap();
+        assert!(out.notices.iter().all(|n| *n != Notice::ClockStalled));
+        if mode == NodeMode::Track {
+            assert!(out.command.is_some_and(|c| c.linear_mps > 0.3), "{out:?}");
+        }
+        let again = bench.task.step(bench.t_s, &inputs);
+        assert!(again.notices.iter().any(|n| *n == Notice::ClockStalled));
+    }
+}
