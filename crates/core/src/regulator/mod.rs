@@ -34,6 +34,12 @@ impl WindowSpeeds {
     pub fn changing(&self) -> bool {
         self.min_mps < 0.5 * self.peak_mps
     }
+
+    /// The robot stood, or crept below half the floor `v_min_mps`, the whole window: it
+    /// drove at no speed the regulator sets, so the window says nothing of the ground at one.
+    pub fn standing(&self, v_min_mps: f64) -> bool {
+        self.peak_mps < 0.5 * v_min_mps
+    }
 }
 
 /// The scale-free law takes `r/r0` within `[1/RATIO_RANGE, RATIO_RANGE]`: a window with no
@@ -104,47 +110,64 @@ impl SpeedRegulator {
 
     /// One window's update with its ratio `r` and the robot's measured speeds during the
     /// window (`None`: not measured); returns the new `V_max`. A non-finite `r` is ignored
-    /// (the limit holds); so, with the scale-free law, is a window over which the speed
-    /// [changed](WindowSpeeds::changing).
+    /// (the limit holds); so is a window in which the robot [stood](WindowSpeeds::standing)
+    /// (at a goal, or while Nav2 pauses: a stop must not cost the next leg its speed), and,
+    /// with the scale-free law, one over which the speed [changed](WindowSpeeds::changing);
+    /// either, unless it shook the robot beyond `FAST_DOWN_RATIO·r0` (an odometry that says
+    /// the robot stands while it drives on rough ground must not keep the limit up).
     pub fn update(&mut self, r: f64, speeds: Option<WindowSpeeds>) -> f64 {
-        if r.is_finite() {
-            let used = speeds.map(|w| w.peak_mps).filter(|v| v.is_finite()).map(f64::abs);
+        let calm = r <= FAST_DOWN_RATIO * self.config.r0;
+        let standing = speeds.is_some_and(|w| w.standing(self.config.v_min_mps)) && calm;
+        if r.is_finite() && !standing {
             match self.config.law {
-                RegulatorLaw::Paper => self.update_paper(r, used),
+                RegulatorLaw::Paper => self.update_paper(r, speeds),
                 // The scale-free law estimates where r meets r0 from r at the speed driven: a
                 // window that spans a start or a stop holds the limit instead, unless it shook
                 // the robot far beyond r0, which lowers the limit whatever the speed did.
-                RegulatorLaw::ScaleFree
-                    if speeds.is_some_and(|w| w.changing()) && r <= FAST_DOWN_RATIO * self.config.r0 => {}
-                RegulatorLaw::ScaleFree => self.update_scale_free(r, used),
+                RegulatorLaw::ScaleFree if speeds.is_some_and(|w| w.changing()) && calm => {}
+                RegulatorLaw::ScaleFree => self.update_scale_free(r, speeds),
             }
         }
         self.v_max_mps()
     }
 
-    /// The anti-windup bound on the new limit, m/s, if the last window did not use the limit.
-    fn windup_bound_mps(&self, used_mps: Option<f64>) -> Option<f64> {
+    /// The anti-windup bound on the new limit, m/s, from what the robot showed in the window:
+    /// it bounds only what the robot could have shown. A window driven steadily more than half
+    /// the headroom below `V_max` (Nav2 slower than the limit) brings the limit to that speed
+    /// plus the headroom; one whose speed changed (a start, a stop) keeps the limit from rising
+    /// beyond its peak plus the headroom but does not pull it down (the robot was accelerating
+    /// towards it, not declining it); with no measured speed, the limit may not rise.
+    fn windup_bound_mps(&self, speeds: Option<WindowSpeeds>) -> Option<f64> {
         let c = &self.config;
-        let used = used_mps.unwrap_or(0.0);
+        if !c.windup_headroom_mps.is_finite() {
+            return None;
+        }
+        let v_max = self.v_max_mps();
+        let Some(w) = speeds.filter(|w| w.peak_mps.is_finite()) else {
+            return Some(v_max);
+        };
+        let shown = (w.peak_mps.abs() + c.windup_headroom_mps).max(c.v_min_mps);
+        if w.changing() {
+            return Some(shown.max(v_max));
+        }
         // Half the headroom of hysteresis, so a robot driving steadily below the limit holds
         // it still instead of making it hop.
-        (c.windup_headroom_mps.is_finite() && self.v_max_mps() > used + 0.5 * c.windup_headroom_mps)
-            .then(|| (used + c.windup_headroom_mps).max(c.v_min_mps))
+        (v_max > w.peak_mps.abs() + 0.5 * c.windup_headroom_mps).then_some(shown)
     }
 
-    fn update_paper(&mut self, r: f64, used_mps: Option<f64>) {
+    fn update_paper(&mut self, r: f64, speeds: Option<WindowSpeeds>) {
         let c = &self.config;
         let (low, high) = (c.v_min_mps - c.v0_mps, c.v_lim_mps - c.v0_mps);
         let raw = self.integral_mps + c.ki * (c.r0 - r) * self.window_s;
         self.at_floor = raw <= low;
         let mut integral = raw.clamp(low, high);
-        if let Some(bound) = self.windup_bound_mps(used_mps) {
+        if let Some(bound) = self.windup_bound_mps(speeds) {
             integral = integral.min(bound - c.v0_mps);
         }
         self.integral_mps = integral;
     }
 
-    fn update_scale_free(&mut self, r: f64, used_mps: Option<f64>) {
+    fn update_scale_free(&mut self, r: f64, speeds: Option<WindowSpeeds>) {
         let c = &self.config;
         let ratio = (r.max(0.0) / c.r0).clamp(RATIO_RANGE.recip(), RATIO_RANGE);
         // Far rougher than the set point, the limit comes down at once to where the slope puts
@@ -154,7 +177,7 @@ impl SpeedRegulator {
         let (low, high) = (c.v_min_mps.ln(), c.v_lim_mps.ln());
         self.at_floor = raw <= low;
         let mut ln_v = raw.clamp(low, high);
-        if let Some(bound) = self.windup_bound_mps(used_mps) {
+        if let Some(bound) = self.windup_bound_mps(speeds) {
             ln_v = ln_v.min(bound.ln());
         }
         self.ln_v = ln_v;
