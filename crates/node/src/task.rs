@@ -141,6 +141,8 @@ pub struct NodeTask {
     jump_told: bool,
     /// The last step was on a stalled clock (told when it began).
     stall_told: bool,
+    /// Since when there has been nothing to drive (track mode).
+    idle_since_s: Option<f64>,
     /// Limit mode: the other source's limit, m/s (`None`: it sets none).
     external_mps: Option<f64>,
     /// Nav2's base speed, for a percentage limit, m/s.
@@ -161,6 +163,14 @@ const NAV2_MARGIN_MPS: f64 = 0.001;
 const ODOM_MISSING_S: f64 = 2.0;
 /// Track mode's state before any goal, with no path configured.
 pub const WAITING_FOR_GOAL: &str = "waiting: no goal";
+
+/// How long the node publishes a zero command once there is nothing to drive (no goal,
+/// arrived), s, before it falls quiet: twice the 0.5 s after which twist_mux drops a silent
+/// input (Clearpath's `clearpath_control/config/twist_mux.yaml`, `topics.external.timeout`)
+/// and `diff_drive_controller` zeroes a stale command (`cmd_vel_timeout`), so both have seen
+/// the zero. A zero at 100 Hz forever held twist_mux's input, and anything else on the same
+/// topic was interleaved with it.
+pub const IDLE_ZERO_S: f64 = 1.0;
 /// A step this much earlier than the last one is the clock going back, s.
 const CLOCK_BACK_S: f64 = 1e-3;
 
@@ -201,6 +211,7 @@ impl NodeTask {
             has_path: !config.controller.tracking.waypoints.is_empty(),
             jump_told: false,
             stall_told: false,
+            idle_since_s: None,
             external_mps: None,
             nav2_base_mps: config.ros.nav2_max_speed_mps,
             live,
@@ -305,7 +316,7 @@ impl NodeTask {
                 } else {
                     track_state_text(&cmd.status)
                 };
-                (Some(cmd.twist), None, cmd.status, state)
+                (self.idle_command(now_s, &cmd, inputs.shutdown), None, cmd.status, state)
             }
             NodeMode::Limit => {
                 let (status, limit) = self.limit(now_s, hold, &mut notices);
@@ -326,6 +337,20 @@ impl NodeTask {
         }
         self.steps += 1;
         Outputs { command, speed_limit_mps, status, state, notices, warning: self.warning() }
+    }
+
+    /// The command to publish, if any: nothing once there has been nothing to drive for
+    /// [`IDLE_ZERO_S`]. A robot held by a fault mid-path gets zeros for as long as the fault
+    /// lasts (it must stay stopped, and its input stay the mux's); so does every shutdown.
+    fn idle_command(&mut self, now_s: f64, cmd: &lqri_core::Command, shutdown: bool) -> Option<Twist2> {
+        let idle = cmd.status.state == DriveState::Arrived || !self.has_path;
+        if !idle {
+            self.idle_since_s = None;
+        } else if self.idle_since_s.is_none_or(|t| now_s < t) {
+            self.idle_since_s = Some(now_s);
+        }
+        let quiet = self.idle_since_s.is_some_and(|t| now_s - t > IDLE_ZERO_S) && !shutdown;
+        (!quiet).then_some(cmd.twist)
     }
 
     /// IMU messages into the controller: stamped ones on the node's clock, unstamped ones laid

@@ -132,3 +132,51 @@ fn in_limit_mode_the_published_limit_holds_while_the_robot_stands() {
     assert!(moving_limit > 0.3, "{moving_limit}");
     assert!(low >= 0.9 * moving_limit, "limit {moving_limit:.3} m/s moving, down to {low:.3} standing");
 }
+
+#[test]
+fn quiet_once_there_is_nothing_to_drive_and_zeros_while_a_fault_holds_a_path() {
+    // A zero at 100 Hz forever, after arrival and while waiting for a goal, held twist_mux's
+    // input and interleaved with anything else on the topic.
+    let mut m = Mission::new(NodeMode::Track);
+    let mut sent: Vec<(f64, f64)> = Vec::new();
+    let mut arrived_at = None;
+    m.step(Some(3.0), 0.0);
+    while m.t_s < 30.0 {
+        let out = m.step(None, 0.0);
+        if let Some(c) = out.command {
+            sent.push((m.t_s, c.linear_mps));
+        }
+        if out.state == "arrived" && arrived_at.is_none() {
+            arrived_at = Some(m.t_s);
+        }
+    }
+    let arrived = arrived_at.expect("arrived");
+    let last = sent.last().copied().unwrap();
+    assert!(
+        last.0 <= arrived + lqri_node::task::IDLE_ZERO_S + 0.02,
+        "published until {} s, arrived at {arrived} s",
+        last.0
+    );
+    assert_eq!(last.1, 0.0);
+    assert!(!sent.iter().any(|(t, _)| *t > arrived + 2.0));
+    // A new goal drives again; the IMU falls silent mid-path: zeros for as long as it lasts.
+    let here = m.x_m;
+    m.step(Some(here + 30.0), 0.0);
+    let moving = (0..300).map(|_| m.step(None, 0.0)).last().unwrap();
+    assert!(moving.command.is_some_and(|c| c.linear_mps > 0.3), "{moving:?}");
+    let silent_from = m.t_s;
+    let mut held = Vec::new();
+    while m.t_s < silent_from + 5.0 {
+        // No IMU: the Mission sends IMU samples only up to now, so stop them by skipping ahead.
+        m.next_imu = u64::MAX / 2;
+        let out = m.step(None, 0.0);
+        if m.t_s > silent_from + 0.6 {
+            held.push(out.command);
+        }
+    }
+    assert!(
+        held.iter().all(|c| *c == Some(lqri_core::Twist2::default())),
+        "{:?}",
+        held.iter().find(|c| c.is_none())
+    );
+}
