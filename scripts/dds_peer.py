@@ -639,7 +639,7 @@ def conventions(lqri, domain):
 
 def sim_time(lqri, domain):
     """With use_sim_time the node's stamps follow /clock, and it waits while the clock stands
-    still."""
+    still, but for one stop once it has stood longer than the watchdog's 0.5 s."""
     dp = DomainParticipant(domain)
     sim = {"t": 5000.0}
     clock_w = DataWriter(dp, Topic(dp, "rt/clock", Clock), qos=RELIABLE)
@@ -660,7 +660,7 @@ def sim_time(lqri, domain):
         sim["t"] += dt
         clock_w.write(Clock(clock=stamp_at(sim["t"])))
         for c in cmd_r.take(N=1000):
-            commands.append((c.header.stamp.sec + c.header.stamp.nanosec * 1e-9, sim["t"], wall_t))
+            commands.append((c.header.stamp.sec + c.header.stamp.nanosec * 1e-9, sim["t"], wall_t, c.twist.linear.x))
             v_cmd, w_cmd = c.twist.linear.x, c.twist.angular.z
         robot.step(dt, v_cmd, w_cmd, False)
         t = sim["t"] - 5000.0
@@ -673,14 +673,16 @@ def sim_time(lqri, domain):
         last = now
         time.sleep(0.002)
     stop_node(node)
-    lags = sorted(abs(s - c) for s, c, _ in commands)
+    lags = sorted(abs(s - c) for s, c, _, _ in commands)
     near = lags[int(0.95 * len(lags))] if lags else float("inf")
-    report(len(commands) > 200 and all(5000.0 <= s <= sim["t"] + 0.05 for s, _, _ in commands) and near < 0.1,
+    report(len(commands) > 200 and all(5000.0 <= s <= sim["t"] + 0.05 for s, _, _, _ in commands) and near < 0.1,
            f"use_sim_time: {len(commands)} commands stamped by /clock (from 5000 s), 95 % within {near:.3f} s of it")
-    during = [w for _, _, w in commands if pause[0] + 0.2 <= w < pause[1]]
-    after = [w for _, _, w in commands if w >= pause[1] + 0.2]
-    report(not during and after and robot.x > 0.3,
-           f"use_sim_time: {len(during)} commands while /clock stood still for 1 s, {len(after)} after; "
+    during = [(w - pause[0], v) for _, _, w, v in commands if pause[0] + 0.2 <= w < pause[1]]
+    after = [w for _, _, w, _ in commands if w >= pause[1] + 0.2]
+    # One stop once the clock has stood 0.5 s (plus delivery), a zero; nothing else.
+    stop_only = len(during) <= 1 and all(v == 0.0 and 0.45 <= t <= 0.7 for t, v in during)
+    report(stop_only and during and after and robot.x > 0.3,
+           f"use_sim_time: while /clock stood still for 1 s, {len(during)} command(s) {during}; {len(after)} after; "
            f"the robot drove to x = {robot.x:.2f} m")
 
 

@@ -143,6 +143,8 @@ pub struct NodeTask {
     stall_told: bool,
     /// Since when there has been nothing to drive (track mode).
     idle_since_s: Option<f64>,
+    /// The path was driven to its end (arrived), and no new one came.
+    path_done: bool,
     /// Limit mode: the other source's limit, m/s (`None`: it sets none).
     external_mps: Option<f64>,
     /// Nav2's base speed, for a percentage limit, m/s.
@@ -212,6 +214,7 @@ impl NodeTask {
             jump_told: false,
             stall_told: false,
             idle_since_s: None,
+            path_done: false,
             external_mps: None,
             nav2_base_mps: config.ros.nav2_max_speed_mps,
             live,
@@ -343,7 +346,9 @@ impl NodeTask {
     /// [`IDLE_ZERO_S`]. A robot held by a fault mid-path gets zeros for as long as the fault
     /// lasts (it must stay stopped, and its input stay the mux's); so does every shutdown.
     fn idle_command(&mut self, now_s: f64, cmd: &lqri_core::Command, shutdown: bool) -> Option<Twist2> {
-        let idle = cmd.status.state == DriveState::Arrived || !self.has_path;
+        // Arrived stays idle until a new path comes, whatever holds the robot after it.
+        self.path_done |= cmd.status.state == DriveState::Arrived;
+        let idle = self.path_done || !self.has_path;
         if !idle {
             self.idle_since_s = None;
         } else if self.idle_since_s.is_none_or(|t| now_s < t) {
@@ -463,6 +468,7 @@ impl NodeTask {
         self.gravity_told = false;
         self.pending_goal = None;
         self.has_path = self.configured_path;
+        self.path_done = false;
     }
 
     /// A goal taken, or refused and counted.
@@ -470,6 +476,7 @@ impl NodeTask {
         match self.take_goal(&goal) {
             Ok(()) => {
                 self.has_path = true;
+                self.path_done = false;
                 notices.push(Notice::Goal(goal.xy));
             }
             Err(why) => {
