@@ -243,6 +243,31 @@ impl Default for NodeConfig {
 }
 
 impl NodeConfig {
+    /// Sets the controller's discretisation period from the node's tick: in a node the control
+    /// period has one home, `ros.tick_hz` (`-p ros.tick_hz:=50` used to be refused for
+    /// `controller.lqr.dt_s`). A `dt_s` set to neither the library's default nor the tick's
+    /// period is refused, naming the field to set instead.
+    pub fn derive_period(&mut self) -> Result<(), ConfigError> {
+        let r = self.ros.tick_hz;
+        if !(r.is_finite() && r > 0.0) {
+            return Ok(()); // `validate` names the tick.
+        }
+        let (tick_s, dt_s) = (1.0 / r, self.controller.lqr.dt_s);
+        let default_s = ControllerConfig::default().lqr.dt_s;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.max(1.0);
+        if !close(dt_s, tick_s) && !close(dt_s, default_s) {
+            return Err(ConfigError::new(
+                "controller.lqr.dt_s",
+                dt_s,
+                format!(
+                    "only 1/ros.tick_hz (now {tick_s} s): in a node the tick sets it; set ros.tick_hz instead"
+                ),
+            ));
+        }
+        self.controller.lqr.dt_s = tick_s;
+        Ok(())
+    }
+
     /// Checks every field, naming the first at fault; the controller's part validated is what
     /// the controller is built from.
     pub fn validate(&self) -> Result<ValidConfig, ConfigError> {

@@ -180,3 +180,18 @@ fn quiet_once_there_is_nothing_to_drive_and_zeros_while_a_fault_holds_a_path() {
         held.iter().find(|c| c.is_none())
     );
 }
+
+#[test]
+fn the_tick_rate_sets_the_control_period() {
+    // `-p ros.tick_hz:=50` used to be refused for controller.lqr.dt_s.
+    let mut config = NodeConfig::default();
+    config.ros.tick_hz = 50.0;
+    config.derive_period().unwrap();
+    assert_eq!(config.controller.lqr.dt_s, 0.02);
+    config.validate().unwrap();
+    // A period set to neither the default nor the tick's is refused, naming what to set.
+    config.controller.lqr.dt_s = 0.05;
+    let e = config.derive_period().unwrap_err();
+    assert_eq!(e.field, "controller.lqr.dt_s");
+    assert!(e.allowed.contains("set ros.tick_hz"), "{e}");
+}

@@ -221,6 +221,7 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
         config.controller.tracking.waypoints = vec![[*x, *y]];
     }
     let ros = apply_ros_args(&mut config, ros_args, "lqri node")?;
+    config.derive_period().usage()?;
     config
         .validate()
         .with_context(|| {
@@ -301,6 +302,7 @@ pub fn sim_robot(args: &SimRobotArgs, ros_args: &[String]) -> Result<String, Fai
     // The stand-in robot takes the command type a robot of ROS_DISTRO takes, as the node sends.
     config.ros.cmd_type = config.ros.cmd_type.resolve(std::env::var("ROS_DISTRO").ok().as_deref()).0;
     // A bad field is a usage error here as it is for the node (it used to exit 1).
+    config.derive_period().usage()?;
     config
         .validate()
         .with_context(|| {
