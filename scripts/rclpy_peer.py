@@ -20,7 +20,10 @@ Runs, each with a node of its own:
 4. limit: nav2_msgs/SpeedLimit decoded through the built package, and a speed filter's limit
    on speed_limit_in capping it;
 5. sim time: with use_sim_time the node's only /clock subscriber is rosgraph_msgs/msg/Clock
-   and its stamps follow /clock.
+   and its stamps follow /clock;
+6. mission: a leg, a stop of 10 s, a leg: no cmd_vel from 2 s after arrival (the last a zero),
+   and back at 90 % of the cruise speed within 0.9·cruise/max_accel + 1 s; in limit mode the
+   limit published while the robot stands 10 s stays at 90 % of the one while it moved.
 
     python3 scripts/rclpy_peer.py --lqri target/debug/lqri [--domain 88]
 
@@ -261,6 +264,60 @@ def sim_time(lqri):
     peer.close()
 
 
+def mission(lqri):
+    ns = "/j100_0006"
+    peer = Peer("mission_robot", ns)
+    robot = Robot(peer.node, ns, stamped=True)
+    node = start_node(lqri, ["--ros-args", "-r", f"__ns:={ns}"], "jazzy")
+    wait_for_match(peer, robot, 20)
+    speeds = []
+    peer.send_goal(8.0)
+    leg = time.time()
+    peer.spin(14.0, robot, until=lambda: (speeds.append((time.time() - leg, robot.v)) or False)
+              or (bool(peer.status) and peer.status[-1].state == "arrived"))
+    arrived_at = time.time()
+    cruise_samples = [v for t, v in speeds if 3.0 < t < 7.0]
+    cruise = sum(cruise_samples) / max(len(cruise_samples), 1)
+    peer.spin(10.0, robot)
+    after = [(t - arrived_at, v) for t, v, _ in robot.commands if t > arrived_at]
+    late = [t for t, _ in after if t > 2.0]
+    report(cruise > 0.3 and not late and bool(after) and after[-1][1] == 0.0,
+           f"mission: {len(after)} commands after arrival, the last a zero at {after[-1][0] if after else float('nan'):.2f} s; "
+           f"{len(late)} from 2 s on")
+    peer.send_goal(16.0)
+    went = time.time()
+    back = peer.spin(10.0, robot, until=lambda: robot.v >= 0.9 * cruise)
+    took = time.time() - went
+    bar = 0.9 * cruise / 1.0 + 1.0
+    report(back and took <= bar, f"mission: cruise {cruise:.3f} m/s; after 10 s standing, back at 90 % in {took:.2f} s (bar {bar:.2f} s)")
+    stop_node(node)
+    peer.close()
+    ns = "/j100_0007"
+    peer = Peer("mission_limit", ns)
+    robot = Robot(peer.node, ns, stamped=True)
+    limits = []
+    peer.node.create_subscription(SpeedLimit, f"{ns}/speed_limit", lambda m: limits.append((time.time(), m.speed_limit)), LATCHED)
+    node = start_node(lqri, ["--mode", "limit", "--ros-args", "-r", f"__ns:={ns}",
+                             "-p", "ros.nav2_max_speed_mps:=1.5"], "jazzy")
+    wait_for_match(peer, robot, 20)
+    # Nav2 (base speed 1.5 m/s, so the regulator sets the limit) drives at up to 1.5 m/s, held to the published limit, for 10 s; then pauses 10 s.
+    end = time.time() + 10.0
+    while time.time() < end:
+        robot.v = min(1.5, limits[-1][1]) if limits else 0.0
+        peer.spin(0.01, robot)
+    moving = [v for t, v in limits if t > end - 3.0]
+    robot.v = 0.0
+    paused = time.time()
+    peer.spin(10.0, robot)
+    standing = [v for t, v in limits if t > paused + 0.1]
+    mean_moving = sum(moving) / max(len(moving), 1)
+    report(bool(moving) and bool(standing) and min(standing) >= 0.9 * mean_moving,
+           f"mission (limit mode): limit {mean_moving:.3f} m/s moving, at least {min(standing, default=float('nan')):.3f} "
+           f"over the 10 s standing ({len(standing)} published)")
+    stop_node(node)
+    peer.close()
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--lqri", required=True)
@@ -269,7 +326,7 @@ def main():
     # One domain for every run (each on a namespace of its own), read by rclpy and the node.
     os.environ["ROS_DOMAIN_ID"] = str(args.domain)
     rclpy.init()
-    for run in (humble, jazzy, mismatch, limit, sim_time):
+    for run in (humble, jazzy, mismatch, limit, sim_time, mission):
         run(args.lqri)
     rclpy.shutdown()
     print(f"rclpy_peer: {results['passed']} passed, {results['failed']} failed")
