@@ -145,14 +145,18 @@ fn a_later_change_of_the_imus_rate_is_told_and_a_flood_once() {
         t if t < 6.0 => 100.0,
         t if t < 16.0 => 5000.0,
         t if t < 22.0 => 100.0,
-        _ => 130.0,
+        t if t < 30.0 => 130.0,
+        _ => 100.0,
     };
     let mut next_s = 0.0;
-    for step in 0..3000u64 {
+    let mut warned_at_130 = false;
+    for step in 0..3600u64 {
         let t = step as f64 * TICK_S;
         let mut imu = Vec::new();
         while next_s <= t + 1e-9 {
-            imu.push(ImuMsg { stamp_s: 1000.0 + next_s, accel_mps2: [0.0, 0.0, 9.81] });
+            // A few mg of noise: one value repeated is a frozen IMU, which holds the robot.
+            let z = 9.81 + 0.01 * (next_s * 7919.0).sin();
+            imu.push(ImuMsg { stamp_s: 1000.0 + next_s, accel_mps2: [0.0, 0.0, z] });
             next_s += 1.0 / rate_at(next_s);
         }
         let odom = [OdomMsg { stamp_s: 1000.0 + t, pose: Pose2::new(0.0, 0.0, 0.0), speed_mps: 0.0 }];
@@ -162,7 +166,14 @@ fn a_later_change_of_the_imus_rate_is_told_and_a_flood_once() {
                 told.push((t, *measured_hz));
             }
         }
+        if step == 2900 {
+            warned_at_130 = task.health(t, 0).message.contains("the IMU arrives at");
+        }
     }
+    // The diagnostics' warning follows the rate: said at 130 Hz, gone once it is back at 100.
+    assert!(warned_at_130);
+    let health = task.health(36.0, 0);
+    assert!(!health.message.contains("the IMU arrives at"), "{}", health.message);
     // A block that spans a change measures a mix, which may be told as well: at most one
     // notice a block, and the flood's own rate told once while it lasts.
     let flood: Vec<_> = told.iter().filter(|(t, hz)| (6.0..16.0).contains(t) && *hz > 4000.0).collect();
