@@ -98,7 +98,8 @@ fn simulate_default_and_print_scenario_round_trip() {
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
     let b = lqri(&["simulate", "--out", dir.join("b").to_str().unwrap()]);
     assert!(b.status.success());
-    let csv_a = std::fs::read(dir.join("a/concrete-closed-loop.csv")).unwrap();
+    // The template leaves the name empty: the run is named after its vehicle, ground and mode.
+    let csv_a = std::fs::read(dir.join("a/jackal-concrete-closed-loop.csv")).unwrap();
     let csv_b = std::fs::read(dir.join("b/concrete-closed-loop.csv")).unwrap();
     assert_eq!(csv_a, csv_b, "the printed scenario is the default one");
     let header = String::from_utf8_lossy(&csv_a).lines().next().unwrap().to_owned();
@@ -106,7 +107,7 @@ fn simulate_default_and_print_scenario_round_trip() {
         header,
         "t_s,x_m,y_m,theta_rad,cmd_speed_mps,speed_mps,v_max_mps,az_mps2,r,distance_m,surface"
     );
-    assert!(dir.join("a/concrete-closed-loop.png").is_file());
+    assert!(dir.join("a/jackal-concrete-closed-loop.png").is_file());
 }
 
 #[test]
@@ -477,14 +478,13 @@ fn no_command_writes_over_its_inputs_or_outside_its_output_folder() {
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("give a file named *.mcap"));
     // A scenario named to escape --out writes inside it, under a safe name.
-    for (name, stem) in
-        [("../evil", "___evil"), ("/tmp/abs", "_tmp_abs"), ("", "scenario"), ("run.v1", "run_v1")]
-    {
-        std::fs::write(
-            &scenario,
-            text.replacen("name = \"concrete-closed-loop\"", &format!("name = {name:?}"), 1),
-        )
-        .unwrap();
+    for (name, stem) in [
+        ("../evil", "___evil"),
+        ("/tmp/abs", "_tmp_abs"),
+        ("", "jackal-concrete-closed-loop"),
+        ("run.v1", "run_v1"),
+    ] {
+        std::fs::write(&scenario, text.replacen("name = \"\"", &format!("name = {name:?}"), 1)).unwrap();
         let sub = dir.join(format!("n{}", stem));
         let r = lqri(&["simulate", "--scenario", s, "--out", sub.to_str().unwrap()]);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));

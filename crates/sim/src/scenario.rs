@@ -209,7 +209,34 @@ impl Scenario {
                 format!("the vehicle's IMU rate, vehicle.imu.rate_hz = {} Hz", vehicle.imu.rate_hz),
             ));
         }
-        Ok(Resolved { scenario: self.clone(), vehicle, segments })
+        let mut scenario = self.clone();
+        if scenario.name.trim().is_empty() {
+            scenario.name = self.derived_name();
+        }
+        Ok(Resolved { scenario, vehicle, segments })
+    }
+
+    /// The name of a scenario that gives none: its vehicle, surfaces and mode
+    /// (`husky-sandy_loam-closed-loop`), so that its outputs say what ran. The template
+    /// `lqri simulate --print-scenario` writes leaves the name empty: a copy edited to another
+    /// robot or ground used to keep the template's `concrete-closed-loop`.
+    fn derived_name(&self) -> String {
+        let vehicle = match &self.vehicle {
+            VehicleRef::Preset(name) => name.as_str(),
+            VehicleRef::Params(_) => "vehicle",
+        };
+        let surfaces: Vec<&str> = self
+            .terrain
+            .iter()
+            .map(|seg| match &seg.surface {
+                // A surface file (`sandy.toml`) by its stem.
+                SurfaceRef::Preset(name) => {
+                    std::path::Path::new(name).file_stem().and_then(|s| s.to_str()).unwrap_or(name)
+                }
+                SurfaceRef::Inline(s) => s.name.as_str(),
+            })
+            .collect();
+        format!("{vehicle}-{}-{}", surfaces.join("-"), self.controller.mode.as_str())
     }
 
     /// [`Scenario::resolve`] with the controller's `ratio.fs_hz` set to the vehicle's IMU rate
@@ -226,7 +253,8 @@ impl Scenario {
     pub fn to_commented_toml(&self) -> Result<String, SimError> {
         let mut out = format!(
             "# An lqri simulation scenario. A run is a pure function of this file.\n\n\
-             # Name shown in outputs.\nname = {}\n\
+             # Name shown in outputs, and of the files: empty names the run after its vehicle, surfaces\n\
+             # and mode (jackal-concrete-closed-loop).\nname = {}\n\
              # Seed of every random draw (terrain, IMU noise and bias).\nseed = {}\n\
              # Longest simulated time, s.\ntime_limit_s = {:?}\n\
              # Time simulated after the last waypoint is reached, s.\nafter_arrival_s = {:?}\n\

@@ -19,9 +19,15 @@ pub struct GainArgs {
     /// Heading θ0 to linearise about, rad.
     #[arg(long, allow_negative_numbers = true)]
     theta: f64,
-    /// Track width w, m [default: 0.4, or the configuration's].
+    /// Track width w, m [default: the vehicle's, or the configuration's].
     #[arg(long, allow_negative_numbers = true)]
     track_width: Option<f64>,
+    /// Whose track width is the default: `paper` (0.4 m, the paper's Jackal model, which SPEC's
+    /// reference gains use), `jackal` (0.5634 m: the J100's wheel separation times its
+    /// multiplier, as `lqri node` and its diff_drive_controller turn with) or `husky`
+    /// (0.555 m) [default: paper].
+    #[arg(long, value_parser = ["paper", "jackal", "husky"])]
+    vehicle: Option<String>,
     /// Discretisation period Δt, s [default: 0.01].
     #[arg(long, allow_negative_numbers = true)]
     dt: Option<f64>,
@@ -102,9 +108,18 @@ pub fn run(args: &GainArgs) -> Result<String, Failure> {
             allowed: e.allowed,
         })
         .usage()?;
-    let vehicle = lqri_core::config::VehicleConfig {
-        track_width_m: args.track_width.unwrap_or(config.vehicle.track_width_m),
+    if args.vehicle.is_some() && (args.config.is_some() || args.track_width.is_some()) {
+        return Err(crate::failure::usage_error(
+            "--vehicle chooses the default track width: give it without --track-width or --config",
+        ));
+    }
+    let default_width = match args.vehicle.as_deref() {
+        Some("jackal") => lqri_node::J100_TRACK_WIDTH_M,
+        Some("husky") => lqri_sim::vehicle::VehicleParams::preset("husky").data()?.track_width_m,
+        _ => config.vehicle.track_width_m,
     };
+    let vehicle =
+        lqri_core::config::VehicleConfig { track_width_m: args.track_width.unwrap_or(default_width) };
     vehicle.validate("").map_err(|e| ConfigError { field: "--track-width".into(), ..e }).usage()?;
     let width = vehicle.track_width_m;
     let model = DiffDrive::new(width)

@@ -216,11 +216,20 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
     if let Some(goal) = &args.goal {
         let xy = crate::parse::parse_numbers(goal, "--goal")?;
         let [x, y] = xy.as_slice() else {
-            return Err(lqri_core::ConfigError::new("--goal", goal, "X,Y in metres")).usage();
+            return Err(crate::failure::usage_error(format!(
+                "--goal {goal}: give two numbers, X,Y in metres (e.g. --goal 5,0), not {}",
+                xy.len()
+            )));
         };
         config.controller.tracking.waypoints = vec![[*x, *y]];
     }
     let ros = apply_ros_args(&mut config, ros_args, "lqri node")?;
+    // A flag that would be ignored is a usage error: limit mode drives no path.
+    if args.goal.is_some() && config.ros.mode == NodeMode::Limit {
+        return Err(crate::failure::usage_error(
+            "--goal is for track mode: in limit mode Nav2 drives, and the node publishes only its speed limit",
+        ));
+    }
     config.derive_period().usage()?;
     config
         .validate()

@@ -62,7 +62,10 @@ pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, Failure> {
 pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     let mut out = String::new();
     if args.print_scenario {
-        out.push_str(&default_scenario().to_commented_toml().data()?);
+        // A template: its name left empty, so a copy edited to another robot or ground is
+        // named after what it runs.
+        let template = Scenario { name: String::new(), ..default_scenario() };
+        out.push_str(&template.to_commented_toml().data()?);
         return Ok(out);
     }
     let mut scenario = match &args.scenario {

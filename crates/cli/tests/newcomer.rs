@@ -1,0 +1,49 @@
+//! What a newcomer tripped on: a flag that would be ignored, a format error called a range
+//! error, a default that differed between commands, outputs named after a template.
+
+use std::process::{Command, Output};
+
+fn lqri(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lqri")).args(args).output().expect("runs lqri")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn a_goal_in_limit_mode_and_a_goal_of_one_number_are_usage_errors_that_say_so() {
+    let out = lqri(&["node", "--mode", "limit", "--goal", "3,0", "--print-config"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--goal is for track mode"), "{}", stderr(&out));
+    let out = lqri(&["node", "--goal", "5", "--print-config"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("give two numbers, X,Y in metres"), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("out of range"), "{}", stderr(&out));
+}
+
+#[test]
+fn gain_takes_a_vehicles_track_width_and_says_which_in_its_help() {
+    let width = |args: &[&str]| {
+        let out = lqri(&[&["gain", "--theta", "0", "--json"][..], args].concat());
+        assert!(out.status.success(), "{}", stderr(&out));
+        let text = String::from_utf8_lossy(&lqri(&[&["gain", "--theta", "0"][..], args].concat()).stdout)
+            .into_owned();
+        text.lines().next().unwrap().to_owned()
+    };
+    assert!(width(&[]).contains("w = 0.4 m"));
+    assert!(width(&["--vehicle", "jackal"]).contains("w = 0.563385 m"));
+    assert!(width(&["--vehicle", "husky"]).contains("w = 0.555 m"));
+    let help = String::from_utf8_lossy(&lqri(&["gain", "--help"]).stdout).into_owned();
+    assert!(help.contains("0.5634 m") && help.contains("lqri node"), "{help}");
+    let out = lqri(&["gain", "--theta", "0", "--vehicle", "jackal", "--track-width", "0.5"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn the_node_takes_its_control_period_from_its_tick() {
+    let out = lqri(&["node", "--print-config", "--ros-args", "-p", "ros.tick_hz:=50"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(text.contains("tick_hz = 50.0") && text.contains("dt_s = 0.02"), "{text}");
+}
