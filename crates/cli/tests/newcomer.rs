@@ -47,3 +47,16 @@ fn the_node_takes_its_control_period_from_its_tick() {
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(text.contains("tick_hz = 50.0") && text.contains("dt_s = 0.02"), "{text}");
 }
+
+#[test]
+fn figure_titles_give_speeds_in_three_decimals() {
+    // The oracle's run title printed `open loop at V0 = 0.5288138911402885 m/s`.
+    let dir = std::env::temp_dir().join(format!("lqri-newcomer-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = lqri(&["experiment", "paper", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(dir.join("grass-oracle.svg")).unwrap();
+    let at = svg.find("open loop at V0 = ").expect("the title");
+    let speed: String = svg[at + 18..].chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
+    assert!(speed.len() <= 5 && speed.parse::<f64>().is_ok(), "{speed}");
+}

@@ -36,9 +36,21 @@ pub fn write_run_figure(stem: &Path, run: &RunResult, labels: &RunLabels) -> Res
 /// The title: the ground, the mode, the gains and the oracle.
 pub fn run_title(run: &RunResult, labels: &RunLabels) -> String {
     let ground = run.surfaces.join(" → ");
+    // Three decimals at most, trailing zeros dropped: an oracle's speed printed 16 digits
+    // (`0.5288138911402885 m/s`).
+    let speed = |v: f64| {
+        let text = format!("{v:.3}");
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    };
     let mode = match run.mode {
-        lqri_core::Mode::ClosedLoop => format!("closed loop, V0 = {} m/s, K_i = {}", labels.v0_mps, run.ki),
-        lqri_core::Mode::OpenLoop => format!("open loop at V0 = {} m/s", labels.v0_mps),
+        lqri_core::Mode::ClosedLoop => {
+            format!(
+                "closed loop, V0 = {} m/s, K_i = {}",
+                speed(labels.v0_mps),
+                lqri_core::error::short(run.ki)
+            )
+        }
+        lqri_core::Mode::OpenLoop => format!("open loop at V0 = {} m/s", speed(labels.v0_mps)),
     };
     let oracles: Vec<String> = labels.oracle_mps.iter().flatten().map(|v| format!("{v:.2}")).collect();
     let oracle =

@@ -79,11 +79,18 @@ where
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(80)
-            .build_cartesian_2d(v_lo..v_hi, (r_lo..r_hi).log_scale())?;
+            .build_cartesian_2d(
+                v_lo..v_hi,
+                (r_lo..r_hi).log_scale().with_key_points(log_ticks(r_lo, r_hi)),
+            )?;
+        // Ticks in six figures at most (a tick at 0.04 read `0.0400000000004`), and enough of
+        // them on the log axis to read a value from (it had three or four).
         chart
             .configure_mesh()
             .x_desc("speed (m/s)")
             .y_desc("ratio r per window")
+            .y_label_formatter(&|r| lqri_core::error::short(*r))
+            .x_label_formatter(&|v| lqri_core::error::short(*v))
             .label_style(("sans-serif", 14))
             .draw()?;
         for (i, g) in groups.iter().enumerate() {
@@ -96,11 +103,14 @@ where
             // With the slope common to all groups, each fit holds at every speed: drawn across.
             let (lo, hi) = (0.05 * v_hi, v_hi);
             {
+                // Only within the axes: below the bottom a fit was drawn flat along it.
                 let line = |k: f64| {
-                    (0..=20).map(move |j| {
-                        let v = lo * (hi / lo).powf(j as f64 / 20.0);
-                        (v, (g.ln_c + g.slope * v.ln() + k * g.scatter_ln).exp())
-                    })
+                    (0..=80)
+                        .map(move |j| {
+                            let v = lo * (hi / lo).powf(j as f64 / 80.0);
+                            (v, (g.ln_c + g.slope * v.ln() + k * g.scatter_ln).exp())
+                        })
+                        .filter(move |&(_, r)| (r_lo..=r_hi).contains(&r))
                 };
                 chart.draw_series(LineSeries::new(line(0.0), colour.stroke_width(2)))?;
                 chart.draw_series(DashedLineSeries::new(line(1.0), 5, 4, colour.stroke_width(1)))?;
@@ -120,6 +130,26 @@ where
             .draw()?;
         Ok(())
     }
+}
+
+/// Ticks of a log axis over `[lo, hi]`: 1, 2, 3 and 5 of each decade, or every digit when
+/// that gives fewer than five (plotters' own gave three or four, none below the first decade).
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let ticks = |digits: &[f64]| -> Vec<f64> {
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
+            return Vec::new();
+        }
+        let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        (first..=last)
+            // Divided for negative exponents: 3/10 is 0.3, 3·0.1 is 0.30000000000000004.
+            .flat_map(|e| {
+                digits.iter().map(move |d| if e < 0 { d / 10f64.powi(-e) } else { d * 10f64.powi(e) })
+            })
+            .filter(|t| (lo..=hi).contains(t))
+            .collect()
+    };
+    let coarse = ticks(&[1.0, 2.0, 3.0, 5.0]);
+    if coarse.len() >= 5 { coarse } else { ticks(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]) }
 }
 
 /// A log's name as a legend shows it: each file of a pair by its folder and name.
@@ -209,5 +239,19 @@ where
             .label_font(("sans-serif", 14))
             .draw()?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log_ticks;
+
+    #[test]
+    fn a_log_axis_has_ticks_in_every_decade_it_spans() {
+        // The tune figure's range: plotters gave 0.01 to 0.04 only.
+        assert_eq!(log_ticks(0.0014, 0.044), vec![0.002, 0.003, 0.005, 0.01, 0.02, 0.03]);
+        // Under a decade: every digit.
+        assert_eq!(log_ticks(0.11, 0.45), vec![0.2, 0.3, 0.4]);
+        assert!(log_ticks(0.0, 1.0).is_empty());
     }
 }
