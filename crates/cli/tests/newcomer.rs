@@ -59,4 +59,16 @@ fn figure_titles_give_speeds_in_three_decimals() {
     let at = svg.find("open loop at V0 = ").expect("the title");
     let speed: String = svg[at + 18..].chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
     assert!(speed.len() <= 5 && speed.parse::<f64>().is_ok(), "{speed}");
+    // The figures the docs show are the ones the command draws, byte for byte: a stale one
+    // (its title and legend older than the command's) is named here.
+    let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/figures");
+    for entry in std::fs::read_dir(&docs).unwrap().flatten() {
+        let name = entry.file_name();
+        let drawn = std::fs::read(dir.join(&name)).unwrap_or_default();
+        assert!(
+            drawn == std::fs::read(entry.path()).unwrap(),
+            "docs/figures/{} is not what `lqri experiment paper` draws now: copy it from the command's output",
+            name.to_string_lossy()
+        );
+    }
 }
