@@ -9,7 +9,7 @@
 //! for any text. The whole output must match, first line to last. A command whose last shown
 //! line is an error (`lqri: …`) must fail, every other must succeed. `lqri node` and
 //! `lqri sim-robot` run until stopped: they get [`RUNS_UNTIL_STOPPED_S`] seconds, then
-//! SIGINT, as Ctrl-C. A command ending in `&` runs in the background until its block ends.
+//! SIGINT, as Ctrl-C (a node with `--exit-on-arrival` must stop by itself). A command ending in `&` runs in the background until its block ends.
 //!
 //! Commands in `sh` blocks are templates on a user's own files (a robot's recording): each
 //! `lqri` line there is checked to parse, with `--help` appended.
@@ -168,7 +168,10 @@ fn shell(dir: &Path, script: &str) -> Command {
 
 fn runs_until_stopped(command: &str) -> bool {
     let words: Vec<&str> = command.split_whitespace().filter(|w| !w.contains('=')).collect();
-    matches!(words.as_slice(), ["lqri", "node" | "sim-robot", ..]) && !command.contains("--print-config")
+    // A node told to exit on arrival must end by itself: it gets the ordinary timeout.
+    matches!(words.as_slice(), ["lqri", "node" | "sim-robot", ..])
+        && !command.contains("--print-config")
+        && !command.contains("--exit-on-arrival")
 }
 
 fn interrupt(child: &Child) {

@@ -72,3 +72,38 @@ fn figure_titles_give_speeds_in_three_decimals() {
         );
     }
 }
+
+#[test]
+fn tune_leaves_out_a_log_with_no_steady_window_and_says_so() {
+    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../logs/tests/fixtures/borealtc");
+    let imu = fixtures.join("sandy_loam_imu_06_excerpt.csv");
+    let pro = fixtures.join("sandy_loam_pro_06_excerpt.csv");
+    // The same IMU with wheels that stand still: not one steady window.
+    let dir = std::env::temp_dir().join(format!("lqri-newcomer-tune-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let standing = dir.join("standing_pro.csv");
+    let text = std::fs::read_to_string(&pro).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for line in lines {
+        let t = line.split(',').next().unwrap();
+        out += &format!("{t},0,0,0,0\n");
+    }
+    std::fs::write(&standing, out).unwrap();
+    let good = format!("{},{}", imu.display(), pro.display());
+    // Its own copy of the IMU: one file in two runs would count its windows twice.
+    let imu_copy = dir.join("standing_imu.csv");
+    std::fs::copy(&imu, &imu_copy).unwrap();
+    let bad = format!("{},{}", imu_copy.display(), standing.display());
+    let run = lqri(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.3", &good, &bad]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    assert!(
+        stderr(&run).contains("standing_pro.csv: no straight, steady window")
+            && stderr(&run).contains("left out"),
+        "{}",
+        stderr(&run)
+    );
+    // Refused only when no log has one.
+    let run = lqri(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.3", &bad]);
+    assert_eq!(run.status.code(), Some(1), "{}", stderr(&run));
+}

@@ -79,6 +79,8 @@ pub struct RunOptions<'a> {
     pub record: Option<&'a Path>,
     /// The log.
     pub log: LogSettings,
+    /// Stop, as on SIGINT, once the path is driven to its end (track mode).
+    pub exit_on_arrival: bool,
 }
 
 /// `/clock` from its subscription: the newest message waiting.
@@ -129,6 +131,7 @@ pub fn run(
     let (cmd_type, why) = config.ros.cmd_type.resolve(std::env::var("ROS_DISTRO").ok().as_deref());
     config.ros.cmd_type = cmd_type;
     let task = NodeTask::new(&config)?;
+    let exit_on_arrival = options.exit_on_arrival;
     let recorder = match options.record {
         Some(path) => Some(RecorderSetup::create(path, metadata(&config))?),
         None => None,
@@ -160,13 +163,23 @@ pub fn run(
             );
             if sim.wait_for_first() {
                 log.text(Level::Info, now(), format!("use_sim_time: the clock is at {:.3} s", sim.now_s()));
-                spin(&config, task, wiring, Loop { clock: &sim, wall, shutdown, log: &log, side: &side })
+                spin(
+                    &config,
+                    task,
+                    wiring,
+                    Loop { clock: &sim, wall, shutdown, log: &log, side: &side, exit_on_arrival },
+                )
             } else {
                 let report = NodeReport { last_state: "waiting for /clock".into(), ..NodeReport::default() };
                 finish(task, wiring, report)
             }
         }
-        None => spin(&config, task, wiring, Loop { clock: wall, wall, shutdown, log: &log, side: &side }),
+        None => spin(
+            &config,
+            task,
+            wiring,
+            Loop { clock: wall, wall, shutdown, log: &log, side: &side, exit_on_arrival },
+        ),
     };
     side.stop();
     if let Ok(Some(r)) = result.as_ref().map(|r| r.record.as_ref()) {
@@ -186,6 +199,8 @@ struct Loop<'a> {
     shutdown: &'a AtomicBool,
     log: &'a Log,
     side: &'a Side,
+    /// Stop once the path is driven to its end.
+    exit_on_arrival: bool,
 }
 
 /// The node's loop on `lp.clock`; `lp.wall` stamps the recording.
@@ -208,8 +223,10 @@ fn spin(
     // The first report after a second: rates need time to measure.
     let mut next_diagnostics_s = next_s + DIAGNOSTICS_PERIOD_S;
     let mut last_state;
+    let mut arrived = false;
     loop {
-        let stopping = shutdown.load(Ordering::Relaxed);
+        // The step after arrival, with --exit-on-arrival, is the last, as on SIGINT.
+        let stopping = shutdown.load(Ordering::Relaxed) || arrived;
         imu.clear();
         odom.clear();
         // Wall-clock time only for the recording.
@@ -292,6 +309,7 @@ fn spin(
         if stopping {
             break;
         }
+        arrived = lp.exit_on_arrival && out.state == "arrived";
         next_s = clock.sleep_until(next_s + period_s, period_s);
     }
     report.last_state = last_state.to_owned();

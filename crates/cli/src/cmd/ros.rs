@@ -70,6 +70,10 @@ pub struct NodeArgs {
     /// configuration in its metadata); `lqri analyze` and `lqri tune` read it.
     #[arg(long, value_name = "FILE.mcap")]
     record: Option<PathBuf>,
+    /// Stop once the goal is reached (track mode), as on SIGINT: a final zero command, the
+    /// report, and a complete recording. For a run recorded to be tuned on.
+    #[arg(long)]
+    exit_on_arrival: bool,
 }
 
 /// Flags of `lqri sim-robot`.
@@ -225,6 +229,11 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
     }
     let ros = apply_ros_args(&mut config, ros_args, "lqri node")?;
     // A flag that would be ignored is a usage error: limit mode drives no path.
+    if config.ros.mode == NodeMode::Limit && args.exit_on_arrival {
+        return Err(crate::failure::usage_error(
+            "--exit-on-arrival is for track mode: in limit mode the node drives to no goal",
+        ));
+    }
     if args.goal.is_some() && config.ros.mode == NodeMode::Limit {
         return Err(crate::failure::usage_error(
             "--goal is for track mode: in limit mode Nav2 drives, and the node publishes only its speed limit",
@@ -267,6 +276,7 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
     let options = lqri_node::controller_node::RunOptions {
         record: args.record.as_deref(),
         log: ros.log_settings(&logger),
+        exit_on_arrival: args.exit_on_arrival,
     };
     let report = lqri_node::controller_node::run(&config, domain()?, &SystemClock::new(), &shutdown, options)
         .data()?;

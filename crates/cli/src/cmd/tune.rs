@@ -102,6 +102,21 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
         let log = load_run(spec).data()?;
         windows.push(LogWindows::of(&log, label).with_context(|| spec.clone()).data()?);
     }
+    // A log with no straight, steady window (a run that only turns) says nothing of the
+    // ground at a speed: it is left out and said, not allowed to refuse the others.
+    let (usable, empty): (Vec<LogWindows>, Vec<LogWindows>) =
+        windows.into_iter().partition(|w| !w.steady.is_empty());
+    let windows = if usable.is_empty() {
+        empty
+    } else {
+        for w in &empty {
+            crate::failure::note(&format!(
+                "warning: {}: no straight, steady window (of {}; {} without a speed): left out",
+                w.name, w.windows, w.without_speed
+            ));
+        }
+        usable
+    };
     let tuning = tune(&windows, args.target_speed_mps, args.r0).data()?;
     if let Some(first) = tuning.groups.first() {
         let (lo, hi) = first.fit.speed_range_mps;
