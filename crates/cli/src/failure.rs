@@ -52,6 +52,9 @@ pub fn refuse_overwrite(
     flag: &str,
     inputs: &[&std::path::Path],
 ) -> Result<(), Failure> {
+    if let Err(e) = lqri_logs::files::refuse_special(output) {
+        return Err(usage_error(format!("{flag} {}: {e}", output.display())));
+    }
     match lqri_logs::files::overwrites_input(output, inputs.iter().copied()) {
         Some(input) => Err(usage_error(format!(
             "{flag} {} would write over the input {}: give another file",
@@ -105,6 +108,9 @@ pub fn require_out_folder(dir: &std::path::Path) -> Result<(), Failure> {
 
 /// Refuses `path` when a file stands where one of its parent folders should be.
 pub fn require_folder_for(path: &std::path::Path, flag: &str) -> Result<(), Failure> {
+    if let Err(e) = lqri_logs::files::refuse_special(path) {
+        return Err(usage_error(format!("{flag} {}: {e}", path.display())));
+    }
     let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
     match parent.and_then(|p| p.ancestors().find(|a| a.exists() && !a.as_os_str().is_empty())) {
         Some(existing) if !existing.is_dir() => Err(usage_error(format!(

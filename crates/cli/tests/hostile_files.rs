@@ -267,3 +267,56 @@ fn exit_codes_agree_between_commands() {
         assert!(err.contains("ros.namespace"), "{err}");
     }
 }
+
+#[test]
+fn an_output_that_is_a_fifo_or_a_hard_link_of_an_input_is_refused_and_left_as_it_was() {
+    // The atomic rename replaced whatever node the output named: run as root, `--out
+    // /dev/null` replaced the machine's /dev/null with a regular file. A FIFO stands in for
+    // a device here (no root needed).
+    let d = dir("special-out");
+    let fifo_toml = d.join("out.toml");
+    let fifo_svg = d.join("plot.svg");
+    let fifo_mcap = d.join("run.mcap");
+    for f in [&fifo_toml, &fifo_svg, &fifo_mcap] {
+        assert!(Command::new("mkfifo").arg(f).status().unwrap().success());
+    }
+    let (pair, imu_log) = (pair(), borealtc("sandy_loam_imu_06_excerpt.csv"));
+    let runs: [Vec<&str>; 3] = [
+        vec!["tune", "--vehicle", "husky", "--target-speed-mps", "0.3", &pair, "--out", s(&fifo_toml)],
+        vec!["analyze", s(&imu_log), "--plot", s(&fifo_svg)],
+        vec!["simulate", "--out", s(&d), "--mcap", s(&fifo_mcap)],
+    ];
+    for args in runs {
+        let (code, err) = failure(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("not a regular file"), "{args:?}: {err}");
+    }
+    for f in [&fifo_toml, &fifo_svg, &fifo_mcap] {
+        use std::os::unix::fs::FileTypeExt;
+        assert!(std::fs::symlink_metadata(f).unwrap().file_type().is_fifo(), "{} replaced", f.display());
+    }
+    // A hard link of an input is the input under another name.
+    let imu = d.join("imu.csv");
+    std::fs::copy(borealtc("sandy_loam_imu_06_excerpt.csv"), &imu).unwrap();
+    let link = d.join("link.toml");
+    std::fs::hard_link(&imu, &link).unwrap();
+    let run = format!("{},{}", s(&imu), s(&borealtc("sandy_loam_pro_06_excerpt.csv")));
+    let (code, err) =
+        failure(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.3", &run, "--out", s(&link)]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(
+        std::fs::read(&imu).unwrap(),
+        std::fs::read(borealtc("sandy_loam_imu_06_excerpt.csv")).unwrap()
+    );
+}
+
+#[test]
+fn a_new_output_inside_a_bag_being_read_is_refused() {
+    let b = bag("new-in-bag", &[("b_0.mcap", b"\x89MCAP0\r\n")], &["b_0.mcap"]);
+    let out = b.join("tuned.toml");
+    let (code, err) =
+        failure(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.5", s(&b), "--out", s(&out)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("inside the rosbag2 folder"), "{err}");
+    assert!(!out.exists());
+}

@@ -54,6 +54,9 @@ pub fn write_atomic<E>(
     write: impl FnOnce(&Path) -> Result<(), E>,
     io_error: impl FnOnce(io::Error) -> E,
 ) -> Result<(), E> {
+    if let Err(e) = refuse_special(path) {
+        return Err(io_error(e));
+    }
     let partial = match claim_partial(path) {
         Ok(p) => p,
         Err(e) => return Err(io_error(e)),
@@ -70,6 +73,23 @@ pub fn write_atomic<E>(
     }
 }
 
+/// An error if `path` is there and is neither a regular file, a folder (an output folder, or
+/// a rename that fails) nor a symlink (which the rename replaces, leaving its target alone):
+/// a device, a FIFO or a socket. The rename
+/// would replace the node itself (run as root, `--out /dev/null` replaced the machine's
+/// `/dev/null` with a regular file).
+pub fn refuse_special(path: &Path) -> io::Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if !(m.file_type().is_file() || m.file_type().is_symlink() || m.is_dir()) => {
+            Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "not a regular file (a device, a FIFO or a socket): give a new or regular file",
+            ))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// `text` to `path`, atomically.
 pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
     write_atomic(path, |p| std::fs::write(p, text), |e| e)
@@ -78,7 +98,18 @@ pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
 /// An output that would overwrite one of `inputs` (the same file, by any path to it).
 pub fn overwrites_input<'a>(output: &Path, inputs: impl IntoIterator<Item = &'a Path>) -> Option<PathBuf> {
     let target = canonical(output)?;
-    inputs.into_iter().find(|i| canonical(i).is_some_and(|c| c == target)).map(Path::to_path_buf)
+    let node = file_id(output);
+    inputs
+        .into_iter()
+        .find(|i| canonical(i).is_some_and(|c| c == target) || node.is_some_and(|n| file_id(i) == Some(n)))
+        .map(Path::to_path_buf)
+}
+
+/// The device and inode of an existing file: a hard link of an input has another path but
+/// the same node.
+fn file_id(path: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
 }
 
 /// The canonical form of `path`, also when it, or folders on the way to it, do not exist

@@ -35,6 +35,19 @@ pub fn resolved_files(spec: &str) -> Vec<PathBuf> {
     files
 }
 
+/// The rosbag2 folder among the log arguments `specs` that `output` would be written into,
+/// if one: a file added to a bag being read is not the bag's, and a later read may take it.
+pub fn inside_bag<'a>(output: &Path, specs: impl IntoIterator<Item = &'a str>) -> Option<PathBuf> {
+    let parent = output.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    specs
+        .into_iter()
+        .flat_map(|spec| spec.split(','))
+        .map(Path::new)
+        .filter(|p| crate::bag::is_bag(p))
+        .find(|bag| same_file(parent, bag))
+        .map(Path::to_path_buf)
+}
+
 /// True when `a` and `b` are the same file by any paths to them.
 pub fn same_file(a: &Path, b: &Path) -> bool {
     crate::files::overwrites_input(a, [b]).is_some()

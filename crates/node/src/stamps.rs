@@ -30,14 +30,21 @@ impl StampMapper {
     pub const RESET_S: f64 = 2.0;
 
     /// The node-clock time of a message stamped `stamp_s` that arrived at `arrival_s`. A zero
-    /// or non-finite stamp (a sender that does not stamp) gives the arrival time. A stamp that
+    /// stamp (a sender that does not stamp) gives the arrival time; a negative or non-finite
+    /// one, no time (NaN). A stamp that
     /// does not advance past the last one taken is no time at all (NaN), which the controller
     /// rejects and counts. (It used to be the time the last one was mapped to: when the
     /// controller had refused that message for its values, an absurd pose, a replayed older
     /// pose mapped there looked fresh, and the robot drove on it.)
     pub fn map(&mut self, stamp_s: f64, arrival_s: f64) -> f64 {
-        if !(stamp_s.is_finite() && stamp_s > 0.0) {
+        // Zero is a sender that does not stamp; a stamp that is no time (a negative one, a
+        // nanosecond field of 10⁹ or more) is no data. Both used to take the arrival time, so
+        // a frozen driver stamping -5 s looked fresh for ever.
+        if stamp_s == 0.0 {
             return arrival_s;
+        }
+        if !(stamp_s.is_finite() && stamp_s > 0.0) {
+            return f64::NAN;
         }
         if let Some((last_stamp, _)) = self.last
             && stamp_s <= last_stamp

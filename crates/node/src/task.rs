@@ -145,6 +145,8 @@ pub struct NodeTask {
     idle_since_s: Option<f64>,
     /// The path was driven to its end (arrived), and no new one came.
     path_done: bool,
+    /// The last odometry message's pose, for a frozen driver's.
+    last_pose: Option<Pose2>,
     /// Limit mode: the other source's limit, m/s (`None`: it sets none).
     external_mps: Option<f64>,
     /// Nav2's base speed, for a percentage limit, m/s.
@@ -173,6 +175,15 @@ pub const WAITING_FOR_GOAL: &str = "waiting: no goal";
 /// the zero. A zero at 100 Hz forever held twist_mux's input, and anything else on the same
 /// topic was interleaved with it.
 pub const IDLE_ZERO_S: f64 = 1.0;
+
+/// A frame's name as tf2 compares it: one leading `/` dropped (tf2's `stripSlash`), so
+/// `/odom` is `odom`, and `//odom` is not (goals and the odometry's own frame alike).
+fn frame_key(frame: &str) -> &str {
+    frame.strip_prefix('/').unwrap_or(frame)
+}
+
+/// A twist this fast with the pose not moved at all is a frozen odometry driver, m/s.
+const FROZEN_POSE_MPS: f64 = 0.05;
 /// A step this much earlier than the last one is the clock going back, s.
 const CLOCK_BACK_S: f64 = 1e-3;
 
@@ -215,6 +226,7 @@ impl NodeTask {
             stall_told: false,
             idle_since_s: None,
             path_done: false,
+            last_pose: None,
             external_mps: None,
             nav2_base_mps: config.ros.nav2_max_speed_mps,
             live,
@@ -361,10 +373,10 @@ impl NodeTask {
     /// IMU messages into the controller: stamped ones on the node's clock, unstamped ones laid
     /// out at the IMU's period.
     fn intake_imu(&mut self, now_s: f64, imu: &[ImuMsg]) {
-        let unstamped = imu.iter().filter(|m| !(m.stamp_s.is_finite() && m.stamp_s > 0.0)).count();
+        let unstamped = imu.iter().filter(|m| m.stamp_s == 0.0).count();
         let mut k = 0;
         for m in imu {
-            let t = if m.stamp_s.is_finite() && m.stamp_s > 0.0 {
+            let t = if m.stamp_s != 0.0 {
                 self.imu_map.map(m.stamp_s, now_s)
             } else {
                 k += 1;
@@ -380,7 +392,14 @@ impl NodeTask {
     /// a pose is taken again; a reset drops the path, as a change of frame does.
     fn intake_odom(&mut self, now_s: f64, odom: &[OdomMsg], notices: &mut Notices) {
         for m in odom {
-            let t = self.odom_map.map(m.stamp_s, now_s);
+            let mut t = self.odom_map.map(m.stamp_s, now_s);
+            // A pose repeated bit for bit while its twist says the robot moves is a frozen
+            // driver, not a robot: no data (a driver republishing one message with stamp 0
+            // drove the robot 4.8 m while its odometry stood at 0.05 m).
+            if self.last_pose.is_some_and(|p| p == m.pose) && m.speed_mps.abs() > FROZEN_POSE_MPS {
+                t = f64::NAN;
+            }
+            self.last_pose = Some(m.pose);
             match self.controller.update_pose(t, m.pose) {
                 PoseVerdict::Taken(_) => {
                     self.controller.update_speed(t, m.speed_mps);
@@ -404,7 +423,7 @@ impl NodeTask {
 
     /// The odometry's frame as its latest message says it.
     fn intake_frame(&mut self, frame: &str, notices: &mut Notices) {
-        if frame != self.odom_frame {
+        if frame_key(frame) != frame_key(&self.odom_frame) {
             // A path is points in the odometry's frame: in another one (odom → map) it would
             // send the robot wherever the two frames differ. It is dropped, the robot held
             // until a goal in the new frame comes.
@@ -493,7 +512,7 @@ impl NodeTask {
         if !(x.is_finite() && y.is_finite()) {
             return Err(GoalRefusal::NotFinite);
         }
-        if goal.frame_id.trim_start_matches('/') != self.odom_frame.trim_start_matches('/') {
+        if frame_key(goal.frame_id) != frame_key(&self.odom_frame) {
             return Err(GoalRefusal::ForeignFrame);
         }
         self.controller.set_waypoints(&[goal.xy]).map_err(|_| GoalRefusal::OutOfRange)

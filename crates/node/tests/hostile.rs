@@ -215,3 +215,52 @@ fn a_clock_that_stands_gets_a_stop_once_in_both_modes() {
         assert!(again.notices.iter().any(|n| *n == Notice::ClockStalled));
     }
 }
+
+#[test]
+fn a_frozen_odometry_driver_with_no_good_stamp_stops_the_robot() {
+    // One cached message republished at 50 Hz, stamped 0, -5 s or with nanoseconds out of
+    // range (NaN here): the node took each as fresh at its arrival and drove 4.8 m while the
+    // odometry stood at x = 0.05.
+    for stamp in [0.0, -5.0, f64::NAN] {
+        let config = node(ControllerConfig::default(), NodeMode::Track);
+        let mut bench = Bench::new(&config);
+        let moving = (0..300).map(|_| bench.step(0.5, |_| 1.0)).last().unwrap();
+        assert!(moving.command.is_some_and(|c| c.linear_mps > 0.3));
+        let cached = OdomMsg { stamp_s: stamp, pose: Pose2::new(0.05, 0.0, 0.0), speed_mps: 0.5 };
+        let (began, mut stopped_at) = (bench.t_s, None);
+        for k in 0..300 {
+            let t = bench.t_s;
+            let imu = [ImuMsg {
+                stamp_s: 2000.0 + t,
+                accel_mps2: [0.0, 0.0, 9.81 + 0.3 * (f64::from(k) * 1.7).sin()],
+            }];
+            let inputs = Inputs { imu: &imu, odom: &[cached], odom_frame: Some("odom"), ..Inputs::default() };
+            let out = bench.task.step(t, &inputs);
+            bench.t_s += TICK_S;
+            let speed = out.command.map_or(0.0, |c| c.linear_mps.abs());
+            match stopped_at {
+                None if speed == 0.0 => stopped_at = Some(t - began),
+                Some(_) => assert!(speed <= 0.01, "stamp {stamp}: drove at {speed} m/s at {t} s"),
+                None => {}
+            }
+        }
+        let after = stopped_at.unwrap_or_else(|| panic!("stamp {stamp}: never stopped"));
+        assert!(after <= 0.5 + 2.0 * TICK_S, "stamp {stamp}: stopped {after} s after the freeze");
+    }
+}
+
+#[test]
+fn frames_compare_as_tf2_compares_them() {
+    // `/odom` is `odom` (no frame change, the goal kept); `//odom` is neither.
+    let mut config = node(ControllerConfig::default(), NodeMode::Track);
+    config.controller.tracking.waypoints.clear();
+    let mut bench = Bench::new(&config);
+    bench.step(0.0, |_| 1.0);
+    bench.step_with_goal(0.0, |_| 1.0, Some(GoalMsg { xy: [10.0, 0.0], frame_id: "/odom" }));
+    bench.frame = "/odom";
+    let out = bench.step(0.5, |_| 1.0);
+    assert!(out.notices.iter().all(|n| *n != Notice::FrameChanged), "{:?}", out.notices);
+    let refused = bench.task.goals_refused();
+    bench.step_with_goal(0.5, |_| 1.0, Some(GoalMsg { xy: [10.0, 0.0], frame_id: "//odom" }));
+    assert_eq!(bench.task.goals_refused(), refused + 1);
+}

@@ -415,7 +415,13 @@ fn limit_mode_publishes_the_lower_of_its_limit_and_another_sources() {
     let mut bench = Bench::new(&config);
     let step = |bench: &mut Bench, external: Option<LimitMsg>| {
         let imu: Vec<ImuMsg> = Vec::new();
-        let odom = [OdomMsg { stamp_s: 1000.0 + bench.t_s, pose: Pose2::new(0.0, 0.0, 0.0), speed_mps: 0.3 }];
+        // A robot driving at 0.8 m/s (a pose that stood still at that speed would be a frozen
+        // driver's), so its own limit stays above the other source's.
+        let odom = [OdomMsg {
+            stamp_s: 1000.0 + bench.t_s,
+            pose: Pose2::new(0.8 * bench.t_s, 0.0, 0.0),
+            speed_mps: 0.8,
+        }];
         let t = bench.t_s;
         bench.t_s += TICK_S;
         let imu_now: Vec<ImuMsg> = (0..1)

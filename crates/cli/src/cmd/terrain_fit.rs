@@ -112,6 +112,13 @@ pub fn fit(args: &FitArgs) -> Result<String, Failure> {
             .chain(std::iter::once(std::path::Path::new(&args.model.vehicle)))
             .collect();
         crate::failure::refuse_overwrite(out, "--out", &inputs)?;
+        if let Some(bag) = lqri_logs::inputs::inside_bag(out, args.runs.iter().map(String::as_str)) {
+            return Err(crate::failure::usage_error(format!(
+                "--out {}: inside the rosbag2 folder {} that is read; give a file outside it",
+                out.display(),
+                bag.display()
+            )));
+        }
     }
     let (vehicle, _) = vehicle_ref(&args.model.vehicle)?;
     let mut runs = Vec::new();

@@ -235,6 +235,13 @@ fn check_outputs(args: &TuneArgs) -> Result<(), Failure> {
     for (path, flag) in [(&args.out, "--out"), (&args.plot, "--plot")] {
         let Some(path) = path else { continue };
         crate::failure::require_folder_for(path, flag)?;
+        if let Some(bag) = lqri_logs::inputs::inside_bag(path, args.logs.iter().map(String::as_str)) {
+            return Err(usage_error(format!(
+                "{flag} {}: inside the rosbag2 folder {} that is read; give a file outside it",
+                path.display(),
+                bag.display()
+            )));
+        }
         if let Some(input) = lqri_logs::files::overwrites_input(path, inputs.iter().copied()) {
             return Err(usage_error(format!(
                 "{flag} {}: that is the log {}; give another file",

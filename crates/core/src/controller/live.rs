@@ -50,7 +50,47 @@ impl LqriController {
         self.regulator.retune(&live.regulator);
         self.max_accel_mps2 = live.command.max_accel_mps2;
         self.max_yaw_accel_radps2 = live.command.max_yaw_accel_radps2;
+        // Data from before the change are judged by the shorter of the two timeouts: raising
+        // one while a sensor is silent let the robot drive on its stale data (a 60 s IMU
+        // timeout set 1.5 s into a silence drove it at 1 m/s with no IMU).
+        self.timeouts = Before {
+            imu: self
+                .last_good_imu_s
+                .map(|t| (t, self.imu_timeout_s.min(self.timeouts.imu_for(t, f64::INFINITY)))),
+            pose: self
+                .poses
+                .last()
+                .map(|(t, _)| (t, self.pose_timeout_s.min(self.timeouts.pose_for(t, f64::INFINITY)))),
+        };
         self.pose_timeout_s = live.watchdog.pose_timeout_s;
         self.imu_timeout_s = live.watchdog.imu_timeout_s;
+    }
+}
+
+/// The watchdog's timeouts as they were before a live change, with the stamp of the last
+/// sample then: no sample from before a change is fresh for longer than the timeout it came
+/// under.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(super) struct Before {
+    imu: Option<(f64, f64)>,
+    pose: Option<(f64, f64)>,
+}
+
+impl Before {
+    /// The IMU timeout for a sample stamped `t_s`, with `now_timeout_s` the current one.
+    pub(super) fn imu_for(&self, t_s: f64, now_timeout_s: f64) -> f64 {
+        Self::for_sample(self.imu, t_s, now_timeout_s)
+    }
+
+    /// The pose timeout for a pose stamped `t_s`.
+    pub(super) fn pose_for(&self, t_s: f64, now_timeout_s: f64) -> f64 {
+        Self::for_sample(self.pose, t_s, now_timeout_s)
+    }
+
+    fn for_sample(before: Option<(f64, f64)>, t_s: f64, now_timeout_s: f64) -> f64 {
+        match before {
+            Some((last_s, old_s)) if t_s <= last_s => old_s.min(now_timeout_s),
+            _ => now_timeout_s,
+        }
     }
 }

@@ -38,6 +38,8 @@ pub struct LqriController {
     window_saturated: bool,
     pose_timeout_s: f64,
     imu_timeout_s: f64,
+    /// The timeouts before a live change, for the data that came before it.
+    timeouts: live::Before,
     imu_gap_s: f64,
     max_accel_mps2: f64,
     max_yaw_accel_radps2: f64,
@@ -83,6 +85,7 @@ impl LqriController {
             imu_range_mps2: config.imu.range_mps2,
             window_saturated: false,
             pose_timeout_s: config.watchdog.pose_timeout_s,
+            timeouts: live::Before::default(),
             imu_timeout_s: config.watchdog.imu_timeout_s,
             imu_gap_s: crate::ratio::GAP_PERIODS / config.ratio.fs_hz,
             max_accel_mps2: config.command.max_accel_mps2,
@@ -246,7 +249,7 @@ impl LqriController {
     /// Whether the IMU is fresh enough at `t_s` for the watchdog
     /// (`watchdog.imu_timeout_s`).
     pub fn imu_fresh(&self, t_s: f64) -> bool {
-        self.imu_age_s(t_s).is_some_and(|age| age <= self.imu_timeout_s)
+        self.last_good_imu_s.is_some_and(|t| t_s - t <= self.timeouts.imu_for(t, self.imu_timeout_s))
     }
 
     /// Current speed limit `V_max`, m/s, that the command is held to: the regulator's in
@@ -358,11 +361,11 @@ impl LqriController {
             return Err(StopReason::BadTime);
         }
         let (pose_t, pose) = self.poses.last().ok_or(StopReason::NoPose)?;
-        if t_s - pose_t > self.pose_timeout_s {
+        if t_s - pose_t > self.timeouts.pose_for(pose_t, self.pose_timeout_s) {
             return Err(StopReason::PoseStale);
         }
         if self.mode == Mode::ClosedLoop {
-            if !self.last_good_imu_s.is_some_and(|t| t_s - t <= self.imu_timeout_s) {
+            if !self.imu_fresh(t_s) {
                 return Err(StopReason::ImuStale);
             }
             if self.gravity_fault.is_some() {

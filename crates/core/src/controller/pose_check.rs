@@ -63,33 +63,43 @@ impl PoseTrack {
             return PoseVerdict::Rejected;
         }
         let reach = |from_t: f64, from: Pose2| {
-            let moved = (pose.x_m - from.x_m).hypot(pose.y_m - from.y_m);
-            moved <= JUMP_SLACK_M + 2.0 * v_lim_mps * (t_s - from_t).max(0.0)
+            distance(pose, from) <= JUMP_SLACK_M + 2.0 * v_lim_mps * (t_s - from_t).max(0.0)
         };
         let Some((last_t, last)) = self.last else {
             self.last = Some((t_s, pose));
             return PoseVerdict::Taken(None);
         };
+        // A pose that follows the track a jump began, and is nearer it than the old one, is
+        // that track's: the allowance from the last pose taken grows with the time since, and
+        // a jump of 0.7 to 2 m used to be taken back as ordinary motion within 0.4 s.
+        if let Some((cand_t, cand, since)) = self.candidate
+            && t_s >= cand_t
+            && reach(cand_t, cand)
+            && distance(pose, cand) < distance(pose, last)
+        {
+            if t_s - since >= RESET_PROBATION_S {
+                self.candidate = None;
+                self.last = Some((t_s, pose));
+                return PoseVerdict::Reset;
+            }
+            self.candidate = Some((t_s, pose, since));
+            return PoseVerdict::Jump(distance(pose, last));
+        }
         if reach(last_t, last) {
             self.candidate = None;
             self.last = Some((t_s, pose));
             let dt = t_s - last_t;
-            let speed = (dt > 0.0).then(|| (pose.x_m - last.x_m).hypot(pose.y_m - last.y_m) / dt);
+            let speed = (dt > 0.0).then(|| distance(pose, last) / dt);
             return PoseVerdict::Taken(speed);
         }
-        match self.candidate {
-            Some((cand_t, cand, since)) if t_s >= cand_t && reach(cand_t, cand) => {
-                if t_s - since >= RESET_PROBATION_S {
-                    self.candidate = None;
-                    self.last = Some((t_s, pose));
-                    return PoseVerdict::Reset;
-                }
-                self.candidate = Some((t_s, pose, since));
-            }
-            _ => self.candidate = Some((t_s, pose, t_s)),
-        }
-        PoseVerdict::Jump((pose.x_m - last.x_m).hypot(pose.y_m - last.y_m))
+        self.candidate = Some((t_s, pose, t_s));
+        PoseVerdict::Jump(distance(pose, last))
     }
+}
+
+/// The distance between two poses' positions, m.
+fn distance(a: Pose2, b: Pose2) -> f64 {
+    (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
 }
 
 #[cfg(test)]
@@ -142,6 +152,28 @@ mod tests {
         let t = reset_at.expect("taken as a reset");
         assert!((t - 0.02 - RESET_PROBATION_S).abs() < 0.021, "{t}");
         assert_eq!(track.last(), Some((t, at(0.0))));
+    }
+
+    #[test]
+    fn a_small_jump_that_goes_on_from_where_it_leapt_is_never_taken_back_as_motion() {
+        // 0.7 m to 2 m at 50 Hz, V_lim 2 m/s, the robot driving on at 0.5 m/s: the jumped
+        // track used to be taken as ordinary motion once the allowance from the last pose
+        // taken had grown past the jump (within 0.4 s), and the robot never stopped.
+        for jump in [0.7, 1.0, 2.0, -2.0] {
+            let mut track = PoseTrack::default();
+            for k in 0..50 {
+                let t = f64::from(k) * 0.02;
+                assert!(track.intake(t, at(0.5 * t), 2.0).taken());
+            }
+            let mut verdicts = Vec::new();
+            for k in 50..150 {
+                let t = f64::from(k) * 0.02;
+                verdicts.push((t, track.intake(t, at(0.5 * t + jump), 2.0)));
+            }
+            let first_taken = verdicts.iter().find(|(_, v)| v.taken()).expect("a reset in the end");
+            assert_eq!(first_taken.1, PoseVerdict::Reset, "jump {jump}: {first_taken:?}");
+            assert!(first_taken.0 >= 1.0 + RESET_PROBATION_S - 1e-9, "jump {jump}: {first_taken:?}");
+        }
     }
 
     #[test]

@@ -77,7 +77,9 @@ pub const SATURATED_RATIO: f64 = 4.0;
 /// becomes non-finite, so its window is dropped as a NaN's is; at the range (within 1e-6), the
 /// accelerometer saturated: the ground shakes harder than it can say (`true`).
 pub(super) fn screen(accel_mps2: [f64; 3], range_mps2: f64) -> ([f64; 3], bool) {
-    if accel_mps2.iter().any(|a| a.abs() > range_mps2 * (1.0 + 1e-9)) {
+    // A NaN on an axis the ratio does not use is no reading either (it passed, where an
+    // infinity on the same axis was refused).
+    if accel_mps2.iter().any(|a| a.is_nan() || a.abs() > range_mps2 * (1.0 + 1e-9)) {
         ([f64::NAN; 3], false)
     } else {
         (accel_mps2, accel_mps2.iter().any(|a| a.abs() >= range_mps2 * (1.0 - 1e-6)))
