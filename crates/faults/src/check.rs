@@ -75,22 +75,6 @@ pub(crate) struct HostileWatch {
     unstamped: bool,
 }
 
-/// The faults that change what the IMU delivers, saturation aside.
-const IMU_KINDS: [FaultKind; 12] = [
-    FaultKind::ImuSilence,
-    FaultKind::NonFiniteBurst,
-    FaultKind::StampJumpBack,
-    FaultKind::StampJumpForward,
-    FaultKind::DuplicateMessages,
-    FaultKind::OutOfOrder,
-    FaultKind::ImuRateOff,
-    FaultKind::GravityRemoved,
-    FaultKind::FrozenImu,
-    FaultKind::StuckValues,
-    FaultKind::AbsurdImu,
-    FaultKind::UnstampedImu,
-];
-
 /// Commanded speeds up to this are a hold, m/s (the quality bar's 0.01 m/s).
 const HOLD_MPS: f64 = 0.01;
 
@@ -102,8 +86,7 @@ impl HostileWatch {
         // windows do not fit) may keep the saturated windows from the regulator: the check is
         // of saturation alone.
         let other_imu_fault = plan.faults.iter().any(|f| {
-            IMU_KINDS.contains(&f.kind)
-                && saturated_from_s.is_some_and(|at| f.kind.whole_run() || f.t_s < at + 2.1)
+            f.kind.changes_imu() && saturated_from_s.is_some_and(|at| f.kind.whole_run() || f.t_s < at + 2.1)
         });
         Self {
             frame_change_s: start(FaultKind::FrameChange).filter(|_| plan.mode == RunMode::Track),

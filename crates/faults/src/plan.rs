@@ -110,6 +110,24 @@ impl FaultKind {
         }
     }
 
+    /// True for the kinds that change what the IMU delivers (saturation aside): they may keep
+    /// a window from the regulator.
+    pub fn changes_imu(self) -> bool {
+        !matches!(
+            self,
+            FaultKind::SaturatedImu
+                | FaultKind::OdomSilence
+                | FaultKind::PoseReset
+                | FaultKind::RoughSurface
+                | FaultKind::WheelSlip
+                | FaultKind::GoalBehind
+                | FaultKind::AbsurdPose
+                | FaultKind::ReplayedPair
+                | FaultKind::FrameChange
+                | FaultKind::GoalFlood
+        )
+    }
+
     /// True for the kinds that hold for the whole run (their `t_s` is 0).
     pub fn whole_run(self) -> bool {
         matches!(

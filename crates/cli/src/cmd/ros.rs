@@ -208,6 +208,17 @@ fn domain() -> Result<u16, Failure> {
     lqri_node::dds::domain_from_env().usage()
 }
 
+/// The control period taken from the tick, then every field checked: a bad one is a usage
+/// error naming the file it came from (or the node configuration).
+fn settle(config: &mut NodeConfig, file: Option<&Path>) -> Result<(), Failure> {
+    config.derive_period().usage()?;
+    config
+        .validate()
+        .with_context(|| file.map_or("the node configuration".to_owned(), |p| p.display().to_string()))
+        .usage()?;
+    Ok(())
+}
+
 /// Runs `lqri node`.
 pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
     let mut config = load_config(&args.ros)?;
@@ -239,13 +250,7 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
             "--goal is for track mode: in limit mode Nav2 drives, and the node publishes only its speed limit",
         ));
     }
-    config.derive_period().usage()?;
-    config
-        .validate()
-        .with_context(|| {
-            args.ros.config.as_ref().map_or("the node configuration".to_owned(), |p| p.display().to_string())
-        })
-        .usage()?;
+    settle(&mut config, args.ros.config.as_deref())?;
     if args.print_config {
         if args.record.is_some() {
             return Err(crate::failure::usage_error(
@@ -321,13 +326,7 @@ pub fn sim_robot(args: &SimRobotArgs, ros_args: &[String]) -> Result<String, Fai
     // The stand-in robot takes the command type a robot of ROS_DISTRO takes, as the node sends.
     config.ros.cmd_type = config.ros.cmd_type.resolve(std::env::var("ROS_DISTRO").ok().as_deref()).0;
     // A bad field is a usage error here as it is for the node (it used to exit 1).
-    config.derive_period().usage()?;
-    config
-        .validate()
-        .with_context(|| {
-            args.ros.config.as_ref().map_or("the node configuration".to_owned(), |p| p.display().to_string())
-        })
-        .usage()?;
+    settle(&mut config, args.ros.config.as_deref())?;
     let scenario = match &args.scenario {
         Some(path) => super::simulate::load_scenario(path)?,
         None => super::simulate::default_scenario(),
