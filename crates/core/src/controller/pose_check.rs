@@ -13,6 +13,12 @@ use crate::tracking::MAX_COORDINATE_M;
 /// odometry noise and an EKF's corrections, which are centimetres, with room to spare.
 pub const JUMP_SLACK_M: f64 = 0.5;
 
+/// The longest time between two poses that widens the allowance, s: past it (the watchdog's
+/// 0.5 s) the robot has been stopped and cannot have gone farther. Without the cap a 3 s
+/// silence allowed 12.5 m, and an odometry restarted from its origin 4.7 m away was taken as
+/// motion, the old goal driven in the new odometry.
+pub const MAX_GAP_S: f64 = 0.5;
+
 /// How long a new track after a jump must stay consistent to be taken as an odometry reset,
 /// s: longer than the watchdog's default pose timeout (0.5 s), so the robot has stopped
 /// before the new track is taken; short enough that a reset costs a pause, not the mission.
@@ -63,7 +69,7 @@ impl PoseTrack {
             return PoseVerdict::Rejected;
         }
         let reach = |from_t: f64, from: Pose2| {
-            distance(pose, from) <= JUMP_SLACK_M + 2.0 * v_lim_mps * (t_s - from_t).max(0.0)
+            distance(pose, from) <= JUMP_SLACK_M + 2.0 * v_lim_mps * (t_s - from_t).clamp(0.0, MAX_GAP_S)
         };
         let Some((last_t, last)) = self.last else {
             self.last = Some((t_s, pose));
@@ -174,6 +180,23 @@ mod tests {
             assert_eq!(first_taken.1, PoseVerdict::Reset, "jump {jump}: {first_taken:?}");
             assert!(first_taken.0 >= 1.0 + RESET_PROBATION_S - 1e-9, "jump {jump}: {first_taken:?}");
         }
+    }
+
+    #[test]
+    fn an_odometry_restarted_after_a_silence_is_a_jump_then_a_reset() {
+        // Driving at 1 m/s to x = 5.7, 3 s of silence, then the odometry starts again from its
+        // origin: taken as motion before (the allowance had grown to 12.5 m).
+        let mut track = PoseTrack::default();
+        for k in 0..285 {
+            let t = f64::from(k) * 0.02;
+            track.intake(t, at(t), 2.0);
+        }
+        let restart = 5.7 + 3.0;
+        assert!(matches!(track.intake(restart, at(0.0), 2.0), PoseVerdict::Jump(d) if d > 5.0));
+        let reset = (1..100)
+            .map(|k| restart + f64::from(k) * 0.02)
+            .find(|&t| track.intake(t, at(0.0), 2.0) == PoseVerdict::Reset);
+        assert!(reset.is_some_and(|t| t - restart >= RESET_PROBATION_S - 1e-9), "{reset:?}");
     }
 
     #[test]
