@@ -166,8 +166,13 @@ def saturated(lqri, ns):
     peer.spin(2.3, robot)
     during = [v for t, v in peer.v_max if began + 1.0 < t]
     low = min(during, default=float("nan"))
-    report(moving and low < 0.8 * v_before,
-           f"saturated IMU: V_max {v_before:.3f} -> {low:.3f} m/s within 2.3 s of +-16 g in turn")
+    # A window saturated throughout reads a mean of 0, which contradicts gravity: the robot
+    # is stopped (imu-gravity) rather than slowed, as safe; which one depends on where the
+    # saturation begins in a window.
+    stopped = any(t > began + 1.0 and v == 0.0 for t, v, _ in robot.commands)
+    report(moving and (low < 0.8 * v_before or stopped),
+           f"saturated IMU: V_max {v_before:.3f} -> {low:.3f} m/s within 2.3 s of +-16 g in turn"
+           f"{' (stopped: the window read no gravity)' if stopped and low >= 0.8 * v_before else ''}")
     stop_node(node)
     peer.close()
 
