@@ -276,8 +276,10 @@ def mission(lqri):
     peer.spin(14.0, robot, until=lambda: (speeds.append((time.time() - leg, robot.v)) or False)
               or (bool(peer.status) and peer.status[-1].state == "arrived"))
     arrived_at = time.time()
-    cruise_samples = [v for t, v in speeds if 3.0 < t < 7.0]
-    cruise = sum(cruise_samples) / max(len(cruise_samples), 1)
+    # The cruise before the stop: the fastest of the leg's last 3 s, before it slowed for the
+    # goal (the limit is still coming down from V0 early in the leg).
+    end = arrived_at - leg
+    cruise = max((v for t, v in speeds if end - 3.0 < t), default=0.0)
     peer.spin(10.0, robot)
     after = [(t - arrived_at, v) for t, v, _ in robot.commands if t > arrived_at]
     late = [t for t, _ in after if t > 2.0]
