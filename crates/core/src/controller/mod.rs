@@ -96,7 +96,7 @@ impl LqriController {
             meter: RatioMeter::from_valid(&config.ratio, &weights),
             limit_mps: regulator.v_max_mps(),
             regulator,
-            poses: PoseTrack::default(),
+            poses: PoseTrack::with_track_width(config.model.track_width_m()),
             last_imu_stamp_s: None,
             last_good_imu_s: None,
             last_ratio: None,

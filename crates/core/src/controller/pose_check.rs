@@ -44,15 +44,28 @@ impl PoseVerdict {
     }
 }
 
+/// Heading a pose may turn beyond what the wheels' fastest turn covers, rad (0.5 rad, 29°:
+/// an IMU-fused heading's corrections, with room).
+pub const YAW_SLACK_RAD: f64 = 0.5;
+
 /// The last pose taken, and the track a jump may be starting.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PoseTrack {
+    /// The robot's track width, m, for the fastest it can turn (`None`: headings unchecked).
+    track_width_m: Option<f64>,
     last: Option<(f64, Pose2)>,
     /// Since a jump: the last pose of the new track and when the track began.
     candidate: Option<(f64, Pose2, f64)>,
 }
 
 impl PoseTrack {
+    /// A track that checks headings too, for a robot of `track_width_m`: it turns at most
+    /// `2·V_lim/w` (one wheel at `V_lim` forward, the other back). A heading that jumps
+    /// 90° or 180° in one message was taken, and the robot turned with it.
+    pub fn with_track_width(track_width_m: f64) -> Self {
+        Self { track_width_m: Some(track_width_m), ..Self::default() }
+    }
+
     /// The last pose taken, with its stamp.
     pub fn last(&self) -> Option<(f64, Pose2)> {
         self.last
@@ -68,8 +81,13 @@ impl PoseTrack {
         if !t_s.is_finite() || !pose.is_finite() || absurd || stale {
             return PoseVerdict::Rejected;
         }
+        let track = self.track_width_m;
         let reach = |from_t: f64, from: Pose2| {
-            distance(pose, from) <= JUMP_SLACK_M + 2.0 * v_lim_mps * (t_s - from_t).clamp(0.0, MAX_GAP_S)
+            let dt = (t_s - from_t).clamp(0.0, MAX_GAP_S);
+            let turn =
+                (pose.theta_rad - from.theta_rad).sin().atan2((pose.theta_rad - from.theta_rad).cos()).abs();
+            distance(pose, from) <= JUMP_SLACK_M + 2.0 * v_lim_mps * dt
+                && track.is_none_or(|w| turn <= YAW_SLACK_RAD + 2.0 * (2.0 * v_lim_mps / w) * dt)
         };
         let Some((last_t, last)) = self.last else {
             self.last = Some((t_s, pose));
@@ -197,6 +215,28 @@ mod tests {
             .map(|k| restart + f64::from(k) * 0.02)
             .find(|&t| track.intake(t, at(0.0), 2.0) == PoseVerdict::Reset);
         assert!(reset.is_some_and(|t| t - restart >= RESET_PROBATION_S - 1e-9), "{reset:?}");
+    }
+
+    #[test]
+    fn a_heading_that_jumps_is_a_jump() {
+        // A J100's width, V_lim 2 m/s: at most 14.2 rad/s, 0.28 rad in 20 ms plus 0.5.
+        for turn in [std::f64::consts::FRAC_PI_2, std::f64::consts::PI, -std::f64::consts::PI] {
+            let mut track = PoseTrack::with_track_width(0.5634);
+            for k in 0..50 {
+                let t = f64::from(k) * 0.02;
+                assert!(track.intake(t, Pose2::new(0.5 * t, 0.0, 0.0), 2.0).taken());
+            }
+            let v = track.intake(1.0, Pose2::new(0.5, 0.0, turn), 2.0);
+            assert!(matches!(v, PoseVerdict::Jump(_)), "{turn}: {v:?}");
+        }
+        // Turning in place at 3 rad/s, and across ±π, is taken.
+        let mut track = PoseTrack::with_track_width(0.5634);
+        for k in 0..200 {
+            let t = f64::from(k) * 0.02;
+            let theta =
+                (3.0 * t + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            assert!(track.intake(t, Pose2::new(0.0, 0.0, theta), 2.0).taken(), "at {t}");
+        }
     }
 
     #[test]
