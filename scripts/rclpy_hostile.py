@@ -7,7 +7,10 @@ within the watchdog's time (0.5 s, plus a tick and 0.1 s of delivery) and no com
 may exceed 0.01 m/s:
 - an absurd pose (1e300, -1e300), a pose jump of 10 km, two cached odometry messages replayed
   in turn (stamps 2 s apart), the same for the IMU, IMU readings of +-1e6 m/s^2, a change of
-  the odometry's frame (odom -> map), a /clock that stops (use_sim_time);
+  the odometry's frame (odom -> map), a /clock that stops (use_sim_time), a 2 m jump sideways
+  split into 20 steps, an IMU whose messages say they have no acceleration (covariance -1);
+- odometry that republishes one pose, freshly stamped, twist 0: held within 2.5 s (the
+  progress window, and up to 0.5 s of lag), the state `stopped: odometry-stuck`;
 - a saturated accelerometer (+-16 g in turn) brings V_max down within two windows (it is
   vibration beyond the sensor's range, not a silence);
 - an IMU that sends no stamps completes its windows and the robot drives to its goal.
@@ -75,23 +78,27 @@ def driving(lqri, ns, extra=(), stderr=subprocess.PIPE):
     return peer, robot, node, moving
 
 
-def stop_check(name, robot, began, moving):
-    """The first zero command after `began` within the watchdog's time, none above the hold after it."""
+def stop_check(name, robot, began, moving, within_s=TIMEOUT_S):
+    """The first zero command after `began` within the watchdog's time (or `within_s`), plus a tick
+    and delivery, and none above the hold after it."""
     after = [(t, v) for t, v, _ in robot.commands if t > began]
     zero = next((t for t, v in after if v == 0.0), None)
     delay = zero - began if zero is not None else float("inf")
     later = max((abs(v) for t, v in after if zero is not None and t > zero), default=0.0)
-    report(moving and delay <= TIMEOUT_S + TICK_S + DELIVERY_S and later <= HOLD_MPS,
+    report(moving and delay <= within_s + TICK_S + DELIVERY_S and later <= HOLD_MPS,
            f"{name}: driving at 0.3+ m/s, then a zero command {delay:.3f} s after the fault began; "
            f"at most {later:.3f} m/s after it ({len(after)} commands)")
 
 
-def track_fault(lqri, ns, name, begin, seconds=3.0):
+def track_fault(lqri, ns, name, begin, seconds=3.0, within_s=TIMEOUT_S, state=None):
     peer, robot, node, moving = driving(lqri, ns)
     began = time.time()
     begin(robot)
     peer.spin(seconds, robot)
-    stop_check(name, robot, began, moving)
+    stop_check(name, robot, began, moving, within_s)
+    if state is not None:
+        said = peer.status[-1].state if peer.status else ""
+        report(said == state, f"{name}: the state says {said!r}")
     code, _ = stop_node(node)
     report(code == 0, f"{name}: the node exits 0 on SIGINT ({code})")
     peer.close()
@@ -109,6 +116,40 @@ def pose_jump(robot):
         m.pose.pose.position.x += 1e4
         return [m]
     robot.odom_hook = hook
+
+
+def split_jump(robot):
+    """2 m sideways in 20 steps of 0.1 m at the odometry's rate, each within one message's
+    allowance: 5 m/s across the heading, which a differential drive cannot make."""
+    k = [0]
+
+    def hook(m):
+        k[0] = min(k[0] + 1, 20)
+        m.pose.pose.position.y += 0.1 * k[0]
+        return [m]
+    robot.odom_hook = hook
+
+
+def frozen_odometry(robot):
+    """The odometry driver republishes one pose, freshly stamped, its twist zero: every pose is
+    fresh, finite and no jump, but none follows the commands."""
+    frozen = []
+
+    def hook(m):
+        if not frozen:
+            frozen.append(copy.deepcopy(m.pose.pose))
+        m.pose.pose = copy.deepcopy(frozen[0])
+        m.twist.twist.linear.x = m.twist.twist.angular.z = 0.0
+        return [m]
+    robot.odom_hook = hook
+
+
+def imu_unprovided(robot):
+    """An IMU whose messages say they have no linear acceleration (sensor_msgs/Imu: covariance[0] = -1)."""
+    def hook(m):
+        m.linear_acceleration_covariance[0] = -1.0
+        return [m]
+    robot.imu_hook = hook
 
 
 def frame_change(robot):
@@ -301,6 +342,13 @@ def main():
     replayed(lqri, "/h10", "replayed IMU pair", "imu", mode="limit")
     goal_flood(lqri, "/h11")
     clock_stall(lqri, "/h12")
+    # A split jump is caught within about 0.1 s (five steps of 0.1 m), then the pose timeout.
+    track_fault(lqri, "/h13", "2 m sideways in 20 steps", split_jump, within_s=TIMEOUT_S + 0.2)
+    # Held once the last 2 s of driving show less than a quarter of the distance commanded, at
+    # each lag the poses may have (up to 0.5 s), judged every 0.1 s.
+    track_fault(lqri, "/h14", "odometry frozen, twist 0", frozen_odometry, seconds=4.0, within_s=2.5,
+                state="stopped: odometry-stuck")
+    track_fault(lqri, "/h15", "IMU acceleration not provided (covariance -1)", imu_unprovided)
     rclpy.shutdown()
     print(f"rclpy_hostile: {results['passed']} passed, {results['failed']} failed")
     return 0 if results["failed"] == 0 else 1

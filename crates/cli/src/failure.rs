@@ -65,6 +65,23 @@ pub fn refuse_overwrite(
     }
 }
 
+/// Refuses an output inside a rosbag2 folder among the log arguments `specs`: a file added to
+/// a bag being read is not the bag's.
+pub fn refuse_inside_bag<'a>(
+    output: &std::path::Path,
+    flag: &str,
+    specs: impl IntoIterator<Item = &'a str>,
+) -> Result<(), Failure> {
+    match lqri_logs::inputs::inside_bag(output, specs) {
+        Some(bag) => Err(usage_error(format!(
+            "{flag} {}: inside the rosbag2 folder {} that is read; give a file outside it",
+            output.display(),
+            bag.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// An `--mcap` output must be named `*.mcap`: then it can never land on one of the command's
 /// other outputs (CSV, SVG, PNG, Markdown) or take a name a reader would not recognise.
 /// Nor may it be a folder, the `--out` folder above all (checked before any work is done).
@@ -122,11 +139,17 @@ pub fn require_folder_for(path: &std::path::Path, flag: &str) -> Result<(), Fail
     }
 }
 
+/// The longest line [`note`] writes whole, characters.
+pub const NOTE_MAX_CHARS: usize = 4000;
+
 /// One line on stderr. A stderr that cannot be written (`2>/dev/full`) loses the line but does
 /// not change the exit code (`eprintln!` would panic, exit 101).
 ///
-/// Control characters (from a file name, a label, a log's cell) are written as escapes.
+/// Control characters (from a file name, a label, a log's cell) are written as escapes, and a
+/// line longer than [`NOTE_MAX_CHARS`] is cut in the middle (a value some error still echoes
+/// whole cannot fill a terminal).
 pub fn note(line: &str) {
     use std::io::Write;
-    let _ = writeln!(std::io::stderr().lock(), "{}", lqri_core::error::terminal_safe(line));
+    let line = lqri_core::error::excerpt(line, NOTE_MAX_CHARS);
+    let _ = writeln!(std::io::stderr().lock(), "{}", lqri_core::error::terminal_safe(&line));
 }

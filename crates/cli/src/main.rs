@@ -117,6 +117,11 @@ fn split_ros_args(args: Vec<std::ffi::OsString>) -> Result<(Vec<std::ffi::OsStri
 }
 
 fn main() -> ExitCode {
+    // A node's signal handlers before anything else (its errors, if any, come again where
+    // the node asks for the flag).
+    if std::env::args_os().nth(1).is_some_and(|c| c == "node" || c == "sim-robot") {
+        let _ = cmd::ros::shutdown_flag();
+    }
     let (argv, ros_args) = match split_ros_args(std::env::args_os().collect()) {
         Ok(split) => split,
         Err(failure) => {

@@ -320,3 +320,30 @@ fn a_new_output_inside_a_bag_being_read_is_refused() {
     assert!(err.contains("inside the rosbag2 folder"), "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn a_deep_parameter_value_is_echoed_in_excerpt() {
+    // A 10,000-deep inline table (as YAML text: `ros2 param dump` writes tables so) for a table
+    // parameter: the error line was 40 KB, the value whole.
+    let deep = format!("controller.imu.signals:=['{}x{}']", "{a=".repeat(10_000), "}".repeat(10_000));
+    let (code, err) = failure(&["node", "--print-config", "--ros-args", "-p", &deep]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("controller.imu.signals") && err.contains("characters cut"), "{err}");
+    assert!(err.len() < 1000, "{} bytes: {}", err.len(), &err[..300.min(err.len())]);
+}
+
+#[test]
+fn a_topic_remapped_onto_one_every_node_shares_is_refused() {
+    // /diagnostics onto /rosout was taken: a DiagnosticArray where every node's log goes.
+    for (rule, field) in [
+        ("/diagnostics:=/rosout", "ros.topics.diagnostics"),
+        ("lqri/status:=/parameter_events", "ros.topics.status"),
+        ("cmd_vel:=/tf", "ros.topics.cmd_vel"),
+        ("cmd_vel:=/clock", "ros.topics.cmd_vel"),
+        ("lqri/status:=/diagnostics", "ros.topics.status"),
+    ] {
+        let (code, err) = failure(&["node", "--print-config", "--ros-args", "-r", rule]);
+        assert_eq!(code, 2, "{rule}: {err}");
+        assert!(err.contains(field) && err.contains("every node's"), "{rule}: {err}");
+    }
+}

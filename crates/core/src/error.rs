@@ -104,15 +104,43 @@ pub struct ConfigError {
 impl ConfigError {
     /// A rejection of `field`, whose value was `value`, with the `allowed` range.
     pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
-        Self { field: field.into(), value: short_number(value.to_string()), allowed: allowed.into() }
+        let value = excerpt(&short_number(value.to_string()), VALUE_ECHO_CHARS).into_owned();
+        Self { field: field.into(), value, allowed: allowed.into() }
     }
+}
+
+/// The most of a rejected value an error echoes, characters: enough to recognise it. A
+/// 10,000-deep inline table was echoed whole, one 40 KB line.
+pub const VALUE_ECHO_CHARS: usize = 120;
+
+/// `text` cut to its first and last characters when longer than `max_chars`, with the length
+/// in between said: `{a={a={a=… (39,880 characters cut) …}}}`.
+pub fn excerpt(text: &str, max_chars: usize) -> std::borrow::Cow<'_, str> {
+    let count = text.chars().count();
+    if count <= max_chars {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let keep = max_chars / 2;
+    let head: String = text.chars().take(keep).collect();
+    let tail: String = text.chars().skip(count - keep).collect();
+    std::borrow::Cow::Owned(format!("{head}… ({} characters cut) …{tail}", count - 2 * keep))
 }
 
 /// `text` fit for a terminal: every control character but a line break and a tab written as
 /// its escape (`\u{1b}`), so a file name, a label or a peer's frame id cannot move the
 /// cursor, recolour or retitle the terminal it is shown on.
 pub fn terminal_safe(text: &str) -> std::borrow::Cow<'_, str> {
-    let unsafe_char = |c: char| c.is_control() && c != '\n' && c != '\t';
+    escape_controls(text, |c| c != '\n' && c != '\t')
+}
+
+/// `text` on one line: every control character, line breaks too, written as its escape.
+pub fn one_line_safe(text: &str) -> std::borrow::Cow<'_, str> {
+    escape_controls(text, |_| true)
+}
+
+/// `text` with the control characters `escaped` picks written as escapes.
+fn escape_controls(text: &str, escaped: impl Fn(char) -> bool) -> std::borrow::Cow<'_, str> {
+    let unsafe_char = |c: char| c.is_control() && escaped(c);
     if !text.chars().any(unsafe_char) {
         return std::borrow::Cow::Borrowed(text);
     }
@@ -202,6 +230,10 @@ mod tests {
         assert_eq!(ConfigError::new("a", 0.25, "x").value, "0.25");
         assert_eq!(ConfigError::new("a", "[1.0, 2.0]", "x").value, "[1.0, 2.0]");
         assert_eq!(ConfigError::new("a", 3u64, "x").value, "3");
+        let deep = format!("{}{}", "[".repeat(10_000), "]".repeat(10_000));
+        let shown = ConfigError::new("a", &deep, "x").value;
+        assert!(shown.chars().count() < 160, "{shown}");
+        assert!(shown.starts_with("[[[") && shown.ends_with("]]]") && shown.contains("19880 characters cut"));
     }
 
     #[test]

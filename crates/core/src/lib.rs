@@ -47,7 +47,9 @@ pub mod stats;
 pub mod tracking;
 
 pub use config::{ControllerConfig, Gravity, Mode, ValidConfig};
-pub use controller::{Command, DriveState, GravityFault, LiveConfig, LqriController, Status, StopReason};
+pub use controller::{
+    Command, DriveState, GravityFault, LiveConfig, LqriController, NoProgress, Status, StopReason,
+};
 pub use error::{ConfigError, LqrError};
 pub use model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 pub use ratio::{RatioConfig, RatioMeter, WindowEnd};

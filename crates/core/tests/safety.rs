@@ -116,6 +116,8 @@ fn the_command_and_its_limit_change_no_faster_than_allowed() {
     // hard after the first rough window.
     ctl.set_waypoints(&[[10.0, 5.0]]).unwrap();
     let mut next_imu = 0u32;
+    // The robot follows the command exactly (the odometry must follow, or the robot stops).
+    let mut pose = Pose2::default();
     for k in 0..400 {
         let t = f64::from(k) * 0.01;
         while f64::from(next_imu) / 60.0 <= t {
@@ -124,8 +126,13 @@ fn the_command_and_its_limit_change_no_faster_than_allowed() {
             ctl.push_imu(ts, [0.0, 0.0, G + vib]);
             next_imu += 1;
         }
-        ctl.update_pose(t, Pose2::default());
+        ctl.update_pose(t, pose);
         let c = ctl.tick(t);
+        pose = Pose2::new(
+            pose.x_m + c.twist.linear_mps * pose.theta_rad.cos() * 0.01,
+            pose.y_m + c.twist.linear_mps * pose.theta_rad.sin() * 0.01,
+            pose.theta_rad + c.twist.angular_radps * 0.01,
+        );
         assert_eq!(c.status.state, DriveState::Tracking);
         if k > 0 {
             assert_close!(c.twist.linear_mps, prev.0, a * 0.01 + 1e-12, "tick {k}");

@@ -137,11 +137,20 @@ pub(crate) struct OdomLink {
     /// The two messages replayed in turn, once the replay began.
     replay: Option<[OdomMsg; 2]>,
     replayed: u64,
+    /// The pose a frozen driver republishes.
+    frozen: Option<Pose2>,
 }
 
 impl OdomLink {
     pub(crate) fn new() -> Self {
-        Self { next_s: 0.0, error_m: [0.0; 2], history: Default::default(), replay: None, replayed: 0 }
+        Self {
+            next_s: 0.0,
+            error_m: [0.0; 2],
+            history: Default::default(),
+            replay: None,
+            replayed: 0,
+            frozen: None,
+        }
     }
 
     /// The odometry's frame at `t`.
@@ -189,6 +198,12 @@ impl OdomLink {
             return false;
         }
         self.replay = None;
+        if active(plan, FaultKind::FrozenOdometry, t) {
+            let pose = *self.frozen.get_or_insert(msg.pose);
+            out.push(OdomMsg { pose, speed_mps: 0.0, ..msg });
+            return true;
+        }
+        self.frozen = None;
         if let Some(f) = fault(plan, FaultKind::AbsurdPose).filter(|f| f.active(t)) {
             let far = if f.size > 0.5 { 1e300 } else { 1e7 };
             out.push(OdomMsg { pose: Pose2::new(far, -far, p.theta_rad), ..msg });
@@ -274,8 +289,11 @@ impl Sensors {
             goal = self.odom_link.goal_behind(plan, &truth, nav2);
         }
         // The operator sends the goal again in the new frame once the node said it held.
-        let resend =
-            fault(plan, FaultKind::FrameChange).is_some_and(|f| t >= f.t_s + 1.0 && t - TICK_S < f.t_s + 1.0);
+        let once_at =
+            |kind, at: fn(&Fault) -> f64| fault(plan, kind).is_some_and(|f| t >= at(f) && t - TICK_S < at(f));
+        // And once a frozen odometry moves again (the node held the robot and said why).
+        let resend = once_at(FaultKind::FrameChange, |f| f.t_s + 1.0)
+            || (plan.mode == RunMode::Track && once_at(FaultKind::FrozenOdometry, |f| f.t_s + f.duration_s));
         if active(plan, FaultKind::GoalFlood, t) || resend {
             goal = Some(self.odom_link.in_odometry(plan.goal));
         }

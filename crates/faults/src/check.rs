@@ -73,6 +73,11 @@ pub(crate) struct HostileWatch {
     v_max_at_saturation: Option<f64>,
     saturation_checked: bool,
     unstamped: bool,
+    /// Track mode: the odometry frozen from (or from the last goal in it, which re-arms a
+    /// hold), until.
+    frozen_odometry: Option<(f64, f64)>,
+    /// The distance commanded over the last 2 s, tick by tick (t, m).
+    commanded: std::collections::VecDeque<(f64, f64)>,
 }
 
 /// Commanded speeds up to this are a hold, m/s (the quality bar's 0.01 m/s).
@@ -89,11 +94,23 @@ impl HostileWatch {
             f.kind.changes_imu() && saturated_from_s.is_some_and(|at| f.kind.whole_run() || f.t_s < at + 2.1)
         });
         Self {
-            frame_change_s: start(FaultKind::FrameChange).filter(|_| plan.mode == RunMode::Track),
+            // A change the node cannot see (the odometry silent then) is not checked.
+            frame_change_s: start(FaultKind::FrameChange).filter(|&at| {
+                plan.mode == RunMode::Track
+                    && !plan.faults.iter().any(|f| {
+                        f.kind == FaultKind::OdomSilence && f.t_s < at + 1.0 && f.t_s + f.duration_s > at
+                    })
+            }),
             saturated_from_s: saturated_from_s.filter(|_| !other_imu_fault),
             v_max_at_saturation: None,
             saturation_checked: false,
             unstamped: start(FaultKind::UnstampedImu).is_some(),
+            frozen_odometry: plan
+                .faults
+                .iter()
+                .find(|f| f.kind == FaultKind::FrozenOdometry && plan.mode == RunMode::Track)
+                .map(|f| (f.t_s, f.t_s + f.duration_s)),
+            commanded: Default::default(),
         }
     }
 
@@ -101,6 +118,11 @@ impl HostileWatch {
     pub(crate) fn goal_sent(&mut self, t_s: f64) {
         if self.frame_change_s.is_some_and(|at| t_s >= at) {
             self.frame_change_s = None;
+        }
+        if let Some((from, until)) = self.frozen_odometry.as_mut()
+            && (*from..*until).contains(&t_s)
+        {
+            *from = t_s;
         }
     }
 
@@ -119,6 +141,7 @@ impl HostileWatch {
                 format!("|v| {cmd_mps} m/s {:.2} s after the change", t_s - at),
             );
         }
+        self.frozen_holds(t_s, cmd_mps, check);
         if let Some(at) = self.saturated_from_s {
             if t_s >= at && self.v_max_at_saturation.is_none() {
                 self.v_max_at_saturation = Some(status.v_max_mps);
@@ -138,6 +161,27 @@ impl HostileWatch {
                     );
                 }
             }
+        }
+    }
+
+    /// With the odometry frozen, once the progress window (2 s, judged each 0.1 s) is all of
+    /// the freeze (and the 0.5 s the poses may lag, and two slots for the window's own
+    /// alignment), the robot is held if it
+    /// was told to drive 0.4 m or more over that window: checked as 0.8 m over the last 2 s,
+    /// for a window that may end a slot earlier and begin one earlier at up to 2 m/s.
+    fn frozen_holds(&mut self, t_s: f64, cmd_mps: f64, check: &mut Checker) {
+        let Some((from, until)) = self.frozen_odometry else { return };
+        self.commanded.push_back((t_s, cmd_mps * crate::run::TICK_S));
+        while self.commanded.front().is_some_and(|(t, _)| *t < t_s - 2.0) {
+            self.commanded.pop_front();
+        }
+        let told_m: f64 = self.commanded.iter().map(|(_, d)| d).sum();
+        if t_s > from + 2.8 && t_s < until && cmd_mps > HOLD_MPS && told_m > 0.8 {
+            check.fail(
+                t_s,
+                "frozen-odometry-holds",
+                format!("|v| {cmd_mps} m/s {:.2} s into the freeze, {told_m:.2} m told in 2 s", t_s - from),
+            );
         }
     }
 

@@ -53,11 +53,14 @@ pub enum FaultKind {
     FrameChange,
     /// A goal every tick (the plan's own) for 1–3 s.
     GoalFlood,
+    /// The odometry driver republishes one pose, freshly stamped, its twist zero, for 3–5 s;
+    /// the operator sends the goal again when it ends.
+    FrozenOdometry,
 }
 
 impl FaultKind {
     /// Every kind, in the order of the summary table.
-    pub const ALL: [FaultKind; 22] = [
+    pub const ALL: [FaultKind; 23] = [
         FaultKind::ImuSilence,
         FaultKind::NonFiniteBurst,
         FaultKind::StampJumpBack,
@@ -80,6 +83,7 @@ impl FaultKind {
         FaultKind::UnstampedImu,
         FaultKind::FrameChange,
         FaultKind::GoalFlood,
+        FaultKind::FrozenOdometry,
     ];
 
     /// Its name in reports.
@@ -107,6 +111,7 @@ impl FaultKind {
             FaultKind::UnstampedImu => "unstamped-imu",
             FaultKind::FrameChange => "frame-change",
             FaultKind::GoalFlood => "goal-flood",
+            FaultKind::FrozenOdometry => "frozen-odometry",
         }
     }
 
@@ -125,6 +130,7 @@ impl FaultKind {
                 | FaultKind::ReplayedPair
                 | FaultKind::FrameChange
                 | FaultKind::GoalFlood
+                | FaultKind::FrozenOdometry
         )
     }
 
@@ -319,6 +325,7 @@ impl RunPlan {
             }
             FaultKind::ReplayedPair | FaultKind::GoalFlood => (uniform(rng, 1.0, 3.0), 0.0),
             FaultKind::SaturatedImu => (uniform(rng, 2.0, 3.0), 0.0),
+            FaultKind::FrozenOdometry => (uniform(rng, 3.0, 5.0), 0.0),
             FaultKind::UnstampedImu | FaultKind::FrameChange => (0.0, 0.0),
         };
         Fault { kind, t_s: if kind.whole_run() { 0.0 } else { t_s }, duration_s, size }

@@ -226,6 +226,35 @@ fn limit_tick(
     (robot.wheels_for(twist.linear_mps, twist.angular_radps), twist.linear_mps.abs())
 }
 
+/// The node's step at `t` with this tick's messages, goals in the odometry's frame; the
+/// operator sends the goal again (`resend`) once the node says it took an odometry reset.
+fn node_step(
+    task: &mut NodeTask,
+    sensors: &Sensors,
+    plan: &RunPlan,
+    t: f64,
+    goal: Option<[f64; 2]>,
+    resend: &mut Option<[f64; 2]>,
+    hostile: &mut HostileWatch,
+) -> Outputs {
+    let frame = OdomLink::frame(plan, t);
+    let inputs = Inputs {
+        imu: &sensors.imu,
+        odom: &sensors.odom,
+        odom_frame: (!sensors.odom.is_empty()).then_some(frame),
+        goal: goal.or(resend.take()).map(|xy| GoalMsg { xy, frame_id: frame }),
+        ..Inputs::default()
+    };
+    if inputs.goal.is_some() {
+        hostile.goal_sent(t);
+    }
+    let out = task.step(t, &inputs);
+    if out.notices.iter().any(|n| *n == Notice::OdometryReset) && plan.mode == RunMode::Track {
+        *resend = Some(sensors.goal_in_odometry(plan));
+    }
+    out
+}
+
 /// Runs `plan`; `keep_ticks` keeps every tick for the CSV.
 pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
     let Setup { mut robot, mut task, mut nav2, config, time_limit_s } = setup(plan)?;
@@ -250,22 +279,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         // The sensors through their faults; Nav2 sees the true pose.
         let (truth, goal) = sensors.sense(plan, t, &mut robot, wheels, &mut nav2);
         let (last_imu_s, last_odom_s) = (sensors.last_imu_s, sensors.last_odom_s);
-        // The goals sent to the node are in the odometry's frame.
-        let frame = OdomLink::frame(plan, t);
-        let inputs = Inputs {
-            imu: &sensors.imu,
-            odom: &sensors.odom,
-            odom_frame: (!sensors.odom.is_empty()).then_some(frame),
-            goal: goal.or(resend.take()).map(|xy| GoalMsg { xy, frame_id: frame }),
-            ..Inputs::default()
-        };
-        if inputs.goal.is_some() {
-            hostile.goal_sent(t);
-        }
-        let out = task.step(t, &inputs);
-        if out.notices.iter().any(|n| *n == Notice::OdometryReset) && plan.mode == RunMode::Track {
-            resend = Some(sensors.goal_in_odometry(plan));
-        }
+        let out = node_step(&mut task, &sensors, plan, t, goal, &mut resend, &mut hostile);
         let status = out.status;
         last_status = Some(status);
         final_state = out.state;

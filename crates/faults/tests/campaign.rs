@@ -7,8 +7,8 @@ use lqri_testing::assert_close;
 
 #[test]
 fn a_campaign_breaks_no_invariant_and_covers_every_fault() {
-    // 12 runs of each kind at least: run `id` has kind `id mod 22` first.
-    let c = campaign(264, 7, None, &|| {}).unwrap();
+    // 12 runs of each kind at least: run `id` has kind `id mod 23` first.
+    let c = campaign(12 * FaultKind::ALL.len(), 7, None, &|| {}).unwrap();
     let by_kind = c.by_kind();
     for kind in FaultKind::ALL {
         let k = &by_kind[&kind];

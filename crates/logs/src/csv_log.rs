@@ -122,11 +122,7 @@ fn csv_error(source: &str, e: &csv::Error) -> LogError {
 /// Header text fit for a one-line message: control characters escaped, at most 200 characters.
 fn printable(text: &str) -> String {
     // Only what a terminal would act on is escaped: a quote stays a quote.
-    let mut out: String = text
-        .chars()
-        .flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<_>>() } else { vec![c] })
-        .take(200)
-        .collect();
+    let mut out: String = lqri_core::error::one_line_safe(text).chars().take(200).collect();
     if out.chars().count() == 200 {
         out.push('…');
     }

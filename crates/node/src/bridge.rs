@@ -3,10 +3,22 @@
 use lqri_core::{DriveState, Pose2, Status, StopReason, Twist2};
 use lqri_msgs::{Header, Imu, Odometry, SpeedLimit, Time, Twist, TwistStamped, Vector3};
 
-/// `[a_x, a_y, a_z]` of an Imu message, m/s².
+/// `[a_x, a_y, a_z]` of an Imu message, m/s²; NaN (no data) where the driver says it gives
+/// none ([`no_acceleration`]).
 pub fn imu_acceleration(imu: &Imu) -> [f64; 3] {
+    if no_acceleration(imu) {
+        return [f64::NAN; 3];
+    }
     let a = imu.linear_acceleration;
     [a.x, a.y, a.z]
+}
+
+/// The driver says the message has no linear acceleration: sensor_msgs/msg/Imu, "If you have
+/// no estimate for one of the data elements ... please set element 0 of the associated
+/// covariance matrix to -1 ... and disregard the associated estimate." Its numbers (zeros, as
+/// often as not) were taken as a reading.
+pub fn no_acceleration(imu: &Imu) -> bool {
+    imu.linear_acceleration_covariance[0] == -1.0
 }
 
 /// The planar pose of an odometry message: position and yaw from the quaternion.
@@ -77,6 +89,7 @@ pub fn state_text(state: DriveState) -> &'static str {
         DriveState::Stopped(StopReason::NumericalFault) => "stopped: numerical-fault",
         DriveState::Stopped(StopReason::ImuGravity) => "stopped: imu-gravity",
         DriveState::Stopped(StopReason::ImuFrozen) => "stopped: imu-frozen",
+        DriveState::Stopped(StopReason::OdometryStuck) => "stopped: odometry-stuck",
     }
 }
 
@@ -123,6 +136,17 @@ mod tests {
         assert!(yaw_of(0.0, 0.0, 0.0, 0.0).is_nan());
         assert!(yaw_of(1e308, 1e308, 1e308, 1e308).is_nan());
         assert!(yaw_of(f64::NAN, 0.0, 0.0, 1.0).is_nan());
+    }
+
+    #[test]
+    fn an_acceleration_flagged_not_provided_is_no_data() {
+        let mut imu = Imu::default();
+        imu.linear_acceleration.z = 9.81;
+        assert_eq!(imu_acceleration(&imu), [0.0, 0.0, 9.81]);
+        // Covariance unknown (all zeros) is a reading; -1 in element 0 is none.
+        imu.linear_acceleration_covariance[0] = -1.0;
+        assert!(imu_acceleration(&imu).iter().all(|a| a.is_nan()));
+        assert!(imu_in(&imu).accel_mps2[2].is_nan());
     }
 
     #[test]

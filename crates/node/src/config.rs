@@ -289,11 +289,13 @@ impl NodeConfig {
         if !(r.tick_hz.is_finite() && (1.0..=1000.0).contains(&r.tick_hz)) {
             return Err(ConfigError::new("ros.tick_hz", r.tick_hz, "[1, 1000] Hz"));
         }
-        if !(r.stop_limit_mps.is_finite() && r.stop_limit_mps > 0.0 && r.stop_limit_mps <= 0.1) {
+        // At least a millimetre a second: 5e-324 (a denormal) was taken, a limit that a
+        // controller's arithmetic (a percentage, a division) can round to 0, Nav2's no limit.
+        if !(r.stop_limit_mps.is_finite() && (0.001..=0.1).contains(&r.stop_limit_mps)) {
             return Err(ConfigError::new(
                 "ros.stop_limit_mps",
                 r.stop_limit_mps,
-                "(0, 0.1] m/s (0 is no limit in Nav2)",
+                "[0.001, 0.1] m/s (0 is no limit in Nav2)",
             ));
         }
         if !(r.limit_rate_hz.is_finite() && r.limit_rate_hz > 0.0 && r.limit_rate_hz <= r.tick_hz) {
@@ -430,6 +432,17 @@ impl NodeConfig {
                     "a full topic name of at most 247 characters (namespace included)",
                 ));
             }
+            // Topics every ROS 2 node shares, of a fixed type: /diagnostics remapped onto
+            // /rosout was taken, and its DiagnosticArray published where every node's log goes.
+            if let Some((_, kind, _)) =
+                RESERVED_TOPICS.iter().find(|(n, _, owner)| *n == full && *owner != Some(*field))
+            {
+                return Err(ConfigError::new(
+                    format!("ros.topics.{field}"),
+                    *name,
+                    format!("a topic of its own, not {full} (every node's {kind})"),
+                ));
+            }
             // One name for two of the node's topics would join a publisher and a subscriber,
             // or two message types, on one topic.
             if let Some((other, _)) = topics.iter().take(i).find(|(_, n)| self.resolve(n) == full) {
@@ -462,6 +475,18 @@ impl NodeConfig {
         resolve_name(&self.ros.namespace, topic)
     }
 }
+
+/// Topics of a fixed type that every ROS 2 node, or tf2, shares: none of the node's own may be
+/// one of them, but for the field that is that topic (the clock it reads, the diagnostics it
+/// publishes). `-r cmd_vel:=/clock` published TwistStamped where every node reads its time.
+const RESERVED_TOPICS: [(&str, &str, Option<&str>); 6] = [
+    ("/rosout", "rcl_interfaces/msg/Log", None),
+    ("/parameter_events", "rcl_interfaces/msg/ParameterEvent", None),
+    ("/tf", "tf2_msgs/msg/TFMessage", None),
+    ("/tf_static", "tf2_msgs/msg/TFMessage", None),
+    ("/clock", "rosgraph_msgs/msg/Clock", Some("clock")),
+    ("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", Some("diagnostics")),
+];
 
 /// The full name of `name` under `namespace`: `/ns/name`, or `name` itself when it is
 /// absolute.
@@ -544,6 +569,8 @@ mod tests {
         assert_eq!(c.validate().unwrap_err().field, "ros.namespace");
         let mut c = NodeConfig::default();
         c.ros.stop_limit_mps = 0.0;
+        assert_eq!(c.validate().unwrap_err().field, "ros.stop_limit_mps");
+        c.ros.stop_limit_mps = 5e-324;
         assert_eq!(c.validate().unwrap_err().field, "ros.stop_limit_mps");
         let mut c = NodeConfig::default();
         c.controller.regulator.ki = f64::NAN;

@@ -145,6 +145,7 @@ pub fn run(
     if config.ros.mode == crate::config::NodeMode::Track {
         log.text(Level::Info, now(), format!("command type {} ({why})", cmd_type.message_name()));
     }
+    let recorder = recorder.map(|r| r.telling(log.clone()));
     let mut wiring = wire(&config, &mut node, recorder, &mut |e| log.text(Level::Info, now(), e))?;
     let services = ParamServices::create(
         &mut node,
@@ -182,7 +183,10 @@ pub fn run(
         ),
     };
     side.stop();
-    if let Ok(Some(r)) = result.as_ref().map(|r| r.record.as_ref()) {
+    // A recording that stopped early was told when it did, and the report says it again.
+    if let Ok(Some(r)) = result.as_ref().map(|r| r.record.as_ref())
+        && r.error.is_none()
+    {
         log.text(Level::Info, now(), format!("wrote {}", r.file));
     }
     drop(log);
@@ -232,7 +236,9 @@ fn spin(
         // Wall-clock time only for the recording.
         let wall_ns = if wiring.record.is_on() { to_ns(wall.stamp().seconds()) } else { 0 };
         let rec = &mut wiring.record;
+        let mut imu_unprovided = 0;
         report.bad_messages += drain(&wiring.imu, MAX_PER_TICK, |m: Imu| {
+            imu_unprovided += usize::from(crate::bridge::no_acceleration(&m));
             imu.push(imu_in(&m));
             rec.imu(wall_ns, &m);
         });
@@ -271,6 +277,7 @@ fn spin(
         let inputs = Inputs {
             external_limit,
             imu: &imu,
+            imu_unprovided,
             odom: &odom,
             odom_frame: odom_came.then_some(odom_frame.as_str()),
             goal: goal_in,

@@ -200,7 +200,7 @@ pub fn level_of(notice: &Notice) -> Level {
     match notice {
         Notice::State(s) if s.starts_with("stopped") => Level::Warn,
         Notice::State(_) | Notice::Goal(_) | Notice::GoalPending => Level::Info,
-        Notice::Gravity(_) => Level::Error,
+        Notice::Gravity(_) | Notice::ImuUnprovided => Level::Error,
         Notice::Output(o) if o.verdict == OutputMatch::OtherType => Level::Error,
         Notice::Rate { .. }
         | Notice::GoalRefused(_)
@@ -211,6 +211,7 @@ pub fn level_of(notice: &Notice) -> Level {
         | Notice::PoseJump(_)
         | Notice::OdometryReset
         | Notice::ClockStalled
+        | Notice::NoProgress(_)
         | Notice::Output(_) => Level::Warn,
     }
 }

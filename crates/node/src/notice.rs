@@ -44,6 +44,10 @@ pub enum Notice {
     OdometryReset,
     /// Simulated time has stood longer than the watchdog allows: a stop was published.
     ClockStalled,
+    /// IMU messages say they have no linear acceleration (covariance[0] = −1): rejected.
+    ImuUnprovided,
+    /// The odometry did not follow the commands: the robot holds until a new goal.
+    NoProgress(lqri_core::NoProgress),
 }
 
 /// What [`Notice::Output`] says: the verdict and the names to tell it with.
@@ -79,7 +83,7 @@ impl std::fmt::Display for OutputNotice {
 
 impl Notice {
     /// How many kinds of notice there are: one step can raise each once.
-    pub const KINDS: usize = 14;
+    pub const KINDS: usize = 16;
 }
 
 impl std::fmt::Display for Notice {
@@ -130,6 +134,23 @@ impl std::fmt::Display for Notice {
                 "warning: the clock (use_sim_time) has stood longer than the watchdog allows: a stop is \
                  published (a zero command; in limit mode the stop limit, which stays until the clock \
                  moves again), and the node waits for it"
+            ),
+            Notice::ImuUnprovided => write!(
+                f,
+                "error: the IMU's messages say they have no linear acceleration \
+                 (linear_acceleration_covariance[0] = -1, sensor_msgs/msg/Imu's \"not provided\"): \
+                 they are rejected, and the IMU's timeout stops the robot; check ros.topics.imu"
+            ),
+            Notice::NoProgress(p) => write!(
+                f,
+                "warning: the odometry moved {} m and turned {} rad where the commands of the last {} s \
+                 went {} m and turned {} rad: it does not follow them (a driver republishing one \
+                 pose, or two in turn; a robot blocked): the robot holds until a new goal comes",
+                lqri_core::error::measured(p.shown_m, 2),
+                lqri_core::error::measured(p.shown_turn_rad, 2),
+                lqri_core::error::measured(p.over_s, 1),
+                lqri_core::error::measured(p.commanded_m, 2),
+                lqri_core::error::measured(p.commanded_turn_rad, 2),
             ),
             Notice::OdometryReset => write!(
                 f,
@@ -218,6 +239,14 @@ mod tests {
             Notice::PoseJump(3.0),
             Notice::OdometryReset,
             Notice::ClockStalled,
+            Notice::ImuUnprovided,
+            Notice::NoProgress(lqri_core::NoProgress {
+                commanded_m: 2.0,
+                shown_m: 0.0,
+                commanded_turn_rad: 0.0,
+                shown_turn_rad: 0.0,
+                over_s: 2.0,
+            }),
         ];
         assert_eq!(all.len(), Notice::KINDS);
         let mut n = Notices::default();

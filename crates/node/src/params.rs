@@ -152,8 +152,14 @@ impl RosArgs {
             let file = path.display().to_string();
             let text = read(path).map_err(ParamError::Read)?;
             let fqn = config.resolve(&config.ros.node_name);
-            let params = file_params(&text, &fqn)
+            let (params, twice) = file_params(&text, &fqn)
                 .map_err(|message| ParamError::File { file: file.clone(), message })?;
+            for name in twice {
+                notes.push(format!(
+                    "{file}: {name} is given twice in one section (a dotted key and a nested map?): \
+                     the later is taken, as rcl takes it"
+                ));
+            }
             if params.is_none() {
                 notes.push(format!(
                     "{file}: no section for {fqn} (a key `/**`, `{}` or `{fqn}` over `ros__parameters`)",
@@ -267,9 +273,12 @@ fn segments_match(pattern: &[&str], name: &[&str]) -> bool {
     }
 }
 
+/// Parameters as (dotted name, value), in the order given.
+type Params = Vec<(String, toml::Value)>;
+
 /// The parameters a ROS 2 parameter file gives the node `fqn`, as (dotted name, value), or
-/// `None` when no section of it is for this node.
-fn file_params(text: &str, fqn: &str) -> Result<Option<Vec<(String, toml::Value)>>, String> {
+/// `None` when no section of it is for this node; and the names a section gives twice, told.
+fn file_params(text: &str, fqn: &str) -> Result<(Option<Params>, Vec<String>), String> {
     let docs = lqri_logs::yaml::load_plain(text).map_err(|e| format!("not YAML: {e}"))?;
     if docs.len() > 1 {
         return Err(format!("{} YAML documents: a parameter file is one", docs.len()));
@@ -283,13 +292,23 @@ fn file_params(text: &str, fqn: &str) -> Result<Option<Vec<(String, toml::Value)
     if sections.is_empty() {
         return Err("no `ros__parameters:` under any node name".into());
     }
+    let mut twice = Vec::new();
     for (key, params) in sections {
         if key_matches(&key, fqn) {
-            let list = found.get_or_insert_with(Vec::new);
-            flatten(params, "", list).map_err(|e| format!("{key}: {e}"))?;
+            let mut section = Vec::new();
+            flatten(params, "", &mut section).map_err(|e| format!("{key}: {e}"))?;
+            // A dotted key and a nested map that name one parameter: the later wins, as in
+            // rcl (checked with rclpy), but it is seldom meant.
+            for (i, (name, _)) in section.iter().enumerate() {
+                if section.iter().take(i).any(|(n, _)| n == name) && !twice.iter().any(|t: &String| t == name)
+                {
+                    twice.push(name.clone());
+                }
+            }
+            found.get_or_insert_with(Vec::new).extend(section);
         }
     }
-    Ok(found)
+    Ok((found, twice))
 }
 
 /// Each `ros__parameters` map with the node key above it (nested keys joined by `/`).
@@ -584,6 +603,19 @@ mod tests {
         assert!(RosArgs::parse(&args("-p novalue")).unwrap_err().to_string().contains("NAME:=VALUE"));
         // The configuration is untouched by a refused parameter.
         assert_eq!(c, NodeConfig::default());
+    }
+
+    #[test]
+    fn a_parameter_given_twice_in_a_section_takes_the_later_and_is_told() {
+        // rclpy (rcl's parser) gives 0.07 for this file, and 0.05 with the two swapped.
+        let file = "lqri:\n  ros__parameters:\n    controller.regulator.r0: 0.05\n    controller:\n      regulator:\n        r0: 0.07\n";
+        let mut c = NodeConfig::default();
+        let notes = RosArgs::parse(&args("--params-file p.yaml"))
+            .unwrap()
+            .apply(&mut c, &|_| Ok(file.to_owned()))
+            .unwrap();
+        assert_eq!(c.controller.regulator.r0, 0.07);
+        assert!(notes.iter().any(|n| n.contains("controller.regulator.r0 is given twice")), "{notes:?}");
     }
 
     #[test]

@@ -36,6 +36,8 @@ struct Entry {
 pub struct RecorderSetup {
     writer: Writer,
     name: String,
+    /// Where the writer says that it stopped, when it does.
+    log: Option<crate::log::Log>,
 }
 
 impl RecorderSetup {
@@ -54,7 +56,13 @@ impl RecorderSetup {
         let mut writer = Ros2McapWriter::with_options(BufWriter::new(file), &name, None, Some(CHUNK_BYTES))
             .map_err(|e| failed(e.to_string()))?;
         writer.metadata("lqri", metadata).map_err(|e| failed(e.to_string()))?;
-        Ok(Self { writer, name })
+        Ok(Self { writer, name, log: None })
+    }
+
+    /// The writer tells `log` at once when it stops early (a full disk), not only the report
+    /// at exit: a node that runs for hours loses its recording from then on.
+    pub fn telling(self, log: crate::log::Log) -> Self {
+        Self { log: Some(log), ..self }
     }
 
     /// Adds the topic `full_name` carrying `M`.
@@ -67,10 +75,27 @@ impl RecorderSetup {
     /// Starts the writing thread.
     pub fn start(self) -> Result<Recorder, NodeError> {
         let (tx, rx) = sync_channel::<Entry>(QUEUE);
-        let Self { writer, name } = self;
+        let Self { writer, name, log } = self;
+        let file = name.clone();
         let thread = std::thread::Builder::new()
             .name("lqri-record".into())
-            .spawn(move || write_all(writer, &rx))
+            .spawn(move || {
+                let (written, error) = write_all(writer, &rx);
+                if let (Some(log), Some(e)) = (log, &error) {
+                    let since = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH);
+                    let stamp_ns = since.map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
+                    log.text(
+                        crate::log::Level::Error,
+                        stamp_ns,
+                        format!(
+                            "recording {file}: {}; the recording stopped there, after {written} messages \
+                             (the node goes on)",
+                            describe(e)
+                        ),
+                    );
+                }
+                (written, error)
+            })
             .map_err(|e| NodeError::Record { file: name.clone(), message: format!("writer thread: {e}") })?;
         Ok(Recorder { tx, thread, dropped: 0, name })
     }
@@ -88,6 +113,14 @@ fn write_all(mut writer: Writer, rx: &Receiver<Entry>) -> (u64, Option<LogError>
         written += 1;
     }
     (written, writer.finish().err())
+}
+
+/// A writer's error in a sentence.
+fn describe(error: &LogError) -> String {
+    match error {
+        LogError::Mcap { message, .. } => message.clone(),
+        other => other.to_string(),
+    }
 }
 
 /// A running recording.
@@ -131,10 +164,7 @@ impl Recorder {
         drop(tx);
         let failed = |message: String| NodeError::Record { file: name.clone(), message };
         let (written, error) = thread.join().map_err(|_| failed("the writer thread failed".into()))?;
-        let error = error.map(|e| match e {
-            LogError::Mcap { message, .. } => message,
-            other => other.to_string(),
-        });
+        let error = error.as_ref().map(describe);
         Ok(RecordReport { file: name.clone(), written, dropped, error })
     }
 }

@@ -11,6 +11,11 @@ use lqri_msgs::Time;
 
 use crate::clock::Clock;
 
+/// The slowest simulated time counts as moving, in simulated seconds per wall second: a
+/// simulation at a hundredth of real time is slow, a clock that creeps slower (1 ns a message)
+/// stands, and the watchdog, which counts in simulated time, would never fire on it.
+pub const MIN_REAL_TIME_FACTOR: f64 = 0.01;
+
 /// Where the clock's messages come from: the DDS subscription, or a test's list.
 pub trait ClockSource {
     /// The newest `/clock` time waiting, if any arrived since the last call.
@@ -28,6 +33,9 @@ pub struct SimClock<'a, S: ClockSource> {
     /// moved.
     stall_limit: Duration,
     moved_at: Cell<Instant>,
+    /// Simulated time when it last moved, s, and how far it must go from there to move again.
+    moved_from_s: Cell<f64>,
+    min_move_s: f64,
     /// Since the stall tick, until the clock moves.
     stalled: Cell<bool>,
 }
@@ -44,14 +52,21 @@ impl<'a, S: ClockSource> SimClock<'a, S> {
             shutdown,
             stall_limit: Duration::from_secs_f64(stall_limit_s.max(0.0)),
             moved_at: Cell::new(Instant::now()),
+            moved_from_s: Cell::new(f64::NAN),
+            min_move_s: MIN_REAL_TIME_FACTOR * stall_limit_s.max(0.0),
             stalled: Cell::new(false),
         }
     }
 
     fn poll(&self) -> Option<Time> {
         if let Some(t) = self.source.latest() {
-            if self.now.get() != Some(t) {
+            // Moved: by more than a crawl since it last moved (a first reading, or one back
+            // in time, moves it too).
+            let from = self.moved_from_s.get();
+            let crept = (t.seconds() - from).abs() < self.min_move_s;
+            if self.now.get() != Some(t) && (from.is_nan() || !crept) {
                 self.moved_at.set(Instant::now());
+                self.moved_from_s.set(t.seconds());
                 self.stalled.set(false);
             }
             self.now.set(Some(t));
@@ -175,6 +190,37 @@ mod tests {
         clock.stalled.set(true);
         clock.source.0.borrow_mut().push(Time::from_seconds(50.5));
         clock.now_s();
+        assert!(!clock.stalled());
+    }
+
+    #[test]
+    fn a_clock_that_creeps_stands() {
+        // 1 ns a message, a message a millisecond: 50 ns in 50 ms of wall time, below a
+        // hundredth of real time (0.5 ms). The robot's last command stood 6 s and more.
+        struct Creep(Cell<f64>);
+        impl ClockSource for Creep {
+            fn latest(&self) -> Option<Time> {
+                self.0.set(self.0.get() + 1e-9);
+                Some(Time::from_seconds(self.0.get()))
+            }
+        }
+        let stop = AtomicBool::new(false);
+        let clock = SimClock::new(Creep(Cell::new(50.0)), &stop, 0.05);
+        assert!(clock.wait_for_first());
+        let waited = Instant::now();
+        assert_eq!(clock.sleep_until(50.01, 0.01), 50.01);
+        assert!(waited.elapsed() >= Duration::from_millis(50), "{:?}", waited.elapsed());
+        assert!(clock.stalled());
+        // A simulation at a fiftieth of real time moves.
+        struct Slow(Instant);
+        impl ClockSource for Slow {
+            fn latest(&self) -> Option<Time> {
+                Some(Time::from_seconds(50.0 + 0.02 * self.0.elapsed().as_secs_f64()))
+            }
+        }
+        let clock = SimClock::new(Slow(Instant::now()), &stop, 0.05);
+        assert!(clock.wait_for_first());
+        assert_eq!(clock.sleep_until(50.004, 0.001), 50.004);
         assert!(!clock.stalled());
     }
 

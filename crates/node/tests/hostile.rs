@@ -149,6 +149,7 @@ fn a_later_change_of_the_imus_rate_is_told_and_a_flood_once() {
         _ => 100.0,
     };
     let mut next_s = 0.0;
+    let mut x_m = 0.0;
     let mut warned_at_130 = false;
     for step in 0..3600u64 {
         let t = step as f64 * TICK_S;
@@ -159,9 +160,13 @@ fn a_later_change_of_the_imus_rate_is_told_and_a_flood_once() {
             imu.push(ImuMsg { stamp_s: 1000.0 + next_s, accel_mps2: [0.0, 0.0, z] });
             next_s += 1.0 / rate_at(next_s);
         }
-        let odom = [OdomMsg { stamp_s: 1000.0 + t, pose: Pose2::new(0.0, 0.0, 0.0), speed_mps: 0.0 }];
+        // The robot follows the command (odometry that stands while the robot is told to drive
+        // holds it: another test's finding).
+        let odom = [OdomMsg { stamp_s: 1000.0 + t, pose: Pose2::new(x_m, 0.0, 0.0), speed_mps: 0.0 }];
         let inputs = Inputs { imu: &imu, odom: &odom, odom_frame: Some("odom"), ..Inputs::default() };
-        for n in task.step(t, &inputs).notices.iter() {
+        let out = task.step(t, &inputs);
+        x_m += out.command.map_or(0.0, |c| c.linear_mps) * TICK_S;
+        for n in out.notices.iter() {
             if let Notice::Rate { measured_hz, .. } = n {
                 told.push((t, *measured_hz));
             }
@@ -263,4 +268,63 @@ fn frames_compare_as_tf2_compares_them() {
     let refused = bench.task.goals_refused();
     bench.step_with_goal(0.5, |_| 1.0, Some(GoalMsg { xy: [10.0, 0.0], frame_id: "//odom" }));
     assert_eq!(bench.task.goals_refused(), refused + 1);
+}
+
+#[test]
+fn odometry_that_stands_while_the_robot_is_told_to_drive_holds_it_until_a_new_goal() {
+    // A driver republishing one pose, freshly stamped, twist zero: every pose fresh, finite and
+    // no jump. The robot drove on blind (14.8 m past its goal in 25 s over DDS).
+    let mut bench = Bench::new(&node(ControllerConfig::default(), NodeMode::Track));
+    for _ in 0..300 {
+        assert_ne!(bench.step(0.5, |_| 0.3).state, "stopped: odometry-stuck");
+    }
+    bench.pose_offset_m = 0.5 * bench.t_s;
+    let frozen_at = bench.t_s;
+    let (mut stopped_at, mut told) = (None, 0);
+    for _ in 0..400 {
+        let out = bench.step(0.0, |_| 0.3);
+        told += out.notices.iter().filter(|n| matches!(n, Notice::NoProgress(_))).count();
+        if out.state == "stopped: odometry-stuck" && stopped_at.is_none() {
+            stopped_at = Some(bench.t_s - frozen_at);
+        }
+        if stopped_at.is_some() {
+            assert_eq!(out.command, Some(Twist2::default()));
+        }
+    }
+    // Caught once the last 2 s hold less than a quarter of what was commanded: within 2.1 s.
+    let stopped = stopped_at.expect("stopped");
+    assert!((1.0..=2.2).contains(&stopped), "stopped {stopped} s after the freeze");
+    assert_eq!(told, 1);
+    // A new goal re-arms it: the robot drives, and is held again 2 s later.
+    let goal = GoalMsg { xy: [50.0, 0.0], frame_id: "odom" };
+    assert_eq!(bench.step_with_goal(0.0, |_| 0.3, Some(goal)).state, "tracking");
+    let states: Vec<_> = (0..300).map(|_| bench.step(0.0, |_| 0.3).state).collect();
+    assert_eq!(states.last(), Some(&"stopped: odometry-stuck"));
+}
+
+#[test]
+fn imu_messages_without_an_acceleration_are_rejected_and_told_once() {
+    // What the bridge makes of covariance[0] = -1: NaN values, counted for the notice.
+    let mut task = NodeTask::new(&node(ControllerConfig::default(), NodeMode::Track)).unwrap();
+    let mut told = 0;
+    let mut last = None;
+    for step in 0..200u32 {
+        let t = f64::from(step) * TICK_S;
+        let imu = [ImuMsg { stamp_s: 1000.0 + t, accel_mps2: [f64::NAN; 3] }];
+        let odom = [OdomMsg { stamp_s: 1000.0 + t, pose: Pose2::new(0.0, 0.0, 0.0), speed_mps: 0.0 }];
+        let inputs = Inputs {
+            imu: &imu,
+            imu_unprovided: 1,
+            odom: &odom,
+            odom_frame: Some("odom"),
+            ..Inputs::default()
+        };
+        let out = task.step(t, &inputs);
+        told += out.notices.iter().filter(|n| matches!(n, Notice::ImuUnprovided)).count();
+        last = Some(out);
+    }
+    assert_eq!(told, 1);
+    let out = last.unwrap();
+    assert_eq!(out.state, "stopped: imu-stale");
+    assert_eq!(out.status.counts.rejected_imu, 200);
 }

@@ -60,7 +60,8 @@ fn a_gravity_removed_imu_stops_the_robot_within_two_seconds_and_names_the_settin
     controller.imu.gravity = Gravity::Removed;
     let mut bench = Bench::new(&node(controller, NodeMode::Track));
     bench.gravity = 0.0;
-    let states: Vec<&str> = (0..300).map(|_| bench.step(0.0, |_| 0.3).state).collect();
+    // (The odometry moves: one that stands while the robot is told to drive holds it.)
+    let states: Vec<&str> = (0..300).map(|_| bench.step(0.3, |_| 0.3).state).collect();
     assert_eq!(states.last(), Some(&"tracking"));
     assert!(!states.contains(&"stopped: imu-gravity"));
 }

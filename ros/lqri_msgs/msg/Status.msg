@@ -10,7 +10,8 @@ string mode
 # Track mode: "waiting: no goal", "tracking", "tracking: at floor" (V_max at the regulator's
 # floor) or "arrived";
 # limit mode: "limiting" or "limiting: at floor"; either mode: "stopped: <reason>" with the
-# reason no-pose, pose-stale, imu-stale, bad-time, numerical-fault, imu-gravity or imu-frozen.
+# reason no-pose, pose-stale, imu-stale, bad-time, numerical-fault, imu-gravity, imu-frozen
+# or (track mode) odometry-stuck.
 string state
 # Surface under the robot when simulated; empty on a robot.
 string surface

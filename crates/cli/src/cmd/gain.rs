@@ -108,18 +108,8 @@ pub fn run(args: &GainArgs) -> Result<String, Failure> {
             allowed: e.allowed,
         })
         .usage()?;
-    if args.vehicle.is_some() && (args.config.is_some() || args.track_width.is_some()) {
-        return Err(crate::failure::usage_error(
-            "--vehicle chooses the default track width: give it without --track-width or --config",
-        ));
-    }
-    let default_width = match args.vehicle.as_deref() {
-        Some("jackal") => lqri_node::J100_TRACK_WIDTH_M,
-        Some("husky") => lqri_sim::vehicle::VehicleParams::preset("husky").data()?.track_width_m,
-        _ => config.vehicle.track_width_m,
-    };
     let vehicle =
-        lqri_core::config::VehicleConfig { track_width_m: args.track_width.unwrap_or(default_width) };
+        lqri_core::config::VehicleConfig { track_width_m: track_width(args, config.vehicle.track_width_m)? };
     vehicle.validate("").map_err(|e| ConfigError { field: "--track-width".into(), ..e }).usage()?;
     let width = vehicle.track_width_m;
     let model = DiffDrive::new(width)
@@ -150,6 +140,21 @@ pub fn run(args: &GainArgs) -> Result<String, Failure> {
         );
     }
     Ok(out)
+}
+
+/// `--track-width`, or the `--vehicle`'s, or the configuration's (`config_width_m`).
+fn track_width(args: &GainArgs, config_width_m: f64) -> Result<f64, Failure> {
+    if args.vehicle.is_some() && (args.config.is_some() || args.track_width.is_some()) {
+        return Err(crate::failure::usage_error(
+            "--vehicle chooses the default track width: give it without --track-width or --config",
+        ));
+    }
+    let default_width = match args.vehicle.as_deref() {
+        Some("jackal") => lqri_node::J100_TRACK_WIDTH_M,
+        Some("husky") => lqri_sim::vehicle::VehicleParams::preset("husky").data()?.track_width_m,
+        _ => config_width_m,
+    };
+    Ok(args.track_width.unwrap_or(default_width))
 }
 
 fn print_matrix(out: &mut String, name: &str, m: &[Vec<f64>], row_names: &[&str], col_names: &[&str]) {

@@ -180,15 +180,22 @@ fn merge(base: &mut toml::Value, over: toml::Value) {
     }
 }
 
-/// SIGINT and SIGTERM set the returned flag.
-fn shutdown_flag() -> Result<Arc<AtomicBool>, Failure> {
+/// SIGINT and SIGTERM set the returned flag: the one flag of the process, its handlers
+/// registered on the first call. `main` calls it first thing for a node, so that a signal that
+/// comes while the configuration is read (a launch file stopped at once) ends the node as
+/// any other does, rather than kill it by the default action before a handler exists.
+pub fn shutdown_flag() -> Result<Arc<AtomicBool>, Failure> {
+    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
+    if let Some(flag) = FLAG.get() {
+        return Ok(Arc::clone(flag));
+    }
     let flag = Arc::new(AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         signal_hook::flag::register(signal, Arc::clone(&flag))
             .map_err(|e| anyhow::anyhow!("cannot handle signal {signal}: {e}"))
             .data()?;
     }
-    Ok(flag)
+    Ok(Arc::clone(FLAG.get_or_init(|| flag)))
 }
 
 /// SROS2 asked for by the environment: this node has no DDS security, so it refuses rather
@@ -219,9 +226,13 @@ fn settle(config: &mut NodeConfig, file: Option<&Path>) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Runs `lqri node`.
-pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
-    let mut config = load_config(&args.ros)?;
+/// The node's own flags and its ROS arguments applied to `config`; a flag that would be
+/// ignored (limit mode drives no path) is a usage error.
+fn node_flags(
+    args: &NodeArgs,
+    config: &mut NodeConfig,
+    ros_args: &[String],
+) -> Result<lqri_node::RosArgs, Failure> {
     if let Some(m) = args.mode {
         config.ros.mode = match m {
             ModeArg::Track => NodeMode::Track,
@@ -238,8 +249,7 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
         };
         config.controller.tracking.waypoints = vec![[*x, *y]];
     }
-    let ros = apply_ros_args(&mut config, ros_args, "lqri node")?;
-    // A flag that would be ignored is a usage error: limit mode drives no path.
+    let ros = apply_ros_args(config, ros_args, "lqri node")?;
     if config.ros.mode == NodeMode::Limit && args.exit_on_arrival {
         return Err(crate::failure::usage_error(
             "--exit-on-arrival is for track mode: in limit mode the node drives to no goal",
@@ -250,6 +260,13 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
             "--goal is for track mode: in limit mode Nav2 drives, and the node publishes only its speed limit",
         ));
     }
+    Ok(ros)
+}
+
+/// Runs `lqri node`.
+pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
+    let mut config = load_config(&args.ros)?;
+    let ros = node_flags(args, &mut config, ros_args)?;
     settle(&mut config, args.ros.config.as_deref())?;
     if args.print_config {
         if args.record.is_some() {

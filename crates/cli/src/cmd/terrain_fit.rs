@@ -99,26 +99,25 @@ fn surface_of(arg: &str) -> Result<Surface, Failure> {
     }
 }
 
+/// `--out` may not write over a file a run or the vehicle reads (a bag's own files too),
+/// nor into a bag being read.
+fn check_out(out: &std::path::Path, args: &FitArgs) -> Result<(), Failure> {
+    let files: Vec<std::path::PathBuf> =
+        args.runs.iter().flat_map(|spec| lqri_logs::inputs::resolved_files(spec)).collect();
+    let inputs: Vec<&std::path::Path> = files
+        .iter()
+        .map(std::path::PathBuf::as_path)
+        .chain(std::iter::once(std::path::Path::new(&args.model.vehicle)))
+        .collect();
+    crate::failure::refuse_overwrite(out, "--out", &inputs)?;
+    crate::failure::refuse_inside_bag(out, "--out", args.runs.iter().map(String::as_str))
+}
+
 /// Runs `lqri terrain fit`.
 pub fn fit(args: &FitArgs) -> Result<String, Failure> {
     check_duration(args.model.duration_s)?;
     if let Some(out) = &args.out {
-        // Every file a run reads, a bag's own files too.
-        let files: Vec<std::path::PathBuf> =
-            args.runs.iter().flat_map(|spec| lqri_logs::inputs::resolved_files(spec)).collect();
-        let inputs: Vec<&std::path::Path> = files
-            .iter()
-            .map(std::path::PathBuf::as_path)
-            .chain(std::iter::once(std::path::Path::new(&args.model.vehicle)))
-            .collect();
-        crate::failure::refuse_overwrite(out, "--out", &inputs)?;
-        if let Some(bag) = lqri_logs::inputs::inside_bag(out, args.runs.iter().map(String::as_str)) {
-            return Err(crate::failure::usage_error(format!(
-                "--out {}: inside the rosbag2 folder {} that is read; give a file outside it",
-                out.display(),
-                bag.display()
-            )));
-        }
+        check_out(out, args)?;
     }
     let (vehicle, _) = vehicle_ref(&args.model.vehicle)?;
     let mut runs = Vec::new();

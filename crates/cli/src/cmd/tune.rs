@@ -102,21 +102,7 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
         let log = load_run(spec).data()?;
         windows.push(LogWindows::of(&log, label).with_context(|| spec.clone()).data()?);
     }
-    // A log with no straight, steady window (a run that only turns) says nothing of the
-    // ground at a speed: it is left out and said, not allowed to refuse the others.
-    let (usable, empty): (Vec<LogWindows>, Vec<LogWindows>) =
-        windows.into_iter().partition(|w| !w.steady.is_empty());
-    let windows = if usable.is_empty() {
-        empty
-    } else {
-        for w in &empty {
-            crate::failure::note(&format!(
-                "warning: {}: no straight, steady window (of {}; {} without a speed): left out",
-                w.name, w.windows, w.without_speed
-            ));
-        }
-        usable
-    };
+    let windows = usable(windows);
     let tuning = tune(&windows, args.target_speed_mps, args.r0).data()?;
     if let Some(first) = tuning.groups.first() {
         let (lo, hi) = first.fit.speed_range_mps;
@@ -211,6 +197,24 @@ fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<
     Ok(())
 }
 
+/// The logs with a straight, steady window: one without (a run that only turns) says nothing
+/// of the ground at a speed, so it is left out and said, not allowed to refuse the others.
+/// If none has one, all are kept, for `tune` to refuse them naming why.
+fn usable(windows: Vec<LogWindows>) -> Vec<LogWindows> {
+    let (usable, empty): (Vec<LogWindows>, Vec<LogWindows>) =
+        windows.into_iter().partition(|w| !w.steady.is_empty());
+    if usable.is_empty() {
+        return empty;
+    }
+    for w in &empty {
+        crate::failure::note(&format!(
+            "warning: {}: no straight, steady window (of {}; {} without a speed): left out",
+            w.name, w.windows, w.without_speed
+        ));
+    }
+    usable
+}
+
 /// Outputs that cannot be written, or would overwrite a log or each other, are refused
 /// before any work; so are a log given twice and an empty label.
 fn check_outputs(args: &TuneArgs) -> Result<(), Failure> {
@@ -235,13 +239,7 @@ fn check_outputs(args: &TuneArgs) -> Result<(), Failure> {
     for (path, flag) in [(&args.out, "--out"), (&args.plot, "--plot")] {
         let Some(path) = path else { continue };
         crate::failure::require_folder_for(path, flag)?;
-        if let Some(bag) = lqri_logs::inputs::inside_bag(path, args.logs.iter().map(String::as_str)) {
-            return Err(usage_error(format!(
-                "{flag} {}: inside the rosbag2 folder {} that is read; give a file outside it",
-                path.display(),
-                bag.display()
-            )));
-        }
+        crate::failure::refuse_inside_bag(path, flag, args.logs.iter().map(String::as_str))?;
         if let Some(input) = lqri_logs::files::overwrites_input(path, inputs.iter().copied()) {
             return Err(usage_error(format!(
                 "{flag} {}: that is the log {}; give another file",

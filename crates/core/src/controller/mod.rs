@@ -5,25 +5,29 @@
 //! [`LqriController::tick`] is called at the control rate (100 Hz in the paper). Once built,
 //! nothing here allocates.
 
-use crate::config::{Gravity, Mode, STANDARD_GRAVITY_MPS2, SignalConfig, ValidConfig};
+use crate::config::{Gravity, Mode, SignalConfig, ValidConfig};
 use crate::error::ConfigError;
 use crate::model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
-use crate::ratio::{MeterCounts, RatioMeter, WindowEnd};
+use crate::ratio::{MeterCounts, RatioMeter};
 use crate::regulator::{MAX_SPEED_MPS, SpeedRegulator, WindowSpeeds, limit_speed};
 use crate::schedule::GainSchedule;
 use crate::tracking::{WaypointTracker, track};
 
+mod imu;
 mod live;
 pub mod pose_check;
+pub mod progress;
 mod status;
 mod window_check;
 
 pub use live::LiveConfig;
 pub use pose_check::{PoseTrack, PoseVerdict};
+pub use progress::NoProgress;
+use progress::ProgressWatch;
 
 pub use status::{Command, Counts, DriveState, GravityFault, Status, StopReason};
 pub use window_check::SATURATED_RATIO;
-use window_check::{Verdict, WindowMean};
+use window_check::WindowMean;
 
 /// The LQR-I controller. Configuration is fixed at construction; the state is the integrator,
 /// the current window, the gain in use, the waypoint index and the last command.
@@ -51,6 +55,9 @@ pub struct LqriController {
     meter: RatioMeter,
     regulator: SpeedRegulator,
     poses: PoseTrack,
+    progress: ProgressWatch,
+    /// The odometry did not follow the commands: the robot holds until a new path.
+    no_progress: Option<NoProgress>,
     /// Stamp of the last IMU sample taken into the window, good or not.
     last_imu_stamp_s: Option<f64>,
     /// Stamp of the last IMU sample whose values were all finite (for the watchdog).
@@ -97,6 +104,8 @@ impl LqriController {
             limit_mps: regulator.v_max_mps(),
             regulator,
             poses: PoseTrack::with_track_width(config.model.track_width_m()),
+            progress: ProgressWatch::default(),
+            no_progress: None,
             last_imu_stamp_s: None,
             last_good_imu_s: None,
             last_ratio: None,
@@ -127,90 +136,22 @@ impl LqriController {
         &self.schedule
     }
 
-    /// Replaces the path (a new goal): tracking restarts at its first waypoint.
+    /// Replaces the path (a new goal): tracking restarts at its first waypoint, and a hold for
+    /// odometry that did not follow ([`StopReason::OdometryStuck`]) ends, its window starting
+    /// over. Without a hold the window goes on: a goal that came while the odometry stood
+    /// (a goal behind the robot) used to start it over, and the robot drove on blind.
     pub fn set_waypoints(&mut self, waypoints: &[[f64; 2]]) -> Result<(), ConfigError> {
-        self.tracker.set_waypoints(waypoints)
+        self.tracker.set_waypoints(waypoints)?;
+        if self.no_progress.take().is_some() {
+            self.progress.clear();
+        }
+        Ok(())
     }
 
-    /// One IMU sample: body-frame linear acceleration `[a_x, a_y, a_z]`, m/s², as the driver
-    /// publishes it (gravity included or not, as `imu.gravity` says), stamped `t_s`.
-    /// Returns what became of a window this sample completed.
-    ///
-    /// A non-finite value is rejected and counted and its window discarded; a stamp that is not
-    /// after the previous one is rejected and counted; a gap longer than 1.5 sample periods
-    /// drops the partial window (counted) and starts a new one with this sample.
-    pub fn push_imu(&mut self, t_s: f64, accel_mps2: [f64; 3]) -> Option<WindowEnd> {
-        if !t_s.is_finite() || self.last_imu_stamp_s.is_some_and(|last| t_s <= last) {
-            self.rejected_imu += 1;
-            return None;
-        }
-        if self.last_imu_stamp_s.is_some_and(|last| t_s - last > self.imu_gap_s) {
-            self.imu_gaps += 1;
-            self.meter.restart();
-            self.window_z = WindowMean::default();
-            self.window_saturated = false;
-        }
-        self.last_imu_stamp_s = Some(t_s);
-        let (mut accel, saturated) = window_check::screen(accel_mps2, self.imu_range_mps2);
-        self.window_saturated |= saturated;
-        if self.gravity == Gravity::Removed {
-            accel[2] += STANDARD_GRAVITY_MPS2;
-        }
-        let mut values = [0.0; 3];
-        let mut used = 0;
-        for (v, s) in values.iter_mut().zip(&self.signals) {
-            *v = s.axis.of(accel);
-            used += 1;
-        }
-        let values = values.get(..used).unwrap_or(&[]);
-        if values.iter().chain(&[accel[2]]).all(|v| v.is_finite()) {
-            self.last_good_imu_s = Some(t_s);
-            self.window_z.push(accel[2]);
-        } else {
-            self.rejected_imu += 1;
-        }
-        let end = self.meter.push(values);
-        if end.is_some() {
-            let gravity_ok = self.check_gravity();
-            let used_speed = self.window_speed.take();
-            let saturated = std::mem::take(&mut self.window_saturated);
-            if let Some(WindowEnd::Ratio(r)) = end {
-                self.last_ratio = Some(r);
-                // A saturated window's r is a bound from below: taken as far above r0, so the
-                // limit comes down at once (the fast way down of the scale-free law).
-                let r = if saturated { r.max(SATURATED_RATIO * self.regulator.config().r0) } else { r };
-                if self.mode == Mode::ClosedLoop && gravity_ok {
-                    self.regulator.update(r, used_speed);
-                }
-            }
-        }
-        end
-    }
-
-    /// The gravity and stuck-sensor check of a window that just ended: true when it lets the
-    /// regulator learn from the window.
-    fn check_gravity(&mut self) -> bool {
-        match std::mem::take(&mut self.window_z).judge(self.gravity) {
-            Verdict::Empty => self.gravity_fault.is_none() && !self.frozen,
-            Verdict::Frozen => {
-                self.frozen = true;
-                false
-            }
-            Verdict::Fits => {
-                (self.frozen, self.gravity_fault) = (false, None);
-                true
-            }
-            Verdict::Contradicts(fault) => {
-                (self.frozen, self.gravity_fault) = (false, Some(fault));
-                false
-            }
-        }
-    }
-
-    /// Why the last window's vertical acceleration contradicts `imu.gravity`, if it does;
-    /// while it does, the closed loop is stopped ([`StopReason::ImuGravity`]).
-    pub fn gravity_fault(&self) -> Option<GravityFault> {
-        self.gravity_fault
+    /// What the odometry showed of the commands when it was taken as not following them, while
+    /// the robot holds for it ([`StopReason::OdometryStuck`]).
+    pub fn no_progress(&self) -> Option<NoProgress> {
+        self.no_progress
     }
 
     /// The robot's measured forward speed, m/s, at `t_s` (odometry's twist): the
@@ -231,11 +172,16 @@ impl LqriController {
     pub fn update_pose(&mut self, t_s: f64, pose: Pose2) -> PoseVerdict {
         let verdict = self.poses.intake(t_s, pose, self.regulator.config().v_lim_mps);
         match verdict {
-            PoseVerdict::Taken(Some(speed)) => self.update_speed(t_s, speed),
-            PoseVerdict::Taken(None) => {}
+            PoseVerdict::Taken(Some(speed)) => {
+                self.update_speed(t_s, speed);
+                self.progress.pose(pose);
+            }
+            PoseVerdict::Taken(None) => self.progress.pose(pose),
             PoseVerdict::Rejected | PoseVerdict::Jump(_) => self.rejected_pose += 1,
             PoseVerdict::Reset => {
                 let _ = self.set_waypoints(&[]);
+                self.progress.forget_pose();
+                self.progress.pose(pose);
             }
         }
         verdict
@@ -291,10 +237,11 @@ impl LqriController {
     /// One control step at time `t_s`: the wheel command, limited to `V_max` (eq. 7) and in
     /// its rate of change (`command`). A stop is immediate.
     pub fn tick(&mut self, t_s: f64) -> Command {
-        let step_s = match self.last_tick_s {
-            Some(last) if t_s.is_finite() => (t_s - last).clamp(0.0, self.max_step_s),
+        let driven_s = match self.last_tick_s {
+            Some(last) if t_s.is_finite() => (t_s - last).clamp(0.0, MAX_DRIVEN_STEP_S),
             _ => 0.0,
         };
+        let step_s = driven_s.min(self.max_step_s);
         if t_s.is_finite() {
             self.last_tick_s = Some(t_s);
         }
@@ -324,6 +271,14 @@ impl LqriController {
             Ok(None) => (Twist2::default(), WheelSpeeds::ZERO, DriveState::Arrived),
             Err(reason) => (Twist2::default(), WheelSpeeds::ZERO, DriveState::Stopped(reason)),
         };
+        // The last command was driven over the step just ended, however long (a coarse clock
+        // ticking every 0.25 s counted 8 % of the commands when the step was capped).
+        if state == DriveState::Tracking
+            && let Some(stuck) =
+                self.progress.driven(t_s, self.last_twist.linear_mps, self.last_twist.angular_radps, driven_s)
+        {
+            self.no_progress = Some(stuck);
+        }
         self.last_twist = twist;
         Command { wheels, twist, status: self.status(state) }
     }
@@ -375,6 +330,9 @@ impl LqriController {
                 return Err(StopReason::ImuFrozen);
             }
         }
+        if self.no_progress.is_some() {
+            return Err(StopReason::OdometryStuck);
+        }
         let Some(waypoint) = self.tracker.advance(&pose) else {
             return Ok(None);
         };
@@ -387,6 +345,10 @@ impl LqriController {
         }
     }
 }
+
+/// The longest step between ticks over which the last command counts as driven, s: the
+/// watchdog has stopped the robot by then.
+const MAX_DRIVEN_STEP_S: f64 = 0.5;
 
 /// `from` moved towards `to` by at most `rate · step_s` (no limit for an infinite rate).
 fn toward(from: f64, to: f64, rate: f64, step_s: f64) -> f64 {

@@ -24,6 +24,24 @@ pub const MAX_GAP_S: f64 = 0.5;
 /// before the new track is taken; short enough that a reset costs a pause, not the mission.
 pub const RESET_PROBATION_S: f64 = 1.0;
 
+/// How often a pose taken is kept for the check over longer spans, s, and how many are kept
+/// (1.6 s of them). A jump split into steps each within the allowance of one message (2 m in
+/// 4 to 20 steps at 50 Hz) was never a jump: from a pose a few tenths of a second before, the
+/// whole of it is beyond what the robot covers.
+pub const HISTORY_PERIOD_S: f64 = 0.1;
+const HISTORY_LEN: usize = 16;
+
+/// A pose kept for the check over longer spans.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Kept {
+    t_s: f64,
+    pose: Pose2,
+    /// `V_lim` at the time, m/s.
+    v_lim_mps: f64,
+    /// The most the heading has turned from this pose's since, either way, rad.
+    turned_rad: f64,
+}
+
 /// What became of a pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PoseVerdict {
@@ -49,13 +67,22 @@ impl PoseVerdict {
 pub const YAW_SLACK_RAD: f64 = 0.5;
 
 /// The last pose taken, and the track a jump may be starting.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseTrack {
     /// The robot's track width, m, for the fastest it can turn (`None`: headings unchecked).
     track_width_m: Option<f64>,
     last: Option<(f64, Pose2)>,
+    /// Poses taken, one per [`HISTORY_PERIOD_S`]: a ring, `next` the slot to write.
+    history: [Option<Kept>; HISTORY_LEN],
+    next: usize,
     /// Since a jump: the last pose of the new track and when the track began.
     candidate: Option<(f64, Pose2, f64)>,
+}
+
+impl Default for PoseTrack {
+    fn default() -> Self {
+        Self { track_width_m: None, last: None, history: [None; HISTORY_LEN], next: 0, candidate: None }
+    }
 }
 
 impl PoseTrack {
@@ -84,13 +111,11 @@ impl PoseTrack {
         let track = self.track_width_m;
         let reach = |from_t: f64, from: Pose2| {
             let dt = (t_s - from_t).clamp(0.0, MAX_GAP_S);
-            let turn =
-                (pose.theta_rad - from.theta_rad).sin().atan2((pose.theta_rad - from.theta_rad).cos()).abs();
             distance(pose, from) <= JUMP_SLACK_M + 2.0 * v_lim_mps * dt
-                && track.is_none_or(|w| turn <= YAW_SLACK_RAD + 2.0 * (2.0 * v_lim_mps / w) * dt)
+                && track.is_none_or(|w| turn(pose, from) <= YAW_SLACK_RAD + 2.0 * (2.0 * v_lim_mps / w) * dt)
         };
         let Some((last_t, last)) = self.last else {
-            self.last = Some((t_s, pose));
+            self.take(t_s, pose, v_lim_mps);
             return PoseVerdict::Taken(None);
         };
         // A pose that follows the track a jump began, and is nearer it than the old one, is
@@ -103,15 +128,16 @@ impl PoseTrack {
         {
             if t_s - since >= RESET_PROBATION_S {
                 self.candidate = None;
-                self.last = Some((t_s, pose));
+                self.history = [None; HISTORY_LEN];
+                self.take(t_s, pose, v_lim_mps);
                 return PoseVerdict::Reset;
             }
             self.candidate = Some((t_s, pose, since));
             return PoseVerdict::Jump(distance(pose, last));
         }
-        if reach(last_t, last) {
+        if reach(last_t, last) && self.within_history(t_s, pose, v_lim_mps) {
             self.candidate = None;
-            self.last = Some((t_s, pose));
+            self.take(t_s, pose, v_lim_mps);
             let dt = t_s - last_t;
             let speed = (dt > 0.0).then(|| distance(pose, last) / dt);
             return PoseVerdict::Taken(speed);
@@ -119,6 +145,46 @@ impl PoseTrack {
         self.candidate = Some((t_s, pose, t_s));
         PoseVerdict::Jump(distance(pose, last))
     }
+}
+
+impl PoseTrack {
+    /// `pose` is the last taken, and kept in the history if the newest kept is a period old.
+    fn take(&mut self, t_s: f64, pose: Pose2, v_lim_mps: f64) {
+        self.last = Some((t_s, pose));
+        for kept in self.history.iter_mut().flatten() {
+            kept.turned_rad = kept.turned_rad.max(turn(pose, kept.pose));
+        }
+        let newest = self.history.get((self.next + HISTORY_LEN - 1) % HISTORY_LEN).copied().flatten();
+        if newest.is_none_or(|k| t_s - k.t_s >= HISTORY_PERIOD_S)
+            && let Some(slot) = self.history.get_mut(self.next)
+        {
+            *slot = Some(Kept { t_s, pose, v_lim_mps, turned_rad: 0.0 });
+            self.next = (self.next + 1) % HISTORY_LEN;
+        }
+    }
+
+    /// `pose` at `t_s` is within `2·V_lim·dt` of every pose kept, plus [`JUMP_SLACK_M`], with
+    /// the larger `V_lim` of then and now. With headings checked (a differential drive, which
+    /// cannot move sideways), its offset across a kept pose's heading is also at most that
+    /// path's length times the sine of the most the heading turned since, plus the slack:
+    /// a 2 m jump sideways in 20 steps at 5 m/s was within `2·V_lim` (4 m/s), not across it.
+    fn within_history(&self, t_s: f64, pose: Pose2, v_lim_mps: f64) -> bool {
+        let sideways = self.track_width_m.is_some();
+        self.history.iter().flatten().all(|k| {
+            let path_m = 2.0 * v_lim_mps.max(k.v_lim_mps) * (t_s - k.t_s).max(0.0);
+            let (sin, cos) = k.pose.theta_rad.sin_cos();
+            let across_m = ((pose.y_m - k.pose.y_m) * cos - (pose.x_m - k.pose.x_m) * sin).abs();
+            let turned = k.turned_rad.max(turn(pose, k.pose)).min(std::f64::consts::FRAC_PI_2);
+            distance(pose, k.pose) <= JUMP_SLACK_M + path_m
+                && (!sideways || across_m <= JUMP_SLACK_M + path_m * turned.sin())
+        })
+    }
+}
+
+/// The angle between two poses' headings, rad, in [0, π].
+fn turn(a: Pose2, b: Pose2) -> f64 {
+    let d = a.theta_rad - b.theta_rad;
+    d.sin().atan2(d.cos()).abs()
 }
 
 /// The distance between two poses' positions, m.
@@ -129,6 +195,7 @@ fn distance(a: Pose2, b: Pose2) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
 
     fn at(x_m: f64) -> Pose2 {
         Pose2::new(x_m, 0.0, 0.0)
@@ -215,6 +282,54 @@ mod tests {
             .map(|k| restart + f64::from(k) * 0.02)
             .find(|&t| track.intake(t, at(0.0), 2.0) == PoseVerdict::Reset);
         assert!(reset.is_some_and(|t| t - restart >= RESET_PROBATION_S - 1e-9), "{reset:?}");
+    }
+
+    #[test]
+    fn a_jump_split_into_steps_is_a_jump_then_a_reset() {
+        // 2 m sideways in 4, 8 or 20 steps at 50 Hz, each step within one message's allowance
+        // (0.5 m + 2·V_lim·20 ms), the robot driving on at 0.5 m/s: with V_lim 1 m/s by the
+        // distance alone; with V_lim 2 m/s (20 steps is 5 m/s, within 2·V_lim) by the offset
+        // across the heading, which a differential drive cannot make.
+        let tracks = [(PoseTrack::default(), 1.0), (PoseTrack::with_track_width(0.5634), 2.0)];
+        for (steps, (fresh, v_lim)) in [4, 8, 20].into_iter().flat_map(|n| tracks.map(|t| (n, t))) {
+            let mut track = fresh;
+            for k in 0..50 {
+                let t = f64::from(k) * 0.02;
+                assert!(track.intake(t, at(0.5 * t), v_lim).taken());
+            }
+            let mut verdicts = Vec::new();
+            for k in 50..200 {
+                let t = f64::from(k) * 0.02;
+                let y = 2.0 * (f64::from(k - 49) / f64::from(steps)).min(1.0);
+                verdicts.push((k, track.intake(t, Pose2::new(0.5 * t, y, 0.0), v_lim)));
+            }
+            let jumped = verdicts.iter().find(|(_, v)| matches!(v, PoseVerdict::Jump(_)));
+            assert!(jumped.is_some_and(|(k, _)| k - 49 <= steps), "{steps} steps, {v_lim}: {jumped:?}");
+            let first_taken = verdicts.iter().skip_while(|(_, v)| v.taken()).find(|(_, v)| v.taken());
+            assert!(matches!(first_taken, Some((_, PoseVerdict::Reset))), "{steps}: {first_taken:?}");
+        }
+    }
+
+    #[test]
+    fn a_robot_turning_hard_or_changing_lanes_is_taken() {
+        let mut track = PoseTrack::with_track_width(0.5634);
+        for k in 0..500 {
+            let t = f64::from(k) * 0.02;
+            assert!(track.intake(t, Pose2::new(t.sin(), 1.0 - t.cos(), t), 1.0).taken(), "circle at {t}");
+        }
+        // 2 m to the side in 2 s at 1 m/s ahead (1.86 m/s at the steepest), and back.
+        let mut track = PoseTrack::with_track_width(0.5634);
+        for k in 0..400 {
+            let t = f64::from(k) * 0.02;
+            let (y, dy) = (1.0 - (FRAC_PI_2 * t).cos(), FRAC_PI_2 * (FRAC_PI_2 * t).sin());
+            assert!(track.intake(t, Pose2::new(t, y, dy.atan2(1.0)), 2.0).taken(), "lane change at {t}");
+        }
+        // Sliding sideways at 0.2 m/s on a slope for 5 s while driving at 0.5 m/s.
+        let mut track = PoseTrack::with_track_width(0.5634);
+        for k in 0..250 {
+            let t = f64::from(k) * 0.02;
+            assert!(track.intake(t, Pose2::new(0.5 * t, 0.2 * t, 0.0), 1.0).taken(), "slide at {t}");
+        }
     }
 
     #[test]

@@ -23,11 +23,16 @@ pub enum StopReason {
     /// window or more: a real accelerometer always has noise, so the IMU is stuck (its driver
     /// republishing one reading).
     ImuFrozen,
+    /// Over [`progress::PROGRESS_WINDOW_S`](super::progress::PROGRESS_WINDOW_S) of driving,
+    /// the poses showed less than a quarter of the distance commanded (a driver republishing
+    /// one pose, or two in turn): held until a new path (see
+    /// [`LqriController::no_progress`](super::LqriController::no_progress)).
+    OdometryStuck,
 }
 
 impl StopReason {
     /// Every reason, for whatever must name or list them all.
-    pub const ALL: [StopReason; 7] = [
+    pub const ALL: [StopReason; 8] = [
         StopReason::NoPose,
         StopReason::PoseStale,
         StopReason::ImuStale,
@@ -35,6 +40,7 @@ impl StopReason {
         StopReason::NumericalFault,
         StopReason::ImuGravity,
         StopReason::ImuFrozen,
+        StopReason::OdometryStuck,
     ];
 
     /// A short name for status messages.
@@ -47,6 +53,7 @@ impl StopReason {
             StopReason::NumericalFault => "numerical-fault",
             StopReason::ImuGravity => "imu-gravity",
             StopReason::ImuFrozen => "imu-frozen",
+            StopReason::OdometryStuck => "odometry-stuck",
         }
     }
 }
@@ -137,7 +144,8 @@ mod tests {
             StopReason::NumericalFault => 4,
             StopReason::ImuGravity => 5,
             StopReason::ImuFrozen => 6,
+            StopReason::OdometryStuck => 7,
         };
-        assert_eq!(StopReason::ALL.map(index), [0, 1, 2, 3, 4, 5, 6]);
+        assert_eq!(StopReason::ALL.map(index), [0, 1, 2, 3, 4, 5, 6, 7]);
     }
 }

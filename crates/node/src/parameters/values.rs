@@ -190,13 +190,14 @@ fn regroup(name: &str, items: &[toml::Value], flat: &[f64]) -> Result<toml::Valu
 
 fn parse_inline_table(name: &str, text: &str) -> Result<toml::Value, String> {
     let wrapped = format!("x = {text}");
+    let shown = lqri_core::error::excerpt(text, lqri_core::error::VALUE_ECHO_CHARS);
     let table: toml::Table = toml::from_str(&wrapped)
-        .map_err(|e| format!("{name}: {text:?} is not an inline table: {}", e.message()))?;
+        .map_err(|e| format!("{name}: {shown:?} is not an inline table: {}", e.message()))?;
     table
         .get("x")
         .cloned()
         .filter(toml::Value::is_table)
-        .ok_or_else(|| format!("{name}: {text:?} is not an inline table"))
+        .ok_or_else(|| format!("{name}: {shown:?} is not an inline table"))
 }
 
 #[cfg(test)]
