@@ -128,9 +128,11 @@ def compare_analysis(lqri, path, label, oracle_kwargs, flags):
                f"max |r - numpy| = {worst:.1e}")
 
 
-def analyze_file(lqri, path, label):
+def analyze_file(lqri, path, label, fs=None):
+    """Every variant of flags on one log; at the given rate `fs` (`--fs`) when there is one."""
     data = np.genfromtxt(path, delimiter=",", names=True)
     t = data["time"]
+    rate = (["--fs", repr(fs)], dict(fs=fs)) if fs else ([], {})
     variants = [
         ([], dict(signals=["az"], weights=[1.0])),
         (["--remove-mean", "--window", "hann"], dict(signals=["az"], weights=[1.0], remove_mean=True, hann=True)),
@@ -140,8 +142,8 @@ def analyze_file(lqri, path, label):
     ]
     for flags, kw in variants:
         sig = [data[c] for c in kw.pop("signals")]
-        want = ratio_windows(t, sig, kw.pop("weights"), **kw)
-        compare_analysis(lqri, path, label, want, flags)
+        want = ratio_windows(t, sig, kw.pop("weights"), **kw, **rate[1])
+        compare_analysis(lqri, path, label, want, flags + rate[0])
 
 
 def synthetic_logs(rng, folder):
@@ -181,6 +183,26 @@ def synthetic_logs(rng, folder):
             for row in zip(t, az, az, az):
                 f.write(",".join(repr(float(v)) for v in row) + "\n")
         paths.append(p)
+    # A real IMU's timing (lqri_core::grid): stamps jittered by up to half a period with 1 %
+    # of the samples lost and a NaN; a 60 Hz IMU stamped at a 100 Hz loop's ticks; IMUs 15 %
+    # slower and faster than the rate they are analysed at.
+    for k, (fs, rate, n) in enumerate([(100.0, 100.0, 3000), (60.0, 60.0, 1800), (60.0, 51.0, 1500),
+                                       (60.0, 69.0, 2000)]):
+        t = np.arange(n) / rate
+        az = 9.81 + rng.normal(0, 0.3, n) + 2.0 * np.sin(2 * np.pi * 12.0 * t)
+        if k == 0:
+            t = t + rng.uniform(-0.49, 0.49, n) / fs
+            keep = rng.uniform(0, 1, n) > 0.01
+            t, az = t[keep], az[keep]
+            az[rng.integers(0, len(az))] = np.nan
+        if k == 1:
+            t = np.floor(t * 100.0) / 100.0 + 0.01
+        p = os.path.join(folder, f"timing_{k}.csv")
+        with open(p, "w") as f:
+            f.write("time,ax,ay,az\n")
+            for row in zip(t, az, az, az):
+                f.write(",".join(repr(float(v)) for v in row) + "\n")
+        paths.append((p, fs))
     return paths
 
 
@@ -206,8 +228,9 @@ def main():
     check_dlqr()
     analyze_file(a.lqri, FIXTURE, "BorealTC excerpt")
     with tempfile.TemporaryDirectory() as d:
-        for path in synthetic_logs(rng, d):
-            analyze_file(a.lqri, path, os.path.basename(path))
+        for item in synthetic_logs(rng, d):
+            path, fs = item if isinstance(item, tuple) else (item, None)
+            analyze_file(a.lqri, path, os.path.basename(path), fs)
     for path in logs_in(a.logs):
         analyze_file(a.lqri, path, path)
     print(f"crosscheck: {results['passed']} passed, {results['failed']} failed")

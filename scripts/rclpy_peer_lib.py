@@ -45,8 +45,8 @@ class Robot:
     """A kinematic differential-drive robot on `ns`, whose IMU shakes with its speed (a 15 Hz
     body mode, 10 m/s² per m/s: r = 0.1 at about 0.65 m/s), stamping by `clock`."""
 
-    def __init__(self, node, ns, stamped, clock=time.time):
-        self.node, self.clock = node, clock
+    def __init__(self, node, ns, stamped, clock=time.time, imu_hz=IMU_HZ):
+        self.node, self.clock, self.imu_hz = node, clock, imu_hz
         self.imu = node.create_publisher(Imu, f"{ns}/platform/sensors/imu_0/data", qos_profile_sensor_data)
         self.odom = node.create_publisher(Odometry, f"{ns}/platform/odom/filtered", 10)
         kind = TwistStamped if stamped else Twist
@@ -75,8 +75,11 @@ class Robot:
             self.theta += self.w * dt
         self.last = now
         t = now - self.t0
-        while self.imu_on and self.samples / IMU_HZ <= t:
-            ts = self.samples / IMU_HZ
+        if not self.imu_on:
+            # A silent IMU's samples are lost, not sent late.
+            self.samples = int(t * self.imu_hz) + 1
+        while self.imu_on and self.samples / self.imu_hz <= t:
+            ts = self.samples / self.imu_hz
             self.samples += 1
             m = Imu()
             m.header.stamp.sec, m.header.stamp.nanosec = stamp(self.t0 + ts)

@@ -326,11 +326,13 @@ fn non_finite_imu_data_hold_the_robot_until_good_data_come_back() {
     let mut k = 0u32;
     while start.elapsed() < Duration::from_secs(6) {
         let t = start.elapsed().as_secs_f64();
-        // 60 Hz IMU: NaN for the first 3 s, then good; odometry at rest at the origin.
+        // 60 Hz IMU: NaN for the first 3 s, then good (with a real sensor's noise: one value
+        // repeated is a stuck IMU); odometry at rest at the origin.
         while f64::from(k) / 60.0 <= t {
             let mut m = Imu::default();
             m.header.stamp = lqri_msgs::Time::from_seconds(1000.0 + f64::from(k) / 60.0);
-            m.linear_acceleration.z = if t < 3.0 { f64::NAN } else { 9.81 };
+            let noise = 0.01 * (f64::from(k) * 1.7).sin();
+            m.linear_acceleration.z = if t < 3.0 { f64::NAN } else { 9.81 + noise };
             imu.publish(m).unwrap();
             k += 1;
         }
@@ -347,9 +349,12 @@ fn non_finite_imu_data_hold_the_robot_until_good_data_come_back() {
     }
     let (node_ok, node_err) = node.stop();
     assert!(node_ok, "{node_err}");
+    // Three windows without a ratio: once the IMU speaks again, the robot waits for a window
+    // that gives one (`imu-unusable`), then drives.
     let stale = states.iter().position(|s| s == "stopped: imu-stale");
+    let unusable = states.iter().position(|s| s == "stopped: imu-unusable");
     let tracking = states.iter().rposition(|s| s == "tracking");
-    assert!(stale.is_some() && tracking > stale, "{states:?}");
+    assert!(stale.is_some() && unusable > stale && tracking > unusable, "{states:?}");
     assert!(rejected > 100, "{rejected} non-finite samples counted");
 }
 

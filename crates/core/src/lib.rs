@@ -2,7 +2,7 @@
 //!
 //! After "High-Frequency Vibration Reduction for Unmanned Ground Vehicles on Unstructured
 //! Terrain": an FFT of 1 s windows of vertical acceleration gives the high-frequency content
-//! ratio `r` ([`ratio`]), an integral regulator with projection turns `r0 − r` into a speed
+//! ratio `r` ([`ratio`], on a time grid: [`grid`]), an integral regulator with projection turns `r0 − r` into a speed
 //! limit ([`regulator`]), and a finite-horizon LQR on the linearised differential drive
 //! ([`model`], [`discretize`], [`lqr`], [`schedule`], [`tracking`]) tracks waypoints with its
 //! command scaled down to the limit ([`controller`]), configured by [`config`] (validated
@@ -38,6 +38,7 @@ pub mod controller;
 pub mod discretize;
 pub mod error;
 mod exact;
+pub mod grid;
 pub mod lqr;
 pub mod model;
 pub mod ratio;

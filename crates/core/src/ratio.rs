@@ -303,6 +303,13 @@ impl RatioMeter {
         }
     }
 
+    /// Marks the current window as discarded when it ends, as a non-finite sample would, without
+    /// counting a rejected sample (the time grid's verdict: too few samples, or a bad one that
+    /// fell between grid points).
+    pub fn discard_window(&mut self) {
+        self.tainted = true;
+    }
+
     /// Drops the current partial window (after a gap in the samples, say); the next sample
     /// starts a new window. A partial window with samples in it counts as discarded.
     pub fn restart(&mut self) {

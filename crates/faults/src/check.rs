@@ -66,13 +66,17 @@ impl SilenceWatch {
 
 /// The invariants of the hostile-sensor kinds that a silence check does not cover: a frame
 /// change holds the robot until a goal in the new frame comes; a saturated accelerometer
-/// brings the limit down within two windows; an unstamped IMU still completes its windows.
+/// brings the limit down within two windows; an unstamped IMU still completes its windows;
+/// an IMU too slow for its windows stops the robot.
 pub(crate) struct HostileWatch {
     frame_change_s: Option<f64>,
     saturated_from_s: Option<f64>,
     v_max_at_saturation: Option<f64>,
     saturation_checked: bool,
     unstamped: bool,
+    /// The IMU is slower than the configured rate by more than the share of samples a window
+    /// may miss: no window completes, and the robot must stop for it.
+    slow_imu: bool,
     /// Track mode: the odometry frozen from (or from the last goal in it, which re-arms a
     /// hold), until.
     frozen_odometry: Option<(f64, f64)>,
@@ -82,6 +86,9 @@ pub(crate) struct HostileWatch {
 
 /// Commanded speeds up to this are a hold, m/s (the quality bar's 0.01 m/s).
 const HOLD_MPS: f64 = 0.01;
+
+/// From when an IMU slower than a window allows has the robot stopped, s into the run.
+const SLOW_IMU_STOPPED_S: f64 = 4.0;
 
 impl HostileWatch {
     pub(crate) fn new(plan: &RunPlan) -> Self {
@@ -105,6 +112,10 @@ impl HostileWatch {
             v_max_at_saturation: None,
             saturation_checked: false,
             unstamped: start(FaultKind::UnstampedImu).is_some(),
+            slow_imu: plan
+                .faults
+                .iter()
+                .any(|f| f.kind == FaultKind::ImuRateOff && f.size < 1.0 - lqri_core::grid::MISSING_SHARE),
             frozen_odometry: plan
                 .faults
                 .iter()
@@ -142,6 +153,11 @@ impl HostileWatch {
             );
         }
         self.frozen_holds(t_s, cmd_mps, check);
+        // Three windows dropped in a row (the first ends 1 s after the first sample) stop the
+        // closed loop; Nav2 and the rate limits may take a few ticks more.
+        if self.slow_imu && t_s > SLOW_IMU_STOPPED_S && cmd_mps > HOLD_MPS {
+            check.fail(t_s, "slow-imu-stops", format!("|v| {cmd_mps} m/s with no window completing"));
+        }
         if let Some(at) = self.saturated_from_s {
             if t_s >= at && self.v_max_at_saturation.is_none() {
                 self.v_max_at_saturation = Some(status.v_max_mps);
@@ -190,7 +206,7 @@ impl HostileWatch {
     pub(crate) fn finish(&self, simulated_s: f64, window_s: f64, status: &Status, check: &mut Checker) {
         let expected = simulated_s / window_s;
         let completed = status.counts.completed_windows as f64;
-        if self.unstamped && completed < 0.8 * expected - 3.0 {
+        if self.unstamped && !self.slow_imu && completed < 0.8 * expected - 3.0 {
             check.fail(
                 simulated_s,
                 "unstamped-windows-complete",

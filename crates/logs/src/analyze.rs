@@ -11,14 +11,18 @@
 //!   years) that a double cannot resolve a quarter of 1 % of a sample period there is dropped
 //!   and counted as rejected, as a non-finite one is: no time grid can be laid at it;
 //! - **the rate** (unless given) is the median step between the sorted, distinct stamps;
-//! - **windows are defined by time**: window `k` starts at `t₀ + k·Δt_win` and is sampled on
-//!   the grid `t₀ + k·Δt_win + j/f_s`, `j = 0 … N−1`. Where the stamps sit on that grid
-//!   (within 1 % of a period) the samples are used as they are; otherwise (jitter) the window
-//!   is resampled onto it by linear interpolation between the neighbouring samples;
-//! - **gaps**: a step longer than 1.5 sample periods is a gap: counted, the longest reported,
-//!   and a window that needs a value inside a gap is skipped and counted, never filled in.
-//!   After a gap holding whole empty windows the grid starts again at the first sample after
-//!   it (the windows keep their numbers from `t₀`).
+//! - **windows are defined by time** ([`lqri_core::grid`], the rule the online controller
+//!   follows too): window `k` is sampled on the grid `t₀ + k·Δt_win + j/f_s`, `j = 0 … N−1`.
+//!   Each sample takes the next slot as it is when stamped within a period of it (jitter is
+//!   in the stamps, not in the sensor's sampling); a slot with no sample (a lost one) is
+//!   interpolated linearly between its neighbours, and a sample more than a period early for
+//!   its slot (a faster sensor) is surplus, dropped and counted;
+//! - **gaps**: a step longer than the longest gap bridged (0.1 s for 1 s windows) is a gap:
+//!   counted, the longest step reported, the window it falls in skipped and counted, never
+//!   filled in, and the grid starts again at the first sample after it (the windows keep
+//!   their numbers from `t₀`);
+//! - **missing samples**: a window with more than a tenth of its `N` slots interpolated is
+//!   skipped and counted (`short_windows`).
 
 use lqri_core::ratio::{RatioConfig, RatioMeter};
 use lqri_core::stats::quantile_sorted;
@@ -45,14 +49,18 @@ pub struct TimingReport {
     pub out_of_order: u64,
     /// Samples dropped because an earlier one has the same stamp.
     pub duplicates: u64,
-    /// Steps longer than 1.5 sample periods.
+    /// Steps longer than the longest gap a window bridges ([`lqri_core::grid::longest_gap_s`]).
     pub gaps: u64,
     /// The longest step, s (0 with fewer than two samples).
     pub longest_step_s: f64,
-    /// Windows resampled onto the grid because their stamps were off it.
+    /// Windows with a ratio that had a slot interpolated (a lost sample bridged).
     pub resampled_windows: u64,
-    /// Windows skipped because they needed a value inside a gap.
+    /// Windows skipped because a gap fell in them (or they lay wholly inside one).
     pub skipped_windows: u64,
+    /// Windows skipped because more than a tenth of their `N` slots had no sample.
+    pub short_windows: u64,
+    /// Samples dropped for coming more than a period before their slot.
+    pub surplus_samples: u64,
 }
 
 /// The ratio of every complete window of a log.
@@ -68,7 +76,8 @@ pub struct Analysis {
     pub windows: Vec<WindowRatio>,
     /// Samples rejected as non-finite (a non-finite time or signal value).
     pub rejected_samples: u64,
-    /// Windows dropped because they held a non-finite value.
+    /// Windows dropped because they held a non-finite value (or one so large its power
+    /// overflowed).
     pub discarded_windows: u64,
     /// Irregular stamps.
     pub timing: TimingReport,
@@ -113,8 +122,11 @@ fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
     Ok(1.0 / quantile_sorted(&steps, 0.5))
 }
 
-use crate::grid::{Grid, ON_GRID};
-pub use lqri_core::ratio::GAP_PERIODS;
+use lqri_core::grid::GridMeter;
+
+/// The finest a stamp must resolve, in periods: a quarter of this is the most a double may
+/// round a stamp by (beyond about 10¹¹ s at 100 Hz it cannot).
+const RESOLUTION_PERIODS: f64 = 0.01;
 
 /// Ratio per window, with windows defined by time (see the module's documentation).
 /// `config.fs_hz` is replaced by the log's median rate unless `fs_hz` is given; the window is
@@ -128,39 +140,29 @@ pub fn analyze(
     analyze_counted(columns, weights, config, fs_hz).map(|(a, _)| a)
 }
 
-/// [`analyze`], and how many windows its loop examined (for the test that work stays linear
-/// in the number of samples whatever the stamps).
+/// [`analyze`], and how many grid points it filled (for the test that work stays linear in
+/// the number of samples whatever the stamps).
 fn analyze_counted(
     columns: &CsvColumns,
     weights: &[f64],
     config: &RatioConfig,
     fs_hz: Option<f64>,
 ) -> Result<(Analysis, u64), LogError> {
-    let (mut meter, fs_hz) = meter_for(columns, weights, config, fs_hz)?;
+    let (meter, fs_hz) = meter_for(columns, weights, config, fs_hz)?;
     let n = meter.window_samples();
     let period = 1.0 / fs_hz;
     // Beyond this magnitude a double's spacing exceeds a quarter of the grid tolerance.
-    let (order, mut timing, bad_stamps) = ordered(columns, ON_GRID * period / (4.0 * f64::EPSILON));
+    let (order, mut timing, bad_stamps) =
+        ordered(columns, RESOLUTION_PERIODS * period / (4.0 * f64::EPSILON));
     for (&a, &b) in order.iter().zip(order.iter().skip(1)) {
         let step = row(&columns.time_s, b) - row(&columns.time_s, a);
         timing.longest_step_s = timing.longest_step_s.max(step);
-        if step > GAP_PERIODS * period {
-            timing.gaps += 1;
-        }
     }
-    let mut grid = Grid {
-        columns,
-        order: &order,
-        n,
-        period,
-        meter: &mut meter,
-        sample: vec![0.0; columns.signals.len()],
-        windows: Vec::new(),
-    };
-    let examined = grid.lay(&mut timing);
-    let windows = grid.windows;
-    let counts = meter.counts();
-    // The meter saw only the samples of complete windows; count every non-finite value.
+    let mut grid = GridMeter::around(meter);
+    let windows = crate::grid::lay(columns, &order, &mut grid, &mut timing);
+    let counts = grid.meter_counts();
+    let grid_counts = grid.counts();
+    // Every non-finite value in the log, whether or not a window needed it.
     let bad_values =
         order.iter().filter(|&&i| columns.signals.iter().any(|c| !row(c, i).is_finite())).count() as u64;
     let analysis = Analysis {
@@ -169,10 +171,12 @@ fn analyze_counted(
         samples: columns.len(),
         windows,
         rejected_samples: bad_stamps + bad_values,
-        discarded_windows: counts.discarded_windows,
+        discarded_windows: counts
+            .discarded_windows
+            .saturating_sub(grid_counts.gap_windows + grid_counts.short_windows),
         timing,
     };
-    Ok((analysis, examined))
+    Ok((analysis, grid_counts.points))
 }
 
 /// The meter for a log: at `fs_hz` if given, else at the rate its stamps measure (with the
@@ -276,13 +280,13 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig { cases: 300, rng_seed: proptest::test_runner::RngSeed::Fixed(11), ..ProptestConfig::default() })]
 
-        /// Whatever the stamps, the windows examined are at most twice the samples plus two:
-        /// each is either non-empty (and windows are disjoint in time) or a jump over a gap.
+        /// Whatever the stamps, each sample fills at most the grid points of the longest gap
+        /// (0.1 s: 10 at 100 Hz) and one more; a gap beyond it costs nothing.
         #[test]
         fn work_is_linear_in_the_samples_whatever_the_stamps(times in proptest::collection::vec(stamp(), 0..800)) {
             let len = times.len() as u64;
-            if let Ok((a, examined)) = analyze_counted(&log(times), &[1.0], &RatioConfig::default(), Some(100.0)) {
-                prop_assert!(examined <= 2 * len + 2, "{examined} windows examined for {len} samples");
+            if let Ok((a, points)) = analyze_counted(&log(times), &[1.0], &RatioConfig::default(), Some(100.0)) {
+                prop_assert!(points <= 11 * len, "{points} grid points filled for {len} samples");
                 prop_assert!(a.windows.iter().all(|w| (0.0..=1.0).contains(&w.r)));
             }
         }

@@ -5,8 +5,8 @@
 //! - [`csv_log`], [`mcap_in`]: the readers, with every malformed byte named by line or offset;
 //! - [`bag`]: rosbag2 folders, MCAP or SQLite storage;
 //! - [`speed`]: a second source of speed (BorealTC's wheel file, MCAP odometry);
-//! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all (its time
-//!   grid in `grid`);
+//! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all (on the
+//!   core's time grid, fed by `grid`);
 //! - [`mcap_out`]: ROS 2 MCAP files written as `ros2 bag record` writes them;
 //! - [`files`]: output files named safely and written atomically;
 //! - [`inputs`]: the files a log argument resolves to, and reads bounded by a stated limit;

@@ -74,41 +74,52 @@ fn a_gap_is_reported_and_only_the_windows_it_touches_are_skipped() {
     let full = regular(1000);
     // Half a second missing in the middle of window 4.
     let gapped: Vec<f64> = full.iter().copied().filter(|t| !(4.2..4.7).contains(t)).collect();
-    let (a, b) = (run(&log_at(&full), None), run(&log_at(&gapped), None));
+    let (a, b) = (run(&log_at(&full), None), run(&log_at(&gapped), Some(FS)));
     assert_eq!(b.timing.gaps, 1);
     assert_close!(b.timing.longest_step_s, 0.51, 1e-9, "{}", b.timing.longest_step_s);
     assert_eq!(b.timing.skipped_windows, 1);
     // The windows keep their numbers on the grid: window 4 is missing, not renumbered away.
     let numbers: Vec<u64> = b.windows.iter().map(|w| w.index).collect();
     assert_eq!(numbers, [0, 1, 2, 3, 5, 6, 7, 8, 9]);
-    let kept: Vec<_> = a.windows.iter().filter(|w| w.t_start_s != 4.0).copied().collect();
-    assert_eq!(kept.len(), b.windows.len());
-    for (x, y) in kept.iter().zip(&b.windows) {
-        assert_close!(x.t_start_s, y.t_start_s, 1e-12);
-        assert_close!(x.r, y.r, 1e-12, "{x:?} vs {y:?}");
+    // Before the gap, the full log's windows; after it, the grid starts at 4.7 s, as the log's
+    // tail analysed alone has it.
+    assert_eq!(b.windows[..4], a.windows[..4]);
+    let tail: Vec<f64> = full.iter().copied().filter(|t| *t >= 4.7 - 1e-9).collect();
+    let after = run(&log_at(&tail), Some(FS));
+    assert_eq!(after.windows.len(), 5);
+    for (x, y) in after.windows.iter().zip(&b.windows[4..]) {
+        assert_eq!((x.t_start_s, x.r), (y.t_start_s, y.r));
     }
 }
 
 #[test]
-fn a_missing_sample_is_a_gap_not_an_interpolated_value() {
+fn a_missing_sample_is_interpolated_and_counted() {
     let mut times = regular(500);
     times.remove(250);
-    let b = run(&log_at(&times), None);
-    assert_eq!((b.timing.gaps, b.timing.skipped_windows, b.windows.len()), (1, 1, 4));
+    let (a, b) = (run(&log_at(&regular(500)), None), run(&log_at(&times), Some(FS)));
+    assert_eq!((b.timing.gaps, b.timing.skipped_windows, b.timing.resampled_windows), (0, 0, 1));
+    assert_eq!(b.windows.len(), 5);
+    // Only window 2 holds the interpolated slot.
+    for (i, (x, y)) in a.windows.iter().zip(&b.windows).enumerate() {
+        if i == 2 {
+            assert_close!(x.r, y.r, 0.05, "{x:?} vs {y:?}");
+        } else {
+            assert_eq!(x, y);
+        }
+    }
 }
 
 #[test]
-fn jittered_stamps_are_resampled_onto_the_grid() {
-    // Stamps off by up to ±20 % of a period, the samples taken at the true (jittered) times.
+fn jittered_stamps_of_a_steady_sensor_give_its_own_windows() {
+    // A sensor sampling every 10 ms, stamped up to ±45 % of a period off (on receipt, say).
     let times: Vec<f64> =
-        (0..1000).map(|i| (i as f64 + 0.2 * ((i * 7919 % 101) as f64 / 50.0 - 1.0)) / FS).collect();
-    let (a, b) = (run(&log_at(&regular(1000)), None), run(&log_at(&times), Some(FS)));
-    assert_eq!(b.timing.resampled_windows, 10);
-    assert_eq!(b.windows.len(), a.windows.len());
-    for (x, y) in a.windows.iter().zip(&b.windows) {
-        // Linear interpolation low-passes a 12 Hz tone at 100 Hz a little.
-        assert_close!(y.r / x.r, 1.0, 0.1, "{x:?} vs {y:?}");
-    }
+        (0..1000).map(|i| (i as f64 + 0.45 * ((i * 7919 % 101) as f64 / 50.0 - 1.0)) / FS).collect();
+    let mut jittered = log_at(&regular(1000));
+    jittered.time_s = times;
+    let (a, b) = (run(&log_at(&regular(1000)), None), run(&jittered, Some(FS)));
+    assert_eq!((b.timing.resampled_windows, b.timing.short_windows, b.timing.surplus_samples), (0, 0, 0));
+    let r = |a: &Analysis| a.windows.iter().map(|w| w.r).collect::<Vec<_>>();
+    assert_eq!(r(&a), r(&b));
 }
 
 #[test]
@@ -143,9 +154,9 @@ fn a_stamp_no_grid_can_be_laid_at_is_rejected_as_a_non_finite_one_is() {
         columns.time_s[4] = far;
         let b = run(&columns, None);
         assert_eq!(b.rejected_samples, 1, "{far}");
-        assert_eq!(b.timing.gaps, 1, "{far}: the missing sample is a gap");
-        assert_eq!(b.windows.len(), clean.windows.len() - 1, "{far}");
-        assert_eq!(b.windows[..], clean.windows[1..], "{far}");
+        assert_eq!(b.timing.resampled_windows, 1, "{far}: the missing sample is bridged");
+        assert_eq!(b.windows.len(), clean.windows.len(), "{far}");
+        assert_eq!(b.windows[1..], clean.windows[1..], "{far}");
     }
 }
 

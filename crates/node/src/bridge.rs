@@ -90,6 +90,7 @@ pub fn state_text(state: DriveState) -> &'static str {
         DriveState::Stopped(StopReason::ImuGravity) => "stopped: imu-gravity",
         DriveState::Stopped(StopReason::ImuFrozen) => "stopped: imu-frozen",
         DriveState::Stopped(StopReason::OdometryStuck) => "stopped: odometry-stuck",
+        DriveState::Stopped(StopReason::ImuUnusable) => "stopped: imu-unusable",
     }
 }
 

@@ -105,8 +105,11 @@ impl HealthMemory {
             warnings
                 .push(o.to_string().trim_start_matches("error: ").trim_start_matches("warning: ").to_owned());
         }
-        let (level, message) = if state.starts_with("stopped") {
+        let (level, message) = if state.starts_with("stopped") && warnings.is_empty() {
             (DiagnosticStatus::ERROR, format!("{state}: the robot is held"))
+        } else if state.starts_with("stopped") {
+            // What else stands may be why (an IMU slower than fs_hz gives no window).
+            (DiagnosticStatus::ERROR, format!("{state}: the robot is held; {}", warnings.join("; ")))
         } else if wrong_type {
             (DiagnosticStatus::ERROR, format!("{state}; {}", warnings.join("; ")))
         } else if warnings.is_empty() {

@@ -318,19 +318,27 @@ fn health_is_ok_warn_or_error_with_the_reason() {
     // The IMU's 60 Hz is the configured rate: all is well.
     assert_eq!(config.controller.ratio.fs_hz, 60.0);
     assert_eq!(h.level, DiagnosticStatus::OK, "{h:?}");
-    // The same IMU against a configured 100 Hz: a warning, named.
-    let mut other = node(ControllerConfig::default(), NodeMode::Track);
-    other.controller.ratio.fs_hz = 100.0;
-    let mut wrong = Bench::new(&other);
-    for _ in 0..500 {
-        wrong.step(0.3, |_| 0.2);
-    }
-    let w = wrong.task.health(bench_time(&wrong), 0);
+    // The same IMU against a configured 50 Hz: a warning, named (its surplus is dropped).
+    let health_at = |fs_hz: f64| {
+        let mut other = node(ControllerConfig::default(), NodeMode::Track);
+        other.controller.ratio.fs_hz = fs_hz;
+        let mut wrong = Bench::new(&other);
+        for _ in 0..500 {
+            wrong.step(0.3, |_| 0.2);
+        }
+        wrong.task.health(bench_time(&wrong), 0)
+    };
+    let w = health_at(50.0);
     assert_eq!(w.level, DiagnosticStatus::WARN, "{w:?}");
+    assert!(w.message.contains("the IMU arrives at") && w.message.contains("fs_hz = 50 Hz"), "{}", w.message);
+    // Against 100 Hz, every window misses 40 % of its slots: the robot is held, and why is said.
+    let e = health_at(100.0);
+    assert_eq!(e.level, DiagnosticStatus::ERROR, "{e:?}");
     assert!(
-        w.message.contains("the IMU arrives at") && w.message.contains("fs_hz = 100 Hz"),
+        e.message.starts_with("stopped: imu-unusable: the robot is held; the IMU arrives at")
+            && e.message.contains("fs_hz = 100 Hz"),
         "{}",
-        w.message
+        e.message
     );
     // Dropped messages since the last report are a warning, named.
     let h = bench.task.health(bench_time(&bench) + 1.0, 3);

@@ -10,8 +10,8 @@ string mode
 # Track mode: "waiting: no goal", "tracking", "tracking: at floor" (V_max at the regulator's
 # floor) or "arrived";
 # limit mode: "limiting" or "limiting: at floor"; either mode: "stopped: <reason>" with the
-# reason no-pose, pose-stale, imu-stale, bad-time, numerical-fault, imu-gravity, imu-frozen
-# or (track mode) odometry-stuck.
+# reason no-pose, pose-stale, imu-stale, bad-time, numerical-fault, imu-gravity, imu-frozen,
+# imu-unusable (three windows in a row gave no ratio) or (track mode) odometry-stuck.
 string state
 # Surface under the robot when simulated; empty on a robot.
 string surface

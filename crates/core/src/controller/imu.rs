@@ -3,26 +3,35 @@
 //! from it.
 
 use super::window_check::{self, SATURATED_RATIO, Verdict, WindowMean};
-use super::{GravityFault, LqriController};
+use super::{GravityFault, LqriController, StopReason};
 use crate::config::{Gravity, Mode, STANDARD_GRAVITY_MPS2};
+use crate::grid::GridStep;
 use crate::ratio::WindowEnd;
+
+/// Windows in a row without a ratio that stop the closed loop: the regulator cannot see the
+/// ground, and its limit would stand at whatever it was (an IMU with one bad sample in 25
+/// dropped every window, and `V_max` stayed at 1.0 m/s). One dropped window (a real gap) or
+/// two are a hold; the third stops the robot until a window gives a ratio again.
+pub const MAX_DROPPED_IN_ROW: u32 = 3;
 
 impl LqriController {
     /// One IMU sample: body-frame linear acceleration `[a_x, a_y, a_z]`, m/s², as the driver
     /// publishes it (gravity included or not, as `imu.gravity` says), stamped `t_s`.
     /// Returns what became of a window this sample completed.
     ///
-    /// A non-finite value is rejected and counted and its window discarded; a stamp that is not
-    /// after the previous one is rejected and counted; a gap longer than 1.5 sample periods
-    /// drops the partial window (counted) and starts a new one with this sample.
+    /// The samples are laid on the window's time grid ([`crate::grid`]): late and lost samples
+    /// are bridged up to its limits, a longer gap drops the window it falls in (counted) and
+    /// starts the grid again at this sample. A non-finite value is rejected and counted and
+    /// its window discarded; a stamp that is not after the previous one is rejected and
+    /// counted.
     pub fn push_imu(&mut self, t_s: f64, accel_mps2: [f64; 3]) -> Option<WindowEnd> {
         if !t_s.is_finite() || self.last_imu_stamp_s.is_some_and(|last| t_s <= last) {
             self.rejected_imu += 1;
             return None;
         }
-        if self.last_imu_stamp_s.is_some_and(|last| t_s - last > self.imu_gap_s) {
+        if self.last_imu_stamp_s.is_some_and(|last| t_s - last > self.grid.longest_gap_s()) {
+            // The grid breaks here (below): the window's own checks start over with it.
             self.imu_gaps += 1;
-            self.meter.restart();
             self.window_z = WindowMean::default();
             self.window_saturated = false;
         }
@@ -45,12 +54,23 @@ impl LqriController {
         } else {
             self.rejected_imu += 1;
         }
-        let end = self.meter.push(values);
-        if end.is_some() {
+        let end = match self.grid.push(t_s, values) {
+            GridStep::Open => None,
+            GridStep::Broken { dropped } => {
+                // A break between windows drops none, and shows no ratio either.
+                if dropped {
+                    self.note_window(true);
+                }
+                None
+            }
+            GridStep::Ended(end) => Some(end),
+        };
+        if let Some(end) = end {
+            self.note_window(end == WindowEnd::Discarded);
             let gravity_ok = self.check_gravity();
             let used_speed = self.window_speed.take();
             let saturated = std::mem::take(&mut self.window_saturated);
-            if let Some(WindowEnd::Ratio(r)) = end {
+            if let WindowEnd::Ratio(r) = end {
                 self.last_ratio = Some(r);
                 // A saturated window's r is a bound from below: taken as far above r0, so the
                 // limit comes down at once (the fast way down of the scale-free law).
@@ -61,6 +81,29 @@ impl LqriController {
             }
         }
         end
+    }
+
+    /// Counts a window that ended with a ratio or was dropped (`dropped`).
+    fn note_window(&mut self, dropped: bool) {
+        self.dropped_in_row = if dropped { self.dropped_in_row.saturating_add(1) } else { 0 };
+    }
+
+    /// Why the IMU stops the closed loop at `t_s`, if it does: silent, contradicting
+    /// `imu.gravity`, stuck, or no window with a ratio for [`MAX_DROPPED_IN_ROW`] windows.
+    pub(super) fn imu_fault(&self, t_s: f64) -> Option<StopReason> {
+        if self.mode != Mode::ClosedLoop {
+            None
+        } else if !self.imu_fresh(t_s) {
+            Some(StopReason::ImuStale)
+        } else if self.gravity_fault.is_some() {
+            Some(StopReason::ImuGravity)
+        } else if self.frozen {
+            Some(StopReason::ImuFrozen)
+        } else if self.dropped_in_row >= MAX_DROPPED_IN_ROW {
+            Some(StopReason::ImuUnusable)
+        } else {
+            None
+        }
     }
 
     /// The gravity and stuck-sensor check of a window that just ended: true when it lets the

@@ -7,6 +7,7 @@
 
 use crate::config::{Gravity, Mode, SignalConfig, ValidConfig};
 use crate::error::ConfigError;
+use crate::grid::GridMeter;
 use crate::model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 use crate::ratio::{MeterCounts, RatioMeter};
 use crate::regulator::{MAX_SPEED_MPS, SpeedRegulator, WindowSpeeds, limit_speed};
@@ -14,6 +15,7 @@ use crate::schedule::GainSchedule;
 use crate::tracking::{WaypointTracker, track};
 
 mod imu;
+pub use imu::MAX_DROPPED_IN_ROW;
 mod live;
 pub mod pose_check;
 pub mod progress;
@@ -44,7 +46,6 @@ pub struct LqriController {
     imu_timeout_s: f64,
     /// The timeouts before a live change, for the data that came before it.
     timeouts: live::Before,
-    imu_gap_s: f64,
     max_accel_mps2: f64,
     max_yaw_accel_radps2: f64,
     /// Longest time step the rate limits allow for, s (two ticks): a stalled caller does not
@@ -52,7 +53,10 @@ pub struct LqriController {
     max_step_s: f64,
     schedule: GainSchedule,
     tracker: WaypointTracker,
-    meter: RatioMeter,
+    /// The ratio meter, fed on the window's time grid.
+    grid: GridMeter,
+    /// Windows in a row that ended without a ratio (see [`StopReason::ImuUnusable`]).
+    dropped_in_row: u32,
     regulator: SpeedRegulator,
     poses: PoseTrack,
     progress: ProgressWatch,
@@ -94,13 +98,13 @@ impl LqriController {
             pose_timeout_s: config.watchdog.pose_timeout_s,
             timeouts: live::Before::default(),
             imu_timeout_s: config.watchdog.imu_timeout_s,
-            imu_gap_s: crate::ratio::GAP_PERIODS / config.ratio.fs_hz,
             max_accel_mps2: config.command.max_accel_mps2,
             max_yaw_accel_radps2: config.command.max_yaw_accel_radps2,
             max_step_s: 2.0 * config.lqr.dt_s,
             schedule: GainSchedule::from_valid(config.model, config.weights, &config.lqr),
             tracker: WaypointTracker::from_valid(&config.tracking),
-            meter: RatioMeter::from_valid(&config.ratio, &weights),
+            grid: GridMeter::around(RatioMeter::from_valid(&config.ratio, &weights)),
+            dropped_in_row: 0,
             limit_mps: regulator.v_max_mps(),
             regulator,
             poses: PoseTrack::with_track_width(config.model.track_width_m()),
@@ -128,7 +132,7 @@ impl LqriController {
 
     /// The ratio meter (its window progress and last spectrum).
     pub fn meter(&self) -> &RatioMeter {
-        &self.meter
+        self.grid.meter()
     }
 
     /// The gain schedule (the gain in use and its linearisation point).
@@ -215,7 +219,7 @@ impl LqriController {
 
     /// The controller's state without ticking.
     pub fn status(&self, state: DriveState) -> Status {
-        let MeterCounts { completed_windows, discarded_windows, .. } = self.meter.counts();
+        let MeterCounts { completed_windows, discarded_windows, .. } = self.grid.meter_counts();
         Status {
             mode: self.mode,
             state,
@@ -227,6 +231,7 @@ impl LqriController {
                 rejected_imu: self.rejected_imu,
                 rejected_pose: self.rejected_pose,
                 imu_gaps: self.imu_gaps,
+                short_windows: self.grid.counts().short_windows,
                 completed_windows,
                 discarded_windows,
                 gain_updates: self.schedule.recomputations(),
@@ -295,15 +300,10 @@ impl LqriController {
         if t_s.is_finite() {
             self.last_tick_s = Some(t_s);
         }
-        let closed = self.mode == Mode::ClosedLoop;
         let state = if !t_s.is_finite() {
             DriveState::Stopped(StopReason::BadTime)
-        } else if closed && !self.imu_fresh(t_s) {
-            DriveState::Stopped(StopReason::ImuStale)
-        } else if closed && self.gravity_fault.is_some() {
-            DriveState::Stopped(StopReason::ImuGravity)
-        } else if closed && self.frozen {
-            DriveState::Stopped(StopReason::ImuFrozen)
+        } else if let Some(reason) = self.imu_fault(t_s) {
+            DriveState::Stopped(reason)
         } else {
             DriveState::Tracking
         };
@@ -319,16 +319,8 @@ impl LqriController {
         if t_s - pose_t > self.timeouts.pose_for(pose_t, self.pose_timeout_s) {
             return Err(StopReason::PoseStale);
         }
-        if self.mode == Mode::ClosedLoop {
-            if !self.imu_fresh(t_s) {
-                return Err(StopReason::ImuStale);
-            }
-            if self.gravity_fault.is_some() {
-                return Err(StopReason::ImuGravity);
-            }
-            if self.frozen {
-                return Err(StopReason::ImuFrozen);
-            }
+        if let Some(reason) = self.imu_fault(t_s) {
+            return Err(reason);
         }
         if self.no_progress.is_some() {
             return Err(StopReason::OdometryStuck);

@@ -28,11 +28,15 @@ pub enum StopReason {
     /// one pose, or two in turn): held until a new path (see
     /// [`LqriController::no_progress`](super::LqriController::no_progress)).
     OdometryStuck,
+    /// [`MAX_DROPPED_IN_ROW`](super::MAX_DROPPED_IN_ROW) windows in a row ended without
+    /// a ratio (bad samples, gaps, too few samples): the regulator is blind. Lasts until a
+    /// window gives a ratio.
+    ImuUnusable,
 }
 
 impl StopReason {
     /// Every reason, for whatever must name or list them all.
-    pub const ALL: [StopReason; 8] = [
+    pub const ALL: [StopReason; 9] = [
         StopReason::NoPose,
         StopReason::PoseStale,
         StopReason::ImuStale,
@@ -41,6 +45,7 @@ impl StopReason {
         StopReason::ImuGravity,
         StopReason::ImuFrozen,
         StopReason::OdometryStuck,
+        StopReason::ImuUnusable,
     ];
 
     /// A short name for status messages.
@@ -54,6 +59,7 @@ impl StopReason {
             StopReason::ImuGravity => "imu-gravity",
             StopReason::ImuFrozen => "imu-frozen",
             StopReason::OdometryStuck => "odometry-stuck",
+            StopReason::ImuUnusable => "imu-unusable",
         }
     }
 }
@@ -76,8 +82,12 @@ pub struct Counts {
     pub rejected_imu: u64,
     /// Poses rejected: non-finite values or time stamps, or stamps before the last.
     pub rejected_pose: u64,
-    /// Gaps in the IMU stream longer than 1.5 sample periods.
+    /// Gaps in the IMU stream longer than the window's grid bridges
+    /// ([`grid::longest_gap_s`](crate::grid::longest_gap_s): 0.1 s for 1 s windows).
     pub imu_gaps: u64,
+    /// Windows dropped for missing more than a tenth of their samples
+    /// ([`grid::MISSING_SHARE`](crate::grid::MISSING_SHARE)).
+    pub short_windows: u64,
     /// Windows that produced a ratio.
     pub completed_windows: u64,
     /// Windows discarded because samples were rejected or lost.
@@ -145,7 +155,8 @@ mod tests {
             StopReason::ImuGravity => 5,
             StopReason::ImuFrozen => 6,
             StopReason::OdometryStuck => 7,
+            StopReason::ImuUnusable => 8,
         };
-        assert_eq!(StopReason::ALL.map(index), [0, 1, 2, 3, 4, 5, 6, 7]);
+        assert_eq!(StopReason::ALL.map(index), [0, 1, 2, 3, 4, 5, 6, 7, 8]);
     }
 }

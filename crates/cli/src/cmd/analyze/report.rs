@@ -46,6 +46,8 @@ struct TimingJson {
     longest_step_s: f64,
     resampled_windows: u64,
     skipped_windows: u64,
+    short_windows: u64,
+    surplus_samples: u64,
 }
 
 impl SpeedJson {
@@ -87,6 +89,8 @@ pub(super) fn json(
             longest_step_s: analysis.timing.longest_step_s,
             resampled_windows: analysis.timing.resampled_windows,
             skipped_windows: analysis.timing.skipped_windows,
+            short_windows: analysis.timing.short_windows,
+            surplus_samples: analysis.timing.surplus_samples,
         },
         speed: speed_counts,
     };
@@ -187,18 +191,26 @@ fn print_table(out: &mut String, file: &Path, a: &Analysis, speeds: Option<&[Opt
         );
     }
     let t = &a.timing;
-    if t.out_of_order > 0 || t.duplicates > 0 || t.gaps > 0 || t.resampled_windows > 0 {
+    let irregular = t.out_of_order + t.duplicates + t.gaps + t.resampled_windows + t.short_windows;
+    if irregular + t.surplus_samples > 0 {
         outln!(
             out,
-            "stamps: {} out of order (sorted), {} duplicated (dropped), {} gaps over {} periods \
-             (longest step {:.3} s); {} windows resampled onto the grid, {} skipped for gaps",
+            "stamps: {} out of order (sorted), {} duplicated (dropped), {} gaps over {} s \
+             (longest step {:.3} s), {} surplus (dropped); {} windows with lost samples bridged, \
+             {} skipped for gaps, {} for missing over {} % of their samples",
             t.out_of_order,
             t.duplicates,
             t.gaps,
-            lqri_logs::analyze::GAP_PERIODS,
+            lqri_core::error::short(lqri_core::grid::longest_gap_s(
+                a.fs_hz,
+                a.window_samples as f64 / a.fs_hz
+            )),
             t.longest_step_s,
+            t.surplus_samples,
             t.resampled_windows,
-            t.skipped_windows
+            t.skipped_windows,
+            t.short_windows,
+            lqri_core::grid::MISSING_SHARE * 100.0,
         );
     }
 }
