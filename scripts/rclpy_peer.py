@@ -44,7 +44,7 @@ from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters
 from rosgraph_msgs.msg import Clock
 
 from nav2_msgs.msg import SpeedLimit
-from rclpy_peer_lib import (LATCHED, RELIABLE, TICK_S, TIMEOUT_S, Peer, Robot, drive_to, report, results,
+from rclpy_peer_lib import (LATCHED, RELIABLE, TICK_S, TIMEOUT_S, Peer, Robot, drive_to, report, results, stamp,
                             start_node, stop_node, wait_for_match)
 
 
@@ -334,8 +334,9 @@ def windows_seen(peer, hardware_id):
 
 def timing(lqri):
     """A real IMU's timing (lqri_core::grid): stamps jittered by up to half a period at 60 and
-    100 Hz, or taken at a 100 Hz loop's ticks, lose at most 5 % of the windows (the rule before
-    dropped 43 of 46 for the loop's ticks); a real 0.3 s gap drops its window, counted."""
+    100 Hz, or taken at a late 100 Hz loop's ticks, lose at most 5 % of the windows (the rule
+    before dropped every window with a step over 1.5 periods: 43 of 46 for a loop's ticks); a
+    real 0.3 s gap drops its window, counted."""
     cases = [
         ("60 Hz, stamps jittered by up to half a period", 60.0, "jitter", False),
         ("100 Hz, stamps jittered by up to half a period", 100.0, "jitter", False),
@@ -353,7 +354,10 @@ def timing(lqri):
             if stamping == "jitter":
                 t += rng.uniform(-0.5, 0.5) / hz
             elif stamping == "ticks":
-                t = math.ceil(time.time() * 100.0) / 100.0
+                # Published from a 100 Hz loop that runs up to 8 ms late, stamped with its tick:
+                # steps of one or two ticks, and now and then two samples in one tick (the
+                # second, a repeated stamp, is no fresh data: its slot is bridged).
+                t = math.ceil((t + rng.uniform(0.0, 0.008)) * 100.0) / 100.0
             m.header.stamp.sec, m.header.stamp.nanosec = stamp(t)
             return [m]
 
@@ -390,12 +394,14 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--lqri", required=True)
     parser.add_argument("--domain", type=int, default=88)
+    parser.add_argument("--only", help="run only these checks, comma-separated (humble, jazzy, ...)")
     args = parser.parse_args()
     # One domain for every run (each on a namespace of its own), read by rclpy and the node.
     os.environ["ROS_DOMAIN_ID"] = str(args.domain)
     rclpy.init()
     for run in (humble, jazzy, mismatch, limit, sim_time, mission, timing):
-        run(args.lqri)
+        if not args.only or run.__name__ in args.only.split(","):
+            run(args.lqri)
     rclpy.shutdown()
     print(f"rclpy_peer: {results['passed']} passed, {results['failed']} failed")
     return 0 if results["failed"] == 0 else 1

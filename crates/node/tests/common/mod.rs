@@ -30,6 +30,9 @@ pub struct Bench {
     pub frame: &'static str,
     /// Added to the odometry's x, m (a jump, or a reset of the odometry).
     pub pose_offset_m: f64,
+    /// The IMU's stamps are off by up to this many periods (a hash of the sample's number,
+    /// the same on every run); the samples themselves are the regular ones.
+    pub stamp_jitter_periods: f64,
 }
 
 impl Bench {
@@ -45,6 +48,7 @@ impl Bench {
             unstamped: false,
             frame: "odom",
             pose_offset_m: 0.0,
+            stamp_jitter_periods: 0.0,
         }
     }
 
@@ -64,7 +68,8 @@ impl Bench {
             let ts = self.next_imu as f64 / 60.0;
             if self.imu_on {
                 let z = self.gravity + vibration(ts) * (TAU * 15.0 * ts).sin();
-                let stamp_s = if self.unstamped { 0.0 } else { 1000.0 + ts };
+                let jitter_s = self.stamp_jitter_periods * spread(self.next_imu) / 60.0;
+                let stamp_s = if self.unstamped { 0.0 } else { 1000.0 + ts + jitter_s };
                 imu.push(ImuMsg { stamp_s, accel_mps2: [0.0, 0.0, z] });
             }
             self.next_imu += 1;
@@ -87,6 +92,14 @@ impl Bench {
         self.t_s += TICK_S;
         out
     }
+}
+
+/// A number in [−1, 1) from `k` (splitmix64's finaliser): jitter that is the same on every run.
+fn spread(k: u64) -> f64 {
+    let mut z = k.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    2.0 * ((z ^ (z >> 31)) as f64 / (u64::MAX as f64 + 1.0)) - 1.0
 }
 
 pub fn node(controller: ControllerConfig, mode: NodeMode) -> NodeConfig {
