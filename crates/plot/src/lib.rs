@@ -169,3 +169,36 @@ where
         .draw()?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The columns of a white bitmap that `text`, drawn in black at 100 px from x = 10,
+    /// inked: at that size a side bearing is several pixels.
+    fn inked_columns(text: &str) -> Vec<usize> {
+        register_font();
+        let (w, h) = (300u32, 160u32);
+        let mut pixels = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+            let style = TextStyle::from(("sans-serif", 100).into_font()).color(&BLACK);
+            root.draw_text(text, &style, (10, 10)).unwrap();
+            root.present().unwrap();
+        }
+        (0..w as usize).filter(|&x| (0..h as usize).any(|y| pixels[(y * w as usize + x) * 3] < 128)).collect()
+    }
+
+    #[test]
+    fn glyphs_keep_their_side_bearings() {
+        // DejaVu Sans's "l" has a left side bearing of 193/2048 em, 9.4 px at 100 px: its ink
+        // starts that far right of the pen. Drawn at the pen without it, "c" and "l" touched at
+        // label sizes and "oracle's" read "orade's" (vendor/plotters/PATCHED.md).
+        let l = inked_columns("l");
+        assert!((18..=21).contains(&l[0]), "{l:?}");
+        // The gap in "cl" is the c's right bearing and the l's left one (about 15 px).
+        let cl = inked_columns("cl");
+        let gap = cl.windows(2).map(|w| w[1] - w[0] - 1).max().unwrap();
+        assert!(gap >= 12, "{gap} px between c and l: {cl:?}");
+    }
+}
