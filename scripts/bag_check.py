@@ -1,6 +1,8 @@
 """rosbag2 folders written by an independent writer (rosbags), in SQLite storage (Humble's
 default) and in MCAP storage, read by `lqri tune`: both must give the same tuning, and the
-fitted slope must be the one the synthetic data were made with.
+fitted slope must be the one the synthetic data were made with. `lqri analyze` reads the same
+folders: its windows are numpy's (scripts/ratio_oracle.py) on the data written, and each
+window's speed from the bag's odometry is the speed driven.
 
 The data: a Husky driving straight at 0.3, 0.5 and 0.7 m/s for 30 s each, its IMU at 100 Hz
 with a 20 Hz vibration whose amplitude grows as v^1.5 (so r, a power share, grows as v^3
@@ -45,6 +47,7 @@ def write_bag(path, plugin):
         return Header(stamp=Time(sec=sec, nanosec=int(round((t - sec) * 1e9)) % 1_000_000_000), frame_id="base_link")
 
     segments = [(0.3, 30.0), (0.5, 30.0), (0.7, 30.0)]
+    written = ([], [])
     with Writer(path, version=8, storage_plugin=plugin) as w:
         imu_c = w.add_connection("/imu/data", Imu.__msgtype__, typestore=ts)
         odom_c = w.add_connection("/odom", Odom.__msgtype__, typestore=ts)
@@ -64,6 +67,8 @@ def write_bag(path, plugin):
                     linear_acceleration_covariance=np.zeros(9),
                 )
                 stamp_ns = int(round((t0 + t) * 1e9))
+                written[0].append(imu.header.stamp.sec + imu.header.stamp.nanosec * 1e-9)
+                written[1].append(az)
                 w.write(imu_c, stamp_ns, ts.serialize_cdr(imu, Imu.__msgtype__))
                 if round(t * 100) % 5 == 0:
                     odom = Odom(
@@ -75,6 +80,7 @@ def write_bag(path, plugin):
                     w.write(odom_c, stamp_ns, ts.serialize_cdr(odom, Odom.__msgtype__))
                 t += 0.01
                 x += v * 0.01
+    return written
 
 
 def tune(lqri, bag):
@@ -89,6 +95,26 @@ def tune(lqri, bag):
     return json.loads(out.stdout)
 
 
+def analyze(lqri, bag, written):
+    out = subprocess.run([lqri, "analyze", str(bag), "--odom", "/odom", "--json"], capture_output=True, text=True)
+    if out.returncode != 0:
+        report(False, f"lqri analyze {bag.name}: {out.stderr.strip()}")
+        return None
+    got = json.loads(out.stdout)
+    sys.path.insert(0, str(Path(__file__).parent))
+    from ratio_oracle import ratio_windows  # noqa: E402
+    want = ratio_windows(written[0], [written[1]], [1.0])
+    worst = max((abs(g["r"] - w["r"]) for g, w in zip(got["windows"], want["windows"])), default=math.inf)
+    same = len(got["windows"]) == len(want["windows"]) and worst <= 1e-9
+    report(same, f"lqri analyze {bag.name}: {len(got['windows'])} windows, max |r - numpy| = {worst:.1e}")
+    # Windows wholly inside a segment (0-30, 30-60, 60-90 s) have its speed.
+    t0 = got["windows"][0]["t_start_s"]
+    off = [abs(w["speed_mps"] - (0.3, 0.5, 0.7)[int((w["t_start_s"] - t0) // 30)])
+           for w in got["windows"] if (w["t_start_s"] - t0) % 30 <= 28.9]
+    report(bool(off) and max(off) < 1e-9, f"lqri analyze {bag.name}: {len(off)} windows' speed from the bag's odometry")
+    return got
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--lqri", required=True)
@@ -97,8 +123,9 @@ def main():
         results = {}
         for name, plugin in [("sqlite3", StoragePlugin.SQLITE3), ("mcap", StoragePlugin.MCAP)]:
             bag = Path(tmp) / f"bag_{name}"
-            write_bag(bag, plugin)
+            written = write_bag(bag, plugin)
             results[name] = tune(args.lqri, bag)
+            analyze(args.lqri, bag, written)
         a, b = results["sqlite3"], results["mcap"]
         if a and b:
             report(a["r0"] == b["r0"] and a["groups"][0]["windows"] == b["groups"][0]["windows"],

@@ -375,15 +375,14 @@ fn inputs_people_have_are_recognised_and_bad_flags_say_what_was_expected() {
     std::fs::create_dir_all(&bag).unwrap();
     std::fs::write(bag.join("metadata.yaml"), "rosbag2_bagfile_information:\n").unwrap();
     std::fs::write(bag.join("bag_0.db3"), b"SQLite format 3\0rest of the database").unwrap();
-    // A rosbag2 folder and its SQLite file: said what they are and what to do, not parsed.
-    for path in [bag.clone(), bag.join("bag_0.db3")] {
-        let (code, err) = failure(&["analyze", path.to_str().unwrap()]);
-        assert_eq!(code, 1, "{err}");
-        assert!(err.contains("convert it to MCAP first"), "{err}");
-    }
-    std::fs::write(bag.join("bag_0.mcap"), b"").unwrap();
-    let (_, err) = failure(&["analyze", bag.to_str().unwrap()]);
-    assert!(err.contains("MCAP storage: give its file"), "{err}");
+    // A rosbag2 folder is read as a bag (this one's metadata names no storage); its SQLite
+    // file alone is said what it is and what to do, not parsed.
+    let (code, err) = failure(&["analyze", bag.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("metadata.yaml") && err.contains("storage_identifier"), "{err}");
+    let (code, err) = failure(&["analyze", bag.join("bag_0.db3").to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("convert it to MCAP first"), "{err}");
     // A figure format that is not written.
     let log = dir.join("x.csv");
     std::fs::write(&log, "time,az\n0,9.8\n0.01,9.8\n").unwrap();
@@ -520,4 +519,34 @@ fn a_usage_error_keeps_its_code_when_stderr_is_full() {
     };
     let out = Command::new(env!("CARGO_BIN_EXE_lqri")).arg("bogus").stderr(full).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn analyze_reads_a_rosbag2_folder_as_tune_does() {
+    // One MCAP file of a simulated run, alone and as the one storage file of a bag: the same
+    // windows.
+    let dir = std::env::temp_dir().join(format!("lqri-cli-bag-{}", std::process::id()));
+    let bag = dir.join("bag");
+    std::fs::create_dir_all(&bag).unwrap();
+    let mcap = bag.join("bag_0.mcap");
+    let out = lqri(&[
+        "experiment",
+        "concrete",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+        "--mcap",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let meta = "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: mcap\n  relative_file_paths:\n    - bag_0.mcap\n";
+    std::fs::write(bag.join("metadata.yaml"), meta).unwrap();
+    let analysed = |path: &Path| stdout_json(&lqri(&["analyze", path.to_str().unwrap(), "--json"]));
+    let (file, folder) = (analysed(&mcap), analysed(&bag));
+    assert!(file["windows"].as_array().unwrap().len() > 10, "{file}");
+    assert_eq!(file, folder);
+    // --time-column is for CSV logs, a bag's too.
+    let (code, err) = failure(&["analyze", bag.to_str().unwrap(), "--time-column", "t"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--time-column applies to CSV logs"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -57,28 +57,9 @@ pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
     Ok(RunLog { name: spec.to_owned(), az, track })
 }
 
-/// A rosbag2 folder: its storage files one after the other.
+/// A rosbag2 folder: its storage files one after the other (the logs' one bag reader).
 fn load_bag(spec: &str) -> Result<RunLog, FitError> {
-    let bag = lqri_logs::bag::open_bag(Path::new(spec))?;
-    let mut az: Option<CsvColumns> = None;
-    let mut tracks = Vec::with_capacity(bag.files.len());
-    for file in lqri_logs::bag::mcap_files(&bag) {
-        let (name, bytes) = file?;
-        let part = lqri_logs::read_mcap_imu(&bytes, &name, None, TimeSource::Header, &["z"])?;
-        match &mut az {
-            None => az = Some(CsvColumns { source: spec.to_owned(), ..part }),
-            Some(all) => {
-                all.time_s.extend(part.time_s);
-                for (column, more) in all.signals.iter_mut().zip(part.signals) {
-                    column.extend(more);
-                }
-            }
-        }
-        tracks.push(lqri_logs::read_mcap_odometry(&bytes, &name, None)?);
-    }
-    let az = az.ok_or_else(|| FitError::RunSpec {
-        run: spec.to_owned(),
-        message: "a bag with no storage file".into(),
-    })?;
-    Ok(RunLog { name: spec.to_owned(), az, track: SpeedTrack::joined(&tracks) })
+    let log = lqri_logs::bag::read_bag(Path::new(spec), None, TimeSource::Header, &["z"], Some(None))?;
+    let track = log.odometry.unwrap_or_else(|| SpeedTrack::joined(&[]));
+    Ok(RunLog { name: spec.to_owned(), az: log.imu, track })
 }

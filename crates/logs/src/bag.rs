@@ -94,6 +94,54 @@ fn storage_path(dir: &Path, listed: &str) -> PathBuf {
     }
 }
 
+/// What a bag holds for the ratio: its IMU columns and, if asked for, its odometry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BagLog {
+    /// The IMU's time and signal columns, every storage file's one after the other.
+    pub imu: crate::CsvColumns,
+    /// Its `nav_msgs/msg/Odometry`, joined across the files, when asked for.
+    pub odometry: Option<crate::SpeedTrack>,
+}
+
+/// Reads the bag in `dir` as one log, its storage files one after the other: the IMU as
+/// [`read_mcap_imu`](crate::read_mcap_imu) reads one file (`imu_topic`, `time`, `signals`),
+/// and, if `odometry` is given, the odometry as [`read_mcap_odometry`](crate::read_mcap_odometry)
+/// does (`Some(None)`: the first odometry topic). The one reader of bags, for `analyze`, `tune`
+/// and `terrain fit`.
+pub fn read_bag(
+    dir: &Path,
+    imu_topic: Option<&str>,
+    time: crate::TimeSource,
+    signals: &[&str],
+    odometry: Option<Option<&str>>,
+) -> Result<BagLog, LogError> {
+    let bag = open_bag(dir)?;
+    let mut imu: Option<crate::CsvColumns> = None;
+    let mut tracks = Vec::with_capacity(bag.files.len());
+    for file in mcap_files(&bag) {
+        let (name, bytes) = file?;
+        let part = crate::read_mcap_imu(&bytes, &name, imu_topic, time, signals)?;
+        match &mut imu {
+            None => imu = Some(crate::CsvColumns { source: dir.display().to_string(), ..part }),
+            Some(all) => {
+                all.time_s.extend(part.time_s);
+                for (column, more) in all.signals.iter_mut().zip(part.signals) {
+                    column.extend(more);
+                }
+            }
+        }
+        if let Some(topic) = odometry {
+            tracks.push(crate::read_mcap_odometry(&bytes, &name, topic)?);
+        }
+    }
+    // `open_bag` refuses a bag that lists no file.
+    let imu = imu.ok_or_else(|| LogError::Bag {
+        file: dir.join("metadata.yaml").display().to_string(),
+        message: "no storage file".into(),
+    })?;
+    Ok(BagLog { imu, odometry: odometry.map(|_| crate::SpeedTrack::joined(&tracks)) })
+}
+
 /// Each storage file of `bag` as MCAP bytes, in order, read one at a time as the iterator
 /// is advanced (a bag's files are never all in memory at once).
 pub fn mcap_files(bag: &Bag) -> impl Iterator<Item = Result<(String, Vec<u8>), LogError>> + '_ {

@@ -1,14 +1,22 @@
-//! Reading what `lqri analyze` analyses: the log (CSV or MCAP, told apart by its first bytes)
-//! and a second source of speed.
+//! Reading what `lqri analyze` analyses: the log (CSV or MCAP, told apart by its first bytes,
+//! or a rosbag2 folder, read as `tune` reads one) and a second source of speed.
 
 use super::{AnalyzeArgs, TimeArg};
 use crate::failure::{Classify, Failure};
 
+/// Where the log came from, for its odometry (`--odom`).
+pub(super) enum Source {
+    Csv,
+    /// The MCAP file's bytes (read once, for both uses).
+    Mcap(Vec<u8>),
+    /// A bag's odometry, read with its IMU when `--odom` was given.
+    Bag(Option<lqri_logs::SpeedTrack>),
+}
+
 /// The second source of speed, if one was given.
-/// `mcap` is the log's own bytes when it is an MCAP file (read once, for both uses).
 pub(super) fn speed_track(
     args: &AnalyzeArgs,
-    mcap: Option<&[u8]>,
+    source: Source,
 ) -> Result<Option<lqri_logs::SpeedTrack>, Failure> {
     // The wheel file is recognised as the log is: a folder, a bag or an MCAP file is named.
     let read = |path: &std::path::Path| {
@@ -26,27 +34,40 @@ pub(super) fn speed_track(
             let reader = read(path)?;
             lqri_logs::read_wheels_csv(reader, &path.display().to_string()).data().map(Some)
         }
-        (None, Some(topic)) => {
-            let bytes = mcap.ok_or_else(|| crate::failure::usage_error("--odom needs an MCAP log"))?;
-            lqri_logs::read_mcap_odometry(bytes, &args.file.display().to_string(), Some(topic))
-                .data()
-                .map(Some)
-        }
+        (None, Some(topic)) => match source {
+            Source::Mcap(bytes) => {
+                lqri_logs::read_mcap_odometry(&bytes, &args.file.display().to_string(), Some(topic))
+                    .data()
+                    .map(Some)
+            }
+            Source::Bag(track) => Ok(track),
+            Source::Csv => Err(crate::failure::usage_error("--odom needs an MCAP log or a rosbag2 folder")),
+        },
         (None, None) => Ok(None),
     }
 }
 
-/// The log's time and signal columns, from CSV or MCAP (told apart by the file's first bytes).
-/// Also returns the file's bytes when it is MCAP, for the odometry.
+/// The log's time and signal columns, from CSV or MCAP (told apart by the file's first bytes)
+/// or a rosbag2 folder; and where they came from, for the odometry.
 pub(super) fn read_log(
     args: &AnalyzeArgs,
     signals: &[&str],
-) -> Result<(lqri_logs::CsvColumns, Option<Vec<u8>>), Failure> {
+) -> Result<(lqri_logs::CsvColumns, Source), Failure> {
     let name = args.file.display().to_string();
     // A flag for the other format would be ignored: say so rather than answer without it.
     let misplaced = |flag: &str, format: &str| {
         crate::failure::usage_error(format!("{flag} applies to {format} logs, and {name} is not one"))
     };
+    if lqri_logs::bag::is_bag(&args.file) {
+        if args.time_column.is_some() {
+            return Err(misplaced("--time-column", "CSV"));
+        }
+        let odometry = args.odom.as_deref().map(Some);
+        let log =
+            lqri_logs::bag::read_bag(&args.file, args.topic.as_deref(), time_source(args), signals, odometry)
+                .map_err(|e| mcap_failure(e, args))?;
+        return Ok((log.imu, Source::Bag(log.odometry)));
+    }
     let bytes = match lqri_logs::open_log(&args.file).data()? {
         lqri_logs::OpenLog::Csv(reader) => {
             if args.topic.is_some() {
@@ -57,21 +78,28 @@ pub(super) fn read_log(
             }
             let time_column = args.time_column.as_deref().unwrap_or("time");
             let reader = lqri_logs::csv_log::LineLimit::new(std::io::BufReader::new(reader));
-            return lqri_logs::read_csv(reader, &name, time_column, signals).data().map(|c| (c, None));
+            return lqri_logs::read_csv(reader, &name, time_column, signals).data().map(|c| (c, Source::Csv));
         }
         lqri_logs::OpenLog::Mcap(bytes) => bytes,
     };
     if args.time_column.is_some() {
         return Err(misplaced("--time-column", "CSV"));
     }
-    let time = match args.time.unwrap_or(TimeArg::Header) {
+    let columns = lqri_logs::read_mcap_imu(&bytes, &name, args.topic.as_deref(), time_source(args), signals)
+        .map_err(|e| mcap_failure(e, args))?;
+    Ok((columns, Source::Mcap(bytes)))
+}
+
+/// `--time`: the messages' header stamps (the default) or the log's receive times.
+fn time_source(args: &AnalyzeArgs) -> lqri_logs::TimeSource {
+    match args.time.unwrap_or(TimeArg::Header) {
         TimeArg::Header => lqri_logs::TimeSource::Header,
         TimeArg::Log => lqri_logs::TimeSource::Log,
-    };
-    let columns =
-        lqri_logs::read_mcap_imu(&bytes, &name, args.topic.as_deref(), time, signals).map_err(|e| {
-            let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
-            Failure { code, error: super::settings::rename_fields(e, args).into() }
-        })?;
-    Ok((columns, Some(bytes)))
+    }
+}
+
+/// An MCAP or bag reading's error: a setting's (exit 2, named by its flag) or the data's.
+fn mcap_failure(e: lqri_logs::LogError, args: &AnalyzeArgs) -> Failure {
+    let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
+    Failure { code, error: super::settings::rename_fields(e, args).into() }
 }

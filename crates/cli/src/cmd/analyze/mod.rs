@@ -1,4 +1,5 @@
-//! `lqri analyze`: the high-frequency content ratio per window of a CSV or MCAP log.
+//! `lqri analyze`: the high-frequency content ratio per window of a CSV or MCAP log, or of a
+//! rosbag2 folder.
 
 use std::path::PathBuf;
 
@@ -41,8 +42,8 @@ pub enum TimeArg {
 /// Flags of `lqri analyze`.
 #[derive(Debug, Args)]
 pub struct AnalyzeArgs {
-    /// CSV log with a header row (BorealTC's imu_XX.csv works as it is), or a ROS 2 MCAP
-    /// file with sensor_msgs/msg/Imu messages.
+    /// CSV log with a header row (BorealTC's imu_XX.csv works as it is), a ROS 2 MCAP
+    /// file with sensor_msgs/msg/Imu messages, or a rosbag2 folder (MCAP or SQLite storage).
     pub(super) file: PathBuf,
     /// Signal column(s), comma-separated; several are combined by their spectra. In an MCAP
     /// file, axes of linear_acceleration: x, y, z (or ax, ay, az).
@@ -99,12 +100,12 @@ pub struct AnalyzeArgs {
 /// Runs `lqri analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
     let (ratio, signals, weights) = settings::settings(args)?;
-    let (columns, mcap_bytes) = input::read_log(args, &signals)?;
+    let (columns, source) = input::read_log(args, &signals)?;
     let analysis = analyze(&columns, &weights, &ratio, args.fs).map_err(|e| {
         let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
         Failure { code, error: settings::rename_fields(e, args).into() }
     })?;
-    let track = input::speed_track(args, mcap_bytes.as_deref())?;
+    let track = input::speed_track(args, source)?;
     let speeds = track.as_ref().map(|track| {
         let window_s = analysis.window_samples as f64 / analysis.fs_hz;
         analysis
