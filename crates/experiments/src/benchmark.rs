@@ -173,9 +173,12 @@ pub fn tune(vehicle: BenchVehicle) -> Result<Tuned, SimError> {
             logs.push(LogWindows {
                 name: format!("{}-{v}-{seed}", vehicle.name()),
                 label: "tuning".into(),
-                left_out: run.windows.len() - steady.len(),
+                // The windows before it is at speed: accelerating.
+                left_out: lqri_fit::tune::LeftOut {
+                    speed_changing: run.windows.len() - steady.len(),
+                    ..Default::default()
+                },
                 windows: run.windows.len(),
-                without_speed: 0,
                 steady,
                 fs_hz: params.imu.rate_hz,
                 mean_az_mps2: az.iter().sum::<f64>() / az.len().max(1) as f64,

@@ -28,8 +28,47 @@ pub struct WindowObs {
     pub r_low: f64,
     /// Mean speed over the window, m/s, if the speed source covers it.
     pub speed_mps: Option<f64>,
-    /// Steady (speed within [`MAX_SPEED_SPREAD_MPS`]), straight and moving.
-    pub steady: bool,
+    /// Why the window is not steady, straight driving; `None` when it is (speed within
+    /// [`MAX_SPEED_SPREAD_MPS`], yaw rate within [`MAX_YAW_RATE_RADPS`], moving).
+    pub left_out: Option<LeftOutReason>,
+}
+
+impl WindowObs {
+    /// Steady, straight and moving: a window a fit takes.
+    pub fn steady(&self) -> bool {
+        self.left_out.is_none()
+    }
+}
+
+/// Why a window is left out of a fit, in the order it is judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LeftOutReason {
+    /// The speed source has no sample in the window (its stamps may not overlap the IMU's).
+    NoSpeed,
+    /// Turning faster than [`MAX_YAW_RATE_RADPS`] (turning in place included).
+    Turning,
+    /// Never faster than [`MIN_SPEED_MPS`].
+    Standing,
+    /// Starting, stopping, reversing, or a spread of speeds over [`MAX_SPEED_SPREAD_MPS`].
+    SpeedChanging,
+}
+
+/// Why the window `[t0, t1)` of `track` is not steady, straight driving, if it is not.
+fn left_out_reason(track: &SpeedTrack, t0: f64, t1: f64) -> Option<LeftOutReason> {
+    let Some((lo, hi, turn)) = track.range_between(t0, t1) else {
+        return Some(LeftOutReason::NoSpeed);
+    };
+    // A NaN (an odometry's yaw rate, say) leaves the window out.
+    if turn.is_nan() || turn > MAX_YAW_RATE_RADPS {
+        Some(LeftOutReason::Turning)
+    } else if lo.abs().max(hi.abs()) < MIN_SPEED_MPS {
+        Some(LeftOutReason::Standing)
+    } else if hi - lo > MAX_SPEED_SPREAD_MPS || lo.abs().min(hi.abs()) < MIN_SPEED_MPS || lo * hi <= 0.0 {
+        Some(LeftOutReason::SpeedChanging)
+    } else {
+        None
+    }
 }
 
 /// Steady windows at about one speed.
@@ -52,7 +91,20 @@ pub struct SpeedGroup {
 /// Every window of `az` (one signal, raw, 1 s windows: `lqri analyze`'s defaults) with the
 /// speed from `track`.
 pub fn observe(az: &CsvColumns, track: &SpeedTrack, fs_hz: Option<f64>) -> Result<Vec<WindowObs>, LogError> {
+    observe_counted(az, track, fs_hz).map(|(windows, _)| windows)
+}
+
+/// [`observe`], and how many windows the log's time grid lost (gaps, too many samples
+/// missing, non-finite values).
+pub fn observe_counted(
+    az: &CsvColumns,
+    track: &SpeedTrack,
+    fs_hz: Option<f64>,
+) -> Result<(Vec<WindowObs>, usize), LogError> {
     let high = analyze(az, &[1.0], &RatioConfig::default(), fs_hz)?;
+    let timing = high.timing;
+    let lost =
+        timing.skipped_windows.saturating_add(timing.short_windows).saturating_add(high.discarded_windows);
     let window_s = high.window_samples as f64 / high.fs_hz;
     // The same windows with the threshold at the first bin: everything but the DC.
     let config = RatioConfig { f_threshold_hz: 1.0 / window_s, ..RatioConfig::default() };
@@ -63,22 +115,16 @@ pub fn observe(az: &CsvColumns, track: &SpeedTrack, fs_hz: Option<f64>) -> Resul
         while others.next_if(|o| o.t_start_s < w.t_start_s).is_some() {}
         let Some(o) = others.next_if(|o| o.t_start_s == w.t_start_s) else { continue };
         let speed_mps = track.mean_between(w.t_start_s, w.t_start_s + window_s);
-        let steady =
-            track.range_between(w.t_start_s, w.t_start_s + window_s).is_some_and(|(lo, hi, turn)| {
-                hi - lo <= MAX_SPEED_SPREAD_MPS
-                    && turn <= MAX_YAW_RATE_RADPS
-                    && lo.abs().min(hi.abs()) >= MIN_SPEED_MPS
-                    && lo * hi > 0.0
-            });
+        let left_out = left_out_reason(track, w.t_start_s, w.t_start_s + window_s);
         out.push(WindowObs {
             t_start_s: w.t_start_s,
             r: w.r,
             r_low: (o.r - w.r).max(0.0),
             speed_mps,
-            steady,
+            left_out,
         });
     }
-    Ok(out)
+    Ok((out, usize::try_from(lost).unwrap_or(usize::MAX)))
 }
 
 /// The steady windows grouped by |speed|: sorted by speed, a group spans at most
@@ -86,7 +132,7 @@ pub fn observe(az: &CsvColumns, track: &SpeedTrack, fs_hz: Option<f64>) -> Resul
 pub fn groups(windows: &[WindowObs]) -> Vec<SpeedGroup> {
     let mut steady: Vec<(f64, f64, f64)> = windows
         .iter()
-        .filter(|w| w.steady)
+        .filter(|w| w.steady())
         .filter_map(|w| w.speed_mps.map(|v| (v.abs(), w.r, w.r_low)))
         .collect();
     steady.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -126,7 +172,7 @@ mod tests {
     use super::*;
 
     fn obs(v: f64, r: f64) -> WindowObs {
-        WindowObs { t_start_s: 0.0, r, r_low: r / 2.0, speed_mps: Some(v), steady: true }
+        WindowObs { t_start_s: 0.0, r, r_low: r / 2.0, speed_mps: Some(v), left_out: None }
     }
 
     #[test]
@@ -135,11 +181,44 @@ mod tests {
             (0..10).map(|i| obs(0.39 + 0.001 * i as f64, 0.002 + 0.0001 * i as f64)).collect();
         w.extend((0..6).map(|_| obs(-0.79, 0.008)));
         w.extend((0..4).map(|_| obs(0.6, 0.1)));
-        w.push(WindowObs { steady: false, ..obs(0.39, 1.0) });
+        w.push(WindowObs { left_out: Some(LeftOutReason::Turning), ..obs(0.39, 1.0) });
         let g = groups(&w);
         assert_eq!(g.len(), 2);
         assert_eq!((g[0].windows, g[1].windows), (10, 6));
         assert!((g[0].r_median - 0.00245).abs() < 1e-12);
         assert!((g[1].speed_mps - 0.79).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_window_left_out_says_why() {
+        // 10 Hz speed samples over 0-6 s: straight at 0.5, turning in place, standing,
+        // speeding up, reversing through 0; nothing at 5-6 s.
+        let mut t = Vec::new();
+        let (mut v, mut w) = (Vec::new(), Vec::new());
+        for k in 0..50 {
+            let s = k as f64 / 10.0;
+            let (speed, yaw) = match k / 10 {
+                0 => (0.5, 0.0),
+                1 => (0.0, 0.8),
+                2 => (0.01, 0.0),
+                3 => (0.3 + 0.02 * (k % 10) as f64, 0.0),
+                _ => (0.05 * (k % 10) as f64 - 0.2, 0.0),
+            };
+            t.push(s);
+            v.push(speed);
+            w.push(yaw);
+        }
+        let track = SpeedTrack::new(&t, &v, &w);
+        let why = |t0: f64| left_out_reason(&track, t0, t0 + 1.0);
+        assert_eq!(why(0.0), None);
+        assert_eq!(why(1.0), Some(LeftOutReason::Turning));
+        assert_eq!(why(2.0), Some(LeftOutReason::Standing));
+        assert_eq!(why(3.0), Some(LeftOutReason::SpeedChanging));
+        assert_eq!(why(4.0), Some(LeftOutReason::SpeedChanging));
+        assert_eq!(why(5.5), Some(LeftOutReason::NoSpeed));
+        // A sample with a NaN yaw rate is the track's to reject: the window is judged on the
+        // rest.
+        let track = SpeedTrack::new(&[0.0, 0.5], &[0.5, 0.5], &[f64::NAN, 0.0]);
+        assert_eq!((track.rejected, left_out_reason(&track, 0.0, 1.0)), (1, None));
     }
 }

@@ -8,7 +8,7 @@ use serde::Serialize;
 use lqri_core::regulator::DEFAULT_SLOPE;
 
 use crate::error::FitError;
-use crate::observe::{WindowObs, observe};
+use crate::observe::{LeftOutReason, WindowObs, observe_counted};
 use crate::power_law::PowerLaw;
 use crate::runs::RunLog;
 
@@ -19,14 +19,12 @@ pub struct LogWindows {
     pub name: String,
     /// Its group's label.
     pub label: String,
-    /// `(speed m/s, r)` of the steady, straight windows.
+    /// `(speed m/s, r)` of the steady, straight windows with vibration in them (`r > 0`).
     pub steady: Vec<(f64, f64)>,
-    /// Windows left out: turning, changing speed, standing still, or without a speed.
-    pub left_out: usize,
-    /// Windows in all.
+    /// Windows left out, by reason.
+    pub left_out: LeftOut,
+    /// Windows with a ratio, in all.
     pub windows: usize,
-    /// Windows the speed source does not cover (its stamps may not overlap the IMU's).
-    pub without_speed: usize,
     /// The log's sampling rate, Hz.
     pub fs_hz: f64,
     /// Mean vertical acceleration, m/s².
@@ -59,20 +57,71 @@ impl LogWindows {
                 column.iter_mut().for_each(|v| *v += STANDARD_GRAVITY_MPS2);
             }
         }
-        let windows: Vec<WindowObs> = observe(&az, &log.track, None)?;
-        let steady: Vec<(f64, f64)> =
-            windows.iter().filter(|w| w.steady).filter_map(|w| w.speed_mps.map(|v| (v.abs(), w.r))).collect();
-        let without_speed = windows.iter().filter(|w| w.speed_mps.is_none()).count();
+        let (windows, lost): (Vec<WindowObs>, usize) = observe_counted(&az, &log.track, None)?;
+        let mut left_out = LeftOut { gaps: lost, ..LeftOut::default() };
+        let mut steady = Vec::with_capacity(windows.len());
+        for w in &windows {
+            match (w.left_out, w.speed_mps) {
+                (Some(why), _) => left_out.count(why),
+                (None, Some(v)) if w.r > 0.0 && w.r.is_finite() => steady.push((v.abs(), w.r)),
+                (None, _) => left_out.no_vibration += 1,
+            }
+        }
         Ok(Self {
             name: log.name.clone(),
             label: label.to_owned(),
-            left_out: windows.len() - steady.len(),
-            without_speed,
+            left_out,
             windows: windows.len(),
             steady,
             fs_hz,
             mean_az_mps2,
         })
+    }
+}
+
+/// Windows left out of a fit, by reason.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct LeftOut {
+    /// Turning faster than [`MAX_YAW_RATE_RADPS`](crate::observe::MAX_YAW_RATE_RADPS) (in
+    /// place too: a skid-steer robot turning scrubs its tyres, a vibration of its own).
+    pub turning: usize,
+    /// Starting, stopping, reversing, or a spread of speeds over
+    /// [`MAX_SPEED_SPREAD_MPS`](crate::observe::MAX_SPEED_SPREAD_MPS).
+    pub speed_changing: usize,
+    /// Never faster than [`MIN_SPEED_MPS`](crate::observe::MIN_SPEED_MPS).
+    pub standing: usize,
+    /// No speed sample in the window (do the IMU's and the speed's stamps overlap?).
+    pub no_speed: usize,
+    /// Steady driving with no power above the threshold (`r = 0`): no vibration to fit.
+    pub no_vibration: usize,
+    /// Lost on the log's time grid: a gap, too many samples missing, a non-finite value.
+    pub gaps: usize,
+}
+
+impl LeftOut {
+    /// Every window left out.
+    pub fn total(&self) -> usize {
+        self.turning + self.speed_changing + self.standing + self.no_speed + self.no_vibration + self.gaps
+    }
+
+    fn count(&mut self, why: LeftOutReason) {
+        match why {
+            LeftOutReason::NoSpeed => self.no_speed += 1,
+            LeftOutReason::Turning => self.turning += 1,
+            LeftOutReason::Standing => self.standing += 1,
+            LeftOutReason::SpeedChanging => self.speed_changing += 1,
+        }
+    }
+
+    fn add(self, other: LeftOut) -> LeftOut {
+        LeftOut {
+            turning: self.turning + other.turning,
+            speed_changing: self.speed_changing + other.speed_changing,
+            standing: self.standing + other.standing,
+            no_speed: self.no_speed + other.no_speed,
+            no_vibration: self.no_vibration + other.no_vibration,
+            gaps: self.gaps + other.gaps,
+        }
     }
 }
 
@@ -101,8 +150,8 @@ pub struct GroupTune {
     pub logs: Vec<String>,
     /// Steady windows behind the fit.
     pub windows: usize,
-    /// Windows left out (turning, changing speed, standing still).
-    pub left_out: usize,
+    /// Windows left out, by reason.
+    pub left_out: LeftOut,
     /// `r = c·v^s` with its scatter.
     pub fit: PowerLaw,
     /// The speed at which the fitted `r` is `r0`, m/s: the oracle speed the tuned controller
@@ -162,7 +211,7 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
     for (label, windows) in labels.iter().zip(&pooled) {
         let names: Vec<String> = members(label).iter().map(|l| l.name.clone()).collect();
         let fit = PowerLaw::with_slope(windows, slope).ok_or_else(|| {
-            let (all, no_speed) = members(label).iter().fold((0, 0), |(a, n), l| (a + l.windows, n + l.without_speed));
+            let (all, no_speed) = members(label).iter().fold((0, 0), |(a, n), l| (a + l.windows, n + l.left_out.no_speed));
             FitError::NothingToFit {
                 detail: format!(
                     "group {label} ({}): no straight, steady window with vibration in it, of {all} windows ({no_speed} without a speed: do the IMU's and the speed's stamps overlap?)",
@@ -170,7 +219,7 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
                 ),
             }
         })?;
-        let left_out = members(label).iter().map(|l| l.left_out).sum();
+        let left_out = members(label).iter().fold(LeftOut::default(), |sum, l| sum.add(l.left_out));
         groups.push(GroupTune {
             label: (*label).to_owned(),
             logs: names,

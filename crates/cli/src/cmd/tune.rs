@@ -65,6 +65,7 @@ struct GroupJson<'a> {
     logs: &'a [String],
     windows: usize,
     left_out: usize,
+    left_out_by_reason: &'a lqri_fit::tune::LeftOut,
     fit: &'a lqri_fit::power_law::PowerLaw,
     oracle_speed_mps: Option<f64>,
 }
@@ -148,7 +149,8 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
                 label: &g.label,
                 logs: &g.logs,
                 windows: g.windows,
-                left_out: g.left_out,
+                left_out: g.left_out.total(),
+                left_out_by_reason: &g.left_out,
                 fit: &g.fit,
                 oracle_speed_mps: g.oracle_speed_mps,
             })
@@ -208,8 +210,10 @@ fn usable(windows: Vec<LogWindows>) -> Vec<LogWindows> {
     }
     for w in &empty {
         crate::failure::note(&format!(
-            "warning: {}: no straight, steady window (of {}; {} without a speed): left out",
-            w.name, w.windows, w.without_speed
+            "warning: {}: no straight, steady window with vibration in it (of {}: {}): left out",
+            w.name,
+            w.windows,
+            reasons(&w.left_out)
         ));
     }
     usable
@@ -313,16 +317,35 @@ fn table(t: &Tuning, c: &ControllerConfig) -> String {
             "{:<24} {:>8} {:>9} {:>12} {:>8}× {:>14} {:>12}",
             g.label,
             g.windows,
-            g.left_out,
+            g.left_out.total(),
             fixed(g.fit.ln_c.exp(), 6),
             fixed(g.fit.scatter_ln.exp(), 2),
             format!("{}–{}", fixed(lo, 2), fixed(hi, 2)),
             g.oracle_speed_mps.map_or("—".to_owned(), |v| fixed(v, 3))
         );
     }
+    for g in t.groups.iter().filter(|g| g.left_out.total() > 0) {
+        let _ = writeln!(out, "left out of {}: {}", g.label, reasons(&g.left_out));
+    }
     out += "\nwindows: straight, steady driving; left out: turning (a skid-steer robot turning scrubs its\n\
-            tyres, a vibration of its own), changing speed, standing still or without a speed.\n\
+            tyres, a vibration of its own), changing speed, standing still, without a speed, without\n\
+            vibration (r = 0) or lost to the log's gaps.\n\
             scatter: a window's r is within ×/÷ this of the fit about two times in three.\n\
             oracle: the speed at which the fitted r is r0 on that group's ground.\n";
     out
+}
+
+/// The reasons windows were left out, those that count: "12 turning, 3 changing speed".
+fn reasons(l: &lqri_fit::tune::LeftOut) -> String {
+    let all = [
+        (l.turning, "turning"),
+        (l.speed_changing, "changing speed"),
+        (l.standing, "standing"),
+        (l.no_speed, "without a speed"),
+        (l.no_vibration, "without vibration"),
+        (l.gaps, "lost to gaps"),
+    ];
+    let said: Vec<String> =
+        all.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
+    if said.is_empty() { "none left out".to_owned() } else { said.join(", ") }
 }
