@@ -257,3 +257,40 @@ fn benchmark_json_contract() {
     let e = lqri(&["experiment", "concrete", "--regulator", "paper"]);
     assert_eq!(e.status.code(), Some(2));
 }
+
+#[test]
+fn a_wheel_log_with_one_sample_in_four_at_half_speed_still_gives_its_steady_windows() {
+    // BorealTC's sandy loam excerpt (straight at 0.55 m/s), its wheel file rewritten with
+    // every fourth sample at half the speed, as an encoder's sampling can give: judged by its
+    // extremes, no window was steady and tune refused the log.
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../logs/tests/fixtures/borealtc");
+    let imu = fixtures.join("sandy_loam_imu_06_excerpt.csv");
+    let text = std::fs::read_to_string(fixtures.join("sandy_loam_pro_06_excerpt.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let columns: Vec<&str> = header.split(',').collect();
+    let at = |name: &str| columns.iter().position(|c| *c == name).unwrap();
+    let (left, right) = (at("velL"), at("velR"));
+    let mut out = format!("{header}\n");
+    for (k, line) in lines.enumerate() {
+        let mut fields: Vec<String> = line.split(',').map(str::to_owned).collect();
+        if k % 4 == 3 {
+            for i in [left, right] {
+                fields[i] = (fields[i].parse::<f64>().unwrap() / 2.0).to_string();
+            }
+        }
+        out += &(fields.join(",") + "\n");
+    }
+    let dir = tmp("dropouts");
+    let wheels = dir.join("pro.csv");
+    std::fs::write(&wheels, out).unwrap();
+    let tune = |wheels: &Path| {
+        let spec = format!("{},{}", imu.display(), wheels.display());
+        let out = ok(lqri(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.55", "--json", &spec]));
+        serde_json::from_slice::<Value>(&out.stdout).unwrap()["groups"][0].clone()
+    };
+    let (clean, dropped) = (tune(&fixtures.join("sandy_loam_pro_06_excerpt.csv")), tune(&wheels));
+    assert_eq!(dropped["windows"], clean["windows"], "{dropped}");
+    assert!(dropped["speed_samples_set_aside"].as_u64().unwrap() >= 10, "{dropped}");
+    assert_eq!(clean["speed_samples_set_aside"], 0);
+}

@@ -31,6 +31,8 @@ pub struct WindowObs {
     /// Why the window is not steady, straight driving; `None` when it is (speed within
     /// [`MAX_SPEED_SPREAD_MPS`], yaw rate within [`MAX_YAW_RATE_RADPS`], moving).
     pub left_out: Option<LeftOutReason>,
+    /// Speed samples set aside as wrong in a steady window (see [`MAX_SET_ASIDE_SHARE`]).
+    pub set_aside: usize,
 }
 
 impl WindowObs {
@@ -54,9 +56,68 @@ pub enum LeftOutReason {
     SpeedChanging,
 }
 
-/// Why the window `[t0, t1)` of `track` is not steady, straight driving, if it is not.
-fn left_out_reason(track: &SpeedTrack, t0: f64, t1: f64) -> Option<LeftOutReason> {
-    let Some((lo, hi, turn)) = track.range_between(t0, t1) else {
+/// The most of a window's speed samples that may be set aside as wrong: a wheel log with one
+/// sample in four at half the speed (an encoder's sampling) is steady driving, a ramp is not.
+pub const MAX_SET_ASIDE_SHARE: f64 = 1.0 / 3.0;
+
+/// A window's speed, judged robustly: speed samples farther than half of
+/// [`MAX_SPEED_SPREAD_MPS`] from the median speed are set aside when each is a single one
+/// between two good ones, they are at most [`MAX_SET_ASIDE_SHARE`] of the window's, and none
+/// of its samples turns; the rest must be steady driving.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Judged {
+    /// Why the window is not steady driving, if it is not.
+    pub(crate) left_out: Option<LeftOutReason>,
+    /// Mean speed of the samples kept, m/s (of all of them when the window is not steady).
+    pub(crate) speed_mps: Option<f64>,
+    /// Speed samples set aside.
+    pub(crate) set_aside: usize,
+}
+
+/// The window `[t0, t1)` of `track` judged (see [`Judged`]).
+pub(crate) fn judge(track: &SpeedTrack, t0: f64, t1: f64) -> Judged {
+    let (around, turns_around, inner) = track.samples_around(t0, t1);
+    let speeds = around.get(inner.clone()).unwrap_or_default();
+    let turns = turns_around.get(inner.clone()).unwrap_or_default();
+    let all = reason(speeds.iter().copied().zip(turns.iter().copied()));
+    let mean = |v: &mut dyn Iterator<Item = f64>| {
+        let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+        (n > 0).then(|| sum / n as f64)
+    };
+    let plain = Judged { left_out: all, speed_mps: mean(&mut speeds.iter().copied()), set_aside: 0 };
+    let mut sorted = speeds.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    if sorted.is_empty() || all.is_none() || all == Some(LeftOutReason::Turning) {
+        // Only speeds are set aside: a turn in any sample is turning (scrubbing tyres shake
+        // the IMU whatever the speed samples say).
+        return plain;
+    }
+    let median = quantile_sorted(&sorted, 0.5);
+    let near = |v: f64| (v - median).abs() <= MAX_SPEED_SPREAD_MPS / 2.0;
+    let off: Vec<bool> = around.iter().map(|v| !near(*v)).collect();
+    // A wrong sample is a single one between two good ones (the one before or after the
+    // window included): two in a row is the robot changing speed (a ramp, a start, a stop).
+    let isolated = inner.clone().all(|i| {
+        !off.get(i).copied().unwrap_or(true)
+            || (i > 0 && !off.get(i - 1).copied().unwrap_or(true) && !off.get(i + 1).copied().unwrap_or(true))
+    });
+    let set_aside = inner.clone().filter(|&i| off.get(i).copied().unwrap_or(true)).count();
+    let kept = || speeds.iter().zip(turns).filter(|(v, _)| near(**v)).map(|(v, w)| (*v, *w));
+    if !isolated || set_aside as f64 > MAX_SET_ASIDE_SHARE * speeds.len() as f64 || reason(kept()).is_some() {
+        return plain;
+    }
+    Judged { left_out: None, speed_mps: mean(&mut kept().map(|(v, _)| v)), set_aside }
+}
+
+/// Why the samples `(speed, yaw rate)` of a window are not steady, straight driving, if they
+/// are not.
+fn reason(samples: impl Iterator<Item = (f64, f64)>) -> Option<LeftOutReason> {
+    let mut range: Option<(f64, f64, f64)> = None;
+    for (v, w) in samples {
+        let (lo, hi, turn) = range.unwrap_or((v, v, 0.0));
+        range = Some((lo.min(v), hi.max(v), turn.max(w.abs())));
+    }
+    let Some((lo, hi, turn)) = range else {
         return Some(LeftOutReason::NoSpeed);
     };
     // A NaN (an odometry's yaw rate, say) leaves the window out.
@@ -114,14 +175,14 @@ pub fn observe_counted(
     for w in &high.windows {
         while others.next_if(|o| o.t_start_s < w.t_start_s).is_some() {}
         let Some(o) = others.next_if(|o| o.t_start_s == w.t_start_s) else { continue };
-        let speed_mps = track.mean_between(w.t_start_s, w.t_start_s + window_s);
-        let left_out = left_out_reason(track, w.t_start_s, w.t_start_s + window_s);
+        let Judged { left_out, speed_mps, set_aside } = judge(track, w.t_start_s, w.t_start_s + window_s);
         out.push(WindowObs {
             t_start_s: w.t_start_s,
             r: w.r,
             r_low: (o.r - w.r).max(0.0),
             speed_mps,
             left_out,
+            set_aside,
         });
     }
     Ok((out, usize::try_from(lost).unwrap_or(usize::MAX)))
@@ -172,7 +233,7 @@ mod tests {
     use super::*;
 
     fn obs(v: f64, r: f64) -> WindowObs {
-        WindowObs { t_start_s: 0.0, r, r_low: r / 2.0, speed_mps: Some(v), left_out: None }
+        WindowObs { t_start_s: 0.0, r, r_low: r / 2.0, speed_mps: Some(v), left_out: None, set_aside: 0 }
     }
 
     #[test]
@@ -209,7 +270,7 @@ mod tests {
             w.push(yaw);
         }
         let track = SpeedTrack::new(&t, &v, &w);
-        let why = |t0: f64| left_out_reason(&track, t0, t0 + 1.0);
+        let why = |t0: f64| judge(&track, t0, t0 + 1.0).left_out;
         assert_eq!(why(0.0), None);
         assert_eq!(why(1.0), Some(LeftOutReason::Turning));
         assert_eq!(why(2.0), Some(LeftOutReason::Standing));
@@ -219,6 +280,35 @@ mod tests {
         // A sample with a NaN yaw rate is the track's to reject: the window is judged on the
         // rest.
         let track = SpeedTrack::new(&[0.0, 0.5], &[0.5, 0.5], &[f64::NAN, 0.0]);
-        assert_eq!((track.rejected, left_out_reason(&track, 0.0, 1.0)), (1, None));
+        assert_eq!((track.rejected, judge(&track, 0.0, 1.0).left_out), (1, None));
+    }
+
+    #[test]
+    fn single_wrong_speed_samples_are_set_aside_and_counted() {
+        // A wheel log at 6.5 Hz, straight at 0.55 m/s, one sample in four at half the speed:
+        // every window was "speed changing" when judged by its extremes.
+        let t: Vec<f64> = (0..65).map(|k| k as f64 / 6.5).collect();
+        let v: Vec<f64> = (0..65).map(|k| if k % 4 == 3 { 0.275 } else { 0.55 }).collect();
+        let track = SpeedTrack::new(&t, &v, &vec![0.0; 65]);
+        for w in 0..9 {
+            let j = judge(&track, w as f64, w as f64 + 1.0);
+            assert_eq!(j.left_out, None, "window {w}: {j:?}");
+            assert!((1..=2).contains(&j.set_aside), "window {w}: {j:?}");
+            assert!((j.speed_mps.unwrap() - 0.55).abs() < 1e-12, "{j:?}");
+        }
+        // Half the samples off is no steady driving: a ramp, or a stop.
+        let v: Vec<f64> = (0..65).map(|k| if k % 2 == 0 { 0.275 } else { 0.55 }).collect();
+        let track = SpeedTrack::new(&t, &v, &vec![0.0; 65]);
+        assert_eq!(judge(&track, 2.0, 3.0).left_out, Some(LeftOutReason::SpeedChanging));
+        let ramp: Vec<f64> = (0..65).map(|k| 0.05 * k as f64).collect();
+        let track = SpeedTrack::new(&t, &ramp, &vec![0.0; 65]);
+        assert_eq!(
+            judge(&track, 2.0, 3.0),
+            Judged {
+                left_out: Some(LeftOutReason::SpeedChanging),
+                speed_mps: judge(&track, 2.0, 3.0).speed_mps,
+                set_aside: 0
+            }
+        );
     }
 }

@@ -25,6 +25,9 @@ pub struct LogWindows {
     pub left_out: LeftOut,
     /// Windows with a ratio, in all.
     pub windows: usize,
+    /// Speed samples set aside as wrong in the steady windows
+    /// ([`MAX_SET_ASIDE_SHARE`](crate::observe::MAX_SET_ASIDE_SHARE)).
+    pub set_aside_samples: usize,
     /// The log's sampling rate, Hz.
     pub fs_hz: f64,
     /// Mean vertical acceleration, m/s².
@@ -67,11 +70,13 @@ impl LogWindows {
                 (None, _) => left_out.no_vibration += 1,
             }
         }
+        let set_aside_samples = windows.iter().filter(|w| w.steady()).map(|w| w.set_aside).sum();
         Ok(Self {
             name: log.name.clone(),
             label: label.to_owned(),
             left_out,
             windows: windows.len(),
+            set_aside_samples,
             steady,
             fs_hz,
             mean_az_mps2,
@@ -152,6 +157,8 @@ pub struct GroupTune {
     pub windows: usize,
     /// Windows left out, by reason.
     pub left_out: LeftOut,
+    /// Speed samples set aside as wrong in its steady windows.
+    pub set_aside_samples: usize,
     /// `r = c·v^s` with its scatter.
     pub fit: PowerLaw,
     /// The speed at which the fitted `r` is `r0`, m/s: the oracle speed the tuned controller
@@ -225,6 +232,7 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
             logs: names,
             windows: windows.len(),
             left_out,
+            set_aside_samples: members(label).iter().map(|l| l.set_aside_samples).sum(),
             fit,
             oracle_speed_mps: None,
         });

@@ -88,6 +88,20 @@ impl SpeedTrack {
         lo..hi
     }
 
+    /// The speeds and yaw rates of the samples stamped in `[t0, t1)` and of up to one more on
+    /// either side, and where the ones inside are among them.
+    pub fn samples_around(&self, t0: f64, t1: f64) -> (&[f64], &[f64], std::ops::Range<usize>) {
+        let inside = self.between(t0, t1);
+        let from = inside.start.saturating_sub(1);
+        let to = (inside.end + 1).min(self.time_s.len());
+        let inner = inside.start - from..inside.end - from;
+        (
+            self.speed_mps.get(from..to).unwrap_or_default(),
+            self.yaw_rate_radps.get(from..to).unwrap_or_default(),
+            inner,
+        )
+    }
+
     /// Mean speed of the samples stamped in `[t0, t1)`, or `None` if there are none.
     pub fn mean_between(&self, t0: f64, t1: f64) -> Option<f64> {
         let span = self.speed_mps.get(self.between(t0, t1)).unwrap_or_default();

@@ -66,6 +66,7 @@ struct GroupJson<'a> {
     windows: usize,
     left_out: usize,
     left_out_by_reason: &'a lqri_fit::tune::LeftOut,
+    speed_samples_set_aside: usize,
     fit: &'a lqri_fit::power_law::PowerLaw,
     oracle_speed_mps: Option<f64>,
 }
@@ -151,6 +152,7 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
                 windows: g.windows,
                 left_out: g.left_out.total(),
                 left_out_by_reason: &g.left_out,
+                speed_samples_set_aside: g.set_aside_samples,
                 fit: &g.fit,
                 oracle_speed_mps: g.oracle_speed_mps,
             })
@@ -326,6 +328,15 @@ fn table(t: &Tuning, c: &ControllerConfig) -> String {
     }
     for g in t.groups.iter().filter(|g| g.left_out.total() > 0) {
         let _ = writeln!(out, "left out of {}: {}", g.label, reasons(&g.left_out));
+    }
+    for g in t.groups.iter().filter(|g| g.set_aside_samples > 0) {
+        let _ = writeln!(
+            out,
+            "{}: {} speed samples set aside, each more than {} m/s from its steady window's median",
+            g.label,
+            g.set_aside_samples,
+            lqri_fit::observe::MAX_SPEED_SPREAD_MPS / 2.0
+        );
     }
     out += "\nwindows: straight, steady driving; left out: turning (a skid-steer robot turning scrubs its\n\
             tyres, a vibration of its own), changing speed, standing still, without a speed, without\n\
