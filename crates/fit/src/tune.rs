@@ -28,6 +28,8 @@ pub struct LogWindows {
     /// Speed samples set aside as wrong in the steady windows
     /// ([`MAX_SET_ASIDE_SHARE`](crate::observe::MAX_SET_ASIDE_SHARE)).
     pub set_aside_samples: usize,
+    /// Speed samples the speed source rejected (a non-finite stamp, speed or yaw rate).
+    pub rejected_speed_samples: u64,
     /// The log's sampling rate, Hz.
     pub fs_hz: f64,
     /// Mean vertical acceleration, m/s².
@@ -77,6 +79,7 @@ impl LogWindows {
             left_out,
             windows: windows.len(),
             set_aside_samples,
+            rejected_speed_samples: log.track.rejected,
             steady,
             fs_hz,
             mean_az_mps2,
@@ -104,6 +107,21 @@ pub struct LeftOut {
 }
 
 impl LeftOut {
+    /// The reasons that count, in words: "12 turning, 3 changing speed".
+    pub fn describe(&self) -> String {
+        let all = [
+            (self.turning, "turning"),
+            (self.speed_changing, "changing speed"),
+            (self.standing, "standing"),
+            (self.no_speed, "without a speed"),
+            (self.no_vibration, "without vibration"),
+            (self.gaps, "lost to gaps"),
+        ];
+        let said: Vec<String> =
+            all.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
+        if said.is_empty() { "none left out".to_owned() } else { said.join(", ") }
+    }
+
     /// Every window left out.
     pub fn total(&self) -> usize {
         self.turning + self.speed_changing + self.standing + self.no_speed + self.no_vibration + self.gaps
@@ -218,11 +236,17 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
     for (label, windows) in labels.iter().zip(&pooled) {
         let names: Vec<String> = members(label).iter().map(|l| l.name.clone()).collect();
         let fit = PowerLaw::with_slope(windows, slope).ok_or_else(|| {
-            let (all, no_speed) = members(label).iter().fold((0, 0), |(a, n), l| (a + l.windows, n + l.left_out.no_speed));
+            let all: usize = members(label).iter().map(|l| l.windows).sum();
+            let why = members(label).iter().fold(LeftOut::default(), |sum, l| sum.add(l.left_out));
+            let rejected: u64 = members(label).iter().map(|l| l.rejected_speed_samples).sum();
+            // The group is named by its logs when it has no label of its own.
+            let logs = names.join(", ");
+            let group = if logs == *label { format!("group {label}") } else { format!("group {label} ({logs})") };
+            let overlap = if why.no_speed > 0 && rejected == 0 { " (do the IMU's and the speed's stamps overlap?)" } else { "" };
             FitError::NothingToFit {
                 detail: format!(
-                    "group {label} ({}): no straight, steady window with vibration in it, of {all} windows ({no_speed} without a speed: do the IMU's and the speed's stamps overlap?)",
-                    names.join(", ")
+                    "{group}: no straight, steady window with vibration in it, of {all} windows: {}{overlap}; {rejected} speed samples rejected as non-finite",
+                    why.describe()
                 ),
             }
         })?;

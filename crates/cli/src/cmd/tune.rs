@@ -205,6 +205,12 @@ fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<
 /// of the ground at a speed, so it is left out and said, not allowed to refuse the others.
 /// If none has one, all are kept, for `tune` to refuse them naming why.
 fn usable(windows: Vec<LogWindows>) -> Vec<LogWindows> {
+    for w in windows.iter().filter(|w| w.rejected_speed_samples > 0) {
+        crate::failure::note(&format!(
+            "warning: {}: {} speed samples rejected (a non-finite stamp, speed or yaw rate)",
+            w.name, w.rejected_speed_samples
+        ));
+    }
     let (usable, empty): (Vec<LogWindows>, Vec<LogWindows>) =
         windows.into_iter().partition(|w| !w.steady.is_empty());
     if usable.is_empty() {
@@ -212,10 +218,11 @@ fn usable(windows: Vec<LogWindows>) -> Vec<LogWindows> {
     }
     for w in &empty {
         crate::failure::note(&format!(
-            "warning: {}: no straight, steady window with vibration in it (of {}: {}): left out",
+            "warning: {}: no straight, steady window with vibration in it (of {}: {}; {} speed samples rejected as non-finite): left out",
             w.name,
             w.windows,
-            reasons(&w.left_out)
+            w.left_out.describe(),
+            w.rejected_speed_samples
         ));
     }
     usable
@@ -327,7 +334,7 @@ fn table(t: &Tuning, c: &ControllerConfig) -> String {
         );
     }
     for g in t.groups.iter().filter(|g| g.left_out.total() > 0) {
-        let _ = writeln!(out, "left out of {}: {}", g.label, reasons(&g.left_out));
+        let _ = writeln!(out, "left out of {}: {}", g.label, g.left_out.describe());
     }
     for g in t.groups.iter().filter(|g| g.set_aside_samples > 0) {
         let _ = writeln!(
@@ -344,19 +351,4 @@ fn table(t: &Tuning, c: &ControllerConfig) -> String {
             scatter: a window's r is within ×/÷ this of the fit about two times in three.\n\
             oracle: the speed at which the fitted r is r0 on that group's ground.\n";
     out
-}
-
-/// The reasons windows were left out, those that count: "12 turning, 3 changing speed".
-fn reasons(l: &lqri_fit::tune::LeftOut) -> String {
-    let all = [
-        (l.turning, "turning"),
-        (l.speed_changing, "changing speed"),
-        (l.standing, "standing"),
-        (l.no_speed, "without a speed"),
-        (l.no_vibration, "without vibration"),
-        (l.gaps, "lost to gaps"),
-    ];
-    let said: Vec<String> =
-        all.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
-    if said.is_empty() { "none left out".to_owned() } else { said.join(", ") }
 }

@@ -30,8 +30,7 @@ impl LqriController {
             return None;
         }
         if self.last_imu_stamp_s.is_some_and(|last| t_s - last > self.grid.longest_gap_s()) {
-            // The grid breaks here (below): the window's own checks start over with it.
-            self.imu_gaps += 1;
+            // The grid breaks here (below, counted there): the window's own checks start over.
             self.window_z = WindowMean::default();
             self.window_saturated = false;
         }

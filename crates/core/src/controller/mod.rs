@@ -80,7 +80,6 @@ pub struct LqriController {
     last_tick_s: Option<f64>,
     rejected_imu: u64,
     rejected_pose: u64,
-    imu_gaps: u64,
 }
 
 impl LqriController {
@@ -121,7 +120,6 @@ impl LqriController {
             last_tick_s: None,
             rejected_imu: 0,
             rejected_pose: 0,
-            imu_gaps: 0,
         }
     }
 
@@ -230,7 +228,7 @@ impl LqriController {
             counts: Counts {
                 rejected_imu: self.rejected_imu,
                 rejected_pose: self.rejected_pose,
-                imu_gaps: self.imu_gaps,
+                imu_gaps: self.grid.counts().breaks,
                 short_windows: self.grid.counts().short_windows,
                 completed_windows,
                 discarded_windows,

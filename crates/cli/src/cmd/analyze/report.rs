@@ -180,6 +180,13 @@ fn print_table(out: &mut String, file: &Path, a: &Analysis, speeds: Option<&[Opt
             "no window kept: all {} complete windows were discarded (a non-finite or overflowing value in each)",
             a.discarded_windows
         ),
+        None if a.timing.skipped_windows + a.timing.short_windows + a.discarded_windows > 0 => outln!(
+            out,
+            "no window with a ratio: {} skipped for gaps, {} for missing over a tenth of their samples, {} for non-finite values",
+            a.timing.skipped_windows,
+            a.timing.short_windows,
+            a.discarded_windows
+        ),
         None => outln!(out, "no complete window: {} samples, {} needed", a.samples, a.window_samples),
     }
     if a.rejected_samples > 0 || a.discarded_windows > 0 {
