@@ -188,8 +188,11 @@ pub fn tune(vehicle: BenchVehicle) -> Result<Tuned, SimError> {
         }
     }
     let given = (vehicle == BenchVehicle::Jackal).then(|| ControllerConfig::paper().regulator.r0);
-    let tuning = lqri_fit::tune::tune(&logs, HUSKY_TARGET_MPS, given)
-        .map_err(|e| SimError::field("benchmark", format!("simulated logs to tune on ({e})")))?;
+    let tuning = lqri_fit::tune::tune(
+        &logs,
+        &lqri_fit::tune::Target { speed_mps: HUSKY_TARGET_MPS, r0: given, group: None },
+    )
+    .map_err(|e| SimError::field("benchmark", format!("simulated logs to tune on ({e})")))?;
     let group = tuning.groups.first().ok_or_else(|| SimError::field("benchmark", "a tuning group"))?;
     let v0_mps = match vehicle {
         BenchVehicle::Jackal => group.oracle_speed_mps.unwrap_or(params.max_speed_mps),

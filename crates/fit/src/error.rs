@@ -27,6 +27,14 @@ pub enum FitError {
         /// Windows seen per run.
         detail: String,
     },
+    /// The group asked to set `r0` on is not among the logs' labels.
+    #[error("target group {label}: no log has that label; the groups are {groups}")]
+    NoSuchGroup {
+        /// The label asked for.
+        label: String,
+        /// The groups there are, comma-separated.
+        groups: String,
+    },
     /// A setting is out of range.
     #[error("{0}")]
     Range(lqri_core::ConfigError),

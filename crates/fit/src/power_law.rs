@@ -20,6 +20,20 @@ pub struct PowerLaw {
     pub speed_range_mps: (f64, f64),
 }
 
+/// A slope shared by groups, as [`PowerLaw::common_slope`] fits it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CommonSlope {
+    /// `d ln r / d ln v`.
+    pub slope: f64,
+    /// Its standard error from the residuals (NaN with no degree of freedom left). Windows
+    /// in a row share the ground under them, so they are not independent: a lower bound on
+    /// how far off the slope may be.
+    pub std_error: f64,
+    /// The widest ratio of speeds, fastest over slowest, within one group: the span the slope
+    /// is measured over.
+    pub span: f64,
+}
+
 impl PowerLaw {
     /// The fit to `windows` of `(speed m/s, r)`; those with a speed or `r` that is not finite
     /// and above 0 are left out. `None` with fewer than three windows or a single speed.
@@ -59,22 +73,30 @@ impl PowerLaw {
     }
 
     /// The slope common to several groups of windows, each with a level of its own (least
-    /// squares on the deviations from each group's means); `None` if no group spans speeds.
-    pub fn common_slope(groups: &[&[(f64, f64)]]) -> Option<f64> {
-        let (mut sxx, mut sxy, mut n) = (0.0, 0.0, 0usize);
-        for windows in groups {
-            let points = log_points(windows);
-            if points.is_empty() {
-                continue;
-            }
-            let m = points.len() as f64;
-            let (mx, my) =
-                (points.iter().map(|p| p.0).sum::<f64>() / m, points.iter().map(|p| p.1).sum::<f64>() / m);
-            sxx += points.iter().map(|(x, _)| (x - mx).powi(2)).sum::<f64>();
-            sxy += points.iter().map(|(x, y)| (x - mx) * (y - my)).sum::<f64>();
+    /// squares on the deviations from each group's means), with its standard error and the
+    /// span of speeds it rests on; `None` if no group spans speeds.
+    pub fn common_slope(groups: &[&[(f64, f64)]]) -> Option<CommonSlope> {
+        let (mut sxx, mut sxy, mut n, mut levels, mut widest) = (0.0, 0.0, 0usize, 0usize, 0.0f64);
+        let centred: Vec<Vec<(f64, f64)>> = groups.iter().map(|w| centred(&log_points(w))).collect();
+        for points in centred.iter().filter(|p| !p.is_empty()) {
+            sxx += points.iter().map(|(x, _)| x * x).sum::<f64>();
+            sxy += points.iter().map(|(x, y)| x * y).sum::<f64>();
             n += points.len();
+            levels += 1;
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.0), hi.max(p.0)));
+            widest = widest.max(hi - lo);
         }
-        (n > 0 && sxx >= n as f64 * 1e-4).then(|| sxy / sxx)
+        if n == 0 || sxx < n as f64 * 1e-4 {
+            return None;
+        }
+        let slope = sxy / sxx;
+        let residual: f64 = centred.iter().flatten().map(|(x, y)| (y - slope * x).powi(2)).sum();
+        // One degree of freedom per group's level and one for the slope.
+        let dof = n.saturating_sub(levels + 1);
+        let std_error = if dof > 0 { (residual / dof as f64 / sxx).sqrt() } else { f64::NAN };
+        Some(CommonSlope { slope, std_error, span: widest.exp() })
     }
 
     /// The fitted median `r` at `speed_mps`.
@@ -86,6 +108,13 @@ impl PowerLaw {
     pub fn speed_at(&self, r0: f64) -> Option<f64> {
         (self.slope > 0.0).then(|| ((r0.ln() - self.ln_c) / self.slope).exp())
     }
+}
+
+/// `points` less their means.
+fn centred(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let m = points.len().max(1) as f64;
+    let (mx, my) = (points.iter().map(|p| p.0).sum::<f64>() / m, points.iter().map(|p| p.1).sum::<f64>() / m);
+    points.iter().map(|(x, y)| (x - mx, y - my)).collect()
 }
 
 /// `(ln v, ln r)` of the windows with a finite speed and ratio above 0.
@@ -136,11 +165,37 @@ mod tests {
         let a: Vec<(f64, f64)> = [0.3, 0.6].iter().map(|&v: &f64| (v, 0.01 * v.powf(3.0))).collect();
         let b: Vec<(f64, f64)> = [0.4, 0.9].iter().map(|&v: &f64| (v, 0.2 * v.powf(3.0))).collect();
         let one_speed = [(0.5, 0.05)];
-        let s = PowerLaw::common_slope(&[&a, &b, &one_speed]).unwrap();
+        let common = PowerLaw::common_slope(&[&a, &b, &one_speed]).unwrap();
+        let s = common.slope;
         assert_close!(s, 3.0, 1e-12);
+        // Exact data: no error; the widest span is b's, 0.9 / 0.4.
+        assert!(common.std_error.abs() < 1e-12);
+        assert_close!(common.span, 0.9 / 0.4, 1e-12);
         let p = PowerLaw::with_slope(&one_speed, s).unwrap();
         assert_close!(p.ratio_at(0.5), 0.05, 1e-15);
         assert!(PowerLaw::common_slope(&[&one_speed]).is_none());
+    }
+
+    #[test]
+    fn the_common_slopes_error_is_ordinary_least_squares_with_a_level_per_group() {
+        // Slow, obvious oracle: the design matrix [ln v, one-hot group] solved by normal
+        // equations, and the slope's error sqrt(σ² · (XᵀX)⁻¹[0][0]).
+        let a = [(0.3, 0.011), (0.45, 0.02), (0.6, 0.05), (0.6, 0.04)];
+        let b = [(0.5, 0.3), (0.7, 0.5), (0.9, 1.1)];
+        let c = PowerLaw::common_slope(&[&a, &b]).unwrap();
+        let rows: Vec<[f64; 4]> = a
+            .iter()
+            .map(|(v, r)| [v.ln(), 1.0, 0.0, r.ln()])
+            .chain(b.iter().map(|(v, r)| [v.ln(), 0.0, 1.0, r.ln()]))
+            .collect();
+        let x = nalgebra::DMatrix::from_fn(rows.len(), 3, |i, j| rows[i][j]);
+        let y = nalgebra::DVector::from_fn(rows.len(), |i, _| rows[i][3]);
+        let inv = (x.transpose() * &x).try_inverse().unwrap();
+        let beta = &inv * x.transpose() * &y;
+        let sigma2 = (&y - &x * &beta).norm_squared() / (rows.len() - 3) as f64;
+        assert_close!(c.slope, beta[0], 1e-12);
+        assert_close!(c.std_error, (sigma2 * inv[(0, 0)]).sqrt(), 1e-12);
+        assert_close!(c.span, 2.0, 1e-12);
     }
 
     #[test]

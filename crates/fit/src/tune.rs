@@ -9,7 +9,7 @@ use lqri_core::regulator::DEFAULT_SLOPE;
 
 use crate::error::FitError;
 use crate::observe::{LeftOutReason, WindowObs, observe_counted};
-use crate::power_law::PowerLaw;
+use crate::power_law::{CommonSlope, PowerLaw};
 use crate::runs::RunLog;
 
 /// The windows of one log, sorted into what the fit can use and what it cannot.
@@ -182,6 +182,8 @@ pub struct GroupTune {
     /// The speed at which the fitted `r` is `r0`, m/s: the oracle speed the tuned controller
     /// drives at on this ground.
     pub oracle_speed_mps: Option<f64>,
+    /// The fitted `r` at the target speed: the `r0` this group would give.
+    pub r_at_target: f64,
 }
 
 /// Where the slope came from.
@@ -203,17 +205,61 @@ pub struct Tuning {
     pub slope: f64,
     /// Where it came from.
     pub slope_source: SlopeSource,
+    /// The fitted slope's standard error and span of speeds (`None` for the default slope).
+    pub slope_fit: Option<CommonSlope>,
     /// The logs' sampling rate, Hz (the first log's).
     pub fs_hz: f64,
     /// Whether the logs' vertical acceleration holds gravity.
     pub gravity: Gravity,
-    /// The groups in order, the first the one `r0` is set on.
+    /// The groups in order of first appearance.
     pub groups: Vec<GroupTune>,
+    /// The index in `groups` of the one `r0` is set on.
+    pub target_group: usize,
 }
 
-/// Tunes on `logs` (grouped by label, in order of first appearance): `r0` given, or the first
-/// group's fitted `r` at `target_speed_mps`.
-pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Result<Tuning, FitError> {
+impl Tuning {
+    /// The group `r0` is set on.
+    pub fn target(&self) -> &GroupTune {
+        &self.groups[self.target_group]
+    }
+
+    /// The groups whose `r` at the target speed differs from the target group's by more than
+    /// the scatter of either (a window's spread), with the factor theirs / the target's: which
+    /// group sets `r0` then matters.
+    pub fn disagreeing(&self) -> Vec<(&GroupTune, f64)> {
+        let target = self.target();
+        self.groups
+            .iter()
+            .filter(|g| !std::ptr::eq(*g, target))
+            .map(|g| (g, g.r_at_target / target.r_at_target))
+            .filter(|(g, factor)| factor.ln().abs() > g.fit.scatter_ln.max(target.fit.scatter_ln))
+            .collect()
+    }
+
+    /// A fitted slope that rests on a span of speeds under [`NARROW_SPAN`].
+    pub fn narrow_slope(&self) -> Option<CommonSlope> {
+        self.slope_fit.filter(|s| s.span < NARROW_SPAN)
+    }
+}
+
+/// A slope fitted over speeds within a ratio under this (fastest / slowest in a group) is
+/// uncertain: `r` grows by only 1.5^s over the span, comparable with a window's scatter.
+pub const NARROW_SPAN: f64 = 1.5;
+
+/// What the set point is tuned to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target<'a> {
+    /// The speed the robot should drive at on the target group's ground, m/s.
+    pub speed_mps: f64,
+    /// A set point given instead of the fit's `r` at that speed.
+    pub r0: Option<f64>,
+    /// The label of the group `r0` is set on (`None`: the first).
+    pub group: Option<&'a str>,
+}
+
+/// Tunes on `logs` (grouped by label, in order of first appearance): `r0` given, or the target
+/// group's fitted `r` at the target speed.
+pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError> {
     let mut labels: Vec<&str> = Vec::new();
     for log in logs {
         if !labels.contains(&log.label.as_str()) {
@@ -228,9 +274,17 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
     let slices: Vec<&[(f64, f64)]> = pooled.iter().map(Vec::as_slice).collect();
     // One slope for every group, each group its level: a log at a single speed says where its
     // ground is, not how r grows with speed.
-    let (slope, slope_source) = match PowerLaw::common_slope(&slices) {
-        Some(s) if s.is_finite() && s > 0.0 => (s, SlopeSource::Fitted),
-        _ => (DEFAULT_SLOPE, SlopeSource::Default),
+    let target_group = match target.group {
+        None => 0,
+        Some(label) => labels
+            .iter()
+            .position(|l| *l == label)
+            .ok_or_else(|| FitError::NoSuchGroup { label: label.to_owned(), groups: labels.join(", ") })?,
+    };
+    let slope_fit = PowerLaw::common_slope(&slices).filter(|c| c.slope.is_finite() && c.slope > 0.0);
+    let (slope, slope_source) = match slope_fit {
+        Some(c) => (c.slope, SlopeSource::Fitted),
+        None => (DEFAULT_SLOPE, SlopeSource::Default),
     };
     let mut groups = Vec::with_capacity(labels.len());
     for (label, windows) in labels.iter().zip(&pooled) {
@@ -259,12 +313,13 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
             set_aside_samples: members(label).iter().map(|l| l.set_aside_samples).sum(),
             fit,
             oracle_speed_mps: None,
+            r_at_target: fit.ratio_at(target.speed_mps),
         });
     }
-    let Some(first) = groups.first() else {
+    let Some(chosen) = groups.get(target_group) else {
         return Err(FitError::NothingToFit { detail: "no log given".into() });
     };
-    let r0 = r0.unwrap_or_else(|| first.fit.ratio_at(target_speed_mps));
+    let r0 = target.r0.unwrap_or(chosen.r_at_target);
     for g in &mut groups {
         g.oracle_speed_mps = g.fit.speed_at(r0);
     }
@@ -285,5 +340,5 @@ pub fn tune(logs: &[LogWindows], target_speed_mps: f64, r0: Option<f64>) -> Resu
             ),
         });
     }
-    Ok(Tuning { r0, slope, slope_source, fs_hz, gravity, groups })
+    Ok(Tuning { r0, slope, slope_source, slope_fit, fs_hz, gravity, groups, target_group })
 }

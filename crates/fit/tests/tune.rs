@@ -4,9 +4,14 @@
 use std::path::{Path, PathBuf};
 
 use lqri_fit::load_run;
-use lqri_fit::tune::{LogWindows, tune};
+use lqri_fit::tune::{LogWindows, Target, tune};
 
 const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../logs/tests/fixtures/borealtc");
+
+/// The set point at `speed_mps` on the first group.
+fn at(speed_mps: f64) -> Target<'static> {
+    Target { speed_mps, r0: None, group: None }
+}
 
 /// `text` written as `name` in this test run's folder.
 fn write_temp(name: &str, text: &str) -> PathBuf {
@@ -46,7 +51,7 @@ fn column_order_does_not_change_the_windows() {
     assert_eq!(original.fs_hz, 100.0);
     // One speed only: the level is fitted, the slope is the default, and r0 is the fit at the
     // target speed.
-    let t = tune(&[original], 0.55, None).unwrap();
+    let t = tune(&[original], &at(0.55)).unwrap();
     assert_eq!(t.slope_source, lqri_fit::tune::SlopeSource::Default);
     let g = &t.groups[0];
     assert!((g.fit.ratio_at(0.55) - t.r0).abs() < 1e-15);
@@ -81,7 +86,7 @@ fn gravity_removed_is_put_back_and_other_scales_are_refused() {
     for (a, b) in included.steady.iter().zip(&removed.steady) {
         assert!((a.1 - b.1).abs() <= 1e-9 * a.1, "{a:?} {b:?}");
     }
-    let t = tune(&[removed], 0.55, None).unwrap();
+    let t = tune(&[removed], &at(0.55)).unwrap();
     assert_eq!(t.gravity, lqri_core::Gravity::Removed);
     // In g, or upside down: neither +g nor 0.
     for (f, name) in [((|a| a / 9.80665) as fn(f64) -> f64, "in_g.csv"), (|a: f64| -a, "down.csv")] {

@@ -1,6 +1,5 @@
 //! `lqri tune`: a controller configuration from a robot's own logs.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -8,11 +7,14 @@ use clap::Args;
 use lqri_core::ControllerConfig;
 use lqri_core::regulator::RegulatorLaw;
 use lqri_fit::load_run;
-use lqri_fit::tune::{LogWindows, Tuning, tune};
+use lqri_fit::tune::{LogWindows, Target, Tuning, tune};
 use serde::Serialize;
 
 use super::terrain::vehicle_ref;
 use crate::failure::{Classify, Failure, usage_error};
+use report::{table, warnings};
+
+mod report;
 
 /// Flags of `lqri tune`.
 #[derive(Debug, Args)]
@@ -27,16 +29,19 @@ pub struct TuneArgs {
     /// 0.5634 m, as its diff_drive_controller turns with it).
     #[arg(long)]
     vehicle: String,
-    /// The speed the robot should drive at on the first group's ground, m/s: r0 is the fitted
-    /// r there, and it is the start speed V0.
+    /// The speed the robot should drive at on the target group's ground, m/s: r0 is the
+    /// fitted r there, and it is the start speed V0.
     #[arg(long)]
     target_speed_mps: f64,
-    /// Set point r0 to use instead of the first group's r at the target speed.
+    /// Set point r0 to use instead of the target group's r at the target speed.
     #[arg(long)]
     r0: Option<f64>,
-    /// A group label per log, in order [default: each log its own group].
+    /// A group label per log, in order [default: each log its own group, named by the log].
     #[arg(long)]
     label: Vec<String>,
+    /// The group whose ground r0 is set on [default: the first group, said in the output].
+    #[arg(long, value_name = "LABEL")]
+    target_group: Option<String>,
     /// Write the controller configuration to this TOML file (`lqri config --config` checks
     /// it, `lqri node --config` runs it).
     #[arg(long, value_name = "FILE.toml")]
@@ -52,8 +57,12 @@ pub struct TuneArgs {
 #[derive(Serialize)]
 struct TuneJson<'a> {
     r0: f64,
+    target_group: &'a str,
     slope: f64,
     slope_source: lqri_fit::tune::SlopeSource,
+    /// `None` for the default slope.
+    slope_std_error: Option<f64>,
+    slope_span: Option<f64>,
     fs_hz: f64,
     groups: Vec<GroupJson<'a>>,
     config: &'a ControllerConfig,
@@ -69,6 +78,7 @@ struct GroupJson<'a> {
     speed_samples_set_aside: usize,
     fit: &'a lqri_fit::power_law::PowerLaw,
     oracle_speed_mps: Option<f64>,
+    r_at_target: f64,
 }
 
 /// Runs `lqri tune`.
@@ -98,6 +108,7 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
         )));
     }
     check_outputs(args)?;
+    check_target_group(args)?;
     let mut windows = Vec::with_capacity(args.logs.len());
     for (i, spec) in args.logs.iter().enumerate() {
         let label = args.label.get(i).unwrap_or(spec);
@@ -105,21 +116,10 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
         windows.push(LogWindows::of(&log, label).with_context(|| spec.clone()).data()?);
     }
     let windows = usable(windows);
-    let tuning = tune(&windows, args.target_speed_mps, args.r0).data()?;
-    if let Some(first) = tuning.groups.first() {
-        let (lo, hi) = first.fit.speed_range_mps;
-        // Within a steady window's own spread (0.05 m/s) of the logs' speeds is not beyond them.
-        let spread = lqri_fit::observe::MAX_SPEED_SPREAD_MPS;
-        if args.r0.is_none() && !(lo - spread..=hi + spread).contains(&args.target_speed_mps) {
-            crate::failure::note(&format!(
-                "warning: the target {} m/s is outside the speeds of group {} ({}–{} m/s): r0 is extrapolated",
-                args.target_speed_mps,
-                first.label,
-                lqri_core::error::fixed(lo, 2),
-                lqri_core::error::fixed(hi, 2)
-            ));
-        }
-    }
+    let target =
+        Target { speed_mps: args.target_speed_mps, r0: args.r0, group: args.target_group.as_deref() };
+    let tuning = tune(&windows, &target).data()?;
+    warnings(args, &tuning);
     let mut config = configuration(&tuning, &vehicle, args.target_speed_mps)?;
     if args.vehicle == "jackal" {
         // The controller's wheel speeds must be the ones Clearpath's diff_drive_controller
@@ -155,19 +155,23 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
                 speed_samples_set_aside: g.set_aside_samples,
                 fit: &g.fit,
                 oracle_speed_mps: g.oracle_speed_mps,
+                r_at_target: g.r_at_target,
             })
             .collect();
         let json = TuneJson {
             r0: tuning.r0,
+            target_group: &tuning.target().label,
             slope: tuning.slope,
             slope_source: tuning.slope_source,
+            slope_std_error: tuning.slope_fit.map(|c| c.std_error),
+            slope_span: tuning.slope_fit.map(|c| c.span),
             fs_hz: tuning.fs_hz,
             groups,
             config: &config,
         };
         return Ok(format!("{}\n", serde_json::to_string(&json).data()?));
     }
-    Ok(table(&tuning, &config))
+    Ok(table(args, &tuning, &config))
 }
 
 fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<(), Failure> {
@@ -275,6 +279,36 @@ fn check_outputs(args: &TuneArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A `--target-group` must be one of the groups the logs make.
+fn check_target_group(args: &TuneArgs) -> Result<(), Failure> {
+    let Some(wanted) = &args.target_group else { return Ok(()) };
+    let labels = group_labels(args);
+    if labels.contains(&wanted.as_str()) {
+        return Ok(());
+    }
+    let how = if args.label.is_empty() {
+        " (without --label, each log is its own group, named by the log)"
+    } else {
+        ""
+    };
+    Err(usage_error(format!(
+        "--target-group {wanted}: no such group; the groups are {}{how}",
+        labels.join(", ")
+    )))
+}
+
+/// The groups' labels in order of first appearance.
+fn group_labels(args: &TuneArgs) -> Vec<&str> {
+    let mut labels: Vec<&str> = Vec::new();
+    for (i, spec) in args.logs.iter().enumerate() {
+        let label = args.label.get(i).unwrap_or(spec).as_str();
+        if !labels.contains(&label) {
+            labels.push(label);
+        }
+    }
+    labels
+}
+
 /// The robot's controller: the defaults with the scale-free law, the tuned set point, slope,
 /// rate and gravity, the vehicle's track and top speed, and the target as `V0`.
 fn configuration(
@@ -297,58 +331,4 @@ fn configuration(
     c.imu.gravity = tuning.gravity;
     c.validate().context("the tuned configuration").usage()?;
     Ok(c)
-}
-
-fn table(t: &Tuning, c: &ControllerConfig) -> String {
-    let mut out = String::new();
-    let fixed = lqri_core::error::fixed;
-    let _ = writeln!(
-        out,
-        "r0 = {} (slope {}, {}; sampling {} Hz, gravity {})\n",
-        fixed(t.r0, 6),
-        fixed(c.regulator.slope, 3),
-        match t.slope_source {
-            lqri_fit::tune::SlopeSource::Fitted => "fitted to the groups that span speeds",
-            lqri_fit::tune::SlopeSource::Default => "the default: no group spans speeds",
-        },
-        fixed(t.fs_hz, 1),
-        c.imu.gravity.as_str()
-    );
-    let _ = writeln!(
-        out,
-        "{:<24} {:>8} {:>9} {:>12} {:>9} {:>14} {:>12}",
-        "group", "windows", "left out", "r at 1 m/s", "scatter", "speeds m/s", "oracle m/s"
-    );
-    for g in &t.groups {
-        let (lo, hi) = g.fit.speed_range_mps;
-        let _ = writeln!(
-            out,
-            "{:<24} {:>8} {:>9} {:>12} {:>8}× {:>14} {:>12}",
-            g.label,
-            g.windows,
-            g.left_out.total(),
-            fixed(g.fit.ln_c.exp(), 6),
-            fixed(g.fit.scatter_ln.exp(), 2),
-            format!("{}–{}", fixed(lo, 2), fixed(hi, 2)),
-            g.oracle_speed_mps.map_or("—".to_owned(), |v| fixed(v, 3))
-        );
-    }
-    for g in t.groups.iter().filter(|g| g.left_out.total() > 0) {
-        let _ = writeln!(out, "left out of {}: {}", g.label, g.left_out.describe());
-    }
-    for g in t.groups.iter().filter(|g| g.set_aside_samples > 0) {
-        let _ = writeln!(
-            out,
-            "{}: {} speed samples set aside, each more than {} m/s from its steady window's median",
-            g.label,
-            g.set_aside_samples,
-            lqri_fit::observe::MAX_SPEED_SPREAD_MPS / 2.0
-        );
-    }
-    out += "\nwindows: straight, steady driving; left out: turning (a skid-steer robot turning scrubs its\n\
-            tyres, a vibration of its own), changing speed, standing still, without a speed, without\n\
-            vibration (r = 0) or lost to the log's gaps.\n\
-            scatter: a window's r is within ×/÷ this of the fit about two times in three.\n\
-            oracle: the speed at which the fitted r is r0 on that group's ground.\n";
-    out
 }

@@ -1,0 +1,147 @@
+//! What `lqri tune` tells: the table on stdout, and the warnings on stderr.
+
+use std::fmt::Write as _;
+
+use lqri_core::ControllerConfig;
+use lqri_core::error::fixed;
+use lqri_fit::tune::Tuning;
+
+use super::TuneArgs;
+
+/// The warnings about the tuning, on stderr (they hold with `--json` too): a target beyond the
+/// target group's speeds, logs each their own group, groups that disagree on `r0`, a slope
+/// fitted over a narrow span of speeds.
+pub(super) fn warnings(args: &TuneArgs, t: &Tuning) {
+    let target = t.target();
+    let say = |text: String| crate::failure::note(&text);
+    let (lo, hi) = target.fit.speed_range_mps;
+    // Within a steady window's own spread (0.05 m/s) of the logs' speeds is not beyond them.
+    let spread = lqri_fit::observe::MAX_SPEED_SPREAD_MPS;
+    if args.r0.is_none() && !(lo - spread..=hi + spread).contains(&args.target_speed_mps) {
+        say(format!(
+            "warning: the target {} m/s is outside the speeds of group {} ({}–{} m/s): r0 is extrapolated",
+            args.target_speed_mps,
+            target.label,
+            fixed(lo, 2),
+            fixed(hi, 2)
+        ));
+    }
+    if args.label.is_empty() && t.groups.len() > 1 {
+        // A forgotten --label changed r0 by 55 % in a trial: the fit's levels are per group.
+        say(format!(
+            "note: without --label each log is its own group ({} groups, each with its own level); give a label per log to pool the logs of one ground",
+            t.groups.len()
+        ));
+    }
+    let disagreeing = t.disagreeing();
+    if args.r0.is_none() && !disagreeing.is_empty() {
+        let others: Vec<String> =
+            disagreeing.iter().map(|(g, f)| format!("{} ×{}", g.label, fixed(*f, 2))).collect();
+        say(format!(
+            "warning: the groups disagree on r at {} m/s beyond their scatter ({} of {}'s): r0 is {}'s{}",
+            args.target_speed_mps,
+            others.join(", "),
+            target.label,
+            target.label,
+            chosen_how(args)
+        ));
+    }
+    if let Some(narrow) = t.narrow_slope() {
+        say(format!(
+            "warning: the slope {}{} is fitted over speeds within ×{} (under ×{}): it is uncertain; add logs over a wider span of speeds, or set regulator.slope in the configuration",
+            fixed(narrow.slope, 2),
+            plus_minus(narrow.std_error),
+            fixed(narrow.span, 2),
+            lqri_fit::tune::NARROW_SPAN
+        ));
+    }
+}
+
+/// " ± e", or nothing for an error not known (no degree of freedom left).
+fn plus_minus(std_error: f64) -> String {
+    if std_error.is_finite() { format!(" ± {}", fixed(std_error, 3)) } else { String::new() }
+}
+
+/// How the target group was chosen, for the output.
+fn chosen_how(args: &TuneArgs) -> &'static str {
+    if args.target_group.is_some() {
+        " (--target-group)"
+    } else {
+        " (the first group; --target-group chooses)"
+    }
+}
+
+/// The table `lqri tune` prints.
+pub(super) fn table(args: &TuneArgs, t: &Tuning, c: &ControllerConfig) -> String {
+    let mut out = String::new();
+    let whence = match args.r0 {
+        Some(_) => "given".to_owned(),
+        None => {
+            let how = if t.groups.len() > 1 { chosen_how(args) } else { "" };
+            format!("group {}'s r at {} m/s{how}", t.target().label, args.target_speed_mps)
+        }
+    };
+    let slope = match t.slope_fit {
+        Some(fit) => format!(
+            "{}{}, fitted to the groups that span speeds, over ×{}",
+            fixed(c.regulator.slope, 3),
+            plus_minus(fit.std_error),
+            fixed(fit.span, 2)
+        ),
+        None => format!("{}, the default: no group spans speeds", fixed(c.regulator.slope, 3)),
+    };
+    let _ = writeln!(
+        out,
+        "r0 = {}: {whence}\nslope {slope}; sampling {} Hz, gravity {}\n",
+        fixed(t.r0, 6),
+        fixed(t.fs_hz, 1),
+        c.imu.gravity.as_str()
+    );
+    let _ = writeln!(
+        out,
+        "{:<24} {:>8} {:>9} {:>12} {:>12} {:>9} {:>14} {:>12}",
+        "group",
+        "windows",
+        "left out",
+        "r at 1 m/s",
+        format!("r at {}", args.target_speed_mps),
+        "scatter",
+        "speeds m/s",
+        "oracle m/s"
+    );
+    for g in &t.groups {
+        let (lo, hi) = g.fit.speed_range_mps;
+        let _ = writeln!(
+            out,
+            "{:<24} {:>8} {:>9} {:>12} {:>12} {:>8}× {:>14} {:>12}",
+            g.label,
+            g.windows,
+            g.left_out.total(),
+            fixed(g.fit.ln_c.exp(), 6),
+            fixed(g.r_at_target, 6),
+            fixed(g.fit.scatter_ln.exp(), 2),
+            format!("{}–{}", fixed(lo, 2), fixed(hi, 2)),
+            g.oracle_speed_mps.map_or("—".to_owned(), |v| fixed(v, 3))
+        );
+    }
+    for g in t.groups.iter().filter(|g| g.left_out.total() > 0) {
+        let _ = writeln!(out, "left out of {}: {}", g.label, g.left_out.describe());
+    }
+    for g in t.groups.iter().filter(|g| g.set_aside_samples > 0) {
+        let _ = writeln!(
+            out,
+            "{}: {} speed samples set aside, each more than {} m/s from its steady window's median",
+            g.label,
+            g.set_aside_samples,
+            lqri_fit::observe::MAX_SPEED_SPREAD_MPS / 2.0
+        );
+    }
+    out += "\nwindows: straight, steady driving; left out: turning (a skid-steer robot turning scrubs its\n\
+            tyres, a vibration of its own), changing speed, standing still, without a speed, without\n\
+            vibration (r = 0) or lost to the log's gaps.\n\
+            scatter: a window's r is within ×/÷ this of the fit about two times in three; the slope's\n\
+            ± is its standard error, a lower bound (windows in a row share their ground).\n\
+            r at V: the fitted r at the target speed, the r0 that group would give.\n\
+            oracle: the speed at which the fitted r is r0 on that group's ground.\n";
+    out
+}
