@@ -11,7 +11,7 @@ use crate::lqr::LqrWeights;
 use crate::model::DiffDrive;
 use crate::ratio::{RatioConfig, validate_weights};
 use crate::regulator::RegulatorConfig;
-use crate::schedule::{LqrConfig, gain_for};
+use crate::schedule::{GainPath, LqrConfig, gain_for};
 use crate::tracking::TrackingConfig;
 
 /// Standard gravity, m/s² (the value a `sensor_msgs/Imu` driver that removes gravity takes
@@ -278,8 +278,16 @@ impl ControllerConfig {
         let model =
             DiffDrive::new(w).map_err(|e| ConfigError::new("vehicle.track_width_m", w, e.to_string()))?;
         let weights = self.lqr.weights("lqr")?;
-        for theta in CHECK_HEADINGS_RAD {
-            let finite = gain_for(&model, &weights, self.lqr.horizon, self.lqr.dt_s, theta)
+        // On the rotated path every heading's gain is K(0) rotated: finite, and acting on
+        // position, where K(0) is.
+        let path = self.lqr.gain_path();
+        let headings = match path {
+            GainPath::Rotated => &CHECK_HEADINGS_RAD[..1],
+            GainPath::Resolved => &CHECK_HEADINGS_RAD[..],
+        };
+        let mut k0 = None;
+        for &theta in headings {
+            let checked = gain_for(&model, &weights, self.lqr.horizon, self.lqr.dt_s, theta)
                 .map_err(|e| e.to_string())
                 .and_then(|k| {
                     if !k.iter().all(|v| v.is_finite()) {
@@ -288,18 +296,25 @@ impl ControllerConfig {
                         // No weight on position: the robot would never move, and say "tracking".
                         Err("a gain with no term on position".into())
                     } else {
-                        Ok(())
+                        Ok(k)
                     }
                 });
-            if let Err(why) = finite {
-                return Err(ConfigError::new(
-                    "lqr.q",
-                    format!("{:?} with lqr.r = {:?} ({why} at heading {theta} rad)", self.lqr.q, self.lqr.r),
-                    "weights whose finite-horizon gain is finite, and acts on position, at every heading",
-                ));
+            match checked {
+                Ok(k) => k0 = k0.or(Some(k)),
+                Err(why) => {
+                    return Err(ConfigError::new(
+                        "lqr.q",
+                        format!(
+                            "{:?} with lqr.r = {:?} ({why} at heading {theta} rad)",
+                            self.lqr.q, self.lqr.r
+                        ),
+                        "weights whose finite-horizon gain is finite, and acts on position, at every heading",
+                    ));
+                }
             }
         }
-        Ok(ValidConfig { config: self.clone(), model, weights })
+        let k0 = k0.filter(|_| path == GainPath::Rotated);
+        Ok(ValidConfig { config: self.clone(), model, weights, k0 })
     }
 
     fn validate_signals(&self) -> Result<(), ConfigError> {
@@ -344,6 +359,8 @@ pub struct ValidConfig {
     config: ControllerConfig,
     pub(crate) model: DiffDrive,
     pub(crate) weights: LqrWeights<3, 2>,
+    /// `K(0)` where the gain is rotated ([`GainPath::Rotated`]).
+    pub(crate) k0: Option<nalgebra::Matrix2x3<f64>>,
 }
 
 impl ValidConfig {

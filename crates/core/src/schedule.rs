@@ -1,5 +1,11 @@
 //! The gain schedule: relinearise eq. 3 about the current heading, discretise it, and
 //! recompute the finite-horizon gain every `relinearize_period_s` (paper §3.2; SPEC §3).
+//!
+//! With the heading frozen, `A_c = 0` and `B(θ) = T(θ)·B(0)`, `T(θ)` the rotation by `θ` about
+//! the vertical (x–y rotated, θ kept). `A_d = I` and `B_d = Δt·B` commute with it, so when `Q`
+//! is unchanged by the rotation (`T Q Tᵀ = Q`: x and y weighted alike, no cross terms) every
+//! Riccati step keeps `P(θ) = T P(0) Tᵀ`, and the gain is `K(θ) = K(0)·T(θ)ᵀ` exactly. Such a
+//! schedule solves once, at build time, and rotates: [`GainPath::Rotated`].
 
 use nalgebra::{Matrix2, Matrix2x3, Matrix3};
 use serde::{Deserialize, Serialize};
@@ -31,8 +37,10 @@ impl Default for LqrConfig {
     fn default() -> Self {
         // A gain linearised about a heading the robot has long left steers it badly: after a
         // 90° corner the frozen-heading gain of the old heading has no gain on the new
-        // direction of travel, and the robot creeps until the next relinearisation.
-        Self { relinearize_period_s: 0.1, ..Self::paper() }
+        // direction of travel, and the robot creeps until the next relinearisation. With the
+        // paper's isotropic Q the gain at the current heading is a rotation of K(0), so it is
+        // taken at every tick.
+        Self { relinearize_period_s: 0.0, ..Self::paper() }
     }
 }
 
@@ -75,6 +83,14 @@ impl LqrConfig {
         })
     }
 
+    /// How the gain follows the heading with these weights.
+    pub fn gain_path(&self) -> GainPath {
+        let q = &self.q;
+        let isotropic =
+            q[0][0] == q[1][1] && [q[0][1], q[1][0], q[0][2], q[2][0], q[1][2], q[2][1]] == [0.0; 6];
+        if isotropic { GainPath::Rotated } else { GainPath::Resolved }
+    }
+
     /// Checks every field; `prefix` is the table the fields sit in.
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
         for (name, entries) in [("q", self.q.as_flattened()), ("r", self.r.as_flattened())] {
@@ -108,6 +124,32 @@ impl LqrConfig {
     }
 }
 
+/// How a schedule gets the gain at a heading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GainPath {
+    /// `K(0)`, solved once, rotated by the heading: exact, for a `Q` that rotation leaves
+    /// unchanged.
+    Rotated,
+    /// Eq. 3 discretised and the Riccati recursion run again at each relinearisation: for a
+    /// `Q` whose x and y weights differ (or that couples them to the heading).
+    Resolved,
+}
+
+impl GainPath {
+    /// In words, for `lqri config` and the docs.
+    pub fn describe(self) -> &'static str {
+        match self {
+            GainPath::Rotated => {
+                "K(0) solved once and rotated by the heading (lqr.q weighs x and y alike): exact, no Riccati solve while driving"
+            }
+            GainPath::Resolved => {
+                "re-solved about the heading at each relinearisation (lqr.q weighs x and y differently, or couples them to θ)"
+            }
+        }
+    }
+}
+
 /// The gain in use and when it was computed. Recomputing allocates nothing.
 #[derive(Debug, Clone)]
 pub struct GainSchedule {
@@ -116,8 +158,11 @@ pub struct GainSchedule {
     horizon: usize,
     dt_s: f64,
     period_s: f64,
+    /// `K(0)` on the rotated path.
+    k0: Option<Matrix2x3<f64>>,
     current: Option<ScheduledGain>,
     recomputations: u64,
+    solves: u64,
 }
 
 /// A gain and its linearisation point.
@@ -132,23 +177,44 @@ pub struct ScheduledGain {
 }
 
 impl GainSchedule {
-    /// A schedule for `model` with validated settings.
+    /// A schedule for `model` with validated settings (on the rotated path, `K(0)` is solved
+    /// here).
     pub fn new(model: DiffDrive, config: &LqrConfig) -> Result<Self, ConfigError> {
         config.validate("")?;
-        Ok(Self::from_valid(model, config.weights("")?, config))
+        let weights = config.weights("")?;
+        let k0 = match config.gain_path() {
+            GainPath::Rotated => Some(
+                gain_for(&model, &weights, config.horizon, config.dt_s, 0.0)
+                    .map_err(|e| ConfigError::new("q", format!("{:?}", config.q), e.to_string()))?,
+            ),
+            GainPath::Resolved => None,
+        };
+        Ok(Self::from_valid(model, weights, config, k0))
     }
 
-    /// A schedule from settings already validated.
-    pub(crate) fn from_valid(model: DiffDrive, weights: LqrWeights<3, 2>, config: &LqrConfig) -> Self {
+    /// A schedule from settings already validated, with `K(0)` where the path is rotated.
+    pub(crate) fn from_valid(
+        model: DiffDrive,
+        weights: LqrWeights<3, 2>,
+        config: &LqrConfig,
+        k0: Option<Matrix2x3<f64>>,
+    ) -> Self {
         Self {
             model,
             weights,
             horizon: config.horizon,
             dt_s: config.dt_s,
             period_s: config.relinearize_period_s,
+            k0,
             current: None,
             recomputations: 0,
+            solves: u64::from(k0.is_some()),
         }
+    }
+
+    /// The path this schedule takes.
+    pub fn path(&self) -> GainPath {
+        if self.k0.is_some() { GainPath::Rotated } else { GainPath::Resolved }
     }
 
     /// The gain for heading `theta_rad` at time `t_s`: the one in use, or a fresh one if the
@@ -160,11 +226,14 @@ impl GainSchedule {
                 return Ok(g);
             }
         }
-        let g = ScheduledGain {
-            k: gain_for(&self.model, &self.weights, self.horizon, self.dt_s, theta_rad)?,
-            theta0_rad: theta_rad,
-            computed_at_s: t_s,
+        let k = match self.k0 {
+            Some(k0) => rotated(&k0, theta_rad),
+            None => {
+                self.solves += 1;
+                gain_for(&self.model, &self.weights, self.horizon, self.dt_s, theta_rad)?
+            }
         };
+        let g = ScheduledGain { k, theta0_rad: theta_rad, computed_at_s: t_s };
         self.current = Some(g);
         self.recomputations += 1;
         Ok(g)
@@ -175,15 +244,29 @@ impl GainSchedule {
         self.current.as_ref()
     }
 
-    /// How many gains were computed.
+    /// How many gains were taken into use (relinearisations).
     pub fn recomputations(&self) -> u64 {
         self.recomputations
+    }
+
+    /// How many Riccati recursions were run: one at build time on the rotated path, one per
+    /// relinearisation on the other.
+    pub fn solves(&self) -> u64 {
+        self.solves
     }
 
     /// Forgets the gain in use, so the next call recomputes.
     pub fn invalidate(&mut self) {
         self.current = None;
     }
+}
+
+/// `K(0)·T(θ)ᵀ`: the x and y columns rotated by `θ`, the heading column kept.
+pub fn rotated(k0: &Matrix2x3<f64>, theta_rad: f64) -> Matrix2x3<f64> {
+    let (s, c) = theta_rad.sin_cos();
+    // Tᵀ's x–y block.
+    let xy = k0.fixed_columns::<2>(0) * Matrix2::new(c, s, -s, c);
+    Matrix2x3::from_columns(&[xy.column(0), xy.column(1), k0.column(2)])
 }
 
 /// Linearise about `θ0` (eq. 3), discretise (ZOH, `Δt`), and run the finite-horizon LQR.

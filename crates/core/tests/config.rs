@@ -27,7 +27,7 @@ fn the_paper_configuration_has_the_papers_values() {
     let mut d = ControllerConfig::default();
     assert!(d.tracking.lookahead_m > 0.0 && d.regulator.v_min_mps > 0.0);
     assert!(d.regulator.windup_headroom_mps.is_finite() && d.command.max_accel_mps2.is_finite());
-    assert_eq!(d.lqr.relinearize_period_s, 0.1);
+    assert_eq!(d.lqr.relinearize_period_s, 0.0);
     d.lqr = c.lqr.clone();
     d.tracking = c.tracking.clone();
     d.regulator = c.regulator;

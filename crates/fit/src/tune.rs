@@ -218,16 +218,16 @@ pub struct Tuning {
 }
 
 impl Tuning {
-    /// The group `r0` is set on.
-    pub fn target(&self) -> &GroupTune {
-        &self.groups[self.target_group]
+    /// The group `r0` is set on (always there in what [`tune`] returns).
+    pub fn target(&self) -> Option<&GroupTune> {
+        self.groups.get(self.target_group)
     }
 
     /// The groups whose `r` at the target speed differs from the target group's by more than
     /// the scatter of either (a window's spread), with the factor theirs / the target's: which
     /// group sets `r0` then matters.
     pub fn disagreeing(&self) -> Vec<(&GroupTune, f64)> {
-        let target = self.target();
+        let Some(target) = self.target() else { return Vec::new() };
         self.groups
             .iter()
             .filter(|g| !std::ptr::eq(*g, target))

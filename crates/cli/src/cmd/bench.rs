@@ -53,6 +53,15 @@ pub struct BenchArgs {
 #[derive(Serialize)]
 struct BenchJson {
     tick_ns: f64,
+    /// The same controller with its gain held for the whole run (`relinearize_period_s` at
+    /// its most, on the same poses): what following the heading costs is the difference.
+    tick_fixed_gain_ns: f64,
+    /// Each tick timed on its own (the clock's own cost included): median, 99th percentile
+    /// and largest. The largest on a shared machine is the scheduler's.
+    tick_single_median_ns: f64,
+    tick_p99_ns: f64,
+    tick_max_ns: f64,
+    gain_path: lqri_core::schedule::GainPath,
     window_ns: f64,
     gain_us: f64,
     ticks: u64,
@@ -130,31 +139,75 @@ impl Second {
         Ok(())
     }
 
-    /// The measured controller replays the second: each IMU sample timed (the one ending a
-    /// window into `window_ns`), the ticks timed as one batch, whose time, ns, is returned.
+    /// A controller replays the second: each IMU sample timed (the one ending a window into
+    /// `window_ns`, if given), then the ticks timed as one batch, whose time, ns, is
+    /// returned, or each on its own into `single`.
     fn replay(
         &self,
         measured: &mut LqriController,
         waypoints: &[[f64; 2]],
-        window_ns: &mut Vec<f64>,
+        mut window_ns: Option<&mut Vec<f64>>,
+        mut single: Option<&mut Histogram>,
     ) -> Result<f64, ConfigError> {
         for &(t, az) in self.imu.iter().take(self.samples) {
             let start = Instant::now();
             let end = measured.push_imu(t, [0.0, 0.0, az]);
             let ns = start.elapsed().as_nanos() as f64;
-            if matches!(end, Some(WindowEnd::Ratio(_))) {
-                window_ns.push(ns);
+            if let Some(w) = window_ns.as_deref_mut()
+                && matches!(end, Some(WindowEnd::Ratio(_)))
+            {
+                w.push(ns);
             }
         }
         let start = Instant::now();
         for (k, &(t, pose)) in self.poses.iter().take(self.ticks).enumerate() {
+            let tick_start = single.is_some().then(Instant::now);
             measured.update_pose(t, pose);
             black_box(measured.tick(t));
+            if let (Some(h), Some(s)) = (single.as_deref_mut(), tick_start) {
+                h.add(s.elapsed().as_nanos());
+            }
             if self.restart_at == Some(k) {
                 measured.set_waypoints(waypoints)?;
             }
         }
         Ok(start.elapsed().as_nanos() as f64)
+    }
+}
+
+/// Tick times in 1 ns bins up to 100 µs, the rest counted beyond with the largest kept:
+/// allocated once, so a run of any length adds nothing.
+struct Histogram {
+    bins: Vec<u64>,
+    beyond: u64,
+    max_ns: u128,
+}
+
+impl Histogram {
+    fn new() -> Self {
+        Self { bins: vec![0; 100_000], beyond: 0, max_ns: 0 }
+    }
+
+    fn add(&mut self, ns: u128) {
+        self.max_ns = self.max_ns.max(ns);
+        match usize::try_from(ns).ok().and_then(|i| self.bins.get_mut(i)) {
+            Some(bin) => *bin += 1,
+            None => self.beyond += 1,
+        }
+    }
+
+    /// The smallest time at or below which a share `q` of the ticks came, ns.
+    fn quantile(&self, q: f64) -> f64 {
+        let total = self.bins.iter().sum::<u64>() + self.beyond;
+        let wanted = (q * total as f64).ceil().max(1.0) as u64;
+        let mut seen = 0;
+        for (ns, &n) in self.bins.iter().enumerate() {
+            seen += n;
+            if seen >= wanted {
+                return ns as f64;
+            }
+        }
+        self.max_ns as f64
     }
 }
 
@@ -177,8 +230,15 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
     let waypoints = config.tracking.waypoints.clone();
     let mut shadow = LqriController::new(&valid);
     let mut measured = LqriController::new(&valid);
+    let mut held = config.clone();
+    held.lqr.relinearize_period_s = 3600.0;
+    let held = held.validate().usage()?;
+    let mut fixed_gain = LqriController::new(&held);
+    let mut timed_singly = LqriController::new(&valid);
+    let mut single = Histogram::new();
     let seconds = args.ticks.div_ceil(TICKS_PER_S as u64) as usize;
     let mut batch_ns = Vec::with_capacity(seconds);
+    let mut fixed_ns = Vec::with_capacity(seconds);
     let mut window_ns = Vec::with_capacity(seconds);
     let mut second = Second::new();
     let mut robot = SyntheticRobot::default();
@@ -189,9 +249,12 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
         let batch = ticks_left.min(TICKS_PER_S as u64) as usize;
         ticks_left -= batch as u64;
         second.drive(index, batch, &mut shadow, &mut robot, &waypoints).usage()?;
-        let ns = second.replay(&mut measured, &waypoints, &mut window_ns).usage()?;
+        let ns = second.replay(&mut measured, &waypoints, Some(&mut window_ns), None).usage()?;
+        let fixed = second.replay(&mut fixed_gain, &waypoints, None, None).usage()?;
+        second.replay(&mut timed_singly, &waypoints, None, Some(&mut single)).usage()?;
         if batch == TICKS_PER_S || batch_ns.is_empty() {
             batch_ns.push(ns / batch as f64);
+            fixed_ns.push(fixed / batch as f64);
         }
     }
     let allocations_during_run = allocations().zip(allocations_before).map(|(after, before)| after - before);
@@ -201,6 +264,11 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
 
     let json = BenchJson {
         tick_ns: lqri_core::stats::median(batch_ns.iter().copied()),
+        tick_fixed_gain_ns: lqri_core::stats::median(fixed_ns.iter().copied()),
+        tick_single_median_ns: single.quantile(0.5),
+        tick_p99_ns: single.quantile(0.99),
+        tick_max_ns: single.max_ns as f64,
+        gain_path: config.lqr.gain_path(),
         window_ns: lqri_core::stats::median(window_ns.iter().copied()),
         gain_us: lqri_core::stats::median(gain_us.iter().copied()),
         ticks: args.ticks,
@@ -240,6 +308,19 @@ fn print_report(out: &mut String, json: &BenchJson, seconds: usize, horizon: usi
         json.gain_updates
     );
     outln!(out, "median tick:            {:>10.1} ns  (pose update + tick, batches of 100)", json.tick_ns);
+    outln!(
+        out,
+        "  with a held gain:     {:>10.1} ns  (the same, relinearize_period_s = 3600)",
+        json.tick_fixed_gain_ns
+    );
+    outln!(
+        out,
+        "  timed one by one:     {:>10.1} ns median, {:.1} ns 99th percentile, {:.1} ns largest (the clock's cost included)",
+        json.tick_single_median_ns,
+        json.tick_p99_ns,
+        json.tick_max_ns
+    );
+    outln!(out, "gain: {}", json.gain_path.describe());
     outln!(
         out,
         "median completed window:{:>10.1} ns  (the IMU sample that ends a window: FFT + regulator)",

@@ -62,9 +62,17 @@ pub fn run(args: &ConfigArgs) -> Result<String, Failure> {
             out.push_str(&ros);
             outln!(out, "\n[controller]");
             out.push_str(&prefix_tables(&node.controller.to_commented_toml(), "controller."));
+            outln!(out, "{}", gain_line(&node.controller));
             return Ok(out);
         }
     }
-    out.push_str(&config_file::load(args.config.as_deref())?.to_commented_toml());
+    let config = config_file::load(args.config.as_deref())?;
+    out.push_str(&config.to_commented_toml());
+    outln!(out, "{}", gain_line(&config));
     Ok(out)
+}
+
+/// Which way the gain follows the heading with these weights, as a closing comment.
+fn gain_line(config: &lqri_core::ControllerConfig) -> String {
+    format!("\n# The gain: {}.", config.lqr.gain_path().describe())
 }

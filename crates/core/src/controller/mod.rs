@@ -100,7 +100,7 @@ impl LqriController {
             max_accel_mps2: config.command.max_accel_mps2,
             max_yaw_accel_radps2: config.command.max_yaw_accel_radps2,
             max_step_s: 2.0 * config.lqr.dt_s,
-            schedule: GainSchedule::from_valid(config.model, config.weights, &config.lqr),
+            schedule: GainSchedule::from_valid(config.model, config.weights, &config.lqr, config.k0),
             tracker: WaypointTracker::from_valid(&config.tracking),
             grid: GridMeter::around(RatioMeter::from_valid(&config.ratio, &weights)),
             dropped_in_row: 0,

@@ -38,6 +38,9 @@ struct Kept {
     pose: Pose2,
     /// `V_lim` at the time, m/s.
     v_lim_mps: f64,
+    /// The sine and cosine of its heading, computed once: 16 poses kept, checked at every
+    /// pose taken.
+    sin_cos: (f64, f64),
     /// The most the heading has turned from this pose's since, either way, rad.
     turned_rad: f64,
 }
@@ -158,7 +161,7 @@ impl PoseTrack {
         if newest.is_none_or(|k| t_s - k.t_s >= HISTORY_PERIOD_S)
             && let Some(slot) = self.history.get_mut(self.next)
         {
-            *slot = Some(Kept { t_s, pose, v_lim_mps, turned_rad: 0.0 });
+            *slot = Some(Kept { t_s, pose, v_lim_mps, sin_cos: pose.theta_rad.sin_cos(), turned_rad: 0.0 });
             self.next = (self.next + 1) % HISTORY_LEN;
         }
     }
@@ -172,24 +175,32 @@ impl PoseTrack {
         let sideways = self.track_width_m.is_some();
         self.history.iter().flatten().all(|k| {
             let path_m = 2.0 * v_lim_mps.max(k.v_lim_mps) * (t_s - k.t_s).max(0.0);
-            let (sin, cos) = k.pose.theta_rad.sin_cos();
+            let (sin, cos) = k.sin_cos;
             let across_m = ((pose.y_m - k.pose.y_m) * cos - (pose.x_m - k.pose.x_m) * sin).abs();
-            let turned = k.turned_rad.max(turn(pose, k.pose)).min(std::f64::consts::FRAC_PI_2);
-            distance(pose, k.pose) <= JUMP_SLACK_M + path_m
-                && (!sideways || across_m <= JUMP_SLACK_M + path_m * turned.sin())
+            // The sine only when the offset is beyond the slack: rarely, so the check costs
+            // no transcendental per kept pose on a straight drive.
+            let across_ok = || {
+                let turned = k.turned_rad.max(turn(pose, k.pose)).min(std::f64::consts::FRAC_PI_2);
+                across_m <= JUMP_SLACK_M || across_m <= JUMP_SLACK_M + path_m * turned.sin()
+            };
+            distance(pose, k.pose) <= JUMP_SLACK_M + path_m && (!sideways || across_ok())
         })
     }
 }
 
-/// The angle between two poses' headings, rad, in [0, π].
+/// The angle between two poses' headings, rad, in [0, π]: wrapped only when beyond π (a
+/// heading difference is nearly always within it, and `atan2(sin, cos)` per kept pose was
+/// most of a tick).
 fn turn(a: Pose2, b: Pose2) -> f64 {
-    let d = a.theta_rad - b.theta_rad;
-    d.sin().atan2(d.cos()).abs()
+    let d = (a.theta_rad - b.theta_rad).abs();
+    if d <= std::f64::consts::PI { d } else { crate::model::wrap_angle(d).abs() }
 }
 
-/// The distance between two poses' positions, m.
+/// The distance between two poses' positions, m (coordinates are within
+/// ±[`MAX_COORDINATE_M`], so the squares cannot overflow: no `hypot` needed).
 fn distance(a: Pose2, b: Pose2) -> f64 {
-    (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
+    let (dx, dy) = (a.x_m - b.x_m, a.y_m - b.y_m);
+    (dx * dx + dy * dy).sqrt()
 }
 
 #[cfg(test)]

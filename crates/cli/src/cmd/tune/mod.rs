@@ -160,7 +160,7 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
             .collect();
         let json = TuneJson {
             r0: tuning.r0,
-            target_group: &tuning.target().label,
+            target_group: tuning.target().map_or("", |g| g.label.as_str()),
             slope: tuning.slope,
             slope_source: tuning.slope_source,
             slope_std_error: tuning.slope_fit.map(|c| c.std_error),

@@ -12,7 +12,7 @@ use super::TuneArgs;
 /// target group's speeds, logs each their own group, groups that disagree on `r0`, a slope
 /// fitted over a narrow span of speeds.
 pub(super) fn warnings(args: &TuneArgs, t: &Tuning) {
-    let target = t.target();
+    let Some(target) = t.target() else { return };
     let say = |text: String| crate::failure::note(&text);
     let (lo, hi) = target.fit.speed_range_mps;
     // Within a steady window's own spread (0.05 m/s) of the logs' speeds is not beyond them.
@@ -78,7 +78,8 @@ pub(super) fn table(args: &TuneArgs, t: &Tuning, c: &ControllerConfig) -> String
         Some(_) => "given".to_owned(),
         None => {
             let how = if t.groups.len() > 1 { chosen_how(args) } else { "" };
-            format!("group {}'s r at {} m/s{how}", t.target().label, args.target_speed_mps)
+            let label = t.target().map_or("", |g| g.label.as_str());
+            format!("group {label}'s r at {} m/s{how}", args.target_speed_mps)
         }
     };
     let slope = match t.slope_fit {
