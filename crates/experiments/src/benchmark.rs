@@ -4,7 +4,7 @@
 
 use lqri_core::regulator::RegulatorLaw;
 use lqri_core::{ControllerConfig, Mode};
-use lqri_fit::curve::{constant_speed_ratios, curve, oracle_speed};
+use lqri_fit::curve::{constant_speed_ratios, oracle_speed_on};
 use lqri_fit::power_law::PowerLaw;
 use lqri_fit::tune::LogWindows;
 use lqri_sim::constant::{CurveSettings, constant_speed_run, settle_s};
@@ -261,8 +261,8 @@ fn one(
         profile_length_m: Some(ground),
     };
     let (preset, surface) = (vehicle.preset(), SurfaceRef::Preset(terrain.into()));
-    let points = curve(&preset, &surface, &lqri_fit::curve::curve_speeds(v_lim), &settings)?;
-    let oracle_speed_mps = oracle_speed(&points, r0).unwrap_or(v_lim);
+    let speeds = lqri_fit::curve::curve_speeds(v_lim);
+    let oracle_speed_mps = oracle_speed_on(&preset, &surface, &speeds, &settings, r0)?.unwrap_or(v_lim);
     let long = CurveSettings { duration_s: ORACLE_SHARE_S, ..settings };
     let ratios = constant_speed_ratios(&preset, &surface, oracle_speed_mps, &long)?;
     let oracle_exceed_fraction = metrics::share(&ratios, |r| *r > EXCEED_FACTOR * r0);

@@ -17,7 +17,7 @@ pub mod quality;
 use std::collections::BTreeMap;
 
 use lqri_core::Mode;
-use lqri_fit::curve::{constant_speed_ratios, curve, oracle_speed};
+use lqri_fit::curve::{constant_speed_ratios, oracle_speed_on};
 use lqri_sim::constant::CurveSettings;
 use lqri_sim::scenario::{SurfaceRef, VehicleRef};
 use lqri_sim::{RunResult, Scenario, SimError, simulate};
@@ -152,9 +152,8 @@ pub fn oracle(terrain: &str, seed: u64) -> Result<Oracle, SimError> {
         profile_length_m: Some(ground),
         ..CurveSettings::default()
     };
-    let points = curve(&vehicle, &surface, &curve_speeds(v_lim), &settings)?;
     let r0 = paper.controller.regulator.r0;
-    let speed = oracle_speed(&points, r0).unwrap_or(v_lim);
+    let speed = oracle_speed_on(&vehicle, &surface, &curve_speeds(v_lim), &settings, r0)?.unwrap_or(v_lim);
     let long = CurveSettings { duration_s: ORACLE_SHARE_S, ..settings };
     let ratios = constant_speed_ratios(&vehicle, &surface, speed, &long)?;
     let exceed_fraction = metrics::share(&ratios, |r| *r > metrics::EXCEED_FACTOR * r0);

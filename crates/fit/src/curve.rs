@@ -81,3 +81,24 @@ pub fn oracle_speed(points: &[CurvePoint], r0: f64) -> Option<f64> {
         _ => None,
     })
 }
+
+/// [`oracle_speed`] of the curve at `speeds` (ascending), computed point by point and stopped
+/// at the first crossing: the points past it are never read, and on the benchmark's grounds
+/// they were two thirds of the curve (13, 10 and 8 of 39 speeds used on concrete, grass and
+/// mulch). The same speed as the whole curve gives, as each point is its own run.
+pub fn oracle_speed_on(
+    vehicle: &VehicleRef,
+    surface: &SurfaceRef,
+    speeds: &[f64],
+    settings: &CurveSettings,
+    r0: f64,
+) -> Result<Option<f64>, SimError> {
+    let mut points: Vec<CurvePoint> = Vec::with_capacity(speeds.len());
+    for &v in speeds {
+        points.push(median_ratio(vehicle, surface, v, settings)?);
+        if let Some(speed) = oracle_speed(&points, r0) {
+            return Ok(Some(speed));
+        }
+    }
+    Ok(None)
+}

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use lqri_fit::{FitSettings, ModelSettings, fit_surface, groups, load_run, observe, simulated_group};
 use lqri_sim::presets;
-use lqri_sim::scenario::VehicleRef;
+use lqri_sim::scenario::{SurfaceRef, VehicleRef};
 use lqri_sim::terrain::{Roughness, Surface};
 
 fn fixture(name: &str) -> String {
@@ -108,4 +108,19 @@ fn bad_runs_are_named() {
     let settings = FitSettings { name: "x".into(), model: ModelSettings::default() };
     let e = fit_surface(&husky(), &[("empty".into(), vec![])], &settings).unwrap_err().to_string();
     assert!(e.contains("no steady straight driving"), "{e}");
+}
+
+#[test]
+fn the_oracle_stopped_at_its_crossing_is_the_whole_curves() {
+    let (vehicle, surface) = (VehicleRef::Preset("jackal".into()), SurfaceRef::Preset("concrete".into()));
+    let settings = lqri_sim::constant::CurveSettings { duration_s: 12.0, ..Default::default() };
+    let speeds = lqri_fit::curve::curve_speeds(1.0);
+    let whole = lqri_fit::curve::curve(&vehicle, &surface, &speeds, &settings).unwrap();
+    // A set point crossed mid-curve, one below the first point, one never reached.
+    let middle = whole[6].r_median;
+    for r0 in [middle, whole[0].r_median * 0.5, 2.0] {
+        let stopped = lqri_fit::curve::oracle_speed_on(&vehicle, &surface, &speeds, &settings, r0).unwrap();
+        assert_eq!(stopped, lqri_fit::curve::oracle_speed(&whole, r0), "r0 {r0}");
+    }
+    assert!(lqri_fit::curve::oracle_speed(&whole, middle).is_some_and(|v| v < 0.5), "a mid-curve crossing");
 }
