@@ -369,7 +369,7 @@ fn the_target_group_is_chosen_and_a_disagreement_is_said() {
     wrong.extend(["--target-group", "Rough"]);
     let e = lqri(&[&["tune", "--vehicle", "husky"][..], &wrong].concat());
     assert_eq!(e.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&e.stderr).contains("the groups are calm, rough"), "{e:?}");
+    assert!(String::from_utf8_lossy(&e.stderr).contains("the groups are 'calm', 'rough'"), "{e:?}");
     // Without labels each log is its own group, and that is said.
     let (_, said) = tune_json(&["--target-speed-mps", "0.55", &calm, &rough]);
     assert!(said.contains("without --label each log is its own group (2 groups"), "{said}");

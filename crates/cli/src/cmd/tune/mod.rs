@@ -291,9 +291,11 @@ fn check_target_group(args: &TuneArgs) -> Result<(), Failure> {
     } else {
         ""
     };
+    // Quoted: a log's name (an `imu.csv,wheels.csv` pair) holds a comma of its own.
+    let quoted: Vec<String> = labels.iter().map(|l| format!("'{l}'")).collect();
     Err(usage_error(format!(
-        "--target-group {wanted}: no such group; the groups are {}{how}",
-        labels.join(", ")
+        "--target-group '{wanted}': no such group; the groups are {}{how}",
+        quoted.join(", ")
     )))
 }
 
