@@ -160,9 +160,9 @@ impl Default for ImuConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct CommandConfig {
     /// Largest change of the forward speed command, and of the speed limit it is held to,
-    /// m/s²; above 0. A stop (watchdog, fault) is never slowed by it.
+    /// m/s²; at least 0.1 (`inf`: no limit). A stop (watchdog, fault) is never slowed by it.
     pub max_accel_mps2: f64,
-    /// Largest change of the yaw-rate command, rad/s²; above 0.
+    /// Largest change of the yaw-rate command, rad/s²; at least 0.1 (`inf`: no limit).
     pub max_yaw_accel_radps2: f64,
 }
 

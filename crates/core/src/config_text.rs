@@ -238,14 +238,14 @@ pub(crate) const FIELDS: &[Field] = &[
     Field {
         table: "command",
         key: "max_accel_mps2",
-        comment: "Largest change of the forward speed command and of the limit it is held to, m/s^2\n(inf: none, the paper). A stop is never slowed.",
+        comment: "Largest change of the forward speed command and of the limit it is held to, m/s^2,\nat least 0.1 (inf: none, the paper). A stop is never slowed.",
         quoted: false,
         value: |c| float(c.command.max_accel_mps2),
     },
     Field {
         table: "command",
         key: "max_yaw_accel_radps2",
-        comment: "Largest change of the yaw-rate command, rad/s^2 (inf: none).",
+        comment: "Largest change of the yaw-rate command, rad/s^2, at least 0.1 (inf: none).",
         quoted: false,
         value: |c| float(c.command.max_yaw_accel_radps2),
     },

@@ -78,6 +78,26 @@ fn a_loop_gain_below_two_converges_and_above_two_does_not() {
 }
 
 #[test]
+fn with_the_fast_way_down_the_defaults_hold_up_to_a_slope_of_ten() {
+    // docs/REGULATOR.md: one fast step and one slow step multiply the error by
+    // (λ − 1)·(g_f·s'/s − 1) = (s'/8 − 1)(s'/2 − 1) with g = 0.25, s = 2: under 1 for s' < 10.
+    let (r0, v_star) = (0.05, 0.8f64);
+    let defaults = RegulatorConfig::default();
+    // From 0.9 m/s, 12.5 % above v*: beyond 2·r0 at once on such steep ground.
+    let config = RegulatorConfig { r0, v0_mps: 0.9, ..scale_free(defaults.gain, defaults.slope) };
+    assert_eq!((config.gain, config.slope), (0.25, 2.0));
+    let run = |steep: f64| trajectory(&config, r0 / v_star.powf(steep), steep, 400);
+    let settled = run(9.5);
+    assert_close!(settled.last().copied().unwrap(), v_star, 1e-6);
+    // Just beyond the edge: one fast and one slow step grow the error, and it settles into
+    // a cycle (the same start at 9.5 settles within 1 % in 9 windows).
+    let cycling = run(10.1);
+    let tail = &cycling[300..];
+    let (low, high) = tail.iter().fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
+    assert!(high / low > 2.0, "no settling beyond the edge: {low}..{high}");
+}
+
+#[test]
 fn the_law_does_not_care_about_the_scale_of_r_or_of_speed() {
     let (v_star, s) = (0.7f64, 2.5);
     let base = RegulatorConfig { r0: 0.1, ..scale_free(0.5, 2.0) };

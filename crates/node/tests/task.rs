@@ -364,13 +364,12 @@ fn a_clock_that_goes_back_starts_the_controller_over_and_holds_the_robot() {
     // would look fresh for 29 s, and the robot would drive on a frozen pose.
     let config = node(ControllerConfig::default(), NodeMode::Track);
     let mut bench = Bench::new(&config);
-    for _ in 0..3000 {
-        bench.step(0.5, |_| 0.2);
+    let mut last = bench.step(0.5, |_| 0.2);
+    for _ in 1..3000 {
+        last = bench.step(0.5, |_| 0.2);
     }
-    assert_eq!(
-        bench.task.controller().status(lqri_core::DriveState::Tracking).state,
-        lqri_core::DriveState::Tracking
-    );
+    // Driving before the clock goes back (what the node said, not a status built to order).
+    assert_eq!((last.status.state, last.state), (lqri_core::DriveState::Tracking, "tracking"));
     let imu: [ImuMsg; 0] = [];
     let out = bench.task.step(1.0, &Inputs { imu: &imu, ..Inputs::default() });
     assert!(

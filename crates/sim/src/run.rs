@@ -192,6 +192,13 @@ fn path_length_m(resolved: &Resolved) -> f64 {
     total
 }
 
+/// Most rows or samples a run reserves room for at its start; a longer run grows as it goes.
+const MAX_RESERVED: usize = 360_000;
+
+fn reserve(wanted: usize) -> usize {
+    wanted.min(MAX_RESERVED)
+}
+
 /// Runs a resolved scenario with `driver` commanding the wheels.
 pub fn run_with(resolved: &Resolved, driver: &mut dyn Driver) -> Result<RunResult, SimError> {
     let sc = &resolved.scenario;
@@ -200,9 +207,11 @@ pub fn run_with(resolved: &Resolved, driver: &mut dyn Driver) -> Result<RunResul
         name: sc.name.clone(),
         mode: sc.controller.mode,
         ki: sc.controller.regulator.ki,
-        rows: Vec::with_capacity((sc.time_limit_s / sc.controller.lqr.dt_s) as usize + 1),
+        // Reserved for the run's length, up to an hour at 100 Hz: the validated maxima (a day
+        // at 10 kHz) would reserve about 97 GB before the first step.
+        rows: Vec::with_capacity(reserve((sc.time_limit_s / sc.controller.lqr.dt_s) as usize + 1)),
         windows: Vec::new(),
-        imu: Vec::with_capacity((sc.time_limit_s * resolved.vehicle.imu.rate_hz) as usize + 1),
+        imu: Vec::with_capacity(reserve((sc.time_limit_s * resolved.vehicle.imu.rate_hz) as usize + 1)),
         reached_at_s: None,
         surfaces: profile.surface_names().to_vec(),
         surface_starts_m: profile.surface_starts_m().to_vec(),

@@ -139,7 +139,8 @@ fn seeds(
     let range = seed_range(args.seed, n)?;
     let mut outcomes = Vec::new();
     for seed in range {
-        outcomes.push(lqri_experiments::run(experiment, seed, &|_, _| {}).usage()?);
+        // A built-in experiment that fails is the project's fault, not the user's usage.
+        outcomes.push(lqri_experiments::run(experiment, seed, &|_, _| {}).data()?);
         done();
     }
     Ok(output::Robustness::new(&outcomes))
@@ -206,7 +207,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if let Some(mcap) = &args.mcap {
         crate::failure::require_mcap_name(mcap, &dir)?;
     }
-    let outcome = lqri_experiments::run(experiment, args.seed, &progress).usage()?;
+    let outcome = lqri_experiments::run(experiment, args.seed, &progress).data()?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

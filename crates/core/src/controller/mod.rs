@@ -170,7 +170,8 @@ impl LqriController {
     /// One pose in the odometry frame, stamped `t_s`, judged by [`PoseTrack::intake`]: a pose
     /// rejected (or a jump) is counted, and with only such poses the watchdog stops the robot;
     /// an odometry reset drops the path (its points are in the old odometry). The distance
-    /// from the last pose over the time between them is a measured speed ([`Self::update_speed`]).
+    /// from the pose kept at least 0.1 s before, over the time between them, is a measured
+    /// speed ([`Self::update_speed`]): over one message's step, squeezed stamps made spikes.
     pub fn update_pose(&mut self, t_s: f64, pose: Pose2) -> PoseVerdict {
         let verdict = self.poses.intake(t_s, pose, self.regulator.config().v_lim_mps);
         match verdict {

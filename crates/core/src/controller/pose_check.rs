@@ -140,9 +140,8 @@ impl PoseTrack {
         }
         if reach(last_t, last) && self.within_history(t_s, pose, v_lim_mps) {
             self.candidate = None;
+            let speed = self.speed_since_kept(t_s, pose);
             self.take(t_s, pose, v_lim_mps);
-            let dt = t_s - last_t;
-            let speed = (dt > 0.0).then(|| distance(pose, last) / dt);
             return PoseVerdict::Taken(speed);
         }
         self.candidate = Some((t_s, pose, t_s));
@@ -164,6 +163,20 @@ impl PoseTrack {
             *slot = Some(Kept { t_s, pose, v_lim_mps, sin_cos: pose.theta_rad.sin_cos(), turned_rad: 0.0 });
             self.next = (self.next + 1) % HISTORY_LEN;
         }
+    }
+
+    /// The speed from the newest pose kept at least [`HISTORY_PERIOD_S`] before `t_s`, m/s
+    /// (`None` before there is one). Not over one message's step: stamps squeezed together
+    /// (a burst delivered at once, mapped onto the node's clock) made 5 mm in 2 ms a speed of
+    /// 2.5 m/s, which loosened the anti-windup bound and held the window as a start or stop.
+    fn speed_since_kept(&self, t_s: f64, pose: Pose2) -> Option<f64> {
+        let base = self
+            .history
+            .iter()
+            .flatten()
+            .filter(|k| t_s - k.t_s >= HISTORY_PERIOD_S - 1e-9)
+            .max_by(|a, b| a.t_s.total_cmp(&b.t_s))?;
+        Some(distance(pose, base.pose) / (t_s - base.t_s))
     }
 
     /// `pose` at `t_s` is within `2·V_lim·dt` of every pose kept, plus [`JUMP_SLACK_M`], with
@@ -218,9 +231,36 @@ mod tests {
         assert_eq!(track.intake(0.0, at(0.0), 1.0), PoseVerdict::Taken(None));
         for k in 1..100 {
             let t = f64::from(k) * 0.02;
-            let PoseVerdict::Taken(Some(v)) = track.intake(t, at(t), 1.0) else { panic!("refused at {t}") };
+            let verdict = track.intake(t, at(t), 1.0);
+            // A speed once a pose kept is a tenth of a second old.
+            if k < 5 {
+                assert_eq!(verdict, PoseVerdict::Taken(None), "at {t}");
+                continue;
+            }
+            let PoseVerdict::Taken(Some(v)) = verdict else { panic!("{verdict:?} at {t}") };
             assert!((v - 1.0).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn squeezed_stamps_make_no_speed_spike() {
+        // 0.5 m/s at 50 Hz, delivered in pairs whose stamps are 2 ms apart (a burst mapped onto
+        // the node's clock): over one step, 1 cm in 2 ms read 5 m/s.
+        let mut track = PoseTrack::with_track_width(0.5);
+        let mut speeds = Vec::new();
+        for k in 0..200 {
+            let pair_t = f64::from(k / 2) * 0.04;
+            let t = pair_t + if k % 2 == 1 { 0.002 } else { 0.0 };
+            let x = 0.5 * f64::from(k) * 0.02;
+            match track.intake(t, at(x), 1.0) {
+                PoseVerdict::Taken(Some(v)) => speeds.push(v),
+                PoseVerdict::Taken(None) => {}
+                other => panic!("{other:?} at {t}"),
+            }
+        }
+        let peak = speeds.iter().copied().fold(0.0, f64::max);
+        let low = speeds.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(speeds.len() > 150 && peak < 0.7 && low > 0.35, "{low}–{peak} over {}", speeds.len());
     }
 
     #[test]

@@ -1,0 +1,43 @@
+#!/usr/bin/env python3
+"""The scale-free law with its fast way down, on exact power-law ground r = r0·(V/v*)^s'.
+
+A direct transcription of the law (docs/REGULATOR.md, "With the fast way down"): for each
+ground slope s', 200 start speeds spread log-evenly over [0.06, 4.9] m/s with v* = 0.8 m/s,
+the robot at the limit every window. It prints how many starts end in a limit cycle and the
+most windows a settling start needs to stay within 1 % of v*. Standard library only.
+"""
+
+import math
+
+G, S, V_MIN, V_LIM, V_STAR = 0.25, 2.0, 0.05, 5.0, 0.8
+RATIO_RANGE, FAST_DOWN_RATIO = 1e3, 2.0
+
+
+def trajectory(slope_ground: float, v0: float, windows: int = 2000) -> list[float]:
+    ln_v, out = math.log(v0), []
+    for _ in range(windows):
+        ratio = (math.exp(ln_v) / V_STAR) ** slope_ground
+        ratio = min(max(ratio, 1.0 / RATIO_RANGE), RATIO_RANGE)
+        gain = max(G, 1.0) if ratio > FAST_DOWN_RATIO else G
+        ln_v = min(max(ln_v - (gain / S) * math.log(ratio), math.log(V_MIN)), math.log(V_LIM))
+        out.append(math.exp(ln_v))
+    return out
+
+
+def main() -> None:
+    starts = [math.exp(math.log(0.06) + i * (math.log(4.9) - math.log(0.06)) / 199) for i in range(200)]
+    for slope_ground in [2, 5.5, 8, 9, 9.5, 9.8, 9.9, 10, 10.1, 10.2, 10.5, 11, 12, 14, 15, 15.9]:
+        cycling, slowest = 0, 0
+        for v0 in starts:
+            v = trajectory(slope_ground, v0)
+            tail = v[-200:]
+            last_off = max((i + 1 for i, x in enumerate(v) if abs(x / V_STAR - 1) >= 0.01), default=0)
+            if max(tail) / min(tail) > 1 + 1e-6 or last_off >= len(v) - 10:
+                cycling += 1
+            else:
+                slowest = max(slowest, last_off)
+        print(f"s' = {slope_ground:5}: {cycling:3} of 200 starts cycle; the slowest settles in {slowest} windows")
+
+
+if __name__ == "__main__":
+    main()
