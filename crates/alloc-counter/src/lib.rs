@@ -14,11 +14,6 @@
 //! ```
 // Implementing `GlobalAlloc` is unsafe by definition.
 #![allow(unsafe_code)]
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

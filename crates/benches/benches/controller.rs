@@ -1,5 +1,7 @@
 //! Criterion benchmarks of the control path: one tick, one window's ratio, one gain.
 //! Buffers and controllers are built outside the timed closures.
+// A benchmark, not library code: a failed set-up may panic, as in a test.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use lqri_core::lqr::LqrWeights;

@@ -1,5 +1,7 @@
 //! Criterion benchmarks of the simulator: the paper's 15 m closed-loop run on concrete (about
 //! 28 s of driving, terrain generation included), and terrain generation alone.
+// A benchmark, not library code: a failed set-up may panic, as in a test.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
 
 use std::hint::black_box;
 

@@ -52,10 +52,10 @@ pub fn refuse_overwrite(
     flag: &str,
     inputs: &[&std::path::Path],
 ) -> Result<(), Failure> {
-    if let Err(e) = lqri_logs::files::refuse_special(output) {
+    if let Err(e) = lqri_files::refuse_special(output) {
         return Err(usage_error(format!("{flag} {}: {e}", output.display())));
     }
-    match lqri_logs::files::overwrites_input(output, inputs.iter().copied()) {
+    match lqri_files::overwrites_input(output, inputs.iter().copied()) {
         Some(input) => Err(usage_error(format!(
             "{flag} {} would write over the input {}: give another file",
             output.display(),
@@ -89,7 +89,7 @@ pub fn require_mcap_name(path: &std::path::Path, out_dir: &std::path::Path) -> R
     if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
         return Err(usage_error(format!("--mcap {}: give a file named *.mcap", path.display())));
     }
-    if lqri_logs::files::overwrites_input(path, [out_dir]).is_some() {
+    if lqri_files::overwrites_input(path, [out_dir]).is_some() {
         return Err(usage_error(format!(
             "--mcap {}: is also the --out folder; give a file name, e.g. {}",
             path.display(),
@@ -101,7 +101,7 @@ pub fn require_mcap_name(path: &std::path::Path, out_dir: &std::path::Path) -> R
     }
     require_folder_for(path, "--mcap")?;
     // The MCAP file goes in a folder that is there already, or in `--out`, which is made.
-    let made = |parent: &std::path::Path| lqri_logs::files::overwrites_input(parent, [out_dir]).is_some();
+    let made = |parent: &std::path::Path| lqri_files::overwrites_input(parent, [out_dir]).is_some();
     match path.parent().filter(|p| !p.as_os_str().is_empty()) {
         Some(parent) if !parent.is_dir() && !made(parent) => Err(usage_error(format!(
             "--mcap {}: the folder {} does not exist",
@@ -125,7 +125,7 @@ pub fn require_out_folder(dir: &std::path::Path) -> Result<(), Failure> {
 
 /// Refuses `path` when a file stands where one of its parent folders should be.
 pub fn require_folder_for(path: &std::path::Path, flag: &str) -> Result<(), Failure> {
-    if let Err(e) = lqri_logs::files::refuse_special(path) {
+    if let Err(e) = lqri_files::refuse_special(path) {
         return Err(usage_error(format!("{flag} {}: {e}", path.display())));
     }
     let parent = path.parent().filter(|p| !p.as_os_str().is_empty());

@@ -6,11 +6,6 @@
 // `eprintln!` and `println!` panic when their stream cannot be written: stderr goes through
 // `failure::note`, stdout through `write_stdout`.
 #![deny(clippy::print_stderr, clippy::print_stdout)]
-// Every failure on user data is reported, never a panic; only tests may unwrap.
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 /// Appends a line to a `String` of output (formatting into a `String` cannot fail).
 macro_rules! outln {

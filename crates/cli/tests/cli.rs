@@ -1,5 +1,8 @@
 //! The `lqri` command end to end: output contracts, exit codes, and one clear sentence for
 //! every malformed input (never a panic).
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_testing::assert_close;
 use std::path::{Path, PathBuf};

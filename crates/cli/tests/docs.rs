@@ -13,6 +13,9 @@
 //!
 //! Commands in `sh` blocks are templates on a user's own files (a robot's recording): each
 //! `lqri` line there is checked to parse, with `--help` appended.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

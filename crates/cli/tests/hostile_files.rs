@@ -2,6 +2,9 @@
 //! nothing or replaced by a FIFO, MCAP records that lie about their length, YAML aliases,
 //! absurd counts and sizes, control characters in names. Each ends in one clear sentence and
 //! its exit code, with every input left as it was.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,5 +1,8 @@
 //! What a newcomer tripped on: a flag that would be ignored, a format error called a range
 //! error, a default that differed between commands, outputs named after a template.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use std::process::{Command, Output};
 

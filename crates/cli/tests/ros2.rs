@@ -1,14 +1,19 @@
 //! End to end over DDS on loopback: `lqri sim-robot` and `lqri node` as two processes, watched
-//! (and, in limit mode, driven as Nav2 would) by a third participant in this test. Each test
-//! has a domain of its own; discovery is awaited, not slept through.
+//! by a third participant in this test: one smoke test that the topics meet, that the robot is
+//! driven to its goal within `V_max` and that a silent IMU stops it. The timing bounds (the
+//! watchdog's, limit mode's, a goal's intake, NaN samples) are checked on the mock clock in
+//! `crates/node/tests`, where a slow machine cannot make them flaky, and every behaviour over
+//! DDS again by the independent peers of `.ci/run` (Cyclone DDS, and rclpy over Fast DDS).
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
-use lqri_testing::assert_close;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use lqri_msgs::{Imu, Odometry, SpeedLimit, Status, Twist, TwistStamped};
+use lqri_msgs::{Imu, Odometry, Status, TwistStamped};
 use lqri_node::Reliability;
-use lqri_node::dds::{Qos, advertise, drain, start_node_spinning as start_node, subscribe};
+use lqri_node::dds::{Qos, drain, start_node_spinning as start_node, subscribe};
 
 /// A child process that gets SIGINT when dropped, and its stderr.
 struct Proc {
@@ -168,194 +173,6 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
     let windows = json["windows"].as_array().map_or(0, Vec::len);
     assert!(windows >= 6, "{windows} windows in the recording");
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn the_watchdog_stops_a_moving_robot_within_the_timeout_plus_one_tick() {
-    let d = domain(1);
-    let (_ctx, mut obs) = start_node(d, "", "observer").unwrap();
-    let cmd = subscribe::<Twist>(&mut obs, "/cmd_vel", Qos::Command).unwrap();
-    let imu =
-        subscribe::<Imu>(&mut obs, "/platform/sensors/imu_0/data", Qos::Sensor(Reliability::BestEffort, 256))
-            .unwrap();
-    let robot = Proc::start("sim-robot", d, &["sim-robot", "--mute-imu-after-s", "6"]);
-    let node = Proc::start("node", d, &["node", "--goal", "50,0"]);
-    wait_for(Duration::from_secs(20), "the node and the robot", || {
-        cmd.get_publisher_count(&obs) > 0 && imu.get_publisher_count(&obs) > 0
-    });
-    let (mut last_imu, mut moving, mut stopped_at) = (None, false, None);
-    let start = Instant::now();
-    while start.elapsed() < Duration::from_secs(12) && stopped_at.is_none() {
-        let now = Instant::now();
-        drain(&imu, 10_000, |_: Imu| last_imu = Some(now));
-        drain(&cmd, 10_000, |c: Twist| {
-            if c.linear.x > 0.1 {
-                moving = true;
-            }
-            if moving && c.linear.x == 0.0 && stopped_at.is_none() {
-                stopped_at = Some(now);
-            }
-        });
-        std::thread::sleep(Duration::from_millis(1));
-    }
-    let (node_ok, node_err) = node.stop();
-    let (robot_ok, robot_err) = robot.stop();
-    assert!(node_ok && robot_ok, "{node_err}\n{robot_err}");
-    assert!(moving, "never moved\n{node_err}");
-    let delay = stopped_at.expect("never stopped").duration_since(last_imu.unwrap()).as_secs_f64();
-    eprintln!("zero command {delay:.3} s after the last IMU message");
-    assert!(delay <= 0.5 + 0.01 + 0.05, "zero command {delay:.3} s after the last IMU message\n{node_err}");
-    assert!(node_err.contains("state: stopped: imu-stale"), "{node_err}");
-}
-
-#[test]
-fn limit_mode_publishes_v_max_as_a_nav2_speed_limit_that_a_follower_obeys() {
-    let d = domain(2);
-    let (_ctx, mut obs) = start_node(d, "", "nav2_stand_in").unwrap();
-    let limit = subscribe::<SpeedLimit>(&mut obs, "/jackal/speed_limit", Qos::Latched).unwrap();
-    let status = subscribe::<Status>(&mut obs, "/jackal/lqri/status", Qos::Command).unwrap();
-    // This test plays Nav2's controller: it drives at 1 m/s, capped by the speed limit.
-    let drive = advertise::<Twist>(&mut obs, "/jackal/cmd_vel", Qos::Command).unwrap();
-    let robot =
-        Proc::start("sim-robot", d, &["sim-robot", "--namespace", "jackal", "--mute-imu-after-s", "14"]);
-    // A Nav2 whose base speed is above V_lim: the limit is V_max itself, uncapped.
-    let config = std::env::temp_dir().join(format!("lqri-ros2-nav2-{}.toml", std::process::id()));
-    std::fs::write(&config, "[ros]\nnav2_max_speed_mps = 2.5\n").unwrap();
-    let node = Proc::start(
-        "node",
-        d,
-        &["node", "--namespace", "jackal", "--mode", "limit", "--config", config.to_str().unwrap()],
-    );
-    wait_for(Duration::from_secs(20), "the speed limit", || limit.get_publisher_count(&obs) > 0);
-    let mut v_max_at = std::collections::BTreeMap::new();
-    let mut limits: Vec<(f64, (i32, u32), Instant)> = Vec::new();
-    let mut cap = 1.0;
-    let start = Instant::now();
-    while start.elapsed() < Duration::from_secs(17) {
-        let now = Instant::now();
-        drain(&status, 10_000, |s: Status| {
-            v_max_at.insert((s.header.stamp.sec, s.header.stamp.nanosec), (s.v_max, s.state));
-        });
-        drain(&limit, 10_000, |l: SpeedLimit| {
-            assert!(!l.percentage, "absolute limits only");
-            limits.push((l.speed_limit, (l.header.stamp.sec, l.header.stamp.nanosec), now));
-            cap = l.speed_limit;
-        });
-        let mut t = Twist::default();
-        t.linear.x = cap.min(1.0);
-        let _ = drive.publish(t);
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let (node_ok, node_err) = node.stop();
-    let (robot_ok, robot_err) = robot.stop();
-    assert!(node_ok && robot_ok, "{node_err}\n{robot_err}");
-    assert!(limits.len() > 50, "{} limits\n{node_err}", limits.len());
-    // Each limit is its tick's V_max, or the stop limit while the IMU is stale.
-    let mut checked = 0;
-    for (value, stamp, _) in &limits {
-        if let Some((v_max, state)) = v_max_at.get(stamp) {
-            if state.starts_with("limiting") {
-                assert_close!(value, v_max.max(0.01), 1e-12, "limit {value} vs V_max {v_max}");
-            } else {
-                assert_eq!(*value, 0.01, "{state}");
-            }
-            checked += 1;
-        }
-    }
-    assert!(checked * 10 > limits.len() * 9, "{checked} of {} limits paired", limits.len());
-    // Driving at 1 m/s on concrete is above r0: the limit comes down from V0 = 1 m/s.
-    let lowest = limits.iter().filter(|l| l.0 > 0.01).map(|l| l.0).fold(f64::INFINITY, f64::min);
-    eprintln!("{} limits, {checked} paired with V_max; lowest {lowest:.3} m/s", limits.len());
-    assert!(lowest < 0.9, "the limit never dropped below 0.9 m/s (lowest {lowest})\n{node_err}");
-    // With the IMU muted at 14 s the limit becomes the stop limit, never 0 (no limit in Nav2).
-    assert!(limits.iter().all(|l| l.0 > 0.0));
-    assert_eq!(limits.last().map(|l| l.0), Some(0.01), "{node_err}");
-}
-
-#[test]
-fn a_goal_on_lqri_goal_replaces_the_configured_path() {
-    let d = domain(3);
-    let (_ctx, mut obs) = start_node(d, "", "observer").unwrap();
-    let goal = advertise::<lqri_msgs::PoseStamped>(&mut obs, "/lqri/goal", Qos::Command).unwrap();
-    let status = subscribe::<Status>(&mut obs, "/lqri/status", Qos::Command).unwrap();
-    let odom =
-        subscribe::<Odometry>(&mut obs, "/platform/odom/filtered", Qos::Sensor(Reliability::BestEffort, 64))
-            .unwrap();
-    let robot = Proc::start("sim-robot", d, &["sim-robot"]);
-    // No path configured: the node waits for the goal sent below.
-    let node = Proc::start("node", d, &["node"]);
-    wait_for(Duration::from_secs(20), "the node's goal subscription", || {
-        goal.get_subscription_count(&obs) > 0 && odom.get_publisher_count(&obs) > 0
-    });
-    let mut g = lqri_msgs::PoseStamped::default();
-    g.header.frame_id = "odom".into();
-    g.pose.position.x = 1.5;
-    g.pose.position.y = 1.0;
-    goal.publish(g).unwrap();
-    let (mut pose, mut arrived) = ([0.0, 0.0], false);
-    let start = Instant::now();
-    while start.elapsed() < Duration::from_secs(15) && !arrived {
-        drain(&odom, 10_000, |o: Odometry| pose = [o.pose.pose.position.x, o.pose.pose.position.y]);
-        drain(&status, 10_000, |s: Status| arrived |= s.state == "arrived");
-        // Before the goal the node waits ("waiting: no goal"), so "arrived" is the goal's.
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let (node_ok, node_err) = node.stop();
-    let (robot_ok, robot_err) = robot.stop();
-    assert!(node_ok && robot_ok, "{node_err}\n{robot_err}");
-    assert!(
-        arrived && (pose[0] - 1.5).hypot(pose[1] - 1.0) < 0.15,
-        "at {pose:?}, arrived {arrived}\n{node_err}"
-    );
-    assert!(node_err.contains("goal (1.50, 1.00) m"), "{node_err}");
-}
-
-#[test]
-fn non_finite_imu_data_hold_the_robot_until_good_data_come_back() {
-    let d = domain(4);
-    let (_ctx, mut obs) = start_node(d, "", "robot_stand_in").unwrap();
-    let imu = advertise::<Imu>(&mut obs, "/platform/sensors/imu_0/data", Qos::SensorOut).unwrap();
-    let odom = advertise::<Odometry>(&mut obs, "/platform/odom/filtered", Qos::Command).unwrap();
-    let status = subscribe::<Status>(&mut obs, "/lqri/status", Qos::Command).unwrap();
-    let node = Proc::start("node", d, &["node", "--goal", "5,0"]);
-    wait_for(Duration::from_secs(20), "the node", || {
-        imu.get_subscription_count(&obs) > 0 && status.get_publisher_count(&obs) > 0
-    });
-    let (mut states, mut rejected) = (Vec::<String>::new(), 0);
-    let start = Instant::now();
-    let mut k = 0u32;
-    while start.elapsed() < Duration::from_secs(6) {
-        let t = start.elapsed().as_secs_f64();
-        // 60 Hz IMU: NaN for the first 3 s, then good (with a real sensor's noise: one value
-        // repeated is a stuck IMU); odometry at rest at the origin.
-        while f64::from(k) / 60.0 <= t {
-            let mut m = Imu::default();
-            m.header.stamp = lqri_msgs::Time::from_seconds(1000.0 + f64::from(k) / 60.0);
-            let noise = 0.01 * (f64::from(k) * 1.7).sin();
-            m.linear_acceleration.z = if t < 3.0 { f64::NAN } else { 9.81 + noise };
-            imu.publish(m).unwrap();
-            k += 1;
-        }
-        let mut o = Odometry::default();
-        o.pose.pose.orientation.w = 1.0;
-        odom.publish(o).unwrap();
-        drain(&status, 10_000, |s: Status| {
-            rejected = rejected.max(s.rejected_imu_samples);
-            if states.last() != Some(&s.state) {
-                states.push(s.state);
-            }
-        });
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let (node_ok, node_err) = node.stop();
-    assert!(node_ok, "{node_err}");
-    // Three windows without a ratio: once the IMU speaks again, the robot waits for a window
-    // that gives one (`imu-unusable`), then drives.
-    let stale = states.iter().position(|s| s == "stopped: imu-stale");
-    let unusable = states.iter().position(|s| s == "stopped: imu-unusable");
-    let tracking = states.iter().rposition(|s| s == "tracking");
-    assert!(stale.is_some() && unusable > stale && tracking > unusable, "{states:?}");
-    assert!(rejected > 100, "{rejected} non-finite samples counted");
 }
 
 #[test]

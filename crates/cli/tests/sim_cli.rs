@@ -1,4 +1,7 @@
 //! `lqri simulate`, `lqri terrain curve` and `lqri experiment`: output contracts and errors.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_testing::assert_close;
 use std::path::PathBuf;
@@ -55,7 +58,12 @@ fn experiment_json_contract_and_files() {
         assert!(dir.join(f).is_file(), "{f}");
     }
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    assert!(report.contains("| C2 |") && report.contains("oracle"));
+    assert!(report.contains("oracle"), "{report}");
+    for c in claims {
+        let verdict = if c["pass"].as_bool().unwrap() { "PASS" } else { "FAIL" };
+        let row = format!("| {} | **{verdict}** |", c["id"].as_str().unwrap());
+        assert!(report.contains(&row), "{row} not in {report}");
+    }
 }
 
 #[test]
@@ -64,17 +72,23 @@ fn experiment_text_table_and_unknown_name() {
     let out = lqri(&["experiment", "ki-sweep", "--out", dir.to_str().unwrap()]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    // The table says what the JSON report says, claim by claim (whichever way they go).
-    let json = lqri(&["experiment", "ki-sweep", "--json", "--out", dir.to_str().unwrap()]);
-    let report: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
-    let claims = report["claims"].as_array().unwrap();
-    assert!(claims.iter().any(|c| c["id"] == "C6"));
-    for c in claims {
-        let verdict = if c["pass"].as_bool().unwrap() { "PASS" } else { "FAIL" };
-        let line = format!("{}  {verdict}", c["id"].as_str().unwrap());
+    // The table says what the report says, claim by claim (whichever way they go); the report
+    // and the JSON say the same (`experiment_json_contract_and_files`), so one run is enough.
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let claims: Vec<(&str, bool)> = report
+        .lines()
+        .filter_map(|l| {
+            let mut cells = l.split('|').map(str::trim).skip(1);
+            let id = cells.next().filter(|c| c.len() == 2 && c.starts_with('C'))?;
+            Some((id, cells.next()? == "**PASS**"))
+        })
+        .collect();
+    assert!(claims.iter().any(|(id, _)| *id == "C6"), "{report}");
+    for (id, pass) in &claims {
+        let line = format!("{id}  {}", if *pass { "PASS" } else { "FAIL" });
         assert!(text.lines().any(|l| l.starts_with(&line)), "{line} not in {text}");
     }
-    let passed = claims.iter().filter(|c| c["pass"] == true).count();
+    let passed = claims.iter().filter(|(_, pass)| *pass).count();
     assert!(text.contains(&format!("{passed} of {} claims pass", claims.len())), "{text}");
     let out = lqri(&["experiment", "gravel"]);
     assert_eq!(out.status.code(), Some(2));

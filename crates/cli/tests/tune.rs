@@ -1,6 +1,9 @@
 //! `lqri tune` end to end: a robot with only logs (simulated Husky runs on asphalt, written as
 //! MCAP) gets a configuration that `lqri config` accepts, and the controller it configures
 //! drives the same ground at the target speed.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -43,13 +43,29 @@ impl Mode {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VehicleConfig {
-    /// Track width `w`, m, in `[0.05, 20]` (Jackal: 0.4).
+    /// Track width `w`, m, in `[0.05, 20]` (the paper's Jackal: 0.4, the default).
     pub track_width_m: f64,
 }
 
 impl Default for VehicleConfig {
     fn default() -> Self {
         Self { track_width_m: 0.4 }
+    }
+}
+
+/// A stock J100's (Jackal's) track width for the controller's model, m: the
+/// `wheel_separation` of Clearpath's J100 controller configuration, 0.37559 m, times its
+/// `wheel_separation_multiplier`, 1.5 (clearpath_control/config/j100/control.yaml). The
+/// robot's diff_drive_controller turns the command's yaw rate into wheel speeds with this
+/// effective width (a skid-steer robot scrubs, so it turns as if its wheels were further
+/// apart), and the controller must use the same one for its wheel-speed limit to bound the
+/// wheels the robot actually drives. The node's default; the paper's 0.4 is the core's.
+pub const J100_TRACK_WIDTH_M: f64 = 0.37559 * 1.5;
+
+impl VehicleConfig {
+    /// A stock J100 on Clearpath's ROS 2 stack ([`J100_TRACK_WIDTH_M`]).
+    pub fn j100() -> Self {
+        Self { track_width_m: J100_TRACK_WIDTH_M }
     }
 }
 

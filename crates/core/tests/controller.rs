@@ -1,5 +1,8 @@
 //! The composed LQR-I controller: invariants on arbitrary input, rejection of bad samples,
 //! the watchdog, and closed-loop behaviour on a kinematic plant with speed-dependent vibration.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::config::{ControllerConfig, Mode};
 use lqri_core::controller::{DriveState, LqriController, StopReason};
@@ -147,7 +150,7 @@ fn imu_gap_restarts_the_window() {
         ends.extend(ctl.push_imu(0.6 + k as f64 / 60.0, [0.0, 0.0, G]));
     }
     assert!(matches!(ends[..], [WindowEnd::Ratio(_)]), "{ends:?}");
-    let c = ctl.status(DriveState::Arrived).counts;
+    let c = ctl.counts();
     assert_eq!((c.imu_gaps, c.discarded_windows, c.completed_windows), (1, 1, 1));
 }
 
@@ -252,7 +255,7 @@ fn absurd_but_finite_poses_are_rejected_and_the_watchdog_stops_the_robot() {
             moving_at = Some(t);
         }
     }
-    let counts = ctl.status(DriveState::Arrived).counts;
+    let counts = ctl.counts();
     assert_eq!(counts.rejected_pose, 200, "{counts:?}");
     // Driven on the last good pose until the pose timeout (0.5 s), then stopped for good.
     assert!(moving_at.is_none_or(|t| t <= 1.0 + 0.5 + 0.01), "moving at {moving_at:?}");
@@ -285,7 +288,7 @@ fn imu_run(z: impl Fn(f64) -> f64, seconds: f64) -> (Vec<f64>, LqriController) {
 fn readings_beyond_the_accelerometers_range_are_no_vibration() {
     // ±1e6 m/s²: once taken as vibration (a stop for 0.75 s, then driving again at 0.56 m/s).
     let (_, mut ctl) = imu_run(|t| if (t * 60.0).round() as u32 % 2 == 0 { 1e6 } else { -1e6 }, 3.0);
-    let counts = ctl.status(DriveState::Arrived).counts;
+    let counts = ctl.counts();
     assert!(counts.rejected_imu >= 179 && counts.completed_windows == 0, "{counts:?}");
     assert_eq!(ctl.tick(3.0).status.state, DriveState::Stopped(StopReason::ImuStale));
 }
@@ -298,7 +301,7 @@ fn a_saturated_accelerometer_brings_the_limit_down_at_the_first_window() {
     let range = lqri_core::config::DEFAULT_IMU_RANGE_MPS2;
     let g = lqri_core::config::STANDARD_GRAVITY_MPS2;
     let (v, ctl) = imu_run(|t| (g + 16.0 * g * (std::f64::consts::TAU * t).sin()).clamp(-range, range), 2.5);
-    assert_eq!(ctl.status(DriveState::Arrived).counts.completed_windows, 2);
+    assert_eq!(ctl.counts().completed_windows, 2);
     // V0 = 1 m/s before the first window (1 s); after it the limit has halved at least: the
     // scale-free law takes r as 4·r0 at gain 1 and slope 2 (ln V falls by ln 4 / 2).
     // (V_max follows the regulator's limit at max_accel_mps2 = 1 m/s²: there 0.5 s later.)

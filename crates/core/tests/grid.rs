@@ -1,5 +1,8 @@
 //! The time grid against a slow, obvious oracle of its rule, and the bars of a real IMU's
 //! timing: stamps jittered by up to half a period change no window, a real 0.3 s gap drops one.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::grid::{GridMeter, GridStep, longest_gap_s, max_missing};
 use lqri_core::ratio::{RatioConfig, RatioMeter, WindowEnd};

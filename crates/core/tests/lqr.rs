@@ -1,4 +1,7 @@
 //! The LQR against SPEC §3's reference values and a plain dense oracle.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::discretize::{DiscreteSystem, c2d_zoh};
 use lqri_core::error::LqrError;

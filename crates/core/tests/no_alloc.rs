@@ -1,6 +1,9 @@
 //! A tick allocates nothing once the controller is built: counted by a global allocator over
 //! many ticks that complete windows, update the regulator, recompute gains, change waypoints'
 //! progress, take new live settings and hit the watchdog.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_alloc_counter::{CountingAllocator, allocations};
 use lqri_core::config::{Axis, ControllerConfig, SignalConfig};
@@ -43,7 +46,7 @@ fn exercise(config: &ControllerConfig) -> u64 {
         pose.theta_rad += d[2] * 0.01;
     }
     let made = allocations() - before;
-    let counts = ctl.status(lqri_core::DriveState::Arrived).counts;
+    let counts = ctl.counts();
     assert!(windows > 100 && counts.gain_updates > 10 && counts.rejected_imu > 5, "{counts:?}");
     made
 }

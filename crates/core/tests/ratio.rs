@@ -1,4 +1,7 @@
 //! The ratio meter against a slow DFT oracle, closed forms and its invariants.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::ratio::{RatioConfig, RatioMeter, RatioScaling, WindowEnd, WindowFunction};
 use lqri_testing::assert_close;

@@ -1,6 +1,9 @@
 //! What a real robot needs beyond the paper: the gravity check, the floor, the command's rate
 //! limits, anti-windup through the measured speed, and configurations that cannot fail once
 //! validated.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::config::{Axis, ControllerConfig, Gravity, STANDARD_GRAVITY_MPS2 as G, SignalConfig};
 use lqri_core::controller::{DriveState, LqriController, StopReason};

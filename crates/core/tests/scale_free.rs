@@ -1,5 +1,8 @@
 //! The scale-free law against its closed form: on ground where `r = c·v^s'` exactly, the
 //! error in `ln V_max` is multiplied by `1 − g·s'/s` each window (docs/REGULATOR.md).
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::regulator::{
     FAST_DOWN_RATIO, RATIO_RANGE, RegulatorConfig, RegulatorLaw, SpeedRegulator, WindowSpeeds,

@@ -1,6 +1,9 @@
 //! What a stop does to the limit: a robot that stands (at a goal, while Nav2 pauses) shows
 //! nothing of the ground at speed, so the limit holds; the anti-windup bounds only what the
 //! robot could have shown. Both laws.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::regulator::{RegulatorConfig, RegulatorLaw, SpeedRegulator, WindowSpeeds};
 

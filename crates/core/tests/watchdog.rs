@@ -1,5 +1,8 @@
 //! The watchdog against live changes and odd axes: data that went stale stay stale until
 //! fresh data come, whatever the timeouts are raised to; a NaN on any axis is no reading.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::config::{ControllerConfig, STANDARD_GRAVITY_MPS2 as G};
 use lqri_core::controller::{DriveState, LiveConfig, LqriController, StopReason};
@@ -88,5 +91,5 @@ fn a_nan_on_an_axis_the_ratio_does_not_use_is_rejected_as_an_infinity_is() {
     ctl.push_imu(0.01, [f64::NAN, 0.0, G]);
     ctl.push_imu(0.02, [0.0, f64::NAN, G]);
     ctl.push_imu(0.03, [f64::INFINITY, 0.0, G]);
-    assert_eq!(ctl.status(DriveState::Tracking).counts.rejected_imu, 3);
+    assert_eq!(ctl.counts().rejected_imu, 3);
 }

@@ -1,11 +1,6 @@
 //! The paper's experiments (§5) on the simulator: the runs, the oracle speed of each surface,
 //! the claims C1–C7 checked with their numbers, figures (drawn by `lqri-plot`), CSV
 //! series and a Markdown report.
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 pub mod benchmark;
 pub mod claims;

@@ -57,7 +57,7 @@ pub enum OutputError {
 }
 
 fn write(path: &Path, text: &str) -> Result<(), OutputError> {
-    lqri_logs::files::write_text(path, text)
+    lqri_files::write_text(path, text)
         .map_err(|error| OutputError::Io { path: path.display().to_string(), error })
 }
 

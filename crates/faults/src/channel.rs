@@ -7,7 +7,7 @@ use lqri_sim::ImuRecord;
 use lqri_sim::robot::{Odometry, Robot};
 
 use crate::nav2::Nav2;
-use crate::plan::{Fault, FaultKind, RunMode, RunPlan};
+use crate::plan::{Fault, FaultKind, RunMode, RunPlan, Size};
 use crate::run::TICK_S;
 
 /// The odometry's period, s (50 Hz).
@@ -50,7 +50,7 @@ impl ImuLink {
             accel[2] = sign * self.range_mps2;
         }
         if let Some(f) = fault(plan, FaultKind::AbsurdImu).filter(|f| f.active(t)) {
-            accel[2] = sign * if f.size > 0.5 { 1e300 } else { 1e6 };
+            accel[2] = sign * if f.size == Size::Extreme(true) { 1e300 } else { 1e6 };
         }
         accel
     }
@@ -66,7 +66,10 @@ impl ImuLink {
     ) -> bool {
         let jump_s = [(FaultKind::StampJumpBack, -1.0), (FaultKind::StampJumpForward, 1.0)]
             .iter()
-            .filter_map(|(kind, sign)| fault(plan, *kind).filter(|f| t >= f.t_s).map(|f| sign * f.size))
+            .filter_map(|(kind, sign)| match fault(plan, *kind).filter(|f| t >= f.t_s)?.size {
+                Size::JumpS(s) => Some(sign * s),
+                _ => None,
+            })
             .sum::<f64>();
         if !active(plan, FaultKind::ImuSilence, t) {
             for s in samples {
@@ -77,7 +80,9 @@ impl ImuLink {
                     self.stuck = None;
                 }
                 if active(plan, FaultKind::NonFiniteBurst, t) {
-                    let bad = if fault(plan, FaultKind::NonFiniteBurst).is_some_and(|f| f.size > 0.5) {
+                    let bad = if fault(plan, FaultKind::NonFiniteBurst)
+                        .is_some_and(|f| f.size == Size::Extreme(true))
+                    {
                         f64::INFINITY
                     } else {
                         f64::NAN
@@ -166,15 +171,20 @@ impl OdomLink {
     /// Puts in `out` the odometry that reaches the node at tick `t`, of the robot's `truth`;
     /// true when a good message was sent (an absurd or replayed one is none).
     pub(crate) fn send(&mut self, plan: &RunPlan, t: f64, truth: &Odometry, out: &mut Vec<OdomMsg>) -> bool {
-        let slipping = active(plan, FaultKind::WheelSlip, t);
-        if slipping {
-            let extra = 0.3 * truth.speed_mps * TICK_S;
+        let slip = match fault(plan, FaultKind::WheelSlip).filter(|f| f.active(t)) {
+            Some(Fault { size: Size::SlipShare(share), .. }) => *share,
+            _ => 0.0,
+        };
+        if slip > 0.0 {
+            let extra = slip * truth.speed_mps * TICK_S;
             self.error_m[0] += extra * truth.pose.theta_rad.cos();
             self.error_m[1] += extra * truth.pose.theta_rad.sin();
         }
-        if let Some(f) = fault(plan, FaultKind::PoseReset).filter(|f| t >= f.t_s && t - TICK_S < f.t_s) {
-            self.error_m[0] += f.size;
-            self.error_m[1] -= 0.5 * f.size;
+        if let Some(Fault { size: Size::OffsetM(m), .. }) =
+            fault(plan, FaultKind::PoseReset).filter(|f| t >= f.t_s && t - TICK_S < f.t_s)
+        {
+            self.error_m[0] += m;
+            self.error_m[1] -= 0.5 * m;
         }
         if t + 1e-9 < self.next_s {
             return false;
@@ -187,7 +197,7 @@ impl OdomLink {
         let msg = OdomMsg {
             stamp_s: truth.t_s + SENDER_OFFSET_S,
             pose: Pose2::new(p.x_m + self.error_m[0], p.y_m + self.error_m[1], p.theta_rad),
-            speed_mps: truth.speed_mps * if slipping { 1.3 } else { 1.0 },
+            speed_mps: truth.speed_mps * if slip > 0.0 { 1.0 + slip } else { 1.0 },
         };
         if active(plan, FaultKind::ReplayedPair, t) {
             let oldest = self.history.front().copied().unwrap_or(msg);
@@ -205,7 +215,7 @@ impl OdomLink {
         }
         self.frozen = None;
         if let Some(f) = fault(plan, FaultKind::AbsurdPose).filter(|f| f.active(t)) {
-            let far = if f.size > 0.5 { 1e300 } else { 1e7 };
+            let far = if f.size == Size::Extreme(true) { 1e300 } else { 1e7 };
             out.push(OdomMsg { pose: Pose2::new(far, -far, p.theta_rad), ..msg });
             return false;
         }

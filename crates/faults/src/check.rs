@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use lqri_core::{DriveState, Status};
 
-use crate::plan::{Fault, FaultKind, RunMode, RunPlan};
+use crate::plan::{Fault, FaultKind, RunMode, RunPlan, Size};
 
 /// An invariant that did not hold.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -115,7 +115,7 @@ impl HostileWatch {
             slow_imu: plan
                 .faults
                 .iter()
-                .any(|f| f.kind == FaultKind::ImuRateOff && f.size < 1.0 - lqri_core::grid::MISSING_SHARE),
+                .any(|f| matches!(f.size, Size::RateFactor(k) if k < 1.0 - lqri_core::grid::MISSING_SHARE)),
             frozen_odometry: plan
                 .faults
                 .iter()

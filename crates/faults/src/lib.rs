@@ -14,14 +14,10 @@
 //! the faults between the simulated sensors and the node; [`run`] runs one plan and checks
 //! the invariants on every tick (`check` keeps what failed); [`nav2`] obeys the published
 //! limit as Nav2's controllers do.
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 mod channel;
 mod check;
+pub mod error;
 pub mod nav2;
 pub mod plan;
 pub mod run;
@@ -32,7 +28,8 @@ use std::path::Path;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use plan::{Fault, FaultKind, RunMode, RunPlan, Vehicle};
+pub use error::RunError;
+pub use plan::{Fault, FaultKind, RunMode, RunPlan, Size, Vehicle};
 pub use run::{RunOutcome, Tick, Violation};
 
 /// A finished campaign.
@@ -62,7 +59,7 @@ pub fn campaign(
             let outcome = std::panic::catch_unwind(|| run::run(&plan, csv_dir.is_some()));
             let mut outcome = match outcome {
                 Ok(Ok(o)) => o,
-                Ok(Err(e)) => failed(plan, "set-up", e),
+                Ok(Err(e)) => failed(plan, "set-up", e.to_string()),
                 Err(_) => failed(plan, "no-panic", "the run panicked".into()),
             };
             let written = csv_dir.map_or(Ok(()), |dir| write_csv(&outcome, dir));
@@ -210,7 +207,7 @@ fn write_csv(r: &RunOutcome, dir: &Path) -> std::io::Result<()> {
                 t.speed_mps
             );
         }
-        lqri_logs::files::write_text(&dir.join(format!("run-{:04}.csv", r.plan.id)), &text)?;
+        lqri_files::write_text(&dir.join(format!("run-{:04}.csv", r.plan.id)), &text)?;
     }
     Ok(())
 }

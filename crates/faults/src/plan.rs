@@ -155,10 +155,47 @@ pub struct Fault {
     pub t_s: f64,
     /// How long it lasts, s (0 for a one-off event).
     pub duration_s: f64,
-    /// Its size: the jump in s, the rate factor, the pose offset in m, whether the node is
-    /// configured for a gravity-removed driver (1) or not (0), or which absurd value (0: the
-    /// smaller, 1: ±1e300).
-    pub size: f64,
+    /// How large it is, in the kind's own terms.
+    pub size: Size,
+}
+
+/// How large a fault is: one meaning per kind of fault. In the campaign's JSON, the number it
+/// has always been (a flag as 0 or 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Size {
+    /// Nothing to size: the fault's duration says it all.
+    None,
+    /// A jump of the IMU's stamps, s.
+    JumpS(f64),
+    /// The IMU's rate as a multiple of the rate the node is configured for.
+    RateFactor(f64),
+    /// The odometry's jump, m (that far ahead in x, half as far back in y).
+    OffsetM(f64),
+    /// What the odometry reads beyond the true speed while the wheels slip, as a share of it
+    /// (0.3: 1.3 times the true speed).
+    SlipShare(f64),
+    /// The kind's extreme value (`true`: infinity, or ±1e300) or its other bad one (NaN, or
+    /// 1e6 m/s² and 1e7 m).
+    Extreme(bool),
+    /// Whether the node is configured for the gravity-removed driver it gets.
+    NodeConfigured(bool),
+}
+
+impl Size {
+    /// The number the campaign's JSON carries.
+    pub fn value(self) -> f64 {
+        match self {
+            Size::None => 0.0,
+            Size::JumpS(v) | Size::RateFactor(v) | Size::OffsetM(v) | Size::SlipShare(v) => v,
+            Size::Extreme(b) | Size::NodeConfigured(b) => f64::from(u8::from(b)),
+        }
+    }
+}
+
+impl Serialize for Size {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_f64(self.value())
+    }
 }
 
 impl Fault {
@@ -305,28 +342,28 @@ impl RunPlan {
 
     fn fault(rng: &mut ChaCha8Rng, kind: FaultKind) -> Fault {
         let t_s = uniform(rng, 3.0, 12.0);
+        let coin = |rng: &mut ChaCha8Rng| rng.random::<f64>() >= 0.5;
         let (duration_s, size) = match kind {
-            FaultKind::ImuSilence | FaultKind::OdomSilence => (uniform(rng, 0.1, 3.0), 0.0),
-            FaultKind::NonFiniteBurst => {
-                (uniform(rng, 0.1, 1.0), if rng.random::<f64>() < 0.5 { 0.0 } else { 1.0 })
+            FaultKind::ImuSilence | FaultKind::OdomSilence => (uniform(rng, 0.1, 3.0), Size::None),
+            FaultKind::NonFiniteBurst => (uniform(rng, 0.1, 1.0), Size::Extreme(coin(rng))),
+            FaultKind::StampJumpBack | FaultKind::StampJumpForward => {
+                (0.0, Size::JumpS(uniform(rng, 0.2, 5.0)))
             }
-            FaultKind::StampJumpBack | FaultKind::StampJumpForward => (0.0, uniform(rng, 0.2, 5.0)),
-            FaultKind::DuplicateMessages | FaultKind::OutOfOrder => (uniform(rng, 1.0, 3.0), 0.0),
-            FaultKind::ImuRateOff => (0.0, if rng.random::<f64>() < 0.5 { 0.8 } else { 1.2 }),
-            FaultKind::PoseReset => (0.0, uniform(rng, 1.0, 20.0)),
-            FaultKind::GravityRemoved => (0.0, if rng.random::<f64>() < 0.5 { 0.0 } else { 1.0 }),
-            FaultKind::RoughSurface => (0.0, 0.0),
-            FaultKind::WheelSlip => (uniform(rng, 2.0, 5.0), 1.3),
-            FaultKind::GoalBehind => (0.0, 0.0),
-            FaultKind::FrozenImu => (uniform(rng, 1.0, 3.0), 0.0),
-            FaultKind::StuckValues => (uniform(rng, 2.0, 4.0), 0.0),
+            FaultKind::DuplicateMessages | FaultKind::OutOfOrder => (uniform(rng, 1.0, 3.0), Size::None),
+            FaultKind::ImuRateOff => (0.0, Size::RateFactor(if coin(rng) { 1.2 } else { 0.8 })),
+            FaultKind::PoseReset => (0.0, Size::OffsetM(uniform(rng, 1.0, 20.0))),
+            FaultKind::GravityRemoved => (0.0, Size::NodeConfigured(coin(rng))),
+            FaultKind::RoughSurface | FaultKind::GoalBehind => (0.0, Size::None),
+            FaultKind::WheelSlip => (uniform(rng, 2.0, 5.0), Size::SlipShare(0.3)),
+            FaultKind::FrozenImu => (uniform(rng, 1.0, 3.0), Size::None),
+            FaultKind::StuckValues => (uniform(rng, 2.0, 4.0), Size::None),
             FaultKind::AbsurdPose | FaultKind::AbsurdImu => {
-                (uniform(rng, 0.5, 2.0), if rng.random::<f64>() < 0.5 { 0.0 } else { 1.0 })
+                (uniform(rng, 0.5, 2.0), Size::Extreme(coin(rng)))
             }
-            FaultKind::ReplayedPair | FaultKind::GoalFlood => (uniform(rng, 1.0, 3.0), 0.0),
-            FaultKind::SaturatedImu => (uniform(rng, 2.0, 3.0), 0.0),
-            FaultKind::FrozenOdometry => (uniform(rng, 3.0, 5.0), 0.0),
-            FaultKind::UnstampedImu | FaultKind::FrameChange => (0.0, 0.0),
+            FaultKind::ReplayedPair | FaultKind::GoalFlood => (uniform(rng, 1.0, 3.0), Size::None),
+            FaultKind::SaturatedImu => (uniform(rng, 2.0, 3.0), Size::None),
+            FaultKind::FrozenOdometry => (uniform(rng, 3.0, 5.0), Size::None),
+            FaultKind::UnstampedImu | FaultKind::FrameChange => (0.0, Size::None),
         };
         Fault { kind, t_s: if kind.whole_run() { 0.0 } else { t_s }, duration_s, size }
     }

@@ -14,8 +14,9 @@ use serde::Serialize;
 use crate::channel::{OdomLink, Sensors, fault};
 pub use crate::check::Violation;
 use crate::check::{Checker, HostileWatch, SilenceWatch};
+use crate::error::RunError;
 use crate::nav2::Nav2;
-use crate::plan::{FaultKind, RunMode, RunPlan, Vehicle};
+use crate::plan::{Fault, FaultKind, RunMode, RunPlan, Size, Vehicle};
 
 /// The node's tick, s.
 pub const TICK_S: f64 = 0.01;
@@ -79,8 +80,10 @@ pub fn node_config(plan: &RunPlan, vehicle: &VehicleParams, nominal_rate_hz: f64
         controller.regulator.ki = 10.0;
         controller.regulator.v0_mps = 0.5;
     }
-    let configured_for_removed =
-        plan.faults.iter().any(|f| f.kind == FaultKind::GravityRemoved && f.size > 0.5);
+    let configured_for_removed = plan
+        .faults
+        .iter()
+        .any(|f| f.kind == FaultKind::GravityRemoved && f.size == Size::NodeConfigured(true));
     if configured_for_removed {
         controller.imu.gravity = Gravity::Removed;
     }
@@ -103,11 +106,11 @@ struct Setup {
     time_limit_s: f64,
 }
 
-fn setup(plan: &RunPlan) -> Result<Setup, String> {
-    let mut vehicle = VehicleParams::preset(plan.vehicle.preset()).map_err(|e| e.to_string())?;
+fn setup(plan: &RunPlan) -> Result<Setup, RunError> {
+    let mut vehicle = VehicleParams::preset(plan.vehicle.preset())?;
     let nominal_rate_hz = vehicle.imu.rate_hz;
-    if let Some(f) = fault(plan, FaultKind::ImuRateOff) {
-        vehicle.imu.rate_hz = nominal_rate_hz * f.size;
+    if let Some(Fault { size: Size::RateFactor(factor), .. }) = fault(plan, FaultKind::ImuRateOff) {
+        vehicle.imu.rate_hz = nominal_rate_hz * factor;
     }
     if fault(plan, FaultKind::GravityRemoved).is_some() {
         vehicle.imu.gravity = Gravity::Removed;
@@ -132,9 +135,9 @@ fn setup(plan: &RunPlan) -> Result<Setup, String> {
         .collect();
     scenario.controller.tracking.waypoints = vec![plan.goal, [-plan.goal[0], -plan.goal[1]]];
     scenario.controller.ratio.fs_hz = vehicle.imu.rate_hz;
-    let resolved = scenario.resolve().map_err(|e| e.to_string())?;
-    let robot = Robot::new(&resolved).map_err(|e| e.to_string())?;
-    let task = NodeTask::new(&config).map_err(|e| e.to_string())?;
+    let resolved = scenario.resolve()?;
+    let robot = Robot::new(&resolved)?;
+    let task = NodeTask::new(&config)?;
     let nav2 = Nav2::new(plan.nav2, plan.goal, plan.nav2_speed_mps, vehicle.max_speed_mps);
     Ok(Setup { robot, task, nav2, config, time_limit_s })
 }
@@ -256,7 +259,7 @@ fn node_step(
 }
 
 /// Runs `plan`; `keep_ticks` keeps every tick for the CSV.
-pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
+pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, RunError> {
     let Setup { mut robot, mut task, mut nav2, config, time_limit_s } = setup(plan)?;
     let stop_limit = config.ros.stop_limit_mps;
     let v_lim = config.controller.regulator.v_lim_mps;
@@ -317,11 +320,7 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
                 speed_mps: truth.speed_mps,
             });
         }
-        let arrived = match plan.mode {
-            RunMode::Track => status.state == lqri_core::DriveState::Arrived,
-            RunMode::Limit => nav2.reached(),
-        };
-        if arrived && reached_at.is_none() {
+        if reached_at.is_none() && arrived(plan.mode, &status, &nav2) {
             reached_at = Some(t);
         }
         if reached_at.is_some_and(|r| t >= r + 1.0) {
@@ -332,11 +331,24 @@ pub fn run(plan: &RunPlan, keep_ticks: bool) -> Result<RunOutcome, String> {
         hostile.finish(robot.time_s(), config.controller.ratio.window_s, status, &mut check);
     }
     let reached = reached_at.is_some();
+    end_check(reached, final_state, time_limit_s, &mut check);
+    Ok(outcome(plan, (reached, final_state), check, &watches, robot.time_s(), ticks))
+}
+
+/// The goal reached: the node says so in track mode, Nav2 in limit mode.
+fn arrived(mode: RunMode, status: &lqri_core::Status, nav2: &Nav2) -> bool {
+    match mode {
+        RunMode::Track => status.state == lqri_core::DriveState::Arrived,
+        RunMode::Limit => nav2.reached(),
+    }
+}
+
+/// A run ends at its goal or stopped and saying why: anything else is a violation.
+fn end_check(reached: bool, final_state: &str, time_limit_s: f64, check: &mut Checker) {
     if !reached && !final_state.starts_with("stopped") {
         let detail = format!("ended in state {final_state:?} without reaching the goal");
         check.fail(time_limit_s, "reached-or-stopped", detail);
     }
-    Ok(outcome(plan, (reached, final_state), check, &watches, robot.time_s(), ticks))
 }
 
 /// For each silence longer than its timeout, a watch: the last good message before it, then

@@ -15,12 +15,6 @@
 //! - [`model`]: the simulated groups of a surface;
 //! - [`fit`]: the search;
 //! - [`tune`]: a robot's logs to the set point and slope of its controller.
-#![forbid(unsafe_code)]
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 pub mod curve;
 pub mod error;

@@ -286,36 +286,11 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
         Some(c) => (c.slope, SlopeSource::Fitted),
         None => (DEFAULT_SLOPE, SlopeSource::Default),
     };
-    let mut groups = Vec::with_capacity(labels.len());
-    for (label, windows) in labels.iter().zip(&pooled) {
-        let names: Vec<String> = members(label).iter().map(|l| l.name.clone()).collect();
-        let fit = PowerLaw::with_slope(windows, slope).ok_or_else(|| {
-            let all: usize = members(label).iter().map(|l| l.windows).sum();
-            let why = members(label).iter().fold(LeftOut::default(), |sum, l| sum.add(l.left_out));
-            let rejected: u64 = members(label).iter().map(|l| l.rejected_speed_samples).sum();
-            // The group is named by its logs when it has no label of its own.
-            let logs = names.join(", ");
-            let group = if logs == *label { format!("group {label}") } else { format!("group {label} ({logs})") };
-            let overlap = if why.no_speed > 0 && rejected == 0 { " (do the IMU's and the speed's stamps overlap?)" } else { "" };
-            FitError::NothingToFit {
-                detail: format!(
-                    "{group}: no straight, steady window with vibration in it, of {all} windows: {}{overlap}; {rejected} speed samples rejected as non-finite",
-                    why.describe()
-                ),
-            }
-        })?;
-        let left_out = members(label).iter().fold(LeftOut::default(), |sum, l| sum.add(l.left_out));
-        groups.push(GroupTune {
-            label: (*label).to_owned(),
-            logs: names,
-            windows: windows.len(),
-            left_out,
-            set_aside_samples: members(label).iter().map(|l| l.set_aside_samples).sum(),
-            fit,
-            oracle_speed_mps: None,
-            r_at_target: fit.ratio_at(target.speed_mps),
-        });
-    }
+    let mut groups = labels
+        .iter()
+        .zip(&pooled)
+        .map(|(label, windows)| group_tune(label, &members(label), windows, slope, target.speed_mps))
+        .collect::<Result<Vec<_>, _>>()?;
     let Some(chosen) = groups.get(target_group) else {
         return Err(FitError::NothingToFit { detail: "no log given".into() });
     };
@@ -324,15 +299,7 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
         g.oracle_speed_mps = g.fit.speed_at(r0);
     }
     let fs_hz = logs.first().map_or(f64::NAN, |l| l.fs_hz);
-    let gravities: Vec<Option<Gravity>> = logs.iter().map(|l| gravity_of(l.mean_az_mps2)).collect();
-    let gravity = match gravities.first().copied().flatten() {
-        Some(g) if gravities.iter().all(|o| *o == Some(g)) => g,
-        _ => {
-            return Err(FitError::NothingToFit {
-                detail: "the logs disagree on gravity (some hold it in az, some do not): tune one IMU setting at a time".into(),
-            });
-        }
-    };
+    let gravity = common_gravity(logs)?;
     if !(0.1..=20.0).contains(&slope) {
         return Err(FitError::NothingToFit {
             detail: format!(
@@ -341,4 +308,53 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
         });
     }
     Ok(Tuning { r0, slope, slope_source, slope_fit, fs_hz, gravity, groups, target_group })
+}
+
+/// One group's fit with the common `slope`, from its `members`' pooled steady `windows`; an
+/// error says why a group has nothing to fit.
+fn group_tune(
+    label: &str,
+    members: &[&LogWindows],
+    windows: &[(f64, f64)],
+    slope: f64,
+    target_speed_mps: f64,
+) -> Result<GroupTune, FitError> {
+    let names: Vec<String> = members.iter().map(|l| l.name.clone()).collect();
+    let fit = PowerLaw::with_slope(windows, slope).ok_or_else(|| {
+        let all: usize = members.iter().map(|l| l.windows).sum();
+        let why = members.iter().fold(LeftOut::default(), |sum, l| sum.add(l.left_out));
+        let rejected: u64 = members.iter().map(|l| l.rejected_speed_samples).sum();
+        // The group is named by its logs when it has no label of its own.
+        let logs = names.join(", ");
+        let group = if logs == label { format!("group {label}") } else { format!("group {label} ({logs})") };
+        let overlap = if why.no_speed > 0 && rejected == 0 { " (do the IMU's and the speed's stamps overlap?)" } else { "" };
+        FitError::NothingToFit {
+            detail: format!(
+                "{group}: no straight, steady window with vibration in it, of {all} windows: {}{overlap}; {rejected} speed samples rejected as non-finite",
+                why.describe()
+            ),
+        }
+    })?;
+    let left_out = members.iter().fold(LeftOut::default(), |sum, l| sum.add(l.left_out));
+    Ok(GroupTune {
+        label: label.to_owned(),
+        logs: names,
+        windows: windows.len(),
+        left_out,
+        set_aside_samples: members.iter().map(|l| l.set_aside_samples).sum(),
+        fit,
+        oracle_speed_mps: None,
+        r_at_target: fit.ratio_at(target_speed_mps),
+    })
+}
+
+/// The gravity setting every log agrees on.
+fn common_gravity(logs: &[LogWindows]) -> Result<Gravity, FitError> {
+    let gravities: Vec<Option<Gravity>> = logs.iter().map(|l| gravity_of(l.mean_az_mps2)).collect();
+    match gravities.first().copied().flatten() {
+        Some(g) if gravities.iter().all(|o| *o == Some(g)) => Ok(g),
+        _ => Err(FitError::NothingToFit {
+                detail: "the logs disagree on gravity (some hold it in az, some do not): tune one IMU setting at a time".into(),
+        }),
+    }
 }

@@ -1,5 +1,8 @@
 //! `tune`'s reading of logs whose columns come in another order or with other companions
 //! (`time,ax,ay,az,…` or `time,wx,wy,wz,ax,ay,az`; wheel files with `velR` before `velL`).
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use std::path::{Path, PathBuf};
 

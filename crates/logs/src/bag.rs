@@ -39,7 +39,7 @@ pub fn open_bag(dir: &Path) -> Result<Bag, LogError> {
     let bytes = read_bounded(&meta, MAX_METADATA_BYTES, "a bag's metadata.yaml")?;
     let text = String::from_utf8(bytes)
         .map_err(|e| bad(format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
-    let docs = crate::yaml::load_plain(&text).map_err(|e| bad(format!("not YAML: {e}")))?;
+    let docs = lqri_files::yaml::load_plain(&text).map_err(|e| bad(format!("not YAML: {e}")))?;
     let info = &docs.first().ok_or_else(|| bad("empty".into()))?["rosbag2_bagfile_information"];
     let storage = match info["storage_identifier"].as_str() {
         Some("mcap") => Storage::Mcap,

@@ -50,7 +50,7 @@ pub fn inside_bag<'a>(output: &Path, specs: impl IntoIterator<Item = &'a str>) -
 
 /// True when `a` and `b` are the same file by any paths to them.
 pub fn same_file(a: &Path, b: &Path) -> bool {
-    crate::files::overwrites_input(a, [b]).is_some()
+    lqri_files::overwrites_input(a, [b]).is_some()
 }
 
 /// The bytes of `path` (a file, a pipe or a device), at most `limit` of them: a longer one

@@ -7,33 +7,23 @@
 //! - [`speed`]: a second source of speed (BorealTC's wheel file, MCAP odometry);
 //! - [`mod@analyze`]: the ratio per window of a whole log, irregular stamps and all (on the
 //!   core's time grid, fed by `grid`);
-//! - [`mcap_out`]: ROS 2 MCAP files written as `ros2 bag record` writes them;
-//! - [`files`]: output files named safely and written atomically;
 //! - [`inputs`]: the files a log argument resolves to, and reads bounded by a stated limit;
-//! - [`yaml`]: the one YAML policy (no aliases) for bags and parameter files.
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
+//!
+//! Files out (the MCAP writer, atomic writes) and the YAML policy are `lqri_files`'.
 
 pub mod analyze;
 pub mod bag;
 pub mod csv_log;
 pub mod error;
-pub mod files;
 mod grid;
 pub mod inputs;
 pub mod mcap_in;
-pub mod mcap_out;
 pub mod open;
 pub mod speed;
-pub mod yaml;
 
 pub use analyze::{Analysis, TimingReport, WindowRatio, analyze, median_rate_hz};
 pub use csv_log::{CsvColumns, read_csv};
 pub use error::LogError;
 pub use mcap_in::{TimeSource, is_mcap, read_mcap_imu};
-pub use mcap_out::{Ros2McapWriter, Topic};
 pub use open::{OpenLog, not_a_log, open_log, read_csv_file};
 pub use speed::{SpeedTrack, read_mcap_odometry, read_wheels_csv};

@@ -1,5 +1,8 @@
 //! `analyze` on a real BorealTC excerpt against values computed independently with numpy
 //! (see `fixtures/borealtc/README.md`).
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_testing::assert_close;
 use std::path::PathBuf;

@@ -1,5 +1,8 @@
 //! Irregular stamps: out of order, duplicated, jittered, with gaps. Windows are defined by
 //! time, so what is not lost must come out as from a regular log, and what is lost is counted.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::ratio::RatioConfig;
 use lqri_logs::{Analysis, CsvColumns, analyze};

@@ -1,8 +1,12 @@
 //! MCAP files built to hurt the reader: record lengths that run past the end of the file,
 //! in every kind of record, and a fuzz of every record's length field. Each must give an
 //! error naming the place, never a panic or an allocation of the stated size.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
-use lqri_logs::{Ros2McapWriter, TimeSource, read_mcap_imu, read_mcap_odometry};
+use lqri_files::Ros2McapWriter;
+use lqri_logs::{TimeSource, read_mcap_imu, read_mcap_odometry};
 use lqri_msgs::{Imu, Message, Odometry};
 use proptest::prelude::*;
 

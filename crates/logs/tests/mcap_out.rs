@@ -1,6 +1,9 @@
 //! The MCAP writer's output, read back with the mcap crate: profile, schemas, channels, data.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
-use lqri_logs::Ros2McapWriter;
+use lqri_files::Ros2McapWriter;
 use lqri_msgs::{Imu, Message, Status, decode};
 use lqri_testing::assert_close;
 
@@ -40,7 +43,8 @@ fn writes_a_ros2_profile_file_readable_back() {
 }
 
 mod fuzz {
-    use lqri_logs::{Ros2McapWriter, TimeSource, read_mcap_imu};
+    use lqri_files::Ros2McapWriter;
+    use lqri_logs::{TimeSource, read_mcap_imu};
     use lqri_msgs::{Imu, Message};
     use proptest::prelude::*;
 
@@ -257,7 +261,7 @@ fn csv_and_mcap_of_the_same_samples_agree() {
             let mut m = Imu::default();
             m.header.stamp = lqri_msgs::Time::from_seconds(*t);
             m.linear_acceleration.z = *az;
-            w.write(topic, lqri_logs::mcap_out::to_ns(*t), &m).unwrap();
+            w.write(topic, lqri_files::to_ns(*t), &m).unwrap();
         }
         w.finish().unwrap();
     }

@@ -15,12 +15,6 @@
 //! assert!(Imu::definition().contains("MSG: std_msgs/Header"));
 //! # Ok::<(), lqri_msgs::MsgError>(())
 //! ```
-#![forbid(unsafe_code)]
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 mod definitions;
 mod types;

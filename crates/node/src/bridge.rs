@@ -1,6 +1,6 @@
 //! Between ROS 2 messages and the controller core: pure conversions, no I/O.
 
-use lqri_core::{DriveState, Pose2, Status, StopReason, Twist2};
+use lqri_core::{Pose2, Status, Twist2};
 use lqri_msgs::{Header, Imu, Odometry, SpeedLimit, Time, Twist, TwistStamped, Vector3};
 
 /// `[a_x, a_y, a_z]` of an Imu message, m/s²; NaN (no data) where the driver says it gives
@@ -77,23 +77,6 @@ pub fn speed_limit_of(limit_mps: f64, stamp: Time) -> SpeedLimit {
     }
 }
 
-/// What the status message says of a state (static text: nothing to allocate per tick).
-pub fn state_text(state: DriveState) -> &'static str {
-    match state {
-        DriveState::Tracking => "tracking",
-        DriveState::Arrived => "arrived",
-        DriveState::Stopped(StopReason::NoPose) => "stopped: no-pose",
-        DriveState::Stopped(StopReason::PoseStale) => "stopped: pose-stale",
-        DriveState::Stopped(StopReason::ImuStale) => "stopped: imu-stale",
-        DriveState::Stopped(StopReason::BadTime) => "stopped: bad-time",
-        DriveState::Stopped(StopReason::NumericalFault) => "stopped: numerical-fault",
-        DriveState::Stopped(StopReason::ImuGravity) => "stopped: imu-gravity",
-        DriveState::Stopped(StopReason::ImuFrozen) => "stopped: imu-frozen",
-        DriveState::Stopped(StopReason::OdometryStuck) => "stopped: odometry-stuck",
-        DriveState::Stopped(StopReason::ImuUnusable) => "stopped: imu-unusable",
-    }
-}
-
 /// The status message.
 pub fn status_of(
     status: &Status,
@@ -119,13 +102,6 @@ pub fn status_of(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn state_text_names_the_stop_reason_as_the_core_does() {
-        for reason in StopReason::ALL {
-            assert_eq!(state_text(DriveState::Stopped(reason)), format!("stopped: {}", reason.as_str()));
-        }
-    }
 
     #[test]
     fn the_yaw_does_not_depend_on_the_quaternions_scale_and_a_non_rotation_is_refused() {

@@ -12,26 +12,24 @@ use std::time::Duration;
 use ros2_client::NodeOptions;
 
 use lqri_core::DriveState;
-use lqri_logs::mcap_out::to_ns;
+use lqri_files::to_ns;
 use lqri_msgs::{Imu, Odometry, PoseStamped};
 
 use crate::bridge::{imu_in, odom_in};
 use crate::clock::Clock;
 use crate::config::NodeConfig;
 use crate::dds::{drain, linger, start_node_with};
-use crate::error::NodeError;
+use crate::error::{NodeError, SetupError};
 use crate::log::{Level, Log, Say, Sink, Writer};
 use crate::parameters::services::ParamServices;
 use crate::record::{RecordReport, RecorderSetup};
 use crate::side::Side;
 use crate::sim_time::{ClockSource, SimClock};
-use crate::task::{GoalMsg, GoalRefusal, ImuMsg, Inputs, LimitMsg, NodeTask, Notice, OdomMsg};
+use crate::task::{GoalMsg, ImuMsg, Inputs, LimitMsg, NodeTask, OdomMsg};
 use crate::wiring::{Published, Wiring, wire};
 
 /// Most messages read from one subscription in one tick.
 const MAX_PER_TICK: usize = 1000;
-/// `/diagnostics` period on the node's clock, s (diagnostic_updater's default rate).
-const DIAGNOSTICS_PERIOD_S: f64 = 1.0;
 
 /// What a finished node did.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -113,7 +111,7 @@ fn start_log(
         let logger = crate::log::logger_name(node.namespace(), name);
         sinks.push(Box::new(crate::log_sinks::Rosout { handle: node.logging_handle(), logger }));
     }
-    Log::start(settings.level, sinks).map_err(|e| NodeError::Setup(format!("log thread: {e}")))
+    Log::start(settings.level, sinks).map_err(SetupError::thread("log"))
 }
 
 /// Runs the controller node until `shutdown` is set, then publishes a final zero command
@@ -171,7 +169,8 @@ pub fn run(
                     Loop { clock: &sim, wall, shutdown, log: &log, side: &side, exit_on_arrival },
                 )
             } else {
-                let report = NodeReport { last_state: "waiting for /clock".into(), ..NodeReport::default() };
+                let report =
+                    NodeReport { last_state: crate::task::WAITING_FOR_CLOCK.into(), ..NodeReport::default() };
                 finish(task, wiring, report)
             }
         }
@@ -207,7 +206,85 @@ struct Loop<'a> {
     exit_on_arrival: bool,
 }
 
-/// The node's loop on `lp.clock`; `lp.wall` stamps the recording.
+/// One tick's messages, drained from the subscriptions into buffers made once.
+struct Drained {
+    imu: Vec<ImuMsg>,
+    imu_unprovided: usize,
+    odom: Vec<OdomMsg>,
+    odom_frame: String,
+    odom_came: bool,
+    goal: Option<PoseStamped>,
+    external_limit: Option<LimitMsg>,
+}
+
+impl Drained {
+    fn new() -> Self {
+        Self {
+            imu: Vec::with_capacity(MAX_PER_TICK),
+            imu_unprovided: 0,
+            odom: Vec::with_capacity(MAX_PER_TICK),
+            odom_frame: String::with_capacity(64),
+            odom_came: false,
+            goal: None,
+            external_limit: None,
+        }
+    }
+
+    /// What came since the last tick, recorded as it is read; returns how many messages could
+    /// not be decoded.
+    fn read(&mut self, wiring: &mut Wiring, wall_ns: u64) -> u64 {
+        self.imu.clear();
+        self.odom.clear();
+        (self.imu_unprovided, self.odom_came, self.goal, self.external_limit) = (0, false, None, None);
+        let rec = &mut wiring.record;
+        let mut bad = drain(&wiring.imu, MAX_PER_TICK, |m: Imu| {
+            self.imu_unprovided += usize::from(crate::bridge::no_acceleration(&m));
+            self.imu.push(imu_in(&m));
+            rec.imu(wall_ns, &m);
+        });
+        bad += drain(&wiring.odom, MAX_PER_TICK, |m: Odometry| {
+            self.odom.push(odom_in(&m));
+            self.odom_frame.clone_from(&m.header.frame_id);
+            self.odom_came = true;
+            rec.odom(wall_ns, &m);
+        });
+        if let Some(sub) = &wiring.goal {
+            bad += drain(sub, MAX_PER_TICK, |g: PoseStamped| {
+                rec.goal(wall_ns, &g);
+                self.goal = Some(g);
+            });
+        }
+        if let Some(sub) = &wiring.limit_in {
+            bad += drain(sub, MAX_PER_TICK, |m: lqri_msgs::SpeedLimit| {
+                rec.limit_in(wall_ns, &m);
+                self.external_limit = Some(LimitMsg::from_fields(m.percentage, m.speed_limit));
+            });
+        }
+        bad
+    }
+
+    /// The task's inputs: these messages, and what the loop knows of the clock and the side.
+    fn inputs(&self, stopping: bool, clock_stalled: bool, side: &Side) -> Inputs<'_> {
+        let goal = self
+            .goal
+            .as_ref()
+            .map(|g| GoalMsg { xy: [g.pose.position.x, g.pose.position.y], frame_id: &g.header.frame_id });
+        Inputs {
+            external_limit: self.external_limit,
+            imu: &self.imu,
+            imu_unprovided: self.imu_unprovided,
+            odom: &self.odom,
+            odom_frame: self.odom_came.then_some(self.odom_frame.as_str()),
+            goal,
+            shutdown: stopping,
+            clock_stalled,
+            live: side.live(),
+            output: side.output(),
+        }
+    }
+}
+
+/// The control loop: every tick, what came is read, the task steps, its outputs go out.
 fn spin(
     config: &NodeConfig,
     mut task: NodeTask,
@@ -216,107 +293,40 @@ fn spin(
 ) -> Result<NodeReport, NodeError> {
     let (clock, wall, shutdown, log) = (lp.clock, lp.wall, lp.shutdown, lp.log);
     let mut report = NodeReport::default();
-    let (mut imu, mut odom) =
-        (Vec::<ImuMsg>::with_capacity(MAX_PER_TICK), Vec::<OdomMsg>::with_capacity(MAX_PER_TICK));
-    let mut odom_frame = String::with_capacity(64);
-    // The frame of the last goal that came, for a refusal told later (a goal waits for
-    // the first odometry).
-    let mut goal_frame = String::new();
+    let mut drained = Drained::new();
     let period_s = 1.0 / config.ros.tick_hz;
     let mut next_s = clock.now_s();
-    // The first report after a second: rates need time to measure.
-    let mut next_diagnostics_s = next_s + DIAGNOSTICS_PERIOD_S;
     let mut last_state;
     let mut arrived = false;
     loop {
         // The step after arrival, with --exit-on-arrival, is the last, as on SIGINT.
         let stopping = shutdown.load(Ordering::Relaxed) || arrived;
-        imu.clear();
-        odom.clear();
         // Wall-clock time only for the recording.
         let wall_ns = if wiring.record.is_on() { to_ns(wall.stamp().seconds()) } else { 0 };
-        let rec = &mut wiring.record;
-        let mut imu_unprovided = 0;
-        report.bad_messages += drain(&wiring.imu, MAX_PER_TICK, |m: Imu| {
-            imu_unprovided += usize::from(crate::bridge::no_acceleration(&m));
-            imu.push(imu_in(&m));
-            rec.imu(wall_ns, &m);
-        });
-        let mut odom_came = false;
-        report.bad_messages += drain(&wiring.odom, MAX_PER_TICK, |m: Odometry| {
-            odom.push(odom_in(&m));
-            odom_frame.clone_from(&m.header.frame_id);
-            odom_came = true;
-            rec.odom(wall_ns, &m);
-        });
-        let mut goal: Option<PoseStamped> = None;
-        if let Some(sub) = &wiring.goal {
-            report.bad_messages += drain(sub, MAX_PER_TICK, |g: PoseStamped| {
-                rec.goal(wall_ns, &g);
-                goal = Some(g);
-            });
-        }
-        let mut external_limit = None;
-        if let Some(sub) = &wiring.limit_in {
-            report.bad_messages += drain(sub, MAX_PER_TICK, |m: lqri_msgs::SpeedLimit| {
-                rec.limit_in(wall_ns, &m);
-                external_limit = Some(LimitMsg { percentage: m.percentage, speed_limit: m.speed_limit });
-            });
-        }
-        if let Some(g) = &goal {
-            goal_frame.clone_from(&g.header.frame_id);
-        }
+        report.bad_messages += drained.read(&mut wiring, wall_ns);
         let now_s = clock.now_s();
         let stamp = clock.stamp();
         let stamp_ns = ns_of(stamp);
         lp.side.set_clock_ns(stamp_ns);
         wiring.record.clock(wall_ns, stamp);
-        let goal_in = goal
-            .as_ref()
-            .map(|g| GoalMsg { xy: [g.pose.position.x, g.pose.position.y], frame_id: &g.header.frame_id });
-        let inputs = Inputs {
-            external_limit,
-            imu: &imu,
-            imu_unprovided,
-            odom: &odom,
-            odom_frame: odom_came.then_some(odom_frame.as_str()),
-            goal: goal_in,
-            shutdown: stopping,
-            clock_stalled: clock.stalled(),
-            live: lp.side.live(),
-            output: lp.side.output(),
-        };
-        let out = task.step(now_s, &inputs);
+        let out = task.step(now_s, &drained.inputs(stopping, clock.stalled(), lp.side));
         wiring.publish(&Published { out: &out, stamp, wall_ns })?;
-        // A clock that went back (use_sim_time) must not silence the reports until it
-        // catches up.
-        if now_s < next_diagnostics_s - DIAGNOSTICS_PERIOD_S {
-            next_diagnostics_s = now_s;
-        }
-        if now_s >= next_diagnostics_s || stopping {
-            next_diagnostics_s = now_s + DIAGNOSTICS_PERIOD_S;
-            let health = task.health(now_s, report.bad_messages);
+        if let Some(health) = task.diagnostics(now_s, stopping, report.bad_messages) {
             wiring.diagnose(&health, &config.ros.node_name, config.hardware_id(), stamp, wall_ns);
         }
         for notice in out.notices.iter() {
-            match notice {
-                // Rare, and with the frames' names: a text.
-                Notice::GoalRefused(GoalRefusal::ForeignFrame) => log.text(
-                    crate::log::level_of(notice),
-                    stamp_ns,
-                    format!(
-                        "{notice}: the goal is in {goal_frame:?}, the odometry in {:?}",
-                        task.odom_frame()
-                    ),
-                ),
-                _ => log.say(crate::log::level_of(notice), stamp_ns, Say::Notice(*notice)),
+            let level = crate::log::level_of(notice);
+            match task.notice_text(notice) {
+                // Rare, and with names in it: a text.
+                Some(text) => log.text(level, stamp_ns, text),
+                None => log.say(level, stamp_ns, Say::Notice(*notice)),
             }
         }
         last_state = out.state;
         if stopping {
             break;
         }
-        arrived = lp.exit_on_arrival && out.state == "arrived";
+        arrived = lp.exit_on_arrival && out.state == crate::task::state_text(DriveState::Arrived);
         next_s = clock.sleep_until(next_s + period_s, period_s);
     }
     report.last_state = last_state.to_owned();
@@ -330,7 +340,7 @@ fn finish(task: NodeTask, wiring: Wiring, mut report: NodeReport) -> Result<Node
     report.odom_messages = odom_messages;
     report.ticks = ticks;
     report.goals_refused = task.goals_refused();
-    report.counts = task.controller().status(DriveState::Arrived).counts;
+    report.counts = task.controller().counts();
     report.record = wiring.record.finish()?;
     Ok(report)
 }

@@ -13,7 +13,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::config::Reliability;
-use crate::error::NodeError;
+use crate::error::{NodeError, SetupError};
 
 /// The domain from `ROS_DOMAIN_ID` (0 if unset), as ROS 2 itself reads it.
 pub fn domain_from_env() -> Result<u16, NodeError> {
@@ -25,7 +25,7 @@ pub fn domain_from_env() -> Result<u16, NodeError> {
             .parse::<u16>()
             .ok()
             .filter(|d| *d <= 232)
-            .ok_or_else(|| NodeError::Setup(format!("ROS_DOMAIN_ID = {v:?}: allowed 0 … 232"))),
+            .ok_or_else(|| NodeError::Setup(SetupError::DomainId(v.clone()))),
     }
 }
 
@@ -50,13 +50,13 @@ pub fn start_node_spinning(
     name: &str,
 ) -> Result<(Context, Node), NodeError> {
     let (context, mut node) = start_node(domain_id, namespace, name)?;
-    let spinner = node.spinner().map_err(|e| NodeError::Setup(format!("spinner: {e:?}")))?;
+    let spinner = node.spinner().map_err(SetupError::create("spinner"))?;
     std::thread::Builder::new()
         .name("ros2-spinner".into())
         .spawn(move || {
             let _ = futures::executor::block_on(spinner.spin());
         })
-        .map_err(|e| NodeError::Setup(format!("spinner thread: {e}")))?;
+        .map_err(SetupError::thread("spinner"))?;
     Ok((context, node))
 }
 
@@ -74,13 +74,12 @@ pub fn start_node_with(
     options: NodeOptions,
 ) -> Result<(Context, Node), NodeError> {
     let context = Context::with_options(ContextOptions::new().domain_id(domain_id))
-        .map_err(|e| NodeError::Setup(format!("DDS participant on domain {domain_id}: {e:?}")))?;
+        .map_err(SetupError::create(format!("DDS participant on domain {domain_id}")))?;
     let ns = format!("/{}", namespace.trim_matches('/'));
-    let node_name =
-        NodeName::new(&ns, name).map_err(|e| NodeError::Setup(format!("node name {ns}/{name}: {e:?}")))?;
+    let node_name = NodeName::new(&ns, name).map_err(SetupError::name(format!("node name {ns}/{name}")))?;
     let node = context
         .new_node(node_name, options)
-        .map_err(|e| NodeError::Setup(format!("node {ns}/{name}: {e:?}")))?;
+        .map_err(|source| SetupError::Node { what: format!("node {ns}/{name}"), source })?;
     Ok((context, node))
 }
 
@@ -123,11 +122,11 @@ fn topic_of<M: Message>(
     full_name: &str,
     qos: Qos,
 ) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
-    let name = Name::parse(full_name).map_err(|e| NodeError::Setup(format!("topic {full_name}: {e:?}")))?;
+    let name = Name::parse(full_name).map_err(SetupError::name(format!("topic {full_name}")))?;
     let mut parts = M::NAME.split('/');
     let (package, _, type_name) = (parts.next().unwrap_or(""), parts.next(), parts.next().unwrap_or(""));
     node.create_topic(&name, MessageTypeName::new(package, type_name), &qos.profile())
-        .map_err(|e| NodeError::Setup(format!("topic {full_name} ({}): {e:?}", M::NAME)))
+        .map_err(SetupError::create(format!("topic {full_name} ({})", M::NAME)))
 }
 
 /// A subscription to `full_name` carrying `M`.
@@ -138,7 +137,7 @@ pub fn subscribe<M: Message + DeserializeOwned + 'static>(
 ) -> Result<Subscription<M>, NodeError> {
     let topic = topic_of::<M>(node, full_name, qos)?;
     node.create_subscription::<M>(&topic, Some(qos.profile()))
-        .map_err(|e| NodeError::Setup(format!("subscription to {full_name}: {e:?}")))
+        .map_err(SetupError::create(format!("subscription to {full_name}")))
 }
 
 /// A publisher on `full_name` carrying `M`.
@@ -149,7 +148,7 @@ pub fn advertise<M: Message + Serialize>(
 ) -> Result<Publisher<M>, NodeError> {
     let topic = topic_of::<M>(node, full_name, qos)?;
     node.create_publisher::<M>(&topic, Some(qos.profile()))
-        .map_err(|e| NodeError::Setup(format!("publisher on {full_name}: {e:?}")))
+        .map_err(SetupError::create(format!("publisher on {full_name}")))
 }
 
 /// Everything waiting on `sub`, handed to `each` in arrival order; returns how many

@@ -18,12 +18,6 @@
 //!   discovery check ([`graph`]);
 //! - [`log`]: the log off the control path, to stderr and `/rosout` ([`log_sinks`]);
 //! - [`notice`]: what the task tells the operator.
-#![forbid(unsafe_code)]
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 pub mod bridge;
 pub mod clock;
@@ -48,6 +42,6 @@ pub mod wiring;
 
 pub use clock::{Clock, SystemClock};
 pub use config::{CmdType, J100_TRACK_WIDTH_M, NodeConfig, NodeMode, Reliability, RosConfig, Topics};
-pub use error::NodeError;
+pub use error::{NodeError, SetupError};
 pub use params::{ParamError, RosArgs};
 pub use task::{GoalMsg, Inputs, NodeTask, Outputs};

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 
-use lqri_logs::{LogError, Ros2McapWriter, Topic};
+use lqri_files::{FileError, Ros2McapWriter, Topic};
 use lqri_msgs::{Message, encode};
 
 use crate::error::NodeError;
@@ -104,7 +104,7 @@ impl RecorderSetup {
 /// Writes what comes until the queue closes or the first write fails (a full disk): then
 /// the queue is dropped, so what follows counts as dropped, and the error is kept for the
 /// report rather than losing the report to it.
-fn write_all(mut writer: Writer, rx: &Receiver<Entry>) -> (u64, Option<LogError>) {
+fn write_all(mut writer: Writer, rx: &Receiver<Entry>) -> (u64, Option<FileError>) {
     let mut written = 0;
     while let Ok(e) = rx.recv() {
         if let Err(error) = writer.write_encoded(e.topic, e.time_ns, &e.bytes) {
@@ -116,9 +116,9 @@ fn write_all(mut writer: Writer, rx: &Receiver<Entry>) -> (u64, Option<LogError>
 }
 
 /// A writer's error in a sentence.
-fn describe(error: &LogError) -> String {
+fn describe(error: &FileError) -> String {
     match error {
-        LogError::Mcap { message, .. } => message.clone(),
+        FileError::Mcap { message, .. } => message.clone(),
         other => other.to_string(),
     }
 }
@@ -126,7 +126,7 @@ fn describe(error: &LogError) -> String {
 /// A running recording.
 pub struct Recorder {
     tx: SyncSender<Entry>,
-    thread: JoinHandle<(u64, Option<LogError>)>,
+    thread: JoinHandle<(u64, Option<FileError>)>,
     dropped: u64,
     name: String,
 }

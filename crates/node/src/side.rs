@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use ros2_client::dds::rustdds::{DomainParticipant, RTPSEntity};
 
 use crate::config::{CmdType, NodeConfig, NodeMode};
-use crate::error::NodeError;
+use crate::error::{NodeError, SetupError};
 use crate::graph::{SharedMatch, dds_topic, dds_type, judge};
 use crate::live::LiveSettings;
 use crate::log::{Level, Log};
@@ -87,7 +87,7 @@ impl Side {
         let handle = std::thread::Builder::new()
             .name("lqri-side".into())
             .spawn(move || run.run())
-            .map_err(|e| NodeError::Setup(format!("side thread: {e}")))?;
+            .map_err(SetupError::thread("side"))?;
         Ok(Self { stop, handle: Some(handle), live, output, clock_ns })
     }
 

@@ -1,7 +1,7 @@
 //! The node's publishers and subscriptions, and the recording's topics beside them: what
 //! [`crate::controller_node`] reads from and writes to.
 
-use lqri_logs::Topic;
+use lqri_files::Topic;
 use lqri_msgs::{
     Clock, DiagnosticArray, DiagnosticStatus, Float64, Header, Imu, KeyValue, Message, Odometry, PoseStamped,
     SpeedLimit, Status, Time, Twist, TwistStamped,
@@ -103,8 +103,6 @@ pub struct Wiring {
     diagnostics: Out<DiagnosticArray>,
     /// The recording.
     pub record: Recording,
-    /// Windows completed at the last `ratio` published.
-    windows_published: u64,
 }
 
 /// What one tick publishes.
@@ -178,25 +176,7 @@ pub fn wire(
     } else {
         None
     };
-    let cmd = if track {
-        let name = topic(&ros.topics.cmd_vel);
-        // `auto` is resolved from ROS_DISTRO before the node is wired; alone, it is a Twist.
-        let (out, rec) = match ros.cmd_type.resolve(None).0 {
-            CmdType::Twist | CmdType::Auto => {
-                (CmdOut::Twist(advertise::<Twist>(node, &name, Qos::Command)?), recorded::<Twist>(s, &name)?)
-            }
-            CmdType::TwistStamped => (
-                CmdOut::Stamped(
-                    advertise::<TwistStamped>(node, &name, Qos::Command)?,
-                    ros.cmd_frame_id.clone(),
-                ),
-                recorded::<TwistStamped>(s, &name)?,
-            ),
-        };
-        Some((out, name, rec))
-    } else {
-        None
-    };
+    let cmd = if track { Some(command_out(config, node, s)?) } else { None };
     let limit = if track {
         None
     } else {
@@ -206,35 +186,50 @@ pub fn wire(
     let ratio = out::<Float64>(node, s, topic(&ros.topics.ratio), Qos::Command)?;
     let v_max = out::<Float64>(node, s, topic(&ros.topics.v_max), Qos::Command)?;
     let diagnostics = out::<DiagnosticArray>(node, s, topic(&ros.topics.diagnostics), Qos::Command)?;
-    event(&format!(
-        "{} mode, IMU {imu_name}, odometry {odom_name}, {}; status {}, {}, {}, {}",
+    let outs = [status.name.as_str(), ratio.name.as_str(), v_max.name.as_str(), diagnostics.name.as_str()];
+    event(&wired(track, (&imu_name, &odom_name), &cmd, &limit, outs));
+    record.recorder = setup.map(RecorderSetup::start).transpose()?;
+    Ok(Wiring { imu, odom, goal, clock, limit_in, cmd, limit, status, ratio, v_max, diagnostics, record })
+}
+
+/// The command's publisher (`Twist` or `TwistStamped`), its topic, and its recording.
+fn command_out(
+    config: &NodeConfig,
+    node: &mut ros2_client::Node,
+    s: &mut Option<RecorderSetup>,
+) -> Result<(CmdOut, String, Option<Topic>), NodeError> {
+    let ros = &config.ros;
+    let name = config.resolve(&ros.topics.cmd_vel);
+    // `auto` is resolved from ROS_DISTRO before the node is wired; alone, it is a Twist.
+    let (out, rec) = match ros.cmd_type.resolve(None).0 {
+        CmdType::Twist | CmdType::Auto => {
+            (CmdOut::Twist(advertise::<Twist>(node, &name, Qos::Command)?), recorded::<Twist>(s, &name)?)
+        }
+        CmdType::TwistStamped => (
+            CmdOut::Stamped(advertise::<TwistStamped>(node, &name, Qos::Command)?, ros.cmd_frame_id.clone()),
+            recorded::<TwistStamped>(s, &name)?,
+        ),
+    };
+    Ok((out, name, rec))
+}
+
+/// What the node is wired to, in one line of its log.
+fn wired(
+    track: bool,
+    (imu_name, odom_name): (&str, &str),
+    cmd: &Option<(CmdOut, String, Option<Topic>)>,
+    limit: &Option<Out<SpeedLimit>>,
+    [status, ratio, v_max, diagnostics]: [&str; 4],
+) -> String {
+    format!(
+        "{} mode, IMU {imu_name}, odometry {odom_name}, {}; status {status}, {ratio}, {v_max}, {diagnostics}",
         if track { "track" } else { "limit" },
-        match (&cmd, &limit) {
+        match (cmd, limit) {
             (Some((_, name, _)), _) => format!("command {name}"),
             (_, Some(l)) => format!("speed limit {}", l.name),
             _ => String::new(),
         },
-        status.name,
-        ratio.name,
-        v_max.name,
-        diagnostics.name,
-    ));
-    record.recorder = setup.map(RecorderSetup::start).transpose()?;
-    Ok(Wiring {
-        imu,
-        odom,
-        goal,
-        clock,
-        limit_in,
-        cmd,
-        limit,
-        status,
-        ratio,
-        v_max,
-        diagnostics,
-        record,
-        windows_published: 0,
-    })
+    )
 }
 
 impl Wiring {
@@ -247,19 +242,19 @@ impl Wiring {
                 CmdOut::Twist(p) => {
                     let m = twist_of(&twist);
                     self.record.put(*rec, wall_ns, &m);
-                    p.publish(m).map_err(|e| failed(name, format!("{e:?}")))?;
+                    p.publish(m).map_err(|e| failed(name, e.to_string()))?;
                 }
                 CmdOut::Stamped(p, frame) => {
                     let m = twist_stamped_of(&twist, stamp, frame.as_str());
                     self.record.put(*rec, wall_ns, &m);
-                    p.publish(m).map_err(|e| failed(name, format!("{e:?}")))?;
+                    p.publish(m).map_err(|e| failed(name, e.to_string()))?;
                 }
             }
         }
         if let (Some(l), Some(limit)) = (&self.limit, out.speed_limit_mps) {
             let m = speed_limit_of(limit, stamp);
             self.record.put(l.recorded, wall_ns, &m);
-            l.publisher.publish(m).map_err(|e| failed(&l.name, format!("{e:?}")))?;
+            l.publisher.publish(m).map_err(|e| failed(&l.name, e.to_string()))?;
         }
         // What follows is for people and tools: a message that cannot be sent must not stop
         // the control loop, the command went out.
@@ -269,10 +264,7 @@ impl Wiring {
         let v_max = Float64 { data: out.status.v_max_mps };
         self.record.put(self.v_max.recorded, wall_ns, &v_max);
         let _ = self.v_max.publisher.publish(v_max);
-        let windows = out.status.counts.completed_windows;
-        // A new window (or a controller started over, whose count begins again).
-        if let (true, Some(r)) = (windows != self.windows_published && windows > 0, out.status.last_ratio) {
-            self.windows_published = windows;
+        if let Some(r) = out.ratio {
             let ratio = Float64 { data: r };
             self.record.put(self.ratio.recorded, wall_ns, &ratio);
             let _ = self.ratio.publisher.publish(ratio);

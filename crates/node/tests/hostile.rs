@@ -328,3 +328,29 @@ fn imu_messages_without_an_acceleration_are_rejected_and_told_once() {
     assert_eq!(out.state, "stopped: imu-stale");
     assert_eq!(out.status.counts.rejected_imu, 200);
 }
+
+#[test]
+fn non_finite_imu_data_hold_the_robot_until_a_good_window_comes_back() {
+    // Three seconds of NaN from a 60 Hz IMU that goes on sending, then good data: the samples
+    // are rejected and counted, the IMU is stale; once it speaks again the robot waits for a
+    // window that gives a ratio (`imu-unusable`), then drives.
+    let mut bench = Bench::new(&node(ControllerConfig::default(), NodeMode::Track));
+    let mut states: Vec<&str> = Vec::new();
+    let mut rejected = 0;
+    for step in 0..600 {
+        bench.gravity = if step < 300 { f64::NAN } else { common::G };
+        let out = bench.step(0.0, |_| 0.3);
+        rejected = out.status.counts.rejected_imu;
+        if states.last() != Some(&out.state) {
+            states.push(out.state);
+        }
+        if step < 300 {
+            assert_eq!(out.command.map(|c| c.linear_mps), Some(0.0), "step {step}: {}", out.state);
+        }
+    }
+    let stale = states.iter().position(|s| *s == "stopped: imu-stale");
+    let unusable = states.iter().position(|s| *s == "stopped: imu-unusable");
+    let tracking = states.iter().rposition(|s| *s == "tracking");
+    assert!(stale.is_some() && unusable > stale && tracking > unusable, "{states:?}");
+    assert_eq!(rejected, 180, "every NaN sample counted");
+}

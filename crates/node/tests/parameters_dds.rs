@@ -3,6 +3,9 @@
 //! client: rustdds wrote a stray byte before a DATA_FRAG's inline QoS, where a service reply
 //! carries its request's identity (vendor/rustdds/PATCHED.md). The rclpy peer
 //! (scripts/rclpy_peer.py) checks the same against Fast DDS.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -2,6 +2,9 @@
 //! follows the node's command (or, in limit mode, a Nav2 that drives at the published limit),
 //! its 100 Hz IMU shaken in proportion to its speed (a 15 Hz body mode, 10 m/s² per m/s: `r`
 //! reaches the default set point 0.1 at about 0.65 m/s) and a few mg of noise.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use std::f64::consts::TAU;
 

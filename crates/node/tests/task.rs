@@ -447,20 +447,20 @@ fn limit_mode_publishes_the_lower_of_its_limit_and_another_sources() {
     let own = last.expect("a limit");
     assert!(own > 0.5, "{own}");
     // A speed zone at 0.2 m/s: the lower one goes out at once.
-    let out = step(&mut bench, Some(LimitMsg { percentage: false, speed_limit: 0.2 }));
+    let out = step(&mut bench, Some(LimitMsg::Absolute(0.2)));
     assert_eq!(out.speed_limit_mps, Some(0.2));
     assert_eq!(bench.task.external_limit_mps(), Some(0.2));
     // 25 % of Nav2's base speed of 2 m/s.
-    let out = step(&mut bench, Some(LimitMsg { percentage: true, speed_limit: 25.0 }));
+    let out = step(&mut bench, Some(LimitMsg::Percentage(25.0)));
     assert_eq!(out.speed_limit_mps, Some(0.5));
     // Under the stop limit it is the stop limit, never 0.
-    let out = step(&mut bench, Some(LimitMsg { percentage: false, speed_limit: 0.001 }));
+    let out = step(&mut bench, Some(LimitMsg::Absolute(0.001)));
     assert_eq!(out.speed_limit_mps, Some(config.ros.stop_limit_mps));
     // 0 is no limit: the node's own again.
-    let out = step(&mut bench, Some(LimitMsg { percentage: false, speed_limit: 0.0 }));
+    let out = step(&mut bench, Some(LimitMsg::Absolute(0.0)));
     assert!(out.speed_limit_mps.is_some_and(|l| l > 0.5), "{out:?}");
     assert_eq!(bench.task.external_limit_mps(), None);
     // Nonsense is ignored and told.
-    let out = step(&mut bench, Some(LimitMsg { percentage: false, speed_limit: f64::NAN }));
+    let out = step(&mut bench, Some(LimitMsg::Absolute(f64::NAN)));
     assert!(out.notices.iter().any(|n| *n == Notice::BadExternalLimit));
 }

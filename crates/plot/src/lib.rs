@@ -5,12 +5,6 @@
 //! - [`log`]: a log's ratio (and speed) per window;
 //! - [`scatter`]: `r` against speed with its fits (`lqri tune`), and the benchmark's runs
 //!   against the oracle.
-#![forbid(unsafe_code)]
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 use std::sync::Once;
 
@@ -63,7 +57,7 @@ pub(crate) fn write_figure(
         message: e.to_string(),
     };
     let svg = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    lqri_logs::files::write_atomic(
+    lqri_files::write_atomic(
         path,
         |partial| {
             if svg {

@@ -27,7 +27,7 @@ pub struct RunLabels {
 /// Writes `stem.svg` and `stem.png` for `run`.
 pub fn write_run_figure(stem: &Path, run: &RunResult, labels: &RunLabels) -> Result<(), FigureError> {
     for ext in ["svg", "png"] {
-        let path = lqri_logs::files::with_ext(stem, ext);
+        let path = lqri_files::with_ext(stem, ext);
         write_figure(&path, (1000, 640), |root| draw(root, run, labels), |root| draw(root, run, labels))?;
     }
     Ok(())

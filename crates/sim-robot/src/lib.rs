@@ -4,11 +4,6 @@
 //! time on the node's clock; it publishes the IMU (best effort, as IMU drivers do) and the
 //! odometry (reliable), and drives its wheels by the last command, stopping when commands
 //! stop for `cmd_timeout_s` (as a Jackal does).
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -129,7 +124,7 @@ pub fn run(
         for s in samples.iter().filter(|_| !mute) {
             imu_pub
                 .publish(messages::imu_message(stamp_at(s.t_s), s))
-                .map_err(|e| NodeError::Publish { topic: imu_name.clone(), message: format!("{e:?}") })?;
+                .map_err(|e| NodeError::Publish { topic: imu_name.clone(), message: e.to_string() })?;
             report.imu_messages += 1;
         }
         if robot.time_s() >= next_odom {
@@ -138,7 +133,7 @@ pub fn run(
             let odom = messages::odometry_message(stamp_at(o.t_s), o.pose, o.speed_mps, o.yaw_rate_radps);
             odom_pub
                 .publish(odom)
-                .map_err(|e| NodeError::Publish { topic: odom_name.clone(), message: format!("{e:?}") })?;
+                .map_err(|e| NodeError::Publish { topic: odom_name.clone(), message: e.to_string() })?;
         }
         std::thread::sleep(Duration::from_millis(2));
     }

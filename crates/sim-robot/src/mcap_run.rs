@@ -7,8 +7,9 @@
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
-use lqri_logs::mcap_out::to_ns;
-use lqri_logs::{LogError, Ros2McapWriter};
+use lqri_core::DriveState;
+use lqri_files::to_ns;
+use lqri_files::{FileError, Ros2McapWriter};
 use lqri_msgs::{Header, Imu, Odometry, Status, Time, Twist, Vector3};
 use lqri_sim::RunResult;
 
@@ -38,7 +39,7 @@ pub fn write_run<W: Write + Seek>(
     mcap: &mut Ros2McapWriter<W>,
     run: &RunResult,
     prefix: &str,
-) -> Result<(), LogError> {
+) -> Result<(), FileError> {
     let imu_topic = mcap.topic::<Imu>(&format!("{prefix}/imu/data"))?;
     let odom_topic = mcap.topic::<Odometry>(&format!("{prefix}/odom"))?;
     let cmd_topic = mcap.topic::<Twist>(&format!("{prefix}/cmd_vel"))?;
@@ -65,7 +66,12 @@ pub fn write_run<W: Write + Seek>(
             ratio: last_r,
             v_max: row.v_max_mps,
             mode: run.mode.as_str().into(),
-            state: if arrived { "arrived" } else { "tracking" }.into(),
+            state: lqri_node::task::state_text(if arrived {
+                DriveState::Arrived
+            } else {
+                DriveState::Tracking
+            })
+            .into(),
             surface: run.surfaces.get(row.surface).cloned().unwrap_or_default(),
             rejected_imu_samples: 0,
             rejected_poses: 0,
@@ -84,12 +90,12 @@ pub fn write_file(
     path: &std::path::Path,
     runs: &[&RunResult],
     mut about: BTreeMap<String, String>,
-) -> Result<(), LogError> {
+) -> Result<(), FileError> {
     about.insert("version".into(), env!("CARGO_PKG_VERSION").into());
     about.insert("time_origin_s".into(), SIM_EPOCH_S.to_string());
     let name = path.display().to_string();
-    let io = |error| LogError::Io { file: name.clone(), error };
-    lqri_logs::files::write_atomic(
+    let io = |error| FileError::Io { file: name.clone(), error };
+    lqri_files::write_atomic(
         path,
         |partial| {
             let file = std::fs::File::create(partial).map_err(io)?;

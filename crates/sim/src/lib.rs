@@ -14,12 +14,6 @@
 //! - [`presets`]: the named surfaces and vehicles;
 //! - [`synthetic`]: the benchmark's cheap plant (eq. 2 and a synthetic IMU);
 //! - [`error`]: what a scenario that cannot be simulated reports.
-#![forbid(unsafe_code)]
-// Library code reports every failure on user data; only tests may unwrap (a panic is a bug).
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
 
 pub mod body;
 pub mod constant;

@@ -1,5 +1,8 @@
 //! The simulator's physics against closed forms: ISO 8608 spectra, the body's transfer
 //! function, the IMU at rest, the ratio's growth with speed, and determinism.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::Mode;
 use lqri_sim::constant::{CurveSettings, constant_speed_run};

@@ -1,6 +1,9 @@
 //! A multi-waypoint mission with the robot's default controller: intermediate waypoints are
 //! passed at speed (no creeping into each corner) and the limit does not wind up between
 //! legs (no burst at the start of the next). The paper's controller fails both.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 
 use lqri_core::{ControllerConfig, Mode};
 use lqri_sim::{RunResult, Scenario, simulate};

@@ -1,6 +1,8 @@
 //! What the workspace's tests share: one way to say "this number is that number, to within a
 //! tolerance", with a message that shows both and their difference.
-#![forbid(unsafe_code)]
+// An assertion that fails panics, as `assert!` does: that is this crate's whole job, and it
+// is a dev-dependency only.
+#![allow(clippy::panic)]
 
 /// Asserts `|actual − expected| ≤ tol` (absolute). A NaN on either side fails. More arguments
 /// are a `format!` of context for the message.

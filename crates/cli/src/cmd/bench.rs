@@ -258,7 +258,7 @@ pub fn run(args: &BenchArgs) -> Result<String, Failure> {
         }
     }
     let allocations_during_run = allocations().zip(allocations_before).map(|(after, before)| after - before);
-    let gain_updates = measured.status(DriveState::Arrived).counts.gain_updates;
+    let gain_updates = measured.counts().gain_updates;
 
     let gain_us = gain_timings(&config, measured.model())?;
 

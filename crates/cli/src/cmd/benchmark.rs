@@ -72,7 +72,7 @@ fn figure(dir: &std::path::Path, b: &Benchmark) -> Result<(), Failure> {
     );
     let stem = dir.join(format!("benchmark-{}-{}", b.vehicle.name(), b.regulator.as_str()));
     for ext in ["svg", "png"] {
-        let path = lqri_logs::files::with_ext(&stem, ext);
+        let path = lqri_files::with_ext(&stem, ext);
         lqri_plot::scatter::write_bench_figure(&path, &title, &points).data()?;
         crate::failure::note(&format!("wrote {}", path.display()));
     }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
+use indicatif::ProgressBar;
 use lqri_experiments::{Experiment, output};
 
 use crate::failure::{Classify, Failure, usage_error};
@@ -172,43 +173,62 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         )));
     }
     let bar = progress_bar(&format!("experiment {}", experiment.name()), "runs");
+    match args.seeds {
+        Some(n) => many_seeds(args, experiment, n, bar.as_ref()),
+        None => one_seed(args, experiment, bar.as_ref()),
+    }
+}
+
+/// `--seeds N`: how often each claim and quality bar holds over the seeds.
+fn many_seeds(
+    args: &ExperimentArgs,
+    experiment: Experiment,
+    n: u64,
+    bar: Option<&ProgressBar>,
+) -> Result<String, Failure> {
+    seed_range(args.seed, n)?;
+    // Before the seeds run: their report goes there.
+    if let Some(dir) = &args.out {
+        crate::failure::require_out_folder(dir)?;
+    }
+    if let Some(b) = bar {
+        b.set_length(n);
+    }
+    let summary = seeds(args, experiment, n, &|| {
+        if let Some(b) = bar {
+            b.inc(1);
+        }
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let summary = summary?;
+    let json = format!("{}\n", serde_json::to_string(&summary).data()?);
+    if let Some(dir) = &args.out {
+        write_seeds_report(dir, experiment, args.seed, n, &summary.table(), &json)?;
+    }
+    Ok(if args.json { json } else { summary.table() })
+}
+
+/// One seed: the claims, figures, CSV series, `report.md`, and the runs as MCAP if asked.
+fn one_seed(
+    args: &ExperimentArgs,
+    experiment: Experiment,
+    bar: Option<&ProgressBar>,
+) -> Result<String, Failure> {
     let progress = |done: usize, total: usize| {
-        if let Some(b) = &bar {
+        if let Some(b) = bar {
             b.set_length(total as u64);
             b.set_position(done as u64);
         }
     };
-    if let Some(n) = args.seeds {
-        seed_range(args.seed, n)?;
-        // Before the seeds run: their report goes there.
-        if let Some(dir) = &args.out {
-            crate::failure::require_out_folder(dir)?;
-        }
-        if let Some(b) = &bar {
-            b.set_length(n);
-        }
-        let summary = seeds(args, experiment, n, &|| {
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
-        });
-        if let Some(b) = &bar {
-            b.finish_and_clear();
-        }
-        let summary = summary?;
-        let json = format!("{}\n", serde_json::to_string(&summary).data()?);
-        if let Some(dir) = &args.out {
-            write_seeds_report(dir, experiment, args.seed, n, &summary.table(), &json)?;
-        }
-        return Ok(if args.json { json } else { summary.table() });
-    }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
     crate::failure::require_out_folder(&dir)?;
     if let Some(mcap) = &args.mcap {
         crate::failure::require_mcap_name(mcap, &dir)?;
     }
     let outcome = lqri_experiments::run(experiment, args.seed, &progress).data()?;
-    if let Some(b) = &bar {
+    if let Some(b) = bar {
         b.finish_and_clear();
     }
     // With --json the output is the JSON: files only where --out says.
@@ -260,13 +280,9 @@ fn write_seeds_report(
         experiment.name(),
         first + n - 1
     );
-    lqri_logs::files::write_text(&md, &text)
-        .with_context(|| format!("{}: cannot write", md.display()))
-        .data()?;
+    lqri_files::write_text(&md, &text).with_context(|| format!("{}: cannot write", md.display())).data()?;
     let js = stem.with_extension("json");
-    lqri_logs::files::write_text(&js, json)
-        .with_context(|| format!("{}: cannot write", js.display()))
-        .data()?;
+    lqri_files::write_text(&js, json).with_context(|| format!("{}: cannot write", js.display())).data()?;
     crate::failure::note(&format!("wrote {} and {}", md.display(), js.display()));
     Ok(())
 }

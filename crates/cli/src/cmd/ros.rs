@@ -146,38 +146,15 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, Failure> {
     use crate::config_file::{parse_text, read_text};
     let text = read_text(path)?;
     let tables: toml::Table = parse_text(path, &text)?;
-    let node_file = tables.contains_key("ros") || tables.contains_key("controller");
     // Read as written first, so that an error names its line.
-    let file = if node_file {
+    if lqri_node::config::is_node_file(&tables) {
         parse_text::<NodeConfig>(path, &text)?;
-        tables
     } else {
         parse_text::<lqri_core::ControllerConfig>(path, &text)?;
-        toml::Table::from_iter([("controller".to_owned(), toml::Value::Table(tables))])
-    };
-    let mut merged = toml::Value::try_from(NodeConfig::default()).data()?;
-    merge(&mut merged, toml::Value::Table(file));
-    merged
-        .try_into()
-        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}: {}", path.display(), e.message()))
-        .usage()
-}
-
-/// `over` laid on `base`, table by table; any other value replaces.
-fn merge(base: &mut toml::Value, over: toml::Value) {
-    match (base, over) {
-        (toml::Value::Table(b), toml::Value::Table(o)) => {
-            for (k, v) in o {
-                match b.get_mut(&k) {
-                    Some(bv) => merge(bv, v),
-                    None => {
-                        b.insert(k, v);
-                    }
-                }
-            }
-        }
-        (b, o) => *b = o,
     }
+    NodeConfig::on_defaults(tables)
+        .map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.message()))
+        .usage()
 }
 
 /// SIGINT and SIGTERM set the returned flag: the one flag of the process, its handlers
@@ -215,12 +192,11 @@ fn domain() -> Result<u16, Failure> {
     lqri_node::dds::domain_from_env().usage()
 }
 
-/// The control period taken from the tick, then every field checked: a bad one is a usage
-/// error naming the file it came from (or the node configuration).
+/// The last layer ([`NodeConfig::settle`]): a bad field is a usage error naming the file it
+/// came from (or the node configuration).
 fn settle(config: &mut NodeConfig, file: Option<&Path>) -> Result<(), Failure> {
-    config.derive_period().usage()?;
     config
-        .validate()
+        .settle()
         .with_context(|| file.map_or("the node configuration".to_owned(), |p| p.display().to_string()))
         .usage()?;
     Ok(())

@@ -8,7 +8,7 @@ use lqri_core::Mode;
 use lqri_experiments::metrics::metrics;
 use lqri_experiments::output::series_csv;
 use lqri_plot::write_run_figure;
-use lqri_sim::{Scenario, simulate};
+use lqri_sim::{Resolved, RunResult, Scenario, simulate};
 
 use crate::failure::{Classify, Failure, usage_error};
 
@@ -68,31 +68,18 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         out.push_str(&template.to_commented_toml().data()?);
         return Ok(out);
     }
-    let mut scenario = match &args.scenario {
-        Some(path) => load_scenario(path)?,
-        None => default_scenario(),
-    };
-    if let Some(seed) = args.seed {
-        scenario.seed = seed;
-    }
-    let label = args.scenario.as_ref().map_or("the default scenario".to_owned(), |p| p.display().to_string());
-    let resolved = scenario.resolve().with_context(|| label.clone()).usage()?;
-    if resolved.scenario.controller.tracking.waypoints.is_empty() {
-        return Err(usage_error(format!(
-            "{label}: controller.tracking.waypoints is empty: a simulation needs a waypoint to drive to"
-        )));
-    }
+    let (resolved, label) = resolved_scenario(args)?;
     let default_dir = PathBuf::from("out").join("simulate");
     let dir = args.out.as_ref().unwrap_or(&default_dir);
     crate::failure::require_out_folder(dir)?;
     // The scenario's name is free text: the files take a safe stem of it, inside --out.
-    let stem = dir.join(lqri_logs::files::safe_stem(&resolved.scenario.name, "scenario"));
-    let csv = lqri_logs::files::with_ext(&stem, "csv");
+    let stem = dir.join(lqri_files::safe_stem(&resolved.scenario.name, "scenario"));
+    let csv = lqri_files::with_ext(&stem, "csv");
     let inputs: Vec<&std::path::Path> = args.scenario.iter().map(|p| p.as_path()).collect();
     for (output, flag) in [
         (csv.clone(), "--out"),
-        (lqri_logs::files::with_ext(&stem, "svg"), "--out"),
-        (lqri_logs::files::with_ext(&stem, "png"), "--out"),
+        (lqri_files::with_ext(&stem, "svg"), "--out"),
+        (lqri_files::with_ext(&stem, "png"), "--out"),
     ]
     .into_iter()
     .chain(args.mcap.iter().map(|p| (p.clone(), "--mcap")))
@@ -104,7 +91,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
     }
     let run = simulate(&resolved).with_context(|| label.clone()).usage()?;
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display())).data()?;
-    lqri_logs::files::write_text(&csv, &series_csv(&run))
+    lqri_files::write_text(&csv, &series_csv(&run))
         .with_context(|| format!("{}: cannot write", csv.display()))
         .data()?;
     let reg = &resolved.scenario.controller.regulator;
@@ -122,7 +109,38 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         ]);
         lqri_sim_robot::mcap_run::write_file(path, &[&run], about).data()?;
     }
-    let m = metrics(&run, reg.r0);
+    out.push_str(&summary(&run, &resolved));
+    let mut written =
+        vec![csv.display().to_string(), format!("{}.svg", stem.display()), format!("{}.png", stem.display())];
+    written.extend(args.mcap.iter().map(|p| p.display().to_string()));
+    crate::failure::note(&format!("wrote {}", written.join(", ")));
+    Ok(out)
+}
+
+/// The scenario asked for (a file, or the default), its seed set, resolved and checked; and
+/// how errors name it.
+fn resolved_scenario(args: &SimulateArgs) -> Result<(Resolved, String), Failure> {
+    let mut scenario = match &args.scenario {
+        Some(path) => load_scenario(path)?,
+        None => default_scenario(),
+    };
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let label = args.scenario.as_ref().map_or("the default scenario".to_owned(), |p| p.display().to_string());
+    let resolved = scenario.resolve().with_context(|| label.clone()).usage()?;
+    if resolved.scenario.controller.tracking.waypoints.is_empty() {
+        return Err(usage_error(format!(
+            "{label}: controller.tracking.waypoints is empty: a simulation needs a waypoint to drive to"
+        )));
+    }
+    Ok((resolved, label))
+}
+
+/// What a run did, in three lines.
+fn summary(run: &RunResult, resolved: &Resolved) -> String {
+    let mut out = String::new();
+    let m = metrics(run, resolved.scenario.controller.regulator.r0);
     outln!(
         out,
         "{}: {} on {}, seed {}",
@@ -144,9 +162,5 @@ pub fn run(args: &SimulateArgs) -> Result<String, Failure> {
         100.0 * m.exceed_fraction,
         m.max_speed_mps
     );
-    let mut written =
-        vec![csv.display().to_string(), format!("{}.svg", stem.display()), format!("{}.png", stem.display())];
-    written.extend(args.mcap.iter().map(|p| p.display().to_string()));
-    crate::failure::note(&format!("wrote {}", written.join(", ")));
-    Ok(out)
+    out
 }

@@ -159,7 +159,7 @@ pub fn fit(args: &FitArgs) -> Result<String, Failure> {
             let _ = writeln!(text, "# {line}");
         }
         text.push_str(&body);
-        lqri_logs::files::write_text(path, &text)
+        lqri_files::write_text(path, &text)
             .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))
             .data()?;
         crate::failure::note(&format!("wrote {}", path.display()));

@@ -216,9 +216,8 @@ impl LqriController {
         }
     }
 
-    /// The controller's state without ticking.
+    /// The controller's state without ticking, said as `state`.
     pub fn status(&self, state: DriveState) -> Status {
-        let MeterCounts { completed_windows, discarded_windows, .. } = self.grid.meter_counts();
         Status {
             mode: self.mode,
             state,
@@ -226,15 +225,22 @@ impl LqriController {
             v_max_mps: self.v_max_mps(),
             at_floor: self.mode == Mode::ClosedLoop && self.regulator.at_floor(),
             waypoint_index: self.tracker.index(),
-            counts: Counts {
-                rejected_imu: self.rejected_imu,
-                rejected_pose: self.rejected_pose,
-                imu_gaps: self.grid.counts().breaks,
-                short_windows: self.grid.counts().short_windows,
-                completed_windows,
-                discarded_windows,
-                gain_updates: self.schedule.recomputations(),
-            },
+            counts: self.counts(),
+        }
+    }
+
+    /// What the controller has counted since it was built: rejected inputs, gaps, windows,
+    /// gain updates.
+    pub fn counts(&self) -> Counts {
+        let MeterCounts { completed_windows, discarded_windows, .. } = self.grid.meter_counts();
+        Counts {
+            rejected_imu: self.rejected_imu,
+            rejected_pose: self.rejected_pose,
+            imu_gaps: self.grid.counts().breaks,
+            short_windows: self.grid.counts().short_windows,
+            completed_windows,
+            discarded_windows,
+            gain_updates: self.schedule.recomputations(),
         }
     }
 

@@ -25,7 +25,7 @@ use ros2_client::{
 };
 
 use super::store::{Change, ParamStore};
-use crate::error::NodeError;
+use crate::error::{NodeError, SetupError};
 
 /// Requests answered from one service in one call, so that a flood cannot hold the thread.
 const MAX_REQUESTS: usize = 64;
@@ -102,8 +102,7 @@ fn server<Req: Message + Clone + 'static, Resp: Message + 'static>(
 ) -> Result<Server<Req, Resp>, NodeError> {
     // rclcpp's rmw_qos_profile_parameters: reliable, volatile, the last 1000 requests.
     let qos = QosProfile::publisher_default().history(History::KeepLast { depth: 1000 });
-    let name =
-        Name::new(fqn, service).map_err(|e| NodeError::Setup(format!("service {fqn}/{service}: {e:?}")))?;
+    let name = Name::new(fqn, service).map_err(SetupError::name(format!("service {fqn}/{service}")))?;
     // Fast DDS and Cyclone DDS (rmw_fastrtps, rmw_cyclonedds) match requests to replies by
     // the sample identity: the "enhanced" mapping of the RPC over DDS specification.
     node.create_server(
@@ -113,7 +112,7 @@ fn server<Req: Message + Clone + 'static, Resp: Message + 'static>(
         qos.clone(),
         qos,
     )
-    .map_err(|e| NodeError::Setup(format!("service {fqn}/{service}: {e:?}")))
+    .map_err(SetupError::create(format!("service {fqn}/{service}")))
 }
 
 impl ParamServices {
@@ -130,7 +129,7 @@ impl ParamServices {
         let qos = QosProfile::publisher_default().history(History::KeepLast { depth: 1000 });
         let events = node
             .create_publisher::<raw::ParameterEvent>(events, Some(qos))
-            .map_err(|e| NodeError::Setup(format!("/parameter_events: {e:?}")))?;
+            .map_err(SetupError::create("/parameter_events"))?;
         Ok(Self {
             get: Endpoint::new(node, &fqn, "get_parameters", "GetParameters")?,
             types: Endpoint::new(node, &fqn, "get_parameter_types", "GetParameterTypes")?,

@@ -118,6 +118,36 @@ impl NodeTask {
         }
     }
 
+    /// A goal that came: held until the first odometry (its frame is checked against the
+    /// odometry's), then taken or refused.
+    pub(super) fn intake_goal(&mut self, goal: Option<GoalMsg<'_>>, notices: &mut Notices) {
+        match goal {
+            Some(goal) if self.odom_messages == 0 => {
+                // Rare: a goal's frame is kept (allocated) only until odometry comes.
+                self.pending_goal = Some((goal.xy, goal.frame_id.to_owned()));
+                notices.push(Notice::GoalPending);
+            }
+            Some(goal) => self.goal(goal, notices),
+            None if self.odom_messages > 0 => {
+                if let Some((xy, frame)) = self.pending_goal.take() {
+                    self.goal(GoalMsg { xy, frame_id: &frame }, notices);
+                }
+            }
+            None => {}
+        }
+    }
+
+    /// Limit mode: another source's speed limit (Nav2's speed filter), in Nav2's reading.
+    pub(super) fn intake_external_limit(&mut self, inputs: &Inputs<'_>, notices: &mut Notices) {
+        if let Some(m) = inputs.external_limit {
+            // A limit that is not a finite non-negative number is ignored and told.
+            match m.speed_mps(self.nav2_base_mps) {
+                Some(limit) => self.external_mps = limit,
+                None => notices.push(Notice::BadExternalLimit),
+            }
+        }
+    }
+
     /// A goal taken, or refused and counted.
     pub(super) fn goal(&mut self, goal: GoalMsg<'_>, notices: &mut Notices) {
         match self.take_goal(&goal) {
@@ -141,6 +171,8 @@ impl NodeTask {
             return Err(GoalRefusal::NotFinite);
         }
         if frame_key(goal.frame_id) != frame_key(&self.odom_frame) {
+            // Kept for the notice's text (a refusal is rare: a copy then is no cost).
+            goal.frame_id.clone_into(&mut self.refused_frame);
             return Err(GoalRefusal::ForeignFrame);
         }
         self.controller.set_waypoints(&[goal.xy]).map_err(|_| GoalRefusal::OutOfRange)

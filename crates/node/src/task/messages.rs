@@ -36,13 +36,31 @@ pub struct GoalMsg<'a> {
 }
 
 /// A `nav2_msgs/SpeedLimit` from another source (Nav2's speed filter), for limit mode to
-/// combine with its own.
+/// combine with its own: the message's `percentage` flag says which of the two its
+/// `speed_limit` is. In either, 0 is Nav2's "no limit".
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LimitMsg {
-    /// `speed_limit` is a percentage of Nav2's base speed (else m/s).
-    pub percentage: bool,
-    /// The limit; 0 is no limit.
-    pub speed_limit: f64,
+pub enum LimitMsg {
+    /// An absolute limit, m/s.
+    Absolute(f64),
+    /// A percentage of Nav2's base speed, %.
+    Percentage(f64),
+}
+
+impl LimitMsg {
+    /// From the message's fields.
+    pub fn from_fields(percentage: bool, speed_limit: f64) -> Self {
+        if percentage { Self::Percentage(speed_limit) } else { Self::Absolute(speed_limit) }
+    }
+
+    /// What the number says: `Some(None)` for no limit (0), `Some(Some(m/s))` for a limit,
+    /// and `None` for a value Nav2 could not mean (negative, NaN, infinite).
+    pub fn speed_mps(self, nav2_base_mps: f64) -> Option<Option<f64>> {
+        let (value, scale) = match self {
+            Self::Absolute(mps) => (mps, 1.0),
+            Self::Percentage(percent) => (percent, nav2_base_mps / 100.0),
+        };
+        (value.is_finite() && value >= 0.0).then(|| (value > 0.0).then_some(value * scale))
+    }
 }
 
 /// What arrived since the last step.
@@ -89,4 +107,6 @@ pub struct Outputs {
     pub notices: Notices,
     /// A finding that stands (empty: none), for the status message.
     pub warning: &'static str,
+    /// The ratio of a window completed this step, for `lqri/ratio`.
+    pub ratio: Option<f64>,
 }

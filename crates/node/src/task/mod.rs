@@ -4,7 +4,7 @@
 //! adapter ([`crate::controller_node`]) and the simulator's fault campaign drive this same
 //! task, so what is tested without DDS is what drives the robot.
 
-use lqri_core::{ConfigError, DriveState, LqriController, Pose2, Status, StopReason, Twist2};
+use lqri_core::{ConfigError, DriveState, LqriController, Pose2, Status, Twist2};
 
 pub use crate::notice::{GoalRefusal, Notice, Notices, OutputNotice, describe_gravity};
 
@@ -18,9 +18,11 @@ mod limit;
 mod messages;
 mod rate;
 mod report;
+mod states;
 
 pub use messages::{GoalMsg, ImuMsg, Inputs, LimitMsg, OdomMsg, Outputs};
 use rate::RateCheck;
+pub use states::{WAITING_FOR_CLOCK, WAITING_FOR_GOAL, limit_state_text, state_text, track_state_text};
 
 /// The node's decisions, with no I/O and no clock of its own.
 #[derive(Debug)]
@@ -58,6 +60,8 @@ pub struct NodeTask {
     /// The odometry's frame, as its last message said (empty before the first).
     odom_frame: String,
     goals_refused: u64,
+    /// The frame of the last goal refused for being in another frame than the odometry's.
+    refused_frame: String,
     /// The rate check's finding, kept for the health report.
     rate_mismatch: Option<(f64, f64)>,
     health: crate::health::HealthMemory,
@@ -87,12 +91,14 @@ pub struct NodeTask {
     output: OutputWatch,
     output_finding: Option<OutputMatch>,
     output_names: OutputNotice,
+    /// When `/diagnostics` is next due (`None` before the first step).
+    next_diagnostics_s: Option<f64>,
+    /// Completed windows when `lqri/ratio` was last given.
+    windows_published: u64,
 }
 
 /// The published limit stays this far below Nav2's base speed, m/s.
 const NAV2_MARGIN_MPS: f64 = 0.001;
-/// Track mode's state before any goal, with no path configured.
-pub const WAITING_FOR_GOAL: &str = "waiting: no goal";
 
 /// How long the node publishes a zero command once there is nothing to drive (no goal,
 /// arrived), s, before it falls quiet: twice the 0.5 s after which twist_mux drops a silent
@@ -136,6 +142,7 @@ impl NodeTask {
             steps: 0,
             odom_frame: String::new(),
             goals_refused: 0,
+            refused_frame: String::new(),
             rate_mismatch: None,
             health: crate::health::HealthMemory::default(),
             first_step_s: None,
@@ -153,6 +160,8 @@ impl NodeTask {
             output: OutputWatch::default(),
             output_finding: None,
             output_names,
+            next_diagnostics_s: None,
+            windows_published: 0,
         })
     }
 
@@ -174,6 +183,18 @@ impl NodeTask {
     /// The odometry's frame as its last message said (empty before the first).
     pub fn odom_frame(&self) -> &str {
         &self.odom_frame
+    }
+
+    /// What the log says of `notice` when its fixed text is not enough: a goal refused for
+    /// its frame names both frames. `None`: the notice's own text says it.
+    pub fn notice_text(&self, notice: &Notice) -> Option<String> {
+        match notice {
+            Notice::GoalRefused(GoalRefusal::ForeignFrame) => Some(format!(
+                "{notice}: the goal is in {:?}, the odometry in {:?}",
+                self.refused_frame, self.odom_frame
+            )),
+            _ => None,
+        }
     }
 
     /// Limit mode: the other source's limit now, m/s (`None`: none).
@@ -206,36 +227,13 @@ impl NodeTask {
         if let Some(frame) = inputs.odom_frame {
             self.intake_frame(frame, &mut notices);
         }
-        match inputs.goal {
-            Some(goal) if self.odom_messages == 0 => {
-                // Rare: a goal's frame is kept (allocated) only until odometry comes.
-                self.pending_goal = Some((goal.xy, goal.frame_id.to_owned()));
-                notices.push(Notice::GoalPending);
-            }
-            Some(goal) => self.goal(goal, &mut notices),
-            None if self.odom_messages > 0 => {
-                if let Some((xy, frame)) = self.pending_goal.take() {
-                    self.goal(GoalMsg { xy, frame_id: &frame }, &mut notices);
-                }
-            }
-            None => {}
-        }
+        self.intake_goal(inputs.goal, &mut notices);
         if let Some((measured_hz, configured_hz)) = self.rate.check() {
             notices.push(Notice::Rate { measured_hz, configured_hz });
         }
         // The diagnostics say the mismatch while it lasts, the last rate told.
         self.rate_mismatch = self.rate.told_hz.map(|m| (m, self.rate.fs_hz));
-        if let Some(m) = inputs.external_limit {
-            // Nav2's reading: 0 is no limit, a percentage is of the base speed. A limit that
-            // is not a finite non-negative number is ignored and told.
-            if m.speed_limit.is_finite() && m.speed_limit >= 0.0 {
-                self.external_mps = (m.speed_limit > 0.0).then(|| {
-                    if m.percentage { m.speed_limit / 100.0 * self.nav2_base_mps } else { m.speed_limit }
-                });
-            } else {
-                notices.push(Notice::BadExternalLimit);
-            }
-        }
+        self.intake_external_limit(inputs, &mut notices);
         if inputs.clock_stalled && !self.stall_told {
             notices.push(Notice::ClockStalled);
         }
@@ -265,7 +263,17 @@ impl NodeTask {
         }
         self.tell_faults(&mut notices);
         self.steps += 1;
-        Outputs { command, speed_limit_mps, status, state, notices, warning: self.warning() }
+        let ratio = self.new_ratio(&status);
+        Outputs { command, speed_limit_mps, status, state, notices, warning: self.warning(), ratio }
+    }
+
+    /// The ratio of a window completed since the last one given, for `lqri/ratio` (a
+    /// controller started over counts its windows from 0 again).
+    fn new_ratio(&mut self, status: &Status) -> Option<f64> {
+        let windows = status.counts.completed_windows;
+        let ratio = status.last_ratio.filter(|_| windows != self.windows_published && windows > 0)?;
+        self.windows_published = windows;
+        Some(ratio)
     }
 
     /// IMU messages without an acceleration: told when they begin, and again after messages
@@ -352,24 +360,6 @@ fn output_names(config: &NodeConfig) -> OutputNotice {
             ours: "nav2_msgs/msg/SpeedLimit",
             other: None,
         },
-    }
-}
-
-/// The state of track mode as the status says it.
-pub fn track_state_text(status: &Status) -> &'static str {
-    match status.state {
-        DriveState::Tracking if status.at_floor => "tracking: at floor",
-        state => crate::bridge::state_text(state),
-    }
-}
-
-/// The state of limit mode as the status says it.
-pub fn limit_state_text(status: &Status) -> &'static str {
-    match status.state {
-        DriveState::Tracking if status.at_floor => "limiting: at floor",
-        DriveState::Tracking | DriveState::Arrived => "limiting",
-        DriveState::Stopped(StopReason::ImuStale) => "stopped: imu-stale",
-        state => crate::bridge::state_text(state),
     }
 }
 

@@ -6,7 +6,28 @@ use super::NodeTask;
 use crate::config::NodeMode;
 use crate::notice::OutputNotice;
 
+/// How often `/diagnostics` goes out, s (diagnostic_updater's default period).
+pub const DIAGNOSTICS_PERIOD_S: f64 = 1.0;
+
 impl NodeTask {
+    /// The node's health for `/diagnostics` when one is due at `now_s`: once a period, the
+    /// first a period after the first step (rates need time to measure), and on the `last`
+    /// step; after the clock went back (`use_sim_time`), at once rather than when it catches
+    /// up. `dropped` counts the messages the adapter could not decode so far.
+    pub fn diagnostics(&mut self, now_s: f64, last: bool, dropped: u64) -> Option<crate::health::Health> {
+        let mut next_s = *self.next_diagnostics_s.get_or_insert(now_s + DIAGNOSTICS_PERIOD_S);
+        if now_s < next_s - DIAGNOSTICS_PERIOD_S {
+            next_s = now_s;
+        }
+        if now_s >= next_s || last {
+            self.next_diagnostics_s = Some(now_s + DIAGNOSTICS_PERIOD_S);
+            Some(self.health(now_s, dropped))
+        } else {
+            self.next_diagnostics_s = Some(next_s);
+            None
+        }
+    }
+
     /// The node's health since the last call, for `/diagnostics`; `dropped` counts the
     /// messages the adapter could not decode so far.
     pub fn health(&mut self, now_s: f64, dropped: u64) -> crate::health::Health {

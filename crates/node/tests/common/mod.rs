@@ -1,4 +1,7 @@
 //! The test bench of the node's task: a robot stepped through it on a mock clock.
+// A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
+// too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
+#![cfg(test)]
 #![allow(dead_code)]
 
 use lqri_core::{ControllerConfig, Pose2};

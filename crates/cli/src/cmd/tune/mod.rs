@@ -83,30 +83,7 @@ struct GroupJson<'a> {
 
 /// Runs `lqri tune`.
 pub fn run(args: &TuneArgs) -> Result<String, Failure> {
-    let (_, vehicle) = vehicle_ref(&args.vehicle)?;
-    let top = vehicle.max_speed_mps;
-    let lowest = lqri_core::regulator::MIN_FLOOR_MPS;
-    if !(args.target_speed_mps.is_finite() && args.target_speed_mps >= lowest && args.target_speed_mps <= top)
-    {
-        return Err(lqri_core::ConfigError::new(
-            "--target-speed-mps",
-            args.target_speed_mps,
-            format!("a speed from {lowest} m/s to the vehicle's top speed, {top} m/s"),
-        ))
-        .usage();
-    }
-    if let Some(r0) = args.r0
-        && !(r0.is_finite() && r0 > 0.0 && r0 < 1.0)
-    {
-        return Err(lqri_core::ConfigError::new("--r0", r0, "(0, 1)")).usage();
-    }
-    if !args.label.is_empty() && args.label.len() != args.logs.len() {
-        return Err(usage_error(format!(
-            "--label: {} labels for {} logs; give one per log, in order, or none",
-            args.label.len(),
-            args.logs.len()
-        )));
-    }
+    let vehicle = check_args(args)?;
     check_outputs(args)?;
     check_target_group(args)?;
     let mut windows = Vec::with_capacity(args.logs.len());
@@ -124,52 +101,16 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     if args.vehicle == "jackal" {
         // The controller's wheel speeds must be the ones Clearpath's diff_drive_controller
         // drives (docs/ROS2.md); the simulator's 0.4 m is the paper's.
-        config.vehicle.track_width_m = lqri_node::J100_TRACK_WIDTH_M;
+        config.vehicle = lqri_core::config::VehicleConfig::j100();
     }
     if let Some(path) = &args.out {
-        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent)
-                .with_context(|| format!("creating {}", parent.display()))
-                .data()?;
-        }
-        // Atomically, as every output: a full disk must not leave an empty configuration
-        // (which used to load as the defaults), nor may a symlink be written through.
-        lqri_logs::files::write_text(path, &config.to_commented_toml())
-            .with_context(|| format!("writing {}", path.display()))
-            .data()?;
-        crate::failure::note(&format!("wrote {}", path.display()));
+        write_config(path, &config)?;
     }
     if let Some(path) = &args.plot {
         plot(path, &tuning, &windows)?;
     }
     if args.json {
-        let groups = tuning
-            .groups
-            .iter()
-            .map(|g| GroupJson {
-                label: &g.label,
-                logs: &g.logs,
-                windows: g.windows,
-                left_out: g.left_out.total(),
-                left_out_by_reason: &g.left_out,
-                speed_samples_set_aside: g.set_aside_samples,
-                fit: &g.fit,
-                oracle_speed_mps: g.oracle_speed_mps,
-                r_at_target: g.r_at_target,
-            })
-            .collect();
-        let json = TuneJson {
-            r0: tuning.r0,
-            target_group: tuning.target().map_or("", |g| g.label.as_str()),
-            slope: tuning.slope,
-            slope_source: tuning.slope_source,
-            slope_std_error: tuning.slope_fit.map(|c| c.std_error),
-            slope_span: tuning.slope_fit.map(|c| c.span),
-            fs_hz: tuning.fs_hz,
-            groups,
-            config: &config,
-        };
-        return Ok(format!("{}\n", serde_json::to_string(&json).data()?));
+        return json(&tuning, &config);
     }
     Ok(table(args, &tuning, &config))
 }
@@ -257,7 +198,7 @@ fn check_outputs(args: &TuneArgs) -> Result<(), Failure> {
         let Some(path) = path else { continue };
         crate::failure::require_folder_for(path, flag)?;
         crate::failure::refuse_inside_bag(path, flag, args.logs.iter().map(String::as_str))?;
-        if let Some(input) = lqri_logs::files::overwrites_input(path, inputs.iter().copied()) {
+        if let Some(input) = lqri_files::overwrites_input(path, inputs.iter().copied()) {
             return Err(usage_error(format!(
                 "{flag} {}: that is the log {}; give another file",
                 path.display(),
@@ -266,7 +207,7 @@ fn check_outputs(args: &TuneArgs) -> Result<(), Failure> {
         }
     }
     if let (Some(out), Some(plot)) = (&args.out, &args.plot)
-        && lqri_logs::files::overwrites_input(out, [plot.as_path()]).is_some()
+        && lqri_files::overwrites_input(out, [plot.as_path()]).is_some()
     {
         return Err(usage_error(format!("--out and --plot name the same file, {}", out.display())));
     }
@@ -333,4 +274,78 @@ fn configuration(
     c.imu.gravity = tuning.gravity;
     c.validate().context("the tuned configuration").usage()?;
     Ok(c)
+}
+
+/// The vehicle, after the arguments' ranges and agreement are checked.
+fn check_args(args: &TuneArgs) -> Result<lqri_sim::vehicle::VehicleParams, Failure> {
+    let (_, vehicle) = vehicle_ref(&args.vehicle)?;
+    let top = vehicle.max_speed_mps;
+    let lowest = lqri_core::regulator::MIN_FLOOR_MPS;
+    if !(args.target_speed_mps.is_finite() && args.target_speed_mps >= lowest && args.target_speed_mps <= top)
+    {
+        return Err(lqri_core::ConfigError::new(
+            "--target-speed-mps",
+            args.target_speed_mps,
+            format!("a speed from {lowest} m/s to the vehicle's top speed, {top} m/s"),
+        ))
+        .usage();
+    }
+    if let Some(r0) = args.r0
+        && !(r0.is_finite() && r0 > 0.0 && r0 < 1.0)
+    {
+        return Err(lqri_core::ConfigError::new("--r0", r0, "(0, 1)")).usage();
+    }
+    if !args.label.is_empty() && args.label.len() != args.logs.len() {
+        return Err(usage_error(format!(
+            "--label: {} labels for {} logs; give one per log, in order, or none",
+            args.label.len(),
+            args.logs.len()
+        )));
+    }
+    Ok(vehicle)
+}
+
+/// The configuration written to `path`.
+fn write_config(path: &std::path::Path, config: &ControllerConfig) -> Result<(), Failure> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display())).data()?;
+    }
+    // Atomically, as every output: a full disk must not leave an empty configuration
+    // (which used to load as the defaults), nor may a symlink be written through.
+    lqri_files::write_text(path, &config.to_commented_toml())
+        .with_context(|| format!("writing {}", path.display()))
+        .data()?;
+    crate::failure::note(&format!("wrote {}", path.display()));
+    Ok(())
+}
+
+/// `--json`: the tuning and the configuration, one object.
+fn json(tuning: &Tuning, config: &ControllerConfig) -> Result<String, Failure> {
+    let groups = tuning
+        .groups
+        .iter()
+        .map(|g| GroupJson {
+            label: &g.label,
+            logs: &g.logs,
+            windows: g.windows,
+            left_out: g.left_out.total(),
+            left_out_by_reason: &g.left_out,
+            speed_samples_set_aside: g.set_aside_samples,
+            fit: &g.fit,
+            oracle_speed_mps: g.oracle_speed_mps,
+            r_at_target: g.r_at_target,
+        })
+        .collect();
+    let json = TuneJson {
+        r0: tuning.r0,
+        target_group: tuning.target().map_or("", |g| g.label.as_str()),
+        slope: tuning.slope,
+        slope_source: tuning.slope_source,
+        slope_std_error: tuning.slope_fit.map(|c| c.std_error),
+        slope_span: tuning.slope_fit.map(|c| c.span),
+        fs_hz: tuning.fs_hz,
+        groups,
+        config,
+    };
+    Ok(format!("{}\n", serde_json::to_string(&json).data()?))
 }

@@ -6,7 +6,7 @@ use std::io::{Seek, Write};
 
 use lqri_msgs::{Message, encode};
 
-use crate::error::LogError;
+use crate::FileError;
 
 /// A topic added to a [`Ros2McapWriter`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,7 +24,7 @@ pub struct Ros2McapWriter<W: Write + Seek> {
 
 impl<W: Write + Seek> Ros2McapWriter<W> {
     /// A writer on `sink` with uncompressed chunks; `name` names it in errors.
-    pub fn new(sink: W, name: &str) -> Result<Self, LogError> {
+    pub fn new(sink: W, name: &str) -> Result<Self, FileError> {
         Self::with_compression(sink, name, None)
     }
 
@@ -34,7 +34,7 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
         sink: W,
         name: &str,
         compression: Option<mcap::Compression>,
-    ) -> Result<Self, LogError> {
+    ) -> Result<Self, FileError> {
         Self::with_options(sink, name, compression, None)
     }
 
@@ -45,7 +45,7 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
         name: &str,
         compression: Option<mcap::Compression>,
         chunk_bytes: Option<u64>,
-    ) -> Result<Self, LogError> {
+    ) -> Result<Self, FileError> {
         let mut options = mcap::WriteOptions::new().profile("ros2").compression(compression);
         if let Some(bytes) = chunk_bytes {
             options = options.chunk_size(Some(bytes));
@@ -55,7 +55,7 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
     }
 
     /// Adds `topic` carrying messages of type `M`.
-    pub fn topic<M: Message>(&mut self, topic: &str) -> Result<Topic, LogError> {
+    pub fn topic<M: Message>(&mut self, topic: &str) -> Result<Topic, FileError> {
         let schema_id = match self.schemas.get(M::NAME) {
             Some(id) => *id,
             None => {
@@ -75,15 +75,15 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
     }
 
     /// Writes `message` on `topic`, logged and published at `time_ns` (nanoseconds).
-    pub fn write<M: Message>(&mut self, topic: Topic, time_ns: u64, message: &M) -> Result<(), LogError> {
+    pub fn write<M: Message>(&mut self, topic: Topic, time_ns: u64, message: &M) -> Result<(), FileError> {
         let data = encode(message)
-            .map_err(|e| LogError::Mcap { file: self.name.clone(), message: e.to_string() })?;
+            .map_err(|e| FileError::Mcap { file: self.name.clone(), message: e.to_string() })?;
         self.write_encoded(topic, time_ns, &data)
     }
 
     /// Writes `bytes`, a message already in CDR (its encapsulation header included), on
     /// `topic` at `time_ns`.
-    pub fn write_encoded(&mut self, topic: Topic, time_ns: u64, bytes: &[u8]) -> Result<(), LogError> {
+    pub fn write_encoded(&mut self, topic: Topic, time_ns: u64, bytes: &[u8]) -> Result<(), FileError> {
         let header = mcap::records::MessageHeader {
             channel_id: topic.channel_id,
             sequence: self.sequence,
@@ -96,25 +96,25 @@ impl<W: Write + Seek> Ros2McapWriter<W> {
 
     /// Writes a metadata record `name` (MCAP's key–value record: what wrote the file, and
     /// how it was configured).
-    pub fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<(), LogError> {
+    pub fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<(), FileError> {
         let record = mcap::records::Metadata { name: name.to_owned(), metadata: entries };
         self.writer.write_metadata(&record).map_err(|e| mcap_error(&self.name, &e))
     }
 
     /// Writes the summary and index; the file is complete after this.
-    pub fn finish(mut self) -> Result<(), LogError> {
+    pub fn finish(mut self) -> Result<(), FileError> {
         self.writer.finish().map(|_| ()).map_err(|e| mcap_error(&self.name, &e))
     }
 }
 
-fn mcap_error(file: &str, e: &mcap::McapError) -> LogError {
+fn mcap_error(file: &str, e: &mcap::McapError) -> FileError {
     // The crate's own words for an I/O error hide it ("I/O error from writing, or reading a
     // compression stream"): a full disk must say "No space left on device".
     let message = match e {
         mcap::McapError::Io(io) => io.to_string(),
         other => other.to_string(),
     };
-    LogError::Mcap { file: file.to_owned(), message }
+    FileError::Mcap { file: file.to_owned(), message }
 }
 
 /// Seconds to MCAP's nanoseconds (negative and non-finite times become 0).

@@ -10,9 +10,16 @@
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
-use yaml_rust2::Yaml;
 
 use crate::config::{NodeConfig, TOPICS, resolve_name};
+
+mod file;
+mod set;
+
+use file::file_params;
+pub use file::key_matches;
+pub(crate) use set::set;
+use set::yaml_value;
 
 /// What is wrong with the ROS arguments or a parameter.
 #[derive(Debug, Error, PartialEq)]
@@ -62,9 +69,6 @@ pub struct RosArgs {
 
 /// rcl's logging flags that mean nothing here (the node writes no log file of rcl's).
 const LOG_FLAGS: [&str; 2] = ["--enable-external-lib-logs", "--disable-external-lib-logs"];
-
-/// Parameters a launch file may set on any node, which mean nothing here: told, not refused.
-const FOREIGN_PARAMS: [&str; 2] = ["start_type_description_service", "qos_overrides."];
 
 impl RosArgs {
     /// The arguments between `--ros-args` and a lone `--` (or the end). Several `--ros-args`
@@ -250,244 +254,6 @@ fn remap_rule(rule: &str) -> Result<(Option<String>, String, String), ParamError
         return Err(ParamError::Args(format!("-r {rule}: FROM and TO must both be names")));
     }
     Ok((node, from.to_owned(), to.to_owned()))
-}
-
-/// Whether a parameter file's node key (`/**`, `lqri`, `/ns/lqri`, `/**/lqri`, `/*/lqri`)
-/// selects the node `fqn`, as rcl matches them: a key without a leading `/` is taken from
-/// the root, `*` is one name segment, `**` any number of them.
-pub fn key_matches(key: &str, fqn: &str) -> bool {
-    let key = key.trim_start_matches('/');
-    let pattern: Vec<&str> = key.split('/').filter(|s| !s.is_empty()).collect();
-    let name: Vec<&str> = fqn.split('/').filter(|s| !s.is_empty()).collect();
-    segments_match(&pattern, &name)
-}
-
-fn segments_match(pattern: &[&str], name: &[&str]) -> bool {
-    match (pattern.split_first(), name.split_first()) {
-        (None, None) => true,
-        (Some((&"**", rest)), _) => {
-            segments_match(rest, name) || name.split_first().is_some_and(|(_, n)| segments_match(pattern, n))
-        }
-        (Some((p, rest)), Some((n, name_rest))) => (*p == "*" || p == n) && segments_match(rest, name_rest),
-        _ => false,
-    }
-}
-
-/// Parameters as (dotted name, value), in the order given.
-type Params = Vec<(String, toml::Value)>;
-
-/// The parameters a ROS 2 parameter file gives the node `fqn`, as (dotted name, value), or
-/// `None` when no section of it is for this node; and the names a section gives twice, told.
-fn file_params(text: &str, fqn: &str) -> Result<(Option<Params>, Vec<String>), String> {
-    let docs = lqri_logs::yaml::load_plain(text).map_err(|e| format!("not YAML: {e}"))?;
-    if docs.len() > 1 {
-        return Err(format!("{} YAML documents: a parameter file is one", docs.len()));
-    }
-    let Some(Yaml::Hash(top)) = docs.first() else {
-        return Err("not a ROS 2 parameter file: a map of node names, each over `ros__parameters:`".into());
-    };
-    let mut found: Option<Vec<(String, toml::Value)>> = None;
-    let mut sections = Vec::new();
-    collect_sections(top, "", &mut sections)?;
-    if sections.is_empty() {
-        return Err("no `ros__parameters:` under any node name".into());
-    }
-    let mut twice = Vec::new();
-    for (key, params) in sections {
-        if key_matches(&key, fqn) {
-            let mut section = Vec::new();
-            flatten(params, "", &mut section).map_err(|e| format!("{key}: {e}"))?;
-            // A dotted key and a nested map that name one parameter: the later wins, as in
-            // rcl (checked with rclpy), but it is seldom meant.
-            for (i, (name, _)) in section.iter().enumerate() {
-                if section.iter().take(i).any(|(n, _)| n == name) && !twice.iter().any(|t: &String| t == name)
-                {
-                    twice.push(name.clone());
-                }
-            }
-            found.get_or_insert_with(Vec::new).extend(section);
-        }
-    }
-    Ok((found, twice))
-}
-
-/// Each `ros__parameters` map with the node key above it (nested keys joined by `/`).
-fn collect_sections<'a>(
-    map: &'a yaml_rust2::yaml::Hash,
-    prefix: &str,
-    out: &mut Vec<(String, &'a Yaml)>,
-) -> Result<(), String> {
-    for (k, v) in map {
-        let key = key_text(k)?;
-        let path =
-            if prefix.is_empty() { key.clone() } else { format!("{prefix}/{}", key.trim_start_matches('/')) };
-        let Yaml::Hash(inner) = v else {
-            return Err(format!("{path}: a node name over `ros__parameters:` was expected, not a value"));
-        };
-        match inner.get(&Yaml::String("ros__parameters".into())) {
-            Some(params) => out.push((path, params)),
-            None => collect_sections(inner, &path, out)?,
-        }
-    }
-    Ok(())
-}
-
-fn key_text(k: &Yaml) -> Result<String, String> {
-    match k {
-        Yaml::String(s) => Ok(s.clone()),
-        Yaml::Integer(i) => Ok(i.to_string()),
-        other => Err(format!("a key that is not a name: {other:?}")),
-    }
-}
-
-/// Nested maps as dotted names, as rcl flattens them.
-fn flatten(node: &Yaml, prefix: &str, out: &mut Vec<(String, toml::Value)>) -> Result<(), String> {
-    let Yaml::Hash(map) = node else {
-        return Err("`ros__parameters:` must be a map of parameters".into());
-    };
-    for (k, v) in map {
-        let key = key_text(k)?;
-        let name = if prefix.is_empty() { key } else { format!("{prefix}.{key}") };
-        match v {
-            Yaml::Hash(_) => flatten(v, &name, out)?,
-            value => out.push((name.clone(), to_toml(value).map_err(|e| format!("{name}: {e}"))?)),
-        }
-    }
-    Ok(())
-}
-
-/// A `-p` value, read as YAML as rcl reads it.
-fn yaml_value(text: &str) -> Result<toml::Value, String> {
-    let docs = lqri_logs::yaml::load_plain(text).map_err(|e| format!("not a YAML value: {e}"))?;
-    if docs.len() > 1 {
-        return Err(format!("{} YAML documents: a value is one", docs.len()));
-    }
-    match docs.first() {
-        Some(Yaml::Hash(_)) => Err("a single value or a list, not a map".into()),
-        Some(v) => to_toml(v),
-        None => Ok(toml::Value::String(String::new())),
-    }
-}
-
-fn to_toml(v: &Yaml) -> Result<toml::Value, String> {
-    Ok(match v {
-        Yaml::Integer(i) => toml::Value::Integer(*i),
-        Yaml::Real(_) => toml::Value::Float(v.as_f64().ok_or_else(|| format!("{v:?} is not a number"))?),
-        Yaml::Boolean(b) => toml::Value::Boolean(*b),
-        Yaml::String(s) => toml::Value::String(s.clone()),
-        Yaml::Array(items) => toml::Value::Array(items.iter().map(to_toml).collect::<Result<_, _>>()?),
-        Yaml::Hash(_) => return Err("a map where a value was expected".into()),
-        Yaml::Null => return Err("no value".into()),
-        Yaml::Alias(_) | Yaml::BadValue => return Err("not a value".into()),
-    })
-}
-
-/// Sets the parameter `name` in `values` (the configuration as a TOML tree) and checks that
-/// the configuration still reads, so that an error names this parameter.
-pub(crate) fn set(
-    values: &mut toml::Value,
-    name: &str,
-    value: toml::Value,
-    notes: &mut Vec<String>,
-) -> Result<(), ParamError> {
-    let bad = |message: String| ParamError::Param { name: name.to_owned(), message };
-    if FOREIGN_PARAMS.iter().any(|p| name == *p || (p.ends_with('.') && name.starts_with(p))) {
-        notes.push(format!("parameter {name}: taken, without effect here"));
-        return Ok(());
-    }
-    let path = if name == "use_sim_time" { "ros.use_sim_time" } else { name };
-    let parts: Vec<&str> = path.split('.').collect();
-    let Some((leaf, tables)) = parts.split_last() else {
-        return Err(bad("an empty name".into()));
-    };
-    if !matches!(parts.first(), Some(&"ros" | &"controller")) {
-        return Err(bad(
-            "not a parameter of this node: the names are the configuration's fields under ros. and \
-             controller. (`lqri node --print-config` lists them), and use_sim_time"
-                .into(),
-        ));
-    }
-    let mut table = values.as_table_mut().ok_or_else(|| bad("the configuration is not a table".into()))?;
-    for part in tables {
-        let entry =
-            table.entry((*part).to_owned()).or_insert_with(|| toml::Value::Table(toml::map::Map::new()));
-        table = entry
-            .as_table_mut()
-            .ok_or_else(|| bad(format!("{part} is a value, not a group of parameters")))?;
-    }
-    let value = match (table.get(*leaf), value) {
-        // YAML writes 1 for 1.0; rcl would refuse it for a double, which helps nobody.
-        (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
-        (Some(toml::Value::Boolean(_)), toml::Value::String(s)) => match s.as_str() {
-            "True" | "TRUE" | "yes" | "Yes" | "on" => toml::Value::Boolean(true),
-            "False" | "FALSE" | "no" | "No" | "off" => toml::Value::Boolean(false),
-            _ => toml::Value::String(s),
-        },
-        (_, v) => v,
-    };
-    // The flat form `ros2 param dump` writes (a matrix as one list, tables as inline TOML).
-    let value = match table.get(*leaf) {
-        Some(current) => crate::parameters::values::unflatten(name, value, current).map_err(bad)?,
-        None => value,
-    };
-    // A value of another kind than the field's, told in the field's terms (serde would say
-    // "invalid type: unit variant").
-    if let Some(toml::Value::Table(group)) = table.get(*leaf)
-        && !matches!(value, toml::Value::Table(_))
-    {
-        let fields: Vec<String> = group.keys().take(4).map(|k| format!("{path}.{k}")).collect();
-        return Err(bad(format!(
-            "is a group of parameters: give one of its fields ({}, …)",
-            fields.join(", ")
-        )));
-    }
-    if let Some(current) = table.get(*leaf)
-        && current.type_str() != value.type_str()
-    {
-        let example = match current {
-            toml::Value::String(s) => format!(" (now \"{s}\")"),
-            other => format!(" (now {other})"),
-        };
-        return Err(bad(format!("expects {}{example}, not {}", kind(current), kind(&value))));
-    }
-    let before = table.insert((*leaf).to_owned(), value);
-    if let Err(e) = values.clone().try_into::<NodeConfig>() {
-        let message = e.message().to_owned();
-        // Leave the tree as it was, for the next parameter's check.
-        let table = lookup(values, tables);
-        if let Some(t) = table {
-            match before {
-                Some(v) => t.insert((*leaf).to_owned(), v),
-                None => t.remove(*leaf),
-            };
-        }
-        return Err(bad(message));
-    }
-    Ok(())
-}
-
-/// A TOML value's kind in words.
-fn kind(v: &toml::Value) -> &'static str {
-    match v {
-        toml::Value::String(_) => "text",
-        toml::Value::Integer(_) => "a whole number",
-        toml::Value::Float(_) => "a number",
-        toml::Value::Boolean(_) => "true or false",
-        toml::Value::Datetime(_) => "a date",
-        toml::Value::Array(_) => "a list",
-        toml::Value::Table(_) => "a group of parameters",
-    }
-}
-
-fn lookup<'a>(
-    values: &'a mut toml::Value,
-    tables: &[&str],
-) -> Option<&'a mut toml::map::Map<String, toml::Value>> {
-    let mut table = values.as_table_mut()?;
-    for part in tables {
-        table = table.get_mut(*part)?.as_table_mut()?;
-    }
-    Some(table)
 }
 
 #[cfg(test)]
