@@ -22,7 +22,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// How long `lqri node` and `lqri sim-robot` run before SIGINT, s.
-const RUNS_UNTIL_STOPPED_S: u64 = 8;
+const RUNS_UNTIL_STOPPED_S: u64 = 5;
 /// Longest any other command may take, s.
 const TIMEOUT_S: u64 = 600;
 

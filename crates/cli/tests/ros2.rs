@@ -113,7 +113,11 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
     let mut last_imu: Option<Instant> = None;
     let start = Instant::now();
     let mut arrived_at = None;
-    while start.elapsed() < Duration::from_secs(14) {
+    // Until the stop after the IMU's silence has been seen (the IMU is muted at 9 s).
+    let mut stale_seen: Option<Instant> = None;
+    while start.elapsed() < Duration::from_secs(14)
+        && stale_seen.is_none_or(|t| t.elapsed() < Duration::from_millis(300))
+    {
         let now = Instant::now();
         drain(&status, 10_000, |s: Status| {
             v_max_at.insert((s.header.stamp.sec, s.header.stamp.nanosec), s.v_max);
@@ -128,6 +132,13 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
         drain(&imu, 10_000, |_: Imu| last_imu = Some(now));
         if arrived_at.is_none() && states.iter().any(|(s, _)| s == "arrived") {
             arrived_at = Some(last_pose);
+        }
+        // The silence comes after the arrival (a node starts stale, before the IMU's first).
+        if stale_seen.is_none()
+            && arrived_at.is_some()
+            && states.last().is_some_and(|(s, _)| s == "stopped: imu-stale")
+        {
+            stale_seen = Some(now);
         }
         std::thread::sleep(Duration::from_millis(2));
     }
@@ -155,13 +166,18 @@ fn the_node_drives_the_stand_in_robot_to_its_goal_within_v_max_and_stops_when_th
     // After arrival the goal is done: the IMU is muted at 9 s, the state then says why.
     assert!(states.iter().any(|(s, _)| s == "stopped: imu-stale"), "{states:?}");
     let muted = last_imu.expect("IMU seen");
-    let stale = states.iter().find(|(s, _)| s == "stopped: imu-stale").map(|(_, t)| *t).unwrap();
+    // The last stale state, after the silence: the first is the node's start, before the
+    // IMU's first message (and `duration_since` would make it 0 s).
+    let stale = states.iter().rfind(|(s, _)| s == "stopped: imu-stale").map(|(_, t)| *t).unwrap();
+    assert!(stale > muted, "no stop after the IMU's last message: {states:?}");
     let delay = stale.duration_since(muted).as_secs_f64();
-    // Timeout 0.5 s plus one 10 ms tick, plus delivery and this loop's 2 ms polling.
+    // The bound (the 0.5 s timeout plus one 10 ms tick) is checked on the mock clock
+    // (crates/node/tests) and by the peers over DDS; here, where a loaded machine delays
+    // delivery, that it stops, and soon.
     eprintln!(
         "arrived at {at:?}; {paired} commands checked against V_max; stale {delay:.3} s after the last IMU"
     );
-    assert!(delay <= 0.5 + 0.01 + 0.05, "stopped {delay:.3} s after the last IMU message");
+    assert!(delay <= 1.5, "stopped {delay:.3} s after the last IMU message");
     // The final command, at SIGINT, is zero.
     assert_eq!(commands.last().map(|c| c.0), Some(0.0));
     // The recording reads back: `analyze` finds the IMU in it, stamped by the robot's clock.

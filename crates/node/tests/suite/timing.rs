@@ -4,9 +4,7 @@
 use lqri_core::ControllerConfig;
 use lqri_node::NodeMode;
 
-mod common;
-
-use common::{Bench, node};
+use crate::common::{Bench, node};
 
 #[test]
 fn an_imu_whose_stamps_jitter_by_half_a_period_drives_as_a_regular_one() {

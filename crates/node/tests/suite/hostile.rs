@@ -1,9 +1,7 @@
 //! Senders that lie or misbehave, on the mock clock: what the node must not take as fresh data
 //! or drive on.
 
-mod common;
-
-use common::{Bench, TICK_S, node};
+use crate::common::{Bench, TICK_S, node};
 use lqri_core::{ControllerConfig, Pose2, Twist2};
 use lqri_node::NodeMode;
 use lqri_node::task::{GoalMsg, ImuMsg, Inputs, NodeTask, Notice, OdomMsg};
@@ -338,7 +336,7 @@ fn non_finite_imu_data_hold_the_robot_until_a_good_window_comes_back() {
     let mut states: Vec<&str> = Vec::new();
     let mut rejected = 0;
     for step in 0..600 {
-        bench.gravity = if step < 300 { f64::NAN } else { common::G };
+        bench.gravity = if step < 300 { f64::NAN } else { crate::common::G };
         let out = bench.step(0.0, |_| 0.3);
         rejected = out.status.counts.rejected_imu;
         if states.last() != Some(&out.state) {

@@ -5,9 +5,7 @@ use lqri_core::{ControllerConfig, Gravity, Pose2, Twist2};
 use lqri_node::task::{GoalMsg, GoalRefusal, ImuMsg, Inputs, NodeTask, Notice, OdomMsg};
 use lqri_node::{NodeConfig, NodeMode};
 
-mod common;
-
-use common::{Bench, G, TICK_S, node};
+use crate::common::{Bench, G, TICK_S, node};
 
 #[test]
 fn limit_mode_never_tells_nav2_no_limit_at_the_roughest_moment() {
@@ -233,7 +231,7 @@ fn node_timing_settings_that_disagree_are_refused() {
 fn every_state_the_node_says_is_listed_in_status_msg() {
     use lqri_core::{DriveState, StopReason};
     use lqri_node::task::{limit_state_text, track_state_text};
-    let msg = include_str!("../../../ros/lqri_msgs/msg/Status.msg");
+    let msg = include_str!("../../../../ros/lqri_msgs/msg/Status.msg");
     assert!(msg.contains(&format!("\"{}\"", lqri_node::task::WAITING_FOR_GOAL)));
     let mut status = NodeTask::new(&NodeConfig::default()).unwrap().controller().status(DriveState::Tracking);
     let states = [DriveState::Tracking, DriveState::Arrived]

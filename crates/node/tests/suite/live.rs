@@ -1,9 +1,7 @@
 //! Parameters changed while the node runs, on the mock clock: through the parameter store (as
 //! the parameter services take them) into the running task, as the DDS adapter hands them on.
 
-mod common;
-
-use common::{Bench, node};
+use crate::common::{Bench, node};
 use lqri_core::ControllerConfig;
 use lqri_node::NodeMode;
 use lqri_node::graph::OutputMatch;
@@ -14,7 +12,7 @@ use ros2_client::ParameterValue;
 /// 10 m/s² per m/s (r = 0.1 at about 0.65 m/s with the default weights).
 fn drive(bench: &mut Bench, seconds: f64, speed: &mut f64) -> Vec<f64> {
     let mut v_max = Vec::new();
-    let steps = (seconds / common::TICK_S).round() as usize;
+    let steps = (seconds / crate::common::TICK_S).round() as usize;
     for _ in 0..steps {
         let v = *speed;
         let out = bench.step(v, |_| 10.0 * v);
@@ -42,7 +40,7 @@ fn a_lower_set_point_lowers_v_max_from_the_next_window_without_a_restart() {
     assert!(top <= before + 1e-9, "V_max rose to {top} from {before}");
     // And it falls at the first window ends after the change (within 1 s and a tick).
     let first_fall = after.iter().position(|v| *v < before - 0.01).unwrap();
-    assert!(first_fall as f64 * common::TICK_S <= 1.05, "first fall after {first_fall} ticks");
+    assert!(first_fall as f64 * crate::common::TICK_S <= 1.05, "first fall after {first_fall} ticks");
     let end = *after.last().unwrap();
     assert!(end < 0.8 * before, "V_max {before} -> {end}");
 }
