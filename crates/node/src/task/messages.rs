@@ -55,11 +55,11 @@ impl LimitMsg {
     /// What the number says: `Some(None)` for no limit (0), `Some(Some(m/s))` for a limit,
     /// and `None` for a value Nav2 could not mean (negative, NaN, infinite).
     pub fn speed_mps(self, nav2_base_mps: f64) -> Option<Option<f64>> {
-        let (value, scale) = match self {
-            Self::Absolute(mps) => (mps, 1.0),
-            Self::Percentage(percent) => (percent, nav2_base_mps / 100.0),
+        let (value, mps) = match self {
+            Self::Absolute(mps) => (mps, mps),
+            Self::Percentage(percent) => (percent, percent / 100.0 * nav2_base_mps),
         };
-        (value.is_finite() && value >= 0.0).then(|| (value > 0.0).then_some(value * scale))
+        (value.is_finite() && value >= 0.0).then(|| (value > 0.0).then_some(mps))
     }
 }
 
