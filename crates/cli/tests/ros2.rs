@@ -2,8 +2,8 @@
 //! by a third participant in this test: one smoke test that the topics meet, that the robot is
 //! driven to its goal within `V_max` and that a silent IMU stops it. The timing bounds (the
 //! watchdog's, limit mode's, a goal's intake, NaN samples) are checked on the mock clock in
-//! `crates/node/tests`, where a slow machine cannot make them flaky, and every behaviour over
-//! DDS again by the independent peers of `.ci/run` (Cyclone DDS, and rclpy over Fast DDS).
+//! `crates/node/tests`, where a slow machine cannot make them flaky, and the bounds over DDS
+//! again by the independent peers of `.ci/run` (Cyclone DDS, and rclpy over Fast DDS).
 // A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
 // too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
 #![cfg(test)]

@@ -186,7 +186,9 @@ impl Size {
     pub fn value(self) -> f64 {
         match self {
             Size::None => 0.0,
-            Size::JumpS(v) | Size::RateFactor(v) | Size::OffsetM(v) | Size::SlipShare(v) => v,
+            Size::JumpS(v) | Size::RateFactor(v) | Size::OffsetM(v) => v,
+            // The factor it always was (1.3), not the share.
+            Size::SlipShare(v) => 1.0 + v,
             Size::Extreme(b) | Size::NodeConfigured(b) => f64::from(u8::from(b)),
         }
     }

@@ -1,7 +1,7 @@
-//! The configuration's layers, in the order they apply: the node's defaults, a configuration
-//! file, the command line's flags, then `--ros-args` (parameter files, `-p`, remappings:
-//! [`crate::params`]). The command line reads the files and parses the flags; what each layer
-//! does to the configuration is decided here, once for every caller.
+//! The configuration's first layers and its last step: a configuration file laid on the node's
+//! defaults, and the settling once every layer is applied. In between come the command line's
+//! flags (applied by the `lqri` binary) and `--ros-args` (parameter files, `-p`, remappings:
+//! [`crate::params`]), in that order.
 
 use lqri_core::{ConfigError, ValidConfig};
 

@@ -127,7 +127,11 @@ impl NodeTask {
                 self.pending_goal = Some((goal.xy, goal.frame_id.to_owned()));
                 notices.push(Notice::GoalPending);
             }
-            Some(goal) => self.goal(goal, notices),
+            Some(goal) => {
+                // A newer goal wins over one held for the odometry.
+                self.pending_goal = None;
+                self.goal(goal, notices);
+            }
             None if self.odom_messages > 0 => {
                 if let Some((xy, frame)) = self.pending_goal.take() {
                     self.goal(GoalMsg { xy, frame_id: &frame }, notices);

@@ -75,3 +75,24 @@ fn a_goal_refused_for_its_frame_is_told_with_both_frames() {
     assert!(text.contains("the goal is in \"map\", the odometry in \"odom\""), "{text}");
     assert_eq!(bench.task.notice_text(&Notice::GoalPending), None, "its fixed text says it");
 }
+
+#[test]
+fn a_goal_held_for_the_odometry_does_not_replace_a_newer_one() {
+    use lqri_node::task::{ImuMsg, Inputs};
+    let mut config = node(ControllerConfig::default(), NodeMode::Track);
+    config.controller.tracking.waypoints = Vec::new();
+    let mut bench = Bench::new(&config);
+    // Goal A before any odometry: held.
+    let imu: [ImuMsg; 0] = [];
+    let early =
+        Inputs { imu: &imu, goal: Some(GoalMsg { xy: [3.0, 0.0], frame_id: "odom" }), ..Inputs::default() };
+    assert!(bench.task.step(0.0, &early).notices.iter().any(|n| *n == Notice::GoalPending));
+    // Goal B in the tick the odometry first comes: taken.
+    let out = bench.step_with_goal(0.0, |_| 0.0, Some(GoalMsg { xy: [1.0, 0.0], frame_id: "odom" }));
+    assert!(out.notices.iter().any(|n| *n == Notice::Goal([1.0, 0.0])), "{:?}", out.notices);
+    // A, older, must not come back and replace it.
+    for _ in 0..10 {
+        let out = bench.step(0.0, |_| 0.0);
+        assert!(!out.notices.iter().any(|n| *n == Notice::Goal([3.0, 0.0])), "{:?}", out.notices);
+    }
+}
