@@ -6,6 +6,7 @@ mod common;
 
 mod adapter_decisions;
 mod hostile;
+mod limit;
 mod live;
 mod parameters_dds;
 mod rhythm;

@@ -1,0 +1,218 @@
+//! `lqri terrain curve`, `predict` and `fit`: output contracts and errors.
+
+use super::{lqri, ok_json, tmp};
+
+#[test]
+fn terrain_curve_json() {
+    let v = ok_json(&lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        "mulch",
+        "--vehicle",
+        "jackal",
+        "--duration-s",
+        "20",
+        "--json",
+    ]));
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 39);
+    assert_eq!(points[0]["speed_mps"], 0.1);
+    assert_eq!(points.last().unwrap()["speed_mps"], 2.0);
+    let oracle = v["oracle_speed_mps"].as_f64().unwrap();
+    assert!((0.2..1.0).contains(&oracle), "{oracle}");
+    let out = lqri(&["terrain", "curve", "--terrain", "lava", "--vehicle", "jackal"]);
+    assert_eq!(out.status.code(), Some(2));
+    let dir = tmp("surface");
+    let file = dir.join("surface.toml");
+    std::fs::write(&file, "name = \"mine\"\nroughness = { class = \"C\" }\n").unwrap();
+    let v = ok_json(&lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        file.to_str().unwrap(),
+        "--vehicle",
+        "jackal",
+        "--duration-s",
+        "10",
+        "--json",
+    ]));
+    assert_eq!(v["points"].as_array().unwrap().len(), 39);
+}
+
+fn borealtc(name: &str) -> String {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../logs/tests/fixtures/borealtc")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+#[test]
+fn terrain_predict_prints_the_contract_for_presets_and_files() {
+    let out = lqri(&[
+        "terrain",
+        "predict",
+        "--terrain",
+        "asphalt",
+        "--vehicle",
+        "husky",
+        "--speed",
+        "0.5",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["speed_mps"], 0.5);
+    let r = v["r_median"].as_f64().unwrap();
+    assert!(r > 0.0 && r < 1.0, "{v}");
+    // The same surface from a file gives the same number.
+    let dir = tmp("predict");
+    let file = dir.join("mine.toml");
+    std::fs::write(
+        &file,
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../sim/presets/asphalt.toml")).unwrap(),
+    )
+    .unwrap();
+    let out = lqri(&[
+        "terrain",
+        "predict",
+        "--terrain",
+        file.to_str().unwrap(),
+        "--vehicle",
+        "husky",
+        "--speed",
+        "0.5",
+        "--json",
+    ]);
+    let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(w["r_median"], v["r_median"]);
+}
+
+#[test]
+fn terrain_fit_writes_a_surface_every_command_takes() {
+    let dir = tmp("fit");
+    let out_file = dir.join("loam.toml");
+    let run = format!(
+        "{},{}",
+        borealtc("sandy_loam_imu_06_excerpt.csv"),
+        borealtc("sandy_loam_pro_06_excerpt.csv")
+    );
+    let out = lqri(&[
+        "terrain",
+        "fit",
+        "--vehicle",
+        "husky",
+        &run,
+        "--duration-s",
+        "10",
+        "--out",
+        out_file.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("borealtc/sandy_loam_imu_06_excerpt.csv"), "{table}");
+    let text = std::fs::read_to_string(&out_file).unwrap();
+    assert!(text.contains("name = \"loam\"") && text.contains("lug_relief_m"), "{text}");
+    let out = lqri(&[
+        "terrain",
+        "predict",
+        "--terrain",
+        out_file.to_str().unwrap(),
+        "--vehicle",
+        "husky",
+        "--speed",
+        "0.551",
+        "--duration-s",
+        "10",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // One group fitted with two parameters: the fit reproduces it.
+    let r = v["r_median"].as_f64().unwrap();
+    assert!((r / 0.0107).ln().abs() < 1.5f64.ln(), "{v}");
+    let out = lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        out_file.to_str().unwrap(),
+        "--vehicle",
+        "husky",
+        "--duration-s",
+        "5",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn terrain_fit_and_predict_refuse_bad_input_clearly() {
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["terrain", "predict", "--terrain", "asphalt", "--speed", "0", "--vehicle", "husky"], "--speed"),
+        (
+            vec!["terrain", "predict", "--terrain", "asphalt", "--speed", "1.5", "--vehicle", "husky"],
+            "the vehicle's top speed",
+        ),
+        (
+            vec!["terrain", "predict", "--terrain", "tarmac", "--speed", "0.5", "--vehicle", "husky"],
+            "asphalt",
+        ),
+        (
+            vec![
+                "terrain",
+                "predict",
+                "--terrain",
+                "asphalt",
+                "--speed",
+                "0.5",
+                "--duration-s",
+                "1",
+                "--vehicle",
+                "husky",
+            ],
+            "--duration-s",
+        ),
+        (vec!["terrain", "fit", "a.csv,b.csv,c.csv", "--vehicle", "husky"], "expected IMU.csv,WHEELS.csv"),
+        (vec!["terrain", "fit", "nowhere_imu.csv,nowhere_pro.csv", "--vehicle", "husky"], "nowhere_imu.csv"),
+    ];
+    for (args, needle) in cases {
+        let out = lqri(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && !err.contains("panicked"), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_surface_above_r0_at_every_speed_has_no_oracle_speed() {
+    // It used to print the slowest speed tried, 0.100 m/s, as the oracle speed.
+    let out = lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        "iso-h",
+        "--vehicle",
+        "jackal",
+        "--r0",
+        "0.001",
+        "--duration-s",
+        "5",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("no speed meets r0 = 0.001"), "{text}");
+    let v = ok_json(&lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        "iso-h",
+        "--vehicle",
+        "jackal",
+        "--r0",
+        "0.001",
+        "--duration-s",
+        "5",
+        "--json",
+    ]));
+    assert!(v["oracle_speed_mps"].is_null(), "{v}");
+}
