@@ -1,0 +1,165 @@
+//! `lqri tune` on the BorealTC excerpt, rewritten: dropouts in the wheel log, groups that
+//! disagree, a narrow span of speeds.
+
+use serde_json::Value;
+use std::path::Path;
+
+use super::*;
+
+#[test]
+fn a_wheel_log_with_one_sample_in_four_at_half_speed_still_gives_its_steady_windows() {
+    // BorealTC's sandy loam excerpt (straight at 0.55 m/s), its wheel file rewritten with
+    // every fourth sample at half the speed, as an encoder's sampling can give: judged by its
+    // extremes, no window was steady and tune refused the log.
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../logs/tests/fixtures/borealtc");
+    let imu = fixtures.join("sandy_loam_imu_06_excerpt.csv");
+    let text = std::fs::read_to_string(fixtures.join("sandy_loam_pro_06_excerpt.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let columns: Vec<&str> = header.split(',').collect();
+    let at = |name: &str| columns.iter().position(|c| *c == name).unwrap();
+    let (left, right) = (at("velL"), at("velR"));
+    let mut out = format!("{header}\n");
+    for (k, line) in lines.enumerate() {
+        let mut fields: Vec<String> = line.split(',').map(str::to_owned).collect();
+        if k % 4 == 3 {
+            for i in [left, right] {
+                fields[i] = (fields[i].parse::<f64>().unwrap() / 2.0).to_string();
+            }
+        }
+        out += &(fields.join(",") + "\n");
+    }
+    let dir = tmp("dropouts");
+    let wheels = dir.join("pro.csv");
+    std::fs::write(&wheels, out).unwrap();
+    let tune = |wheels: &Path| {
+        let spec = format!("{},{}", imu.display(), wheels.display());
+        let out = ok(lqri(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.55", "--json", &spec]));
+        serde_json::from_slice::<Value>(&out.stdout).unwrap()["groups"][0].clone()
+    };
+    let (clean, dropped) = (tune(&fixtures.join("sandy_loam_pro_06_excerpt.csv")), tune(&wheels));
+    assert_eq!(dropped["windows"], clean["windows"], "{dropped}");
+    assert!(dropped["speed_samples_set_aside"].as_u64().unwrap() >= 10, "{dropped}");
+    assert_eq!(clean["speed_samples_set_aside"], 0);
+}
+
+/// `source` with `f` applied to each value of `columns`, written to `dest`.
+fn rewritten(source: &Path, columns: &[&str], f: impl Fn(f64) -> f64, dest: &Path) -> String {
+    let text = std::fs::read_to_string(source).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let names: Vec<&str> = header.split(',').collect();
+    let at: Vec<usize> = columns.iter().map(|c| names.iter().position(|n| n == c).unwrap()).collect();
+    let mut out = format!("{header}\n");
+    for line in lines {
+        let mut fields: Vec<String> = line.split(',').map(str::to_owned).collect();
+        for &i in &at {
+            fields[i] = f(fields[i].parse().unwrap()).to_string();
+        }
+        out += &(fields.join(",") + "\n");
+    }
+    std::fs::write(dest, out).unwrap();
+    dest.to_str().unwrap().to_owned()
+}
+
+/// The sandy loam excerpt with its vibration scaled by `gain` (about gravity: `r` by about
+/// `gain²`) and its wheels by `speed`, as one `imu.csv,wheels.csv` log in `dir`.
+fn sandy_scaled(dir: &Path, gain: f64, speed: f64) -> String {
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../logs/tests/fixtures/borealtc");
+    let g = 9.80665;
+    let imu = rewritten(
+        &fixtures.join("sandy_loam_imu_06_excerpt.csv"),
+        &["az"],
+        |a| g + gain * (a - g),
+        &dir.join(format!("imu_{gain}_{speed}.csv")),
+    );
+    let wheels = rewritten(
+        &fixtures.join("sandy_loam_pro_06_excerpt.csv"),
+        &["velL", "velR"],
+        |v| v * speed,
+        &dir.join(format!("wheels_{gain}_{speed}.csv")),
+    );
+    format!("{imu},{wheels}")
+}
+
+fn tune_json(args: &[&str]) -> (Value, String) {
+    let mut all = vec!["tune", "--vehicle", "husky", "--json"];
+    all.extend(args);
+    let out = ok(lqri(&all));
+    (serde_json::from_slice(&out.stdout).unwrap(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn the_target_group_is_chosen_and_a_disagreement_is_said() {
+    let dir = tmp("groups");
+    let (calm, rough) = (sandy_scaled(&dir, 1.0, 1.0), sandy_scaled(&dir, 2.0, 1.0));
+    let base =
+        ["--target-speed-mps", "0.55", calm.as_str(), rough.as_str(), "--label", "calm", "--label", "rough"];
+    let (first, said) = tune_json(&base);
+    assert_eq!(first["target_group"], "calm");
+    let r_at = |v: &Value, i: usize| v["groups"][i]["r_at_target"].as_f64().unwrap();
+    assert_eq!(first["r0"].as_f64().unwrap(), r_at(&first, 0));
+    // Twice the vibration, four times the power above the threshold, about.
+    let factor = r_at(&first, 1) / r_at(&first, 0);
+    assert!((3.0..5.0).contains(&factor), "{factor}");
+    assert!(said.contains("the groups disagree on r at 0.55 m/s beyond their scatter (rough ×"), "{said}");
+    assert!(said.contains("r0 is calm's (the first group; --target-group chooses)"), "{said}");
+    let mut chosen = base.to_vec();
+    chosen.extend(["--target-group", "rough"]);
+    let (second, said) = tune_json(&chosen);
+    assert_eq!(second["target_group"], "rough");
+    assert_eq!(second["r0"].as_f64().unwrap(), r_at(&second, 1));
+    assert!(said.contains("r0 is rough's (--target-group)"), "{said}");
+    // The same logs, so the same oracle on the chosen group: the target speed.
+    assert!((second["groups"][1]["oracle_speed_mps"].as_f64().unwrap() - 0.55).abs() < 1e-9);
+    // Unknown group: a usage error naming the groups, before any log is read.
+    let mut wrong = base.to_vec();
+    wrong.extend(["--target-group", "Rough"]);
+    let e = lqri(&[&["tune", "--vehicle", "husky"][..], &wrong].concat());
+    assert_eq!(e.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&e.stderr).contains("the groups are 'calm', 'rough'"), "{e:?}");
+    // Without labels each log is its own group, and that is said.
+    let (_, said) = tune_json(&["--target-speed-mps", "0.55", &calm, &rough]);
+    assert!(said.contains("without --label each log is its own group (2 groups"), "{said}");
+    let (_, said) = tune_json(&["--target-speed-mps", "0.55", &calm, &rough, "--label", "g", "--label", "g"]);
+    assert!(!said.contains("its own group") && !said.contains("disagree"), "{said}");
+}
+
+#[test]
+fn a_slope_over_a_narrow_span_of_speeds_is_said_uncertain() {
+    let dir = tmp("narrow");
+    // 0.55 and 0.66 m/s (×1.2), r about ×1.21 apart: a slope near 1 over a narrow span.
+    let (slow, fast) = (sandy_scaled(&dir, 1.0, 1.0), sandy_scaled(&dir, 1.1, 1.2));
+    let (v, said) =
+        tune_json(&["--target-speed-mps", "0.55", &slow, &fast, "--label", "sandy", "--label", "sandy"]);
+    assert_eq!(v["slope_source"], "fitted");
+    let span = v["slope_span"].as_f64().unwrap();
+    assert!((1.15..1.25).contains(&span), "{v}");
+    let error = v["slope_std_error"].as_f64().unwrap();
+    assert!(error > 0.0 && error.is_finite(), "{v}");
+    assert!(said.contains("fitted over speeds within ×1.2"), "{said}");
+    assert!(said.contains(&format!("± {error:.3}")), "{said}");
+    // The table carries the error too.
+    let out = ok(lqri(&[
+        "tune",
+        "--vehicle",
+        "husky",
+        "--target-speed-mps",
+        "0.55",
+        &slow,
+        &fast,
+        "--label",
+        "s",
+        "--label",
+        "s",
+    ]));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        table.contains(&format!("± {error:.3}, fitted to the groups that span speeds, over ×1.20")),
+        "{table}"
+    );
+    // One speed: the default slope, no error, no warning.
+    let (v, said) = tune_json(&["--target-speed-mps", "0.55", &slow]);
+    assert!(v["slope_std_error"].is_null() && v["slope_span"].is_null(), "{v}");
+    assert!(!said.contains("uncertain"), "{said}");
+}
