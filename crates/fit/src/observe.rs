@@ -155,17 +155,32 @@ pub fn observe(az: &CsvColumns, track: &SpeedTrack, fs_hz: Option<f64>) -> Resul
     observe_counted(az, track, fs_hz).map(|(windows, _)| windows)
 }
 
-/// [`observe`], and how many windows the log's time grid lost (gaps, too many samples
-/// missing, non-finite values).
+/// What a log's time grid lost or mended before any window was judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Lost {
+    /// Windows lost to a gap or to too many missing samples.
+    pub gaps: usize,
+    /// Windows discarded for a non-finite sample.
+    pub non_finite: usize,
+    /// Samples whose stamps were out of order (sorted) or repeated (dropped): a clock that
+    /// jumps back leaves them, and mixes two stretches of the run.
+    pub reordered: u64,
+}
+
+/// [`observe`], and what the log's time grid lost.
 pub fn observe_counted(
     az: &CsvColumns,
     track: &SpeedTrack,
     fs_hz: Option<f64>,
-) -> Result<(Vec<WindowObs>, usize), LogError> {
+) -> Result<(Vec<WindowObs>, Lost), LogError> {
     let high = analyze(az, &[1.0], &RatioConfig::default(), fs_hz)?;
     let timing = high.timing;
-    let lost =
-        timing.skipped_windows.saturating_add(timing.short_windows).saturating_add(high.discarded_windows);
+    let count = |n: u64| usize::try_from(n).unwrap_or(usize::MAX);
+    let lost = Lost {
+        gaps: count(timing.skipped_windows.saturating_add(timing.short_windows)),
+        non_finite: count(high.discarded_windows),
+        reordered: timing.out_of_order.saturating_add(timing.duplicates),
+    };
     let window_s = high.window_samples as f64 / high.fs_hz;
     // The same windows with the threshold at the first bin: everything but the DC.
     let config = RatioConfig { f_threshold_hz: 1.0 / window_s, ..RatioConfig::default() };
@@ -185,7 +200,7 @@ pub fn observe_counted(
             set_aside,
         });
     }
-    Ok((out, usize::try_from(lost).unwrap_or(usize::MAX)))
+    Ok((out, lost))
 }
 
 /// The steady windows grouped by |speed|: sorted by speed, a group spans at most

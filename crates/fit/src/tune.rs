@@ -8,7 +8,7 @@ use serde::Serialize;
 use lqri_core::regulator::DEFAULT_SLOPE;
 
 use crate::error::FitError;
-use crate::observe::{LeftOutReason, WindowObs, observe_counted};
+use crate::observe::{LeftOutReason, Lost, WindowObs, observe_counted};
 use crate::power_law::{CommonSlope, PowerLaw};
 use crate::runs::RunLog;
 
@@ -30,6 +30,8 @@ pub struct LogWindows {
     pub set_aside_samples: usize,
     /// Speed samples the speed source rejected (a non-finite stamp, speed or yaw rate).
     pub rejected_speed_samples: u64,
+    /// IMU samples whose stamps were out of order (sorted) or repeated (dropped).
+    pub reordered_stamps: u64,
     /// The log's sampling rate, Hz.
     pub fs_hz: f64,
     /// Mean vertical acceleration, m/s².
@@ -62,8 +64,8 @@ impl LogWindows {
                 column.iter_mut().for_each(|v| *v += STANDARD_GRAVITY_MPS2);
             }
         }
-        let (windows, lost): (Vec<WindowObs>, usize) = observe_counted(&az, &log.track, None)?;
-        let mut left_out = LeftOut { gaps: lost, ..LeftOut::default() };
+        let (windows, lost): (Vec<WindowObs>, Lost) = observe_counted(&az, &log.track, None)?;
+        let mut left_out = LeftOut { gaps: lost.gaps, non_finite_imu: lost.non_finite, ..LeftOut::default() };
         let mut steady = Vec::with_capacity(windows.len());
         for w in &windows {
             match (w.left_out, w.speed_mps) {
@@ -80,6 +82,7 @@ impl LogWindows {
             windows: windows.len(),
             set_aside_samples,
             rejected_speed_samples: log.track.rejected,
+            reordered_stamps: lost.reordered,
             steady,
             fs_hz,
             mean_az_mps2,
@@ -102,8 +105,10 @@ pub struct LeftOut {
     pub no_speed: usize,
     /// Steady driving with no power above the threshold (`r = 0`): no vibration to fit.
     pub no_vibration: usize,
-    /// Lost on the log's time grid: a gap, too many samples missing, a non-finite value.
+    /// Lost on the log's time grid: a gap, or too many samples missing.
     pub gaps: usize,
+    /// Discarded for a non-finite IMU value (NaN or infinite).
+    pub non_finite_imu: usize,
 }
 
 impl LeftOut {
@@ -116,6 +121,7 @@ impl LeftOut {
             (self.no_speed, "without a speed"),
             (self.no_vibration, "without vibration"),
             (self.gaps, "lost to gaps"),
+            (self.non_finite_imu, "with non-finite IMU values"),
         ];
         let said: Vec<String> =
             all.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
@@ -124,7 +130,13 @@ impl LeftOut {
 
     /// Every window left out.
     pub fn total(&self) -> usize {
-        self.turning + self.speed_changing + self.standing + self.no_speed + self.no_vibration + self.gaps
+        self.turning
+            + self.speed_changing
+            + self.standing
+            + self.no_speed
+            + self.no_vibration
+            + self.gaps
+            + self.non_finite_imu
     }
 
     fn count(&mut self, why: LeftOutReason) {
@@ -144,6 +156,7 @@ impl LeftOut {
             no_speed: self.no_speed + other.no_speed,
             no_vibration: self.no_vibration + other.no_vibration,
             gaps: self.gaps + other.gaps,
+            non_finite_imu: self.non_finite_imu + other.non_finite_imu,
         }
     }
 }

@@ -103,7 +103,8 @@ fn logs_to_tune_to_a_controller_that_drives_at_the_target_speed() {
     assert!(group["windows"].as_u64().unwrap() > 100, "{group}");
     // Left out, by reason, adding up to the total.
     let why = &group["left_out_by_reason"];
-    let reasons = ["turning", "speed_changing", "standing", "no_speed", "no_vibration", "gaps"];
+    let reasons =
+        ["turning", "speed_changing", "standing", "no_speed", "no_vibration", "gaps", "non_finite_imu"];
     let sum: u64 = reasons.iter().map(|k| why[k].as_u64().unwrap_or_else(|| panic!("{k}: {why}"))).sum();
     assert_eq!(Some(sum), group["left_out"].as_u64(), "{group}");
     assert_eq!(v["fs_hz"], 100.0);

@@ -163,3 +163,42 @@ fn a_slope_over_a_narrow_span_of_speeds_is_said_uncertain() {
     assert!(v["slope_std_error"].is_null() && v["slope_span"].is_null(), "{v}");
     assert!(!said.contains("uncertain"), "{said}");
 }
+
+/// The sandy loam IMU excerpt with `f(row, time, az)` giving each row's (time, az), as `name`
+/// in `dir`, paired with its wheel file.
+fn imu_rewritten(dir: &Path, name: &str, f: impl Fn(usize, f64, f64) -> (f64, f64)) -> String {
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../logs/tests/fixtures/borealtc");
+    let text = std::fs::read_to_string(fixtures.join("sandy_loam_imu_06_excerpt.csv")).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for (k, line) in lines.enumerate() {
+        let mut fields: Vec<String> = line.split(',').map(str::to_owned).collect();
+        let (t, az) = f(k, fields[0].parse().unwrap(), fields[6].parse().unwrap());
+        (fields[0], fields[6]) = (t.to_string(), az.to_string());
+        out += &(fields.join(",") + "\n");
+    }
+    let imu = dir.join(name);
+    std::fs::write(&imu, out).unwrap();
+    format!("{},{}", imu.display(), fixtures.join("sandy_loam_pro_06_excerpt.csv").display())
+}
+
+#[test]
+fn non_finite_imu_values_and_a_clock_that_jumps_back_are_said_as_such() {
+    let dir = tmp("imu-faults");
+    // NaN in 30 samples of one window: left out for its values, not "lost to gaps".
+    let nan =
+        imu_rewritten(&dir, "nan.csv", |k, t, az| (t, if (300..330).contains(&k) { f64::NAN } else { az }));
+    let (v, err) = tune_json(&["--target-speed-mps", "0.55", &nan]);
+    let why = &v["groups"][0]["left_out_by_reason"];
+    assert_eq!((why["non_finite_imu"].as_u64(), why["gaps"].as_u64()), (Some(1), Some(0)), "{why}\n{err}");
+    // The clock jumps back 5 s at 6 s into the log: the samples are sorted among others and the
+    // windows mix two stretches of the run. Tuned without a word, r0 came out 17 % off.
+    let back = imu_rewritten(&dir, "back.csv", |k, t, az| (if k >= 600 { t - 5.0 } else { t }, az));
+    let (_, err) = tune_json(&["--target-speed-mps", "0.55", &back]);
+    assert!(
+        err.contains("stamps out of order or repeated") && err.contains("does its clock jump back"),
+        "{err}"
+    );
+    let (_, clean) = tune_json(&["--target-speed-mps", "0.55", &nan]);
+    assert!(!clean.contains("out of order"), "{clean}");
+}

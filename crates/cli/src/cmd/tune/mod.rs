@@ -156,6 +156,14 @@ fn usable(windows: Vec<LogWindows>) -> Vec<LogWindows> {
             w.name, w.rejected_speed_samples
         ));
     }
+    for w in windows.iter().filter(|w| w.reordered_stamps > 0) {
+        // A clock that jumps back leaves its samples sorted among others: the windows then
+        // mix two stretches of the run (a trial gave an r0 17 % off, without a word).
+        crate::failure::note(&format!(
+            "warning: {}: {} IMU samples with stamps out of order or repeated (sorted, or dropped): does its clock jump back? Its windows may mix two stretches of the run",
+            w.name, w.reordered_stamps
+        ));
+    }
     let (usable, empty): (Vec<LogWindows>, Vec<LogWindows>) =
         windows.into_iter().partition(|w| !w.steady.is_empty());
     if usable.is_empty() {
