@@ -85,7 +85,25 @@ fn grounds(args: &ExperimentArgs) -> Result<Vec<RecordedGround>, Failure> {
             None => terrains.push((label, vec![run])),
         }
     }
-    terrains.iter().map(|(label, runs)| RecordedGround::from_runs(label, runs).data()).collect()
+    // As `tune` leaves out a log with no usable window, a terrain with no speed the plant
+    // can play is left out with a warning while others remain (the public BorealTC set has
+    // runs of a few steady windows each).
+    let mut grounds = Vec::new();
+    let mut first_missing = None;
+    for (label, runs) in &terrains {
+        match RecordedGround::from_runs(label, runs) {
+            Ok(g) => grounds.push(g),
+            Err(e @ lqri_replay::ReplayError::NoSpeed { .. }) => {
+                crate::failure::note(&format!("warning: {e}: left out"));
+                first_missing.get_or_insert(e);
+            }
+            Err(e) => return Err(e).data(),
+        }
+    }
+    match first_missing {
+        Some(e) if grounds.is_empty() => Err(e).data(),
+        _ => Ok(grounds),
+    }
 }
 
 /// The runs against the oracle, as `DIR/replay-LAW.svg` and `.png`.

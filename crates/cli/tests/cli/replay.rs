@@ -63,26 +63,7 @@ fn replay_takes_logs_grouped_by_label() {
     // not change with speed there: a slope of 0).
     let imu = fixture();
     let wheels = imu.with_file_name("sandy_loam_pro_06_excerpt.csv");
-    let text = std::fs::read_to_string(&wheels).unwrap();
-    let mut slow = String::new();
-    for (i, line) in text.lines().enumerate() {
-        let cells: Vec<&str> = line.split(',').collect();
-        if i == 0 {
-            slow += line;
-        } else {
-            let scaled: Vec<String> =
-                cells
-                    .iter()
-                    .enumerate()
-                    .map(|(j, c)| {
-                        if j >= 3 { format!("{}", c.parse::<f64>().unwrap() * 0.6) } else { (*c).to_owned() }
-                    })
-                    .collect();
-            slow += &scaled.join(",");
-        }
-        slow += "\n";
-    }
-    let slow_wheels = temp("replay_slow_pro.csv", slow.as_bytes());
+    let slow_wheels = scaled_wheels(&wheels, 0.6, "replay_slow_pro.csv");
     // A copy of the IMU file: the same file twice would be its windows counted twice.
     let slow_imu = temp("replay_slow_imu.csv", &std::fs::read(&imu).unwrap());
     let fast = format!("{},{}", s(&imu), s(&wheels));
@@ -113,6 +94,28 @@ fn replay_takes_logs_grouped_by_label() {
     assert!(err.contains("1 labels for 2 logs"), "{err}");
 }
 
+/// A copy of the wheel log `wheels` with its wheel speeds × `factor`, as the temporary file `name`.
+fn scaled_wheels(wheels: &std::path::Path, factor: f64, name: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(wheels).unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        if i == 0 {
+            out += line;
+        } else {
+            let cells: Vec<String> =
+                line.split(',')
+                    .enumerate()
+                    .map(|(j, c)| {
+                        if j >= 3 { format!("{}", c.parse::<f64>().unwrap() * factor) } else { c.to_owned() }
+                    })
+                    .collect();
+            out += &cells.join(",");
+        }
+        out += "\n";
+    }
+    temp(name, out.as_bytes())
+}
+
 #[test]
 fn replay_refuses_an_imu_that_never_changes_by_name() {
     // The excerpt's wheels with an IMU stuck at 1 g: no window has any vibration.
@@ -125,6 +128,33 @@ fn replay_refuses_an_imu_that_never_changes_by_name() {
     let (code, err) = failure(&["experiment", "replay", &format!("{},{}", s(&imu), s(&wheels))]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("without vibration"), "{err}");
+    // Beside a terrain the plant can play, it is left out with a warning, as `tune` leaves
+    // out a log with no usable window.
+    let good = format!("{},{}", s(&fixture()), s(&wheels));
+    let slow = format!(
+        "{},{}",
+        s(&temp("replay_flat_other_imu.csv", &std::fs::read(fixture()).unwrap())),
+        s(&scaled_wheels(&wheels, 0.6, "replay_flat_slow_pro.csv"))
+    );
+    let flat = format!("{},{}", s(&imu), s(&wheels));
+    let out = lqri(&[
+        "experiment",
+        "replay",
+        &good,
+        &slow,
+        &flat,
+        "--label",
+        "sand",
+        "--label",
+        "sand",
+        "--label",
+        "flat",
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning: terrain flat") && err.contains("left out"), "{err}");
+    let v = stdout_json(&out);
+    assert!(v["set_points"].as_array().unwrap().iter().all(|p| p["terrain"] == "sand"), "{v}");
 }
 
 #[test]

@@ -46,14 +46,14 @@ impl WindowSpeeds {
 /// The scale-free law takes `r/r0` within `[1/RATIO_RANGE, RATIO_RANGE]`: a window with no
 /// high-frequency content at all (`r = 0`) moves `ln V` a bounded step, not an infinite one.
 pub const RATIO_RANGE: f64 = 1e3;
-/// Above this multiple of `r0`, and beyond the ground's own scatter, the scale-free law takes
-/// a window at gain 1 (at least): the fast way down.
+/// Two windows in a row above this multiple of `r0` (their mean `ln(r/r0)`), and beyond the
+/// ground's own scatter, take the scale-free law's fast way down: gain 1 (at least).
 pub const FAST_DOWN_RATIO: f64 = 2.0;
-/// A window above this multiple of `r0` takes the fast way down whatever the ground's scatter
-/// (so does a pair of windows whose mean `ln(r/r0)` is above its logarithm).
+/// One window above this multiple of `r0` takes the fast way down on its own, whatever the
+/// ground's scatter (so does a pair whose mean `ln(r/r0)` is above its logarithm).
 pub const FAST_DOWN_CAP: f64 = 8.0;
-/// How many standard deviations of the ground's own scatter a window must be beyond
-/// `FAST_DOWN_RATIO·r0` to take the fast way down (a pair of windows: this over √2).
+/// How many standard deviations of the mean of two windows (the ground's own scatter over
+/// √2) a pair must be beyond `FAST_DOWN_RATIO·r0` to take the fast way down.
 pub const FAST_DOWN_SIGMAS: f64 = 2.0;
 
 pub use scatter::SCATTER_WINDOWS;
@@ -192,14 +192,15 @@ impl SpeedRegulator {
         let y = ratio.ln();
         // Far rougher than the set point, the limit comes down at once to where the slope puts
         // r0 (gain 1) rather than a fraction of the way: the payload is being shaken now. Far
-        // means beyond the ground's own window-to-window scatter as well: on real ground
-        // (ln r scattering by 0.4–0.9) a threshold of 2·r0 alone fired on up to one window in
-        // five at the set point, and the law settled 11–21 % below the oracle's speed (docs/REGULATOR.md).
+        // means two windows in a row beyond 2·r0 and beyond the ground's own scatter, or one
+        // beyond 8·r0. On real ground (ln r scattering by 0.4–0.9) a threshold of 2·r0 alone
+        // fired on up to one window in five at the set point; one window beyond the scatter
+        // still fired on real asphalt's lone bumps (×3–×7 over its median, one window in six):
+        // either way the law settled 6–21 % below the oracle's speed (docs/REGULATOR.md).
         let sigma = self.scatter.sigma();
         let cap = FAST_DOWN_CAP.ln();
-        let one = (FAST_DOWN_RATIO.ln() + FAST_DOWN_SIGMAS * sigma).min(cap);
         let pair = (FAST_DOWN_RATIO.ln() + FAST_DOWN_SIGMAS * sigma / std::f64::consts::SQRT_2).min(cap);
-        let fast = y > one || self.scatter.last().is_some_and(|before| 0.5 * (y + before) > pair);
+        let fast = y > cap || self.scatter.last().is_some_and(|before| 0.5 * (y + before) > pair);
         self.scatter.push(y);
         let gain = if fast { c.gain.max(1.0) } else { c.gain };
         let raw = self.ln_v - (gain / c.slope) * y;

@@ -116,12 +116,12 @@ fn the_command_and_its_limit_change_no_faster_than_allowed() {
     let mut ctl = controller(&config);
     let mut prev = (0.0, 0.0, ctl.v_max_mps());
     // A waypoint off to the side; smooth ground for a second, then rough: the limit drops
-    // hard after the first rough window.
+    // hard after the second rough window (the first could be a lone bump).
     ctl.set_waypoints(&[[10.0, 5.0]]).unwrap();
     let mut next_imu = 0u32;
     // The robot follows the command exactly (the odometry must follow, or the robot stops).
     let mut pose = Pose2::default();
-    for k in 0..400 {
+    for k in 0..500 {
         let t = f64::from(k) * 0.01;
         while f64::from(next_imu) / 60.0 <= t {
             let ts = f64::from(next_imu) / 60.0;

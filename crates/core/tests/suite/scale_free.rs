@@ -177,17 +177,25 @@ fn validation_names_the_field_and_its_range() {
 
 #[test]
 fn far_above_the_set_point_the_limit_comes_down_at_once() {
-    // r = 4·r0 at 1 m/s on ground of slope 2: r0 is at 1/√4 = 0.5 m/s, reached in one window
-    // (gain 1), where the default gain would go a quarter of the log way.
+    // Ground of slope 2 with r = 4·r0 at 1 m/s: r0 is at 0.5 m/s. The first window takes the
+    // default gain (one window could be a lone bump); the second, still beyond 2·r0, takes
+    // gain 1 and lands where the slope puts r0.
     let config = scale_free(0.25, 2.0);
+    let ground = |v: f64| 4.0 * config.r0 * v * v;
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
-    assert_close!(reg.update(4.0 * config.r0, Some(WindowSpeeds::steady(1.0))), 0.5, 1e-12);
-    // Just under twice r0: the default gain.
+    let v1 = reg.update(ground(1.0), Some(WindowSpeeds::steady(1.0)));
+    assert_close!(v1, 4f64.powf(-0.125), 1e-12);
+    assert_close!(reg.update(ground(v1), Some(WindowSpeeds::steady(v1))), 0.5, 1e-12);
+    // One window beyond 8·r0 is enough on its own: 9·r0 at 1 m/s, r0 at 1/3 m/s.
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    assert_close!(reg.update(9.0 * config.r0, Some(WindowSpeeds::steady(1.0))), 1.0 / 3.0, 1e-12);
+    // Just under twice r0, twice: the default gain both times.
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
     let r = 1.99 * config.r0;
+    reg.update(r, Some(WindowSpeeds::steady(1.0)));
     assert_close!(
         reg.update(r, Some(WindowSpeeds::steady(1.0))),
-        (-(0.25 / 2.0) * 1.99f64.ln()).exp(),
+        (-2.0 * (0.25 / 2.0) * 1.99f64.ln()).exp(),
         1e-12
     );
 }
