@@ -275,7 +275,7 @@ impl ControllerConfig {
         if !(range.is_finite() && range > 0.0 && range <= 1e4) {
             return Err(ConfigError::new("imu.range_mps2", range, "(0, 10000] m/s²"));
         }
-        self.regulator.validate("regulator")?;
+        self.regulator.validate_for("regulator", self.ratio.measure)?;
         for (name, v) in
             [("pose_timeout_s", self.watchdog.pose_timeout_s), ("imu_timeout_s", self.watchdog.imu_timeout_s)]
         {
@@ -350,6 +350,14 @@ impl ControllerConfig {
                     "an axis not already listed",
                 ));
             }
+        }
+        if self.ratio.measure == crate::measure::Measure::Iso2631 && signals.len() != 1 {
+            return Err(ConfigError::new(
+                "imu.signals",
+                format!("{} signals", signals.len()),
+                "one signal, the vertical axis, with ratio.measure = \"iso2631\" (Wk weights the vertical; \
+                 the vector sum over axes is not offered)",
+            ));
         }
         let weights: Vec<f64> = signals.iter().map(|s| s.weight).collect();
         validate_weights(&weights, "imu.signals.weight")

@@ -138,6 +138,13 @@ pub(crate) const FIELDS: &[Field] = &[
         value: |c| scaling(c),
     },
     Field {
+        table: "ratio",
+        key: "measure",
+        comment: "The measure the regulator reads of each window: \"ratio\" (the paper's r, dimensionless) or\n\"iso2631\" (ISO 2631-1's a_w, m/s^2: Wk-weighted r.m.s. of the one vertical signal, the\nwindow less its mean, untapered). regulator.r0 is in its unit.",
+        quoted: true,
+        value: |c| c.ratio.measure.as_str().to_owned(),
+    },
+    Field {
         table: "imu",
         key: "signals",
         comment: "Acceleration axes of the ratio and their spectrum weights (beta > 0, summing to 1), one\nsignal per axis at most.",
@@ -182,7 +189,7 @@ pub(crate) const FIELDS: &[Field] = &[
     Field {
         table: "regulator",
         key: "r0",
-        comment: "Set point r0 of the high-frequency content ratio, in (0, 1).",
+        comment: "Set point r0 of the window measure, in its unit: the ratio r in (0, 1), or a_w in\n[0.01, 10] m/s^2 with ratio.measure = \"iso2631\".",
         quoted: false,
         value: |c| float(c.regulator.r0),
     },

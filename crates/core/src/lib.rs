@@ -34,6 +34,7 @@ pub mod error;
 mod exact;
 pub mod grid;
 pub mod lqr;
+pub mod measure;
 pub mod model;
 pub mod ratio;
 pub mod regulator;
@@ -46,6 +47,7 @@ pub use controller::{
     Command, DriveState, GravityFault, LiveConfig, LqriController, NoProgress, Status, StopReason,
 };
 pub use error::{ConfigError, LqrError};
+pub use measure::{Measure, MeasureMeter};
 pub use model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 pub use ratio::{RatioConfig, RatioMeter, WindowEnd};
 

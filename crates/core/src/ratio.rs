@@ -66,6 +66,8 @@ pub struct RatioConfig {
     pub window: WindowFunction,
     /// Fraction (default) or eq. 5's literal scaling.
     pub scaling: RatioScaling,
+    /// The measure the regulator reads of each window: `r` (default) or ISO 2631-1's `a_w`.
+    pub measure: crate::measure::Measure,
 }
 
 impl Default for RatioConfig {
@@ -77,6 +79,7 @@ impl Default for RatioConfig {
             remove_mean: false,
             window: WindowFunction::Rectangular,
             scaling: RatioScaling::Fraction,
+            measure: crate::measure::Measure::Ratio,
         }
     }
 }
@@ -114,6 +117,13 @@ impl RatioConfig {
                 field("f_threshold_hz"),
                 self.f_threshold_hz,
                 format!("(0, f_s/2) = (0, {}) Hz", crate::error::short(nyquist)),
+            ));
+        }
+        if self.measure == crate::measure::Measure::Iso2631 && self.window != WindowFunction::Rectangular {
+            return Err(ConfigError::new(
+                field("window"),
+                "hann",
+                "\"rectangular\" with measure = \"iso2631\" (a_w is taken over the window untapered)",
             ));
         }
         Ok(())

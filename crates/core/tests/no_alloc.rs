@@ -73,4 +73,10 @@ fn ticks_do_not_allocate() {
         SignalConfig { axis: Axis::Z, weight: 0.6 },
     ];
     assert_eq!(exercise(&config), 0, "allocations during ticks (three signals, Hann, every-tick gains)");
+
+    let mut config = ControllerConfig::default();
+    config.tracking.waypoints = vec![[5.0, 0.0], [5.0, 5.0], [0.0, 5.0], [0.0, 0.0]];
+    config.ratio.measure = lqri_core::Measure::Iso2631;
+    config.regulator.r0 = 0.5;
+    assert_eq!(exercise(&config), 0, "allocations during ticks (a_w, its exposure)");
 }

@@ -1,9 +1,10 @@
 //! `lqri experiment benchmark`: 50 m straight runs in closed loop on every terrain preset of
 //! a vehicle, each against the oracle on the same ground (the constant speed at which the
-//! median `r` is `r0`), seed by seed.
+//! median measure is `r0`), seed by seed. The measure is the paper's `r` or ISO 2631-1's
+//! `a_w` (one set point in m/s² for every vehicle).
 
 use lqri_core::regulator::RegulatorLaw;
-use lqri_core::{ControllerConfig, Mode};
+use lqri_core::{ControllerConfig, Measure, Mode};
 use lqri_fit::curve::{constant_speed_ratios, oracle_speed_on};
 use lqri_fit::power_law::PowerLaw;
 use lqri_fit::tune::LogWindows;
@@ -20,12 +21,33 @@ use crate::{ORACLE_CURVE_S, ORACLE_SHARE_S};
 pub const PATH_M: f64 = 50.0;
 /// The Husky's set point is tuned for this speed on asphalt, m/s.
 pub const HUSKY_TARGET_MPS: f64 = 0.5;
+/// The slope `d ln a_w / d ln v` the scale-free law assumes with `a_w`, on every robot: half
+/// the default for `r`, as `a_w` is an amplitude where `r` is (nearly) a power (`r` grows
+/// as `a_w²` when the spectrum keeps its shape). With the default 2, the Husky's flooring and
+/// ice met the time bar in 26 and 37 of 40 runs; with 1, 34 and 40 (docs/COMFORT.md).
+pub const AW_SLOPE: f64 = 1.0;
 /// Speeds of the simulated logs a vehicle is tuned on, m/s.
 const TUNE_SPEEDS_MPS: [f64; 6] = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8];
 /// Seeds of those logs: ground the benchmark's runs (seeds from 1 up) do not drive.
 const TUNE_SEEDS: [u64; 3] = [1_000_001, 1_000_002, 1_000_003];
 /// Length of each of those logs, s.
 const TUNE_LOG_S: f64 = 60.0;
+
+/// What the runs regulate: the measure, and with `a_w` its set point, m/s² (the same for
+/// every vehicle: `V0` is then the speed the tuning logs put it at, on either robot).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BenchMeasure {
+    /// The window measure.
+    pub measure: Measure,
+    /// The set point in the measure's unit; `None`: tuned as for `r` (the paper's `r0` on the
+    /// Jackal, the asphalt fit's at 0.5 m/s on the Husky).
+    pub set_point: Option<f64>,
+}
+
+impl BenchMeasure {
+    /// The paper's ratio, set points tuned per vehicle.
+    pub const RATIO: Self = Self { measure: Measure::Ratio, set_point: None };
+}
 
 /// The robots the benchmark knows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -113,7 +135,9 @@ pub struct Benchmark {
     pub vehicle: BenchVehicle,
     /// The regulator's law.
     pub regulator: RegulatorLaw,
-    /// The set point the runs used.
+    /// The measure the runs regulated.
+    pub measure: Measure,
+    /// The set point the runs used, in the measure's unit.
     pub r0: f64,
     /// Their start speed `V0`, m/s.
     pub v0_mps: f64,
@@ -132,6 +156,10 @@ pub fn controller(
 ) -> Result<ControllerConfig, SimError> {
     let params = vehicle.preset().params()?;
     let mut c = ControllerConfig::default();
+    c.ratio.measure = tuned.measure;
+    if tuned.measure == Measure::Iso2631 {
+        c.regulator.slope = AW_SLOPE;
+    }
     c.regulator.law = law;
     c.regulator.r0 = tuned.r0;
     c.vehicle.track_width_m = params.track_width_m;
@@ -144,6 +172,8 @@ pub fn controller(
 /// What tuning on simulated logs gave a vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Tuned {
+    /// The measure tuned on.
+    pub measure: Measure,
     /// The set point.
     pub r0: f64,
     /// The speed the fit puts at `r0` on the tuning ground: the start speed `V0`, m/s.
@@ -155,14 +185,17 @@ pub struct Tuned {
 /// Tunes `vehicle` with `lqri tune`'s code on simulated logs: straight runs at constant speeds
 /// on its first terrain (on seeds the benchmark does not use), one group; then on the Jackal
 /// the paper's `r0` and the oracle speed it gives on that group, on the Husky the `r0` of
-/// [`HUSKY_TARGET_MPS`] and that speed.
-pub fn tune(vehicle: BenchVehicle) -> Result<Tuned, SimError> {
+/// [`HUSKY_TARGET_MPS`] and that speed. A set point given in `measure` is taken on either
+/// vehicle, with the speed the fit puts it at.
+pub fn tune(vehicle: BenchVehicle, measure: BenchMeasure) -> Result<Tuned, SimError> {
     let preset = vehicle.preset();
     let params = preset.params()?;
     let ground = SurfaceRef::Preset(vehicle.terrains().first().copied().unwrap_or("asphalt").into());
     let mut logs = Vec::new();
+    let mut base = CurveSettings::default();
+    base.controller.ratio.measure = measure.measure;
     for seed in TUNE_SEEDS {
-        let settings = CurveSettings { duration_s: TUNE_LOG_S, seed, ..CurveSettings::default() };
+        let settings = CurveSettings { duration_s: TUNE_LOG_S, seed, ..base.clone() };
         for v in TUNE_SPEEDS_MPS {
             let (run, _) = constant_speed_run(&preset, &ground, v, &settings)?;
             // The windows once at speed are the straight, steady ones a log of this run gives.
@@ -188,18 +221,20 @@ pub fn tune(vehicle: BenchVehicle) -> Result<Tuned, SimError> {
             });
         }
     }
-    let given = (vehicle == BenchVehicle::Jackal).then(|| ControllerConfig::paper().regulator.r0);
+    let given = measure
+        .set_point
+        .or_else(|| (vehicle == BenchVehicle::Jackal).then(|| ControllerConfig::paper().regulator.r0));
     let tuning = lqri_fit::tune::tune(
         &logs,
         &lqri_fit::tune::Target { speed_mps: HUSKY_TARGET_MPS, r0: given, group: None },
     )
     .map_err(|e| SimError::field("benchmark", format!("simulated logs to tune on ({e})")))?;
     let group = tuning.groups.first().ok_or_else(|| SimError::field("benchmark", "a tuning group"))?;
-    let v0_mps = match vehicle {
-        BenchVehicle::Jackal => group.oracle_speed_mps.unwrap_or(params.max_speed_mps),
-        BenchVehicle::Husky => HUSKY_TARGET_MPS,
+    let v0_mps = match (vehicle, measure.set_point) {
+        (BenchVehicle::Husky, None) => HUSKY_TARGET_MPS,
+        _ => group.oracle_speed_mps.unwrap_or(params.max_speed_mps),
     };
-    Ok(Tuned { r0: tuning.r0, v0_mps, fit: group.fit })
+    Ok(Tuned { measure: measure.measure, r0: tuning.r0, v0_mps, fit: group.fit })
 }
 
 /// Runs the benchmark of `vehicle` with `law` over `seeds`, on all cores; `progress` hears
@@ -207,10 +242,11 @@ pub fn tune(vehicle: BenchVehicle) -> Result<Tuned, SimError> {
 pub fn run(
     vehicle: BenchVehicle,
     law: RegulatorLaw,
+    measure: BenchMeasure,
     seeds: &[u64],
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Benchmark, SimError> {
-    let tuned = tune(vehicle)?;
+    let tuned = tune(vehicle, measure)?;
     let base = controller(vehicle, law, &tuned)?;
     let cases: Vec<(&str, u64)> =
         vehicle.terrains().iter().flat_map(|&t| seeds.iter().map(move |&s| (t, s))).collect();
@@ -226,6 +262,7 @@ pub fn run(
     Ok(Benchmark {
         vehicle,
         regulator: law,
+        measure: tuned.measure,
         r0: tuned.r0,
         v0_mps: tuned.v0_mps,
         slope: tuned.fit.slope,

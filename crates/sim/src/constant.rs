@@ -1,7 +1,7 @@
 //! A straight run at one constant speed on one surface, open loop: what a surface's curve of
 //! `r` against speed (in `lqri-fit`) is measured from.
 
-use lqri_core::ratio::RatioMeter;
+use lqri_core::MeasureMeter;
 use lqri_core::{ControllerConfig, Mode};
 
 use crate::error::SimError;
@@ -49,7 +49,7 @@ pub fn constant_speed_run(
         controller,
     };
     let resolved = scenario.resolve_with_imu_rate()?;
-    let meter = RatioMeter::new(&resolved.scenario.controller.ratio, &[1.0])?;
+    let meter = MeasureMeter::new(&resolved.scenario.controller.ratio)?;
     let run = run_with(
         &resolved,
         &mut ConstantSpeed { speed_mps, meter, profile_length_m: settings.profile_length_m },

@@ -2,7 +2,8 @@
 //! on theirs (60 Hz and 100 Hz by default, not multiples of each other), events taken in time
 //! order. The controller is the core's `LqriController`, exactly as on a robot.
 
-use lqri_core::ratio::{RatioMeter, WindowEnd};
+use lqri_core::MeasureMeter;
+use lqri_core::ratio::WindowEnd;
 use lqri_core::{DiffDrive, DriveState, LqriController, Mode, Pose2, WheelSpeeds};
 
 use crate::error::SimError;
@@ -129,12 +130,13 @@ impl Driver for LqriController {
     }
 }
 
-/// Both wheels at a constant speed, with a ratio meter listening (terrain curves).
+/// Both wheels at a constant speed, with a meter of the configured measure listening (terrain
+/// curves, the benchmark's oracle).
 pub struct ConstantSpeed {
     /// The wheel speed command, m/s.
     pub speed_mps: f64,
     /// The meter.
-    pub meter: RatioMeter,
+    pub meter: MeasureMeter,
     /// Length of terrain to generate, m; beyond it the terrain repeats. `None`: as long as the
     /// run needs. Give [`path_profile_length_m`] to drive the very ground a controller's run
     /// of the same scenario drives, over and over.
@@ -143,7 +145,7 @@ pub struct ConstantSpeed {
 
 impl Driver for ConstantSpeed {
     fn push_imu(&mut self, _t_s: f64, accel_mps2: [f64; 3]) -> Option<WindowEnd> {
-        self.meter.push(&[accel_mps2[2]])
+        self.meter.push(accel_mps2[2])
     }
 
     fn window_limit_mps(&self) -> f64 {

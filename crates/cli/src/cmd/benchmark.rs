@@ -1,7 +1,8 @@
 //! `lqri experiment benchmark`: the regulator against the oracle on every terrain of a robot.
 
+use lqri_core::Measure;
 use lqri_core::regulator::RegulatorLaw;
-use lqri_experiments::benchmark::{self, BenchRun, BenchVehicle, Benchmark};
+use lqri_experiments::benchmark::{self, BenchMeasure, BenchRun, BenchVehicle, Benchmark};
 
 use super::experiment::{ExperimentArgs, progress_bar};
 use crate::failure::{Classify, Failure, usage_error};
@@ -19,12 +20,13 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
             .ok_or_else(|| usage_error(format!("--vehicle {name}: the benchmark knows jackal and husky")))?,
     };
     let law = law(args)?;
+    let measure = measure(args)?;
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
     if let Some(dir) = &args.out {
         crate::failure::require_out_folder(dir)?;
     }
     let bar = progress_bar(&format!("experiment benchmark {}", vehicle.name()), "runs");
-    let result = benchmark::run(vehicle, law, &seeds, &|done, total| {
+    let result = benchmark::run(vehicle, law, measure, &seeds, &|done, total| {
         super::experiment::advance(bar.as_ref(), done, total)
     });
     if let Some(b) = &bar {
@@ -39,6 +41,39 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         return Ok(format!("{}\n", serde_json::to_string(&result).data()?));
     }
     Ok(table(&result))
+}
+
+/// The default set point of `--measure iso2631`, m/s²: ISO 2631-1 Annex C's "a little
+/// uncomfortable" band (0.315–0.63 m/s²), near its middle.
+pub(crate) const DEFAULT_TARGET_AW_MPS2: f64 = 0.5;
+
+/// `--measure` and `--target-aw-mps2`, checked: the measure and its set point (none for `r`,
+/// whose set point the benchmark tunes per robot).
+pub(crate) fn measure(args: &ExperimentArgs) -> Result<BenchMeasure, Failure> {
+    let measure = match args.measure.as_deref() {
+        None | Some("ratio") => Measure::Ratio,
+        Some("iso2631") => Measure::Iso2631,
+        Some(other) => return Err(usage_error(format!("--measure {other}: ratio or iso2631"))),
+    };
+    match (measure, args.target_aw_mps2) {
+        (Measure::Ratio, Some(_)) => {
+            Err(usage_error("--target-aw-mps2 is the set point of --measure iso2631"))
+        }
+        (Measure::Ratio, None) => Ok(BenchMeasure::RATIO),
+        (Measure::Iso2631, a) => {
+            let a = a.unwrap_or(DEFAULT_TARGET_AW_MPS2);
+            let (low, high) = Measure::Iso2631.set_point_range();
+            if !(a.is_finite() && (low..=high).contains(&a)) {
+                return Err(lqri_core::ConfigError::new(
+                    "--target-aw-mps2",
+                    a,
+                    format!("[{low}, {high}] m/s²"),
+                ))
+                .usage();
+            }
+            Ok(BenchMeasure { measure, set_point: Some(a) })
+        }
+    }
 }
 
 /// `--regulator`'s law [default: scale-free].
@@ -66,13 +101,14 @@ fn figure(dir: &std::path::Path, b: &Benchmark) -> Result<(), Failure> {
         })
         .collect();
     let title = format!(
-        "{} with the {} law against the oracle: {} runs, r0 = {}",
+        "{} with the {} law against the oracle: {} runs, {}",
         b.vehicle.name(),
         b.regulator.as_str(),
         b.runs.len(),
-        lqri_core::error::fixed(b.r0, 6)
+        set_point_text(b.measure, b.r0)
     );
-    let stem = dir.join(format!("benchmark-{}-{}", b.vehicle.name(), b.regulator.as_str()));
+    let stem =
+        dir.join(format!("benchmark-{}-{}{}", b.vehicle.name(), b.regulator.as_str(), file_tag(b.measure)));
     for ext in ["svg", "png"] {
         let path = lqri_files::with_ext(&stem, ext);
         lqri_plot::scatter::write_bench_figure(&path, &title, &points).data()?;
@@ -81,13 +117,29 @@ fn figure(dir: &std::path::Path, b: &Benchmark) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The set point as the measure says it: `r0 = 0.100000`, or `a_w set point 0.500 m/s²`.
+pub(crate) fn set_point_text(measure: Measure, r0: f64) -> String {
+    match measure {
+        Measure::Ratio => format!("r0 = {}", lqri_core::error::fixed(r0, 6)),
+        Measure::Iso2631 => format!("a_w set point {} m/s²", lqri_core::error::fixed(r0, 3)),
+    }
+}
+
+/// What a figure's file name adds for the measure: nothing for `r`, `-iso2631` for `a_w`.
+pub(crate) fn file_tag(measure: Measure) -> String {
+    match measure {
+        Measure::Ratio => String::new(),
+        Measure::Iso2631 => format!("-{}", measure.as_str()),
+    }
+}
+
 /// Per terrain: how many runs arrived, how many met each bar, and the median differences.
 fn table(b: &Benchmark) -> String {
     let mut out = format!(
-        "benchmark: {} with the {} law, r0 = {}, V0 = {} m/s, {} runs of {} m\n\n",
+        "benchmark: {} with the {} law, {}, V0 = {} m/s, {} runs of {} m\n\n",
         b.vehicle.name(),
         b.regulator.as_str(),
-        lqri_core::error::fixed(b.r0, 6),
+        set_point_text(b.measure, b.r0),
         lqri_core::error::fixed(b.v0_mps, 3),
         b.runs.len(),
         benchmark::PATH_M

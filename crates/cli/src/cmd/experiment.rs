@@ -55,6 +55,21 @@ pub struct ExperimentArgs {
     /// `benchmark`, `replay`: the regulator's law, paper or scale-free [default: scale-free].
     #[arg(long)]
     pub(crate) regulator: Option<String>,
+    /// `benchmark`, `replay`: the window measure regulated, ratio (the paper's r) or iso2631
+    /// (ISO 2631-1's a_w, m/s²) [default: ratio].
+    #[arg(long)]
+    pub(crate) measure: Option<String>,
+    /// `benchmark`, `replay` with `--measure iso2631`: the set point a_w, m/s², the same for
+    /// every robot and terrain [default: 0.5].
+    #[arg(long, value_name = "A")]
+    pub(crate) target_aw_mps2: Option<f64>,
+}
+
+impl ExperimentArgs {
+    /// Whether an option only `benchmark` and `replay` take was given.
+    pub(crate) fn has_measure(&self) -> bool {
+        self.measure.is_some() || self.target_aw_mps2.is_some()
+    }
 }
 
 pub(crate) fn progress_bar(what: &str, unit: &str) -> Option<indicatif::ProgressBar> {
@@ -85,9 +100,15 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     if !(1..=100_000).contains(&runs) {
         return Err(lqri_core::ConfigError::new("--runs", runs, "1 to 100000")).usage();
     }
-    if args.seeds.is_some() || args.mcap.is_some() || args.vehicle.is_some() || args.regulator.is_some() {
+    if args.seeds.is_some()
+        || args.mcap.is_some()
+        || args.vehicle.is_some()
+        || args.regulator.is_some()
+        || args.has_measure()
+    {
         return Err(usage_error(
-            "experiment faults takes --runs, --seed, --json and --out (not --seeds, --mcap, --vehicle or --regulator)",
+            "experiment faults takes --runs, --seed, --json and --out (not --seeds, --mcap, --vehicle, --regulator, \
+             --measure or --target-aw-mps2)",
         ));
     }
     if let Some(dir) = &args.out {
@@ -188,8 +209,11 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         return super::replay::run(args);
     }
 
-    if args.vehicle.is_some() || args.regulator.is_some() {
-        return Err(usage_error("--vehicle and --regulator are for experiment benchmark"));
+    if args.vehicle.is_some() || args.regulator.is_some() || args.has_measure() {
+        return Err(usage_error(
+            "--vehicle, --regulator, --measure and --target-aw-mps2 are for experiment benchmark (and the last \
+             three for replay)",
+        ));
     }
     let experiment = Experiment::from_name(&args.name).ok_or_else(|| {
         let known: Vec<&str> = Experiment::ALL.iter().map(|e| e.name()).collect();

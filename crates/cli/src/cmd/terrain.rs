@@ -37,9 +37,12 @@ pub struct CurveArgs {
     /// preset is one vehicle's.
     #[arg(long)]
     vehicle: String,
-    /// Set point r0 of the oracle speed.
+    /// Set point r0 of the oracle speed, in the measure's unit (m/s² for iso2631).
     #[arg(long, default_value_t = 0.1)]
     r0: f64,
+    /// The window measure: ratio (the paper's r) or iso2631 (ISO 2631-1's a_w, m/s²).
+    #[arg(long, default_value = "ratio")]
+    measure: String,
     /// Simulated time per speed, s.
     #[arg(long, default_value_t = 60.0)]
     duration_s: f64,
@@ -64,6 +67,8 @@ struct PointJson {
 struct CurveJson {
     terrain: String,
     vehicle: String,
+    /// The measure the medians are of: `ratio` or `iso2631`.
+    measure: &'static str,
     r0: f64,
     points: Vec<PointJson>,
     oracle_speed_mps: Option<f64>,
@@ -99,15 +104,25 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         TerrainCommand::Predict(args) => return super::terrain_fit::predict(args),
     };
     let mut out = String::new();
-    if !(args.r0.is_finite() && args.r0 > 0.0 && args.r0 < 1.0) {
-        return Err(lqri_core::ConfigError::new("--r0", args.r0, "(0, 1)")).usage();
-    }
+    let measure = match args.measure.as_str() {
+        "ratio" => lqri_core::Measure::Ratio,
+        "iso2631" => lqri_core::Measure::Iso2631,
+        other => return Err(crate::failure::usage_error(format!("--measure {other}: ratio or iso2631"))),
+    };
+    // The same range a configuration's regulator.r0 has in that measure.
+    let check = lqri_core::regulator::RegulatorConfig { r0: args.r0, ..Default::default() };
+    check
+        .validate_for("", measure)
+        .map_err(|e| lqri_core::ConfigError::new("--r0", args.r0, e.allowed))
+        .usage()?;
     if !(args.duration_s.is_finite() && (5.0..=3600.0).contains(&args.duration_s)) {
         return Err(lqri_core::ConfigError::new("--duration-s", args.duration_s, "[5, 3600] s")).usage();
     }
     let surface = surface_ref(&args.terrain)?;
     let (vehicle, params) = vehicle_ref(&args.vehicle)?;
-    let settings = CurveSettings { duration_s: args.duration_s, seed: args.seed, ..CurveSettings::default() };
+    let mut settings =
+        CurveSettings { duration_s: args.duration_s, seed: args.seed, ..CurveSettings::default() };
+    settings.controller.ratio.measure = measure;
     let points = curve(&vehicle, &surface, &curve_speeds(params.max_speed_mps), &settings).usage()?;
     // Above r0 already at the slowest speed: no speed meets r0 (the oracle is not that speed).
     let above_everywhere = points.first().is_some_and(|p| p.r_median >= args.r0);
@@ -116,6 +131,7 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         let json = CurveJson {
             terrain: args.terrain.clone(),
             vehicle: args.vehicle.clone(),
+            measure: measure.as_str(),
             r0: args.r0,
             points: points
                 .iter()
@@ -140,7 +156,19 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         echo(args.duration_s),
         args.seed
     );
-    outln!(out, "{:>9} {:>9} {:>9} {:>9} {:>8}", "speed_mps", "r_median", "r_p10", "r_p90", "windows");
+    let m = if measure == lqri_core::Measure::Ratio { "r" } else { "aw" };
+    outln!(
+        out,
+        "{:>9} {:>9} {:>9} {:>9} {:>8}",
+        "speed_mps",
+        format!("{m}_median"),
+        format!("{m}_p10"),
+        format!("{m}_p90"),
+        "windows"
+    );
+    if measure == lqri_core::Measure::Iso2631 {
+        outln!(out, "(a_w: ISO 2631-1 Wk-weighted r.m.s. of each 1 s window, m/s²)");
+    }
     for p in &points {
         outln!(
             out,

@@ -17,7 +17,9 @@ pub const MAX_DROPPED_IN_ROW: u32 = 3;
 impl LqriController {
     /// One IMU sample: body-frame linear acceleration `[a_x, a_y, a_z]`, m/s², as the driver
     /// publishes it (gravity included or not, as `imu.gravity` says), stamped `t_s`.
-    /// Returns what became of a window this sample completed.
+    /// Returns what became of a window this sample completed: with `ratio.measure =
+    /// "iso2631"`, [`WindowEnd::Ratio`] carries the window's `a_w` (m/s²) rather than its `r`,
+    /// as the regulator reads it.
     ///
     /// The samples are laid on the window's time grid ([`crate::grid`]): late and lost samples
     /// are bridged up to its limits, a longer gap drops the window it falls in (counted) and
@@ -56,13 +58,21 @@ impl LqriController {
         let end = match self.grid.push(t_s, values) {
             GridStep::Open => None,
             GridStep::Broken { dropped } => {
+                self.measure.break_here();
                 // A break between windows drops none, and shows no ratio either.
                 if dropped {
                     self.note_window(true);
                 }
                 None
             }
-            GridStep::Ended(end) => Some(end),
+            GridStep::Ended(WindowEnd::Ratio(r)) => {
+                let window = self.grid.meter().last_window(0);
+                Some(self.measure.of(r, window).map_or(WindowEnd::Discarded, WindowEnd::Ratio))
+            }
+            GridStep::Ended(WindowEnd::Discarded) => {
+                self.measure.break_here();
+                Some(WindowEnd::Discarded)
+            }
         };
         if let Some(end) = end {
             self.note_window(end == WindowEnd::Discarded);
@@ -71,8 +81,8 @@ impl LqriController {
             let saturated = std::mem::take(&mut self.window_saturated);
             if let WindowEnd::Ratio(r) = end {
                 self.last_ratio = Some(r);
-                // A saturated window's r is a bound from below: taken as far above r0, so the
-                // limit comes down at once (the fast way down of the scale-free law).
+                // A saturated window's measure is a bound from below: taken as far above r0, so
+                // the limit comes down at once (the fast way down of the scale-free law).
                 let r = if saturated { r.max(SATURATED_RATIO * self.regulator.config().r0) } else { r };
                 if self.mode == Mode::ClosedLoop && gravity_ok {
                     self.regulator.update(r, used_speed);

@@ -5,9 +5,11 @@
 //! [`LqriController::tick`] is called at the control rate (100 Hz in the paper). Once built,
 //! nothing here allocates.
 
+use crate::comfort::Exposure;
 use crate::config::{Gravity, Mode, SignalConfig, ValidConfig};
 use crate::error::ConfigError;
 use crate::grid::GridMeter;
+use crate::measure::{Measure, WindowMeasure};
 use crate::model::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 use crate::ratio::{MeterCounts, RatioMeter};
 use crate::regulator::{MAX_SPEED_MPS, SpeedRegulator, WindowSpeeds, limit_speed};
@@ -55,6 +57,8 @@ pub struct LqriController {
     tracker: WaypointTracker,
     /// The ratio meter, fed on the window's time grid.
     grid: GridMeter,
+    /// Each window's measure (`r`, or `a_w` of the same samples), as configured.
+    measure: WindowMeasure,
     /// Windows in a row that ended without a ratio (see [`StopReason::ImuUnusable`]).
     dropped_in_row: u32,
     regulator: SpeedRegulator,
@@ -103,6 +107,11 @@ impl LqriController {
             schedule: GainSchedule::from_valid(config.model, config.weights, &config.lqr, config.k0),
             tracker: WaypointTracker::from_valid(&config.tracking),
             grid: GridMeter::around(RatioMeter::from_valid(&config.ratio, &weights)),
+            measure: WindowMeasure::new(
+                config.ratio.measure,
+                config.ratio.fs_hz,
+                config.ratio.window_samples(),
+            ),
             dropped_in_row: 0,
             limit_mps: regulator.v_max_mps(),
             regulator,
@@ -131,6 +140,17 @@ impl LqriController {
     /// The ratio meter (its window progress and last spectrum).
     pub fn meter(&self) -> &RatioMeter {
         self.grid.meter()
+    }
+
+    /// The measure the regulator reads (`ratio.measure`).
+    pub fn measure(&self) -> Measure {
+        self.grid.meter().config().measure
+    }
+
+    /// With `a_w` as the measure, the person's exposure since the start over the windows
+    /// measured: VDV (m/s^1.75), MTVV, peak and crest factor of the Wk-weighted signal.
+    pub fn exposure(&self) -> Option<&Exposure> {
+        self.measure.exposure()
     }
 
     /// The gain schedule (the gain in use and its linearisation point).

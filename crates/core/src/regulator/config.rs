@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, field_path};
+use crate::measure::Measure;
 
 /// Which law turns the ratio into the speed limit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -42,7 +43,9 @@ pub struct RegulatorConfig {
     pub v0_mps: f64,
     /// Largest speed limit `V_lim`, m/s, at least `V0`.
     pub v_lim_mps: f64,
-    /// Set point `r0` of the high-frequency content ratio, in `(0, 1)`.
+    /// Set point `r0` of the window measure, in its unit: the high-frequency content ratio in
+    /// `(0, 1)`, or `a_w` in m/s² with `ratio.measure = "iso2631"`
+    /// ([`Measure::set_point_range`]).
     pub r0: f64,
     /// Integral gain `K_i`, (m/s) per unit ratio per second; 4 on one surface, 2 on rough or
     /// mixed terrain in the paper.
@@ -91,8 +94,14 @@ impl RegulatorConfig {
 }
 
 impl RegulatorConfig {
-    /// Checks every field; `prefix` is the table the fields sit in.
+    /// Checks every field; `prefix` is the table the fields sit in. The set point is taken as
+    /// a ratio; [`Self::validate_for`] takes it in another measure's unit.
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        self.validate_for(prefix, Measure::Ratio)
+    }
+
+    /// [`Self::validate`] with the set point `r0` in `measure`'s unit.
+    pub fn validate_for(&self, prefix: &str, measure: Measure) -> Result<(), ConfigError> {
         let field = |name: &str| field_path(prefix, name);
         if !(self.v0_mps.is_finite() && self.v0_mps > 0.0 && self.v0_mps <= MAX_SPEED_MPS) {
             return Err(ConfigError::new(field("v0_mps"), self.v0_mps, format!("(0, {MAX_SPEED_MPS}] m/s")));
@@ -128,8 +137,19 @@ impl RegulatorConfig {
                 "a speed above 0 m/s (inf: no anti-windup)",
             ));
         }
-        if !(self.r0.is_finite() && self.r0 > 0.0 && self.r0 < 1.0) {
-            return Err(ConfigError::new(field("r0"), self.r0, "(0, 1)"));
+        let (low, high) = measure.set_point_range();
+        let inside = match measure {
+            Measure::Ratio => self.r0 > low && self.r0 < high,
+            Measure::Iso2631 => self.r0 >= low && self.r0 <= high,
+        };
+        if !(self.r0.is_finite() && inside) {
+            let allowed = match measure {
+                Measure::Ratio => "(0, 1)".to_owned(),
+                Measure::Iso2631 => {
+                    format!("[{low}, {high}] m/s² (a_w, with ratio.measure = \"iso2631\")")
+                }
+            };
+            return Err(ConfigError::new(field("r0"), self.r0, allowed));
         }
         if !(self.ki.is_finite() && self.ki > 0.0 && self.ki <= 1e6) {
             return Err(ConfigError::new(

@@ -77,3 +77,73 @@ fn a_window_of_mixed_tones_has_the_rms_of_its_weighted_parts() {
     let got = meter.measure(&window).unwrap();
     assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
 }
+
+/// A controller whose windows give `a_w` (ISO 2631-1, Wk), set point 0.5 m/s², 100 Hz.
+fn aw_controller() -> lqri_core::LqriController {
+    let mut c = lqri_core::ControllerConfig::default();
+    c.ratio.measure = lqri_core::Measure::Iso2631;
+    c.ratio.fs_hz = 100.0;
+    c.regulator.r0 = 0.5;
+    lqri_core::LqriController::new(&c.validate().unwrap())
+}
+
+#[test]
+fn the_controller_regulates_a_w_of_its_windows_and_keeps_the_dose() {
+    // A 4 Hz sine of 0.8 m/s² on gravity, 100 Hz: each window's measure is 0.8·|Wk(4)|/√2.
+    let (amplitude, f) = (0.8, 4.0);
+    let expected = amplitude * WK.magnitude(f) / std::f64::consts::SQRT_2;
+    let mut ctl = aw_controller();
+    let mut measured = Vec::new();
+    for i in 0..500u32 {
+        let t = f64::from(i) / 100.0;
+        let az = 9.81 + amplitude * (std::f64::consts::TAU * f * t).sin();
+        if let Some(lqri_core::WindowEnd::Ratio(aw)) = ctl.push_imu(t, [0.0, 0.0, az]) {
+            measured.push(aw);
+        }
+    }
+    assert_eq!(measured.len(), 5);
+    for aw in &measured {
+        assert!((aw - expected).abs() < 1e-9, "{aw} against {expected}");
+    }
+    // a_w = 0.78 > 0.5: the regulator reads it against r0 in m/s² and lowers the limit.
+    assert!(expected > 0.5 && ctl.target_limit_mps() < 1.0, "{}", ctl.target_limit_mps());
+    // VDV over 5 s of a weighted sine of amplitude B: (∫ B⁴ sin⁴ dt)^¼ = (3/8·B⁴·5)^¼.
+    let b = amplitude * WK.magnitude(f);
+    let vdv = (0.375 * b.powi(4) * 5.0).powf(0.25);
+    let exposure = ctl.exposure().unwrap();
+    assert!((exposure.vdv() - vdv).abs() < 1e-9 * vdv, "{} against {vdv}", exposure.vdv());
+    assert!((exposure.mtvv_mps2().unwrap() - expected).abs() < 1e-9);
+}
+
+#[test]
+fn a_w_settings_are_checked_by_name_and_a_slow_imu_is_warned_of() {
+    let mut c = lqri_core::ControllerConfig::default();
+    c.ratio.measure = lqri_core::Measure::Iso2631;
+    // r0 in m/s² with a_w: 2 m/s² passes, where the ratio's (0, 1) would refuse it.
+    c.regulator.r0 = 2.0;
+    assert!(c.validate().is_ok());
+    c.regulator.r0 = 20.0;
+    let e = c.validate().unwrap_err();
+    assert_eq!(e.field, "regulator.r0");
+    assert!(e.allowed.contains("[0.01, 10] m/s²"), "{e}");
+    c.regulator.r0 = 0.5;
+    c.imu.signals.push(lqri_core::config::SignalConfig { axis: lqri_core::config::Axis::X, weight: 0.5 });
+    c.imu.signals[0].weight = 0.5;
+    let e = c.validate().unwrap_err();
+    assert_eq!(e.field, "imu.signals");
+    assert!(e.allowed.contains("one signal, the vertical axis"), "{e}");
+    let mut c = lqri_core::ControllerConfig::default();
+    c.ratio.measure = lqri_core::Measure::Iso2631;
+    c.regulator.r0 = 0.5;
+    c.ratio.window = lqri_core::ratio::WindowFunction::Hann;
+    assert_eq!(c.validate().unwrap_err().field, "ratio.window");
+    // The ratio keeps its own range.
+    let mut c = lqri_core::ControllerConfig::default();
+    c.regulator.r0 = 2.0;
+    assert!(c.validate().unwrap_err().allowed.contains("(0, 1)"));
+    // A 60 Hz IMU sees Wk's band up to 30 Hz only; 200 Hz sees all of it; r needs no warning.
+    let w = lqri_core::Measure::Iso2631.band_warning(60.0).unwrap();
+    assert!(w.contains("Nyquist limit of 30 Hz leaves out 30-100 Hz"), "{w}");
+    assert!(lqri_core::Measure::Iso2631.band_warning(200.0).is_none());
+    assert!(lqri_core::Measure::Ratio.band_warning(60.0).is_none());
+}

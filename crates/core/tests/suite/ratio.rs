@@ -154,6 +154,7 @@ fn config_strategy() -> impl Strategy<Value = RatioConfig> {
             remove_mean,
             window: if hann { WindowFunction::Hann } else { WindowFunction::Rectangular },
             scaling: RatioScaling::Fraction,
+            measure: lqri_core::Measure::Ratio,
         })
 }
 

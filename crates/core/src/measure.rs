@@ -1,0 +1,180 @@
+//! The window measure the regulator reads, chosen in the configuration (`ratio.measure`): the
+//! paper's high-frequency content ratio `r` (dimensionless, the default), or ISO 2631-1's
+//! frequency-weighted r.m.s. acceleration `a_w` (m/s², Wk on the vertical axis, Annex A), of
+//! the same 1 s windows of the same samples. The set point `regulator.r0` takes the measure's
+//! unit; the scale-free law reads only `measure / r0`, so it applies to either unchanged.
+
+use serde::{Deserialize, Serialize};
+
+use crate::comfort::{AwMeter, Exposure, WK};
+
+/// Which measure a window gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Measure {
+    /// The high-frequency content ratio `r` (paper eq. 5; SPEC §5).
+    #[default]
+    Ratio,
+    /// `a_w`, m/s²: the window less its mean, no taper, its one-sided power spectrum weighted
+    /// by |Wk(f)|² (ISO 2631-1 Annex A), square-rooted.
+    Iso2631,
+}
+
+/// The lowest set point `a_w` accepted, m/s²: about what ISO 2631-1 puts at the threshold of
+/// perception (Annex C.3: half of alert, fit persons just feel a Wk-weighted peak of 0.015 m/s²).
+pub const MIN_AW_SET_POINT_MPS2: f64 = 0.01;
+/// The highest set point `a_w` accepted, m/s²: five times the onset of ISO 2631-1's
+/// "extremely uncomfortable" (Annex C.2.3, 2 m/s²).
+pub const MAX_AW_SET_POINT_MPS2: f64 = 10.0;
+/// The upper edge of the Wk band, Hz (ISO 2631-1 Annex A, band limiting at 100 Hz).
+pub const WK_BAND_TOP_HZ: f64 = 100.0;
+
+impl Measure {
+    /// Its name in a configuration: `ratio` or `iso2631`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Measure::Ratio => "ratio",
+            Measure::Iso2631 => "iso2631",
+        }
+    }
+
+    /// Its symbol: `r` or `a_w`.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Measure::Ratio => "r",
+            Measure::Iso2631 => "a_w",
+        }
+    }
+
+    /// Its unit, empty for the dimensionless ratio.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Measure::Ratio => "",
+            Measure::Iso2631 => "m/s²",
+        }
+    }
+
+    /// The set points that make sense for it, open-closed as the checks read them.
+    pub fn set_point_range(self) -> (f64, f64) {
+        match self {
+            Measure::Ratio => (0.0, 1.0),
+            Measure::Iso2631 => (MIN_AW_SET_POINT_MPS2, MAX_AW_SET_POINT_MPS2),
+        }
+    }
+
+    /// What an IMU at `fs_hz` leaves out of the measure, if anything: `a_w`'s band reaches
+    /// 100 Hz, and above the Nyquist frequency `fs_hz / 2` no content is seen.
+    pub fn band_warning(self, fs_hz: f64) -> Option<String> {
+        let nyquist = 0.5 * fs_hz;
+        if self != Measure::Iso2631 || nyquist >= WK_BAND_TOP_HZ {
+            return None;
+        }
+        Some(format!(
+            "ratio.measure = \"iso2631\" with ratio.fs_hz = {fs_hz}: Wk's band reaches {WK_BAND_TOP_HZ} Hz, and this \
+             IMU's Nyquist limit of {nyquist} Hz leaves out {nyquist}-{WK_BAND_TOP_HZ} Hz (|Wk| {:.2} there falling \
+             to {:.2}): a_w reads low by whatever the ground puts there",
+            WK.magnitude(nyquist),
+            WK.magnitude(WK_BAND_TOP_HZ),
+        ))
+    }
+}
+
+/// Each completed window's measure, from its ratio and its samples. With `a_w`, the window's
+/// weighted signal also feeds the exposure since the start (VDV, MTVV). Buffers are made once,
+/// so a window allocates nothing.
+#[derive(Debug)]
+pub(crate) struct WindowMeasure {
+    aw: Option<Weighed>,
+}
+
+#[derive(Debug)]
+struct Weighed {
+    meter: AwMeter,
+    weighted: Vec<f64>,
+    exposure: Exposure,
+}
+
+impl WindowMeasure {
+    /// For windows of `window_samples` samples at `fs_hz` (validated settings).
+    pub(crate) fn new(measure: Measure, fs_hz: f64, window_samples: usize) -> Self {
+        let aw = match measure {
+            Measure::Ratio => None,
+            // The ratio meter's settings passed validation, which bounds both the rate and
+            // the window's length within what the a_w meter takes.
+            Measure::Iso2631 => AwMeter::new(fs_hz, window_samples, WK).ok().map(|meter| Weighed {
+                meter,
+                weighted: vec![0.0; window_samples],
+                exposure: Exposure::new(fs_hz),
+            }),
+        };
+        Self { aw }
+    }
+
+    /// The measure of a window whose ratio was `r` and whose samples were `window`; `None`
+    /// when `a_w` cannot be taken of them.
+    pub(crate) fn of(&mut self, r: f64, window: Option<&[f64]>) -> Option<f64> {
+        let Some(w) = &mut self.aw else { return Some(r) };
+        let aw = w.meter.weigh(window?, &mut w.weighted)?;
+        for &a in &w.weighted {
+            w.exposure.push(a);
+        }
+        Some(aw)
+    }
+
+    /// The samples are not contiguous from here on (a gap, a dropped window): the running
+    /// r.m.s. starts over; the dose goes on.
+    pub(crate) fn break_here(&mut self) {
+        if let Some(w) = &mut self.aw {
+            w.exposure.restart();
+        }
+    }
+
+    /// The exposure since the start, with `a_w` as the measure.
+    pub(crate) fn exposure(&self) -> Option<&Exposure> {
+        self.aw.as_ref().map(|w| &w.exposure)
+    }
+}
+
+/// A meter of one signal whose windows give the configured measure: the ratio meter, and with
+/// `a_w` the same window's weighted r.m.s. It is what the controller's window gives, without
+/// the controller's checks of the IMU (terrain curves, replayed ground).
+#[derive(Debug)]
+pub struct MeasureMeter {
+    meter: crate::ratio::RatioMeter,
+    measure: WindowMeasure,
+}
+
+impl MeasureMeter {
+    /// A meter of `config`'s windows of one signal.
+    pub fn new(config: &crate::ratio::RatioConfig) -> Result<Self, crate::error::ConfigError> {
+        let meter = crate::ratio::RatioMeter::new(config, &[1.0])?;
+        let measure = WindowMeasure::new(config.measure, config.fs_hz, config.window_samples());
+        Ok(Self { meter, measure })
+    }
+
+    /// One sample; what became of the window it completed, if it did:
+    /// [`WindowEnd::Ratio`](crate::ratio::WindowEnd::Ratio) carries the configured measure.
+    pub fn push(&mut self, value: f64) -> Option<crate::ratio::WindowEnd> {
+        use crate::ratio::WindowEnd;
+        match self.meter.push(&[value])? {
+            WindowEnd::Ratio(r) => {
+                let window = self.meter.last_window(0);
+                Some(self.measure.of(r, window).map_or(WindowEnd::Discarded, WindowEnd::Ratio))
+            }
+            WindowEnd::Discarded => {
+                self.measure.break_here();
+                Some(WindowEnd::Discarded)
+            }
+        }
+    }
+
+    /// The measure it gives.
+    pub fn measure(&self) -> Measure {
+        self.meter.config().measure
+    }
+
+    /// With `a_w`, the exposure since the start over the windows measured.
+    pub fn exposure(&self) -> Option<&Exposure> {
+        self.measure.exposure()
+    }
+}
