@@ -579,12 +579,14 @@ def conventions(lqri, domain):
     diag_r = DataReader(dp, Topic(dp, "rt/diagnostics", DiagnosticArray), qos=RELIABLE)
     ratio_r = DataReader(dp, Topic(dp, f"rt{ns}/lqri/ratio", Float64), qos=RELIABLE)
     vmax_r = DataReader(dp, Topic(dp, f"rt{ns}/lqri/v_max", Float64), qos=RELIABLE)
+    comfort_r = DataReader(dp, Topic(dp, f"rt{ns}/lqri/comfort", Float64), qos=RELIABLE)
     started = time.time()
     node = start_node(lqri, domain, ["--record", rec, "--ros-args", "-r", f"__ns:={ns}", "--params-file", params])
     report(wait_matched(lim_r), f"ros-args: {ns}/speed_limit matched (-r __ns:= set the namespace, the params file limit mode)")
-    diags, ratios, vmaxes, limits = [], [], [], []
+    diags, ratios, vmaxes, limits, comforts = [], [], [], [], []
 
     def take(t):
+        comforts.extend(m.data for m in comfort_r.take(N=100))
         status_r.take(N=1000)
         limits.extend(m.speed_limit for m in lim_r.take(N=1000))
         diags.extend((time.time(), a) for a in diag_r.take(N=100))
@@ -607,6 +609,13 @@ def conventions(lqri, domain):
            and len(vmaxes) > 300 and all(0 < v <= V_LIM for v in vmaxes),
            f"Float64: {len(ratios)} on lqri/ratio (one a window, last {ratios[-1] if ratios else None}), "
            f"{len(vmaxes)} on lqri/v_max within (0, V_lim]")
+    # What a person on board feels, whichever the measure: one a_w a window, as
+    # /diagnostics's last a_w_mps2 and its Annex C class say.
+    report(len(comforts) >= 5 and abs(len(comforts) - len(ratios)) <= 1 and all(math.isfinite(a) and a > 0 for a in comforts)
+           and values.get("measure") == "ratio" and float(values.get("vdv_ms175", "nan")) > 0
+           and values.get("comfort_class", "none yet") != "none yet",
+           f"comfort: {len(comforts)} a_w on lqri/comfort (last {comforts[-1] if comforts else None} m/s²), "
+           f"diagnostics a_w {values.get('a_w_mps2')}, VDV {values.get('vdv_ms175')}, class {values.get('comfort_class')!r}")
     want = {
         f"{ns}/platform/sensors/imu_0/data": "sensor_msgs/msg/Imu",
         f"{ns}/platform/odom/filtered": "nav_msgs/msg/Odometry",
@@ -614,6 +623,7 @@ def conventions(lqri, domain):
         f"{ns}/lqri/status": "lqri_msgs/msg/Status",
         f"{ns}/lqri/ratio": "std_msgs/msg/Float64",
         f"{ns}/lqri/v_max": "std_msgs/msg/Float64",
+        f"{ns}/lqri/comfort": "std_msgs/msg/Float64",
         "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     }
     counts, times, types = {}, [], {}

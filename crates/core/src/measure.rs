@@ -79,46 +79,61 @@ impl Measure {
     }
 }
 
-/// Each completed window's measure, from its ratio and its samples. With `a_w`, the window's
-/// weighted signal also feeds the exposure since the start (VDV, MTVV). Buffers are made once,
-/// so a window allocates nothing.
+/// Each completed window's measure, from its ratio and its samples. Whichever the measure,
+/// the vertical signal's `a_w` is taken too (what a person on board feels is reported even
+/// where `r` is regulated), and its weighted signal feeds the exposure since the start (VDV,
+/// MTVV). Buffers are made once, so a window allocates nothing.
 #[derive(Debug)]
 pub(crate) struct WindowMeasure {
+    measure: Measure,
     aw: Option<Weighed>,
 }
 
 #[derive(Debug)]
 struct Weighed {
+    /// Which of the meter's signals is the vertical one.
+    signal: usize,
     meter: AwMeter,
     weighted: Vec<f64>,
     exposure: Exposure,
+    last_mps2: Option<f64>,
 }
 
 impl WindowMeasure {
-    /// For windows of `window_samples` samples at `fs_hz` (validated settings).
-    pub(crate) fn new(measure: Measure, fs_hz: f64, window_samples: usize) -> Self {
-        let aw = match measure {
-            Measure::Ratio => None,
-            // The ratio meter's settings passed validation, which bounds both the rate and
-            // the window's length within what the a_w meter takes.
-            Measure::Iso2631 => AwMeter::new(fs_hz, window_samples, WK).ok().map(|meter| Weighed {
+    /// For windows of `window_samples` samples at `fs_hz` (validated settings) whose signal
+    /// `vertical` is the vertical acceleration (`None`: no signal is; with `a_w` as the
+    /// measure, the one signal is).
+    pub(crate) fn new(measure: Measure, fs_hz: f64, window_samples: usize, vertical: Option<usize>) -> Self {
+        let signal = if measure == Measure::Iso2631 { Some(0) } else { vertical };
+        // The ratio meter's settings passed validation, which bounds both the rate and the
+        // window's length within what the a_w meter takes.
+        let aw = signal.and_then(|signal| {
+            AwMeter::new(fs_hz, window_samples, WK).ok().map(|meter| Weighed {
+                signal,
                 meter,
                 weighted: vec![0.0; window_samples],
                 exposure: Exposure::new(fs_hz),
-            }),
-        };
-        Self { aw }
+                last_mps2: None,
+            })
+        });
+        Self { measure, aw }
     }
 
-    /// The measure of a window whose ratio was `r` and whose samples were `window`; `None`
-    /// when `a_w` cannot be taken of them.
-    pub(crate) fn of(&mut self, r: f64, window: Option<&[f64]>) -> Option<f64> {
-        let Some(w) = &mut self.aw else { return Some(r) };
-        let aw = w.meter.weigh(window?, &mut w.weighted)?;
-        for &a in &w.weighted {
-            w.exposure.push(a);
+    /// The measure of a window whose ratio was `r` and whose samples are `window(i)` for
+    /// signal `i`; `None` when `a_w` is the measure and cannot be taken of them.
+    pub(crate) fn of<'a>(&mut self, r: f64, window: impl Fn(usize) -> Option<&'a [f64]>) -> Option<f64> {
+        let aw = self.aw.as_mut().and_then(|w| {
+            let aw = w.meter.weigh(window(w.signal)?, &mut w.weighted)?;
+            for &a in &w.weighted {
+                w.exposure.push(a);
+            }
+            w.last_mps2 = Some(aw);
+            Some(aw)
+        });
+        match self.measure {
+            Measure::Ratio => Some(r),
+            Measure::Iso2631 => aw,
         }
-        Some(aw)
     }
 
     /// The samples are not contiguous from here on (a gap, a dropped window): the running
@@ -129,7 +144,12 @@ impl WindowMeasure {
         }
     }
 
-    /// The exposure since the start, with `a_w` as the measure.
+    /// The vertical `a_w` of the last window measured, m/s².
+    pub(crate) fn last_aw_mps2(&self) -> Option<f64> {
+        self.aw.as_ref().and_then(|w| w.last_mps2)
+    }
+
+    /// The exposure since the start, when a signal is vertical.
     pub(crate) fn exposure(&self) -> Option<&Exposure> {
         self.aw.as_ref().map(|w| &w.exposure)
     }
@@ -148,7 +168,7 @@ impl MeasureMeter {
     /// A meter of `config`'s windows of one signal.
     pub fn new(config: &crate::ratio::RatioConfig) -> Result<Self, crate::error::ConfigError> {
         let meter = crate::ratio::RatioMeter::new(config, &[1.0])?;
-        let measure = WindowMeasure::new(config.measure, config.fs_hz, config.window_samples());
+        let measure = WindowMeasure::new(config.measure, config.fs_hz, config.window_samples(), Some(0));
         Ok(Self { meter, measure })
     }
 
@@ -158,8 +178,12 @@ impl MeasureMeter {
         use crate::ratio::WindowEnd;
         match self.meter.push(&[value])? {
             WindowEnd::Ratio(r) => {
-                let window = self.meter.last_window(0);
-                Some(self.measure.of(r, window).map_or(WindowEnd::Discarded, WindowEnd::Ratio))
+                let meter = &self.meter;
+                Some(
+                    self.measure
+                        .of(r, |i| meter.last_window(i))
+                        .map_or(WindowEnd::Discarded, WindowEnd::Ratio),
+                )
             }
             WindowEnd::Discarded => {
                 self.measure.break_here();
@@ -173,8 +197,13 @@ impl MeasureMeter {
         self.meter.config().measure
     }
 
-    /// With `a_w`, the exposure since the start over the windows measured.
+    /// The exposure since the start over the windows measured (the signal taken as vertical).
     pub fn exposure(&self) -> Option<&Exposure> {
         self.measure.exposure()
+    }
+
+    /// The last window's `a_w`, m/s².
+    pub fn last_aw_mps2(&self) -> Option<f64> {
+        self.measure.last_aw_mps2()
     }
 }

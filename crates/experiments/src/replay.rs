@@ -4,14 +4,14 @@
 //! it seed by seed, as `experiment benchmark` judges them on the simulator.
 
 use lqri_core::regulator::RegulatorLaw;
-use lqri_core::{ControllerConfig, Mode};
-use lqri_replay::validate::{played_ratios, slope_beyond, windows_to_play};
+use lqri_core::{ControllerConfig, Measure, Mode};
+use lqri_replay::validate::{played, slope_beyond, windows_to_play};
 use lqri_replay::{RecordedGround, ReplayError, ReplayPlant, Validation, closed_loop, leave_one_out};
 use lqri_sim::vehicle::VehicleParams;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::benchmark::{BenchRun, HUSKY_TARGET_MPS, PATH_M};
+use crate::benchmark::{AW_SLOPE, BenchMeasure, BenchRun, HUSKY_TARGET_MPS, PATH_M};
 use crate::metrics::{self, EXCEED_FACTOR};
 
 /// One run on real ground and its oracle.
@@ -65,6 +65,11 @@ pub struct TerrainSpeed {
 pub struct Replay {
     /// The regulator's law.
     pub regulator: RegulatorLaw,
+    /// The measure regulated (the set points are in its unit).
+    pub measure: Measure,
+    /// The one set point of every terrain, if one was given (else one per speed, the plant's
+    /// median there).
+    pub set_point: Option<f64>,
     /// The start speed `V0` of every run, m/s.
     pub v0_mps: f64,
     /// The recorded speeds of every terrain.
@@ -84,15 +89,29 @@ pub struct ReplaySettings<'a> {
     pub at_speeds_mps: &'a [f64],
     /// The regulator's law.
     pub law: RegulatorLaw,
+    /// The measure regulated; with a set point given, that set point on every terrain (the
+    /// oracle then the speed the plant gives it at), else one per speed.
+    pub measure: BenchMeasure,
     /// Seeds: each picks where in the recordings a run starts.
     pub seeds: &'a [u64],
 }
 
-/// The Husky's controller for a replay: the robot defaults with `law`, its track and top
-/// speed, `r0`, the benchmark's start speed, the plant's IMU rate and a 50 m path.
-pub fn controller(law: RegulatorLaw, r0: f64, fs_hz: f64, vehicle: &VehicleParams) -> ControllerConfig {
+/// The Husky's controller for a replay: the robot defaults with `law` and `measure` (with
+/// `a_w`, the benchmark's slope for it), its track and top speed, `r0`, the benchmark's start
+/// speed, the plant's IMU rate and a 50 m path.
+pub fn controller(
+    law: RegulatorLaw,
+    measure: Measure,
+    r0: f64,
+    fs_hz: f64,
+    vehicle: &VehicleParams,
+) -> ControllerConfig {
     let mut c = ControllerConfig::default();
     c.regulator.law = law;
+    c.ratio.measure = measure;
+    if measure == Measure::Iso2631 {
+        c.regulator.slope = AW_SLOPE;
+    }
     c.regulator.r0 = r0;
     c.vehicle.track_width_m = vehicle.track_width_m;
     c.regulator.v_lim_mps = vehicle.max_speed_mps;
@@ -118,13 +137,18 @@ pub fn run(
             grounds.iter().enumerate().filter(|(j, _)| *j != g).map(|(_, x)| x).collect();
         let slope = slope_beyond(ground, &others)?;
         slopes.push(slope);
+        let measure = settings.measure.measure;
+        if let Some(a) = settings.measure.set_point {
+            set_points.push((ground, slope, set_point_of(ground, slope, a, measure)?));
+            continue;
+        }
         let speeds: Vec<f64> = if settings.at_speeds_mps.is_empty() {
             ground.speeds.iter().map(|s| s.speed_mps).collect()
         } else {
             settings.at_speeds_mps.to_vec()
         };
         for v in speeds {
-            set_points.push((ground, slope, set_point(ground, slope, v)?));
+            set_points.push((ground, slope, set_point(ground, slope, v, measure)?));
         }
     }
     let cases: Vec<(&RecordedGround, f64, &SetPoint, u64)> = set_points
@@ -135,7 +159,7 @@ pub fn run(
     let runs = cases
         .par_iter()
         .map(|&(ground, slope, sp, seed)| {
-            let out = one(ground, slope, sp, seed, settings.law, &vehicle);
+            let out = one(ground, slope, sp, seed, (settings.law, settings.measure.measure), &vehicle);
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, cases.len());
             out
         })
@@ -155,6 +179,8 @@ pub fn run(
         .collect();
     Ok(Replay {
         regulator: settings.law,
+        measure: settings.measure.measure,
+        set_point: settings.measure.set_point,
         v0_mps: HUSKY_TARGET_MPS,
         speeds,
         validation,
@@ -163,12 +189,59 @@ pub fn run(
     })
 }
 
-/// The set point at `v`: the plant's median over a constant-speed play of the loop there.
-fn set_point(ground: &RecordedGround, slope: f64, v: f64) -> Result<SetPoint, ReplayError> {
+/// The set point at `v`: the plant's median `measure` over a constant-speed play of the loop
+/// there.
+fn set_point(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> Result<SetPoint, ReplayError> {
+    let ratios = played_at(ground, slope, v, measure)?;
+    set_point_with(ground, slope, v, lqri_core::stats::median(ratios.iter().copied()), &ratios)
+}
+
+/// The windows of a constant-speed play at `v` of the loop there, in `measure`.
+fn played_at(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> Result<Vec<f64>, ReplayError> {
     let mut plant = ReplayPlant::new(ground, slope, 0);
     let n = windows_to_play(plant.loop_samples(plant.nearest(v)), ground.window_samples);
-    let ratios = played_ratios(&mut plant, v, n)?;
-    let r0 = lqri_core::stats::median(ratios.iter().copied());
+    played(&mut plant, v, n, measure)
+}
+
+/// The set point `a` on `ground`: the oracle is the speed at which the plant's median
+/// `measure` is `a`, between the speeds 0.1–1 m/s tried every 0.05 m/s and interpolated; the
+/// slowest if it is rougher already there, the fastest if it is smoother still there.
+fn set_point_of(
+    ground: &RecordedGround,
+    slope: f64,
+    a: f64,
+    measure: Measure,
+) -> Result<SetPoint, ReplayError> {
+    let speeds = lqri_fit::curve::curve_speeds(1.0);
+    let mut last: Option<(f64, f64)> = None;
+    let mut oracle = speeds.last().copied().unwrap_or(1.0);
+    for &v in &speeds {
+        let m = lqri_core::stats::median(played_at(ground, slope, v, measure)?.iter().copied());
+        match last {
+            None if m >= a => {
+                oracle = v;
+                break;
+            }
+            Some((v0, m0)) if m >= a => {
+                oracle = v0 + (a - m0) / (m - m0) * (v - v0);
+                break;
+            }
+            _ => last = Some((v, m)),
+        }
+    }
+    let windows = played_at(ground, slope, oracle, measure)?;
+    set_point_with(ground, slope, oracle, a, &windows)
+}
+
+/// The set point `r0` at `v` with the oracle's windows `ratios` there.
+fn set_point_with(
+    ground: &RecordedGround,
+    slope: f64,
+    v: f64,
+    r0: f64,
+    ratios: &[f64],
+) -> Result<SetPoint, ReplayError> {
+    let plant = ReplayPlant::new(ground, slope, 0);
     let above = ratios.iter().filter(|r| **r > EXCEED_FACTOR * r0).count();
     Ok(SetPoint {
         terrain: ground.label.clone(),
@@ -188,10 +261,10 @@ fn one(
     slope: f64,
     sp: &SetPoint,
     seed: u64,
-    law: RegulatorLaw,
+    (law, measure): (RegulatorLaw, Measure),
     vehicle: &VehicleParams,
 ) -> Result<ReplayRun, ReplayError> {
-    let c = controller(law, sp.r0, ground.fs_hz, vehicle);
+    let c = controller(law, measure, sp.r0, ground.fs_hz, vehicle);
     let limit_s = 2.0 * PATH_M / c.regulator.v_min_mps.max(0.05);
     let name = format!("{}-{:.2}-{seed}", ground.label, sp.at_speed_mps);
     let closed = closed_loop::drive(&name, &mut ReplayPlant::new(ground, slope, seed), &c, vehicle, limit_s)?;

@@ -26,6 +26,8 @@ pub struct WindowObs {
     pub r: f64,
     /// Share of power from the first bin (1 Hz for 1 s windows) up to 5 Hz.
     pub r_low: f64,
+    /// The window's `a_w` (ISO 2631-1, Wk), m/s², from the same samples.
+    pub aw_mps2: Option<f64>,
     /// Mean speed over the window, m/s, if the speed source covers it.
     pub speed_mps: Option<f64>,
     /// Why the window is not steady, straight driving; `None` when it is (speed within
@@ -173,7 +175,8 @@ pub fn observe_counted(
     track: &SpeedTrack,
     fs_hz: Option<f64>,
 ) -> Result<(Vec<WindowObs>, Lost), LogError> {
-    let high = analyze(az, &[1.0], &RatioConfig::default(), fs_hz)?;
+    let high =
+        lqri_logs::analyze_weighted(az, &[1.0], &RatioConfig::default(), fs_hz, lqri_core::comfort::WK)?;
     let timing = high.timing;
     let count = |n: u64| usize::try_from(n).unwrap_or(usize::MAX);
     let lost = Lost {
@@ -195,6 +198,7 @@ pub fn observe_counted(
             t_start_s: w.t_start_s,
             r: w.r,
             r_low: (o.r - w.r).max(0.0),
+            aw_mps2: w.aw_mps2,
             speed_mps,
             left_out,
             set_aside,
@@ -248,7 +252,15 @@ mod tests {
     use super::*;
 
     fn obs(v: f64, r: f64) -> WindowObs {
-        WindowObs { t_start_s: 0.0, r, r_low: r / 2.0, speed_mps: Some(v), left_out: None, set_aside: 0 }
+        WindowObs {
+            t_start_s: 0.0,
+            r,
+            r_low: r / 2.0,
+            aw_mps2: None,
+            speed_mps: Some(v),
+            left_out: None,
+            set_aside: 0,
+        }
     }
 
     #[test]

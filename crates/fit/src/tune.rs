@@ -44,6 +44,11 @@ impl LogWindows {
     /// `imu.gravity = "removed"` does. A mean far from both +g and 0 (an axis in g, a sensor
     /// mounted upside down) is refused: the node's `r` would not be the one fitted.
     pub fn of(log: &RunLog, label: &str) -> Result<Self, FitError> {
+        Self::of_measure(log, label, lqri_core::Measure::Ratio)
+    }
+
+    /// [`Self::of`] with each window's `measure`: `r`, or its `a_w` (m/s²).
+    pub fn of_measure(log: &RunLog, label: &str, measure: lqri_core::Measure) -> Result<Self, FitError> {
         // Stamps in floating-point seconds give 100.0000000000199 Hz for a 100 Hz driver: the
         // millihertz is far below what a rate is known to.
         let fs_hz = (lqri_logs::median_rate_hz(&log.az)? * 1e3).round() / 1e3;
@@ -70,7 +75,14 @@ impl LogWindows {
         for w in &windows {
             match (w.left_out, w.speed_mps) {
                 (Some(why), _) => left_out.count(why),
-                (None, Some(v)) if w.r > 0.0 && w.r.is_finite() => steady.push((v.abs(), w.r)),
+                (None, Some(v)) => match measure {
+                    lqri_core::Measure::Ratio if w.r > 0.0 && w.r.is_finite() => steady.push((v.abs(), w.r)),
+                    lqri_core::Measure::Iso2631 => match w.aw_mps2.filter(|a| a.is_finite() && *a > 1e-9) {
+                        Some(a) => steady.push((v.abs(), a)),
+                        None => left_out.no_vibration += 1,
+                    },
+                    lqri_core::Measure::Ratio => left_out.no_vibration += 1,
+                },
                 (None, _) => left_out.no_vibration += 1,
             }
         }

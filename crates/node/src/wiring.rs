@@ -99,6 +99,7 @@ pub struct Wiring {
     limit: Option<Out<SpeedLimit>>,
     status: Out<Status>,
     ratio: Out<Float64>,
+    comfort: Out<Float64>,
     v_max: Out<Float64>,
     diagnostics: Out<DiagnosticArray>,
     /// The recording.
@@ -184,12 +185,27 @@ pub fn wire(
     };
     let status = out::<Status>(node, s, topic(&ros.topics.status), Qos::Command)?;
     let ratio = out::<Float64>(node, s, topic(&ros.topics.ratio), Qos::Command)?;
+    let comfort = out::<Float64>(node, s, topic(&ros.topics.comfort), Qos::Command)?;
     let v_max = out::<Float64>(node, s, topic(&ros.topics.v_max), Qos::Command)?;
     let diagnostics = out::<DiagnosticArray>(node, s, topic(&ros.topics.diagnostics), Qos::Command)?;
     let outs = [status.name.as_str(), ratio.name.as_str(), v_max.name.as_str(), diagnostics.name.as_str()];
     event(&wired(track, (&imu_name, &odom_name), &cmd, &limit, outs));
     record.recorder = setup.map(RecorderSetup::start).transpose()?;
-    Ok(Wiring { imu, odom, goal, clock, limit_in, cmd, limit, status, ratio, v_max, diagnostics, record })
+    Ok(Wiring {
+        imu,
+        odom,
+        goal,
+        clock,
+        limit_in,
+        cmd,
+        limit,
+        status,
+        ratio,
+        comfort,
+        v_max,
+        diagnostics,
+        record,
+    })
 }
 
 /// The command's publisher (`Twist` or `TwistStamped`), its topic, and its recording.
@@ -268,6 +284,11 @@ impl Wiring {
             let ratio = Float64 { data: r };
             self.record.put(self.ratio.recorded, wall_ns, &ratio);
             let _ = self.ratio.publisher.publish(ratio);
+        }
+        if let Some(a) = out.comfort {
+            let comfort = Float64 { data: a };
+            self.record.put(self.comfort.recorded, wall_ns, &comfort);
+            let _ = self.comfort.publisher.publish(comfort);
         }
         Ok(())
     }

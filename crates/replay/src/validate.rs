@@ -2,7 +2,8 @@
 //! the plant built from the others plays it at constant speed through the project's meter, and
 //! its windows' median `r` and scatter are compared with the held-out recording's.
 
-use lqri_core::ratio::{RatioConfig, RatioMeter, WindowEnd};
+use lqri_core::ratio::{RatioConfig, WindowEnd};
+use lqri_core::{Measure, MeasureMeter};
 use lqri_fit::power_law::PowerLaw;
 use serde::Serialize;
 
@@ -92,14 +93,24 @@ pub fn played_ratios(
     speed_mps: f64,
     windows: usize,
 ) -> Result<Vec<f64>, ReplayError> {
-    let config = RatioConfig { fs_hz: plant.fs_hz(), ..RatioConfig::default() };
-    let mut meter = RatioMeter::new(&config, &[1.0]).map_err(ReplayError::Meter)?;
+    played(plant, speed_mps, windows, Measure::Ratio)
+}
+
+/// [`played_ratios`] in `measure`: each window's `r`, or its `a_w` (m/s²).
+pub fn played(
+    plant: &mut ReplayPlant,
+    speed_mps: f64,
+    windows: usize,
+    measure: Measure,
+) -> Result<Vec<f64>, ReplayError> {
+    let config = RatioConfig { fs_hz: plant.fs_hz(), measure, ..RatioConfig::default() };
+    let mut meter = MeasureMeter::new(&config).map_err(ReplayError::Meter)?;
     plant.start_at(speed_mps);
     let mut out = Vec::with_capacity(windows);
     // A window the meter drops (none on a plant's finite samples) ends the count all the same.
     let mut ended = 0;
     while ended < windows {
-        if let Some(end) = meter.push(&[plant.sample(speed_mps)]) {
+        if let Some(end) = meter.push(plant.sample(speed_mps)) {
             ended += 1;
             if let WindowEnd::Ratio(r) = end {
                 out.push(r);

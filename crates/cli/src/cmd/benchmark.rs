@@ -49,19 +49,40 @@ pub(crate) const DEFAULT_TARGET_AW_MPS2: f64 = 0.5;
 
 /// `--measure` and `--target-aw-mps2`, checked: the measure and its set point (none for `r`,
 /// whose set point the benchmark tunes per robot).
+/// A set point `a_w` given as a number (m/s²) or as an Annex C class it keeps the ride within.
+pub(crate) fn aw_set_point(text: &str) -> Result<f64, Failure> {
+    use lqri_core::comfort::classes::{CLASSES, set_point_of};
+    if let Ok(a) = text.trim().parse::<f64>() {
+        return Ok(a);
+    }
+    if let Some(a) = set_point_of(text.trim()) {
+        return Ok(a);
+    }
+    let known: Vec<&str> = CLASSES.iter().take(CLASSES.len() - 1).map(|c| c.key).collect();
+    let why = if CLASSES.last().is_some_and(|c| c.key == text.trim()) {
+        "no set point keeps a ride extremely uncomfortable (the class has no upper end)".to_owned()
+    } else {
+        format!("a number of m/s², or an ISO 2631-1 Annex C class: {}", known.join(", "))
+    };
+    Err(lqri_core::ConfigError::new("--target-aw-mps2", text, why)).usage()
+}
+
 pub(crate) fn measure(args: &ExperimentArgs) -> Result<BenchMeasure, Failure> {
     let measure = match args.measure.as_deref() {
         None | Some("ratio") => Measure::Ratio,
         Some("iso2631") => Measure::Iso2631,
         Some(other) => return Err(usage_error(format!("--measure {other}: ratio or iso2631"))),
     };
-    match (measure, args.target_aw_mps2) {
+    match (measure, args.target_aw_mps2.as_deref()) {
         (Measure::Ratio, Some(_)) => {
             Err(usage_error("--target-aw-mps2 is the set point of --measure iso2631"))
         }
         (Measure::Ratio, None) => Ok(BenchMeasure::RATIO),
         (Measure::Iso2631, a) => {
-            let a = a.unwrap_or(DEFAULT_TARGET_AW_MPS2);
+            let a = match a {
+                None => DEFAULT_TARGET_AW_MPS2,
+                Some(text) => aw_set_point(text)?,
+            };
             let (low, high) = Measure::Iso2631.set_point_range();
             if !(a.is_finite() && (low..=high).contains(&a)) {
                 return Err(lqri_core::ConfigError::new(

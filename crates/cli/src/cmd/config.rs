@@ -63,13 +63,23 @@ pub fn run(args: &ConfigArgs) -> Result<String, Failure> {
             outln!(out, "\n[controller]");
             out.push_str(&prefix_tables(&node.controller.to_commented_toml(), "controller."));
             outln!(out, "{}", gain_line(&node.controller));
+            band_warning(&node.controller);
             return Ok(out);
         }
     }
     let config = config_file::load(args.config.as_deref())?;
     out.push_str(&config.to_commented_toml());
     outln!(out, "{}", gain_line(&config));
+    band_warning(&config);
     Ok(out)
+}
+
+/// With `a_w` as the measure, what an IMU slower than 200 Hz leaves out of Wk's band, on
+/// stderr (a warning: the measure still works, on less of the band).
+pub(crate) fn band_warning(config: &lqri_core::ControllerConfig) {
+    if let Some(w) = config.ratio.measure.band_warning(config.ratio.fs_hz) {
+        crate::failure::note(&format!("warning: {w}"));
+    }
 }
 
 /// Which way the gain follows the heading with these weights, as a closing comment.

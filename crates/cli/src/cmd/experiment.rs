@@ -60,9 +60,11 @@ pub struct ExperimentArgs {
     #[arg(long)]
     pub(crate) measure: Option<String>,
     /// `benchmark`, `replay` with `--measure iso2631`: the set point a_w, m/s², the same for
-    /// every robot and terrain [default: 0.5].
+    /// every robot and terrain, or an ISO 2631-1 Annex C class it keeps the ride within
+    /// (not-uncomfortable: 0.315, a-little-uncomfortable: 0.5, fairly-uncomfortable: 0.8,
+    /// uncomfortable: 1.25, very-uncomfortable: 2) [default: 0.5].
     #[arg(long, value_name = "A")]
-    pub(crate) target_aw_mps2: Option<f64>,
+    pub(crate) target_aw_mps2: Option<String>,
 }
 
 impl ExperimentArgs {

@@ -19,6 +19,17 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         ));
     }
     let law = super::benchmark::law(args)?;
+    let mut measure = super::benchmark::measure(args)?;
+    if !args.at_speed_mps.is_empty() {
+        if args.target_aw_mps2.is_some() {
+            return Err(usage_error(
+                "--at-speed-mps chooses a set point per speed, --target-aw-mps2 one for every terrain: give one \
+                 or the other",
+            ));
+        }
+        // Each speed's own median a_w, as with r.
+        measure.set_point = None;
+    }
     // The robot defaults' floor: the limit never goes below it, so a set point under it is
     // one the controller could never drive.
     let floor = lqri_core::ControllerConfig::default().regulator.v_min_mps.max(MIN_DRIVING_MPS);
@@ -39,7 +50,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     }
     let grounds = grounds(args)?;
     let bar = progress_bar("experiment replay", "runs");
-    let settings = ReplaySettings { at_speeds_mps: &args.at_speed_mps, law, seeds: &seeds };
+    let settings = ReplaySettings { at_speeds_mps: &args.at_speed_mps, law, measure, seeds: &seeds };
     let result = replay::run(&grounds, &settings, &|done, total| {
         super::experiment::advance(bar.as_ref(), done, total)
     });

@@ -48,8 +48,18 @@ pub fn table(r: &Replay) -> String {
             100.0 * exceed
         );
     }
-    out += "\nr0: the plant's median r at that speed, so the oracle drives it; *: beyond the recorded\n\
-            speeds (the plant extrapolates). time ±10%: travel time within 10 % of the oracle's;\n\
+    let symbol = r.measure.symbol();
+    out += &match r.set_point {
+        None => format!(
+            "\nr0: the plant's median {symbol} at that speed, so the oracle drives it; *: beyond the recorded\n"
+        ),
+        Some(_) => format!(
+            "\nr0: the {}, the same on every terrain; at m/s: the speed at which the plant's median\n\
+             {symbol} is r0, the oracle's; *: beyond the recorded\n",
+            crate::cmd::benchmark::set_point_text(r.measure, r.set_points.first().map_or(f64::NAN, |s| s.r0))
+        ),
+    };
+    out += "speeds (the plant extrapolates). time ±10%: travel time within 10 % of the oracle's;\n\
             exceed ok: share of windows above 1.2·r0 at most the oracle's + 10 points; diffs are\n\
             medians, closed loop − oracle.\n\n";
     out + &validation(r)

@@ -57,6 +57,32 @@ fn replay_json_contract_on_the_builtin_ground() {
 }
 
 #[test]
+fn replay_in_a_w_takes_one_set_point_on_every_terrain() {
+    // A class name stands for where the next class begins: "not uncomfortable" below 0.315.
+    let out = lqri(&[
+        "experiment",
+        "replay",
+        "--measure",
+        "iso2631",
+        "--target-aw-mps2",
+        "not-uncomfortable",
+        "--json",
+    ]);
+    let v = stdout_json(&out);
+    assert_eq!(v["measure"], "iso2631");
+    assert_eq!(v["set_point"], 0.315);
+    let points = v["set_points"].as_array().unwrap();
+    assert_eq!(points.len(), 5);
+    // The oracle at 0.315 m/s² is slower than at the default 0.5 on every terrain.
+    let default = stdout_json(&lqri(&["experiment", "replay", "--measure", "iso2631", "--json"]));
+    for (low, mid) in points.iter().zip(default["set_points"].as_array().unwrap()) {
+        assert_eq!(low["r0"], 0.315);
+        assert_eq!(mid["r0"], 0.5);
+        assert!(low["at_speed_mps"].as_f64().unwrap() < mid["at_speed_mps"].as_f64().unwrap(), "{low} {mid}");
+    }
+}
+
+#[test]
 fn replay_takes_logs_grouped_by_label() {
     // The excerpt: 12 s at 0.55 m/s on sandy loam. A copy of it with the wheel speeds × 0.6
     // stands for a second run of the same ground at 0.33 m/s (the same vibration, so r does
@@ -171,6 +197,18 @@ fn replay_bad_settings_are_usage_errors() {
         (vec!["--vehicle", "jackal"], "not --runs, --mcap or --vehicle"),
         (vec!["--label", "ice"], "--label"),
         (vec!["--seeds", "0"], "--seeds"),
+        (vec!["--measure", "rms"], "--measure rms: ratio or iso2631"),
+        (vec!["--target-aw-mps2", "0.5"], "set point of --measure iso2631"),
+        (vec!["--measure", "iso2631", "--target-aw-mps2", "20"], "[0.01, 10] m/s²"),
+        (
+            vec!["--measure", "iso2631", "--target-aw-mps2", "comfy"],
+            "not-uncomfortable, a-little-uncomfortable",
+        ),
+        (vec!["--measure", "iso2631", "--target-aw-mps2", "extremely-uncomfortable"], "no upper end"),
+        (
+            vec!["--measure", "iso2631", "--target-aw-mps2", "0.5", "--at-speed-mps", "0.4"],
+            "one or the other",
+        ),
     ] {
         let mut all = vec!["experiment", "replay"];
         all.extend(args.iter());

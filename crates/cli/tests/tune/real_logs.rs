@@ -202,3 +202,38 @@ fn non_finite_imu_values_and_a_clock_that_jumps_back_are_said_as_such() {
     let (_, clean) = tune_json(&["--target-speed-mps", "0.55", &nan]);
     assert!(!clean.contains("out of order"), "{clean}");
 }
+
+#[test]
+fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
+    // The excerpt at 0.55 m/s and a copy of it at 0.33 m/s with its vibration × 0.6: a_w
+    // grows as the speed (a slope of 1).
+    let dir = tmp("tune_aw");
+    let (fast, slow) = (sandy_scaled(&dir, 1.0, 1.0), sandy_scaled(&dir, 0.6, 0.6));
+    let base = ["--measure", "iso2631", "--label", "s", "--label", "s"];
+    let with = |extra: &[&str]| {
+        let mut all: Vec<&str> = base.to_vec();
+        all.extend(extra);
+        all.push(&fast);
+        all.push(&slow);
+        tune_json(&all).0
+    };
+    let at_speed = with(&["--target-speed-mps", "0.55"]);
+    let aw = at_speed["r0"].as_f64().unwrap();
+    // A chassis IMU's a_w on sandy loam at 0.55 m/s: about 1.5 m/s² (docs/COMFORT.md).
+    assert!((0.5..3.0).contains(&aw), "{aw}");
+    assert!((at_speed["slope"].as_f64().unwrap() - 1.0).abs() < 0.05, "{}", at_speed["slope"]);
+    assert_eq!(at_speed["config"]["ratio"]["measure"], "iso2631");
+    // That a_w as the set point gives back that speed as V0.
+    let given = with(&["--target-aw-mps2", &aw.to_string()]);
+    let v0 = given["config"]["regulator"]["v0_mps"].as_f64().unwrap();
+    assert!((v0 - 0.55).abs() < 0.01, "{v0}");
+    // A class: below "not uncomfortable"'s end, 0.315 m/s², slower still.
+    let class = with(&["--target-aw-mps2", "not-uncomfortable"]);
+    assert_eq!(class["r0"], 0.315);
+    assert!(class["config"]["regulator"]["v0_mps"].as_f64().unwrap() < v0);
+    // --r0 is r's; a_w has --target-aw-mps2.
+    let e = lqri(&["tune", "--vehicle", "husky", "--measure", "iso2631", "--r0", "0.01", &fast]);
+    assert_eq!(e.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(err.contains("--target-aw-mps2"), "{err}");
+}

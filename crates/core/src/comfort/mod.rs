@@ -1,8 +1,10 @@
 //! What a person on board feels: the frequency weightings of ISO 2631-1 ([`weighting`]) and a
 //! window's weighted r.m.s. acceleration `a_w` ([`aw`]), in m/s², and a run's exposure
-//! (VDV, MTVV, crest factor: [`exposure`]).
+//! (VDV, MTVV, crest factor: [`exposure`]), and the reactions ISO 2631-1's Annex C gives it
+//! ([`classes`]).
 
 pub mod aw;
+pub mod classes;
 pub mod exposure;
 pub mod weighting;
 

@@ -66,8 +66,12 @@ impl LqriController {
                 None
             }
             GridStep::Ended(WindowEnd::Ratio(r)) => {
-                let window = self.grid.meter().last_window(0);
-                Some(self.measure.of(r, window).map_or(WindowEnd::Discarded, WindowEnd::Ratio))
+                let meter = self.grid.meter();
+                Some(
+                    self.measure
+                        .of(r, |i| meter.last_window(i))
+                        .map_or(WindowEnd::Discarded, WindowEnd::Ratio),
+                )
             }
             GridStep::Ended(WindowEnd::Discarded) => {
                 self.measure.break_here();

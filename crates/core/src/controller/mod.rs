@@ -111,6 +111,7 @@ impl LqriController {
                 config.ratio.measure,
                 config.ratio.fs_hz,
                 config.ratio.window_samples(),
+                config.imu.signals.iter().position(|s| s.axis == crate::config::Axis::Z),
             ),
             dropped_in_row: 0,
             limit_mps: regulator.v_max_mps(),
@@ -147,10 +148,16 @@ impl LqriController {
         self.grid.meter().config().measure
     }
 
-    /// With `a_w` as the measure, the person's exposure since the start over the windows
-    /// measured: VDV (m/s^1.75), MTVV, peak and crest factor of the Wk-weighted signal.
+    /// The person's exposure since the start over the windows measured, whichever the
+    /// measure: VDV (m/s^1.75), MTVV, peak and crest factor of the Wk-weighted vertical signal
+    /// (`None` when no signal is on z, and `a_w` is not the measure).
     pub fn exposure(&self) -> Option<&Exposure> {
         self.measure.exposure()
+    }
+
+    /// The last window's vertical `a_w` (ISO 2631-1, Wk), m/s², whichever the measure.
+    pub fn last_aw_mps2(&self) -> Option<f64> {
+        self.measure.last_aw_mps2()
     }
 
     /// The gain schedule (the gain in use and its linearisation point).

@@ -26,8 +26,11 @@ pub struct Topics {
     pub speed_limit_in: String,
     /// `lqri_msgs/Status` out.
     pub status: String,
-    /// `std_msgs/Float64` out: `r` of each completed window.
+    /// `std_msgs/Float64` out: the measure (`r`, or `a_w`) of each completed window.
     pub ratio: String,
+    /// `std_msgs/Float64` out: the vertical `a_w` of each completed window, m/s² (ISO 2631-1,
+    /// Wk), whichever the measure.
+    pub comfort: String,
     /// `std_msgs/Float64` out: `V_max`, m/s, every tick.
     pub v_max: String,
     /// `diagnostic_msgs/DiagnosticArray` out, once a second.
@@ -54,6 +57,7 @@ impl Default for Topics {
             speed_limit_in: String::new(),
             status: "lqri/status".into(),
             ratio: "lqri/ratio".into(),
+            comfort: "lqri/comfort".into(),
             v_max: "lqri/v_max".into(),
             diagnostics: "/diagnostics".into(),
             clock: "/clock".into(),
@@ -62,7 +66,7 @@ impl Default for Topics {
 }
 
 /// How many topics the node has ([`NodeConfig::topics`]).
-pub const TOPICS: usize = 11;
+pub const TOPICS: usize = 12;
 
 impl NodeConfig {
     /// The node's topics by field name (under `ros.topics`).
@@ -77,6 +81,7 @@ impl NodeConfig {
             ("speed_limit_in", t.speed_limit_in.as_str()),
             ("status", t.status.as_str()),
             ("ratio", t.ratio.as_str()),
+            ("comfort", t.comfort.as_str()),
             ("v_max", t.v_max.as_str()),
             ("diagnostics", t.diagnostics.as_str()),
             ("clock", t.clock.as_str()),
@@ -95,6 +100,7 @@ impl NodeConfig {
             ("speed_limit_in", &mut t.speed_limit_in),
             ("status", &mut t.status),
             ("ratio", &mut t.ratio),
+            ("comfort", &mut t.comfort),
             ("v_max", &mut t.v_max),
             ("diagnostics", &mut t.diagnostics),
             ("clock", &mut t.clock),

@@ -44,6 +44,10 @@ const ROS_DOCS: &[(&str, &str)] = &[
     ),
     ("ros.topics.status", "lqri_msgs/Status out, every tick."),
     ("ros.topics.ratio", "std_msgs/Float64 out: the measure of each completed window."),
+    (
+        "ros.topics.comfort",
+        "std_msgs/Float64 out: the vertical a_w of each completed window, m/s^2 (ISO 2631-1 Wk), whichever the measure.",
+    ),
     ("ros.topics.v_max", "std_msgs/Float64 out: V_max, m/s, every tick."),
     ("ros.topics.diagnostics", "diagnostic_msgs/DiagnosticArray out, once a second."),
     ("ros.topics.clock", "rosgraph_msgs/Clock in, with use_sim_time."),

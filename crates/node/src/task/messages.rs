@@ -107,6 +107,8 @@ pub struct Outputs {
     pub notices: Notices,
     /// A finding that stands (empty: none), for the status message.
     pub warning: &'static str,
-    /// The ratio of a window completed this step, for `lqri/ratio`.
+    /// The measure of a window completed this step, for `lqri/ratio`.
     pub ratio: Option<f64>,
+    /// The same window's vertical `a_w` (ISO 2631-1, Wk), m/s², for `lqri/comfort`.
+    pub comfort: Option<f64>,
 }

@@ -264,7 +264,9 @@ impl NodeTask {
         self.tell_faults(&mut notices);
         self.steps += 1;
         let ratio = self.new_ratio(&status);
-        Outputs { command, speed_limit_mps, status, state, notices, warning: self.warning(), ratio }
+        // The same window's vertical a_w, whichever measure the regulator reads.
+        let comfort = ratio.and(self.controller.last_aw_mps2());
+        Outputs { command, speed_limit_mps, status, state, notices, warning: self.warning(), ratio, comfort }
     }
 
     /// The ratio of a window completed since the last one given, for `lqri/ratio` (a

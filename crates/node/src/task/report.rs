@@ -44,13 +44,37 @@ impl NodeTask {
         let odom_missing = self.mode == NodeMode::Limit && self.odom_missing_told;
         let output = self.output_finding.map(|verdict| OutputNotice { verdict, ..self.output_names });
         let findings = crate::health::Findings { rate_mismatch: self.rate_mismatch, odom_missing, output };
-        self.health.report(
+        let mut health = self.health.report(
             now_s,
             self.first_step_s.unwrap_or(now_s),
             &status,
             self.last_state,
             counts,
             findings,
-        )
+        );
+        comfort_values(&self.controller, status.last_ratio, &mut health.values);
+        health
     }
+}
+
+/// What a person on board feels, whichever the measure regulated: the last window's vertical
+/// `a_w` (m/s²; with `a_w` as the measure it takes the place of `ratio`), the exposure since
+/// the start (ISO 2631-1 §6.3: VDV, MTVV), and the reaction Annex C gives the last window.
+fn comfort_values(
+    controller: &lqri_core::LqriController,
+    last: Option<f64>,
+    values: &mut Vec<(&'static str, String)>,
+) {
+    let measure = controller.measure();
+    values.insert(1, ("measure", measure.as_str().to_owned()));
+    if measure == lqri_core::Measure::Iso2631 {
+        values.retain(|(k, _)| *k != "ratio");
+    }
+    let Some(exposure) = controller.exposure() else { return };
+    let aw = if measure == lqri_core::Measure::Iso2631 { last } else { controller.last_aw_mps2() };
+    let reaction = aw.and_then(lqri_core::comfort::classes::reaction);
+    values.push(("a_w_mps2", aw.map_or("none yet".to_owned(), |a| format!("{a:.4}"))));
+    values.push(("vdv_ms175", format!("{:.4}", exposure.vdv())));
+    values.push(("mtvv_mps2", exposure.mtvv_mps2().map_or("none yet".to_owned(), |m| format!("{m:.4}"))));
+    values.push(("comfort_class", reaction.unwrap_or_else(|| "none yet".to_owned())));
 }

@@ -201,6 +201,14 @@ fn health_is_ok_warn_or_error_with_the_reason() {
     let imu_hz: f64 = values["imu_rate_hz"].parse().unwrap();
     assert!((imu_hz - 60.0).abs() < 1.0, "{imu_hz}");
     assert!((values["odom_rate_hz"].parse::<f64>().unwrap() - 100.0).abs() < 1.0);
+    // What a person on board feels, beside the r regulated: the last window's a_w, the dose
+    // since the start and Annex C's reaction, and each window's a_w for lqri/comfort.
+    assert_eq!(values["measure"], "ratio");
+    let aw: f64 = values["a_w_mps2"].parse().unwrap();
+    assert!(aw > 0.0 && values["vdv_ms175"].parse::<f64>().unwrap() > 0.0, "{values:?}");
+    assert_eq!(values["comfort_class"], lqri_core::comfort::classes::reaction(aw).unwrap());
+    let comforts: Vec<f64> = (0..200).filter_map(|_| bench.step(0.3, |_| 0.2).comfort).collect();
+    assert!(comforts.len() >= 2 && comforts.iter().all(|a| *a > 0.0), "{comforts:?}");
     // The IMU's 60 Hz is the configured rate: all is well.
     assert_eq!(config.controller.ratio.fs_hz, 60.0);
     assert_eq!(h.level, DiagnosticStatus::OK, "{h:?}");

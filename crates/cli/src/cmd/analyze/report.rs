@@ -22,7 +22,7 @@ struct WindowJson {
 const CREST_FACTOR_LIMIT: f64 = 9.0;
 
 /// The log's comfort measure over its windows (`--measure iso2631`).
-#[derive(Serialize, Clone, Copy)]
+#[derive(Serialize, Clone)]
 struct ComfortJson {
     weighting: &'static str,
     /// The r.m.s. of the windows' a_w: the log's weighted r.m.s. acceleration, m/s².
@@ -39,6 +39,9 @@ struct ComfortJson {
     peak_mps2: f64,
     /// Peak over r.m.s. (ISO 2631-1 holds its basic method adequate up to 9).
     crest_factor: f64,
+    /// ISO 2631-1 Annex C's likely reaction to `aw_mps2` (two classes where its ranges
+    /// overlap).
+    comfort_class: Option<String>,
 }
 
 impl ComfortJson {
@@ -58,6 +61,7 @@ impl ComfortJson {
             mtvv_mps2: e.mtvv_mps2(),
             peak_mps2: e.peak_mps2(),
             crest_factor: e.crest_factor(),
+            comfort_class: lqri_core::comfort::classes::reaction(rms),
         })
     }
 }
@@ -283,11 +287,12 @@ fn print_table(out: &mut String, file: &Path, a: &Analysis, speeds: Option<&[Opt
 fn print_comfort(out: &mut String, c: &ComfortJson) {
     outln!(
         out,
-        "a_w ({}, ISO 2631-1), m/s²: {:.4} over {} windows (their r.m.s.), largest window {:.4}",
+        "a_w ({}, ISO 2631-1), m/s²: {:.4} over {} windows (their r.m.s.), largest window {:.4}; Annex C: {}",
         c.weighting,
         c.aw_mps2,
         c.windows,
-        c.aw_max_window_mps2
+        c.aw_max_window_mps2,
+        c.comfort_class.as_deref().unwrap_or("—")
     );
     let mtvv = c.mtvv_mps2.map_or("—".to_owned(), |m| format!("{m:.4} m/s²"));
     outln!(

@@ -7,13 +7,14 @@ use clap::Args;
 use lqri_core::ControllerConfig;
 use lqri_core::regulator::RegulatorLaw;
 use lqri_fit::load_run;
-use lqri_fit::tune::{LogWindows, Target, Tuning, tune};
+use lqri_fit::tune::{LogWindows, Tuning};
 use serde::Serialize;
 
 use super::terrain::vehicle_ref;
 use crate::failure::{Classify, Failure, usage_error};
 use report::{table, warnings};
 
+mod measure;
 mod report;
 
 /// Flags of `lqri tune`.
@@ -30,9 +31,17 @@ pub struct TuneArgs {
     #[arg(long)]
     vehicle: String,
     /// The speed the robot should drive at on the target group's ground, m/s: r0 is the
-    /// fitted r there, and it is the start speed V0.
+    /// fitted r (or a_w) there, and it is the start speed V0.
     #[arg(long)]
-    target_speed_mps: f64,
+    target_speed_mps: Option<f64>,
+    /// The window measure fitted: ratio (the paper's r) or iso2631 (ISO 2631-1's a_w, m/s²).
+    #[arg(long)]
+    measure: Option<String>,
+    /// With --measure iso2631: the set point a_w, m/s², or an ISO 2631-1 Annex C class
+    /// (not-uncomfortable: 0.315, a-little-uncomfortable: 0.5, fairly-uncomfortable: 0.8,
+    /// uncomfortable: 1.25, very-uncomfortable: 2). V0 is then the target group's speed for it.
+    #[arg(long, value_name = "A")]
+    target_aw_mps2: Option<String>,
     /// Set point r0 to use instead of the target group's r at the target speed.
     #[arg(long)]
     r0: Option<f64>,
@@ -84,20 +93,25 @@ struct GroupJson<'a> {
 /// Runs `lqri tune`.
 pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     let vehicle = check_args(args)?;
+    let m = measure::resolve(args)?;
     check_outputs(args)?;
     check_target_group(args)?;
     let mut windows = Vec::with_capacity(args.logs.len());
     for (i, spec) in args.logs.iter().enumerate() {
         let label = args.label.get(i).unwrap_or(spec);
         let log = load_run(spec).data()?;
-        windows.push(LogWindows::of(&log, label).with_context(|| spec.clone()).data()?);
+        windows.push(LogWindows::of_measure(&log, label, m.measure).with_context(|| spec.clone()).data()?);
     }
     let windows = usable(windows);
-    let target =
-        Target { speed_mps: args.target_speed_mps, r0: args.r0, group: args.target_group.as_deref() };
-    let tuning = tune(&windows, &target).data()?;
-    warnings(args, &tuning);
-    let mut config = configuration(&tuning, &vehicle, args.target_speed_mps)?;
+    let (tuning, target_mps) = measure::tune_for(&windows, args, m, vehicle.max_speed_mps)?;
+    let given = args.r0.is_some() || m.aw_mps2.is_some();
+    warnings(args, &tuning, (target_mps, given));
+    if m.measure == lqri_core::Measure::Iso2631 && !args.json {
+        crate::failure::note(
+            "measure: a_w (ISO 2631-1, Wk-weighted r.m.s. of each 1 s window, m/s²): every r below is a_w",
+        );
+    }
+    let mut config = configuration(&tuning, &vehicle, target_mps, m.measure)?;
     if args.vehicle == "jackal" {
         // The controller's wheel speeds must be the ones Clearpath's diff_drive_controller
         // drives (docs/ROS2.md); the simulator's 0.4 m is the paper's.
@@ -112,7 +126,7 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     if args.json {
         return json(&tuning, &config);
     }
-    Ok(table(args, &tuning, &config))
+    Ok(table(args, &tuning, &config, (target_mps, given)))
 }
 
 fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<(), Failure> {
@@ -254,8 +268,10 @@ fn configuration(
     tuning: &Tuning,
     vehicle: &lqri_sim::vehicle::VehicleParams,
     target_mps: f64,
+    measure: lqri_core::Measure,
 ) -> Result<ControllerConfig, Failure> {
     let mut c = ControllerConfig::default();
+    c.ratio.measure = measure;
     c.regulator.law = RegulatorLaw::ScaleFree;
     c.regulator.r0 = tuning.r0;
     c.regulator.slope = tuning.slope.clamp(0.1, 20.0);
@@ -277,11 +293,12 @@ fn check_args(args: &TuneArgs) -> Result<lqri_sim::vehicle::VehicleParams, Failu
     let (_, vehicle) = vehicle_ref(&args.vehicle)?;
     let top = vehicle.max_speed_mps;
     let lowest = lqri_core::regulator::MIN_FLOOR_MPS;
-    if !(args.target_speed_mps.is_finite() && args.target_speed_mps >= lowest && args.target_speed_mps <= top)
+    if let Some(v) = args.target_speed_mps
+        && !(v.is_finite() && v >= lowest && v <= top)
     {
         return Err(lqri_core::ConfigError::new(
             "--target-speed-mps",
-            args.target_speed_mps,
+            v,
             format!("a speed from {lowest} m/s to the vehicle's top speed, {top} m/s"),
         ))
         .usage();

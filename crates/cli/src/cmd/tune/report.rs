@@ -11,16 +11,16 @@ use super::TuneArgs;
 /// The warnings about the tuning, on stderr (they hold with `--json` too): a target beyond the
 /// target group's speeds, logs each their own group, groups that disagree on `r0`, a slope
 /// fitted over a narrow span of speeds.
-pub(super) fn warnings(args: &TuneArgs, t: &Tuning) {
+pub(super) fn warnings(args: &TuneArgs, t: &Tuning, (target_mps, given): (f64, bool)) {
     let Some(target) = t.target() else { return };
     let say = |text: String| crate::failure::note(&text);
     let (lo, hi) = target.fit.speed_range_mps;
     // Within a steady window's own spread (0.05 m/s) of the logs' speeds is not beyond them.
     let spread = lqri_fit::observe::MAX_SPEED_SPREAD_MPS;
-    if args.r0.is_none() && !(lo - spread..=hi + spread).contains(&args.target_speed_mps) {
+    if !given && !(lo - spread..=hi + spread).contains(&target_mps) {
         say(format!(
             "warning: the target {} m/s is outside the speeds of group {} ({}–{} m/s): r0 is extrapolated",
-            args.target_speed_mps,
+            target_mps,
             target.label,
             fixed(lo, 2),
             fixed(hi, 2)
@@ -34,12 +34,12 @@ pub(super) fn warnings(args: &TuneArgs, t: &Tuning) {
         ));
     }
     let disagreeing = t.disagreeing();
-    if args.r0.is_none() && !disagreeing.is_empty() {
+    if !given && !disagreeing.is_empty() {
         let others: Vec<String> =
             disagreeing.iter().map(|(g, f)| format!("{} ×{}", g.label, fixed(*f, 2))).collect();
         say(format!(
             "warning: the groups disagree on r at {} m/s beyond their scatter ({} of {}'s): r0 is {}'s{}",
-            args.target_speed_mps,
+            target_mps,
             others.join(", "),
             target.label,
             target.label,
@@ -72,14 +72,19 @@ fn chosen_how(args: &TuneArgs) -> &'static str {
 }
 
 /// The table `lqri tune` prints.
-pub(super) fn table(args: &TuneArgs, t: &Tuning, c: &ControllerConfig) -> String {
+pub(super) fn table(
+    args: &TuneArgs,
+    t: &Tuning,
+    c: &ControllerConfig,
+    (target_mps, given): (f64, bool),
+) -> String {
     let mut out = String::new();
-    let whence = match args.r0 {
-        Some(_) => "given".to_owned(),
-        None => {
+    let whence = match given {
+        true => "given".to_owned(),
+        false => {
             let how = if t.groups.len() > 1 { chosen_how(args) } else { "" };
             let label = t.target().map_or("", |g| g.label.as_str());
-            format!("group {label}'s r at {} m/s{how}", args.target_speed_mps)
+            format!("group {label}'s r at {} m/s{how}", (target_mps * 1000.0).round() / 1000.0)
         }
     };
     let slope = match t.slope_fit {
@@ -105,7 +110,7 @@ pub(super) fn table(args: &TuneArgs, t: &Tuning, c: &ControllerConfig) -> String
         "windows",
         "left out",
         "r at 1 m/s",
-        format!("r at {}", args.target_speed_mps),
+        format!("r at {}", (target_mps * 1000.0).round() / 1000.0),
         "scatter",
         "speeds m/s",
         "oracle m/s"
