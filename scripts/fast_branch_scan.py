@@ -2,8 +2,8 @@
 """The scale-free law with its fast way down, on exact power-law ground r = r0·(V/v*)^s'.
 
 A direct transcription of the law (docs/REGULATOR.md, "With the fast way down"; the fast way
-down fires on two windows beyond the ground's own scatter, crates/core/src/regulator/scatter.rs,
-or on one beyond 8·r0): for each
+down fires on two windows in a row beyond 2·r0 whose mean is beyond the ground's own scatter,
+crates/core/src/regulator/scatter.rs, or on one beyond 8·r0): for each
 ground slope s', 200 start speeds spread log-evenly over [0.06, 4.9] m/s with v* = 0.8 m/s,
 the robot at the limit every window. It prints how many starts end in a limit cycle and the
 most windows a settling start needs to stay within 1 % of v*. Standard library only.
@@ -32,7 +32,8 @@ def trajectory(slope_ground: float, v0: float, windows: int = 2000) -> list[floa
         ratio = min(max(ratio, 1.0 / RATIO_RANGE), RATIO_RANGE)
         y, sigma, cap = math.log(ratio), scatter(recent), math.log(FAST_DOWN_CAP)
         pair = min(math.log(FAST_DOWN_RATIO) + FAST_DOWN_SIGMAS * sigma / math.sqrt(2), cap)
-        fast = y > cap or (recent and 0.5 * (y + recent[-1]) > pair)
+        beyond = math.log(FAST_DOWN_RATIO)
+        fast = y > cap or (y > beyond and recent and recent[-1] > beyond and 0.5 * (y + recent[-1]) > pair)
         recent = (recent + [y])[-SCATTER_WINDOWS:]
         gain = max(G, 1.0) if fast else G
         ln_v = min(max(ln_v - (gain / S) * y, math.log(V_MIN)), math.log(V_LIM))

@@ -38,6 +38,11 @@ impl Measure {
         }
     }
 
+    /// The measure named `name` in a configuration (`ratio`, `iso2631`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Measure::Ratio, Measure::Iso2631].into_iter().find(|m| m.as_str() == name)
+    }
+
     /// Its symbol: `r` or `a_w`.
     pub fn symbol(self) -> &'static str {
         match self {
@@ -54,7 +59,8 @@ impl Measure {
         }
     }
 
-    /// The set points that make sense for it, open-closed as the checks read them.
+    /// The set points that make sense for it: the ratio's open, `(0, 1)`; `a_w`'s closed,
+    /// `[0.01, 10]` m/s².
     pub fn set_point_range(self) -> (f64, f64) {
         match self {
             Measure::Ratio => (0.0, 1.0),
@@ -123,12 +129,14 @@ impl WindowMeasure {
     /// signal `i`; `None` when `a_w` is the measure and cannot be taken of them.
     pub(crate) fn of<'a>(&mut self, r: f64, window: impl Fn(usize) -> Option<&'a [f64]>) -> Option<f64> {
         let aw = self.aw.as_mut().and_then(|w| {
-            let aw = w.meter.weigh(window(w.signal)?, &mut w.weighted)?;
-            for &a in &w.weighted {
-                w.exposure.push(a);
+            let aw = window(w.signal).and_then(|samples| w.meter.weigh(samples, &mut w.weighted));
+            match aw {
+                Some(_) => w.weighted.iter().for_each(|&a| w.exposure.push(a)),
+                // A window not measured breaks the weighted signal as a gap does.
+                None => w.exposure.restart(),
             }
-            w.last_mps2 = Some(aw);
-            Some(aw)
+            w.last_mps2 = aw;
+            aw
         });
         match self.measure {
             Measure::Ratio => Some(r),

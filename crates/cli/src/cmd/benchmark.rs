@@ -47,51 +47,49 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
 /// uncomfortable" band (0.315–0.63 m/s²), near its middle.
 pub(crate) const DEFAULT_TARGET_AW_MPS2: f64 = 0.5;
 
-/// `--measure` and `--target-aw-mps2`, checked: the measure and its set point (none for `r`,
-/// whose set point the benchmark tunes per robot).
-/// A set point `a_w` given as a number (m/s²) or as an Annex C class it keeps the ride within.
-pub(crate) fn aw_set_point(text: &str) -> Result<f64, Failure> {
-    use lqri_core::comfort::classes::{CLASSES, set_point_of};
-    if let Ok(a) = text.trim().parse::<f64>() {
-        return Ok(a);
+/// `--measure NAME` [default: ratio].
+pub(crate) fn measure_named(name: Option<&str>) -> Result<Measure, Failure> {
+    match name {
+        None => Ok(Measure::Ratio),
+        Some(name) => {
+            Measure::from_name(name).ok_or_else(|| usage_error(format!("--measure {name}: ratio or iso2631")))
+        }
     }
-    if let Some(a) = set_point_of(text.trim()) {
-        return Ok(a);
-    }
-    let known: Vec<&str> = CLASSES.iter().take(CLASSES.len() - 1).map(|c| c.key).collect();
-    let why = if CLASSES.last().is_some_and(|c| c.key == text.trim()) {
-        "no set point keeps a ride extremely uncomfortable (the class has no upper end)".to_owned()
-    } else {
-        format!("a number of m/s², or an ISO 2631-1 Annex C class: {}", known.join(", "))
-    };
-    Err(lqri_core::ConfigError::new("--target-aw-mps2", text, why)).usage()
 }
 
-pub(crate) fn measure(args: &ExperimentArgs) -> Result<BenchMeasure, Failure> {
-    let measure = match args.measure.as_deref() {
-        None | Some("ratio") => Measure::Ratio,
-        Some("iso2631") => Measure::Iso2631,
-        Some(other) => return Err(usage_error(format!("--measure {other}: ratio or iso2631"))),
+/// A set point `a_w` given as a number (m/s²) or as an Annex C class it keeps the ride
+/// within, checked against the measure's range.
+pub(crate) fn aw_set_point(text: &str) -> Result<f64, Failure> {
+    use lqri_core::comfort::classes::{CLASSES, set_point_of};
+    let text = text.trim();
+    let Some(a) = text.parse::<f64>().ok().or_else(|| set_point_of(text)) else {
+        let known: Vec<&str> = CLASSES.iter().take(CLASSES.len() - 1).map(|c| c.key).collect();
+        let why = if CLASSES.last().is_some_and(|c| c.key == text) {
+            "no set point keeps a ride extremely uncomfortable (the class has no upper end)".to_owned()
+        } else {
+            format!("a number of m/s², or an ISO 2631-1 Annex C class: {}", known.join(", "))
+        };
+        return Err(lqri_core::ConfigError::new("--target-aw-mps2", text, why)).usage();
     };
+    let (low, high) = Measure::Iso2631.set_point_range();
+    if !(a.is_finite() && (low..=high).contains(&a)) {
+        return Err(lqri_core::ConfigError::new("--target-aw-mps2", a, format!("[{low}, {high}] m/s²")))
+            .usage();
+    }
+    Ok(a)
+}
+
+/// `--measure` and `--target-aw-mps2`, checked: the measure and its set point (none for `r`,
+/// whose set point the benchmark tunes per robot).
+pub(crate) fn measure(args: &ExperimentArgs) -> Result<BenchMeasure, Failure> {
+    let measure = measure_named(args.measure.as_deref())?;
     match (measure, args.target_aw_mps2.as_deref()) {
         (Measure::Ratio, Some(_)) => {
             Err(usage_error("--target-aw-mps2 is the set point of --measure iso2631"))
         }
         (Measure::Ratio, None) => Ok(BenchMeasure::RATIO),
         (Measure::Iso2631, a) => {
-            let a = match a {
-                None => DEFAULT_TARGET_AW_MPS2,
-                Some(text) => aw_set_point(text)?,
-            };
-            let (low, high) = Measure::Iso2631.set_point_range();
-            if !(a.is_finite() && (low..=high).contains(&a)) {
-                return Err(lqri_core::ConfigError::new(
-                    "--target-aw-mps2",
-                    a,
-                    format!("[{low}, {high}] m/s²"),
-                ))
-                .usage();
-            }
+            let a = a.map_or(Ok(DEFAULT_TARGET_AW_MPS2), aw_set_point)?;
             Ok(BenchMeasure { measure, set_point: Some(a) })
         }
     }

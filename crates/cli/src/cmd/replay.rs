@@ -135,11 +135,12 @@ fn figure(dir: &std::path::Path, r: &Replay) -> Result<(), Failure> {
         })
         .collect();
     let title = format!(
-        "Real ground (replayed Husky recordings), {} law against the oracle: {} runs",
+        "Real ground (replayed Husky recordings), {} law on {} against the oracle: {} runs",
         r.regulator.as_str(),
+        r.measure.symbol(),
         r.runs.len()
     );
-    let stem = dir.join(format!("replay-{}", r.regulator.as_str()));
+    let stem = dir.join(format!("replay-{}{}", r.regulator.as_str(), super::benchmark::file_tag(r.measure)));
     for ext in ["svg", "png"] {
         let path = lqri_files::with_ext(&stem, ext);
         lqri_plot::scatter::write_bench_figure(&path, &title, &points).data()?;

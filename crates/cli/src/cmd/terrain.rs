@@ -104,11 +104,7 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         TerrainCommand::Predict(args) => return super::terrain_fit::predict(args),
     };
     let mut out = String::new();
-    let measure = match args.measure.as_str() {
-        "ratio" => lqri_core::Measure::Ratio,
-        "iso2631" => lqri_core::Measure::Iso2631,
-        other => return Err(crate::failure::usage_error(format!("--measure {other}: ratio or iso2631"))),
-    };
+    let measure = super::benchmark::measure_named(Some(&args.measure))?;
     // The same range a configuration's regulator.r0 has in that measure.
     let check = lqri_core::regulator::RegulatorConfig { r0: args.r0, ..Default::default() };
     check

@@ -53,9 +53,16 @@ pub fn reaction(aw_mps2: f64) -> Option<String> {
     if !(aw_mps2.is_finite() && aw_mps2 >= 0.0) {
         return None;
     }
-    // The mildest class whose range holds it, and the next one if that holds it too.
-    let i = CLASSES.iter().rposition(|c| aw_mps2 >= c.from_mps2).unwrap_or(0);
-    let first = CLASSES.iter().position(|c| aw_mps2 < c.to_mps2).unwrap_or(CLASSES.len() - 1).min(i);
+    // The classes whose ranges hold it: closed ranges, but for the first's "less than 0.315"
+    // and the last's "greater than 2", as the annex words them.
+    let last = CLASSES.len() - 1;
+    let holds = |k: usize, c: &ComfortClass| match k {
+        0 => aw_mps2 < c.to_mps2,
+        _ if k == last => aw_mps2 > c.from_mps2,
+        _ => (c.from_mps2..=c.to_mps2).contains(&aw_mps2),
+    };
+    let first = CLASSES.iter().enumerate().position(|(k, c)| holds(k, c)).unwrap_or(0);
+    let i = CLASSES.iter().enumerate().rposition(|(k, c)| holds(k, c)).unwrap_or(first);
     let (a, b) = (CLASSES.get(first)?, CLASSES.get(i)?);
     if first == i {
         return Some(a.name.to_owned());
@@ -95,6 +102,11 @@ mod tests {
             assert_eq!(reaction(aw).as_deref(), Some(name), "{aw}");
         }
         assert_eq!(reaction(0.315).as_deref(), Some("a little uncomfortable"));
+        // The edges as the annex words them: "greater than 2", ranges closed between.
+        assert_eq!(reaction(2.0).as_deref(), Some("very uncomfortable"));
+        assert_eq!(reaction(0.63).as_deref(), Some("a little to fairly uncomfortable"));
+        assert_eq!(reaction(1.6).as_deref(), Some("uncomfortable to very uncomfortable"));
+        assert_eq!(reaction(0.0).as_deref(), Some("not uncomfortable"));
         assert_eq!(reaction(f64::NAN), None);
         assert_eq!(reaction(-1.0), None);
     }

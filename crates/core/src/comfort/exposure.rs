@@ -21,6 +21,9 @@ pub struct Exposure {
     dt_s: f64,
     /// The last `τ·f_s` squared samples, in a ring.
     recent: Vec<f64>,
+    /// Their sum, kept by adding and taking away, and summed afresh each time the ring comes
+    /// round: O(1) a sample on the control path, with no drift over hours.
+    recent_sum: f64,
     next: usize,
     filled: usize,
     fourth_sum: f64,
@@ -37,6 +40,7 @@ impl Exposure {
         Self {
             dt_s: 1.0 / fs_hz,
             recent: vec![0.0; n],
+            recent_sum: 0.0,
             next: 0,
             filled: 0,
             fourth_sum: 0.0,
@@ -57,14 +61,20 @@ impl Exposure {
         self.square_sum += square;
         self.samples += 1;
         self.peak_mps2 = self.peak_mps2.max(a_mps2.abs());
+        let full = self.filled == self.recent.len();
         if let Some(slot) = self.recent.get_mut(self.next) {
+            // A slot not yet filled since a restart holds what came before the gap.
+            let old = if full { *slot } else { 0.0 };
+            self.recent_sum += square - old;
             *slot = square;
         }
         self.next = (self.next + 1) % self.recent.len();
         self.filled = (self.filled + 1).min(self.recent.len());
+        if self.next == 0 && self.filled == self.recent.len() {
+            self.recent_sum = self.recent.iter().sum();
+        }
         if self.filled == self.recent.len() {
-            // Summed afresh each time: no drift from adding and taking away over hours.
-            let running = (self.recent.iter().sum::<f64>() / self.recent.len() as f64).sqrt();
+            let running = (self.recent_sum.max(0.0) / self.recent.len() as f64).sqrt();
             self.mtvv_mps2 = Some(self.mtvv_mps2.map_or(running, |m| m.max(running)));
         }
     }
@@ -73,6 +83,7 @@ impl Exposure {
     pub fn restart(&mut self) {
         self.filled = 0;
         self.next = 0;
+        self.recent_sum = 0.0;
     }
 
     /// `VDV`, m/s^1.75.
@@ -160,5 +171,30 @@ mod tests {
         assert!((e.mtvv_mps2().unwrap() - burst).abs() < 1e-12);
         e.push(5.0);
         assert!((e.mtvv_mps2().unwrap() - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_running_sum_follows_a_sum_taken_afresh() {
+        // A slow, obvious oracle: the MTVV from every 1 s stretch summed whole, over hours of
+        // samples with bursts a thousand times the quiet and gaps between them.
+        let fs = 60.0;
+        let mut e = Exposure::new(fs);
+        let (mut stretch, mut oracle): (Vec<f64>, f64) = (Vec::new(), 0.0);
+        for k in 0..200_000u32 {
+            if k % 7919 == 0 {
+                e.restart();
+                stretch.clear();
+            }
+            let burst = if k % 1000 < 20 { 1e3 } else { 1.0 };
+            let a = burst * (0.37 * f64::from(k)).sin();
+            e.push(a);
+            stretch.push(a * a);
+            if stretch.len() >= 60 {
+                let tail = &stretch[stretch.len() - 60..];
+                oracle = oracle.max((tail.iter().sum::<f64>() / 60.0).sqrt());
+            }
+        }
+        let mtvv = e.mtvv_mps2().unwrap();
+        assert!((mtvv / oracle - 1.0).abs() < 1e-12, "{mtvv} against {oracle}");
     }
 }

@@ -46,8 +46,8 @@ impl WindowSpeeds {
 /// The scale-free law takes `r/r0` within `[1/RATIO_RANGE, RATIO_RANGE]`: a window with no
 /// high-frequency content at all (`r = 0`) moves `ln V` a bounded step, not an infinite one.
 pub const RATIO_RANGE: f64 = 1e3;
-/// Two windows in a row above this multiple of `r0` (their mean `ln(r/r0)`), and beyond the
-/// ground's own scatter, take the scale-free law's fast way down: gain 1 (at least).
+/// Two windows in a row above this multiple of `r0`, their mean `ln(r/r0)` beyond the
+/// ground's own scatter as well, take the scale-free law's fast way down: gain 1 (at least).
 pub const FAST_DOWN_RATIO: f64 = 2.0;
 /// One window above this multiple of `r0` takes the fast way down on its own, whatever the
 /// ground's scatter (so does a pair whose mean `ln(r/r0)` is above its logarithm).
@@ -200,7 +200,10 @@ impl SpeedRegulator {
         let sigma = self.scatter.sigma();
         let cap = FAST_DOWN_CAP.ln();
         let pair = (FAST_DOWN_RATIO.ln() + FAST_DOWN_SIGMAS * sigma / std::f64::consts::SQRT_2).min(cap);
-        let fast = y > cap || self.scatter.last().is_some_and(|before| 0.5 * (y + before) > pair);
+        let beyond = FAST_DOWN_RATIO.ln();
+        let fast = y > cap
+            || (y > beyond
+                && self.scatter.last().is_some_and(|before| before > beyond && 0.5 * (y + before) > pair));
         self.scatter.push(y);
         let gain = if fast { c.gain.max(1.0) } else { c.gain };
         let raw = self.ln_v - (gain / c.slope) * y;

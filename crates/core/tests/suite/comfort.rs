@@ -131,7 +131,17 @@ fn a_w_settings_are_checked_by_name_and_a_slow_imu_is_warned_of() {
     c.imu.signals[0].weight = 0.5;
     let e = c.validate().unwrap_err();
     assert_eq!(e.field, "imu.signals");
-    assert!(e.allowed.contains("one signal, the vertical axis"), "{e}");
+    assert!(e.allowed.contains("one signal on z"), "{e}");
+    // One signal, but forward: Wk is the vertical weighting.
+    c.imu.signals = vec![lqri_core::config::SignalConfig { axis: lqri_core::config::Axis::X, weight: 1.0 }];
+    assert!(c.validate().unwrap_err().to_string().contains("imu.signals = [x]"));
+    // The paper's law integrates ki·(r0 − r): its gain is in m/s per unit of r.
+    let mut c = lqri_core::ControllerConfig::default();
+    c.ratio.measure = lqri_core::Measure::Iso2631;
+    c.regulator.r0 = 0.5;
+    c.regulator.law = lqri_core::regulator::RegulatorLaw::Paper;
+    c.regulator.v_min_mps = 0.05;
+    assert_eq!(c.validate().unwrap_err().field, "regulator.law");
     let mut c = lqri_core::ControllerConfig::default();
     c.ratio.measure = lqri_core::Measure::Iso2631;
     c.regulator.r0 = 0.5;

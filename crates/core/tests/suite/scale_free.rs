@@ -189,6 +189,12 @@ fn far_above_the_set_point_the_limit_comes_down_at_once() {
     // One window beyond 8·r0 is enough on its own: 9·r0 at 1 m/s, r0 at 1/3 m/s.
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
     assert_close!(reg.update(9.0 * config.r0, Some(WindowSpeeds::steady(1.0))), 1.0 / 3.0, 1e-12);
+    // A rough window, then a smooth one: their mean is beyond ln 2 (σ is 0 this early), but
+    // the second is under 2·r0, so it takes the default gain: a slow step up, not a fast one.
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let v1 = reg.update(7.0 * config.r0, Some(WindowSpeeds::steady(1.0)));
+    let v2 = reg.update(0.7 * config.r0, Some(WindowSpeeds::steady(v1)));
+    assert_close!(v2, v1 * (-(0.25 / 2.0) * 0.7f64.ln()).exp(), 1e-12);
     // Just under twice r0, twice: the default gain both times.
     let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
     let r = 1.99 * config.r0;

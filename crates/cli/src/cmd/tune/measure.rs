@@ -19,11 +19,7 @@ pub(super) struct TuneMeasure {
 
 /// `--measure` and `--target-aw-mps2` with `--target-speed-mps` and `--r0`, checked together.
 pub(super) fn resolve(args: &TuneArgs) -> Result<TuneMeasure, Failure> {
-    let measure = match args.measure.as_deref() {
-        None | Some("ratio") => Measure::Ratio,
-        Some("iso2631") => Measure::Iso2631,
-        Some(other) => return Err(usage_error(format!("--measure {other}: ratio or iso2631"))),
-    };
+    let measure = crate::cmd::benchmark::measure_named(args.measure.as_deref())?;
     let aw_mps2 = args.target_aw_mps2.as_deref().map(crate::cmd::benchmark::aw_set_point).transpose()?;
     match measure {
         Measure::Ratio if aw_mps2.is_some() => {
@@ -38,20 +34,7 @@ pub(super) fn resolve(args: &TuneArgs) -> Result<TuneMeasure, Failure> {
         Measure::Iso2631 if aw_mps2.is_none() && args.target_speed_mps.is_none() => Err(usage_error(
             "tune --measure iso2631 needs --target-aw-mps2 A (or a class name), or --target-speed-mps",
         )),
-        _ => {
-            if let Some(a) = aw_mps2 {
-                let (low, high) = Measure::Iso2631.set_point_range();
-                if !(a.is_finite() && (low..=high).contains(&a)) {
-                    return Err(lqri_core::ConfigError::new(
-                        "--target-aw-mps2",
-                        a,
-                        format!("[{low}, {high}] m/s²"),
-                    ))
-                    .usage();
-                }
-            }
-            Ok(TuneMeasure { measure, aw_mps2 })
-        }
+        _ => Ok(TuneMeasure { measure, aw_mps2 }),
     }
 }
 
