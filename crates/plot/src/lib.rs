@@ -17,7 +17,7 @@ pub mod log;
 pub mod run;
 pub mod scatter;
 
-pub use log::write_log_figure;
+pub use log::{Quantity, write_log_figure};
 pub use run::{RunLabels, run_title, write_run_figure};
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");

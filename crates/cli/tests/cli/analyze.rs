@@ -149,6 +149,15 @@ fn analyze_with_wheel_speeds_and_plot() {
         assert!((0.5..0.6).contains(&speed), "{speed}");
     }
     assert_eq!(&std::fs::read(&plot).unwrap()[1..4], b"PNG");
+    // With a_w measured, the figure is of a_w, in m/s².
+    let svg = std::env::temp_dir().join(format!("lqri-plot-aw-{}.svg", std::process::id()));
+    lqri(&["analyze", s(&fixture()), "--measure", "iso2631", "--wheels", s(&wheels), "--plot", s(&svg)]);
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        drawn.contains("a_w of 12 windows") && drawn.contains("m/s²"),
+        "{}",
+        &drawn[..400.min(drawn.len())]
+    );
     let (code, err) = failure(&["analyze", s(&fixture()), "--wheels", s(&fixture())]);
     assert_eq!(code, 1);
     assert!(err.contains("no column `velL`"), "{err}");

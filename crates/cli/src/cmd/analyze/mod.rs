@@ -151,9 +151,17 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
             .collect::<Vec<_>>()
     });
     if let Some(path) = &args.plot {
-        // The set point is the configuration's, when one is given: a log alone has none.
+        // The set point is the configuration's, when one is given (a log alone has none), and
+        // when it is in the unit drawn: an r0 on an a_w axis would mean nothing.
+        let drawn = if args.measure == MeasureArg::Iso2631 {
+            lqri_core::Measure::Iso2631
+        } else {
+            lqri_core::Measure::Ratio
+        };
         let r0 = match &args.config {
-            Some(_) => Some(crate::config_file::load(args.config.as_deref())?.regulator.r0),
+            Some(_) => Some(crate::config_file::load(args.config.as_deref())?)
+                .filter(|c| c.ratio.measure == drawn)
+                .map(|c| c.regulator.r0),
             None => None,
         };
         report::plot(path, &args.file, &analysis, speeds.as_deref(), r0)?;

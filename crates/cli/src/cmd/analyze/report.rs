@@ -166,17 +166,25 @@ pub(super) fn plot(
     // which no axis label can show.
     let t0 = analysis.windows.first().map_or(0.0, |w| w.t_start_s);
     let end = |w: &lqri_logs::analyze::WindowRatio| w.t_start_s - t0 + window_s;
-    let ratios: Vec<(f64, f64)> = analysis.windows.iter().map(|w| (end(w), w.r)).collect();
+    // With `--measure iso2631` the windows carry a_w, what the figure is then of.
+    let weighted = analysis.windows.iter().any(|w| w.aw_mps2.is_some());
+    let (quantity, symbol) =
+        if weighted { (lqri_plot::Quantity::AW, "a_w") } else { (lqri_plot::Quantity::RATIO, "r") };
+    let ratios: Vec<(f64, f64)> = analysis
+        .windows
+        .iter()
+        .filter_map(|w| if weighted { w.aw_mps2.map(|a| (end(w), a)) } else { Some((end(w), w.r)) })
+        .collect();
     let speed_points: Option<Vec<(f64, f64)>> =
         speeds.map(|s| analysis.windows.iter().zip(s).filter_map(|(w, v)| v.map(|v| (end(w), v))).collect());
     let name =
         file.file_name().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into_owned());
     let title = format!(
-        "{name}: r of {} windows of {window_s:.3} s at {:.1} Hz, from t = {t0:.3} s",
+        "{name}: {symbol} of {} windows of {window_s:.3} s at {:.1} Hz, from t = {t0:.3} s",
         analysis.windows.len(),
         analysis.fs_hz
     );
-    lqri_plot::write_log_figure(path, &title, &ratios, speed_points.as_deref(), r0).data()
+    lqri_plot::write_log_figure(path, &title, (quantity, &ratios), speed_points.as_deref(), r0).data()
 }
 
 /// The table, with the speed source's counts when it had irregular rows.
