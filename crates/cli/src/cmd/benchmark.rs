@@ -21,6 +21,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     };
     let law = law(args)?;
     let measure = measure(args)?;
+    law_fits(law, measure)?;
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
     if let Some(dir) = &args.out {
         crate::failure::require_out_folder(dir)?;
@@ -93,6 +94,18 @@ pub(crate) fn measure(args: &ExperimentArgs) -> Result<BenchMeasure, Failure> {
             Ok(BenchMeasure { measure, set_point: Some(a) })
         }
     }
+}
+
+/// The paper's law integrates `K_i·(r0 − r)`: its gain is in m/s per unit of `r`, so it does
+/// not regulate `a_w` (the configuration refuses it too; here the flags are named).
+pub(crate) fn law_fits(law: RegulatorLaw, measure: BenchMeasure) -> Result<(), Failure> {
+    if law == RegulatorLaw::Paper && measure.measure == Measure::Iso2631 {
+        return Err(usage_error(
+            "--regulator paper with --measure iso2631: the paper's gain K_i is in m/s per unit of r; \
+             a_w takes the scale-free law",
+        ));
+    }
+    Ok(())
 }
 
 /// `--regulator`'s law [default: scale-free].

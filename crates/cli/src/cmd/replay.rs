@@ -20,6 +20,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     }
     let law = super::benchmark::law(args)?;
     let mut measure = super::benchmark::measure(args)?;
+    super::benchmark::law_fits(law, measure)?;
     if !args.at_speed_mps.is_empty() {
         if args.target_aw_mps2.is_some() {
             return Err(usage_error(

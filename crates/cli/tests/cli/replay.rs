@@ -209,6 +209,7 @@ fn replay_bad_settings_are_usage_errors() {
             vec!["--measure", "iso2631", "--target-aw-mps2", "0.5", "--at-speed-mps", "0.4"],
             "one or the other",
         ),
+        (vec!["--measure", "iso2631", "--regulator", "paper"], "a_w takes the scale-free law"),
     ] {
         let mut all = vec!["experiment", "replay"];
         all.extend(args.iter());
