@@ -609,13 +609,7 @@ def conventions(lqri, domain):
            and len(vmaxes) > 300 and all(0 < v <= V_LIM for v in vmaxes),
            f"Float64: {len(ratios)} on lqri/ratio (one a window, last {ratios[-1] if ratios else None}), "
            f"{len(vmaxes)} on lqri/v_max within (0, V_lim]")
-    # What a person on board feels, whichever the measure: one a_w a window, as
-    # /diagnostics's last a_w_mps2 and its Annex C class say.
-    report(len(comforts) >= 5 and abs(len(comforts) - len(ratios)) <= 1 and all(math.isfinite(a) and a > 0 for a in comforts)
-           and values.get("measure") == "ratio" and float(values.get("vdv_ms175", "nan")) > 0
-           and values.get("comfort_class", "none yet") != "none yet",
-           f"comfort: {len(comforts)} a_w on lqri/comfort (last {comforts[-1] if comforts else None} m/s²), "
-           f"diagnostics a_w {values.get('a_w_mps2')}, VDV {values.get('vdv_ms175')}, class {values.get('comfort_class')!r}")
+    comfort_check(comforts, len(ratios), values)
     want = {
         f"{ns}/platform/sensors/imu_0/data": "sensor_msgs/msg/Imu",
         f"{ns}/platform/odom/filtered": "nav_msgs/msg/Odometry",
@@ -645,6 +639,16 @@ def conventions(lqri, domain):
     report(every and wall and lq.get("version") and 'mode = "limit"' in lq.get("configuration", "") and "wrote" in err,
            f"record: rosbags reads {sum(counts.values())} messages on {len(counts)} topics "
            f"({', '.join(f'{t} {counts.get(t, 0)}' for t in want)}), wall-clock times {wall}, metadata {sorted(lq)}")
+
+
+def comfort_check(comforts, windows, values):
+    """What a person on board feels, whichever the measure: one a_w a window on lqri/comfort,
+    and /diagnostics's last a_w_mps2, dose and Annex C class."""
+    report(len(comforts) >= 5 and abs(len(comforts) - windows) <= 1 and all(math.isfinite(a) and a > 0 for a in comforts)
+           and values.get("measure") == "ratio" and float(values.get("vdv_ms175", "nan")) > 0
+           and values.get("comfort_class", "none yet") != "none yet",
+           f"comfort: {len(comforts)} a_w on lqri/comfort (last {comforts[-1] if comforts else None} m/s²), "
+           f"diagnostics a_w {values.get('a_w_mps2')}, VDV {values.get('vdv_ms175')}, class {values.get('comfort_class')!r}")
 
 
 def sim_time(lqri, domain):

@@ -295,6 +295,17 @@ def mission(lqri):
     took = time.time() - went
     bar = 0.9 * cruise / 1.0 + 1.0
     report(back and took <= bar, f"mission: cruise {cruise:.3f} m/s; after 10 s standing, back at 90 % in {took:.2f} s (bar {bar:.2f} s)")
+    # What a person on board feels, over the legs and the stand between them: one a_w a window
+    # on lqri/comfort, finite, and /diagnostics's dose and Annex C class beside it.
+    ours_diag = [s for a in peer.diagnostics for s in a.status if s.name.startswith("lqri")]
+    values = {kv.key: kv.value for kv in ours_diag[-1].values} if ours_diag else {}
+    spent = time.time() - leg
+    comforts = [a for t, a in peer.comfort if t >= leg]
+    report(abs(len(comforts) - spent) <= 3 and all(math.isfinite(a) and a >= 0 for a in comforts)
+           and float(values.get("vdv_ms175", "nan")) > 0 and values.get("comfort_class", "none yet") != "none yet",
+           f"mission: {len(comforts)} a_w on lqri/comfort over {spent:.1f} s (one a window), last "
+           f"{comforts[-1] if comforts else float('nan'):.3f} m/s²; diagnostics VDV {values.get('vdv_ms175')}, "
+           f"class {values.get('comfort_class')!r}")
     stop_node(node)
     peer.close()
     ns = "/j100_0007"

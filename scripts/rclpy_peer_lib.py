@@ -106,11 +106,13 @@ class Peer:
         self.node = Node(name)
         self.ns = ns
         self.status, self.diagnostics, self.logs, self.events, self.v_max = [], [], [], [], []
+        self.comfort = []
         self.node.create_subscription(Status, f"{ns}/lqri/status", self.status.append, RELIABLE)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
         self.node.create_subscription(Log, "/rosout", self.logs.append, ROSOUT)
         self.node.create_subscription(ParameterEvent, "/parameter_events", self.events.append, 10)
         self.node.create_subscription(Float64, f"{ns}/lqri/v_max", lambda m: self.v_max.append((time.time(), m.data)), 10)
+        self.node.create_subscription(Float64, f"{ns}/lqri/comfort", lambda m: self.comfort.append((time.time(), m.data)), 10)
         self.goal = self.node.create_publisher(PoseStamped, f"{ns}/lqri/goal", 10)
 
     def spin(self, seconds, robot=None, until=None):

@@ -351,26 +351,7 @@ impl ControllerConfig {
                 ));
             }
         }
-        if self.ratio.measure == crate::measure::Measure::Iso2631
-            && !(signals.len() == 1 && signals.first().is_some_and(|s| s.axis == Axis::Z))
-        {
-            let given: Vec<String> = signals.iter().map(|s| format!("{:?}", s.axis).to_lowercase()).collect();
-            return Err(ConfigError::new(
-                "imu.signals",
-                format!("[{}]", given.join(", ")),
-                "one signal on z with ratio.measure = \"iso2631\" (Wk weights the vertical; the vector sum \
-                 over axes is not offered)",
-            ));
-        }
-        if self.ratio.measure == crate::measure::Measure::Iso2631
-            && self.regulator.law == crate::regulator::RegulatorLaw::Paper
-        {
-            return Err(ConfigError::new(
-                "regulator.law",
-                "paper",
-                "\"scale-free\" with ratio.measure = \"iso2631\" (the paper's gain ki is in m/s per unit of r)",
-            ));
-        }
+        crate::measure::check_fits(self)?;
         let weights: Vec<f64> = signals.iter().map(|s| s.weight).collect();
         validate_weights(&weights, "imu.signals.weight")
     }

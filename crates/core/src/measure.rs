@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::comfort::{AwMeter, Exposure, WK};
+use crate::comfort::{Exposure, WK, WeighedExposure};
 
 /// Which measure a window gives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -85,6 +85,34 @@ impl Measure {
     }
 }
 
+/// What `a_w` as the measure asks of the rest of a configuration: its one signal on z (Wk
+/// weighs the vertical), and the scale-free law (the paper's `ki` is in m/s per unit of `r`).
+pub(crate) fn check_fits(config: &crate::ControllerConfig) -> Result<(), crate::error::ConfigError> {
+    use crate::config::Axis;
+    use crate::error::ConfigError;
+    if config.ratio.measure != Measure::Iso2631 {
+        return Ok(());
+    }
+    let signals = &config.imu.signals;
+    if !(signals.len() == 1 && signals.first().is_some_and(|s| s.axis == Axis::Z)) {
+        let given: Vec<String> = signals.iter().map(|s| format!("{:?}", s.axis).to_lowercase()).collect();
+        return Err(ConfigError::new(
+            "imu.signals",
+            format!("[{}]", given.join(", ")),
+            "one signal on z with ratio.measure = \"iso2631\" (Wk weights the vertical; the vector sum \
+             over axes is not offered)",
+        ));
+    }
+    if config.regulator.law == crate::regulator::RegulatorLaw::Paper {
+        return Err(ConfigError::new(
+            "regulator.law",
+            "paper",
+            "\"scale-free\" with ratio.measure = \"iso2631\" (the paper's gain ki is in m/s per unit of r)",
+        ));
+    }
+    Ok(())
+}
+
 /// Each completed window's measure, from its ratio and its samples. Whichever the measure,
 /// the vertical signal's `a_w` is taken too (what a person on board feels is reported even
 /// where `r` is regulated), and its weighted signal feeds the exposure since the start (VDV,
@@ -99,9 +127,7 @@ pub(crate) struct WindowMeasure {
 struct Weighed {
     /// Which of the meter's signals is the vertical one.
     signal: usize,
-    meter: AwMeter,
-    weighted: Vec<f64>,
-    exposure: Exposure,
+    weighed: WeighedExposure,
     last_mps2: Option<f64>,
 }
 
@@ -114,13 +140,8 @@ impl WindowMeasure {
         // The ratio meter's settings passed validation, which bounds both the rate and the
         // window's length within what the a_w meter takes.
         let aw = signal.and_then(|signal| {
-            AwMeter::new(fs_hz, window_samples, WK).ok().map(|meter| Weighed {
-                signal,
-                meter,
-                weighted: vec![0.0; window_samples],
-                exposure: Exposure::new(fs_hz),
-                last_mps2: None,
-            })
+            let weighed = WeighedExposure::new(fs_hz, window_samples, WK).ok()?;
+            Some(Weighed { signal, weighed, last_mps2: None })
         });
         Self { measure, aw }
     }
@@ -129,12 +150,13 @@ impl WindowMeasure {
     /// signal `i`; `None` when `a_w` is the measure and cannot be taken of them.
     pub(crate) fn of<'a>(&mut self, r: f64, window: impl Fn(usize) -> Option<&'a [f64]>) -> Option<f64> {
         let aw = self.aw.as_mut().and_then(|w| {
-            let aw = window(w.signal).and_then(|samples| w.meter.weigh(samples, &mut w.weighted));
-            match aw {
-                Some(_) => w.weighted.iter().for_each(|&a| w.exposure.push(a)),
-                // A window not measured breaks the weighted signal as a gap does.
-                None => w.exposure.restart(),
-            }
+            let aw = match window(w.signal) {
+                Some(samples) => w.weighed.window(samples),
+                None => {
+                    w.weighed.restart();
+                    None
+                }
+            };
             w.last_mps2 = aw;
             aw
         });
@@ -148,7 +170,7 @@ impl WindowMeasure {
     /// r.m.s. starts over; the dose goes on.
     pub(crate) fn break_here(&mut self) {
         if let Some(w) = &mut self.aw {
-            w.exposure.restart();
+            w.weighed.restart();
         }
     }
 
@@ -159,7 +181,7 @@ impl WindowMeasure {
 
     /// The exposure since the start, when a signal is vertical.
     pub(crate) fn exposure(&self) -> Option<&Exposure> {
-        self.aw.as_ref().map(|w| &w.exposure)
+        self.aw.as_ref().map(|w| w.weighed.exposure())
     }
 }
 

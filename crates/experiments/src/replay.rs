@@ -173,7 +173,7 @@ pub fn run(
                 windows: s.windows(),
                 r_median: s.r_median(),
                 ln_r_sd: s.ln_r_sd(),
-                aw_median_mps2: lqri_core::stats::median(s.aw_mps2(g.fs_hz, g.window_samples)),
+                aw_median_mps2: lqri_core::stats::median(s.aw_mps2.iter().copied()),
             })
         })
         .collect();

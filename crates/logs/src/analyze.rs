@@ -24,7 +24,7 @@
 //! - **missing samples**: a window with more than a tenth of its `N` slots interpolated is
 //!   skipped and counted (`short_windows`).
 
-use lqri_core::comfort::{AwMeter, Exposure, Weighting};
+use lqri_core::comfort::{Exposure, WeighedExposure, Weighting};
 use lqri_core::ratio::{RatioConfig, RatioMeter};
 use lqri_core::stats::quantile_sorted;
 
@@ -94,33 +94,22 @@ pub struct Analysis {
 /// The comfort measure alongside the ratio: each window weighted, its samples added to the
 /// run's exposure (the running r.m.s. starting over where windows do not follow each other).
 pub(crate) struct ComfortPass {
-    meter: AwMeter,
-    pub(crate) exposure: Exposure,
-    weighted: Vec<f64>,
+    weighed: WeighedExposure,
     last_index: Option<u64>,
 }
 
 impl ComfortPass {
     fn new(fs_hz: f64, n: usize, weighting: Weighting) -> Result<Self, LogError> {
-        Ok(Self {
-            meter: AwMeter::new(fs_hz, n, weighting)?,
-            exposure: Exposure::new(fs_hz),
-            weighted: vec![0.0; n],
-            last_index: None,
-        })
+        Ok(Self { weighed: WeighedExposure::new(fs_hz, n, weighting)?, last_index: None })
     }
 
     /// Window `index`'s samples: its `a_w`.
     pub(crate) fn window(&mut self, index: u64, samples: &[f64]) -> Option<f64> {
-        let aw = self.meter.weigh(samples, &mut self.weighted)?;
         if self.last_index.is_none_or(|last| last + 1 != index) {
-            self.exposure.restart();
+            self.weighed.restart();
         }
         self.last_index = Some(index);
-        for &a in &self.weighted {
-            self.exposure.push(a);
-        }
-        Some(aw)
+        self.weighed.window(samples)
     }
 }
 
@@ -230,7 +219,7 @@ fn analyze_counted(
             .discarded_windows
             .saturating_sub(grid_counts.gap_windows + grid_counts.short_windows),
         timing,
-        exposure: comfort.map(|c| c.exposure),
+        exposure: comfort.map(|c| c.weighed.into_exposure()),
     };
     Ok((analysis, grid_counts.points))
 }

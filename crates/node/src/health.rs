@@ -120,7 +120,6 @@ impl HealthMemory {
         let values = vec![
             ("state", state.to_owned()),
             ("controller_mode", status.mode.as_str().to_owned()),
-            ("ratio", status.last_ratio.map_or("none yet".to_owned(), |r| format!("{r:.6}"))),
             ("v_max_mps", format!("{:.3}", status.v_max_mps)),
             ("imu_rate_hz", format!("{imu_hz:.1}")),
             ("odom_rate_hz", format!("{odom_hz:.1}")),

@@ -2,7 +2,6 @@
 //! and kept as the IMU's vertical acceleration in recorded order. Which windows are steady, and
 //! at what speed, is decided by the code `lqri tune` uses ([`lqri_fit::observe`]).
 
-use lqri_core::comfort::{AwMeter, WK};
 use lqri_core::stats::{median, quantile_sorted};
 use lqri_fit::RunLog;
 use lqri_fit::observe::{GROUP_WIDTH_MPS, observe_counted};
@@ -26,6 +25,9 @@ pub struct RecordedSpeed {
     pub speed_mps: f64,
     /// Each window's `r`, as the log's analysis measured it, in recorded order.
     pub ratios: Vec<f64>,
+    /// Each window's `a_w` (ISO 2631-1, Wk), m/s², from the same analysis of the same
+    /// samples, in recorded order.
+    pub aw_mps2: Vec<f64>,
     /// Stretches of consecutive windows: vertical acceleration, m/s², gravity included.
     pub stretches: Vec<Vec<f64>>,
     /// The logs its windows come from.
@@ -46,19 +48,6 @@ impl RecordedSpeed {
     /// Standard deviation of `ln r` over its windows: the scatter a plant must keep.
     pub fn ln_r_sd(&self) -> f64 {
         ln_sd(&self.ratios)
-    }
-
-    /// Each recorded window's `a_w` (ISO 2631-1, Wk), m/s², from the same samples as its `r`
-    /// (its stretches hold whole windows of `window_samples` at `fs_hz`).
-    pub fn aw_mps2(&self, fs_hz: f64, window_samples: usize) -> Vec<f64> {
-        let Ok(mut meter) = AwMeter::new(fs_hz, window_samples, WK) else {
-            return Vec::new();
-        };
-        self.stretches
-            .iter()
-            .flat_map(|st| st.chunks_exact(window_samples.max(1)))
-            .filter_map(|w| meter.measure(w))
-            .collect()
     }
 }
 
@@ -97,6 +86,7 @@ struct Taken {
     log: usize,
     t_start_s: f64,
     r: f64,
+    aw_mps2: Option<f64>,
     samples: Vec<f64>,
 }
 
@@ -134,7 +124,14 @@ impl RecordedGround {
                     irregular_windows += 1;
                     continue;
                 };
-                taken.push(Taken { speed_mps: speed.abs(), log, t_start_s: w.t_start_s, r: w.r, samples });
+                taken.push(Taken {
+                    speed_mps: speed.abs(),
+                    log,
+                    t_start_s: w.t_start_s,
+                    r: w.r,
+                    aw_mps2: w.aw_mps2,
+                    samples,
+                });
             }
         }
         let fs_hz = fs_hz.ok_or_else(|| ReplayError::NoRuns { label: label.into() })?;
@@ -244,7 +241,13 @@ fn speed_of(windows: &[Taken], runs: &[RunLog], speed_mps: f64, window_s: f64) -
         }
         previous = Some((w.log, w.t_start_s));
     }
-    RecordedSpeed { speed_mps, ratios: windows.iter().map(|w| w.r).collect(), stretches, logs }
+    RecordedSpeed {
+        speed_mps,
+        ratios: windows.iter().map(|w| w.r).collect(),
+        aw_mps2: windows.iter().filter_map(|w| w.aw_mps2).collect(),
+        stretches,
+        logs,
+    }
 }
 
 /// Standard deviation of `ln r` over the positive `ratios` (NaN with fewer than two).

@@ -103,7 +103,6 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         TerrainCommand::Fit(args) => return super::terrain_fit::fit(args),
         TerrainCommand::Predict(args) => return super::terrain_fit::predict(args),
     };
-    let mut out = String::new();
     let measure = super::benchmark::measure_named(Some(&args.measure))?;
     // The same range a configuration's regulator.r0 has in that measure.
     let check = lqri_core::regulator::RegulatorConfig { r0: args.r0, ..Default::default() };
@@ -123,27 +122,51 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
     // Above r0 already at the slowest speed: no speed meets r0 (the oracle is not that speed).
     let above_everywhere = points.first().is_some_and(|p| p.r_median >= args.r0);
     let oracle = oracle_speed(&points, args.r0).filter(|_| !above_everywhere);
+    let curve = Curve { measure, points: &points, oracle, above_everywhere, top_mps: params.max_speed_mps };
     if args.json {
-        let json = CurveJson {
-            terrain: args.terrain.clone(),
-            vehicle: args.vehicle.clone(),
-            measure: measure.as_str(),
-            r0: args.r0,
-            points: points
-                .iter()
-                .map(|p| PointJson {
-                    speed_mps: p.speed_mps,
-                    r_median: p.r_median,
-                    r_p10: p.r_p10,
-                    r_p90: p.r_p90,
-                    windows: p.windows,
-                })
-                .collect(),
-            oracle_speed_mps: oracle,
-        };
-        outln!(out, "{}", serde_json::to_string(&json).data()?);
-        return Ok(out);
+        return curve_json(args, &curve);
     }
+    Ok(curve_text(args, &curve))
+}
+
+/// A curve measured, for its outputs.
+struct Curve<'a> {
+    measure: lqri_core::Measure,
+    points: &'a [lqri_fit::curve::CurvePoint],
+    oracle: Option<f64>,
+    above_everywhere: bool,
+    top_mps: f64,
+}
+
+/// `--json`: the curve as one object.
+fn curve_json(args: &CurveArgs, c: &Curve<'_>) -> Result<String, Failure> {
+    let mut out = String::new();
+    let (measure, points, oracle) = (c.measure, c.points, c.oracle);
+    let json = CurveJson {
+        terrain: args.terrain.clone(),
+        vehicle: args.vehicle.clone(),
+        measure: measure.as_str(),
+        r0: args.r0,
+        points: points
+            .iter()
+            .map(|p| PointJson {
+                speed_mps: p.speed_mps,
+                r_median: p.r_median,
+                r_p10: p.r_p10,
+                r_p90: p.r_p90,
+                windows: p.windows,
+            })
+            .collect(),
+        oracle_speed_mps: oracle,
+    };
+    outln!(out, "{}", serde_json::to_string(&json).data()?);
+    Ok(out)
+}
+
+/// The curve as a table, and the oracle speed.
+fn curve_text(args: &CurveArgs, c: &Curve<'_>) -> String {
+    let mut out = String::new();
+    let (measure, points, oracle, above_everywhere) = (c.measure, c.points, c.oracle, c.above_everywhere);
     outln!(
         out,
         "{} on {} ({} s per speed, seed {})",
@@ -165,7 +188,7 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
     if measure == lqri_core::Measure::Iso2631 {
         outln!(out, "(a_w: ISO 2631-1 Wk-weighted r.m.s. of each 1 s window, m/s²)");
     }
-    for p in &points {
+    for p in points {
         outln!(
             out,
             "{:>9.2} {:>9.4} {:>9.4} {:>9.4} {:>8}",
@@ -185,12 +208,7 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
             first.r_median,
             first.speed_mps
         ),
-        (None, _) => outln!(
-            out,
-            "median r stays below r0 = {} up to {} m/s",
-            echo(args.r0),
-            echo(params.max_speed_mps)
-        ),
+        (None, _) => outln!(out, "median r stays below r0 = {} up to {} m/s", echo(args.r0), echo(c.top_mps)),
     }
-    Ok(out)
+    out
 }

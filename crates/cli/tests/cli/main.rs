@@ -46,6 +46,8 @@ fn s(p: &Path) -> &str {
 }
 
 mod analyze;
+#[path = "../shared/contract.rs"]
+mod contract;
 mod replay;
 
 #[test]

@@ -5,18 +5,6 @@ use serde_json::Value;
 
 use super::*;
 
-const RUN_FIELDS: [&str; 9] = [
-    "terrain",
-    "seed",
-    "time_s",
-    "oracle_time_s",
-    "oracle_speed_mps",
-    "exceed_fraction",
-    "oracle_exceed_fraction",
-    "reached",
-    "at_speed_mps",
-];
-
 #[test]
 fn replay_json_contract_on_the_builtin_ground() {
     let out =
@@ -26,7 +14,7 @@ fn replay_json_contract_on_the_builtin_ground() {
     // Five terrains, one speed each, two seeds.
     assert_eq!(runs.len(), 10);
     for run in runs {
-        for field in RUN_FIELDS {
+        for field in super::contract::BENCH_RUN_FIELDS.iter().chain(&["at_speed_mps"]) {
             assert!(run.get(field).is_some(), "{field} missing: {run}");
         }
         assert_eq!(run["at_speed_mps"], 0.45);

@@ -80,6 +80,8 @@ fn mean_column(csv: &Path, column: &str, from_s: f64, to_s: f64) -> f64 {
     values.iter().sum::<f64>() / values.len() as f64
 }
 
+#[path = "../shared/contract.rs"]
+mod contract;
 mod real_logs;
 
 #[test]
@@ -240,16 +242,7 @@ fn benchmark_json_contract() {
     let runs = v["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 3, "one run per terrain");
     for run in runs {
-        for key in [
-            "terrain",
-            "seed",
-            "time_s",
-            "oracle_time_s",
-            "oracle_speed_mps",
-            "exceed_fraction",
-            "oracle_exceed_fraction",
-            "reached",
-        ] {
+        for key in contract::BENCH_RUN_FIELDS {
             assert!(!run[key].is_null(), "{key} in {run}");
         }
         // Both drive the same 50 m: the closed loop's time and the oracle's agree to within

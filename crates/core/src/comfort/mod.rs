@@ -6,8 +6,10 @@
 pub mod aw;
 pub mod classes;
 pub mod exposure;
+pub mod weighed;
 pub mod weighting;
 
 pub use aw::AwMeter;
 pub use exposure::Exposure;
+pub use weighed::WeighedExposure;
 pub use weighting::{WD, WK, Weighting};

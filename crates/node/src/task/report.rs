@@ -57,24 +57,27 @@ impl NodeTask {
     }
 }
 
-/// What a person on board feels, whichever the measure regulated: the last window's vertical
-/// `a_w` (m/s²; with `a_w` as the measure it takes the place of `ratio`), the exposure since
-/// the start (ISO 2631-1 §6.3: VDV, MTVV), and the reaction Annex C gives the last window.
+/// The window measure regulated, and what a person on board feels whichever it is: the last
+/// window's vertical `a_w` (m/s²; with `a_w` as the measure it takes the place of `ratio`),
+/// the exposure since the start (ISO 2631-1 §6.3: VDV, MTVV), and the reaction Annex C gives
+/// the last window.
 fn comfort_values(
     controller: &lqri_core::LqriController,
     last: Option<f64>,
     values: &mut Vec<(&'static str, String)>,
 ) {
     let measure = controller.measure();
+    let shown = |v: Option<f64>, digits: usize| v.map_or("none yet".to_owned(), |v| format!("{v:.digits$}"));
+    // The window measure regulated, under its own name: `ratio`, or `a_w_mps2` below.
     values.insert(1, ("measure", measure.as_str().to_owned()));
-    if measure == lqri_core::Measure::Iso2631 {
-        values.retain(|(k, _)| *k != "ratio");
+    if measure == lqri_core::Measure::Ratio {
+        values.insert(2, ("ratio", shown(last, 6)));
     }
     let Some(exposure) = controller.exposure() else { return };
-    let aw = if measure == lqri_core::Measure::Iso2631 { last } else { controller.last_aw_mps2() };
+    let aw = controller.last_aw_mps2();
     let reaction = aw.and_then(lqri_core::comfort::classes::reaction);
-    values.push(("a_w_mps2", aw.map_or("none yet".to_owned(), |a| format!("{a:.4}"))));
+    values.push(("a_w_mps2", shown(aw, 4)));
     values.push(("vdv_ms175", format!("{:.4}", exposure.vdv())));
-    values.push(("mtvv_mps2", exposure.mtvv_mps2().map_or("none yet".to_owned(), |m| format!("{m:.4}"))));
+    values.push(("mtvv_mps2", shown(exposure.mtvv_mps2(), 4)));
     values.push(("comfort_class", reaction.unwrap_or_else(|| "none yet".to_owned())));
 }

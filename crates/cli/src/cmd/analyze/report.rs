@@ -208,6 +208,28 @@ pub(super) fn table(
     out
 }
 
+/// The windows' summary line, or why there is none.
+fn print_summary(out: &mut String, a: &Analysis) {
+    match a.summary() {
+        Some((median, min, max)) => {
+            outln!(out, "{} windows: median r {median:.6}, min {min:.6}, max {max:.6}", a.windows.len())
+        }
+        None if a.discarded_windows > 0 => outln!(
+            out,
+            "no window kept: all {} complete windows were discarded (a non-finite or overflowing value in each)",
+            a.discarded_windows
+        ),
+        None if a.timing.skipped_windows + a.timing.short_windows + a.discarded_windows > 0 => outln!(
+            out,
+            "no window with a ratio: {} skipped for gaps, {} for missing over a tenth of their samples, {} for non-finite values",
+            a.timing.skipped_windows,
+            a.timing.short_windows,
+            a.discarded_windows
+        ),
+        None => outln!(out, "no complete window: {} samples, {} needed", a.samples, a.window_samples),
+    }
+}
+
 fn print_table(out: &mut String, file: &Path, a: &Analysis, speeds: Option<&[Option<f64>]>) {
     outln!(
         out,
@@ -240,24 +262,7 @@ fn print_table(out: &mut String, file: &Path, a: &Analysis, speeds: Option<&[Opt
     if let Some(c) = comfort {
         print_comfort(out, &c);
     }
-    match a.summary() {
-        Some((median, min, max)) => {
-            outln!(out, "{} windows: median r {median:.6}, min {min:.6}, max {max:.6}", a.windows.len())
-        }
-        None if a.discarded_windows > 0 => outln!(
-            out,
-            "no window kept: all {} complete windows were discarded (a non-finite or overflowing value in each)",
-            a.discarded_windows
-        ),
-        None if a.timing.skipped_windows + a.timing.short_windows + a.discarded_windows > 0 => outln!(
-            out,
-            "no window with a ratio: {} skipped for gaps, {} for missing over a tenth of their samples, {} for non-finite values",
-            a.timing.skipped_windows,
-            a.timing.short_windows,
-            a.discarded_windows
-        ),
-        None => outln!(out, "no complete window: {} samples, {} needed", a.samples, a.window_samples),
-    }
+    print_summary(out, a);
     if a.rejected_samples > 0 || a.discarded_windows > 0 {
         outln!(
             out,

@@ -106,11 +106,6 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     let (tuning, target_mps) = measure::tune_for(&windows, args, m, vehicle.max_speed_mps)?;
     let given = args.r0.is_some() || m.aw_mps2.is_some();
     warnings(args, &tuning, (target_mps, given));
-    if m.measure == lqri_core::Measure::Iso2631 && !args.json {
-        crate::failure::note(
-            "measure: a_w (ISO 2631-1, Wk-weighted r.m.s. of each 1 s window, m/s²): every r below is a_w",
-        );
-    }
     let mut config = configuration(&tuning, &vehicle, target_mps, m.measure)?;
     if args.vehicle == "jackal" {
         // The controller's wheel speeds must be the ones Clearpath's diff_drive_controller

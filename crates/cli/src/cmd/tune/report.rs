@@ -84,7 +84,7 @@ pub(super) fn table(
         false => {
             let how = if t.groups.len() > 1 { chosen_how(args) } else { "" };
             let label = t.target().map_or("", |g| g.label.as_str());
-            format!("group {label}'s r at {} m/s{how}", (target_mps * 1000.0).round() / 1000.0)
+            format!("group {label}'s {} at {} m/s{how}", symbol(args), (target_mps * 1000.0).round() / 1000.0)
         }
     };
     let slope = match t.slope_fit {
@@ -109,8 +109,8 @@ pub(super) fn table(
         "group",
         "windows",
         "left out",
-        "r at 1 m/s",
-        format!("r at {}", (target_mps * 1000.0).round() / 1000.0),
+        format!("{} at 1 m/s", symbol(args)),
+        format!("{} at {}", symbol(args), (target_mps * 1000.0).round() / 1000.0),
         "scatter",
         "speeds m/s",
         "oracle m/s"
@@ -149,5 +149,16 @@ pub(super) fn table(
             ± is its standard error, a lower bound (windows in a row share their ground).\n\
             r at V: the fitted r at the target speed, the r0 that group would give.\n\
             oracle: the speed at which the fitted r is r0 on that group's ground.\n";
+    if symbol(args) == "a_w" {
+        out += "a_w: ISO 2631-1's Wk-weighted r.m.s. of each 1 s window, m/s², in place of r throughout.\n";
+    }
     out
+}
+
+/// The measure fitted, as the table names it: `r` or `a_w`.
+fn symbol(args: &TuneArgs) -> &'static str {
+    match args.measure.as_deref() {
+        Some("iso2631") => "a_w",
+        _ => "r",
+    }
 }

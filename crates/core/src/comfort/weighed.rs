@@ -1,0 +1,52 @@
+//! A window's `a_w` with its weighted signal added to a run's exposure: the one piece the
+//! controller's windows and a log's analysis share. Buffers are made once; a window allocates
+//! nothing.
+
+use super::{AwMeter, Exposure, Weighting};
+use crate::error::ConfigError;
+
+/// Windows weighed one after another into an exposure.
+#[derive(Debug)]
+pub struct WeighedExposure {
+    meter: AwMeter,
+    weighted: Vec<f64>,
+    exposure: Exposure,
+}
+
+impl WeighedExposure {
+    /// For windows of `window_samples` samples at `fs_hz`, weighted by `weighting`.
+    pub fn new(fs_hz: f64, window_samples: usize, weighting: Weighting) -> Result<Self, ConfigError> {
+        Ok(Self {
+            meter: AwMeter::new(fs_hz, window_samples, weighting)?,
+            weighted: vec![0.0; window_samples],
+            exposure: Exposure::new(fs_hz),
+        })
+    }
+
+    /// The `a_w` of `samples`, m/s², their weighted signal added to the exposure; `None` for a
+    /// window that cannot be measured, which breaks the weighted signal as a gap does.
+    pub fn window(&mut self, samples: &[f64]) -> Option<f64> {
+        let aw = self.meter.weigh(samples, &mut self.weighted);
+        match aw {
+            Some(_) => self.weighted.iter().for_each(|&a| self.exposure.push(a)),
+            None => self.exposure.restart(),
+        }
+        aw
+    }
+
+    /// The next window does not follow the last (a gap, a window dropped): the running
+    /// r.m.s. starts over; the dose goes on.
+    pub fn restart(&mut self) {
+        self.exposure.restart();
+    }
+
+    /// The exposure so far.
+    pub fn exposure(&self) -> &Exposure {
+        &self.exposure
+    }
+
+    /// The exposure, the windows done.
+    pub fn into_exposure(self) -> Exposure {
+        self.exposure
+    }
+}
