@@ -63,7 +63,7 @@ pub struct ExperimentArgs {
     /// every robot and terrain, or an ISO 2631-1 Annex C class it keeps the ride within
     /// (not-uncomfortable: 0.315, a-little-uncomfortable: 0.5, fairly-uncomfortable: 0.8,
     /// uncomfortable: 1.25, very-uncomfortable: 2) [default: 0.5].
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", allow_hyphen_values = true)]
     pub(crate) target_aw_mps2: Option<String>,
 }
 

@@ -195,7 +195,7 @@ impl SpeedRegulator {
         // means two windows in a row beyond 2·r0 and beyond the ground's own scatter, or one
         // beyond 8·r0. On real ground (ln r scattering by 0.4–0.9) a threshold of 2·r0 alone
         // fired on up to one window in five at the set point; one window beyond the scatter
-        // still fired on real asphalt's lone bumps (×3–×7 over its median, one window in six):
+        // still fired on real asphalt's lone bumps (×3–×6 over its median, 6 windows in 50):
         // either way the law settled 6–21 % below the oracle's speed (docs/REGULATOR.md).
         let sigma = self.scatter.sigma();
         let cap = FAST_DOWN_CAP.ln();

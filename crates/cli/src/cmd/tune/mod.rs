@@ -40,7 +40,7 @@ pub struct TuneArgs {
     /// With --measure iso2631: the set point a_w, m/s², or an ISO 2631-1 Annex C class
     /// (not-uncomfortable: 0.315, a-little-uncomfortable: 0.5, fairly-uncomfortable: 0.8,
     /// uncomfortable: 1.25, very-uncomfortable: 2). V0 is then the target group's speed for it.
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", allow_hyphen_values = true)]
     target_aw_mps2: Option<String>,
     /// Set point r0 to use instead of the target group's r at the target speed.
     #[arg(long)]
