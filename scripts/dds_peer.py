@@ -167,6 +167,9 @@ class Status(IdlStruct, typename="lqri_msgs::msg::dds_::Status_"):
     rejected_poses: uint64 = 0
     discarded_windows: uint64 = 0
     warning: str = ""
+    a_w_mps2: float64 = 0.0
+    vdv_ms175: float64 = 0.0
+    comfort_class: str = ""
 
 
 @final
@@ -583,11 +586,11 @@ def conventions(lqri, domain):
     started = time.time()
     node = start_node(lqri, domain, ["--record", rec, "--ros-args", "-r", f"__ns:={ns}", "--params-file", params])
     report(wait_matched(lim_r), f"ros-args: {ns}/speed_limit matched (-r __ns:= set the namespace, the params file limit mode)")
-    diags, ratios, vmaxes, limits, comforts = [], [], [], [], []
+    diags, ratios, vmaxes, limits, comforts, statuses = [], [], [], [], [], []
 
     def take(t):
         comforts.extend(m.data for m in comfort_r.take(N=100))
-        status_r.take(N=1000)
+        statuses.extend(status_r.take(N=1000))
         limits.extend(m.speed_limit for m in lim_r.take(N=1000))
         diags.extend((time.time(), a) for a in diag_r.take(N=100))
         ratios.extend(m.data for m in ratio_r.take(N=100))
@@ -609,7 +612,7 @@ def conventions(lqri, domain):
            and len(vmaxes) > 300 and all(0 < v <= V_LIM for v in vmaxes),
            f"Float64: {len(ratios)} on lqri/ratio (one a window, last {ratios[-1] if ratios else None}), "
            f"{len(vmaxes)} on lqri/v_max within (0, V_lim]")
-    comfort_check(comforts, len(ratios), values)
+    comfort_check(comforts, len(ratios), values, statuses)
     want = {
         f"{ns}/platform/sensors/imu_0/data": "sensor_msgs/msg/Imu",
         f"{ns}/platform/odom/filtered": "nav_msgs/msg/Odometry",
@@ -641,14 +644,30 @@ def conventions(lqri, domain):
            f"({', '.join(f'{t} {counts.get(t, 0)}' for t in want)}), wall-clock times {wall}, metadata {sorted(lq)}")
 
 
-def comfort_check(comforts, windows, values):
+def comfort_check(comforts, windows, values, statuses):
     """What a person on board feels, whichever the measure: one a_w a window on lqri/comfort,
-    and /diagnostics's last a_w_mps2, dose and Annex C class."""
+    /diagnostics's last a_w_mps2, dose and Annex C class, and lqri/status's fields for them
+    (each a_w it gave one of the topic's)."""
     report(len(comforts) >= 5 and abs(len(comforts) - windows) <= 1 and all(math.isfinite(a) and a > 0 for a in comforts)
            and values.get("measure") == "ratio" and float(values.get("vdv_ms175", "nan")) > 0
            and values.get("comfort_class", "none yet") != "none yet",
            f"comfort: {len(comforts)} a_w on lqri/comfort (last {comforts[-1] if comforts else None} m/s²), "
            f"diagnostics a_w {values.get('a_w_mps2')}, VDV {values.get('vdv_ms175')}, class {values.get('comfort_class')!r}")
+    status = statuses[-1] if statuses else None
+    unheard = status_aw_unheard(statuses, comforts)
+    report(status is not None and not unheard and math.isfinite(status.ratio)
+           and status.vdv_ms175 > 0 and status.comfort_class != "",
+           f"comfort: lqri/status a_w {status.a_w_mps2 if status else None} m/s² (of {len(statuses)} messages, "
+           f"{len(unheard)} a_w not on lqri/comfort), VDV {status.vdv_ms175 if status else None}, "
+           f"class {status.comfort_class if status else None!r}, ratio {status.ratio if status else None}")
+
+
+def status_aw_unheard(statuses, comforts):
+    """The a_w values lqri/status gave that lqri/comfort did not (but for the last, whose
+    window's message may still be on its way)."""
+    seen = set(comforts)
+    values = [s.a_w_mps2 for s in statuses if math.isfinite(s.a_w_mps2)]
+    return [a for a in dict.fromkeys(values) if a not in seen and a != values[-1]]
 
 
 def sim_time(lqri, domain):

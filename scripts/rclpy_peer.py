@@ -306,6 +306,18 @@ def mission(lqri):
            f"mission: {len(comforts)} a_w on lqri/comfort over {spent:.1f} s (one a window), last "
            f"{comforts[-1] if comforts else float('nan'):.3f} m/s²; diagnostics VDV {values.get('vdv_ms175')}, "
            f"class {values.get('comfort_class')!r}")
+    # lqri_msgs/Status as the built package decodes it carries them too: each a_w one of the
+    # topic's (but the last, whose window's message may be on its way), a dose that never falls.
+    last = peer.status[-1] if peer.status else None
+    doses = [s.vdv_ms175 for s in peer.status]
+    heard = set(a for _, a in peer.comfort)
+    values = [s.a_w_mps2 for s in peer.status if math.isfinite(s.a_w_mps2)]
+    unheard = [a for a in dict.fromkeys(values) if a not in heard and a != values[-1]]
+    report(last is not None and bool(values) and not unheard and last.comfort_class != ""
+           and all(b >= a for a, b in zip(doses, doses[1:])) and last.vdv_ms175 > 0,
+           f"mission: lqri/status a_w {last.a_w_mps2 if last else None} m/s² ({len(unheard)} of {len(set(values))} "
+           f"not on lqri/comfort), VDV {last.vdv_ms175 if last else None} (never falling over {len(doses)} "
+           f"messages), class {last.comfort_class if last else None!r}")
     stop_node(node)
     peer.close()
     ns = "/j100_0007"

@@ -211,7 +211,7 @@ pub struct SpeedLimit {
 pub struct Status {
     /// Stamp.
     pub header: Header,
-    /// `r` of the last completed window; NaN before the first.
+    /// `r` of the last completed window; NaN before the first, and when `a_w` is the measure.
     pub ratio: f64,
     /// Speed limit `V_max`, m/s.
     pub v_max: f64,
@@ -230,6 +230,12 @@ pub struct Status {
     pub discarded_windows: u64,
     /// A finding that stands, in a few words (empty: none): the output reaching nobody.
     pub warning: String,
+    /// The last window's vertical `a_w` (ISO 2631-1, Wk), m/s²; NaN before the first.
+    pub a_w_mps2: f64,
+    /// The vibration dose value since the start, m/s^1.75.
+    pub vdv_ms175: f64,
+    /// Annex C's reaction to the last `a_w`; empty before the first window.
+    pub comfort_class: String,
 }
 
 /// `std_msgs/msg/Float64`: one number, for `ros2 topic echo` and plotting tools.

@@ -53,6 +53,9 @@ fn every_type_round_trips() {
         rejected_poses: 0,
         discarded_windows: 1,
         warning: "nobody subscribes to the output".into(),
+        a_w_mps2: 0.42,
+        vdv_ms175: 3.5,
+        comfort_class: "a little uncomfortable".into(),
     };
     assert_eq!(decode::<Status>(&encode(&status).unwrap()).unwrap(), status);
     let goal = PoseStamped::default();

@@ -1,7 +1,10 @@
 //! Between ROS 2 messages and the controller core: pure conversions, no I/O.
 
-use lqri_core::{Pose2, Status, Twist2};
+use lqri_core::comfort::classes;
+use lqri_core::{Measure, Pose2, Status, Twist2};
 use lqri_msgs::{Header, Imu, Odometry, SpeedLimit, Time, Twist, TwistStamped, Vector3};
+
+use crate::task::Felt;
 
 /// `[a_x, a_y, a_z]` of an Imu message, m/s²; NaN (no data) where the driver says it gives
 /// none ([`no_acceleration`]).
@@ -77,17 +80,20 @@ pub fn speed_limit_of(limit_mps: f64, stamp: Time) -> SpeedLimit {
     }
 }
 
-/// The status message.
+/// The status message: `ratio` is `r` only when `r` is the measure (with `a_w` as the
+/// measure, the controller's last measure is `a_w`, which has its own field).
 pub fn status_of(
     status: &Status,
     state: &str,
     stamp: Time,
     surface: &str,
     warning: &str,
+    felt: &Felt,
 ) -> lqri_msgs::Status {
+    let ratio = if felt.measure == Measure::Ratio { status.last_ratio } else { None };
     lqri_msgs::Status {
         header: Header { stamp, frame_id: String::new() },
-        ratio: status.last_ratio.unwrap_or(f64::NAN),
+        ratio: ratio.unwrap_or(f64::NAN),
         v_max: status.v_max_mps,
         mode: status.mode.as_str().into(),
         state: state.to_owned(),
@@ -96,6 +102,9 @@ pub fn status_of(
         rejected_poses: status.counts.rejected_pose,
         discarded_windows: status.counts.discarded_windows,
         warning: warning.to_owned(),
+        a_w_mps2: felt.aw_mps2.unwrap_or(f64::NAN),
+        vdv_ms175: felt.vdv_ms175,
+        comfort_class: felt.aw_mps2.and_then(classes::reaction).unwrap_or_default(),
     }
 }
 
@@ -135,5 +144,33 @@ mod tests {
         o.pose.pose.position.x = 3.0;
         let p = pose_of(&o);
         assert!((p.theta_rad - yaw).abs() < 1e-12 && p.x_m == 3.0);
+    }
+
+    #[test]
+    fn the_status_message_gives_r_only_when_it_is_the_measure_and_what_a_person_feels_always() {
+        let status = Status {
+            mode: lqri_core::Mode::ClosedLoop,
+            state: lqri_core::DriveState::Tracking,
+            last_ratio: Some(0.42),
+            v_max_mps: 0.5,
+            at_floor: false,
+            waypoint_index: 0,
+            counts: lqri_core::controller::Counts::default(),
+        };
+        let stamp = Time::default();
+        let felt = Felt { measure: Measure::Ratio, aw_mps2: Some(0.42), vdv_ms175: 1.5 };
+        let m = status_of(&status, "tracking", stamp, "", "", &felt);
+        assert_eq!((m.ratio, m.a_w_mps2, m.vdv_ms175), (0.42, 0.42, 1.5));
+        assert_eq!(m.comfort_class, "a little uncomfortable");
+        // With a_w as the measure the controller's last measure is a_w, not r.
+        let felt = Felt { measure: Measure::Iso2631, aw_mps2: Some(1.2), vdv_ms175: 2.0 };
+        let m = status_of(&Status { last_ratio: Some(1.2), ..status }, "tracking", stamp, "", "", &felt);
+        assert!(m.ratio.is_nan());
+        assert_eq!((m.a_w_mps2, m.comfort_class.as_str()), (1.2, "uncomfortable"));
+        // Before the first window.
+        let felt = Felt { measure: Measure::Ratio, aw_mps2: None, vdv_ms175: 0.0 };
+        let m = status_of(&Status { last_ratio: None, ..status }, "tracking", stamp, "", "", &felt);
+        assert!(m.ratio.is_nan() && m.a_w_mps2.is_nan());
+        assert_eq!((m.vdv_ms175, m.comfort_class.as_str()), (0.0, ""));
     }
 }

@@ -274,7 +274,7 @@ impl Wiring {
         }
         // What follows is for people and tools: a message that cannot be sent must not stop
         // the control loop, the command went out.
-        let status = status_of(&out.status, out.state, stamp, "", out.warning);
+        let status = status_of(&out.status, out.state, stamp, "", out.warning, &out.felt);
         self.record.put(self.status.recorded, wall_ns, &status);
         let _ = self.status.publisher.publish(status);
         let v_max = Float64 { data: out.status.v_max_mps };

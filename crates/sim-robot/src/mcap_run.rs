@@ -77,6 +77,11 @@ pub fn write_run<W: Write + Seek>(
             rejected_poses: 0,
             discarded_windows: 0,
             warning: String::new(),
+            // The run's rows keep the regulator's measure, not the person's exposure:
+            // `lqri analyze --measure iso2631` takes it from the file's IMU.
+            a_w_mps2: f64::NAN,
+            vdv_ms175: 0.0,
+            comfort_class: String::new(),
         };
         mcap.write(status_topic, t, &status)?;
     }

@@ -1,7 +1,8 @@
 # The LQR-I controller's state, published with every command (lqri_msgs/msg/Status).
 
 std_msgs/Header header
-# High-frequency content ratio r of the last completed window; NaN before the first.
+# High-frequency content ratio r of the last completed window; NaN before the first, and when
+# the regulator reads a_w (ratio.measure = "iso2631": a_w_mps2 below is then its measure).
 float64 ratio
 # Speed limit V_max, m/s.
 float64 v_max
@@ -25,3 +26,12 @@ uint64 discarded_windows
 # nobody of its type ("nobody subscribes to the output", or its subscribers take the other
 # command type). /diagnostics says more.
 string warning
+# What a person on board feels, whichever the measure (ISO 2631-1:1997, vertical axis, Wk):
+# the last completed window's frequency-weighted r.m.s. acceleration a_w, m/s^2 (NaN before the
+# first window, or with no signal on z),
+float64 a_w_mps2
+# the vibration dose value since the start, m/s^1.75 (6.3.2; 0 before the first window),
+float64 vdv_ms175
+# and Annex C's reaction to the last a_w ("not uncomfortable", "a little to fairly
+# uncomfortable", ...; empty before the first window).
+string comfort_class

@@ -111,4 +111,19 @@ pub struct Outputs {
     pub ratio: Option<f64>,
     /// The same window's vertical `a_w` (ISO 2631-1, Wk), m/s², for `lqri/comfort`.
     pub comfort: Option<f64>,
+    /// What a person on board feels so far, for the status message.
+    pub felt: Felt,
+}
+
+/// What a person on board feels so far, whichever the measure: the last window's vertical
+/// `a_w` and the dose since the start (ISO 2631-1 §6.3.2), and which measure the regulator
+/// reads (the status message's `ratio` is `r` only when it is the measure).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Felt {
+    /// The regulator's window measure.
+    pub measure: lqri_core::Measure,
+    /// The last window's vertical `a_w`, m/s² (`None` before the first, or with no signal on z).
+    pub aw_mps2: Option<f64>,
+    /// VDV since the start, m/s^1.75 (0 before the first window).
+    pub vdv_ms175: f64,
 }

@@ -20,7 +20,7 @@ mod rate;
 mod report;
 mod states;
 
-pub use messages::{GoalMsg, ImuMsg, Inputs, LimitMsg, OdomMsg, Outputs};
+pub use messages::{Felt, GoalMsg, ImuMsg, Inputs, LimitMsg, OdomMsg, Outputs};
 use rate::RateCheck;
 pub use states::{WAITING_FOR_CLOCK, WAITING_FOR_GOAL, limit_state_text, state_text, track_state_text};
 
@@ -266,7 +266,13 @@ impl NodeTask {
         let ratio = self.new_ratio(&status);
         // The same window's vertical a_w, whichever measure the regulator reads.
         let comfort = ratio.and(self.controller.last_aw_mps2());
-        Outputs { command, speed_limit_mps, status, state, notices, warning: self.warning(), ratio, comfort }
+        let felt = Felt {
+            measure: self.controller.measure(),
+            aw_mps2: self.controller.last_aw_mps2(),
+            vdv_ms175: self.controller.exposure().map_or(0.0, |e| e.vdv()),
+        };
+        let warning = self.warning();
+        Outputs { command, speed_limit_mps, status, state, notices, warning, ratio, comfort, felt }
     }
 
     /// The ratio of a window completed since the last one given, for `lqri/ratio` (a
