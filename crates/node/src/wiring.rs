@@ -188,7 +188,7 @@ pub fn wire(
     let comfort = out::<Float64>(node, s, topic(&ros.topics.comfort), Qos::Command)?;
     let v_max = out::<Float64>(node, s, topic(&ros.topics.v_max), Qos::Command)?;
     let diagnostics = out::<DiagnosticArray>(node, s, topic(&ros.topics.diagnostics), Qos::Command)?;
-    let outs = [status.name.as_str(), ratio.name.as_str(), v_max.name.as_str(), diagnostics.name.as_str()];
+    let outs = [&status.name, &ratio.name, &v_max.name, &comfort.name, &diagnostics.name].map(String::as_str);
     event(&wired(track, (&imu_name, &odom_name), &cmd, &limit, outs));
     record.recorder = setup.map(RecorderSetup::start).transpose()?;
     Ok(Wiring {
@@ -235,10 +235,10 @@ fn wired(
     (imu_name, odom_name): (&str, &str),
     cmd: &Option<(CmdOut, String, Option<Topic>)>,
     limit: &Option<Out<SpeedLimit>>,
-    [status, ratio, v_max, diagnostics]: [&str; 4],
+    [status, ratio, v_max, comfort, diagnostics]: [&str; 5],
 ) -> String {
     format!(
-        "{} mode, IMU {imu_name}, odometry {odom_name}, {}; status {status}, {ratio}, {v_max}, {diagnostics}",
+        "{} mode, IMU {imu_name}, odometry {odom_name}, {}; status {status}, {ratio}, {v_max}, {comfort}, {diagnostics}",
         if track { "track" } else { "limit" },
         match (cmd, limit) {
             (Some((_, name, _)), _) => format!("command {name}"),
