@@ -650,7 +650,7 @@ def comfort_check(comforts, windows, values, statuses):
     (each a_w it gave one of the topic's)."""
     report(len(comforts) >= 5 and abs(len(comforts) - windows) <= 1 and all(math.isfinite(a) and a > 0 for a in comforts)
            and values.get("measure") == "ratio" and float(values.get("vdv_ms175", "nan")) > 0
-           and values.get("comfort_class", "none yet") != "none yet",
+           and values.get("comfort_class", "none") != "none",
            f"comfort: {len(comforts)} a_w on lqri/comfort (last {comforts[-1] if comforts else None} m/s²), "
            f"diagnostics a_w {values.get('a_w_mps2')}, VDV {values.get('vdv_ms175')}, class {values.get('comfort_class')!r}")
     status = statuses[-1] if statuses else None

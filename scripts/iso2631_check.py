@@ -132,7 +132,7 @@ def check_log(lqri, rel):
     if compared == len(got["windows"]):
         vdv, mtvv, peak, crest = exposure(segments, fs)
         c = got["comfort"]
-        diff = max(abs(c["vdv_m_s175"] / vdv - 1), abs(c["mtvv_mps2"] / mtvv - 1),
+        diff = max(abs(c["vdv_ms175"] / vdv - 1), abs(c["mtvv_mps2"] / mtvv - 1),
                    abs(c["peak_mps2"] / peak - 1), abs(c["crest_factor"] / crest - 1))
         report(diff < 1e-9, f"{rel}: VDV {vdv:.4f} m/s^1.75, MTVV {mtvv:.4f}, peak {peak:.4f} m/s², "
                             f"crest {crest:.2f} against scipy, worst relative difference {diff:.2e}")

@@ -302,7 +302,7 @@ def mission(lqri):
     spent = time.time() - leg
     comforts = [a for t, a in peer.comfort if t >= leg]
     report(abs(len(comforts) - spent) <= 3 and all(math.isfinite(a) and a >= 0 for a in comforts)
-           and float(values.get("vdv_ms175", "nan")) > 0 and values.get("comfort_class", "none yet") != "none yet",
+           and float(values.get("vdv_ms175", "nan")) > 0 and values.get("comfort_class", "none") != "none",
            f"mission: {len(comforts)} a_w on lqri/comfort over {spent:.1f} s (one a window), last "
            f"{comforts[-1] if comforts else float('nan'):.3f} m/s²; diagnostics VDV {values.get('vdv_ms175')}, "
            f"class {values.get('comfort_class')!r}")

@@ -68,17 +68,43 @@ impl Measure {
         }
     }
 
-    /// What an IMU at `fs_hz` leaves out of the measure, if anything: `a_w`'s band reaches
-    /// 100 Hz, and above the Nyquist frequency `fs_hz / 2` no content is seen.
+    /// What an IMU at `fs_hz` leaves out of the measure, if anything, as a configuration
+    /// names it: `a_w`'s band reaches 100 Hz, and above the Nyquist frequency `fs_hz / 2` no
+    /// content is seen where it is.
     pub fn band_warning(self, fs_hz: f64) -> Option<String> {
+        let left_out = self.band_left_out(fs_hz)?;
+        Some(format!("ratio.measure = \"iso2631\" with ratio.fs_hz = {fs_hz}: {left_out}"))
+    }
+
+    /// A set point that is likely the ratio's default left in place: with `a_w` the measure,
+    /// `regulator.r0 = 0.1` is 0.1 m/s², a third of Annex C's "not uncomfortable" and a crawl on
+    /// most ground, so it is said (not refused: it may be meant).
+    pub fn set_point_warning(self, r0: f64) -> Option<String> {
+        let default = crate::regulator::RegulatorConfig::default().r0;
+        (self == Measure::Iso2631 && r0 == default).then(|| {
+            format!(
+                "regulator.r0 = {default} is the ratio's default, and with ratio.measure = \"iso2631\" it is {default} m/s^2 \
+                 (Annex C: below 0.315 is \"not uncomfortable\"; 0.5 is \"a little uncomfortable\"): set r0 in m/s^2 \
+                 if that is not the set point meant"
+            )
+        })
+    }
+
+    /// [`Self::band_warning`]'s finding alone, for whoever names the rate otherwise (a log's
+    /// analysis). Content above the Nyquist frequency is either filtered out by the IMU, and
+    /// `a_w` reads low, or folded below it, where Wk may weigh it more: a 40 Hz tone sampled
+    /// at 50 Hz is read at 10 Hz, and its `a_w` ×3.1 high.
+    pub fn band_left_out(self, fs_hz: f64) -> Option<String> {
         let nyquist = 0.5 * fs_hz;
         if self != Measure::Iso2631 || nyquist >= WK_BAND_TOP_HZ {
             return None;
         }
+        // A rate estimated from stamps is 100.000000000002 Hz: shown to what it means.
+        let nyquist = (nyquist * 100.0).round() / 100.0;
         Some(format!(
-            "ratio.measure = \"iso2631\" with ratio.fs_hz = {fs_hz}: Wk's band reaches {WK_BAND_TOP_HZ} Hz, and this \
-             IMU's Nyquist limit of {nyquist} Hz leaves out {nyquist}-{WK_BAND_TOP_HZ} Hz (|Wk| {:.2} there falling \
-             to {:.2}): a_w reads low by whatever the ground puts there",
+            "Wk's band reaches {WK_BAND_TOP_HZ} Hz, and this IMU's Nyquist limit of {nyquist} Hz leaves out \
+             {nyquist}-{WK_BAND_TOP_HZ} Hz (|Wk| {:.2} there falling to {:.2}): a_w reads low by what the ground puts \
+             there if the IMU filters it out, and may read high if it does not (the content folds below {nyquist} Hz)",
             WK.magnitude(nyquist),
             WK.magnitude(WK_BAND_TOP_HZ),
         ))
@@ -129,6 +155,8 @@ struct Weighed {
     signal: usize,
     weighed: WeighedExposure,
     last_mps2: Option<f64>,
+    /// The `a_w` of a window weighed and not yet judged.
+    pending: Option<f64>,
 }
 
 impl WindowMeasure {
@@ -141,28 +169,48 @@ impl WindowMeasure {
         // window's length within what the a_w meter takes.
         let aw = signal.and_then(|signal| {
             let weighed = WeighedExposure::new(fs_hz, window_samples, WK).ok()?;
-            Some(Weighed { signal, weighed, last_mps2: None })
+            Some(Weighed { signal, weighed, last_mps2: None, pending: None })
         });
         Self { measure, aw }
     }
 
     /// The measure of a window whose ratio was `r` and whose samples are `window(i)` for
-    /// signal `i`; `None` when `a_w` is the measure and cannot be taken of them.
+    /// signal `i`; `None` when `a_w` is the measure and cannot be taken of them. Its `a_w`
+    /// joins the exposure once the window is [judged](Self::judged) sound.
     pub(crate) fn of<'a>(&mut self, r: f64, window: impl Fn(usize) -> Option<&'a [f64]>) -> Option<f64> {
         let aw = self.aw.as_mut().and_then(|w| {
             let aw = match window(w.signal) {
-                Some(samples) => w.weighed.window(samples),
+                Some(samples) => w.weighed.weigh(samples),
                 None => {
                     w.weighed.restart();
                     None
                 }
             };
-            w.last_mps2 = aw;
+            w.pending = aw;
+            if aw.is_none() {
+                w.last_mps2 = None;
+            }
             aw
         });
         match self.measure {
             Measure::Ratio => Some(r),
             Measure::Iso2631 => aw,
+        }
+    }
+
+    /// The controller's verdict on the window just measured: a sound one joins the exposure
+    /// and is the last `a_w`; one the IMU's checks refused (gravity contradicted, a sensor
+    /// stuck) is neither: its dose would stand for the rest of the run (a burst of spikes had
+    /// taken the VDV from 0.95 to 45 m/s^1.75, and a stuck sensor read "not uncomfortable").
+    pub(crate) fn judged(&mut self, sound: bool) {
+        let Some(w) = &mut self.aw else { return };
+        let Some(aw) = w.pending.take() else { return };
+        if sound {
+            w.weighed.add_weighed();
+            w.last_mps2 = Some(aw);
+        } else {
+            w.weighed.restart();
+            w.last_mps2 = None;
         }
     }
 
@@ -209,11 +257,10 @@ impl MeasureMeter {
         match self.meter.push(&[value])? {
             WindowEnd::Ratio(r) => {
                 let meter = &self.meter;
-                Some(
-                    self.measure
-                        .of(r, |i| meter.last_window(i))
-                        .map_or(WindowEnd::Discarded, WindowEnd::Ratio),
-                )
+                let end = self.measure.of(r, |i| meter.last_window(i));
+                // No IMU checks here: every window measured is sound.
+                self.measure.judged(true);
+                Some(end.map_or(WindowEnd::Discarded, WindowEnd::Ratio))
             }
             WindowEnd::Discarded => {
                 self.measure.break_here();

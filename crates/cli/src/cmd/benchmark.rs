@@ -65,12 +65,18 @@ pub(crate) fn aw_set_point(text: &str) -> Result<f64, Failure> {
     let text = text.trim();
     let Some(a) = text.parse::<f64>().ok().or_else(|| set_point_of(text)) else {
         let known: Vec<&str> = CLASSES.iter().take(CLASSES.len() - 1).map(|c| c.key).collect();
-        let why = if CLASSES.last().is_some_and(|c| c.key == text) {
-            "no set point keeps a ride extremely uncomfortable (the class has no upper end)".to_owned()
+        let last = CLASSES
+            .last()
+            .is_some_and(|c| c.key.eq_ignore_ascii_case(text) || c.name.eq_ignore_ascii_case(text));
+        let why = if last {
+            "a class with no upper end, so no set point keeps a ride within it"
         } else {
-            format!("a number of m/s², or an ISO 2631-1 Annex C class: {}", known.join(", "))
+            "not a number"
         };
-        return Err(lqri_core::ConfigError::new("--target-aw-mps2", text, why)).usage();
+        return Err(usage_error(format!(
+            "--target-aw-mps2 {text}: {why}; give a number of m/s^2 or an ISO 2631-1 Annex C class: {}",
+            known.join(", ")
+        )));
     };
     let (low, high) = Measure::Iso2631.set_point_range();
     if !(a.is_finite() && (low..=high).contains(&a)) {

@@ -63,21 +63,24 @@ pub fn run(args: &ConfigArgs) -> Result<String, Failure> {
             outln!(out, "\n[controller]");
             out.push_str(&prefix_tables(&node.controller.to_commented_toml(), "controller."));
             outln!(out, "{}", gain_line(&node.controller));
-            band_warning(&node.controller);
+            measure_warnings(&node.controller);
             return Ok(out);
         }
     }
     let config = config_file::load(args.config.as_deref())?;
     out.push_str(&config.to_commented_toml());
     outln!(out, "{}", gain_line(&config));
-    band_warning(&config);
+    measure_warnings(&config);
     Ok(out)
 }
 
-/// With `a_w` as the measure, what an IMU slower than 200 Hz leaves out of Wk's band, on
-/// stderr (a warning: the measure still works, on less of the band).
-pub(crate) fn band_warning(config: &lqri_core::ControllerConfig) {
-    if let Some(w) = config.ratio.measure.band_warning(config.ratio.fs_hz) {
+/// With `a_w` as the measure, what an IMU slower than 200 Hz leaves out of Wk's band, and a
+/// set point that is the ratio's default left in place, on stderr (warnings: the measure
+/// still works).
+pub(crate) fn measure_warnings(config: &lqri_core::ControllerConfig) {
+    let measure = config.ratio.measure;
+    let warnings = [measure.band_warning(config.ratio.fs_hz), measure.set_point_warning(config.regulator.r0)];
+    for w in warnings.into_iter().flatten() {
         crate::failure::note(&format!("warning: {w}"));
     }
 }

@@ -269,7 +269,7 @@ pub fn node(args: &NodeArgs, ros_args: &[String]) -> Result<String, Failure> {
             lqri_node::J100_TRACK_WIDTH_M
         ));
     }
-    super::config::band_warning(&config.controller);
+    super::config::measure_warnings(&config.controller);
     let shutdown = shutdown_flag()?;
     let logger = lqri_node::log::logger_name(&config.ros.namespace, &config.ros.node_name);
     let options = lqri_node::controller_node::RunOptions {

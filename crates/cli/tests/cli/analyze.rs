@@ -79,6 +79,10 @@ fn analyze_malformed_inputs_are_data_errors() {
         ),
         (temp("latin1.csv", b"time,az\n0,9.8\n0.01,9\xe9\n"), "line 3"),
         (temp("stuck.csv", b"time,az\n1,9.8\n1,9.8\n"), "sampling rate"),
+        // A log too short for one window, and one whose every window is discarded: nothing to
+        // report, said as an error (it exited 0 with an empty list).
+        (temp("short.csv", &short_log(50, "9.81")), "no complete window: 50 samples, 100 needed"),
+        (temp("overflow.csv", &short_log(300, "1e200")), "all 3 complete windows were discarded"),
         (PathBuf::from("/nonexistent/imu.csv"), "imu.csv"),
     ];
     for (path, needle) in cases {
@@ -88,6 +92,15 @@ fn analyze_malformed_inputs_are_data_errors() {
         assert!(err.contains(path.file_name().unwrap().to_str().unwrap()), "names the file: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
     }
+}
+
+/// `rows` rows at 100 Hz of one `az` value.
+fn short_log(rows: u32, az: &str) -> Vec<u8> {
+    let mut text = String::from("time,az\n");
+    for i in 0..rows {
+        text += &format!("{},{az}\n", f64::from(i) / 100.0);
+    }
+    text.into_bytes()
 }
 
 #[test]
@@ -285,7 +298,7 @@ fn analyze_iso2631_adds_each_windows_aw_beside_its_r() {
     // The exposure over the windows' weighted signals (scipy checks the values in CI).
     let c = &v["comfort"];
     let (vdv, mtvv, peak, crest) = (
-        c["vdv_m_s175"].as_f64().unwrap(),
+        c["vdv_ms175"].as_f64().unwrap(),
         c["mtvv_mps2"].as_f64().unwrap(),
         c["peak_mps2"].as_f64().unwrap(),
         c["crest_factor"].as_f64().unwrap(),
@@ -308,4 +321,23 @@ fn analyze_iso2631_adds_each_windows_aw_beside_its_r() {
     let (code, err) = failure(&["analyze", s(&f), "--measure", "iso2631", "--signal", "ax,az"]);
     assert_eq!(code, 2);
     assert!(err.contains("--measure iso2631 weights one signal"), "{err}");
+}
+
+#[test]
+fn analyze_iso2631_warns_of_a_slow_logs_band_and_of_a_taper_it_does_not_use() {
+    // 3 s at 60 Hz: Wk's band above 30 Hz is out of sight (or folded below it).
+    let mut text = String::from("time,az\n");
+    for i in 0..180u32 {
+        let t = f64::from(i) / 60.0;
+        text += &format!("{t},{}\n", 9.81 + 0.5 * (std::f64::consts::TAU * 4.0 * t).sin());
+    }
+    let log = temp("slow60.csv", text.as_bytes());
+    let out = lqri(&["analyze", s(&log), "--measure", "iso2631", "--window", "hann"]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("on a log at 60.0 Hz") && err.contains("may read high"), "{err}");
+    assert!(err.contains("--window hann tapers r's windows only"), "{err}");
+    // The ratio alone needs neither warning.
+    let out = lqri(&["analyze", s(&log)]);
+    assert!(out.status.success() && out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
 }

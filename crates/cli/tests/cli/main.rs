@@ -135,6 +135,19 @@ fn config_round_trip_and_errors() {
 }
 
 #[test]
+fn config_with_a_w_warns_of_a_slow_imu_and_of_the_ratios_set_point_left_in_place() {
+    let toml = b"[ratio]\nmeasure = \"iso2631\"\nfs_hz = 60.0\n";
+    let out = lqri(&["config", "--config", s(&temp("aw60.toml", toml))]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("leaves out 30-100 Hz") && err.contains("may read high"), "{err}");
+    assert!(err.contains("regulator.r0 = 0.1 is the ratio's default"), "{err}");
+    let toml = b"[ratio]\nmeasure = \"iso2631\"\nfs_hz = 200.0\n[regulator]\nr0 = 0.5\n";
+    let out = lqri(&["config", "--config", s(&temp("aw200.toml", toml))]);
+    assert!(out.status.success() && out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
 fn config_sets_gain_defaults() {
     let path = temp("wide.toml", b"[vehicle]\ntrack_width_m = 0.555\n");
     let v = stdout_json(&lqri(&["gain", "--theta", "0", "--config", s(&path), "--json"]));

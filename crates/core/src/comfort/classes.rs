@@ -74,9 +74,10 @@ pub fn reaction(aw_mps2: f64) -> Option<String> {
 
 /// The set point a class name stands for, m/s²: where the next class begins, so that the
 /// ride's median stays short of it (`not-uncomfortable`: 0.315 m/s²). The last class has no
-/// such point; an unknown name has none either.
+/// such point; an unknown name has none either. Names are taken in any case.
 pub fn set_point_of(key: &str) -> Option<f64> {
-    let i = CLASSES.iter().position(|c| c.key == key || c.name == key)?;
+    let i =
+        CLASSES.iter().position(|c| c.key.eq_ignore_ascii_case(key) || c.name.eq_ignore_ascii_case(key))?;
     CLASSES.get(i + 1).map(|next| next.from_mps2)
 }
 

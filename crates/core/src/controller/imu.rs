@@ -81,6 +81,7 @@ impl LqriController {
         if let Some(end) = end {
             self.note_window(end == WindowEnd::Discarded);
             let gravity_ok = self.check_gravity();
+            self.measure.judged(gravity_ok);
             let used_speed = self.window_speed.take();
             let saturated = std::mem::take(&mut self.window_saturated);
             if let WindowEnd::Ratio(r) = end {

@@ -116,6 +116,41 @@ fn the_controller_regulates_a_w_of_its_windows_and_keeps_the_dose() {
 }
 
 #[test]
+fn windows_the_imu_checks_refuse_stay_out_of_the_dose() {
+    // 2 s of a 4 Hz sine on gravity, then 3 s of the same sine with spikes that lift the
+    // window's mean z to 15 m/s² (gravity contradicted), then 3 s of a stuck z, then the sine.
+    let (amplitude, f) = (0.8, 4.0);
+    let b = amplitude * WK.magnitude(f);
+    let mut ctl = aw_controller();
+    let mut last = Vec::new();
+    for i in 0..1000u32 {
+        let t = f64::from(i) / 100.0;
+        let sine = amplitude * (std::f64::consts::TAU * f * t).sin();
+        let az = match i {
+            200..500 if i % 20 == 0 => 120.0,
+            200..500 => 15.0 + sine,
+            500..800 => 9.81,
+            _ => 9.81 + sine,
+        };
+        if ctl.push_imu(t, [0.0, 0.0, az]).is_some() {
+            last.push((ctl.last_aw_mps2(), ctl.exposure().unwrap().vdv()));
+        }
+    }
+    assert_eq!(last.len(), 10);
+    let vdv_of = |seconds: f64| (0.375 * b.powi(4) * seconds).powf(0.25);
+    // The refused windows give no a_w and add nothing to the dose.
+    for (k, (aw, vdv)) in last.iter().enumerate() {
+        match k {
+            0 | 1 => {
+                assert!(aw.is_some() && (vdv - vdv_of(k as f64 + 1.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}")
+            }
+            2..8 => assert!(aw.is_none() && (vdv - vdv_of(2.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}"),
+            _ => assert!(aw.is_some(), "{k}: the sine again"),
+        }
+    }
+}
+
+#[test]
 fn a_w_settings_are_checked_by_name_and_a_slow_imu_is_warned_of() {
     let mut c = lqri_core::ControllerConfig::default();
     c.ratio.measure = lqri_core::Measure::Iso2631;
@@ -153,7 +188,12 @@ fn a_w_settings_are_checked_by_name_and_a_slow_imu_is_warned_of() {
     assert!(c.validate().unwrap_err().allowed.contains("(0, 1)"));
     // A 60 Hz IMU sees Wk's band up to 30 Hz only; 200 Hz sees all of it; r needs no warning.
     let w = lqri_core::Measure::Iso2631.band_warning(60.0).unwrap();
-    assert!(w.contains("Nyquist limit of 30 Hz leaves out 30-100 Hz"), "{w}");
+    assert!(w.contains("Nyquist limit of 30 Hz leaves out 30-100 Hz") && w.contains("may read high"), "{w}");
     assert!(lqri_core::Measure::Iso2631.band_warning(200.0).is_none());
     assert!(lqri_core::Measure::Ratio.band_warning(60.0).is_none());
+    // The ratio's default set point left in place with a_w is said; a set point in m/s² is not.
+    let w = lqri_core::Measure::Iso2631.set_point_warning(0.1).unwrap();
+    assert!(w.contains("0.1 m/s^2") && w.contains("ratio's default"), "{w}");
+    assert!(lqri_core::Measure::Iso2631.set_point_warning(0.5).is_none());
+    assert!(lqri_core::Measure::Ratio.set_point_warning(0.1).is_none());
 }

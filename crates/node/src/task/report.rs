@@ -60,7 +60,7 @@ impl NodeTask {
 /// The window measure regulated, and what a person on board feels whichever it is: the last
 /// window's vertical `a_w` (m/s²; with `a_w` as the measure it takes the place of `ratio`),
 /// the exposure since the start (ISO 2631-1 §6.3: VDV, MTVV), and the reaction Annex C gives
-/// the last window.
+/// the last window: `none` before the first window, and for one the IMU's checks refused.
 fn comfort_values(
     controller: &lqri_core::LqriController,
     last: Option<f64>,
@@ -76,8 +76,9 @@ fn comfort_values(
     let Some(exposure) = controller.exposure() else { return };
     let aw = controller.last_aw_mps2();
     let reaction = aw.and_then(lqri_core::comfort::classes::reaction);
-    values.push(("a_w_mps2", shown(aw, 4)));
+    let none = || "none".to_owned();
+    values.push(("a_w_mps2", aw.map_or_else(none, |a| format!("{a:.4}"))));
     values.push(("vdv_ms175", format!("{:.4}", exposure.vdv())));
     values.push(("mtvv_mps2", shown(exposure.mtvv_mps2(), 4)));
-    values.push(("comfort_class", reaction.unwrap_or_else(|| "none yet".to_owned())));
+    values.push(("comfort_class", reaction.unwrap_or_else(none)));
 }

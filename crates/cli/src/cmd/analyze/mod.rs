@@ -130,6 +130,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
             args.signal
         ));
     }
+    if args.measure == MeasureArg::Iso2631 && matches!(args.window, Some(WindowArg::Hann)) {
+        crate::failure::note(
+            "warning: --window hann tapers r's windows only: a_w is taken untapered, as ISO 2631-1 defines it \
+             (a configuration refuses a Hann window with ratio.measure = \"iso2631\")",
+        );
+    }
     let (columns, source) = input::read_log(args, &signals)?;
     let analysed = match args.measure {
         MeasureArg::R => analyze(&columns, &weights, &ratio, args.fs),
@@ -141,6 +147,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
         Failure { code, error: settings::rename_fields(e, args).into() }
     })?;
+    if args.measure == MeasureArg::Iso2631
+        && let Some(w) = lqri_core::Measure::Iso2631.band_left_out(analysis.fs_hz)
+    {
+        crate::failure::note(&format!(
+            "warning: --measure iso2631 on a log at {:.1} Hz: {w}",
+            analysis.fs_hz
+        ));
+    }
     let track = input::speed_track(args, source)?;
     let speeds = track.as_ref().map(|track| {
         let window_s = analysis.window_samples as f64 / analysis.fs_hz;
@@ -150,6 +164,15 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
             .map(|w| track.mean_between(w.t_start_s, w.t_start_s + window_s))
             .collect::<Vec<_>>()
     });
+    // A log that gives no window has nothing to report: an error a script sees (it exited 0,
+    // with an empty list).
+    if analysis.windows.is_empty() {
+        let why = report::no_window(&analysis);
+        return Err(Failure {
+            code: crate::failure::EXIT_DATA,
+            error: anyhow::anyhow!("{}: {why}", args.file.display()),
+        });
+    }
     if let Some(path) = &args.plot {
         // The set point is the configuration's, when one is given (a log alone has none), and
         // when it is in the unit drawn: an r0 on an a_w axis would mean nothing.

@@ -31,7 +31,7 @@ struct ComfortJson {
     aw_max_window_mps2: f64,
     windows: usize,
     /// The vibration dose value over the windows' weighted signals, m/s^1.75.
-    vdv_m_s175: f64,
+    vdv_ms175: f64,
     /// The maximum transient vibration value: the largest 1 s running r.m.s., m/s² (null
     /// without a second of contiguous windows).
     mtvv_mps2: Option<f64>,
@@ -57,7 +57,7 @@ impl ComfortJson {
             aw_mps2: rms,
             aw_max_window_mps2: aw.iter().copied().fold(0.0, f64::max),
             windows: aw.len(),
-            vdv_m_s175: e.vdv(),
+            vdv_ms175: e.vdv(),
             mtvv_mps2: e.mtvv_mps2(),
             peak_mps2: e.peak_mps2(),
             crest_factor: e.crest_factor(),
@@ -214,19 +214,24 @@ fn print_summary(out: &mut String, a: &Analysis) {
         Some((median, min, max)) => {
             outln!(out, "{} windows: median r {median:.6}, min {min:.6}, max {max:.6}", a.windows.len())
         }
-        None if a.discarded_windows > 0 => outln!(
-            out,
+        None => outln!(out, "{}", no_window(a)),
+    }
+}
+
+/// Why a log gave no window with a measure.
+pub(super) fn no_window(a: &Analysis) -> String {
+    if a.discarded_windows > 0 {
+        format!(
             "no window kept: all {} complete windows were discarded (a non-finite or overflowing value in each)",
             a.discarded_windows
-        ),
-        None if a.timing.skipped_windows + a.timing.short_windows + a.discarded_windows > 0 => outln!(
-            out,
-            "no window with a ratio: {} skipped for gaps, {} for missing over a tenth of their samples, {} for non-finite values",
-            a.timing.skipped_windows,
-            a.timing.short_windows,
-            a.discarded_windows
-        ),
-        None => outln!(out, "no complete window: {} samples, {} needed", a.samples, a.window_samples),
+        )
+    } else if a.timing.skipped_windows + a.timing.short_windows > 0 {
+        format!(
+            "no window with a ratio: {} skipped for gaps, {} for missing over a tenth of their samples",
+            a.timing.skipped_windows, a.timing.short_windows
+        )
+    } else {
+        format!("no complete window: {} samples, {} needed", a.samples, a.window_samples)
     }
 }
 
@@ -311,7 +316,7 @@ fn print_comfort(out: &mut String, c: &ComfortJson) {
     outln!(
         out,
         "VDV {:.4} m/s^1.75, MTVV {mtvv}, peak {:.4} m/s², crest factor {:.2}",
-        c.vdv_m_s175,
+        c.vdv_ms175,
         c.peak_mps2,
         c.crest_factor
     );
