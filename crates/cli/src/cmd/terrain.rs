@@ -37,9 +37,11 @@ pub struct CurveArgs {
     /// preset is one vehicle's.
     #[arg(long)]
     vehicle: String,
-    /// Set point r0 of the oracle speed, in the measure's unit (m/s² for iso2631).
-    #[arg(long, default_value_t = 0.1)]
-    r0: f64,
+    /// Set point r0 of the oracle speed, in the measure's unit: the ratio's, or with iso2631
+    /// a_w in m/s² or an ISO 2631-1 Annex C class [default: 0.1 for the ratio, 0.5 m/s² for
+    /// iso2631, as `experiment benchmark` takes]
+    #[arg(long, allow_hyphen_values = true)]
+    r0: Option<String>,
     /// The window measure: ratio (the paper's r) or iso2631 (ISO 2631-1's a_w, m/s²).
     #[arg(long, default_value = "ratio")]
     measure: String,
@@ -104,12 +106,7 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         TerrainCommand::Predict(args) => return super::terrain_fit::predict(args),
     };
     let measure = super::benchmark::measure_named(Some(&args.measure))?;
-    // The same range a configuration's regulator.r0 has in that measure.
-    let check = lqri_core::regulator::RegulatorConfig { r0: args.r0, ..Default::default() };
-    check
-        .validate_for("", measure)
-        .map_err(|e| lqri_core::ConfigError::new("--r0", args.r0, e.allowed))
-        .usage()?;
+    let r0 = set_point(args, measure)?;
     if !(args.duration_s.is_finite() && (5.0..=3600.0).contains(&args.duration_s)) {
         return Err(lqri_core::ConfigError::new("--duration-s", args.duration_s, "[5, 3600] s")).usage();
     }
@@ -119,19 +116,51 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         CurveSettings { duration_s: args.duration_s, seed: args.seed, ..CurveSettings::default() };
     settings.controller.ratio.measure = measure;
     let points = curve(&vehicle, &surface, &curve_speeds(params.max_speed_mps), &settings).usage()?;
-    // Above r0 already at the slowest speed: no speed meets r0 (the oracle is not that speed).
-    let above_everywhere = points.first().is_some_and(|p| p.r_median >= args.r0);
-    let oracle = oracle_speed(&points, args.r0).filter(|_| !above_everywhere);
-    let curve = Curve { measure, points: &points, oracle, above_everywhere, top_mps: params.max_speed_mps };
+    // Above r0 from the slowest speed with no crossing after it: no speed meets r0 (the
+    // oracle is not that speed).
+    let oracle = oracle_speed(&points, r0);
+    let first = points.first();
+    let above_everywhere = first.is_some_and(|p| p.r_median >= r0 && oracle == Some(p.speed_mps));
+    let oracle = oracle.filter(|_| !above_everywhere);
+    let curve =
+        Curve { measure, r0, points: &points, oracle, above_everywhere, top_mps: params.max_speed_mps };
     if args.json {
         return curve_json(args, &curve);
     }
     Ok(curve_text(args, &curve))
 }
 
+/// `--r0` in `measure`'s unit, or its default; checked against the range a configuration's
+/// `regulator.r0` has in that measure.
+fn set_point(args: &CurveArgs, measure: lqri_core::Measure) -> Result<f64, Failure> {
+    let r0 = match (measure, args.r0.as_deref()) {
+        (lqri_core::Measure::Iso2631, Some(text)) => {
+            return super::benchmark::aw_set_point(text).map_err(|f| renamed(f, "--target-aw-mps2", "--r0"));
+        }
+        (lqri_core::Measure::Iso2631, None) => return Ok(super::benchmark::DEFAULT_TARGET_AW_MPS2),
+        (lqri_core::Measure::Ratio, None) => 0.1,
+        (lqri_core::Measure::Ratio, Some(text)) => text
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| crate::failure::usage_error(format!("--r0 {text}: not a number")))?,
+    };
+    let check = lqri_core::regulator::RegulatorConfig { r0, ..Default::default() };
+    check
+        .validate_for("", measure)
+        .map_err(|e| lqri_core::ConfigError::new("--r0", r0, e.allowed))
+        .usage()?;
+    Ok(r0)
+}
+
+/// `failure` told of `to` where it names `from` (a parser shared with another flag).
+fn renamed(failure: Failure, from: &str, to: &str) -> Failure {
+    Failure { code: failure.code, error: anyhow::anyhow!("{}", failure.error.to_string().replace(from, to)) }
+}
+
 /// A curve measured, for its outputs.
 struct Curve<'a> {
     measure: lqri_core::Measure,
+    r0: f64,
     points: &'a [lqri_fit::curve::CurvePoint],
     oracle: Option<f64>,
     above_everywhere: bool,
@@ -146,7 +175,7 @@ fn curve_json(args: &CurveArgs, c: &Curve<'_>) -> Result<String, Failure> {
         terrain: args.terrain.clone(),
         vehicle: args.vehicle.clone(),
         measure: measure.as_str(),
-        r0: args.r0,
+        r0: c.r0,
         points: points
             .iter()
             .map(|p| PointJson {
@@ -199,16 +228,17 @@ fn curve_text(args: &CurveArgs, c: &Curve<'_>) -> String {
             p.windows
         );
     }
+    let (m, unit) = if measure == lqri_core::Measure::Ratio { ("r", "") } else { ("a_w", " m/s²") };
+    let r0 = format!("{}{unit}", echo(c.r0));
     match (oracle, points.first()) {
-        (Some(v), _) => outln!(out, "oracle speed (median r = r0 = {}): {v:.3} m/s", echo(args.r0)),
+        (Some(v), _) => outln!(out, "oracle speed (median {m} = r0 = {r0}): {v:.3} m/s"),
         (None, Some(first)) if above_everywhere => outln!(
             out,
-            "no speed meets r0 = {}: median r is {:.4} already at {:.2} m/s, the slowest speed tried",
-            echo(args.r0),
+            "no speed meets r0 = {r0}: median {m} is {:.4} already at {:.2} m/s, the slowest speed tried",
             first.r_median,
             first.speed_mps
         ),
-        (None, _) => outln!(out, "median r stays below r0 = {} up to {} m/s", echo(args.r0), echo(c.top_mps)),
+        (None, _) => outln!(out, "median {m} stays below r0 = {r0} up to {} m/s", echo(c.top_mps)),
     }
     out
 }

@@ -216,3 +216,24 @@ fn a_surface_above_r0_at_every_speed_has_no_oracle_speed() {
     ]));
     assert!(v["oracle_speed_mps"].is_null(), "{v}");
 }
+
+#[test]
+fn a_curve_of_a_w_takes_its_set_point_in_m_s2_or_as_a_class_and_says_so() {
+    let curve = |extra: &[&str]| {
+        let mut args =
+            vec!["terrain", "curve", "--terrain", "asphalt", "--vehicle", "husky", "--measure", "iso2631"];
+        args.extend_from_slice(&["--duration-s", "5"]);
+        args.extend_from_slice(extra);
+        lqri(&args)
+    };
+    // The benchmark's default set point, not the ratio's 0.1 read as m/s².
+    let text = String::from_utf8(curve(&[]).stdout).unwrap();
+    assert!(text.contains("oracle speed (median a_w = r0 = 0.5 m/s²)"), "{text}");
+    let text = String::from_utf8(curve(&["--r0", "Fairly-Uncomfortable"]).stdout).unwrap();
+    assert!(text.contains("r0 = 0.8 m/s²"), "{text}");
+    for (bad, says) in [("-1", "[0.01, 10] m/s²"), ("sore", "--r0 sore: not a number")] {
+        let out = curve(&["--r0", bad]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.code() == Some(2) && err.contains(says), "{bad}: {err}");
+    }
+}
