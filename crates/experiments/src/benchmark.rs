@@ -176,7 +176,8 @@ pub struct Tuned {
     pub measure: Measure,
     /// The set point.
     pub r0: f64,
-    /// The speed the fit puts at `r0` on the tuning ground: the start speed `V0`, m/s.
+    /// The speed the fit puts at `r0` on the tuning ground, within the robot's speeds: the
+    /// start speed `V0`, m/s.
     pub v0_mps: f64,
     /// The fit.
     pub fit: PowerLaw,
@@ -234,6 +235,9 @@ pub fn tune(vehicle: BenchVehicle, measure: BenchMeasure) -> Result<Tuned, SimEr
         (BenchVehicle::Husky, None) => HUSKY_TARGET_MPS,
         _ => group.oracle_speed_mps.unwrap_or(params.max_speed_mps),
     };
+    // Within the robot's speeds, as every run takes it (a set point of 10 m/s² put the Jackal's
+    // at 2.019 m/s, above its 2 m/s, and the report said so while the runs started at 2).
+    let v0_mps = v0_mps.clamp(ControllerConfig::default().regulator.v_min_mps, params.max_speed_mps);
     Ok(Tuned { measure: measure.measure, r0: tuning.r0, v0_mps, fit: group.fit })
 }
 

@@ -231,6 +231,17 @@ fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
     let class = with(&["--target-aw-mps2", "not-uncomfortable"]);
     assert_eq!(class["r0"], 0.315);
     assert!(class["config"]["regulator"]["v0_mps"].as_f64().unwrap() < v0);
+    // Far beyond the logs' speeds: the power law extrapolated, V0 held to the top speed, both
+    // said; 0.55 m/s, within them, says neither.
+    let mut all: Vec<&str> = base.to_vec();
+    all.extend(["--target-aw-mps2", "10", fast.as_str(), slow.as_str()]);
+    let (far, said) = tune_json(&all);
+    assert_eq!(far["config"]["regulator"]["v0_mps"], 1.0);
+    assert!(said.contains("outside its logs' speeds") && said.contains("V0 = 1.000 m/s, held"), "{said}");
+    let aw_text = aw.to_string();
+    let mut all: Vec<&str> = base.to_vec();
+    all.extend(["--target-aw-mps2", aw_text.as_str(), fast.as_str(), slow.as_str()]);
+    assert!(!tune_json(&all).1.contains("warning"), "within the logs' speeds");
     // --r0 is r's; a_w has --target-aw-mps2.
     let e = lqri(&["tune", "--vehicle", "husky", "--measure", "iso2631", "--r0", "0.01", &fast]);
     assert_eq!(e.status.code(), Some(2));

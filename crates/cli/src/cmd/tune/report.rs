@@ -26,6 +26,9 @@ pub(super) fn warnings(args: &TuneArgs, t: &Tuning, (target_mps, given): (f64, b
             fixed(hi, 2)
         ));
     }
+    if given && args.target_speed_mps.is_none() {
+        comfort_speed_warnings(t, target_mps);
+    }
     if args.label.is_empty() && t.groups.len() > 1 {
         // A forgotten --label changed r0 by 55 % in a trial: the fit's levels are per group.
         say(format!(
@@ -53,6 +56,41 @@ pub(super) fn warnings(args: &TuneArgs, t: &Tuning, (target_mps, given): (f64, b
             plus_minus(narrow.std_error),
             fixed(narrow.span, 2),
             lqri_fit::tune::NARROW_SPAN
+        ));
+    }
+}
+
+/// With `V0` taken where the set point is met (the comfort speed), what became of it: a speed
+/// beyond the logs' (the power law extrapolated: `a_w = 10` m/s² on 0.23–0.79 m/s of asphalt
+/// put 58.5 m/s), held to the robot's top speed or the floor's, the floor lowered to it.
+fn comfort_speed_warnings(t: &Tuning, v0_mps: f64) {
+    let Some(target) = t.target() else { return };
+    let Some(speed) = target.oracle_speed_mps else { return };
+    let (lo, hi) = target.fit.speed_range_mps;
+    let spread = lqri_fit::observe::MAX_SPEED_SPREAD_MPS;
+    let say = |text: String| crate::failure::note(&text);
+    if !(lo - spread..=hi + spread).contains(&speed) {
+        say(format!(
+            "warning: group {}'s ground meets the set point at {} m/s, outside its logs' speeds ({}–{} m/s): the fitted power law is extrapolated",
+            target.label,
+            fixed(speed, 3),
+            fixed(lo, 2),
+            fixed(hi, 2)
+        ));
+    }
+    if (speed - v0_mps).abs() > 1e-9 {
+        say(format!(
+            "warning: V0 = {} m/s, held within the robot's speeds (the set point's speed is {} m/s)",
+            fixed(v0_mps, 3),
+            fixed(speed, 3)
+        ));
+    }
+    let floor = lqri_core::regulator::RegulatorConfig::default().v_min_mps;
+    if v0_mps < floor {
+        say(format!(
+            "warning: regulator.v_min_mps is lowered from {} to V0 = {} m/s, so that the limit can stay at the set point's speed",
+            fixed(floor, 3),
+            fixed(v0_mps, 3)
         ));
     }
 }
