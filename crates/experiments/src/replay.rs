@@ -5,6 +5,7 @@
 
 use lqri_core::regulator::RegulatorLaw;
 use lqri_core::{ControllerConfig, Measure, Mode};
+use lqri_fit::curve::{CurvePoint, oracle_speed};
 use lqri_replay::validate::{played, slope_beyond, windows_to_play};
 use lqri_replay::{RecordedGround, ReplayError, ReplayPlant, Validation, closed_loop, leave_one_out};
 use lqri_sim::vehicle::VehicleParams;
@@ -129,7 +130,7 @@ pub fn run(
 ) -> Result<Replay, ReplayError> {
     let vehicle = VehicleParams::preset("husky")
         .map_err(|e| ReplayError::Setting(lqri_core::ConfigError::new("vehicle", "husky", e.to_string())))?;
-    let validation = leave_one_out(grounds)?;
+    let validation = leave_one_out(grounds, settings.measure.measure)?;
     let mut set_points = Vec::new();
     let mut slopes = Vec::new();
     for (g, ground) in grounds.iter().enumerate() {
@@ -204,8 +205,10 @@ fn played_at(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> R
 }
 
 /// The set point `a` on `ground`: the oracle is the speed at which the plant's median
-/// `measure` is `a`, between the speeds 0.1–1 m/s tried every 0.05 m/s and interpolated; the
-/// slowest if it is rougher already there, the fastest if it is smoother still there.
+/// `measure` is `a`, between the speeds 0.1–1 m/s tried every 0.05 m/s and interpolated, by the
+/// benchmark's rule (`lqri_fit::curve::oracle_speed`: the fastest such speed through humps up
+/// to 1.2·`a`); the slowest if it is rougher already there, the fastest if it is smoother
+/// still there.
 fn set_point_of(
     ground: &RecordedGround,
     slope: f64,
@@ -213,22 +216,15 @@ fn set_point_of(
     measure: Measure,
 ) -> Result<SetPoint, ReplayError> {
     let speeds = lqri_fit::curve::curve_speeds(1.0);
-    let mut last: Option<(f64, f64)> = None;
-    let mut oracle = speeds.last().copied().unwrap_or(1.0);
+    let mut points = Vec::with_capacity(speeds.len());
     for &v in &speeds {
         let m = lqri_core::stats::median(played_at(ground, slope, v, measure)?.iter().copied());
-        match last {
-            None if m >= a => {
-                oracle = v;
-                break;
-            }
-            Some((v0, m0)) if m >= a => {
-                oracle = v0 + (a - m0) / (m - m0) * (v - v0);
-                break;
-            }
-            _ => last = Some((v, m)),
+        points.push(CurvePoint { speed_mps: v, r_median: m, r_p10: m, r_p90: m, windows: 0 });
+        if m > lqri_fit::curve::HUMP_FACTOR * a {
+            break;
         }
     }
+    let oracle = oracle_speed(&points, a).unwrap_or_else(|| speeds.last().copied().unwrap_or(1.0));
     let windows = played_at(ground, slope, oracle, measure)?;
     set_point_with(ground, slope, oracle, a, &windows)
 }

@@ -49,6 +49,14 @@ impl RecordedSpeed {
     pub fn ln_r_sd(&self) -> f64 {
         ln_sd(&self.ratios)
     }
+
+    /// Its windows' values of `measure`: `r`, or `a_w` (m/s²).
+    pub fn values(&self, measure: lqri_core::Measure) -> &[f64] {
+        match measure {
+            lqri_core::Measure::Ratio => &self.ratios,
+            lqri_core::Measure::Iso2631 => &self.aw_mps2,
+        }
+    }
 }
 
 /// A speed whose windows were too few to keep.

@@ -1,6 +1,7 @@
 //! Is the plant real enough to judge a regulator on? Each recorded speed is left out in turn,
 //! the plant built from the others plays it at constant speed through the project's meter, and
-//! its windows' median `r` and scatter are compared with the held-out recording's.
+//! its windows' median measure (`r`, or `a_w` when that is what the regulator reads) and
+//! scatter are compared with the held-out recording's.
 
 use lqri_core::ratio::{RatioConfig, WindowEnd};
 use lqri_core::{Measure, MeasureMeter};
@@ -36,13 +37,13 @@ pub struct HeldOut {
     pub interpolated: bool,
     /// The slope used beyond the remaining speeds ([`slope_beyond`]).
     pub slope_beyond: f64,
-    /// Median `r` the plant gave.
+    /// Median measure the plant gave (`r`, or `a_w` in m/s²: [`Validation::measure`]).
     pub predicted_r_median: f64,
-    /// Median `r` of the recording.
+    /// Median measure of the recording.
     pub recorded_r_median: f64,
     /// Predicted over recorded median.
     pub factor: f64,
-    /// Standard deviation of `ln r` over the plant's windows.
+    /// Standard deviation of the measure's logarithm over the plant's windows.
     pub predicted_ln_r_sd: f64,
     /// The same over the recording's windows.
     pub recorded_ln_r_sd: f64,
@@ -53,6 +54,8 @@ pub struct HeldOut {
 /// The leave-one-out table and its bar.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Validation {
+    /// The measure predicted: `ratio` or `iso2631`.
+    pub measure: &'static str,
     /// Every held-out speed of every terrain with at least two.
     pub held_out: Vec<HeldOut>,
     /// Share within the factor, of the held-out speeds and the unpredictable ones.
@@ -126,8 +129,8 @@ pub fn windows_to_play(loop_samples: usize, window_samples: usize) -> usize {
     (loop_samples / window_samples.max(1)).max(MIN_PLAYED_WINDOWS)
 }
 
-/// The leave-one-out check over `grounds`.
-pub fn leave_one_out(grounds: &[RecordedGround]) -> Result<Validation, ReplayError> {
+/// The leave-one-out check over `grounds`, of `measure`'s windows.
+pub fn leave_one_out(grounds: &[RecordedGround], measure: Measure) -> Result<Validation, ReplayError> {
     let (mut held_out, mut unpredictable) = (Vec::new(), 0);
     for (g, ground) in grounds.iter().enumerate() {
         if ground.speeds.len() < 2 {
@@ -144,8 +147,9 @@ pub fn leave_one_out(grounds: &[RecordedGround]) -> Result<Validation, ReplayErr
             let mut plant = ReplayPlant::new(&rest, slope, 0);
             let from = plant.nearest(held.speed_mps);
             let n = windows_to_play(plant.loop_samples(from), rest.window_samples);
-            let predicted = played_ratios(&mut plant, held.speed_mps, n)?;
-            let (p, r) = (median(predicted.iter().copied()), held.r_median());
+            let predicted = played(&mut plant, held.speed_mps, n, measure)?;
+            let recorded = held.values(measure);
+            let (p, r) = (median(predicted.iter().copied()), median(recorded.iter().copied()));
             let factor = p / r;
             held_out.push(HeldOut {
                 terrain: ground.label.clone(),
@@ -158,7 +162,7 @@ pub fn leave_one_out(grounds: &[RecordedGround]) -> Result<Validation, ReplayErr
                 recorded_r_median: r,
                 factor,
                 predicted_ln_r_sd: ln_sd(&predicted),
-                recorded_ln_r_sd: held.ln_r_sd(),
+                recorded_ln_r_sd: ln_sd(recorded),
                 within: (1.0 / WITHIN_FACTOR..=WITHIN_FACTOR).contains(&factor),
             });
         }
@@ -168,6 +172,7 @@ pub fn leave_one_out(grounds: &[RecordedGround]) -> Result<Validation, ReplayErr
     let tried = held_out.len() + unpredictable;
     let share_within = if tried == 0 { 0.0 } else { within as f64 / tried as f64 };
     Ok(Validation {
+        measure: measure.as_str(),
         passes: !held_out.is_empty() && share_within >= BAR_SHARE,
         share_within,
         unpredictable,

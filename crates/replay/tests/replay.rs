@@ -103,7 +103,7 @@ fn on_a_ground_with_a_known_law_the_held_out_speeds_are_predicted() {
     let runs: Vec<RunLog> = [0.3, 0.5, 0.8].iter().map(|&v| synthetic_run(v, &format!("at-{v}"))).collect();
     let g = RecordedGround::from_runs("synthetic", &runs).unwrap();
     assert_eq!(g.speeds.len(), 3);
-    let v = leave_one_out(&[g]).unwrap();
+    let v = leave_one_out(std::slice::from_ref(&g), lqri_core::Measure::Ratio).unwrap();
     assert_eq!(v.held_out.len(), 3);
     for h in &v.held_out {
         // r ∝ v² exactly; the slope the others give is 2 to within the low tone's share.
@@ -113,6 +113,19 @@ fn on_a_ground_with_a_known_law_the_held_out_speeds_are_predicted() {
     }
     assert!(v.passes);
     assert_eq!(v.held_out.iter().filter(|h| h.interpolated).count(), 1);
+    // In a_w: the medians are of a_w (m/s², a tone's amplitude grows as the speed), and the
+    // plant, which scales the vibration as √r, predicts them too.
+    let a = leave_one_out(&[g], lqri_core::Measure::Iso2631).unwrap();
+    assert_eq!(a.measure, "iso2631");
+    for (h, r) in a.held_out.iter().zip(&v.held_out) {
+        assert!(
+            h.recorded_r_median > 100.0 * r.recorded_r_median,
+            "a_w {} against r {}",
+            h.recorded_r_median,
+            r.recorded_r_median
+        );
+        assert!((h.factor - 1.0).abs() < 0.05 && h.within, "{} m/s: ×{}", h.speed_mps, h.factor);
+    }
 }
 
 #[test]

@@ -67,11 +67,17 @@ pub fn table(r: &Replay) -> String {
 
 fn validation(r: &Replay) -> String {
     let v = &r.validation;
-    let mut out =
-        String::from("the plant, each recorded speed left out and predicted from the rest of its terrain:\n");
+    let (of, sd) = if v.measure == "iso2631" {
+        ("median a_w, m/s²", "ln a_w sd p/r")
+    } else {
+        ("median r", "ln r sd p/r")
+    };
+    let mut out = format!(
+        "the plant, each recorded speed left out and predicted from the rest of its terrain ({of}):\n"
+    );
     out += &format!(
         "{:<14} {:>7} {:>7} {:>7} {:>13} {:>6} {:>10} {:>10} {:>7} {:>13}\n",
-        "terrain", "m/s", "windows", "from", "how", "slope", "predicted", "recorded", "factor", "ln r sd p/r"
+        "terrain", "m/s", "windows", "from", "how", "slope", "predicted", "recorded", "factor", sd
     );
     for h in &v.held_out {
         out += &format!(
