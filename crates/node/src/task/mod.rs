@@ -131,7 +131,7 @@ impl NodeTask {
             imu_map: StampMapper::default(),
             imu_unstamped: crate::stamps::Unstamped::new(config.controller.ratio.fs_hz),
             odom_map: StampMapper::default(),
-            rate: RateCheck::new(config.controller.ratio.fs_hz),
+            rate: RateCheck::new(config.controller.ratio.fs_hz, config.controller.watchdog.imu_timeout_s),
             last_limit: None,
             last_state: "",
             gravity_told: false,
@@ -337,7 +337,7 @@ impl NodeTask {
         self.odom_map = StampMapper::default();
         self.last_odom_s = None;
         self.started_s = Some(now_s);
-        self.rate = RateCheck::new(self.rate.fs_hz);
+        self.rate = RateCheck::new(self.rate.fs_hz, self.rate.silence_s);
         self.odom_missing_told = false;
         self.last_limit = None;
         self.gravity_told = false;
