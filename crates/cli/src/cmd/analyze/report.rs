@@ -313,12 +313,17 @@ fn print_comfort(out: &mut String, c: &ComfortJson) {
         c.comfort_class.as_deref().unwrap_or("—")
     );
     let mtvv = c.mtvv_mps2.map_or("—".to_owned(), |m| format!("{m:.4} m/s²"));
+    // A log with no vibration has no crest factor (peak over an r.m.s. of rounding errors).
+    let crest = if c.crest_factor.is_finite() {
+        format!("{:.2}", c.crest_factor)
+    } else {
+        "— (no vibration)".to_owned()
+    };
     outln!(
         out,
-        "VDV {:.4} m/s^1.75, MTVV {mtvv}, peak {:.4} m/s², crest factor {:.2}",
+        "VDV {:.4} m/s^1.75, MTVV {mtvv}, peak {:.4} m/s², crest factor {crest}",
         c.vdv_ms175,
-        c.peak_mps2,
-        c.crest_factor
+        c.peak_mps2
     );
     if c.crest_factor > CREST_FACTOR_LIMIT {
         outln!(
