@@ -95,12 +95,12 @@ impl Measure {
     /// `a_w` reads low, or folded below it, where Wk may weigh it more: a 40 Hz tone sampled
     /// at 50 Hz is read at 10 Hz, and its `a_w` ×3.1 high.
     pub fn band_left_out(self, fs_hz: f64) -> Option<String> {
-        let nyquist = 0.5 * fs_hz;
+        // A rate estimated from stamps is 100.000000000002 Hz, or 199.9998: judged and shown
+        // to what it means.
+        let nyquist = (0.5 * fs_hz * 100.0).round() / 100.0;
         if self != Measure::Iso2631 || nyquist >= WK_BAND_TOP_HZ {
             return None;
         }
-        // A rate estimated from stamps is 100.000000000002 Hz: shown to what it means.
-        let nyquist = (nyquist * 100.0).round() / 100.0;
         Some(format!(
             "Wk's band reaches {WK_BAND_TOP_HZ} Hz, and this IMU's Nyquist limit of {nyquist} Hz leaves out \
              {nyquist}-{WK_BAND_TOP_HZ} Hz (|Wk| {:.2} there falling to {:.2}): a_w reads low by what the ground puts \

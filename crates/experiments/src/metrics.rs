@@ -8,8 +8,9 @@ pub const START_UP_S: f64 = 2.0;
 pub const APPROACH_M: f64 = 1.5;
 /// Windows ending before this time are left out of the exceedance share (issue's "first 5 s").
 pub const EXCEED_AFTER_S: f64 = 5.0;
-/// A window "exceeds" when its `r` is above this multiple of `r0`.
-pub const EXCEED_FACTOR: f64 = 1.2;
+/// A window "exceeds" when its `r` is above this multiple of `r0` (1.2, the issue's; the
+/// oracle's hump rule takes the same, so it is defined there).
+pub const EXCEED_FACTOR: f64 = lqri_fit::curve::HUMP_FACTOR;
 
 /// Summary of one run.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -207,8 +207,8 @@ fn played_at(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> R
 /// The set point `a` on `ground`: the oracle is the speed at which the plant's median
 /// `measure` is `a`, between the speeds 0.1–1 m/s tried every 0.05 m/s and interpolated, by the
 /// benchmark's rule (`lqri_fit::curve::oracle_speed`: the fastest such speed through humps up
-/// to 1.2·`a`); the slowest if it is rougher already there, the fastest if it is smoother
-/// still there.
+/// to 1.2·`a`); the slowest if it is rougher there and does not rise through `a` again, the
+/// fastest tried if it is smoother still there.
 fn set_point_of(
     ground: &RecordedGround,
     slope: f64,

@@ -76,13 +76,15 @@ pub const HUMP_FACTOR: f64 = 1.2;
 /// The oracle's speed on the curve `points` (ascending speeds): the fastest speed at which the
 /// median is `r0` (linear interpolation between the bracketing points) among those below the
 /// first point beyond [`HUMP_FACTOR`]·`r0`, so reached from standstill with no median on the
-/// way beyond that; the first speed when it is already at or above `r0`; `None` when the
-/// curve ends below `r0` (the oracle may then go flat out). On a curve that rises through
-/// `r0` once, this is where it first reaches `r0`.
+/// way beyond that; the first speed when the curve is at or above `r0` there and does not rise
+/// through `r0` again before that point; `None` when the curve ends below `r0` (the oracle may
+/// then go flat out), or when a median before that point is not a number (a speed with no
+/// window: a crossing there cannot be told). On a curve that rises through `r0` once, this is
+/// where it first reaches `r0`.
 pub fn oracle_speed(points: &[CurvePoint], r0: f64) -> Option<f64> {
     let end = points.iter().position(|p| p.r_median > HUMP_FACTOR * r0).map_or(points.len(), |k| k + 1);
     let points = points.get(..end)?;
-    if points.last().is_some_and(|p| p.r_median < r0) {
+    if points.iter().any(|p| p.r_median.is_nan()) || points.last().is_some_and(|p| p.r_median < r0) {
         return None;
     }
     let crossing = points.windows(2).rev().find_map(|w| match w {
@@ -96,8 +98,8 @@ pub fn oracle_speed(points: &[CurvePoint], r0: f64) -> Option<f64> {
 }
 
 /// [`oracle_speed`] of the curve at `speeds` (ascending), computed point by point and stopped
-/// at the first point beyond [`HUMP_FACTOR`]·`r0`: the points past it are never read, and on
-/// the benchmark's grounds they were most of the curve. The same speed as the whole curve
+/// at the first point beyond [`HUMP_FACTOR`]·`r0`: the points past it are never read (on a
+/// rising curve, all but one or two past the crossing). The same speed as the whole curve
 /// gives, as each point is its own run.
 pub fn oracle_speed_on(
     vehicle: &VehicleRef,
@@ -160,5 +162,17 @@ mod tests {
         // At or above r0 from the first speed, up to a later crossing.
         let c = curve_of(&[0.55, 0.45, 0.58]);
         assert!(close(oracle_speed(&c, 0.5), 0.2 + 0.1 * 0.05 / 0.13));
+        // Beyond 1.2·r0 at the first speed: that speed, whatever comes after.
+        let c = curve_of(&[0.7, 0.45, 0.58]);
+        assert!(close(oracle_speed(&c, 0.5), 0.1));
+    }
+
+    #[test]
+    fn a_speed_with_no_median_gives_no_oracle_rather_than_a_wrong_one() {
+        // It fell back to the first speed, 0.1 m/s.
+        assert_eq!(oracle_speed(&curve_of(&[0.2, 0.3, f64::NAN]), 0.5), None);
+        assert_eq!(oracle_speed(&curve_of(&[0.2, f64::NAN, 0.6]), 0.5), None);
+        // Past the stop it is never read.
+        assert!(close(oracle_speed(&curve_of(&[0.2, 0.8, f64::NAN]), 0.5), 0.1 + 0.1 * 0.3 / 0.6));
     }
 }

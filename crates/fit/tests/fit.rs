@@ -111,7 +111,7 @@ fn bad_runs_are_named() {
 }
 
 #[test]
-fn the_oracle_stopped_at_its_crossing_is_the_whole_curves() {
+fn the_oracle_streamed_and_stopped_past_its_crossing_is_the_whole_curves() {
     let (vehicle, surface) = (VehicleRef::Preset("jackal".into()), SurfaceRef::Preset("concrete".into()));
     let settings = lqri_sim::constant::CurveSettings { duration_s: 12.0, ..Default::default() };
     let speeds = lqri_fit::curve::curve_speeds(1.0);

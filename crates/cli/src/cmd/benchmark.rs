@@ -71,7 +71,7 @@ pub(crate) fn aw_set_point(text: &str) -> Result<f64, Failure> {
         let why = if last {
             "a class with no upper end, so no set point keeps a ride within it"
         } else {
-            "not a number"
+            "neither a number nor a class"
         };
         return Err(usage_error(format!(
             "--target-aw-mps2 {text}: {why}; give a number of m/s^2 or an ISO 2631-1 Annex C class: {}",

@@ -238,6 +238,12 @@ fn curve_text(args: &CurveArgs, c: &Curve<'_>) -> String {
             first.r_median,
             first.speed_mps
         ),
+        (None, Some(first)) if first.r_median >= c.r0 => outln!(
+            out,
+            "median {m} is at or above r0 = {r0} at {:.2} m/s and below it from there up to {} m/s: flat out",
+            first.speed_mps,
+            echo(c.top_mps)
+        ),
         (None, _) => outln!(out, "median {m} stays below r0 = {r0} up to {} m/s", echo(c.top_mps)),
     }
     out

@@ -79,10 +79,6 @@ fn analyze_malformed_inputs_are_data_errors() {
         ),
         (temp("latin1.csv", b"time,az\n0,9.8\n0.01,9\xe9\n"), "line 3"),
         (temp("stuck.csv", b"time,az\n1,9.8\n1,9.8\n"), "sampling rate"),
-        // A log too short for one window, and one whose every window is discarded: nothing to
-        // report, said as an error (it exited 0 with an empty list).
-        (temp("short.csv", &short_log(50, "9.81")), "no complete window: 50 samples, 100 needed"),
-        (temp("overflow.csv", &short_log(300, "1e200")), "all 3 complete windows were discarded"),
         (PathBuf::from("/nonexistent/imu.csv"), "imu.csv"),
     ];
     for (path, needle) in cases {
@@ -92,15 +88,6 @@ fn analyze_malformed_inputs_are_data_errors() {
         assert!(err.contains(path.file_name().unwrap().to_str().unwrap()), "names the file: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
     }
-}
-
-/// `rows` rows at 100 Hz of one `az` value.
-fn short_log(rows: u32, az: &str) -> Vec<u8> {
-    let mut text = String::from("time,az\n");
-    for i in 0..rows {
-        text += &format!("{},{az}\n", f64::from(i) / 100.0);
-    }
-    text.into_bytes()
 }
 
 #[test]

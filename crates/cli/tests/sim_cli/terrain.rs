@@ -231,7 +231,7 @@ fn a_curve_of_a_w_takes_its_set_point_in_m_s2_or_as_a_class_and_says_so() {
     assert!(text.contains("oracle speed (median a_w = r0 = 0.5 m/s²)"), "{text}");
     let text = String::from_utf8(curve(&["--r0", "Fairly-Uncomfortable"]).stdout).unwrap();
     assert!(text.contains("r0 = 0.8 m/s²"), "{text}");
-    for (bad, says) in [("-1", "[0.01, 10] m/s²"), ("sore", "--r0 sore: not a number")] {
+    for (bad, says) in [("-1", "[0.01, 10] m/s²"), ("sore", "--r0 sore: neither a number nor a class")] {
         let out = curve(&["--r0", bad]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.code() == Some(2) && err.contains(says), "{bad}: {err}");

@@ -36,7 +36,7 @@ impl WeighedExposure {
     /// The `a_w` of `samples`, m/s², their weighted signal kept for [`Self::add_weighed`]
     /// (a window judged afterwards: a controller's, whose IMU may turn out faulty); `None`
     /// for a window that cannot be measured, which breaks the weighted signal as a gap does.
-    pub fn weigh(&mut self, samples: &[f64]) -> Option<f64> {
+    pub(crate) fn weigh(&mut self, samples: &[f64]) -> Option<f64> {
         let aw = self.meter.weigh(samples, &mut self.weighted);
         if aw.is_none() {
             self.exposure.restart();
@@ -46,7 +46,7 @@ impl WeighedExposure {
 
     /// The last window [weighed](Self::weigh) into the exposure (once: the caller adds each
     /// window it keeps, and [restarts](Self::restart) for one it does not).
-    pub fn add_weighed(&mut self) {
+    pub(crate) fn add_weighed(&mut self) {
         self.weighted.iter().for_each(|&a| self.exposure.push(a));
     }
 

@@ -145,9 +145,20 @@ fn windows_the_imu_checks_refuse_stay_out_of_the_dose() {
                 assert!(aw.is_some() && (vdv - vdv_of(k as f64 + 1.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}")
             }
             2..8 => assert!(aw.is_none() && (vdv - vdv_of(2.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}"),
-            _ => assert!(aw.is_some(), "{k}: the sine again"),
+            // The sine again: its seconds add on to the first two.
+            _ => {
+                let good = k as f64 - 5.0;
+                assert!(
+                    aw.is_some() && (vdv - vdv_of(good)).abs() < 1e-9,
+                    "{k}: {aw:?} {vdv} against {}",
+                    vdv_of(good)
+                );
+            }
         }
     }
+    // The largest running r.m.s. is the sine's: the spikes never entered it.
+    let mtvv = ctl.exposure().unwrap().mtvv_mps2().unwrap();
+    assert!((mtvv - b / std::f64::consts::SQRT_2).abs() < 1e-9, "MTVV {mtvv}");
 }
 
 #[test]

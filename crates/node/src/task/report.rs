@@ -79,6 +79,6 @@ fn comfort_values(
     let none = || "none".to_owned();
     values.push(("a_w_mps2", aw.map_or_else(none, |a| format!("{a:.4}"))));
     values.push(("vdv_ms175", format!("{:.4}", exposure.vdv())));
-    values.push(("mtvv_mps2", shown(exposure.mtvv_mps2(), 4)));
+    values.push(("mtvv_mps2", exposure.mtvv_mps2().map_or_else(none, |m| format!("{m:.4}"))));
     values.push(("comfort_class", reaction.unwrap_or_else(none)));
 }

@@ -110,32 +110,54 @@ pub struct AnalyzeArgs {
     pub(super) measure: MeasureArg,
 }
 
-/// Runs `lqri analyze`.
-pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
-    let (ratio, signals, weights) = settings::settings(args)?;
-    if args.measure == MeasureArg::Iso2631 && signals.len() != 1 {
+/// What `--measure iso2631` asks of the settings before the log is read: one signal (refused
+/// otherwise), the vertical one and no taper (said, not refused: a column may have any name,
+/// and the taper is `r`'s).
+fn check_aw_settings(args: &AnalyzeArgs, signals: &[&str]) -> Result<(), Failure> {
+    if args.measure != MeasureArg::Iso2631 {
+        return Ok(());
+    }
+    if signals.len() != 1 {
         return Err(crate::failure::usage_error(format!(
             "--measure iso2631 weights one signal, the vertical axis, by Wk; --signal {} names {}",
             args.signal,
             signals.len()
         )));
     }
-    // Wk is the vertical weighting: said, not refused, since a column may have any name.
-    if args.measure == MeasureArg::Iso2631
-        && !signals.iter().all(|s| matches!(s.to_ascii_lowercase().as_str(), "az" | "z"))
-    {
+    if !signals.iter().all(|s| matches!(s.to_ascii_lowercase().as_str(), "az" | "z")) {
         crate::failure::note(&format!(
             "warning: --measure iso2631 weights --signal {} by Wk, ISO 2631-1's weighting for the vertical axis \
              (az, or z in an MCAP file); another axis needs another weighting",
             args.signal
         ));
     }
-    if args.measure == MeasureArg::Iso2631 && matches!(args.window, Some(WindowArg::Hann)) {
+    if matches!(args.window, Some(WindowArg::Hann)) {
         crate::failure::note(
             "warning: --window hann tapers r's windows only: a_w is taken untapered, as ISO 2631-1 defines it \
              (a configuration refuses a Hann window with ratio.measure = \"iso2631\")",
         );
     }
+    Ok(())
+}
+
+/// A rate too slow for Wk's band, said once the log's rate is known. (A log that gives no
+/// window is reported, not refused: its timing report says why, and a 51 Hz IMU analysed at
+/// `--fs 60` gives none by design, which the independent check reads from the JSON.)
+fn check_analysis(args: &AnalyzeArgs, analysis: &lqri_logs::Analysis) {
+    if args.measure == MeasureArg::Iso2631
+        && let Some(w) = lqri_core::Measure::Iso2631.band_left_out(analysis.fs_hz)
+    {
+        crate::failure::note(&format!(
+            "warning: --measure iso2631 on a log at {:.1} Hz: {w}",
+            analysis.fs_hz
+        ));
+    }
+}
+
+/// Runs `lqri analyze`.
+pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
+    let (ratio, signals, weights) = settings::settings(args)?;
+    check_aw_settings(args, &signals)?;
     let (columns, source) = input::read_log(args, &signals)?;
     let analysed = match args.measure {
         MeasureArg::R => analyze(&columns, &weights, &ratio, args.fs),
@@ -147,14 +169,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         let code = if e.is_config() { crate::failure::EXIT_USAGE } else { crate::failure::EXIT_DATA };
         Failure { code, error: settings::rename_fields(e, args).into() }
     })?;
-    if args.measure == MeasureArg::Iso2631
-        && let Some(w) = lqri_core::Measure::Iso2631.band_left_out(analysis.fs_hz)
-    {
-        crate::failure::note(&format!(
-            "warning: --measure iso2631 on a log at {:.1} Hz: {w}",
-            analysis.fs_hz
-        ));
-    }
+    check_analysis(args, &analysis);
     let track = input::speed_track(args, source)?;
     let speeds = track.as_ref().map(|track| {
         let window_s = analysis.window_samples as f64 / analysis.fs_hz;
@@ -164,15 +179,6 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
             .map(|w| track.mean_between(w.t_start_s, w.t_start_s + window_s))
             .collect::<Vec<_>>()
     });
-    // A log that gives no window has nothing to report: an error a script sees (it exited 0,
-    // with an empty list).
-    if analysis.windows.is_empty() {
-        let why = report::no_window(&analysis);
-        return Err(Failure {
-            code: crate::failure::EXIT_DATA,
-            error: anyhow::anyhow!("{}: {why}", args.file.display()),
-        });
-    }
     if let Some(path) = &args.plot {
         // The set point is the configuration's, when one is given (a log alone has none), and
         // when it is in the unit drawn: an r0 on an a_w axis would mean nothing.

@@ -219,7 +219,7 @@ fn print_summary(out: &mut String, a: &Analysis) {
 }
 
 /// Why a log gave no window with a measure.
-pub(super) fn no_window(a: &Analysis) -> String {
+fn no_window(a: &Analysis) -> String {
     if a.discarded_windows > 0 {
         format!(
             "no window kept: all {} complete windows were discarded (a non-finite or overflowing value in each)",
