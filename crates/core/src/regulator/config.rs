@@ -12,8 +12,9 @@ pub enum RegulatorLaw {
     /// Eq. 6: `V_max = V0 + I`, `I` integrating `K_i·(r0 − r)·Δt_win`. Its gain is in m/s per
     /// unit of ratio, so it must be retuned wherever `r` has another scale.
     Paper,
-    /// `ln V_max` integrating `(g/s)·ln(r0/r)`: dimensionless in `r` and in speed, so one
-    /// gain setting holds for any robot, IMU and terrain (docs/REGULATOR.md).
+    /// `ln V_max` integrating `(g/s)·ln(r0/r)`, less the recent windows' skew so that it
+    /// balances the median of `r`: dimensionless in `r` and in speed, so one gain setting
+    /// holds for any robot, IMU and terrain (docs/REGULATOR.md).
     #[default]
     ScaleFree,
 }

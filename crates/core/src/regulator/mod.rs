@@ -4,6 +4,7 @@
 
 mod config;
 mod scatter;
+mod skew;
 
 pub use config::{DEFAULT_GAIN, DEFAULT_SLOPE, MAX_SPEED_MPS, MIN_FLOOR_MPS, RegulatorConfig, RegulatorLaw};
 
@@ -57,10 +58,13 @@ pub const FAST_DOWN_CAP: f64 = 8.0;
 pub const FAST_DOWN_SIGMAS: f64 = 2.0;
 
 pub use scatter::SCATTER_WINDOWS;
+pub use skew::{SKEW_CAP, SKEW_REST_SIGMAS, SKEW_STEP, SKEW_WINDOWS};
 
 /// The speed limit, window after window. With the paper's law, eq. 6:
 /// `I ← proj_[V_min−V0, V_lim−V0](I + K_i·(r0 − r)·Δt_win)`, `V_max = V0 + I`. With the
-/// scale-free law: `ln V ← proj_[ln V_min, ln V_lim](ln V + (g/s)·ln(r0/r))`. Either way with
+/// scale-free law: `ln V ← proj_[ln V_min, ln V_lim](ln V + (g/s)·(ln(r0/r) + b))`, `b` the recent
+/// windows' mean less median of `ln(r/r0)` measured at rest (`skew`; not on the fast way
+/// down). Either way with
 /// the anti-windup bound of [`RegulatorConfig::windup_headroom_mps`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedRegulator {
@@ -74,6 +78,8 @@ pub struct SpeedRegulator {
     at_floor: bool,
     /// The scale-free law's recent windows, for the ground's scatter.
     scatter: scatter::Scatter,
+    /// The scale-free law's recent windows, for the offset of their mean from their median.
+    skew: skew::Skew,
 }
 
 impl SpeedRegulator {
@@ -95,6 +101,7 @@ impl SpeedRegulator {
             ln_v: config.v0_mps.ln(),
             at_floor: false,
             scatter: scatter::Scatter::EMPTY,
+            skew: skew::Skew::EMPTY,
         }
     }
 
@@ -205,8 +212,13 @@ impl SpeedRegulator {
             || (y > beyond
                 && self.scatter.last().is_some_and(|before| before > beyond && 0.5 * (y + before) > pair));
         self.scatter.push(y);
+        // The law balances the median of r, not the mean of ln r, so that skewed ground (real
+        // asphalt's bumps, real ice's smooth stretches) rests at the oracle's speed; the fast
+        // way down reads the window as it is.
+        let balanced = if fast { y } else { y - self.skew.offset() };
+        self.skew.push(y, sigma);
         let gain = if fast { c.gain.max(1.0) } else { c.gain };
-        let raw = self.ln_v - (gain / c.slope) * y;
+        let raw = self.ln_v - (gain / c.slope) * balanced;
         let (low, high) = (c.v_min_mps.ln(), c.v_lim_mps.ln());
         self.at_floor = raw <= low;
         let mut ln_v = raw.clamp(low, high);
@@ -235,6 +247,7 @@ impl SpeedRegulator {
         self.ln_v = self.config.v0_mps.ln();
         self.at_floor = false;
         self.scatter = scatter::Scatter::EMPTY;
+        self.skew = skew::Skew::EMPTY;
     }
 }
 

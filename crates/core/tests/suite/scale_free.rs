@@ -254,3 +254,30 @@ fn ground_eight_times_rougher_still_brings_the_limit_down_at_once() {
     let k = (100..400).find(|&k| v[k] < 1.25 * target).unwrap() - 100;
     assert!(k <= 2, "{k} windows to come down from {} to {target}", v[99]);
 }
+
+#[test]
+fn on_skewed_ground_the_law_rests_where_the_median_meets_r0() {
+    // Seven windows in eight a little smooth (×0.9·e^{0, 0.02, 0.04}), one in eight a bump ×4
+    // (lone, never two in a row). The median of r meets r0 at v*·e^-0.01; the mean of ln r,
+    // 0.20 above the median's, meets it at v*·e^-0.10, 9 % below, where the law rested
+    // without its median balance b.
+    let (v_star, s) = (0.5f64, 2.0);
+    let config = RegulatorConfig { r0: 0.003, v0_mps: 0.5, ..scale_free(0.25, 2.0) };
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let mut tail = Vec::new();
+    for k in 0..600u32 {
+        let v = reg.v_max_mps();
+        let noise = if k % 8 == 0 { 4.0 } else { 0.9 * (0.02 * f64::from(k % 3)).exp() };
+        let r = config.r0 / 0.9 * (v / v_star).powf(s) * noise;
+        let limit = reg.update(r, Some(WindowSpeeds::steady(v)));
+        if k >= 200 {
+            tail.push(limit.ln());
+        }
+    }
+    let geometric = (tail.iter().sum::<f64>() / tail.len() as f64).exp();
+    let median_speed = v_star * (-0.01f64).exp();
+    assert!(
+        (geometric / median_speed - 1.0).abs() < 0.02,
+        "geometric mean {geometric} m/s, the median's {median_speed}"
+    );
+}

@@ -1,0 +1,113 @@
+//! How far the mean of the recent windows' `ln(r/r0)` lies from their median, measured while
+//! the scale-free law is at rest and held through its transients.
+//!
+//! The law balances the mean of `ln(r/r0)`; the oracle is defined by the median of `r`. On
+//! ground whose `ln r` is skewed the two part: real asphalt is skewed to the rough side (its
+//! mean 0.09 above the median at 0.787 m/s) and the law drove 10 % slow; real ice in `a_w` to
+//! the smooth side (0.045 below) and it drove 6 % fast. Taking this offset off each window
+//! balances the median instead. It is measured only at rest (the ring's mean within half the
+//! ground's scatter of the offset in use): in a start or a change of ground the mean and the
+//! median part for reasons of their own, and the offset held there leaves the law's recursion
+//! as it was, its transients with it; only its resting point moves (docs/REGULATOR.md).
+
+/// Windows the offset is measured over.
+pub const SKEW_WINDOWS: usize = 32;
+/// At rest: the ring's mean within this many of the ground's scatter `σ` of the offset.
+pub const SKEW_REST_SIGMAS: f64 = 0.5;
+/// The offset's bound, in `ln r` (a factor of 1.65 in `r`).
+pub const SKEW_CAP: f64 = 0.5;
+/// The share of the way a measurement at rest moves the offset: a smoothing of its noise.
+pub const SKEW_STEP: f64 = 0.3;
+/// The scatter below which `σ` is taken as this, for the rest band (a ground that gives one
+/// value every window has no scatter, and the band must not close).
+const MIN_SIGMA: f64 = 0.05;
+
+/// The last [`SKEW_WINDOWS`] values of `ln(r/r0)`, in a ring, and the offset (no allocation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Skew {
+    recent: [f64; SKEW_WINDOWS],
+    len: usize,
+    next: usize,
+    offset: f64,
+}
+
+impl Skew {
+    pub(crate) const EMPTY: Self = Self { recent: [0.0; SKEW_WINDOWS], len: 0, next: 0, offset: 0.0 };
+
+    /// Mean less median of `ln(r/r0)` at rest, as far as measured (0 at first).
+    pub(crate) fn offset(&self) -> f64 {
+        self.offset
+    }
+
+    /// One more window's `ln(r/r0)`, with the ground's scatter `sigma` now.
+    pub(crate) fn push(&mut self, y: f64, sigma: f64) {
+        if let Some(slot) = self.recent.get_mut(self.next) {
+            *slot = y;
+        }
+        self.next = (self.next + 1) % SKEW_WINDOWS;
+        self.len = (self.len + 1).min(SKEW_WINDOWS);
+        if self.len < SKEW_WINDOWS {
+            return;
+        }
+        let mut sorted = self.recent;
+        let mean = sorted.iter().sum::<f64>() / SKEW_WINDOWS as f64;
+        sorted.sort_unstable_by(f64::total_cmp);
+        let (Some(a), Some(b)) = (sorted.get(SKEW_WINDOWS / 2), sorted.get((SKEW_WINDOWS - 1) / 2)) else {
+            return;
+        };
+        let median = 0.5 * (a + b);
+        if (mean - self.offset).abs() <= SKEW_REST_SIGMAS * sigma.max(MIN_SIGMA) {
+            let measured = (mean - median).clamp(-SKEW_CAP, SKEW_CAP);
+            self.offset += SKEW_STEP * (measured - self.offset);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A skewed stationary series: most windows a little below 0, one in eight far above.
+    fn skewed(i: usize) -> f64 {
+        if i % 8 == 0 { 1.4 } else { -0.2 + 0.01 * (i % 3) as f64 }
+    }
+
+    #[test]
+    fn at_rest_it_finds_the_mean_less_the_median() {
+        let mut s = Skew::EMPTY;
+        let mut ring = Vec::new();
+        for i in 0..400 {
+            // The law at rest on this ground balances y less the offset: its mean sits there.
+            let y = skewed(i) + s.offset();
+            ring.push(y);
+            s.push(y, 0.5);
+        }
+        let last: Vec<f64> = ring.iter().rev().take(SKEW_WINDOWS).copied().collect();
+        let mean = last.iter().sum::<f64>() / last.len() as f64;
+        let mut sorted = last.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = 0.5 * (sorted[15] + sorted[16]);
+        assert!((s.offset() - (mean - median)).abs() < 0.01, "{} against {}", s.offset(), mean - median);
+        assert!(s.offset() > 0.1, "skewed to the rough side: {}", s.offset());
+    }
+
+    #[test]
+    fn through_a_transient_it_holds() {
+        let mut s = Skew::EMPTY;
+        for i in 0..200 {
+            s.push(skewed(i), 0.5);
+        }
+        let held = s.offset();
+        // A start from far below the set point: y climbs from -2 to 0 over 64 windows.
+        for i in 0..64 {
+            s.push(-2.0 + 2.0 * i as f64 / 64.0, 0.5);
+        }
+        assert_eq!(s.offset(), held, "the transient's mean is far from the offset");
+        // Bounded whatever the ground.
+        let mut s = Skew::EMPTY;
+        for i in 0..400 {
+            s.push(if i % 4 == 0 { 9.0 } else { 0.0 }, 5.0);
+        }
+        assert!(s.offset() <= SKEW_CAP + 1e-12);
+    }
+}
