@@ -58,13 +58,13 @@ pub const FAST_DOWN_CAP: f64 = 8.0;
 pub const FAST_DOWN_SIGMAS: f64 = 2.0;
 
 pub use scatter::SCATTER_WINDOWS;
-pub use skew::{SKEW_CAP, SKEW_REST_SIGMAS, SKEW_STEP, SKEW_WINDOWS};
+pub use skew::{SKEW_CAP, SKEW_FIRST_WINDOWS, SKEW_REST_SIGMAS, SKEW_STEP, SKEW_WINDOWS};
 
 /// The speed limit, window after window. With the paper's law, eq. 6:
 /// `I ← proj_[V_min−V0, V_lim−V0](I + K_i·(r0 − r)·Δt_win)`, `V_max = V0 + I`. With the
-/// scale-free law: `ln V ← proj_[ln V_min, ln V_lim](ln V + (g/s)·(ln(r0/r) + b))`, `b` the recent
-/// windows' mean less median of `ln(r/r0)` measured at rest (`skew`; not on the fast way
-/// down). Either way with
+/// scale-free law: `ln V ← proj_[ln V_min, ln V_lim](ln V + (g_n/s)·(ln(r0/r) + b))`, `b` the
+/// recent windows' mean less median of `ln(r/r0)` measured at rest (`skew`; not on the fast
+/// way down), `g_n = max(g, 1/(n+1))` at its `n`-th window since the start. Either way with
 /// the anti-windup bound of [`RegulatorConfig::windup_headroom_mps`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedRegulator {
@@ -80,6 +80,8 @@ pub struct SpeedRegulator {
     scatter: scatter::Scatter,
     /// The scale-free law's recent windows, for the offset of their mean from their median.
     skew: skew::Skew,
+    /// Windows the scale-free law has updated on since its start (saturating).
+    updates: u32,
 }
 
 impl SpeedRegulator {
@@ -102,6 +104,7 @@ impl SpeedRegulator {
             at_floor: false,
             scatter: scatter::Scatter::EMPTY,
             skew: skew::Skew::EMPTY,
+            updates: 0,
         }
     }
 
@@ -217,7 +220,13 @@ impl SpeedRegulator {
         // way down reads the window as it is.
         let balanced = if fast { y } else { y - self.skew.offset() };
         self.skew.push(y, sigma);
-        let gain = if fast { c.gain.max(1.0) } else { c.gain };
+        // From a start, the n-th window (from 0) moves at least 1/(n+1) of the way: the limit
+        // is the running mean of the windows' estimates of where r meets r0 until that falls
+        // below the gain, as a recursive mean learns. A start from V0 far from the oracle's
+        // speed otherwise costs ~1/λ windows of the gap (real asphalt: 4 % of a 50 m run).
+        let first = 1.0 / (1.0 + f64::from(self.updates));
+        self.updates = self.updates.saturating_add(1);
+        let gain = if fast { c.gain.max(1.0) } else { c.gain.max(first) };
         let raw = self.ln_v - (gain / c.slope) * balanced;
         let (low, high) = (c.v_min_mps.ln(), c.v_lim_mps.ln());
         self.at_floor = raw <= low;
@@ -248,6 +257,7 @@ impl SpeedRegulator {
         self.at_floor = false;
         self.scatter = scatter::Scatter::EMPTY;
         self.skew = skew::Skew::EMPTY;
+        self.updates = 0;
     }
 }
 

@@ -5,13 +5,19 @@
 //! ground whose `ln r` is skewed the two part: real asphalt is skewed to the rough side (its
 //! mean 0.09 above the median at 0.787 m/s) and the law drove 10 % slow; real ice in `a_w` to
 //! the smooth side (0.045 below) and it drove 6 % fast. Taking this offset off each window
-//! balances the median instead. It is measured only at rest (the ring's mean within half the
-//! ground's scatter of the offset in use): in a start or a change of ground the mean and the
-//! median part for reasons of their own, and the offset held there leaves the law's recursion
-//! as it was, its transients with it; only its resting point moves (docs/REGULATOR.md).
+//! balances the median instead. It is measured over the windows so far once there are
+//! [`SKEW_FIRST_WINDOWS`], then over the last [`SKEW_WINDOWS`], and only at rest (the ring's
+//! mean within half the ground's scatter of the offset in use): in a start or a change of
+//! ground the mean and the median part for reasons of their own, and the offset held there
+//! leaves the law's recursion as it was, its transients with it; only its resting point moves
+//! (docs/REGULATOR.md).
 
 /// Windows the offset is measured over.
 pub const SKEW_WINDOWS: usize = 32;
+/// Windows the offset is first measured over, from a start: a 50 m run at 0.8 m/s is 63
+/// windows, and waiting for the whole ring left it balancing the mean for half of them
+/// (real asphalt at 0.787 m/s: 25 of 40 runs within 10 % of the oracle's time, 29 with 12).
+pub const SKEW_FIRST_WINDOWS: usize = 12;
 /// At rest: the ring's mean within this many of the ground's scatter `σ` of the offset.
 pub const SKEW_REST_SIGMAS: f64 = 0.5;
 /// The offset's bound, in `ln r` (a factor of 1.65 in `r`).
@@ -46,13 +52,16 @@ impl Skew {
         }
         self.next = (self.next + 1) % SKEW_WINDOWS;
         self.len = (self.len + 1).min(SKEW_WINDOWS);
-        if self.len < SKEW_WINDOWS {
+        if self.len < SKEW_FIRST_WINDOWS {
             return;
         }
+        // Until the ring is full its first `len` slots hold the windows so far.
+        let n = self.len;
         let mut sorted = self.recent;
-        let mean = sorted.iter().sum::<f64>() / SKEW_WINDOWS as f64;
-        sorted.sort_unstable_by(f64::total_cmp);
-        let (Some(a), Some(b)) = (sorted.get(SKEW_WINDOWS / 2), sorted.get((SKEW_WINDOWS - 1) / 2)) else {
+        let Some(held) = sorted.get_mut(..n) else { return };
+        let mean = held.iter().sum::<f64>() / n as f64;
+        held.sort_unstable_by(f64::total_cmp);
+        let (Some(a), Some(b)) = (held.get(n / 2), held.get((n - 1) / 2)) else {
             return;
         };
         let median = 0.5 * (a + b);
@@ -89,6 +98,23 @@ mod tests {
         let median = 0.5 * (sorted[15] + sorted[16]);
         assert!((s.offset() - (mean - median)).abs() < 0.01, "{} against {}", s.offset(), mean - median);
         assert!(s.offset() > 0.1, "skewed to the rough side: {}", s.offset());
+    }
+
+    #[test]
+    fn it_is_first_measured_over_the_first_windows() {
+        let mut s = Skew::EMPTY;
+        for i in 0..SKEW_FIRST_WINDOWS - 1 {
+            s.push(skewed(i), 0.5);
+        }
+        assert_eq!(s.offset(), 0.0, "too few windows yet");
+        s.push(skewed(SKEW_FIRST_WINDOWS - 1), 0.5);
+        // Twelve windows: 1.4 twice, the rest about −0.2; the mean lies above the median.
+        let held: Vec<f64> = (0..SKEW_FIRST_WINDOWS).map(skewed).collect();
+        let mean = held.iter().sum::<f64>() / held.len() as f64;
+        let mut sorted = held.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = 0.5 * (sorted[5] + sorted[6]);
+        assert!((s.offset() - SKEW_STEP * (mean - median)).abs() < 1e-12, "{}", s.offset());
     }
 
     #[test]

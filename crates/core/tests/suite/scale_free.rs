@@ -1,5 +1,6 @@
 //! The scale-free law against its closed form: on ground where `r = c·v^s'` exactly, the
-//! error in `ln V_max` is multiplied by `1 − g·s'/s` each window (docs/REGULATOR.md).
+//! error in `ln V_max` is multiplied by `1 − g_n·s'/s` at the n-th window, `g_n = max(g,
+//! 1/(n+1))` (docs/REGULATOR.md).
 // A test file: clippy.toml lets tests unwrap and index, and this marks its helpers as tests
 // too (clippy counts only `#[test]` functions and `cfg(test)` items: rust-clippy#13981).
 #![cfg(test)]
@@ -34,6 +35,43 @@ fn trajectory(config: &RegulatorConfig, c: f64, true_slope: f64, windows: usize)
     v
 }
 
+/// A regulator past its start: windows at `r0` (which move nothing) until the start's gain
+/// `1/(n+1)` is no more than the configured one, at `V0`, the robot there.
+fn warmed(config: &RegulatorConfig) -> SpeedRegulator {
+    let mut reg = SpeedRegulator::new(config, 1.0).unwrap();
+    let v0 = reg.v_max_mps();
+    let mut n = 0.0;
+    while 1.0 / (1.0 + n) > config.gain {
+        assert_eq!(reg.update(config.r0, Some(WindowSpeeds::steady(v0))), v0);
+        n += 1.0;
+    }
+    reg
+}
+
+#[test]
+fn from_a_start_the_limit_is_the_running_mean_of_the_windows_estimates() {
+    // Ground of the assumed slope, 2, with r0 at 0.8 m/s and each window off by e: window n
+    // puts the crossing at ln v* − e_n/s. The first windows (gains 1, 1/2, 1/3, 1/4) make
+    // ln V_max their running mean, where the default gain alone would have come 1/4 of the
+    // way at the first.
+    let (r0, v_star, s) = (0.01, 0.8f64, 2.0);
+    let config = RegulatorConfig { r0, v0_mps: 0.4, ..scale_free(0.25, s) };
+    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let e: [f64; 4] = [0.3, -0.1, 0.2, -0.25];
+    for (n, e_n) in e.iter().enumerate() {
+        let v = reg.v_max_mps();
+        let r = r0 * (v / v_star).powf(s) * e_n.exp();
+        let got = reg.update(r, Some(WindowSpeeds::steady(v)));
+        let mean = e.get(..=n).unwrap().iter().sum::<f64>() / (n + 1) as f64;
+        assert_close!(got.ln(), v_star.ln() - mean / s, 1e-12);
+    }
+    // Then the configured gain: the fifth window moves a quarter of the way, not a fifth.
+    let v = reg.v_max_mps();
+    let got = reg.update(r0 * (v / v_star).powf(s) * 0.4f64.exp(), Some(WindowSpeeds::steady(v)));
+    let y = s * (v / v_star).ln() + 0.4;
+    assert_close!(got.ln(), v.ln() - 0.25 / s * y, 1e-12);
+}
+
 proptest! {
     #[test]
     fn the_log_error_shrinks_by_one_minus_the_loop_gain(
@@ -49,7 +87,9 @@ proptest! {
         let config = RegulatorConfig { r0, ..scale_free(gain, slope) };
         let v = trajectory(&config, c, true_slope, 6);
         let mut before: Option<f64> = None;
-        for pair in v.windows(2) {
+        for (n, pair) in v.windows(2).enumerate() {
+            // The n-th window from the start moves at least 1/(n+1) of the way.
+            let loop_gain = gain.max(1.0 / (1.0 + n as f64)) * true_slope / slope;
             let (e0, e1) = ((pair[0] / v_star).ln(), (pair[1] / v_star).ln());
             // Where the projection is not met.
             // Nor the ratio's range.
@@ -133,13 +173,13 @@ fn the_law_does_not_care_about_the_scale_of_r_or_of_speed() {
 #[test]
 fn a_window_with_no_content_moves_the_limit_a_bounded_step() {
     let config = RegulatorConfig { v_lim_mps: 10.0, ..scale_free(0.5, 2.0) };
-    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let mut reg = warmed(&config);
     let step = (0.5 / 2.0 * RATIO_RANGE.ln()).exp();
     assert_close!(reg.update(0.0, Some(WindowSpeeds::steady(1.0))), step, 1e-12);
     // Rough beyond the range: down the whole way the slope says (gain 1, far above r0), by
     // a bounded factor, and never below the floor.
     let config = RegulatorConfig { r0: 1e-4, ..config };
-    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let mut reg = warmed(&config);
     let down = (-RATIO_RANGE.ln() / 2.0).exp();
     assert_close!(reg.update(1.0, Some(WindowSpeeds::steady(1.0))), down.max(0.05), 1e-12);
     for _ in 0..20 {
@@ -182,21 +222,21 @@ fn far_above_the_set_point_the_limit_comes_down_at_once() {
     // gain 1 and lands where the slope puts r0.
     let config = scale_free(0.25, 2.0);
     let ground = |v: f64| 4.0 * config.r0 * v * v;
-    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let mut reg = warmed(&config);
     let v1 = reg.update(ground(1.0), Some(WindowSpeeds::steady(1.0)));
     assert_close!(v1, 4f64.powf(-0.125), 1e-12);
     assert_close!(reg.update(ground(v1), Some(WindowSpeeds::steady(v1))), 0.5, 1e-12);
     // One window beyond 8·r0 is enough on its own: 9·r0 at 1 m/s, r0 at 1/3 m/s.
-    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let mut reg = warmed(&config);
     assert_close!(reg.update(9.0 * config.r0, Some(WindowSpeeds::steady(1.0))), 1.0 / 3.0, 1e-12);
     // A rough window, then a smooth one: their mean is beyond ln 2 (σ is 0 this early), but
     // the second is under 2·r0, so it takes the default gain: a slow step up, not a fast one.
-    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let mut reg = warmed(&config);
     let v1 = reg.update(7.0 * config.r0, Some(WindowSpeeds::steady(1.0)));
     let v2 = reg.update(0.7 * config.r0, Some(WindowSpeeds::steady(v1)));
     assert_close!(v2, v1 * (-(0.25 / 2.0) * 0.7f64.ln()).exp(), 1e-12);
     // Just under twice r0, twice: the default gain both times.
-    let mut reg = SpeedRegulator::new(&config, 1.0).unwrap();
+    let mut reg = warmed(&config);
     let r = 1.99 * config.r0;
     reg.update(r, Some(WindowSpeeds::steady(1.0)));
     assert_close!(
