@@ -13,7 +13,7 @@ pub enum RegulatorLaw {
     /// unit of ratio, so it must be retuned wherever `r` has another scale.
     Paper,
     /// `ln V_max` integrating `(g/s)·ln(r0/r)`, less the recent windows' skew so that it
-    /// balances the median of `r`: dimensionless in `r` and in speed, so one gain setting
+    /// balances the median of `r`, its first windows at least `1/(n+1)`: dimensionless in `r` and in speed, so one gain setting
     /// holds for any robot, IMU and terrain (docs/REGULATOR.md).
     #[default]
     ScaleFree,
@@ -53,8 +53,8 @@ pub struct RegulatorConfig {
     pub ki: f64,
     /// Gain `g` of the scale-free law, dimensionless, per window, in `(0, 2)`: each window
     /// moves `ln V_max` by `(g/s)·ln(r0/r)`. Where `r ∝ v^s'` the error in `ln V_max` is
-    /// multiplied by `1 − g·s'/s` per window: stable while `g·s'/s < 2`, without overshoot
-    /// while it is at most 1.
+    /// multiplied by `1 − g·s'/s` per window (from the start's gains on: the first windows take
+    /// `max(g, 1/(n+1))`): stable while `g·s'/s < 2`, without overshoot while it is at most 1.
     pub gain: f64,
     /// Slope `s = d ln r / d ln v` the scale-free law assumes, in `[0.1, 20]`: from
     /// `lqri tune`, or the default, which suits ground whose slope is from 1 to 4.
