@@ -145,6 +145,22 @@ pub(crate) const FIELDS: &[Field] = &[
         value: |c| c.ratio.measure.as_str().to_owned(),
     },
     Field {
+        table: "ratio",
+        key: "aw_axes",
+        comment: "The axes a_w is taken over: \"vertical\" (Wk on z alone) or \"vector-sum\" (ISO 2631-1 §6.5:\nthe root sum of squares of k_x·a_wx, k_y·a_wy with Wd and k_z·a_wz with Wk; imu.signals must\nlist x, y and z). The same weightings serve a seated and a lying person (Table 1).",
+        quoted: true,
+        value: |c| c.ratio.aw_axes.as_str().to_owned(),
+    },
+    Field {
+        table: "ratio",
+        key: "aw_factors",
+        comment: "The vector sum's multiplying factors [k_x, k_y, k_z], each in (0, 2]: [1, 1, 1] for comfort\n(§8.2.3; also what this project takes for a person lying down), [1.4, 1.4, 1] for health,\nseated (§7.2.3).",
+        quoted: false,
+        value: |c| {
+            format!("[{}]", c.ratio.aw_factors.iter().map(|k| float(*k)).collect::<Vec<_>>().join(", "))
+        },
+    },
+    Field {
         table: "imu",
         key: "signals",
         comment: "Acceleration axes of the ratio and their spectrum weights (beta > 0, summing to 1), one\nsignal per axis at most.",

@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::comfort::{Exposure, WK, WeighedExposure};
+use crate::comfort::{AwAxes, Exposure, VectorSum, WK, WeighedExposure};
 
 /// Which measure a window gives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -116,17 +116,28 @@ impl Measure {
 pub(crate) fn check_fits(config: &crate::ControllerConfig) -> Result<(), crate::error::ConfigError> {
     use crate::config::Axis;
     use crate::error::ConfigError;
-    if config.ratio.measure != Measure::Iso2631 {
-        return Ok(());
-    }
     let signals = &config.imu.signals;
-    if !(signals.len() == 1 && signals.first().is_some_and(|s| s.axis == Axis::Z)) {
+    let all_three = [Axis::X, Axis::Y, Axis::Z].iter().all(|a| signals.iter().any(|s| s.axis == *a));
+    if config.ratio.aw_axes == AwAxes::VectorSum && !all_three {
         let given: Vec<String> = signals.iter().map(|s| format!("{:?}", s.axis).to_lowercase()).collect();
         return Err(ConfigError::new(
             "imu.signals",
             format!("[{}]", given.join(", ")),
-            "one signal on z with ratio.measure = \"iso2631\" (Wk weights the vertical; the vector sum \
-             over axes is not offered)",
+            "one signal on each of x, y and z with ratio.aw_axes = \"vector-sum\" (ISO 2631-1 sums \
+             the three axes)",
+        ));
+    }
+    if config.ratio.measure != Measure::Iso2631 {
+        return Ok(());
+    }
+    let vertical = signals.len() == 1 && signals.first().is_some_and(|s| s.axis == Axis::Z);
+    if config.ratio.aw_axes == AwAxes::Vertical && !vertical {
+        let given: Vec<String> = signals.iter().map(|s| format!("{:?}", s.axis).to_lowercase()).collect();
+        return Err(ConfigError::new(
+            "imu.signals",
+            format!("[{}]", given.join(", ")),
+            "one signal on z with ratio.measure = \"iso2631\" (Wk weights the vertical; with \
+             ratio.aw_axes = \"vector-sum\", one on each of x, y and z)",
         ));
     }
     if config.regulator.law == crate::regulator::RegulatorLaw::Paper {
@@ -147,6 +158,8 @@ pub(crate) fn check_fits(config: &crate::ControllerConfig) -> Result<(), crate::
 pub(crate) struct WindowMeasure {
     measure: Measure,
     aw: Option<Weighed>,
+    /// With `ratio.aw_axes = "vector-sum"`: the horizontal signals `(x, y)` and their meters.
+    sum: Option<(usize, usize, VectorSum)>,
 }
 
 #[derive(Debug)]
@@ -155,37 +168,73 @@ struct Weighed {
     signal: usize,
     weighed: WeighedExposure,
     last_mps2: Option<f64>,
-    /// The `a_w` of a window weighed and not yet judged.
+    /// The `a_w` (the total, with the vector sum) of a window weighed and not yet judged.
     pending: Option<f64>,
+}
+
+/// Where the vector sum's axes are among a meter's signals, and its factors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SumAxes {
+    /// The x signal's index.
+    pub(crate) x: usize,
+    /// The y signal's index.
+    pub(crate) y: usize,
+    /// `[k_x, k_y, k_z]`.
+    pub(crate) factors: [f64; 3],
 }
 
 impl WindowMeasure {
     /// For windows of `window_samples` samples at `fs_hz` (validated settings) whose signal
     /// `vertical` is the vertical acceleration (`None`: no signal is; with `a_w` as the
     /// measure, the one signal is).
-    pub(crate) fn new(measure: Measure, fs_hz: f64, window_samples: usize, vertical: Option<usize>) -> Self {
-        let signal = if measure == Measure::Iso2631 { Some(0) } else { vertical };
+    /// `sum`: the vector sum's horizontal axes, when `a_w` is taken over three.
+    pub(crate) fn new(
+        measure: Measure,
+        (fs_hz, window_samples): (f64, usize),
+        vertical: Option<usize>,
+        sum: Option<SumAxes>,
+    ) -> Self {
+        let signal = if measure == Measure::Iso2631 && sum.is_none() { Some(0) } else { vertical };
         // The ratio meter's settings passed validation, which bounds both the rate and the
-        // window's length within what the a_w meter takes.
+        // window's length within what the a_w meter takes, and the factors.
         let aw = signal.and_then(|signal| {
             let weighed = WeighedExposure::new(fs_hz, window_samples, WK).ok()?;
             Some(Weighed { signal, weighed, last_mps2: None, pending: None })
         });
-        Self { measure, aw }
+        let sum = sum.and_then(|a| Some((a.x, a.y, VectorSum::new(fs_hz, window_samples, a.factors).ok()?)));
+        Self { measure, aw, sum }
+    }
+
+    /// The controller's: the configured measure and axes over `config`'s IMU signals.
+    pub(crate) fn of_config(config: &crate::ControllerConfig) -> Self {
+        use crate::config::Axis;
+        let at = |axis: Axis| config.imu.signals.iter().position(|s| s.axis == axis);
+        let ratio = &config.ratio;
+        let sum = match (ratio.aw_axes, at(Axis::X), at(Axis::Y)) {
+            (AwAxes::VectorSum, Some(x), Some(y)) => Some(SumAxes { x, y, factors: ratio.aw_factors }),
+            _ => None,
+        };
+        Self::new(ratio.measure, (ratio.fs_hz, ratio.window_samples()), at(Axis::Z), sum)
     }
 
     /// The measure of a window whose ratio was `r` and whose samples are `window(i)` for
     /// signal `i`; `None` when `a_w` is the measure and cannot be taken of them. Its `a_w`
     /// joins the exposure once the window is [judged](Self::judged) sound.
     pub(crate) fn of<'a>(&mut self, r: f64, window: impl Fn(usize) -> Option<&'a [f64]>) -> Option<f64> {
+        let sum = &mut self.sum;
         let aw = self.aw.as_mut().and_then(|w| {
-            let aw = match window(w.signal) {
+            let mut aw = match window(w.signal) {
                 Some(samples) => w.weighed.weigh(samples),
                 None => {
                     w.weighed.restart();
                     None
                 }
             };
+            // The total over three axes is the measure and what is reported; the exposure
+            // stays the vertical's (VDV and MTVV per axis, Wk's).
+            if let Some((x, y, meter)) = sum.as_mut() {
+                aw = aw.and_then(|z| meter.total(window(*x)?, window(*y)?, z));
+            }
             w.pending = aw;
             if aw.is_none() {
                 w.last_mps2 = None;
@@ -222,7 +271,8 @@ impl WindowMeasure {
         }
     }
 
-    /// The vertical `a_w` of the last window measured, m/s².
+    /// The `a_w` of the last window measured, m/s²: the vertical's, or with the vector sum
+    /// the total over three axes.
     pub(crate) fn last_aw_mps2(&self) -> Option<f64> {
         self.aw.as_ref().and_then(|w| w.last_mps2)
     }
@@ -246,7 +296,8 @@ impl MeasureMeter {
     /// A meter of `config`'s windows of one signal.
     pub fn new(config: &crate::ratio::RatioConfig) -> Result<Self, crate::error::ConfigError> {
         let meter = crate::ratio::RatioMeter::new(config, &[1.0])?;
-        let measure = WindowMeasure::new(config.measure, config.fs_hz, config.window_samples(), Some(0));
+        let measure =
+            WindowMeasure::new(config.measure, (config.fs_hz, config.window_samples()), Some(0), None);
         Ok(Self { meter, measure })
     }
 

@@ -68,6 +68,10 @@ pub struct RatioConfig {
     pub scaling: RatioScaling,
     /// The measure the regulator reads of each window: `r` (default) or ISO 2631-1's `a_w`.
     pub measure: crate::measure::Measure,
+    /// The axes `a_w` is taken over: the vertical alone (default) or ISO 2631-1's vector sum.
+    pub aw_axes: crate::comfort::AwAxes,
+    /// The vector sum's multiplying factors `[k_x, k_y, k_z]`, each in `(0, 2]`.
+    pub aw_factors: [f64; 3],
 }
 
 impl Default for RatioConfig {
@@ -80,6 +84,8 @@ impl Default for RatioConfig {
             window: WindowFunction::Rectangular,
             scaling: RatioScaling::Fraction,
             measure: crate::measure::Measure::Ratio,
+            aw_axes: crate::comfort::AwAxes::Vertical,
+            aw_factors: crate::comfort::axes::COMFORT_FACTORS,
         }
     }
 }
@@ -126,7 +132,7 @@ impl RatioConfig {
                 "\"rectangular\" with measure = \"iso2631\" (a_w is taken over the window untapered)",
             ));
         }
-        Ok(())
+        crate::comfort::axes::validate_factors(self.aw_factors, &field("aw_factors"))
     }
 }
 

@@ -79,4 +79,9 @@ fn ticks_do_not_allocate() {
     config.ratio.measure = lqri_core::Measure::Iso2631;
     config.regulator.r0 = 0.5;
     assert_eq!(exercise(&config), 0, "allocations during ticks (a_w, its exposure)");
+
+    config.ratio.aw_axes = lqri_core::comfort::AwAxes::VectorSum;
+    config.imu.signals =
+        [Axis::X, Axis::Y, Axis::Z].map(|axis| SignalConfig { axis, weight: 1.0 / 3.0 }).to_vec();
+    assert_eq!(exercise(&config), 0, "allocations during ticks (a_w's vector sum over three axes)");
 }

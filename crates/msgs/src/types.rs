@@ -230,8 +230,9 @@ pub struct Status {
     pub discarded_windows: u64,
     /// A finding that stands, in a few words (empty: none): the output reaching nobody.
     pub warning: String,
-    /// The last window's vertical `a_w` (ISO 2631-1, Wk), m/s²; NaN before the first, after a
-    /// window the IMU's checks refused, or with no signal on z.
+    /// The last window's vertical `a_w` (ISO 2631-1, Wk), or with `ratio.aw_axes =
+    /// "vector-sum"` its total over three axes, m/s²; NaN before the first, after a window the
+    /// IMU's checks refused, or with no signal on z.
     pub a_w_mps2: f64,
     /// The vibration dose value since the start, m/s^1.75 (0 before the first window).
     pub vdv_ms175: f64,

@@ -26,12 +26,13 @@ uint64 discarded_windows
 # nobody of its type ("nobody subscribes to the output", or its subscribers take the other
 # command type). /diagnostics says more.
 string warning
-# What a person on board feels, whichever the measure (ISO 2631-1:1997, vertical axis, Wk):
+# What a person on board feels, whichever the measure (ISO 2631-1:1997, vertical axis, Wk;
+# with ratio.aw_axes = "vector-sum" the total over x, y (Wd) and z (Wk), 6.5):
 # the last completed window's frequency-weighted r.m.s. acceleration a_w, m/s^2 (NaN before the
 # first window, after a window the IMU's checks refused, or with no signal on z),
 float64 a_w_mps2
-# the vibration dose value since the start, m/s^1.75 (6.3.2; 0 before the first window or with
-# no signal on z; a refused window adds nothing to it),
+# the vibration dose value since the start, m/s^1.75 (6.3.2, the vertical axis's; 0 before the
+# first window or with no signal on z; a refused window adds nothing to it),
 float64 vdv_ms175
 # and Annex C's reaction to the last a_w ("not uncomfortable", "a little to fairly
 # uncomfortable", ...; empty whenever a_w_mps2 is NaN).

@@ -107,12 +107,7 @@ impl LqriController {
             schedule: GainSchedule::from_valid(config.model, config.weights, &config.lqr, config.k0),
             tracker: WaypointTracker::from_valid(&config.tracking),
             grid: GridMeter::around(RatioMeter::from_valid(&config.ratio, &weights)),
-            measure: WindowMeasure::new(
-                config.ratio.measure,
-                config.ratio.fs_hz,
-                config.ratio.window_samples(),
-                config.imu.signals.iter().position(|s| s.axis == crate::config::Axis::Z),
-            ),
+            measure: WindowMeasure::of_config(config),
             dropped_in_row: 0,
             limit_mps: regulator.v_max_mps(),
             regulator,

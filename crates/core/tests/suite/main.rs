@@ -13,4 +13,5 @@ mod safety;
 mod scale_free;
 mod schedule;
 mod stops;
+mod vector_sum;
 mod watchdog;

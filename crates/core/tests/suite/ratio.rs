@@ -155,6 +155,7 @@ fn config_strategy() -> impl Strategy<Value = RatioConfig> {
             window: if hann { WindowFunction::Hann } else { WindowFunction::Rectangular },
             scaling: RatioScaling::Fraction,
             measure: lqri_core::Measure::Ratio,
+            ..RatioConfig::default()
         })
 }
 
