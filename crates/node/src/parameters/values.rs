@@ -232,6 +232,11 @@ mod tests {
         let odd =
             to_field("w", &ParameterValue::DoubleArray(vec![1., 2., 3.]), &ctl["tracking"]["waypoints"]);
         assert!(odd.unwrap_err().contains("rows of 2"));
+        // The vector sum's factors: a double[] of three, read back as the field holds them.
+        assert_eq!(get("controller.ratio.aw_factors"), ParameterValue::DoubleArray(vec![1., 1., 1.]));
+        let k = to_field("k", &ParameterValue::DoubleArray(vec![1.4, 1.4, 1.]), &ctl["ratio"]["aw_factors"]);
+        assert_eq!(k.unwrap().to_string(), "[1.4, 1.4, 1.0]");
+        assert_eq!(get("controller.ratio.aw_axes"), ParameterValue::String("vertical".into()));
     }
 
     #[test]

@@ -54,6 +54,8 @@ fn a_refused_value_changes_nothing() {
         ("controller.regulator.r0", ParameterValue::String("low".into()), "of type double, not string"),
         ("ros.tick_hz", ParameterValue::Double(50.0), "read-only while running"),
         ("use_sim_time", ParameterValue::Boolean(true), "read-only while running"),
+        // The axes a_w is taken over make the meters: set at start.
+        ("controller.ratio.aw_axes", ParameterValue::String("vector-sum".into()), "read-only while running"),
         ("controller.regulator.rr0", ParameterValue::Double(0.1), "no such parameter"),
         // v_lim below v0: refused by the configuration's own check, naming the field.
         ("controller.regulator.v_lim_mps", ParameterValue::Double(0.5), "controller.regulator.v_lim_mps"),
