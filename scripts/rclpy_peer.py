@@ -26,6 +26,9 @@ Runs, each with a node of its own:
    limit published while the robot stands 10 s stays at 90 % of the one while it moved.
 7. timing: an IMU whose stamps jitter by up to half a period (60 and 100 Hz) or are taken at a
    100 Hz loop's ticks loses at most 5 % of its windows; a real 0.3 s gap drops one, counted.
+8. vector_sum: ISO 2631-1's vector sum over x, y and z (`ratio.aw_axes = "vector-sum"`) on
+   lqri/comfort and lqri/status against an independent transcription of Annex A, to 1e-6;
+   its factors read as a double[], its axes read-only while running.
 
     python3 scripts/rclpy_peer.py --lqri target/debug/lqri [--domain 88]
 
@@ -39,6 +42,7 @@ import time
 import tomllib
 
 import rclpy
+from rclpy_comfort import vector_sum
 from rclpy_timing import timing
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters
 from rosgraph_msgs.msg import Clock
@@ -355,7 +359,7 @@ def main():
     # One domain for every run (each on a namespace of its own), read by rclpy and the node.
     os.environ["ROS_DOMAIN_ID"] = str(args.domain)
     rclpy.init()
-    for run in (humble, jazzy, mismatch, limit, sim_time, mission, timing):
+    for run in (humble, jazzy, mismatch, limit, sim_time, mission, timing, vector_sum):
         if not args.only or run.__name__ in args.only.split(","):
             run(args.lqri)
     rclpy.shutdown()
