@@ -6,7 +6,9 @@ down fires on two windows in a row beyond 2·r0 whose mean is beyond the ground'
 crates/core/src/regulator/scatter.rs, or on one beyond 8·r0): for each
 ground slope s', 200 start speeds spread log-evenly over [0.06, 4.9] m/s with v* = 0.8 m/s,
 the robot at the limit every window. It prints how many starts end in a limit cycle and the
-most windows a settling start needs to stay within 1 % of v*. Standard library only.
+most windows a settling start needs to stay within 1 % of v*. The law's start gains (its n-th
+window at least 1/(n+1)) are in; `--without-start-gains` leaves them out. Standard library
+only.
 """
 
 import math
@@ -25,9 +27,9 @@ def scatter(recent: list[float]) -> float:
     return 0.5 * (d[n // 2] + d[(n - 1) // 2]) / MAD_TO_SIGMA
 
 
-def trajectory(slope_ground: float, v0: float, windows: int = 2000) -> list[float]:
+def trajectory(slope_ground: float, v0: float, windows: int = 2000, start_gains: bool = True) -> list[float]:
     ln_v, out, recent = math.log(v0), [], []
-    for _ in range(windows):
+    for n in range(windows):
         ratio = (math.exp(ln_v) / V_STAR) ** slope_ground
         ratio = min(max(ratio, 1.0 / RATIO_RANGE), RATIO_RANGE)
         y, sigma, cap = math.log(ratio), scatter(recent), math.log(FAST_DOWN_CAP)
@@ -35,18 +37,23 @@ def trajectory(slope_ground: float, v0: float, windows: int = 2000) -> list[floa
         beyond = math.log(FAST_DOWN_RATIO)
         fast = y > cap or (y > beyond and recent and recent[-1] > beyond and 0.5 * (y + recent[-1]) > pair)
         recent = (recent + [y])[-SCATTER_WINDOWS:]
-        gain = max(G, 1.0) if fast else G
+        # The start's gains: the n-th window moves at least 1/(n+1) of the way.
+        first = 1.0 / (n + 1) if start_gains else 0.0
+        gain = max(G, 1.0) if fast else max(G, first)
         ln_v = min(max(ln_v - (gain / S) * y, math.log(V_MIN)), math.log(V_LIM))
         out.append(math.exp(ln_v))
     return out
 
 
 def main() -> None:
+    import sys
+
+    start_gains = "--without-start-gains" not in sys.argv
     starts = [math.exp(math.log(0.06) + i * (math.log(4.9) - math.log(0.06)) / 199) for i in range(200)]
     for slope_ground in [2, 5.5, 8, 9, 9.5, 10, 10.1, 10.5, 11, 12, 14, 15, 15.5, 15.9, 16.5, 17]:
         cycling, slowest = 0, 0
         for v0 in starts:
-            v = trajectory(slope_ground, v0)
+            v = trajectory(slope_ground, v0, start_gains=start_gains)
             tail = v[-200:]
             last_off = max((i + 1 for i, x in enumerate(v) if abs(x / V_STAR - 1) >= 0.01), default=0)
             if max(tail) / min(tail) > 1 + 1e-6 or last_off >= len(v) - 10:
