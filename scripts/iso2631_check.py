@@ -2,8 +2,8 @@
 Husky runs (the BorealTC excerpts in the repository), computed here from ISO 2631-1 Annex A's
 transfer functions, built as polynomials and evaluated with scipy.signal.freqs, and numpy's
 FFT of the same samples; the log's VDV, MTVV, peak and crest factor from the windows'
-weighted signals (numpy's inverse FFT). Also ISO 8041's reference value of Wd at 100 rad/s
-(0.1261).
+weighted signals (numpy's inverse FFT); and `--vector-sum` over ax, ay, az (Wd, Wd, Wk with the health factors)
+window by window. Also ISO 8041's reference value of Wd at 100 rad/s (0.1261).
 
 Usage: python3 scripts/iso2631_check.py --lqri target/release/lqri [IMU.csv ...]
 """
@@ -141,6 +141,38 @@ def check_log(lqri, rel):
            f"{rel}: the log's a_w {got['comfort']['aw_mps2']:.4f} m/s² is the r.m.s. of its windows'")
 
 
+def check_vector_sum(lqri, rel):
+    """`--vector-sum 1.4,1.4,1` over ax, ay, az: each window's total against scipy's
+    √((1.4·a_wx)² + (1.4·a_wy)² + a_wz²), Wd on x and y, Wk on z."""
+    path = os.path.join(ROOT, rel)
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+    if not {"ax", "ay", "az"} <= set(header):
+        print(f"     {rel}: no ax, ay columns: no vector sum to check")
+        return
+    out = subprocess.run([lqri, "analyze", path, "--measure", "iso2631", "--vector-sum", "1.4,1.4,1",
+                          "--signal", "ax,ay,az", "--json"], capture_output=True, text=True)
+    if out.returncode != 0:
+        report(False, f"{rel}: lqri --vector-sum failed: {out.stderr.strip()}")
+        return
+    got = json.loads(out.stdout)
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    t = data["time"]
+    fs, n = got["fs_hz"], got["window_samples"]
+    worst, compared = 0.0, 0
+    for w in got["windows"]:
+        i = int(np.searchsorted(t, w["t_start_s"] - 0.25 / fs))
+        if i + n > len(t) or abs(t[i] - w["t_start_s"]) > 1e-9 or abs(t[i + n - 1] - t[i] - (n - 1) / fs) > 1e-6:
+            continue
+        x, y, z = (data[c][i:i + n] for c in ("ax", "ay", "az"))
+        want = math.sqrt((1.4 * aw_of(x, fs, WD)) ** 2 + (1.4 * aw_of(y, fs, WD)) ** 2 + aw_of(z, fs, WK) ** 2)
+        worst = max(worst, abs(w["aw_mps2"] / want - 1))
+        compared += 1
+    report(compared >= 10 and worst < 1e-9,
+           f"{rel}: the vector sum of {compared} of {len(got['windows'])} windows against scipy, "
+           f"worst relative difference {worst:.2e}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--lqri", required=True)
@@ -150,6 +182,8 @@ def main():
     report(abs(wd - 0.1261) < 5e-5, f"scipy's Wd at 100 rad/s is {wd:.5f} (ISO 8041: 0.1261)")
     for rel in args.logs or LOGS:
         check_log(args.lqri, rel)
+    for rel in args.logs or LOGS:
+        check_vector_sum(args.lqri, rel)
     print(f"iso2631_check: {results['passed']} passed, {results['failed']} failed")
     return 0 if results["failed"] == 0 else 1
 

@@ -24,7 +24,8 @@
 //! - **missing samples**: a window with more than a tenth of its `N` slots interpolated is
 //!   skipped and counted (`short_windows`).
 
-use lqri_core::comfort::{Exposure, WeighedExposure, Weighting};
+use lqri_core::ConfigError;
+use lqri_core::comfort::{Exposure, VectorSum, WeighedExposure, Weighting};
 use lqri_core::ratio::{RatioConfig, RatioMeter};
 use lqri_core::stats::quantile_sorted;
 
@@ -89,6 +90,9 @@ pub struct Analysis {
     /// signals (VDV, MTVV, crest factor), each window's content taken as periodic in it, as its
     /// `a_w` does.
     pub exposure: Option<Exposure>,
+    /// With the vector sum ([`analyze_summed`]): its factors `[k_x, k_y, k_z]`; each window's
+    /// `aw_mps2` is then the total over three axes, and the exposure the vertical's.
+    pub vector_sum_factors: Option<[f64; 3]>,
 }
 
 /// The comfort measure alongside the ratio: each window weighted, its samples added to the
@@ -96,20 +100,36 @@ pub struct Analysis {
 pub(crate) struct ComfortPass {
     weighed: WeighedExposure,
     last_index: Option<u64>,
+    /// With the vector sum: the horizontal axes' meters (signals 0 and 1; the vertical is 2).
+    sum: Option<VectorSum>,
 }
 
 impl ComfortPass {
-    fn new(fs_hz: f64, n: usize, weighting: Weighting) -> Result<Self, LogError> {
-        Ok(Self { weighed: WeighedExposure::new(fs_hz, n, weighting)?, last_index: None })
+    fn new(fs_hz: f64, n: usize, weighting: Weighting, factors: Option<[f64; 3]>) -> Result<Self, LogError> {
+        let sum = factors.map(|k| VectorSum::new(fs_hz, n, k)).transpose()?;
+        Ok(Self { weighed: WeighedExposure::new(fs_hz, n, weighting)?, last_index: None, sum })
     }
 
-    /// Window `index`'s samples: its `a_w`.
-    pub(crate) fn window(&mut self, index: u64, samples: &[f64]) -> Option<f64> {
+    /// The signal the exposure is kept of: the vertical.
+    pub(crate) fn vertical(&self) -> usize {
+        if self.sum.is_some() { 2 } else { 0 }
+    }
+
+    /// Window `index`'s samples of each signal: its `a_w` (with the vector sum, the total).
+    pub(crate) fn window<'a>(
+        &mut self,
+        index: u64,
+        samples: impl Fn(usize) -> Option<&'a [f64]>,
+    ) -> Option<f64> {
         if self.last_index.is_none_or(|last| last + 1 != index) {
             self.weighed.restart();
         }
         self.last_index = Some(index);
-        self.weighed.window(samples)
+        let aw = self.weighed.window(samples(self.vertical())?)?;
+        match &mut self.sum {
+            Some(sum) => sum.total(samples(0)?, samples(1)?, aw),
+            None => Some(aw),
+        }
     }
 }
 
@@ -179,7 +199,27 @@ pub fn analyze_weighted(
     fs_hz: Option<f64>,
     weighting: Weighting,
 ) -> Result<Analysis, LogError> {
-    analyze_counted(columns, weights, config, fs_hz, Some(weighting)).map(|(a, _)| a)
+    analyze_counted(columns, weights, config, fs_hz, Some((weighting, None))).map(|(a, _)| a)
+}
+
+/// [`analyze`], with each window's ISO 2631-1 vector sum over its three signals, in the order
+/// x, y, z (Wd, Wd, Wk) with the factors `[k_x, k_y, k_z]`; the exposure is the vertical's.
+pub fn analyze_summed(
+    columns: &CsvColumns,
+    weights: &[f64],
+    config: &RatioConfig,
+    fs_hz: Option<f64>,
+    factors: [f64; 3],
+) -> Result<Analysis, LogError> {
+    if columns.signals.len() != 3 {
+        return Err(LogError::Config(ConfigError::new(
+            "signals",
+            columns.signals.len(),
+            "three, in the order x, y, z, for the vector sum",
+        )));
+    }
+    analyze_counted(columns, weights, config, fs_hz, Some((lqri_core::comfort::WK, Some(factors))))
+        .map(|(a, _)| a)
 }
 
 /// [`analyze`], and how many grid points it filled (for the test that work stays linear in
@@ -189,11 +229,11 @@ fn analyze_counted(
     weights: &[f64],
     config: &RatioConfig,
     fs_hz: Option<f64>,
-    weighting: Option<Weighting>,
+    weighting: Option<(Weighting, Option<[f64; 3]>)>,
 ) -> Result<(Analysis, u64), LogError> {
     let (meter, fs_hz) = meter_for(columns, weights, config, fs_hz)?;
     let n = meter.window_samples();
-    let mut comfort = weighting.map(|w| ComfortPass::new(fs_hz, n, w)).transpose()?;
+    let mut comfort = weighting.map(|(w, k)| ComfortPass::new(fs_hz, n, w, k)).transpose()?;
     let period = 1.0 / fs_hz;
     // Beyond this magnitude a double's spacing exceeds a quarter of the grid tolerance.
     let (order, mut timing, bad_stamps) =
@@ -219,6 +259,7 @@ fn analyze_counted(
             .discarded_windows
             .saturating_sub(grid_counts.gap_windows + grid_counts.short_windows),
         timing,
+        vector_sum_factors: weighting.and_then(|(_, k)| k),
         exposure: comfort.map(|c| c.weighed.into_exposure()),
     };
     Ok((analysis, grid_counts.points))

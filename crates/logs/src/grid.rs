@@ -45,9 +45,9 @@ pub(crate) fn lay(
                 if let WindowEnd::Ratio(r) = end {
                     // The comfort measure reads the window the ratio has just been computed on.
                     let index = base + ended;
-                    let aw_mps2 = comfort
-                        .as_deref_mut()
-                        .and_then(|c| grid.meter().last_window(0).and_then(|w| c.window(index, w)));
+                    let meter = grid.meter();
+                    let aw_mps2 =
+                        comfort.as_deref_mut().and_then(|c| c.window(index, |i| meter.last_window(i)));
                     windows.push(WindowRatio { index, t_start_s: grid.ended_start_s(), r, aw_mps2 });
                 }
                 ended += 1;

@@ -21,7 +21,9 @@ pub mod mcap_in;
 pub mod open;
 pub mod speed;
 
-pub use analyze::{Analysis, TimingReport, WindowRatio, analyze, analyze_weighted, median_rate_hz};
+pub use analyze::{
+    Analysis, TimingReport, WindowRatio, analyze, analyze_summed, analyze_weighted, median_rate_hz,
+};
 pub use csv_log::{CsvColumns, read_csv};
 pub use error::LogError;
 pub use mcap_in::{TimeSource, is_mcap, read_mcap_imu};

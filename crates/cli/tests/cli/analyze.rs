@@ -328,3 +328,42 @@ fn analyze_iso2631_warns_of_a_slow_logs_band_and_of_a_taper_it_does_not_use() {
     let out = lqri(&["analyze", s(&log)]);
     assert!(out.status.success() && out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn analyze_vector_sum_totals_three_axes_and_names_its_flag() {
+    let f = fixture();
+    let vertical = stdout_json(&lqri(&["analyze", s(&f), "--measure", "iso2631", "--json"]));
+    let summed = stdout_json(&lqri(&[
+        "analyze",
+        s(&f),
+        "--measure",
+        "iso2631",
+        "--vector-sum",
+        "1.4,1.4,1",
+        "--signal",
+        "ax,ay,az",
+        "--json",
+    ]));
+    let aw = |v: &serde_json::Value| -> Vec<f64> {
+        v["windows"].as_array().unwrap().iter().map(|w| w["aw_mps2"].as_f64().unwrap()).collect()
+    };
+    // The total is at least the vertical's, window by window (scipy checks the values in CI).
+    let (z, total) = (aw(&vertical), aw(&summed));
+    assert_eq!(z.len(), total.len());
+    assert!(z.iter().zip(&total).all(|(z, t)| t >= z), "{z:?} {total:?}");
+    assert_eq!(summed["comfort"]["aw_factors"], serde_json::json!([1.4, 1.4, 1.0]));
+    // The dose stays the vertical's.
+    assert_eq!(summed["comfort"]["vdv_ms175"], vertical["comfort"]["vdv_ms175"]);
+    for (args, says) in [
+        (vec!["--measure", "iso2631", "--vector-sum", "1,1", "--signal", "ax,ay,az"], "three factors"),
+        (vec!["--measure", "iso2631", "--vector-sum", "1,5,1", "--signal", "ax,ay,az"], "--vector-sum = 5"),
+        (vec!["--measure", "iso2631", "--vector-sum", "--signal", "az"], "--signal az names 1"),
+        (vec!["--vector-sum", "--signal", "ax,ay,az"], "needs --measure iso2631"),
+    ] {
+        let mut all = vec!["analyze", s(&f)];
+        all.extend(args);
+        let (code, err) = failure(&all);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(says), "{err}");
+    }
+}

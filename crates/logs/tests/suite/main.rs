@@ -7,3 +7,4 @@ mod irregular;
 mod malformed;
 mod mcap_hostile;
 mod mcap_out;
+mod vector_sum;

@@ -108,6 +108,23 @@ pub struct AnalyzeArgs {
     /// which must be the vertical axis), m/s².
     #[arg(long, value_enum, default_value = "r")]
     pub(super) measure: MeasureArg,
+    /// With --measure iso2631: ISO 2631-1's vector sum over three --signal columns in the
+    /// order x, y, z (Wd, Wd, Wk), with the multiplying factors KX,KY,KZ [default: 1,1,1, comfort;
+    /// 1.4,1.4,1 is health, seated]. The dose (VDV, MTVV) stays the vertical's.
+    #[arg(long, value_name = "KX,KY,KZ", num_args = 0..=1, default_missing_value = "1,1,1")]
+    pub(super) vector_sum: Option<String>,
+}
+
+/// The vector sum's factors, if asked for.
+fn vector_sum_factors(args: &AnalyzeArgs) -> Result<Option<[f64; 3]>, Failure> {
+    let Some(text) = &args.vector_sum else { return Ok(None) };
+    let parsed: Vec<f64> = text.split(',').filter_map(|k| k.trim().parse().ok()).collect();
+    match <[f64; 3]>::try_from(parsed.as_slice()) {
+        Ok(k) if text.split(',').count() == 3 => Ok(Some(k)),
+        _ => Err(crate::failure::usage_error(format!(
+            "--vector-sum {text}: three factors KX,KY,KZ, comma-separated (ISO 2631-1's are 0.25-1.4)"
+        ))),
+    }
 }
 
 /// What `--measure iso2631` asks of the settings before the log is read: one signal (refused
@@ -115,6 +132,21 @@ pub struct AnalyzeArgs {
 /// and the taper is `r`'s).
 fn check_aw_settings(args: &AnalyzeArgs, signals: &[&str]) -> Result<(), Failure> {
     if args.measure != MeasureArg::Iso2631 {
+        if args.vector_sum.is_some() {
+            return Err(crate::failure::usage_error(
+                "--vector-sum is a sum of a_w: it needs --measure iso2631",
+            ));
+        }
+        return Ok(());
+    }
+    if args.vector_sum.is_some() {
+        if signals.len() != 3 {
+            return Err(crate::failure::usage_error(format!(
+                "--vector-sum sums three axes, x, y, z in that order; --signal {} names {}",
+                args.signal,
+                signals.len()
+            )));
+        }
         return Ok(());
     }
     if signals.len() != 1 {
@@ -158,10 +190,12 @@ fn check_analysis(args: &AnalyzeArgs, analysis: &lqri_logs::Analysis) {
 pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
     let (ratio, signals, weights) = settings::settings(args)?;
     check_aw_settings(args, &signals)?;
+    let factors = vector_sum_factors(args)?;
     let (columns, source) = input::read_log(args, &signals)?;
-    let analysed = match args.measure {
-        MeasureArg::R => analyze(&columns, &weights, &ratio, args.fs),
-        MeasureArg::Iso2631 => {
+    let analysed = match (args.measure, factors) {
+        (MeasureArg::R, _) => analyze(&columns, &weights, &ratio, args.fs),
+        (MeasureArg::Iso2631, Some(k)) => lqri_logs::analyze_summed(&columns, &weights, &ratio, args.fs, k),
+        (MeasureArg::Iso2631, None) => {
             lqri_logs::analyze_weighted(&columns, &weights, &ratio, args.fs, lqri_core::comfort::WK)
         }
     };

@@ -25,6 +25,10 @@ const CREST_FACTOR_LIMIT: f64 = 9.0;
 #[derive(Serialize, Clone)]
 struct ComfortJson {
     weighting: &'static str,
+    /// With `--vector-sum`: the factors `[k_x, k_y, k_z]` (each window's `aw_mps2` the total;
+    /// the dose the vertical's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    aw_factors: Option<[f64; 3]>,
     /// The r.m.s. of the windows' a_w: the log's weighted r.m.s. acceleration, m/s².
     aw_mps2: f64,
     /// The largest window's a_w, m/s² (1 s windows side by side).
@@ -53,7 +57,12 @@ impl ComfortJson {
         let rms = (aw.iter().map(|x| x * x).sum::<f64>() / aw.len() as f64).sqrt();
         let e = a.exposure.as_ref()?;
         Some(Self {
-            weighting: "Wk",
+            weighting: if a.vector_sum_factors.is_some() {
+                "vector sum: Wd on x and y, Wk on z"
+            } else {
+                "Wk"
+            },
+            aw_factors: a.vector_sum_factors,
             aw_mps2: rms,
             aw_max_window_mps2: aw.iter().copied().fold(0.0, f64::max),
             windows: aw.len(),

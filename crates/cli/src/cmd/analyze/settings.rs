@@ -94,6 +94,7 @@ pub(super) fn rename_fields(e: lqri_logs::LogError, args: &AnalyzeArgs) -> lqri_
                 "f_threshold_hz" => given("--f-threshold-hz", args.f_threshold_hz.is_some()),
                 "weights" => "--weights".to_owned(),
                 "signal" => "--signal".to_owned(),
+                "aw_factors" => "--vector-sum".to_owned(),
                 other => other.to_owned(),
             };
             let value = match (c.field.as_str(), &args.weights) {
