@@ -118,11 +118,15 @@ pub(crate) fn check_fits(config: &crate::ControllerConfig) -> Result<(), crate::
     use crate::error::ConfigError;
     let signals = &config.imu.signals;
     let all_three = [Axis::X, Axis::Y, Axis::Z].iter().all(|a| signals.iter().any(|s| s.axis == *a));
+    // The signals' axes as a configuration writes them: `[x, z]`.
+    let given = || {
+        let axes: Vec<String> = signals.iter().map(|s| format!("{:?}", s.axis).to_lowercase()).collect();
+        format!("[{}]", axes.join(", "))
+    };
     if config.ratio.aw_axes == AwAxes::VectorSum && !all_three {
-        let given: Vec<String> = signals.iter().map(|s| format!("{:?}", s.axis).to_lowercase()).collect();
         return Err(ConfigError::new(
             "imu.signals",
-            format!("[{}]", given.join(", ")),
+            given(),
             "one signal on each of x, y and z with ratio.aw_axes = \"vector-sum\" (ISO 2631-1 sums \
              the three axes)",
         ));
@@ -132,10 +136,9 @@ pub(crate) fn check_fits(config: &crate::ControllerConfig) -> Result<(), crate::
     }
     let vertical = signals.len() == 1 && signals.first().is_some_and(|s| s.axis == Axis::Z);
     if config.ratio.aw_axes == AwAxes::Vertical && !vertical {
-        let given: Vec<String> = signals.iter().map(|s| format!("{:?}", s.axis).to_lowercase()).collect();
         return Err(ConfigError::new(
             "imu.signals",
-            format!("[{}]", given.join(", ")),
+            given(),
             "one signal on z with ratio.measure = \"iso2631\" (Wk weights the vertical; with \
              ratio.aw_axes = \"vector-sum\", one on each of x, y and z)",
         ));
@@ -186,18 +189,17 @@ pub(crate) struct SumAxes {
 impl WindowMeasure {
     /// For windows of `window_samples` samples at `fs_hz` (validated settings) whose signal
     /// `vertical` is the vertical acceleration (`None`: no signal is; with `a_w` as the
-    /// measure, the one signal is).
-    /// `sum`: the vector sum's horizontal axes, when `a_w` is taken over three.
+    /// measure, validation made sure one is), and `sum` the vector sum's horizontal axes when
+    /// `a_w` is taken over three.
     pub(crate) fn new(
         measure: Measure,
         (fs_hz, window_samples): (f64, usize),
         vertical: Option<usize>,
         sum: Option<SumAxes>,
     ) -> Self {
-        let signal = if measure == Measure::Iso2631 && sum.is_none() { Some(0) } else { vertical };
         // The ratio meter's settings passed validation, which bounds both the rate and the
         // window's length within what the a_w meter takes, and the factors.
-        let aw = signal.and_then(|signal| {
+        let aw = vertical.and_then(|signal| {
             let weighed = WeighedExposure::new(fs_hz, window_samples, WK).ok()?;
             Some(Weighed { signal, weighed, last_mps2: None, pending: None })
         });
@@ -234,6 +236,10 @@ impl WindowMeasure {
             // stays the vertical's (VDV and MTVV per axis, Wk's).
             if let Some((x, y, meter)) = sum.as_mut() {
                 aw = aw.and_then(|z| meter.total(window(*x)?, window(*y)?, z));
+                if aw.is_none() {
+                    // No total: the window is not the exposure's either.
+                    w.weighed.restart();
+                }
             }
             w.pending = aw;
             if aw.is_none() {

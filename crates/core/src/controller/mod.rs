@@ -150,8 +150,9 @@ impl LqriController {
         self.measure.exposure()
     }
 
-    /// The last window's vertical `a_w` (ISO 2631-1, Wk), m/s², whichever the measure; `None`
-    /// before the first, and after a window the IMU's checks refused.
+    /// The last window's vertical `a_w` (ISO 2631-1, Wk), or with `ratio.aw_axes =
+    /// "vector-sum"` its total over three axes, m/s², whichever the measure; `None` before the
+    /// first, and after a window the IMU's checks refused.
     pub fn last_aw_mps2(&self) -> Option<f64> {
         self.measure.last_aw_mps2()
     }
