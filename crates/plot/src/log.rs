@@ -29,6 +29,12 @@ impl Quantity<'_> {
         legend: "a_w of each window (at its end)",
         set_point: "set point",
     };
+    /// ISO 2631-1's total over three axes.
+    pub const AW_VECTOR_SUM: Self = Quantity {
+        axis: "a_w (m/s², ISO 2631-1 vector sum: Wd on x, y; Wk on z)",
+        legend: "a_w over three axes of each window (at its end)",
+        set_point: "set point",
+    };
 }
 
 /// A figure of a log's analysis: `quantity` per window (at window ends, s: `r`, or `a_w`), the

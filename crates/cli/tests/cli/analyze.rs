@@ -354,11 +354,26 @@ fn analyze_vector_sum_totals_three_axes_and_names_its_flag() {
     assert_eq!(summed["comfort"]["aw_factors"], serde_json::json!([1.4, 1.4, 1.0]));
     // The dose stays the vertical's.
     assert_eq!(summed["comfort"]["vdv_ms175"], vertical["comfort"]["vdv_ms175"]);
+    // Its figure says what it is of.
+    let svg = std::env::temp_dir().join(format!("lqri-plot-vector-sum-{}.svg", std::process::id()));
+    lqri(&[
+        "analyze",
+        s(&f),
+        "--measure",
+        "iso2631",
+        "--vector-sum",
+        "--signal",
+        "ax,ay,az",
+        "--plot",
+        s(&svg),
+    ]);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("vector sum"));
     for (args, says) in [
         (vec!["--measure", "iso2631", "--vector-sum", "1,1", "--signal", "ax,ay,az"], "three factors"),
         (vec!["--measure", "iso2631", "--vector-sum", "1,5,1", "--signal", "ax,ay,az"], "--vector-sum = 5"),
         (vec!["--measure", "iso2631", "--vector-sum", "--signal", "az"], "--signal az names 1"),
         (vec!["--vector-sum", "--signal", "ax,ay,az"], "needs --measure iso2631"),
+        (vec!["--measure", "iso2631", "--vector-sum", "--signal", "ax,ax,az"], "names ax twice"),
     ] {
         let mut all = vec!["analyze", s(&f)];
         all.extend(args);

@@ -40,6 +40,14 @@ pub const COMFORT_FACTORS: [f64; 3] = [1.0, 1.0, 1.0];
 /// The factors of health, seated (§7.2.3): 1.4 on x and y, 1 on z.
 pub const HEALTH_FACTORS: [f64; 3] = [1.4, 1.4, 1.0];
 
+/// Reads `[k_x, k_y, k_z]` as exactly three numbers: a fixed-size array alone lets a TOML
+/// reader drop a fourth unread (`[1.4, 1.4, 1, 9]` was taken as `[1.4, 1.4, 1]`).
+pub fn three_factors<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let given = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(given.as_slice())
+        .map_err(|_| serde::de::Error::invalid_length(given.len(), &"three factors [k_x, k_y, k_z]"))
+}
+
 /// Checks the factors `[k_x, k_y, k_z]`: each finite, above 0 and at most [`MAX_AXIS_FACTOR`].
 pub fn validate_factors(factors: [f64; 3], field: &str) -> Result<(), ConfigError> {
     match factors.iter().find(|k| !(k.is_finite() && **k > 0.0 && **k <= MAX_AXIS_FACTOR)) {

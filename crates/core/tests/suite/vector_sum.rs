@@ -84,4 +84,10 @@ fn its_settings_are_checked_by_name() {
     );
     let back: ControllerConfig = toml::from_str(&text).unwrap();
     assert_eq!(back, summing(HEALTH_FACTORS));
+    // Exactly three factors: a fourth is refused, not dropped unread.
+    for (factors, len) in [("[1.4, 1.4, 1.0, 9.0]", "length 4"), ("[1.4, 1.4]", "length 2")] {
+        let text = text.replace("aw_factors = [1.4, 1.4, 1.0]", &format!("aw_factors = {factors}"));
+        let e = toml::from_str::<ControllerConfig>(&text).unwrap_err().to_string();
+        assert!(e.contains(len) && e.contains("three factors"), "{e}");
+    }
 }

@@ -140,6 +140,15 @@ fn check_aw_settings(args: &AnalyzeArgs, signals: &[&str]) -> Result<(), Failure
         return Ok(());
     }
     if args.vector_sum.is_some() {
+        if let Some((i, twice)) =
+            signals.iter().enumerate().find(|(i, s)| signals.iter().take(*i).any(|o| o == *s))
+        {
+            return Err(crate::failure::usage_error(format!(
+                "--vector-sum sums three different axes; --signal {} names {twice} twice (at {})",
+                args.signal,
+                i + 1
+            )));
+        }
         if signals.len() != 3 {
             return Err(crate::failure::usage_error(format!(
                 "--vector-sum sums three axes, x, y, z in that order; --signal {} names {}",
@@ -221,9 +230,18 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
         } else {
             lqri_core::Measure::Ratio
         };
+        // Over the same axes too: a vertical a_w's set point is not a vector sum's.
+        let axes = if args.vector_sum.is_some() {
+            lqri_core::comfort::AwAxes::VectorSum
+        } else {
+            lqri_core::comfort::AwAxes::Vertical
+        };
         let r0 = match &args.config {
             Some(_) => Some(crate::config_file::load(args.config.as_deref())?)
-                .filter(|c| c.ratio.measure == drawn)
+                .filter(|c| {
+                    c.ratio.measure == drawn
+                        && (drawn == lqri_core::Measure::Ratio || c.ratio.aw_axes == axes)
+                })
                 .map(|c| c.regulator.r0),
             None => None,
         };

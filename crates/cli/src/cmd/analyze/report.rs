@@ -177,8 +177,11 @@ pub(super) fn plot(
     let end = |w: &lqri_logs::analyze::WindowRatio| w.t_start_s - t0 + window_s;
     // With `--measure iso2631` the windows carry a_w, what the figure is then of.
     let weighted = analysis.windows.iter().any(|w| w.aw_mps2.is_some());
-    let (quantity, symbol) =
-        if weighted { (lqri_plot::Quantity::AW, "a_w") } else { (lqri_plot::Quantity::RATIO, "r") };
+    let (quantity, symbol) = match (weighted, analysis.vector_sum_factors) {
+        (true, Some(_)) => (lqri_plot::Quantity::AW_VECTOR_SUM, "a_w"),
+        (true, None) => (lqri_plot::Quantity::AW, "a_w"),
+        (false, _) => (lqri_plot::Quantity::RATIO, "r"),
+    };
     let ratios: Vec<(f64, f64)> = analysis
         .windows
         .iter()
