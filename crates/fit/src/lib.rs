@@ -19,6 +19,7 @@
 pub mod curve;
 pub mod error;
 pub mod fit;
+mod left_out;
 pub mod model;
 pub mod observe;
 pub mod power_law;
@@ -29,4 +30,4 @@ pub use error::FitError;
 pub use fit::{FitResult, FitSettings, GroupFit, fit_surface, fit_surface_tracked};
 pub use model::{ModelSettings, simulated_group};
 pub use observe::{SpeedGroup, WindowObs, groups, observe};
-pub use runs::{RunLog, load_run};
+pub use runs::{RunLog, load_run, load_run_xyz};

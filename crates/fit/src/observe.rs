@@ -175,8 +175,25 @@ pub fn observe_counted(
     track: &SpeedTrack,
     fs_hz: Option<f64>,
 ) -> Result<(Vec<WindowObs>, Lost), LogError> {
-    let high =
-        lqri_logs::analyze_weighted(az, &[1.0], &RatioConfig::default(), fs_hz, lqri_core::comfort::WK)?;
+    observe_summed(az, track, fs_hz, None)
+}
+
+/// [`observe_counted`]; with `factors`, `az` holds x, y and z, and each window's `a_w` is
+/// ISO 2631-1's vector sum over them with those factors (its `r` that of the three, weighted
+/// equally).
+pub fn observe_summed(
+    az: &CsvColumns,
+    track: &SpeedTrack,
+    fs_hz: Option<f64>,
+    factors: Option<[f64; 3]>,
+) -> Result<(Vec<WindowObs>, Lost), LogError> {
+    let n = az.signals.len().max(1);
+    let weights = vec![1.0 / n as f64; n];
+    let default = RatioConfig::default();
+    let high = match factors {
+        Some(k) => lqri_logs::analyze_summed(az, &weights, &default, fs_hz, k)?,
+        None => lqri_logs::analyze_weighted(az, &weights, &default, fs_hz, lqri_core::comfort::WK)?,
+    };
     let timing = high.timing;
     let count = |n: u64| usize::try_from(n).unwrap_or(usize::MAX);
     let lost = Lost {
@@ -187,7 +204,7 @@ pub fn observe_counted(
     let window_s = high.window_samples as f64 / high.fs_hz;
     // The same windows with the threshold at the first bin: everything but the DC.
     let config = RatioConfig { f_threshold_hz: 1.0 / window_s, ..RatioConfig::default() };
-    let all = analyze(az, &[1.0], &config, Some(high.fs_hz))?;
+    let all = analyze(az, &weights, &config, Some(high.fs_hz))?;
     let mut out = Vec::with_capacity(high.windows.len());
     let mut others = all.windows.iter().peekable();
     for w in &high.windows {

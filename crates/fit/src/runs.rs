@@ -11,7 +11,7 @@ use crate::error::FitError;
 pub struct RunLog {
     /// The argument it was read from.
     pub name: String,
-    /// Time and `az`.
+    /// Time and `az`; from [`load_run_xyz`], `ax`, `ay` and `az` in that order.
     pub az: CsvColumns,
     /// Speed and yaw rate.
     pub track: SpeedTrack,
@@ -21,8 +21,41 @@ pub struct RunLog {
 /// MCAP file or as a rosbag2 folder (MCAP or SQLite storage): the first `sensor_msgs/msg/Imu`
 /// topic by header stamp, and the first `nav_msgs/msg/Odometry` topic.
 pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
+    load_axes(spec, Axes::Vertical)
+}
+
+/// [`load_run`] with the three axes of the linear acceleration, x, y, z (the CSV's `ax`, `ay`,
+/// `az`), for ISO 2631-1's vector sum.
+pub fn load_run_xyz(spec: &str) -> Result<RunLog, FitError> {
+    load_axes(spec, Axes::All)
+}
+
+/// Which axes of the IMU a run is read with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Axes {
+    Vertical,
+    All,
+}
+
+impl Axes {
+    fn csv(self) -> &'static [&'static str] {
+        match self {
+            Axes::Vertical => &["az"],
+            Axes::All => &["ax", "ay", "az"],
+        }
+    }
+
+    fn message(self) -> &'static [&'static str] {
+        match self {
+            Axes::Vertical => &["z"],
+            Axes::All => &["x", "y", "z"],
+        }
+    }
+}
+
+fn load_axes(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
     if lqri_logs::bag::is_bag(Path::new(spec)) {
-        return load_bag(spec);
+        return load_bag(spec, axes);
     }
     for path in spec.split(',') {
         if let Some(e) = lqri_logs::not_a_log(Path::new(path)) {
@@ -36,7 +69,7 @@ pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
                 message: "expected IMU.csv,WHEELS.csv (two files) or an MCAP file".into(),
             });
         }
-        let az = lqri_logs::read_csv_file(Path::new(imu), "time", &["az"])?;
+        let az = lqri_logs::read_csv_file(Path::new(imu), "time", axes.csv())?;
         let OpenLog::Csv(reader) = lqri_logs::open_log(Path::new(wheels))? else {
             return Err(FitError::Log(LogError::NotALog {
                 file: wheels.to_owned(),
@@ -52,14 +85,15 @@ pub fn load_run(spec: &str) -> Result<RunLog, FitError> {
             message: "not an MCAP file; give a BorealTC run as IMU.csv,WHEELS.csv".into(),
         });
     };
-    let az = lqri_logs::read_mcap_imu(&bytes, spec, None, TimeSource::Header, &["z"])?;
+    let az = lqri_logs::read_mcap_imu(&bytes, spec, None, TimeSource::Header, axes.message())?;
     let track = lqri_logs::read_mcap_odometry(&bytes, spec, None)?;
     Ok(RunLog { name: spec.to_owned(), az, track })
 }
 
 /// A rosbag2 folder: its storage files one after the other (the logs' one bag reader).
-fn load_bag(spec: &str) -> Result<RunLog, FitError> {
-    let log = lqri_logs::bag::read_bag(Path::new(spec), None, TimeSource::Header, &["z"], Some(None))?;
+fn load_bag(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
+    let log =
+        lqri_logs::bag::read_bag(Path::new(spec), None, TimeSource::Header, axes.message(), Some(None))?;
     let track = log.odometry.unwrap_or_else(|| SpeedTrack::joined(&[]));
     Ok(RunLog { name: spec.to_owned(), az: log.imu, track })
 }

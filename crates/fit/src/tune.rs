@@ -8,9 +8,11 @@ use serde::Serialize;
 use lqri_core::regulator::DEFAULT_SLOPE;
 
 use crate::error::FitError;
-use crate::observe::{LeftOutReason, Lost, WindowObs, observe_counted};
+use crate::observe::{Lost, WindowObs, observe_summed};
 use crate::power_law::{CommonSlope, PowerLaw};
 use crate::runs::RunLog;
+
+pub use crate::left_out::LeftOut;
 
 /// The windows of one log, sorted into what the fit can use and what it cannot.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,10 +51,32 @@ impl LogWindows {
 
     /// [`Self::of`] with each window's `measure`: `r`, or its `a_w` (m/s²).
     pub fn of_measure(log: &RunLog, label: &str, measure: lqri_core::Measure) -> Result<Self, FitError> {
+        Self::of_axes(log, label, measure, None)
+    }
+
+    /// [`Self::of`] with each window's ISO 2631-1 vector sum (m/s²) over the three axes of a
+    /// log read by [`load_run_xyz`](crate::load_run_xyz), with the factors `[k_x, k_y, k_z]`.
+    pub fn of_vector_sum(log: &RunLog, label: &str, factors: [f64; 3]) -> Result<Self, FitError> {
+        if log.az.signals.len() != 3 {
+            return Err(FitError::RunSpec {
+                run: log.name.clone(),
+                message: "the vector sum needs the x, y and z accelerations".into(),
+            });
+        }
+        Self::of_axes(log, label, lqri_core::Measure::Iso2631, Some(factors))
+    }
+
+    fn of_axes(
+        log: &RunLog,
+        label: &str,
+        measure: lqri_core::Measure,
+        factors: Option<[f64; 3]>,
+    ) -> Result<Self, FitError> {
         // Stamps in floating-point seconds give 100.0000000000199 Hz for a 100 Hz driver: the
         // millihertz is far below what a rate is known to.
         let fs_hz = (lqri_logs::median_rate_hz(&log.az)? * 1e3).round() / 1e3;
-        let column = log.az.signals.first().map_or(&[][..], Vec::as_slice);
+        // The vertical is the only signal, or the last of x, y, z.
+        let column = log.az.signals.last().map_or(&[][..], Vec::as_slice);
         let finite: Vec<f64> = column.iter().copied().filter(|v| v.is_finite()).collect();
         let mean_az_mps2 = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
         let gravity = gravity_of(mean_az_mps2).ok_or_else(|| FitError::RunSpec {
@@ -64,12 +88,12 @@ impl LogWindows {
             ),
         })?;
         let mut az = log.az.clone();
-        if gravity == Gravity::Removed {
-            for column in &mut az.signals {
-                column.iter_mut().for_each(|v| *v += STANDARD_GRAVITY_MPS2);
-            }
+        if gravity == Gravity::Removed
+            && let Some(vertical) = az.signals.last_mut()
+        {
+            vertical.iter_mut().for_each(|v| *v += STANDARD_GRAVITY_MPS2);
         }
-        let (windows, lost): (Vec<WindowObs>, Lost) = observe_counted(&az, &log.track, None)?;
+        let (windows, lost): (Vec<WindowObs>, Lost) = observe_summed(&az, &log.track, None, factors)?;
         let mut left_out = LeftOut { gaps: lost.gaps, non_finite_imu: lost.non_finite, ..LeftOut::default() };
         let mut steady = Vec::with_capacity(windows.len());
         for w in &windows {
@@ -99,77 +123,6 @@ impl LogWindows {
             fs_hz,
             mean_az_mps2,
         })
-    }
-}
-
-/// Windows left out of a fit, by reason.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct LeftOut {
-    /// Turning faster than [`MAX_YAW_RATE_RADPS`](crate::observe::MAX_YAW_RATE_RADPS) (in
-    /// place too: a skid-steer robot turning scrubs its tyres, a vibration of its own).
-    pub turning: usize,
-    /// Starting, stopping, reversing, or a spread of speeds over
-    /// [`MAX_SPEED_SPREAD_MPS`](crate::observe::MAX_SPEED_SPREAD_MPS).
-    pub speed_changing: usize,
-    /// Never faster than [`MIN_SPEED_MPS`](crate::observe::MIN_SPEED_MPS).
-    pub standing: usize,
-    /// No speed sample in the window (do the IMU's and the speed's stamps overlap?).
-    pub no_speed: usize,
-    /// Steady driving with no power above the threshold (`r = 0`): no vibration to fit.
-    pub no_vibration: usize,
-    /// Lost on the log's time grid: a gap, or too many samples missing.
-    pub gaps: usize,
-    /// Discarded for a non-finite IMU value (NaN or infinite).
-    pub non_finite_imu: usize,
-}
-
-impl LeftOut {
-    /// The reasons that count, in words: "12 turning, 3 changing speed".
-    pub fn describe(&self) -> String {
-        let all = [
-            (self.turning, "turning"),
-            (self.speed_changing, "changing speed"),
-            (self.standing, "standing"),
-            (self.no_speed, "without a speed"),
-            (self.no_vibration, "without vibration"),
-            (self.gaps, "lost to gaps"),
-            (self.non_finite_imu, "with non-finite IMU values"),
-        ];
-        let said: Vec<String> =
-            all.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
-        if said.is_empty() { "none left out".to_owned() } else { said.join(", ") }
-    }
-
-    /// Every window left out.
-    pub fn total(&self) -> usize {
-        self.turning
-            + self.speed_changing
-            + self.standing
-            + self.no_speed
-            + self.no_vibration
-            + self.gaps
-            + self.non_finite_imu
-    }
-
-    fn count(&mut self, why: LeftOutReason) {
-        match why {
-            LeftOutReason::NoSpeed => self.no_speed += 1,
-            LeftOutReason::Turning => self.turning += 1,
-            LeftOutReason::Standing => self.standing += 1,
-            LeftOutReason::SpeedChanging => self.speed_changing += 1,
-        }
-    }
-
-    fn add(self, other: LeftOut) -> LeftOut {
-        LeftOut {
-            turning: self.turning + other.turning,
-            speed_changing: self.speed_changing + other.speed_changing,
-            standing: self.standing + other.standing,
-            no_speed: self.no_speed + other.no_speed,
-            no_vibration: self.no_vibration + other.no_vibration,
-            gaps: self.gaps + other.gaps,
-            non_finite_imu: self.non_finite_imu + other.non_finite_imu,
-        }
     }
 }
 
@@ -219,6 +172,9 @@ pub enum SlopeSource {
     Fitted,
     /// No group spans speeds: the regulator's default.
     Default,
+    /// The groups span speeds, but the slope fitted to them is not above 0 (the measure does
+    /// not grow with speed in these logs): the regulator's default.
+    NotRising,
 }
 
 /// What tuning found.
@@ -232,6 +188,8 @@ pub struct Tuning {
     pub slope_source: SlopeSource,
     /// The fitted slope's standard error and span of speeds (`None` for the default slope).
     pub slope_fit: Option<CommonSlope>,
+    /// With [`SlopeSource::NotRising`]: the slope fitted, and not used.
+    pub not_rising_slope: Option<f64>,
     /// The logs' sampling rate, Hz (the first log's).
     pub fs_hz: f64,
     /// Whether the logs' vertical acceleration holds gravity.
@@ -306,10 +264,13 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
             .position(|l| *l == label)
             .ok_or_else(|| FitError::NoSuchGroup { label: label.to_owned(), groups: labels.join(", ") })?,
     };
-    let slope_fit = PowerLaw::common_slope(&slices).filter(|c| c.slope.is_finite() && c.slope > 0.0);
-    let (slope, slope_source) = match slope_fit {
-        Some(c) => (c.slope, SlopeSource::Fitted),
-        None => (DEFAULT_SLOPE, SlopeSource::Default),
+    let common = PowerLaw::common_slope(&slices).filter(|c| c.slope.is_finite());
+    let slope_fit = common.filter(|c| c.slope > 0.0);
+    let not_rising_slope = common.filter(|c| c.slope <= 0.0).map(|c| c.slope);
+    let (slope, slope_source) = match (slope_fit, not_rising_slope) {
+        (Some(c), _) => (c.slope, SlopeSource::Fitted),
+        (None, Some(_)) => (DEFAULT_SLOPE, SlopeSource::NotRising),
+        (None, None) => (DEFAULT_SLOPE, SlopeSource::Default),
     };
     let mut groups = labels
         .iter()
@@ -332,7 +293,7 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
             ),
         });
     }
-    Ok(Tuning { r0, slope, slope_source, slope_fit, fs_hz, gravity, groups, target_group })
+    Ok(Tuning { r0, slope, slope_source, slope_fit, not_rising_slope, fs_hz, gravity, groups, target_group })
 }
 
 /// One group's fit with the common `slope`, from its `members`' pooled steady `windows`; an

@@ -97,3 +97,79 @@ fn gravity_removed_is_put_back_and_other_scales_are_refused() {
         assert!(e.to_string().contains("mean vertical acceleration"), "{e}");
     }
 }
+
+#[test]
+fn the_vector_sum_is_the_root_sum_of_squares_of_each_axis_weighted_on_its_own() {
+    let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
+    let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
+    let log = lqri_fit::load_run_xyz(&format!("{},{}", imu.display(), wheels.display())).unwrap();
+    let k = [1.4, 1.4, 1.0];
+    let (summed, _) = lqri_fit::observe::observe_summed(&log.az, &log.track, None, Some(k)).unwrap();
+    // The oracle: each axis alone through analyze's meter, Wd on x and y, Wk on z.
+    let axis = |column: &str, w| {
+        let c = lqri_logs::read_csv_file(&imu, "time", &[column]).unwrap();
+        lqri_logs::analyze_weighted(&c, &[1.0], &lqri_core::RatioConfig::default(), None, w).unwrap().windows
+    };
+    let (x, y, z) = (
+        axis("ax", lqri_core::comfort::WD),
+        axis("ay", lqri_core::comfort::WD),
+        axis("az", lqri_core::comfort::WK),
+    );
+    assert!(summed.len() >= 10, "{} windows", summed.len());
+    for w in &summed {
+        let at = |ws: &[lqri_logs::WindowRatio]| {
+            ws.iter().find(|o| o.t_start_s == w.t_start_s).and_then(|o| o.aw_mps2).unwrap()
+        };
+        let want = ((k[0] * at(&x)).powi(2) + (k[1] * at(&y)).powi(2) + (k[2] * at(&z)).powi(2)).sqrt();
+        let got = w.aw_mps2.unwrap();
+        assert!((got - want).abs() <= 1e-12 * want, "{got} against {want} at {} s", w.t_start_s);
+    }
+    // What tune fits: the steady windows' totals, above each one's vertical a_w alone.
+    let total = LogWindows::of_vector_sum(&log, "g", k).unwrap();
+    let vertical = LogWindows::of_measure(
+        &load_run(&format!("{},{}", imu.display(), wheels.display())).unwrap(),
+        "g",
+        lqri_core::Measure::Iso2631,
+    )
+    .unwrap();
+    assert_eq!(total.steady.len(), vertical.steady.len());
+    assert!(total.steady.iter().zip(&vertical.steady).all(|(t, v)| t.0 == v.0 && t.1 > v.1));
+    // Gravity removed by the driver is put back on z alone; the totals do not change.
+    let removed = with_az(&imu, |a| a - lqri_core::config::STANDARD_GRAVITY_MPS2, "removed_xyz.csv");
+    let log = lqri_fit::load_run_xyz(&format!("{},{}", removed.display(), wheels.display())).unwrap();
+    let again = LogWindows::of_vector_sum(&log, "g", k).unwrap();
+    assert_eq!(again.steady.len(), total.steady.len());
+    for (a, b) in again.steady.iter().zip(&total.steady) {
+        assert!((a.1 - b.1).abs() <= 1e-9 * b.1, "{a:?} {b:?}");
+    }
+    // A log with the vertical alone has no vector sum.
+    let e = LogWindows::of_vector_sum(
+        &load_run(&format!("{},{}", imu.display(), wheels.display())).unwrap(),
+        "g",
+        k,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("x, y and z"), "{e}");
+}
+
+#[test]
+fn a_measure_that_falls_with_speed_keeps_the_default_slope_and_says_so() {
+    // One group over 0.3-0.6 m/s whose measure halves as the speed doubles (a slope of −1).
+    let log = |speed: f64, value: f64| LogWindows {
+        name: format!("at {speed}"),
+        label: "g".into(),
+        steady: (0..12).map(|i| (speed, value * (1.0 + 0.01 * f64::from(i % 3)))).collect(),
+        left_out: lqri_fit::tune::LeftOut::default(),
+        windows: 12,
+        set_aside_samples: 0,
+        rejected_speed_samples: 0,
+        reordered_stamps: 0,
+        fs_hz: 100.0,
+        mean_az_mps2: 9.8,
+    };
+    let t = tune(&[log(0.3, 0.02), log(0.6, 0.01)], &at(0.5)).unwrap();
+    assert_eq!(t.slope_source, lqri_fit::tune::SlopeSource::NotRising);
+    assert_eq!(t.slope, lqri_core::regulator::DEFAULT_SLOPE);
+    assert!((t.not_rising_slope.unwrap() + 1.0).abs() < 0.05, "{:?}", t.not_rising_slope);
+    assert!(t.slope_fit.is_none());
+}

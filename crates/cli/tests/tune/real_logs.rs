@@ -65,11 +65,16 @@ fn rewritten(source: &Path, columns: &[&str], f: impl Fn(f64) -> f64, dest: &Pat
 /// The sandy loam excerpt with its vibration scaled by `gain` (about gravity: `r` by about
 /// `gain²`) and its wheels by `speed`, as one `imu.csv,wheels.csv` log in `dir`.
 fn sandy_scaled(dir: &Path, gain: f64, speed: f64) -> String {
+    sandy_scaled_axes(dir, gain, speed, &["az"])
+}
+
+/// [`sandy_scaled`] with `axes` scaled (each about a constant, which its windows' means take).
+fn sandy_scaled_axes(dir: &Path, gain: f64, speed: f64, axes: &[&str]) -> String {
     let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../logs/tests/fixtures/borealtc");
     let g = 9.80665;
     let imu = rewritten(
         &fixtures.join("sandy_loam_imu_06_excerpt.csv"),
-        &["az"],
+        axes,
         |a| g + gain * (a - g),
         &dir.join(format!("imu_{gain}_{speed}.csv")),
     );
@@ -247,4 +252,55 @@ fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
     assert_eq!(e.status.code(), Some(2));
     let err = String::from_utf8_lossy(&e.stderr);
     assert!(err.contains("--target-aw-mps2"), "{err}");
+}
+
+#[test]
+fn tuning_the_vector_sum_writes_a_configuration_that_regulates_it() {
+    let dir = tmp("tune_vector_sum");
+    let xyz = ["ax", "ay", "az"];
+    let (fast, slow) = (sandy_scaled_axes(&dir, 1.0, 1.0, &xyz), sandy_scaled_axes(&dir, 0.6, 0.6, &xyz));
+    let base = ["--measure", "iso2631", "--label", "s", "--label", "s", "--target-speed-mps", "0.55"];
+    let with = |extra: &[&str]| {
+        let mut all: Vec<&str> = base.to_vec();
+        all.extend(extra);
+        all.extend([fast.as_str(), slow.as_str()]);
+        tune_json(&all).0
+    };
+    let vertical = with(&[]);
+    let summed = with(&["--vector-sum", "1.4,1.4,1"]);
+    let ratio = &summed["config"]["ratio"];
+    assert_eq!(ratio["aw_axes"], "vector-sum");
+    assert_eq!(ratio["aw_factors"], serde_json::json!([1.4, 1.4, 1.0]));
+    let axes: Vec<&str> = summed["config"]["imu"]["signals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["axis"].as_str().unwrap())
+        .collect();
+    assert_eq!(axes, ["x", "y", "z"]);
+    // The excerpt's horizontal axes shake too: the total at 0.55 m/s is above the vertical's.
+    let (total, z) = (summed["r0"].as_f64().unwrap(), vertical["r0"].as_f64().unwrap());
+    assert!(total > 1.05 * z, "{total} against {z}");
+    // The file it writes is one the node runs.
+    let out = dir.join("summed.toml");
+    let mut all = vec!["tune", "--vehicle", "husky"];
+    all.extend(base);
+    all.extend(["--vector-sum", "--out", out.to_str().unwrap(), fast.as_str(), slow.as_str()]);
+    ok(lqri(&all));
+    ok(lqri(&["config", "--config", out.to_str().unwrap()]));
+    assert!(std::fs::read_to_string(&out).unwrap().contains("aw_axes = \"vector-sum\""));
+    // The vector sum is a_w's, and its factors are three in (0, 2].
+    for (args, said) in [
+        (vec!["--target-speed-mps", "0.55", "--vector-sum"], "needs --measure iso2631"),
+        (vec!["--measure", "iso2631", "--target-speed-mps", "0.55", "--vector-sum", "1,0,1"], "--vector-sum"),
+        (vec!["--measure", "iso2631", "--target-speed-mps", "0.55", "--vector-sum", "1,1"], "three factors"),
+    ] {
+        // The log first: a bare --vector-sum before it would take it for its factors.
+        let mut all = vec!["tune", "--vehicle", "husky", fast.as_str()];
+        all.extend(args);
+        let e = lqri(&all);
+        assert_eq!(e.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&e.stderr);
+        assert!(err.contains(said), "{err}");
+    }
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use lqri_logs::analyze;
 
-use crate::failure::Failure;
+use crate::failure::{Classify, Failure};
 
 mod input;
 mod report;
@@ -117,10 +117,17 @@ pub struct AnalyzeArgs {
 
 /// The vector sum's factors, if asked for.
 fn vector_sum_factors(args: &AnalyzeArgs) -> Result<Option<[f64; 3]>, Failure> {
-    let Some(text) = &args.vector_sum else { return Ok(None) };
+    args.vector_sum.as_deref().map(parse_vector_sum).transpose()
+}
+
+/// `--vector-sum KX,KY,KZ` (of `analyze` and `tune`): exactly three factors, each in (0, 2].
+pub(crate) fn parse_vector_sum(text: &str) -> Result<[f64; 3], Failure> {
     let parsed: Vec<f64> = text.split(',').filter_map(|k| k.trim().parse().ok()).collect();
     match <[f64; 3]>::try_from(parsed.as_slice()) {
-        Ok(k) if text.split(',').count() == 3 => Ok(Some(k)),
+        Ok(k) if text.split(',').count() == 3 => {
+            lqri_core::comfort::axes::validate_factors(k, "--vector-sum").usage()?;
+            Ok(k)
+        }
         _ => Err(crate::failure::usage_error(format!(
             "--vector-sum {text}: three factors KX,KY,KZ, comma-separated (ISO 2631-1's are 0.25-1.4)"
         ))),

@@ -15,13 +15,19 @@ pub(super) struct TuneMeasure {
     pub measure: Measure,
     /// `--target-aw-mps2`, m/s².
     pub aw_mps2: Option<f64>,
+    /// `--vector-sum`: its factors `[k_x, k_y, k_z]`.
+    pub factors: Option<[f64; 3]>,
 }
 
 /// `--measure` and `--target-aw-mps2` with `--target-speed-mps` and `--r0`, checked together.
 pub(super) fn resolve(args: &TuneArgs) -> Result<TuneMeasure, Failure> {
     let measure = crate::cmd::benchmark::measure_named(args.measure.as_deref())?;
     let aw_mps2 = args.target_aw_mps2.as_deref().map(crate::cmd::benchmark::aw_set_point).transpose()?;
+    let factors = args.vector_sum.as_deref().map(crate::cmd::analyze::parse_vector_sum).transpose()?;
     match measure {
+        Measure::Ratio if factors.is_some() => {
+            Err(usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"))
+        }
         Measure::Ratio if aw_mps2.is_some() => {
             Err(usage_error("--target-aw-mps2 is the set point of --measure iso2631"))
         }
@@ -34,7 +40,7 @@ pub(super) fn resolve(args: &TuneArgs) -> Result<TuneMeasure, Failure> {
         Measure::Iso2631 if aw_mps2.is_none() && args.target_speed_mps.is_none() => Err(usage_error(
             "tune --measure iso2631 needs --target-aw-mps2 A (or a class name), or --target-speed-mps",
         )),
-        _ => Ok(TuneMeasure { measure, aw_mps2 }),
+        _ => Ok(TuneMeasure { measure, aw_mps2, factors }),
     }
 }
 

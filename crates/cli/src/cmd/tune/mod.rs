@@ -6,8 +6,8 @@ use anyhow::Context;
 use clap::Args;
 use lqri_core::ControllerConfig;
 use lqri_core::regulator::RegulatorLaw;
-use lqri_fit::load_run;
 use lqri_fit::tune::{LogWindows, Tuning};
+use lqri_fit::{load_run, load_run_xyz};
 use serde::Serialize;
 
 use super::terrain::vehicle_ref;
@@ -42,6 +42,12 @@ pub struct TuneArgs {
     /// uncomfortable: 1.25, very-uncomfortable: 2). V0 is then the target group's speed for it.
     #[arg(long, value_name = "A", allow_hyphen_values = true)]
     target_aw_mps2: Option<String>,
+    /// With --measure iso2631: fit ISO 2631-1's vector sum over the logs' x, y and z
+    /// accelerations (Wd, Wd, Wk; a CSV's ax, ay, az) with the factors KX,KY,KZ [default:
+    /// 1,1,1, comfort], and write a configuration that regulates it (ratio.aw_axes =
+    /// "vector-sum", the IMU's three axes).
+    #[arg(long, value_name = "KX,KY,KZ", num_args = 0..=1, default_missing_value = "1,1,1")]
+    vector_sum: Option<String>,
     /// Set point r0 to use instead of the target group's r at the target speed.
     #[arg(long)]
     r0: Option<f64>,
@@ -69,6 +75,8 @@ struct TuneJson<'a> {
     target_group: &'a str,
     slope: f64,
     slope_source: lqri_fit::tune::SlopeSource,
+    /// With `slope_source` `not-rising`: the slope fitted, not used.
+    not_rising_slope: Option<f64>,
     /// `None` for the default slope.
     slope_std_error: Option<f64>,
     slope_span: Option<f64>,
@@ -99,14 +107,17 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     let mut windows = Vec::with_capacity(args.logs.len());
     for (i, spec) in args.logs.iter().enumerate() {
         let label = args.label.get(i).unwrap_or(spec);
-        let log = load_run(spec).data()?;
-        windows.push(LogWindows::of_measure(&log, label, m.measure).with_context(|| spec.clone()).data()?);
+        let of = match m.factors {
+            Some(k) => load_run_xyz(spec).and_then(|log| LogWindows::of_vector_sum(&log, label, k)),
+            None => load_run(spec).and_then(|log| LogWindows::of_measure(&log, label, m.measure)),
+        };
+        windows.push(of.with_context(|| spec.clone()).data()?);
     }
     let windows = usable(windows);
     let (tuning, target_mps) = measure::tune_for(&windows, args, m, vehicle.max_speed_mps)?;
     let given = args.r0.is_some() || m.aw_mps2.is_some();
     warnings(args, &tuning, (target_mps, given));
-    let mut config = configuration(&tuning, &vehicle, target_mps, m.measure)?;
+    let mut config = configuration(&tuning, &vehicle, target_mps, m)?;
     if args.vehicle == "jackal" {
         // The controller's wheel speeds must be the ones Clearpath's diff_drive_controller
         // drives (docs/ROS2.md); the simulator's 0.4 m is the paper's.
@@ -263,10 +274,18 @@ fn configuration(
     tuning: &Tuning,
     vehicle: &lqri_sim::vehicle::VehicleParams,
     target_mps: f64,
-    measure: lqri_core::Measure,
+    m: measure::TuneMeasure,
 ) -> Result<ControllerConfig, Failure> {
     let mut c = ControllerConfig::default();
-    c.ratio.measure = measure;
+    c.ratio.measure = m.measure;
+    if let Some(k) = m.factors {
+        use lqri_core::config::{Axis, SignalConfig};
+        c.ratio.aw_axes = lqri_core::comfort::AwAxes::VectorSum;
+        c.ratio.aw_factors = k;
+        // r, still reported, is then the three axes' spectrum, weighted equally.
+        c.imu.signals =
+            [Axis::X, Axis::Y, Axis::Z].map(|axis| SignalConfig { axis, weight: 1.0 / 3.0 }).to_vec();
+    }
     c.regulator.law = RegulatorLaw::ScaleFree;
     c.regulator.r0 = tuning.r0;
     c.regulator.slope = tuning.slope.clamp(0.1, 20.0);
@@ -342,6 +361,7 @@ fn json(tuning: &Tuning, config: &ControllerConfig) -> Result<String, Failure> {
         target_group: tuning.target().map_or("", |g| g.label.as_str()),
         slope: tuning.slope,
         slope_source: tuning.slope_source,
+        not_rising_slope: tuning.not_rising_slope,
         slope_std_error: tuning.slope_fit.map(|c| c.std_error),
         slope_span: tuning.slope_fit.map(|c| c.span),
         fs_hz: tuning.fs_hz,

@@ -132,7 +132,16 @@ pub(super) fn table(
             plus_minus(fit.std_error),
             fixed(fit.span, 2)
         ),
-        None => format!("{}, the default: no group spans speeds", fixed(c.regulator.slope, 3)),
+        None => match t.not_rising_slope {
+            Some(fitted) => format!(
+                "{}, the default: the slope fitted to the groups that span speeds is {}, not above 0 \
+                 ({} does not grow with speed in these logs)",
+                fixed(c.regulator.slope, 3),
+                fixed(fitted, 3),
+                symbol(args)
+            ),
+            None => format!("{}, the default: no group spans speeds", fixed(c.regulator.slope, 3)),
+        },
     };
     let _ = writeln!(
         out,
@@ -187,7 +196,13 @@ pub(super) fn table(
             ± is its standard error, a lower bound (windows in a row share their ground).\n\
             r at V: the fitted r at the target speed, the r0 that group would give.\n\
             oracle: the speed at which the fitted r is r0 on that group's ground.\n";
-    if symbol(args) == "a_w" {
+    if symbol(args) == "a_w" && c.ratio.aw_axes == lqri_core::comfort::AwAxes::VectorSum {
+        let [kx, ky, kz] = c.ratio.aw_factors;
+        out += &format!(
+            "a_w: ISO 2631-1's vector sum of each 1 s window, m/s², in place of r throughout: x and y\n\
+             Wd-weighted, z Wk-weighted, factors {kx}, {ky}, {kz}.\n"
+        );
+    } else if symbol(args) == "a_w" {
         out += "a_w: ISO 2631-1's Wk-weighted r.m.s. of each 1 s window, m/s², in place of r throughout.\n";
     }
     out
