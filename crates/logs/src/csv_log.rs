@@ -42,7 +42,7 @@ pub fn read_csv<R: Read>(
     signal_columns: &[&str],
 ) -> Result<CsvColumns, LogError> {
     let mut csv = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(reader);
-    let header = csv.byte_headers().map_err(|e| csv_error(source, &e))?.clone();
+    let header = csv.byte_headers().map_err(|e| csv_error(source, &e, 1))?.clone();
     if header.len() <= 1 && header.iter().all(<[u8]>::is_empty) {
         return Err(LogError::Empty { file: source.to_owned() });
     }
@@ -73,13 +73,17 @@ pub fn read_csv<R: Read>(
         signal_names: signal_columns.iter().map(|s| (*s).to_owned()).collect(),
     };
     let mut record = csv::ByteRecord::new();
+    // Records read so far. The reader's line numbers lag by one on a file with CRLF line ends
+    // (it counts a line at the `\n` it reads with the next record: rust-csv issue #395); a log's
+    // records are one line each, so a record's line is at least the header's 1 plus its count.
+    let mut records: u64 = 0;
     loop {
         match csv.read_byte_record(&mut record) {
             Ok(false) => break,
-            Ok(true) => {}
-            Err(e) => return Err(csv_error(source, &e)),
+            Ok(true) => records += 1,
+            Err(e) => return Err(csv_error(source, &e, records + 2)),
         }
-        let line = record.position().map_or(0, |p| p.line());
+        let line = record.position().map_or(0, |p| p.line()).max(records + 1);
         let cell = |idx: usize, name: &str| -> Result<f64, LogError> {
             let raw = record.get(idx).unwrap_or_default();
             let text = std::str::from_utf8(raw).map_err(|_| LogError::BadNumber {
@@ -106,8 +110,9 @@ pub fn read_csv<R: Read>(
     Ok(out)
 }
 
-fn csv_error(source: &str, e: &csv::Error) -> LogError {
-    let line = e.position().map(|p| p.line());
+/// The reader's error, its line at least `least` (a record's line: see [`read_csv`]).
+fn csv_error(source: &str, e: &csv::Error, least: u64) -> LogError {
+    let line = e.position().map(|p| p.line().max(least));
     let message = match e.kind() {
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
             format!("expected {expected_len} fields as in the header, found {len}")

@@ -82,6 +82,17 @@ fn control_bytes_in_a_cell_are_shown_escaped_not_sent_to_the_terminal() {
 }
 
 #[test]
+fn crlf_line_ends_name_the_same_lines() {
+    // The CSV reader's own count lags a line on CRLF files (rust-csv issue #395).
+    let e = read(b"time,az\r\n0.0,9.8\r\n0.01,abc\r\n").unwrap_err().to_string();
+    assert_eq!(e, "log.csv line 3, column `az`: `abc` is not a number");
+    let e = read(b"time,az\r\n0,abc\r\n").unwrap_err().to_string();
+    assert!(e.contains("line 2,"), "{e}");
+    let e = read(b"time,az\r\n0.0,9.8\r\n0.01\r\n").unwrap_err().to_string();
+    assert_eq!(e, "log.csv line 3: expected 2 fields as in the header, found 1");
+}
+
+#[test]
 fn ragged_row_names_line() {
     let e = read(b"time,az\n0.0,9.8\n0.01\n").unwrap_err().to_string();
     assert_eq!(e, "log.csv line 3: expected 2 fields as in the header, found 1");
