@@ -154,7 +154,7 @@ pub(crate) const FIELDS: &[Field] = &[
     Field {
         table: "ratio",
         key: "aw_factors",
-        comment: "The vector sum's multiplying factors [k_x, k_y, k_z], each in (0, 2]: [1, 1, 1] for comfort\n(§8.2.3; also what this project takes for a person lying down), [1.4, 1.4, 1] for health,\nseated (§7.2.3).",
+        comment: "The vector sum's multiplying factors [k_x, k_y, k_z], each from 0.1 to 2: [1, 1, 1] for comfort\n(§8.2.3; also what this project takes for a person lying down), [1.4, 1.4, 1] for health,\nseated (§7.2.3).",
         quoted: false,
         value: |c| {
             format!("[{}]", c.ratio.aw_factors.iter().map(|k| float(*k)).collect::<Vec<_>>().join(", "))

@@ -70,7 +70,7 @@ pub struct RatioConfig {
     pub measure: crate::measure::Measure,
     /// The axes `a_w` is taken over: the vertical alone (default) or ISO 2631-1's vector sum.
     pub aw_axes: crate::comfort::AwAxes,
-    /// The vector sum's multiplying factors `[k_x, k_y, k_z]`, each in `(0, 2]`.
+    /// The vector sum's multiplying factors `[k_x, k_y, k_z]`, each from 0.1 to 2.
     #[serde(deserialize_with = "crate::comfort::axes::three_factors")]
     pub aw_factors: [f64; 3],
 }

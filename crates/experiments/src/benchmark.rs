@@ -216,6 +216,7 @@ pub fn tune(vehicle: BenchVehicle, measure: BenchMeasure) -> Result<Tuned, SimEr
                 set_aside_samples: 0,
                 rejected_speed_samples: 0,
                 reordered_stamps: 0,
+                beyond_range_samples: 0,
                 steady,
                 fs_hz: params.imu.rate_hz,
                 mean_az_mps2: az.iter().sum::<f64>() / az.len().max(1) as f64,

@@ -21,7 +21,8 @@ pub struct LeftOut {
     pub no_vibration: usize,
     /// Lost on the log's time grid: a gap, or too many samples missing.
     pub gaps: usize,
-    /// Discarded for a non-finite IMU value (NaN or infinite).
+    /// Discarded for a non-finite IMU value (NaN or infinite), or one beyond the IMU's range
+    /// (see [`LogWindows::beyond_range_samples`](crate::tune::LogWindows::beyond_range_samples)).
     pub non_finite_imu: usize,
 }
 
@@ -35,7 +36,7 @@ impl LeftOut {
             (self.no_speed, "without a speed"),
             (self.no_vibration, "without vibration"),
             (self.gaps, "lost to gaps"),
-            (self.non_finite_imu, "with non-finite IMU values"),
+            (self.non_finite_imu, "with non-finite or out-of-range IMU values"),
         ];
         let said: Vec<String> =
             all.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();

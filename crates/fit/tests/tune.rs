@@ -63,14 +63,19 @@ fn column_order_does_not_change_the_windows() {
 
 /// `source` with `f` applied to its `az` column, into `name`.
 fn with_az(source: &Path, f: fn(f64) -> f64, name: &str) -> PathBuf {
+    with_column(source, "az", |_, a| f(a), name)
+}
+
+/// `source` with `f(row, value)` applied to its `column`, into `name`.
+fn with_column(source: &Path, column: &str, f: impl Fn(usize, f64) -> f64, name: &str) -> PathBuf {
     let text = std::fs::read_to_string(source).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
-    let az = header.split(',').position(|h| h == "az").unwrap();
+    let at = header.split(',').position(|h| h == column).unwrap();
     let mut out = format!("{header}\n");
-    for line in lines {
+    for (row, line) in lines.enumerate() {
         let mut fields: Vec<String> = line.split(',').map(str::to_owned).collect();
-        fields[az] = format!("{}", f(fields[az].parse().unwrap()));
+        fields[at] = format!("{}", f(row, fields[at].parse().unwrap()));
         out += &(fields.join(",") + "\n");
     }
     write_temp(name, &out)
@@ -164,6 +169,7 @@ fn a_measure_that_falls_with_speed_keeps_the_default_slope_and_says_so() {
         set_aside_samples: 0,
         rejected_speed_samples: 0,
         reordered_stamps: 0,
+        beyond_range_samples: 0,
         fs_hz: 100.0,
         mean_az_mps2: 9.8,
     };
@@ -172,4 +178,28 @@ fn a_measure_that_falls_with_speed_keeps_the_default_slope_and_says_so() {
     assert_eq!(t.slope, lqri_core::regulator::DEFAULT_SLOPE);
     assert!((t.not_rising_slope.unwrap() + 1.0).abs() < 0.05, "{:?}", t.not_rising_slope);
     assert!(t.slope_fit.is_none());
+}
+
+#[test]
+fn the_vector_sum_refuses_a_dead_or_vertical_horizontal_axis_and_drops_readings_beyond_range() {
+    let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
+    let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
+    let of = |imu: &Path| {
+        let log = lqri_fit::load_run_xyz(&format!("{},{}", imu.display(), wheels.display())).unwrap();
+        LogWindows::of_vector_sum(&log, "g", [1.0; 3])
+    };
+    let good = of(&imu).unwrap();
+    assert_eq!(good.beyond_range_samples, 0);
+    // A driver that publishes 0 on y: the total would be the vertical's with no word.
+    let e = of(&with_column(&imu, "ay", |_, _| 0.0, "dead_ay.csv")).unwrap_err();
+    assert!(e.to_string().contains("`ay` is 0.000 in every sample"), "{e}");
+    // Gravity on x (an IMU mounted on its side, or the columns out of order).
+    let e = of(&with_column(&imu, "ax", |_, a| a + 9.8, "x_up.csv")).unwrap_err();
+    assert!(e.to_string().contains("gravity is on a horizontal axis"), "{e}");
+    // One reading of 1000 m/s² on x in a window: the node drops that window, so does the fit.
+    let spiked = with_column(&imu, "ax", |row, a| if row == 250 { 1000.0 } else { a }, "spike.csv");
+    let w = of(&spiked).unwrap();
+    assert_eq!(w.beyond_range_samples, 1);
+    assert_eq!(w.left_out.non_finite_imu, good.left_out.non_finite_imu + 1);
+    assert_eq!(w.windows_in_all(), good.windows_in_all());
 }

@@ -47,6 +47,7 @@ fn colour(i: usize) -> RGBColor {
 pub fn write_fit_figure(
     path: &Path,
     title: &str,
+    quantity: crate::log::Quantity<'_>,
     groups: &[FitGroup<'_>],
     r0: f64,
 ) -> Result<(), FigureError> {
@@ -55,12 +56,13 @@ pub fn write_fit_figure(
     let (r_lo, r_hi) = all().fold((r0, r0), |(lo, hi), (_, r)| (lo.min(*r), hi.max(*r)));
     let (v_lo, v_hi) = if v_lo.is_finite() { (0.0, v_hi * 1.15) } else { (0.0, 1.0) };
     let (r_lo, r_hi) = (r_lo * 0.5, r_hi * 2.0);
-    let frame = FitFrame { title, groups, r0, v: (v_lo, v_hi), r: (r_lo, r_hi) };
+    let frame = FitFrame { title, quantity, groups, r0, v: (v_lo, v_hi), r: (r_lo, r_hi) };
     write_figure(path, (1000, 700), |root| draw_fit(root, &frame), |root| draw_fit(root, &frame))
 }
 
 struct FitFrame<'a> {
     title: &'a str,
+    quantity: crate::log::Quantity<'a>,
     groups: &'a [FitGroup<'a>],
     r0: f64,
     v: (f64, f64),
@@ -71,7 +73,7 @@ fn draw_fit<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &FitFrame<'_>)
 where
     DB::ErrorType: 'static,
 {
-    let FitFrame { title, groups, r0, v: (v_lo, v_hi), r: (r_lo, r_hi) } = *f;
+    let FitFrame { title, quantity, groups, r0, v: (v_lo, v_hi), r: (r_lo, r_hi) } = *f;
     {
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(root)
@@ -88,7 +90,7 @@ where
         chart
             .configure_mesh()
             .x_desc("speed (m/s)")
-            .y_desc("ratio r per window")
+            .y_desc(quantity.axis)
             .y_label_formatter(&|r| lqri_core::error::short(*r))
             .x_label_formatter(&|v| lqri_core::error::short(*v))
             .label_style(("sans-serif", 14))
@@ -119,7 +121,7 @@ where
         }
         chart
             .draw_series(DashedLineSeries::new(vec![(v_lo, r0), (v_hi, r0)], 8, 5, BLACK.stroke_width(2)))?
-            .label("r0")
+            .label(quantity.set_point)
             .legend(|(x, y)| crate::dashed_swatch!(x, y, BLACK.stroke_width(2)));
         chart
             .configure_series_labels()

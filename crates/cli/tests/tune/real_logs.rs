@@ -289,11 +289,15 @@ fn tuning_the_vector_sum_writes_a_configuration_that_regulates_it() {
     ok(lqri(&all));
     ok(lqri(&["config", "--config", out.to_str().unwrap()]));
     assert!(std::fs::read_to_string(&out).unwrap().contains("aw_axes = \"vector-sum\""));
-    // The vector sum is a_w's, and its factors are three in (0, 2].
+    // The vector sum is a_w's, and its factors are three from 0.1 to 2.
     for (args, said) in [
         (vec!["--target-speed-mps", "0.55", "--vector-sum"], "needs --measure iso2631"),
         (vec!["--measure", "iso2631", "--target-speed-mps", "0.55", "--vector-sum", "1,0,1"], "--vector-sum"),
         (vec!["--measure", "iso2631", "--target-speed-mps", "0.55", "--vector-sum", "1,1"], "three factors"),
+        (
+            vec!["--measure", "iso2631", "--target-speed-mps", "0.55", "--vector-sum", "1,1,0.01"],
+            "this is k_z",
+        ),
     ] {
         // The log first: a bare --vector-sum before it would take it for its factors.
         let mut all = vec!["tune", "--vehicle", "husky", fast.as_str()];
@@ -303,4 +307,19 @@ fn tuning_the_vector_sum_writes_a_configuration_that_regulates_it() {
         let err = String::from_utf8_lossy(&e.stderr);
         assert!(err.contains(said), "{err}");
     }
+    // A bare --vector-sum before the only log takes it for its factors, and says so.
+    let e = lqri(&[
+        "tune",
+        "--vehicle",
+        "husky",
+        "--measure",
+        "iso2631",
+        "--target-speed-mps",
+        "0.55",
+        "--vector-sum",
+        &fast,
+    ]);
+    assert_eq!(e.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(err.contains("took") && err.contains("it is a file"), "{err}");
 }

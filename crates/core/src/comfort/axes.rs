@@ -33,6 +33,9 @@ impl AwAxes {
 
 /// The largest multiplying factor accepted: ISO 2631-1's are 0.25–1.4 (§7.2.3, §8.2.3).
 pub const MAX_AXIS_FACTOR: f64 = 2.0;
+/// The smallest: below a tenth an axis is in effect left out of the total (a factor of 5e-324
+/// was taken, and printed in 320 digits), which is what `aw_axes = "vertical"` is for.
+pub const MIN_AXIS_FACTOR: f64 = 0.1;
 
 /// The factors of comfort on a seat surface, and of a person lying down (ISO 2631-1 gives
 /// these no factors of their own; 1 on each axis, as on a seat).
@@ -48,13 +51,17 @@ pub fn three_factors<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3],
         .map_err(|_| serde::de::Error::invalid_length(given.len(), &"three factors [k_x, k_y, k_z]"))
 }
 
-/// Checks the factors `[k_x, k_y, k_z]`: each finite, above 0 and at most [`MAX_AXIS_FACTOR`].
+/// Checks the factors `[k_x, k_y, k_z]`: each finite, from [`MIN_AXIS_FACTOR`] to
+/// [`MAX_AXIS_FACTOR`]; the refusal says which.
 pub fn validate_factors(factors: [f64; 3], field: &str) -> Result<(), ConfigError> {
-    match factors.iter().find(|k| !(k.is_finite() && **k > 0.0 && **k <= MAX_AXIS_FACTOR)) {
-        Some(&bad) => Err(ConfigError::new(
+    let fits = |k: f64| (MIN_AXIS_FACTOR..=MAX_AXIS_FACTOR).contains(&k);
+    match factors.iter().zip(["k_x", "k_y", "k_z"]).find(|(k, _)| !fits(**k)) {
+        Some((&bad, which)) => Err(ConfigError::new(
             field,
             bad,
-            format!("factors in (0, {MAX_AXIS_FACTOR}] (ISO 2631-1's are 0.25-1.4)"),
+            format!(
+                "factors from {MIN_AXIS_FACTOR} to {MAX_AXIS_FACTOR} (ISO 2631-1's are 0.25-1.4); this is {which}"
+            ),
         )),
         None => Ok(()),
     }

@@ -60,11 +60,19 @@ fn its_settings_are_checked_by_name() {
     let e = c.validate().unwrap_err();
     assert_eq!(e.field, "imu.signals");
     assert!(e.allowed.contains("x, y and z"), "{e}");
-    // Factors in (0, 2].
-    for bad in [[0.0, 1.0, 1.0], [1.0, 2.5, 1.0], [1.0, 1.0, f64::INFINITY]] {
+    // Factors from 0.1 to 2.
+    for (bad, which) in [
+        ([0.0, 1.0, 1.0], "k_x"),
+        ([1.0, 2.5, 1.0], "k_y"),
+        ([1.0, 1.0, f64::INFINITY], "k_z"),
+        ([1.0, 1.0, 5e-324], "k_z"),
+        ([0.099, 1.0, 1.0], "k_x"),
+    ] {
         let e = summing(bad).validate().unwrap_err();
         assert_eq!(e.field, "ratio.aw_factors", "{e}");
+        assert!(e.allowed.contains(which), "{e}");
     }
+    assert!(summing([0.1, 2.0, 0.25]).validate().is_ok());
     // Three signals with the vertical a_w alone are refused as before.
     let mut c = summing([1.0; 3]);
     c.ratio.aw_axes = AwAxes::Vertical;

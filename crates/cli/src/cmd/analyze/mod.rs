@@ -120,13 +120,20 @@ fn vector_sum_factors(args: &AnalyzeArgs) -> Result<Option<[f64; 3]>, Failure> {
     args.vector_sum.as_deref().map(parse_vector_sum).transpose()
 }
 
-/// `--vector-sum KX,KY,KZ` (of `analyze` and `tune`): exactly three factors, each in (0, 2].
+/// `--vector-sum KX,KY,KZ` (of `analyze` and `tune`): exactly three factors, each from 0.1 to 2.
 pub(crate) fn parse_vector_sum(text: &str) -> Result<[f64; 3], Failure> {
     let parsed: Vec<f64> = text.split(',').filter_map(|k| k.trim().parse().ok()).collect();
     match <[f64; 3]>::try_from(parsed.as_slice()) {
         Ok(k) if text.split(',').count() == 3 => {
             lqri_core::comfort::axes::validate_factors(k, "--vector-sum").usage()?;
             Ok(k)
+        }
+        // A bare --vector-sum before a log takes the log for its factors.
+        _ if text.split(',').any(|part| std::path::Path::new(part).exists()) => {
+            Err(crate::failure::usage_error(format!(
+                "--vector-sum took `{text}` for its factors, but it is a file: give the factors \
+                 (--vector-sum 1,1,1), or put --vector-sum after the logs"
+            )))
         }
         _ => Err(crate::failure::usage_error(format!(
             "--vector-sum {text}: three factors KX,KY,KZ, comma-separated (ISO 2631-1's are 0.25-1.4)"

@@ -23,7 +23,9 @@ pub struct TuneArgs {
     /// Logs: a BorealTC-style pair IMU.csv,WHEELS.csv (columns found by name: time, az;
     /// time, velL, velR), an MCAP file with sensor_msgs/Imu and nav_msgs/Odometry, or a
     /// rosbag2 folder (metadata.yaml; MCAP or SQLite .db3 storage).
-    #[arg(required = true, value_name = "LOG")]
+    /// (At least one: checked in `run`, so that a bare --vector-sum that took the only LOG for
+    /// its factors says so.)
+    #[arg(value_name = "LOG")]
     logs: Vec<String>,
     /// The robot: a vehicle preset (jackal, husky) or a TOML file of one (its track width and
     /// top speed go into the configuration; for the jackal, the J100's effective track width,
@@ -100,6 +102,14 @@ struct GroupJson<'a> {
 
 /// Runs `lqri tune`.
 pub fn run(args: &TuneArgs) -> Result<String, Failure> {
+    if args.logs.is_empty() {
+        return Err(match args.vector_sum.as_deref() {
+            Some(text) => crate::cmd::analyze::parse_vector_sum(text)
+                .err()
+                .unwrap_or_else(|| usage_error("tune needs at least one LOG")),
+            None => usage_error("tune needs at least one LOG"),
+        });
+    }
     let vehicle = check_args(args)?;
     let m = measure::resolve(args)?;
     check_outputs(args)?;
@@ -127,7 +137,7 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
         write_config(path, &config)?;
     }
     if let Some(path) = &args.plot {
-        plot(path, &tuning, &windows)?;
+        plot(path, &tuning, &windows, &config)?;
     }
     if args.json {
         return json(&tuning, &config);
@@ -135,7 +145,12 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     Ok(table(args, &tuning, &config, (target_mps, given)))
 }
 
-fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<(), Failure> {
+fn plot(
+    path: &std::path::Path,
+    tuning: &Tuning,
+    logs: &[LogWindows],
+    config: &ControllerConfig,
+) -> Result<(), Failure> {
     let pooled: Vec<Vec<(f64, f64)>> = tuning
         .groups
         .iter()
@@ -153,15 +168,21 @@ fn plot(path: &std::path::Path, tuning: &Tuning, logs: &[LogWindows]) -> Result<
             scatter_ln: g.fit.scatter_ln,
         })
         .collect();
+    use lqri_plot::log::Quantity;
+    let (quantity, name) = match (config.ratio.measure, config.ratio.aw_axes) {
+        (lqri_core::Measure::Ratio, _) => (Quantity::RATIO, "r"),
+        (_, lqri_core::comfort::AwAxes::Vertical) => (Quantity::AW, "a_w"),
+        (_, lqri_core::comfort::AwAxes::VectorSum) => (Quantity::AW_VECTOR_SUM, "a_w (vector sum)"),
+    };
     let title = format!(
-        "r against speed: r0 = {}, slope {}",
+        "{name} against speed: set point {}, slope {}",
         lqri_core::error::fixed(tuning.r0, 6),
         lqri_core::error::fixed(tuning.slope, 2)
     );
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display())).data()?;
     }
-    lqri_plot::scatter::write_fit_figure(path, &title, &groups, tuning.r0).data()?;
+    lqri_plot::scatter::write_fit_figure(path, &title, quantity, &groups, tuning.r0).data()?;
     crate::failure::note(&format!("wrote {}", path.display()));
     Ok(())
 }
@@ -174,6 +195,14 @@ fn usable(windows: Vec<LogWindows>) -> Vec<LogWindows> {
         crate::failure::note(&format!(
             "warning: {}: {} speed samples rejected (a non-finite stamp, speed or yaw rate)",
             w.name, w.rejected_speed_samples
+        ));
+    }
+    for w in windows.iter().filter(|w| w.beyond_range_samples > 0) {
+        crate::failure::note(&format!(
+            "warning: {}: {} IMU samples beyond ±{} m/s², the IMU range the configuration keeps (16 g): the node takes them for no measurement, so their windows are left out here too",
+            w.name,
+            w.beyond_range_samples,
+            lqri_core::error::fixed(lqri_core::config::DEFAULT_IMU_RANGE_MPS2, 1)
         ));
     }
     for w in windows.iter().filter(|w| w.reordered_stamps > 0) {
@@ -193,7 +222,7 @@ fn usable(windows: Vec<LogWindows>) -> Vec<LogWindows> {
         crate::failure::note(&format!(
             "warning: {}: no straight, steady window with vibration in it (of {}: {}; {} speed samples rejected as non-finite): left out",
             w.name,
-            w.windows,
+            w.windows_in_all(),
             w.left_out.describe(),
             w.rejected_speed_samples
         ));
