@@ -1,8 +1,9 @@
 """Writes the built-in recorded ground of `lqri experiment replay`: from a BorealTC folder (one
 sub-folder per terrain, runs as imu_XX.csv and pro_XX.csv), the stretches of each run where the
-Husky drives straight, as two files per run: `TERRAIN_XX_imu.csv` (time,az) and
-`TERRAIN_XX_pro.csv` (time,velL,velR: the wheel speeds), rows copied from the source in order, az
-rounded to 1e-6 m/s² (below the resolution of the IMU's float32 samples at 1 g).
+Husky drives straight, as two files per run: `TERRAIN_XX_imu.csv` (time,ax,ay,az: the vector sum
+needs the horizontal axes too) and `TERRAIN_XX_pro.csv` (time,velL,velR: the wheel speeds), rows
+copied from the source in order, the accelerations rounded to 1e-6 m/s² (below the resolution of
+the IMU's float32 samples at 1 g).
 
 Which windows are steady is decided by lqri itself when it reads them; this only leaves out what
 no steady window can be in: turning in place and standing. The run is cut into 1 s windows from
@@ -56,19 +57,19 @@ def main():
             run = name[4:-4]
             ih, imu = rows(os.path.join(folder, name))
             ph, pro = rows(os.path.join(folder, f"pro_{run}.csv"))
-            az = ih.index("az")
+            axes = [ih.index(c) for c in ("ax", "ay", "az")]
             t0 = imu[0][0]
             good = straight_windows([r[0] for r in imu], pro)
             near = [any(good[max(0, k - 1):k + 2]) for k in range(len(good))]
-            keep = [(row[0], row[az]) for row in imu if near[int((row[0] - t0) // WINDOW_S)]]
+            keep = [(row[0], [row[c] for c in axes]) for row in imu if near[int((row[0] - t0) // WINDOW_S)]]
             if not keep:
                 continue
             lo, hi = keep[0][0] - MARGIN_S, keep[-1][0] + MARGIN_S
             stem = os.path.join(out, f"{terrain}_{run}")
             with open(f"{stem}_imu.csv", "w") as f:
-                f.write("time,az\n")
+                f.write("time,ax,ay,az\n")
                 for t, a in keep:
-                    f.write(f"{t!r},{a:.6f}\n")
+                    f.write(f"{t!r}," + ",".join(f"{x:.6f}" for x in a) + "\n")
             with open(f"{stem}_pro.csv", "w") as f:
                 f.write("time,velL,velR\n")
                 cols = [ph.index(c) for c in ("time", "velL", "velR")]

@@ -307,11 +307,35 @@ impl MeasureMeter {
         Ok(Self { meter, measure })
     }
 
+    /// A meter of `config`'s windows of three signals, x, y and z, whose `a_w` is ISO 2631-1's
+    /// vector sum with `factors` (its `r` that of the three, weighted equally); push with
+    /// [`Self::push_xyz`].
+    pub fn summed(
+        config: &crate::ratio::RatioConfig,
+        factors: [f64; 3],
+    ) -> Result<Self, crate::error::ConfigError> {
+        crate::comfort::axes::validate_factors(factors, "aw_factors")?;
+        let meter = crate::ratio::RatioMeter::new(config, &[1.0 / 3.0; 3])?;
+        let sum = SumAxes { x: 0, y: 1, factors };
+        let measure =
+            WindowMeasure::new(config.measure, (config.fs_hz, config.window_samples()), Some(2), Some(sum));
+        Ok(Self { meter, measure })
+    }
+
     /// One sample; what became of the window it completed, if it did:
     /// [`WindowEnd::Ratio`](crate::ratio::WindowEnd::Ratio) carries the configured measure.
     pub fn push(&mut self, value: f64) -> Option<crate::ratio::WindowEnd> {
+        self.push_all(&[value])
+    }
+
+    /// One sample of x, y and z, for a meter made [`summed`](Self::summed).
+    pub fn push_xyz(&mut self, xyz: [f64; 3]) -> Option<crate::ratio::WindowEnd> {
+        self.push_all(&xyz)
+    }
+
+    fn push_all(&mut self, values: &[f64]) -> Option<crate::ratio::WindowEnd> {
         use crate::ratio::WindowEnd;
-        match self.meter.push(&[value])? {
+        match self.meter.push(values)? {
             WindowEnd::Ratio(r) => {
                 let meter = &self.meter;
                 let end = self.measure.of(r, |i| meter.last_window(i));

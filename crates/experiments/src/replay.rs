@@ -77,6 +77,8 @@ pub struct Replay {
     pub speeds: Vec<TerrainSpeed>,
     /// The plant's leave-one-out check.
     pub validation: Validation,
+    /// With the vector sum: its factors `[k_x, k_y, k_z]` (each window's `a_w` the total).
+    pub aw_factors: Option<[f64; 3]>,
     /// The set points.
     pub set_points: Vec<SetPoint>,
     /// Every run.
@@ -90,7 +92,8 @@ pub struct ReplaySettings<'a> {
     pub at_speeds_mps: &'a [f64],
     /// The regulator's law.
     pub law: RegulatorLaw,
-    /// The measure regulated; with a set point given, that set point on every terrain (the
+    /// The measure regulated (over three axes if the grounds were read for the vector sum);
+    /// with a set point given, that set point on every terrain (the
     /// oracle then the speed the plant gives it at), else one per speed.
     pub measure: BenchMeasure,
     /// Seeds: each picks where in the recordings a run starts.
@@ -185,6 +188,10 @@ pub fn run(
         v0_mps: HUSKY_TARGET_MPS,
         speeds,
         validation,
+        aw_factors: grounds
+            .first()
+            .and_then(|g| g.aw_factors)
+            .filter(|_| settings.measure.measure == Measure::Iso2631),
         set_points: set_points.into_iter().map(|(_, _, sp)| sp).collect(),
         runs,
     })
@@ -260,7 +267,10 @@ fn one(
     (law, measure): (RegulatorLaw, Measure),
     vehicle: &VehicleParams,
 ) -> Result<ReplayRun, ReplayError> {
-    let c = controller(law, measure, sp.r0, ground.fs_hz, vehicle);
+    let mut c = controller(law, measure, sp.r0, ground.fs_hz, vehicle);
+    if let Some(k) = ground.aw_factors.filter(|_| measure == Measure::Iso2631) {
+        lqri_core::comfort::axes::sum_over_axes(&mut c, k);
+    }
     let limit_s = 2.0 * PATH_M / c.regulator.v_min_mps.max(0.05);
     let name = format!("{}-{:.2}-{seed}", ground.label, sp.at_speed_mps);
     let closed = closed_loop::drive(&name, &mut ReplayPlant::new(ground, slope, seed), &c, vehicle, limit_s)?;

@@ -46,11 +46,20 @@ pub const TERRAINS: [&str; 5] = ["asphalt", "flooring", "ice", "sandy-loam", "sn
 /// The built-in runs of `terrain` (one of [`TERRAINS`]), read as `lqri tune` reads a BorealTC
 /// run given as `imu_XX.csv,pro_XX.csv`.
 pub fn runs(terrain: &str) -> Result<Vec<RunLog>, ReplayError> {
+    runs_of(terrain, &["az"])
+}
+
+/// [`runs`] with x, y and z, as `lqri_fit::load_run_xyz` reads them.
+pub fn runs_xyz(terrain: &str) -> Result<Vec<RunLog>, ReplayError> {
+    runs_of(terrain, &["ax", "ay", "az"])
+}
+
+fn runs_of(terrain: &str, axes: &[&str]) -> Result<Vec<RunLog>, ReplayError> {
     RUNS.iter()
         .filter(|r| r.terrain == terrain)
         .map(|r| {
             let name = format!("borealtc/{}", r.name);
-            let az = lqri_logs::read_csv(r.imu.as_bytes(), &name, "time", &["az"])
+            let az = lqri_logs::read_csv(r.imu.as_bytes(), &name, "time", axes)
                 .map_err(|e| ReplayError::log(&name, e))?;
             let track = lqri_logs::read_wheels_csv(r.wheels.as_bytes(), &name)
                 .map_err(|e| ReplayError::log(&name, e))?;
@@ -62,4 +71,9 @@ pub fn runs(terrain: &str) -> Result<Vec<RunLog>, ReplayError> {
 /// Every built-in terrain's ground.
 pub fn grounds() -> Result<Vec<RecordedGround>, ReplayError> {
     TERRAINS.iter().map(|t| RecordedGround::from_runs(t, &runs(t)?)).collect()
+}
+
+/// Every built-in terrain's ground, read for the vector sum with `factors`.
+pub fn grounds_summed(factors: [f64; 3]) -> Result<Vec<RecordedGround>, ReplayError> {
+    TERRAINS.iter().map(|t| RecordedGround::from_runs_summed(t, &runs_xyz(t)?, factors)).collect()
 }

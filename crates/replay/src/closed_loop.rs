@@ -40,10 +40,12 @@ struct Drive<'a> {
 impl Drive<'_> {
     /// An IMU sample of `plant` at `t_s`, the robot at `speed_mps`; a completed window recorded.
     fn on_sample(&mut self, plant: &mut ReplayPlant, t_s: f64, speed_mps: f64) {
-        self.last_az = plant.sample(speed_mps);
+        // x and y are 0 unless the ground was read for the vector sum.
+        let xyz = plant.sample_xyz(speed_mps);
+        self.last_az = xyz[2];
         self.speed_sum += speed_mps;
         self.speed_n += 1;
-        let end = self.controller.push_imu(t_s, [0.0, 0.0, self.last_az]);
+        let end = self.controller.push_imu(t_s, xyz);
         if let Some(WindowEnd::Ratio(r)) = end {
             self.run.windows.push(WindowRecord {
                 t_s,
@@ -121,7 +123,7 @@ pub fn drive(
         geometry,
         body: Body { pose: Pose2::default(), wheels: WheelSpeeds::ZERO, distance_m: 0.0 },
         command: WheelSpeeds::ZERO,
-        last_az: plant.sample(0.0),
+        last_az: plant.sample_xyz(0.0)[2],
         pending_r: None,
         speed_sum: 0.0,
         speed_n: 0,

@@ -4,7 +4,7 @@
 
 use lqri_core::stats::{median, quantile_sorted};
 use lqri_fit::RunLog;
-use lqri_fit::observe::{GROUP_WIDTH_MPS, observe_counted};
+use lqri_fit::observe::{GROUP_WIDTH_MPS, observe_counted, observe_summed};
 use serde::Serialize;
 
 use crate::error::ReplayError;
@@ -26,10 +26,12 @@ pub struct RecordedSpeed {
     /// Each window's `r`, as the log's analysis measured it, in recorded order.
     pub ratios: Vec<f64>,
     /// Each window's `a_w` (ISO 2631-1, Wk), m/s², from the same analysis of the same
-    /// samples, in recorded order.
+    /// samples, in recorded order; with the vector sum, its total over x, y and z.
     pub aw_mps2: Vec<f64>,
     /// Stretches of consecutive windows: vertical acceleration, m/s², gravity included.
     pub stretches: Vec<Vec<f64>>,
+    /// With the vector sum: the same stretches' `(x, y)` accelerations, m/s² (else empty).
+    pub horizontal: Vec<Vec<[f64; 2]>>,
     /// The logs its windows come from.
     pub logs: Vec<String>,
 }
@@ -86,6 +88,8 @@ pub struct RecordedGround {
     pub irregular_windows: usize,
     /// Steady windows left out for having no vibration (`r` at most [`MIN_RATIO`]).
     pub still_windows: usize,
+    /// With the vector sum ([`Self::from_runs_summed`]): its factors `[k_x, k_y, k_z]`.
+    pub aw_factors: Option<[f64; 3]>,
 }
 
 /// A steady window's samples and what the analysis said of it.
@@ -96,11 +100,33 @@ struct Taken {
     r: f64,
     aw_mps2: Option<f64>,
     samples: Vec<f64>,
+    horizontal: Vec<[f64; 2]>,
 }
 
 impl RecordedGround {
     /// The ground of the runs `runs`, under `label`.
     pub fn from_runs(label: &str, runs: &[RunLog]) -> Result<Self, ReplayError> {
+        Self::of_runs(label, runs, None)
+    }
+
+    /// [`Self::from_runs`] of runs read with their x, y and z accelerations
+    /// ([`lqri_fit::load_run_xyz`]): the same windows, speeds and `r` (of z), each window's
+    /// `a_w` the vector sum with `factors`, and the horizontal samples kept beside the vertical.
+    pub fn from_runs_summed(label: &str, runs: &[RunLog], factors: [f64; 3]) -> Result<Self, ReplayError> {
+        if let Some(run) = runs.iter().find(|r| r.az.signals.len() != 3) {
+            return Err(ReplayError::log(
+                &run.name,
+                lqri_logs::LogError::Config(lqri_core::ConfigError::new(
+                    "signals",
+                    run.az.signals.len(),
+                    "three, x, y and z, for the vector sum",
+                )),
+            ));
+        }
+        Self::of_runs(label, runs, Some(factors))
+    }
+
+    fn of_runs(label: &str, runs: &[RunLog], factors: Option<[f64; 3]>) -> Result<Self, ReplayError> {
         let mut fs_hz: Option<f64> = None;
         let (mut taken, mut irregular_windows, mut still_windows) = (Vec::new(), 0, 0);
         for (log, run) in runs.iter().enumerate() {
@@ -119,26 +145,54 @@ impl RecordedGround {
             }
             let fs = fs_hz.unwrap_or(fs);
             let n = (fs.round() as usize).max(1);
-            let (windows, _) =
-                observe_counted(&run.az, &run.track, Some(fs)).map_err(|e| ReplayError::log(&run.name, e))?;
+            // The windows, their speeds and `r` are the vertical's whichever the axes read.
+            let vertical = vertical_of(&run.az);
+            let (windows, _) = observe_counted(&vertical, &run.track, Some(fs))
+                .map_err(|e| ReplayError::log(&run.name, e))?;
+            let totals = match factors {
+                Some(k) => Some(
+                    observe_summed(&run.az, &run.track, Some(fs), Some(k))
+                        .map_err(|e| ReplayError::log(&run.name, e))?
+                        .0,
+                ),
+                None => None,
+            };
             let times = sorted_times(&run.az.time_s);
+            let z = run.az.signals.len().saturating_sub(1);
             for w in windows.iter().filter(|w| w.steady()) {
                 if w.r.is_nan() || w.r <= MIN_RATIO {
                     still_windows += 1;
                     continue;
                 }
-                let (Some(speed), Some(samples)) = (w.speed_mps, samples_of(run, &times, w.t_start_s, n, fs))
+                let (Some(speed), Some(samples)) =
+                    (w.speed_mps, samples_of(run, &times, w.t_start_s, n, fs, z))
                 else {
                     irregular_windows += 1;
                     continue;
+                };
+                // With the vector sum: the window's total, and its x and y samples.
+                let (aw_mps2, horizontal) = match &totals {
+                    None => (w.aw_mps2, Vec::new()),
+                    Some(totals) => {
+                        let total =
+                            totals.iter().find(|o| o.t_start_s == w.t_start_s).and_then(|o| o.aw_mps2);
+                        let x = samples_of(run, &times, w.t_start_s, n, fs, 0);
+                        let y = samples_of(run, &times, w.t_start_s, n, fs, 1);
+                        let (Some(total), Some(x), Some(y)) = (total, x, y) else {
+                            irregular_windows += 1;
+                            continue;
+                        };
+                        (Some(total), x.into_iter().zip(y).map(|(a, b)| [a, b]).collect())
+                    }
                 };
                 taken.push(Taken {
                     speed_mps: speed.abs(),
                     log,
                     t_start_s: w.t_start_s,
                     r: w.r,
-                    aw_mps2: w.aw_mps2,
+                    aw_mps2,
                     samples,
+                    horizontal,
                 });
             }
         }
@@ -161,6 +215,7 @@ impl RecordedGround {
             small,
             irregular_windows,
             still_windows,
+            aw_factors: factors,
         })
     }
 
@@ -197,14 +252,32 @@ fn sorted_times(time_s: &[f64]) -> Vec<(f64, usize)> {
     t
 }
 
-/// The `n` samples of the window starting at `t0`, if the log holds exactly that many there
-/// and every one is finite.
-fn samples_of(run: &RunLog, times: &[(f64, usize)], t0: f64, n: usize, fs_hz: f64) -> Option<Vec<f64>> {
+/// The log's vertical acceleration alone (its last signal: z, or the only one).
+fn vertical_of(columns: &lqri_logs::CsvColumns) -> lqri_logs::CsvColumns {
+    let last = columns.signals.len().saturating_sub(1);
+    lqri_logs::CsvColumns {
+        source: columns.source.clone(),
+        time_s: columns.time_s.clone(),
+        signals: columns.signals.get(last).cloned().into_iter().collect(),
+        signal_names: columns.signal_names.get(last).cloned().into_iter().collect(),
+    }
+}
+
+/// The `n` samples of signal `signal` in the window starting at `t0`, if the log holds exactly
+/// that many there and every one is finite.
+fn samples_of(
+    run: &RunLog,
+    times: &[(f64, usize)],
+    t0: f64,
+    n: usize,
+    fs_hz: f64,
+    signal: usize,
+) -> Option<Vec<f64>> {
     // Half a period either side: a sample belongs to the window its stamp rounds into.
     let (lo, hi) = (t0 - 0.5 / fs_hz, t0 + (n as f64 - 0.5) / fs_hz);
     let first = times.partition_point(|(t, _)| *t < lo);
     let last = times.partition_point(|(t, _)| *t < hi);
-    let az = run.az.signals.first()?;
+    let az = run.az.signals.get(signal)?;
     let out: Vec<f64> = times.get(first..last)?.iter().filter_map(|&(_, i)| az.get(i).copied()).collect();
     (out.len() == n && out.iter().all(|a| a.is_finite())).then_some(out)
 }
@@ -235,6 +308,7 @@ fn group(mut taken: Vec<Taken>, runs: &[RunLog], window_s: f64) -> (Vec<Recorded
 
 fn speed_of(windows: &[Taken], runs: &[RunLog], speed_mps: f64, window_s: f64) -> RecordedSpeed {
     let mut stretches: Vec<Vec<f64>> = Vec::new();
+    let mut horizontal: Vec<Vec<[f64; 2]>> = Vec::new();
     let mut logs: Vec<String> = Vec::new();
     let mut previous: Option<(usize, f64)> = None;
     for w in windows {
@@ -243,6 +317,12 @@ fn speed_of(windows: &[Taken], runs: &[RunLog], speed_mps: f64, window_s: f64) -
         match stretches.last_mut() {
             Some(last) if follows => last.extend_from_slice(&w.samples),
             _ => stretches.push(w.samples.clone()),
+        }
+        if !w.horizontal.is_empty() {
+            match horizontal.last_mut() {
+                Some(last) if follows => last.extend_from_slice(&w.horizontal),
+                _ => horizontal.push(w.horizontal.clone()),
+            }
         }
         if let Some(run) = runs.get(w.log).filter(|r| !logs.contains(&r.name)) {
             logs.push(run.name.clone());
@@ -254,6 +334,7 @@ fn speed_of(windows: &[Taken], runs: &[RunLog], speed_mps: f64, window_s: f64) -
         ratios: windows.iter().map(|w| w.r).collect(),
         aw_mps2: windows.iter().filter_map(|w| w.aw_mps2).collect(),
         stretches,
+        horizontal,
         logs,
     }
 }

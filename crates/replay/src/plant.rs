@@ -41,6 +41,11 @@ pub struct ReplayPlant {
     gravity_mps2: f64,
     /// Per recorded speed: its vibration, stretches joined by cross-fades into one loop.
     loops: Vec<Vec<f64>>,
+    /// With the vector sum: per recorded speed, its x and y, joined the same way (sample for
+    /// sample beside `loops`), and their means over the ground (else empty).
+    horizontal: Vec<[Vec<f64>; 2]>,
+    horizontal_mean_mps2: [f64; 2],
+    aw_factors: Option<[f64; 3]>,
     ln_speed: Vec<f64>,
     ln_r_recorded: Vec<f64>,
     curve: MedianCurve,
@@ -65,12 +70,32 @@ impl ReplayPlant {
                 joined_loop(&centred, fade_samples)
             })
             .collect();
+        let horizontal_mean_mps2 = horizontal_means(ground);
+        // Only a ground read for the vector sum has them, at every speed.
+        let summed = ground.aw_factors.is_some();
+        let horizontal = ground
+            .speeds
+            .iter()
+            .filter(|_| summed)
+            .map(|s| {
+                let [mx, my] = horizontal_mean_mps2;
+                let axis = |pick: fn(&[f64; 2]) -> f64, mean: f64| {
+                    let centred: Vec<Vec<f64>> =
+                        s.horizontal.iter().map(|st| st.iter().map(|xy| pick(xy) - mean).collect()).collect();
+                    joined_loop(&centred, fade_samples)
+                };
+                [axis(|xy| xy[0], mx), axis(|xy| xy[1], my)]
+            })
+            .collect();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let cursor = loops.iter().map(|l| rng.random_range(0..l.len().max(1))).collect();
         Self {
             fs_hz: ground.fs_hz,
             gravity_mps2,
             loops,
+            horizontal,
+            horizontal_mean_mps2,
+            aw_factors: ground.aw_factors,
             ln_speed: ground.speeds.iter().map(|s| s.speed_mps.ln()).collect(),
             ln_r_recorded: ground.speeds.iter().map(|s| s.r_median().ln()).collect(),
             curve: MedianCurve::of(ground, slope_beyond),
@@ -114,6 +139,18 @@ impl ReplayPlant {
     /// The next vertical acceleration sample, m/s² (gravity included), with the robot at
     /// `speed_mps` (its magnitude counts; a non-finite speed counts as standing).
     pub fn sample(&mut self, speed_mps: f64) -> f64 {
+        self.sample_xyz(speed_mps)[2]
+    }
+
+    /// The vector sum's factors, when its ground was read for it: it plays x and y too.
+    pub fn aw_factors(&self) -> Option<[f64; 3]> {
+        self.aw_factors
+    }
+
+    /// The next sample of x, y and z, m/s², with the robot at `speed_mps`: x and y (0 unless
+    /// [`Self::aw_factors`] says the ground has them) from the same instant of the same recording as z, scaled
+    /// by the same factor (the vertical `r`'s curve: docs/REPLAY.md).
+    pub fn sample_xyz(&mut self, speed_mps: f64) -> [f64; 3] {
         let v = if speed_mps.is_finite() { speed_mps.abs() } else { 0.0 }.max(MIN_DRIVING_MPS);
         self.follow(v);
         let ln_r = self.curve.ln_r_at(v);
@@ -122,11 +159,15 @@ impl ReplayPlant {
             // Equal power: the two loops are unrelated signals.
             let x = (fade.done as f64 + 0.5) / self.fade_samples as f64;
             let (out, inn) = ((0.5 * std::f64::consts::PI * x).cos(), (0.5 * std::f64::consts::PI * x).sin());
-            vibration = inn * vibration + out * self.next_of(fade.from, ln_r);
+            let from = self.next_of(fade.from, ln_r);
+            for (v, f) in vibration.iter_mut().zip(from) {
+                *v = inn * *v + out * f;
+            }
             fade.done += 1;
             self.fade = (fade.done < self.fade_samples).then_some(fade);
         }
-        self.gravity_mps2 + vibration
+        let [mx, my] = self.horizontal_mean_mps2;
+        [mx + vibration[0], my + vibration[1], self.gravity_mps2 + vibration[2]]
     }
 
     /// Moves to another recorded speed when it is nearer by the margin.
@@ -142,18 +183,43 @@ impl ReplayPlant {
         }
     }
 
-    /// Loop `index`'s next sample, scaled from its recorded median to `ln_r`.
-    fn next_of(&mut self, index: usize, ln_r: f64) -> f64 {
+    /// Loop `index`'s next sample of x, y and z (x and y 0 without them), scaled from its
+    /// recorded median to `ln_r`.
+    fn next_of(&mut self, index: usize, ln_r: f64) -> [f64; 3] {
         let (Some(l), Some(c), Some(&own)) =
             (self.loops.get(index), self.cursor.get_mut(index), self.ln_r_recorded.get(index))
         else {
-            return 0.0;
+            return [0.0; 3];
         };
-        let Some(&a) = l.get(*c) else { return 0.0 };
+        let at = *c;
+        let Some(&a) = l.get(at) else { return [0.0; 3] };
         *c = (*c + 1) % l.len();
         let k = (0.5 * (ln_r - own)).exp();
-        if k.is_finite() { k * a } else { 0.0 }
+        if !k.is_finite() {
+            return [0.0; 3];
+        }
+        let xy = |axis: usize| {
+            self.horizontal
+                .get(index)
+                .and_then(|h| h.get(axis))
+                .and_then(|l| l.get(at))
+                .copied()
+                .unwrap_or(0.0)
+        };
+        [k * xy(0), k * xy(1), k * a]
     }
+}
+
+/// The mean x and y over every kept sample of `ground` (0 without them): a tilted IMU's share
+/// of gravity, put back as it was recorded.
+fn horizontal_means(ground: &RecordedGround) -> [f64; 2] {
+    let (mut sum, mut n) = ([0.0; 2], 0usize);
+    for xy in ground.speeds.iter().flat_map(|s| s.horizontal.iter().flatten()) {
+        sum[0] += xy[0];
+        sum[1] += xy[1];
+        n += 1;
+    }
+    if n == 0 { [0.0; 2] } else { sum.map(|s| s / n as f64) }
 }
 
 /// The stretches joined into one loop: each join (and the loop's own, last to first) is an

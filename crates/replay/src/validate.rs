@@ -107,13 +107,24 @@ pub fn played(
     measure: Measure,
 ) -> Result<Vec<f64>, ReplayError> {
     let config = RatioConfig { fs_hz: plant.fs_hz(), measure, ..RatioConfig::default() };
-    let mut meter = MeasureMeter::new(&config).map_err(ReplayError::Meter)?;
+    // A ground read for the vector sum is measured in a_w over its three axes, as the node
+    // would; its r is the vertical's, as everywhere in the replay.
+    let summed = plant.aw_factors().filter(|_| measure == Measure::Iso2631);
+    let mut meter = match summed {
+        Some(k) => MeasureMeter::summed(&config, k),
+        None => MeasureMeter::new(&config),
+    }
+    .map_err(ReplayError::Meter)?;
     plant.start_at(speed_mps);
     let mut out = Vec::with_capacity(windows);
     // A window the meter drops (none on a plant's finite samples) ends the count all the same.
     let mut ended = 0;
     while ended < windows {
-        if let Some(end) = meter.push(plant.sample(speed_mps)) {
+        let end = match summed {
+            Some(_) => meter.push_xyz(plant.sample_xyz(speed_mps)),
+            None => meter.push(plant.sample(speed_mps)),
+        };
+        if let Some(end) = end {
             ended += 1;
             if let WindowEnd::Ratio(r) = end {
                 out.push(r);

@@ -19,6 +19,11 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         Some(name) => BenchVehicle::from_name(name)
             .ok_or_else(|| usage_error(format!("--vehicle {name}: the benchmark knows jackal and husky")))?,
     };
+    if args.vector_sum.is_some() {
+        return Err(usage_error(
+            "--vector-sum is for experiment replay: the simulator's IMU plays the vertical axis alone",
+        ));
+    }
     let law = law(args)?;
     let measure = measure(args)?;
     law_fits(law, measure)?;

@@ -65,12 +65,16 @@ pub struct ExperimentArgs {
     /// uncomfortable: 1.25, very-uncomfortable: 2) [default: 0.5].
     #[arg(long, value_name = "A", allow_hyphen_values = true)]
     pub(crate) target_aw_mps2: Option<String>,
+    /// `replay` with `--measure iso2631`: regulate ISO 2631-1's vector sum over the
+    /// recordings' x, y and z (Wd, Wd, Wk) with the factors KX,KY,KZ [default: 1,1,1, comfort].
+    #[arg(long, value_name = "KX,KY,KZ", num_args = 0..=1, default_missing_value = "1,1,1")]
+    pub(crate) vector_sum: Option<String>,
 }
 
 impl ExperimentArgs {
     /// Whether an option only `benchmark` and `replay` take was given.
     pub(crate) fn has_measure(&self) -> bool {
-        self.measure.is_some() || self.target_aw_mps2.is_some()
+        self.measure.is_some() || self.target_aw_mps2.is_some() || self.vector_sum.is_some()
     }
 }
 

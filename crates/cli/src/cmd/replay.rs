@@ -49,7 +49,11 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if let Some(dir) = &args.out {
         crate::failure::require_out_folder(dir)?;
     }
-    let grounds = grounds(args)?;
+    let factors = args.vector_sum.as_deref().map(crate::cmd::analyze::parse_vector_sum).transpose()?;
+    if factors.is_some() && measure.measure != lqri_core::Measure::Iso2631 {
+        return Err(usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"));
+    }
+    let grounds = grounds(args, factors)?;
     let bar = progress_bar("experiment replay", "runs");
     let settings = ReplaySettings { at_speeds_mps: &args.at_speed_mps, law, measure, seeds: &seeds };
     let result = replay::run(&grounds, &settings, &|done, total| {
@@ -72,12 +76,17 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
 
 /// The recorded grounds: the built-in ones without LOGs; else the LOGs grouped by `--label`
 /// (one per LOG, or none: each LOG its own terrain), in order of first appearance.
-fn grounds(args: &ExperimentArgs) -> Result<Vec<RecordedGround>, Failure> {
+/// With `factors`, read for the vector sum (x, y and z).
+fn grounds(args: &ExperimentArgs, factors: Option<[f64; 3]>) -> Result<Vec<RecordedGround>, Failure> {
     if args.logs.is_empty() {
         if !args.label.is_empty() {
             return Err(usage_error("--label names the terrains of LOGs; none was given"));
         }
-        return lqri_replay::builtin::grounds().data();
+        return match factors {
+            Some(k) => lqri_replay::builtin::grounds_summed(k),
+            None => lqri_replay::builtin::grounds(),
+        }
+        .data();
     }
     crate::cmd::log_args::labels_fit(&args.label, args.logs.len())?;
     if args.logs.iter().any(|l| l.is_empty() || l.split(',').any(str::is_empty)) {
@@ -91,7 +100,11 @@ fn grounds(args: &ExperimentArgs) -> Result<Vec<RecordedGround>, Failure> {
     let mut terrains: Vec<(&str, Vec<lqri_fit::RunLog>)> = Vec::new();
     for (i, spec) in args.logs.iter().enumerate() {
         let label = args.label.get(i).unwrap_or(spec).as_str();
-        let run = lqri_fit::load_run(spec).data()?;
+        let run = match factors {
+            Some(_) => lqri_fit::load_run_xyz(spec),
+            None => lqri_fit::load_run(spec),
+        }
+        .data()?;
         match terrains.iter_mut().find(|(l, _)| *l == label) {
             Some((_, runs)) => runs.push(run),
             None => terrains.push((label, vec![run])),
@@ -103,7 +116,11 @@ fn grounds(args: &ExperimentArgs) -> Result<Vec<RecordedGround>, Failure> {
     let mut grounds = Vec::new();
     let mut first_missing = None;
     for (label, runs) in &terrains {
-        match RecordedGround::from_runs(label, runs) {
+        let ground = match factors {
+            Some(k) => RecordedGround::from_runs_summed(label, runs, k),
+            None => RecordedGround::from_runs(label, runs),
+        };
+        match ground {
             Ok(g) => grounds.push(g),
             Err(e @ lqri_replay::ReplayError::NoSpeed { .. }) => {
                 crate::failure::note(&format!("warning: {e}: left out"));
@@ -135,13 +152,16 @@ fn figure(dir: &std::path::Path, r: &Replay) -> Result<(), Failure> {
             })
         })
         .collect();
+    let summed = if r.aw_factors.is_some() { " (vector sum)" } else { "" };
     let title = format!(
-        "Real ground (replayed Husky recordings), {} law on {} against the oracle: {} runs",
+        "Real ground (replayed Husky recordings), {} law on {}{summed} against the oracle: {} runs",
         r.regulator.as_str(),
         r.measure.symbol(),
         r.runs.len()
     );
-    let stem = dir.join(format!("replay-{}{}", r.regulator.as_str(), super::benchmark::file_tag(r.measure)));
+    let tag = if r.aw_factors.is_some() { "-vector-sum" } else { "" };
+    let stem =
+        dir.join(format!("replay-{}{}{tag}", r.regulator.as_str(), super::benchmark::file_tag(r.measure)));
     for ext in ["svg", "png"] {
         let path = lqri_files::with_ext(&stem, ext);
         lqri_plot::scatter::write_bench_figure(&path, &title, &points).data()?;

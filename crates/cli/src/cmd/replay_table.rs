@@ -61,7 +61,14 @@ pub fn table(r: &Replay) -> String {
     };
     out += "speeds (the plant extrapolates). time ±10%: travel time within 10 % of the oracle's;\n\
             exceed ok: share of windows above 1.2·r0 at most the oracle's + 10 points; diffs are\n\
-            medians, closed loop − oracle.\n\n";
+            medians, closed loop − oracle.\n";
+    if let Some([kx, ky, kz]) = r.aw_factors {
+        out += &format!(
+            "a_w: ISO 2631-1's vector sum over the recordings' x, y and z (Wd, Wd, Wk), factors {kx}, {ky}, {kz};\n\
+             x and y scaled with z by the vertical r's curve.\n"
+        );
+    }
+    out += "\n";
     out + &validation(r)
 }
 

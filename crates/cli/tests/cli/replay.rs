@@ -71,6 +71,29 @@ fn replay_in_a_w_takes_one_set_point_on_every_terrain() {
 }
 
 #[test]
+fn replay_regulates_the_vector_sum_over_the_recordings_three_axes() {
+    let v = stdout_json(&lqri(&["experiment", "replay", "--measure", "iso2631", "--vector-sum", "--json"]));
+    assert_eq!(v["aw_factors"], serde_json::json!([1.0, 1.0, 1.0]));
+    let vertical = stdout_json(&lqri(&["experiment", "replay", "--measure", "iso2631", "--json"]));
+    assert_eq!(vertical["aw_factors"], serde_json::Value::Null);
+    // The total is above the vertical alone, so its oracle at 0.5 m/s² is slower everywhere.
+    let points = v["set_points"].as_array().unwrap();
+    for (summed, z) in points.iter().zip(vertical["set_points"].as_array().unwrap()) {
+        assert_eq!(summed["terrain"], z["terrain"]);
+        assert!(
+            summed["at_speed_mps"].as_f64().unwrap() < z["at_speed_mps"].as_f64().unwrap(),
+            "{summed} {z}"
+        );
+    }
+    assert_eq!(v["runs"].as_array().unwrap().len(), 5);
+    // The simulator's IMU is vertical only.
+    let (code, err) =
+        failure(&["experiment", "benchmark", "--vehicle", "husky", "--measure", "iso2631", "--vector-sum"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("the simulator's IMU plays the vertical axis alone"), "{err}");
+}
+
+#[test]
 fn replay_takes_logs_grouped_by_label() {
     // The excerpt: 12 s at 0.55 m/s on sandy loam. A copy of it with the wheel speeds × 0.6
     // stands for a second run of the same ground at 0.33 m/s (the same vibration, so r does
@@ -199,6 +222,8 @@ fn replay_bad_settings_are_usage_errors() {
             "one or the other",
         ),
         (vec!["--measure", "iso2631", "--regulator", "paper"], "a_w takes the scale-free law"),
+        (vec!["--vector-sum"], "needs --measure iso2631"),
+        (vec!["--measure", "iso2631", "--vector-sum", "1,3,1"], "this is k_y"),
     ] {
         let mut all = vec!["experiment", "replay"];
         all.extend(args.iter());

@@ -43,6 +43,16 @@ pub const COMFORT_FACTORS: [f64; 3] = [1.0, 1.0, 1.0];
 /// The factors of health, seated (§7.2.3): 1.4 on x and y, 1 on z.
 pub const HEALTH_FACTORS: [f64; 3] = [1.4, 1.4, 1.0];
 
+/// `config` regulating the vector sum with `factors` over the IMU's x, y and z, each weighted
+/// a third for `r` (measured beside it), as `lqri tune --vector-sum` writes it.
+pub fn sum_over_axes(config: &mut crate::ControllerConfig, factors: [f64; 3]) {
+    use crate::config::{Axis, SignalConfig};
+    config.ratio.aw_axes = AwAxes::VectorSum;
+    config.ratio.aw_factors = factors;
+    config.imu.signals =
+        [Axis::X, Axis::Y, Axis::Z].map(|axis| SignalConfig { axis, weight: 1.0 / 3.0 }).to_vec();
+}
+
 /// Reads `[k_x, k_y, k_z]` as exactly three numbers: a fixed-size array alone lets a TOML
 /// reader drop a fourth unread (`[1.4, 1.4, 1, 9]` was taken as `[1.4, 1.4, 1]`).
 pub fn three_factors<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {

@@ -308,12 +308,7 @@ fn configuration(
     let mut c = ControllerConfig::default();
     c.ratio.measure = m.measure;
     if let Some(k) = m.factors {
-        use lqri_core::config::{Axis, SignalConfig};
-        c.ratio.aw_axes = lqri_core::comfort::AwAxes::VectorSum;
-        c.ratio.aw_factors = k;
-        // r, still reported, is then the three axes' spectrum, weighted equally.
-        c.imu.signals =
-            [Axis::X, Axis::Y, Axis::Z].map(|axis| SignalConfig { axis, weight: 1.0 / 3.0 }).to_vec();
+        lqri_core::comfort::axes::sum_over_axes(&mut c, k);
     }
     c.regulator.law = RegulatorLaw::ScaleFree;
     c.regulator.r0 = tuning.r0;
