@@ -381,4 +381,9 @@ fn analyze_vector_sum_totals_three_axes_and_names_its_flag() {
         assert_eq!(code, 2, "{err}");
         assert!(err.contains(says), "{err}");
     }
+    // A bare --vector-sum before the log takes it for its factors, and says so.
+    let (code, err) =
+        failure(&["analyze", "--measure", "iso2631", "--signal", "ax,ay,az", "--vector-sum", s(&f)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("took") && err.contains("it is a file"), "{err}");
 }

@@ -36,7 +36,7 @@ pub(super) fn speed_track(
         }
         (None, Some(topic)) => match source {
             Source::Mcap(bytes) => {
-                lqri_logs::read_mcap_odometry(&bytes, &args.file.display().to_string(), Some(topic))
+                lqri_logs::read_mcap_odometry(&bytes, &args.file().display().to_string(), Some(topic))
                     .data()
                     .map(Some)
             }
@@ -53,22 +53,27 @@ pub(super) fn read_log(
     args: &AnalyzeArgs,
     signals: &[&str],
 ) -> Result<(lqri_logs::CsvColumns, Source), Failure> {
-    let name = args.file.display().to_string();
+    let name = args.file().display().to_string();
     // A flag for the other format would be ignored: say so rather than answer without it.
     let misplaced = |flag: &str, format: &str| {
         crate::failure::usage_error(format!("{flag} applies to {format} logs, and {name} is not one"))
     };
-    if lqri_logs::bag::is_bag(&args.file) {
+    if lqri_logs::bag::is_bag(args.file()) {
         if args.time_column.is_some() {
             return Err(misplaced("--time-column", "CSV"));
         }
         let odometry = args.odom.as_deref().map(Some);
-        let log =
-            lqri_logs::bag::read_bag(&args.file, args.topic.as_deref(), time_source(args), signals, odometry)
-                .map_err(|e| mcap_failure(e, args))?;
+        let log = lqri_logs::bag::read_bag(
+            args.file(),
+            args.topic.as_deref(),
+            time_source(args),
+            signals,
+            odometry,
+        )
+        .map_err(|e| mcap_failure(e, args))?;
         return Ok((log.imu, Source::Bag(log.odometry)));
     }
-    let bytes = match lqri_logs::open_log(&args.file).data()? {
+    let bytes = match lqri_logs::open_log(args.file()).data()? {
         lqri_logs::OpenLog::Csv(reader) => {
             if args.topic.is_some() {
                 return Err(misplaced("--topic", "MCAP"));

@@ -53,7 +53,9 @@ pub enum TimeArg {
 pub struct AnalyzeArgs {
     /// CSV log with a header row (BorealTC's imu_XX.csv works as it is), a ROS 2 MCAP
     /// file with sensor_msgs/msg/Imu messages, or a rosbag2 folder (MCAP or SQLite storage).
-    pub(super) file: PathBuf,
+    /// (Required: checked in `run`, so that a bare --vector-sum that took it says so.)
+    #[arg(value_name = "FILE")]
+    file: Option<PathBuf>,
     /// Signal column(s), comma-separated; several are combined by their spectra. In an MCAP
     /// file, axes of linear_acceleration: x, y, z (or ax, ay, az).
     #[arg(long, default_value = "az")]
@@ -132,7 +134,7 @@ pub(crate) fn parse_vector_sum(text: &str) -> Result<[f64; 3], Failure> {
         _ if text.split(',').any(|part| std::path::Path::new(part).exists()) => {
             Err(crate::failure::usage_error(format!(
                 "--vector-sum took `{text}` for its factors, but it is a file: give the factors \
-                 (--vector-sum 1,1,1), or put --vector-sum after the logs"
+                 (--vector-sum 1,1,1), or put --vector-sum after the log"
             )))
         }
         _ => Err(crate::failure::usage_error(format!(
@@ -209,8 +211,23 @@ fn check_analysis(args: &AnalyzeArgs, analysis: &lqri_logs::Analysis) {
     }
 }
 
+impl AnalyzeArgs {
+    /// The log (present once `run` has checked it).
+    pub(super) fn file(&self) -> &std::path::Path {
+        self.file.as_deref().unwrap_or(std::path::Path::new(""))
+    }
+}
+
 /// Runs `lqri analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
+    if args.file.is_none() {
+        return Err(match args.vector_sum.as_deref() {
+            Some(text) => parse_vector_sum(text)
+                .err()
+                .unwrap_or_else(|| crate::failure::usage_error("analyze needs a FILE")),
+            None => crate::failure::usage_error("analyze needs a FILE"),
+        });
+    }
     let (ratio, signals, weights) = settings::settings(args)?;
     check_aw_settings(args, &signals)?;
     let factors = vector_sum_factors(args)?;
@@ -259,12 +276,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
                 .map(|c| c.regulator.r0),
             None => None,
         };
-        report::plot(path, &args.file, &analysis, speeds.as_deref(), r0)?;
+        report::plot(path, args.file(), &analysis, speeds.as_deref(), r0)?;
         crate::failure::note(&format!("wrote {}", path.display()));
     }
     if args.json {
         report::json(&analysis, speeds.as_deref(), track.as_ref())
     } else {
-        Ok(report::table(&args.file, &analysis, speeds.as_deref(), track.as_ref()))
+        Ok(report::table(args.file(), &analysis, speeds.as_deref(), track.as_ref()))
     }
 }

@@ -62,7 +62,7 @@ pub(super) fn settings(args: &AnalyzeArgs) -> Result<(RatioConfig, Vec<&str>, Ve
             )));
         }
         let inputs: Vec<&std::path::Path> =
-            [Some(args.file.as_path()), args.wheels.as_deref(), args.config.as_deref()]
+            [Some(args.file()), args.wheels.as_deref(), args.config.as_deref()]
                 .into_iter()
                 .flatten()
                 .collect();
