@@ -299,36 +299,31 @@ pub struct MeasureMeter {
 }
 
 impl MeasureMeter {
-    /// A meter of `config`'s windows of one signal.
+    /// A meter of `config`'s windows: of one signal, the vertical; with `config.aw_axes =
+    /// "vector-sum"`, of x, y and z (push with [`Self::push_xyz`]), whose `a_w` is ISO 2631-1's
+    /// total with `config.aw_factors` and whose `r` is the three's, weighted equally.
     pub fn new(config: &crate::ratio::RatioConfig) -> Result<Self, crate::error::ConfigError> {
+        let window = (config.fs_hz, config.window_samples());
+        if config.aw_axes == AwAxes::VectorSum {
+            crate::comfort::axes::validate_factors(config.aw_factors, "aw_factors")?;
+            let meter = crate::ratio::RatioMeter::new(config, &[1.0 / 3.0; 3])?;
+            let sum = SumAxes { x: 0, y: 1, factors: config.aw_factors };
+            let measure = WindowMeasure::new(config.measure, window, Some(2), Some(sum));
+            return Ok(Self { meter, measure });
+        }
         let meter = crate::ratio::RatioMeter::new(config, &[1.0])?;
-        let measure =
-            WindowMeasure::new(config.measure, (config.fs_hz, config.window_samples()), Some(0), None);
-        Ok(Self { meter, measure })
-    }
-
-    /// A meter of `config`'s windows of three signals, x, y and z, whose `a_w` is ISO 2631-1's
-    /// vector sum with `factors` (its `r` that of the three, weighted equally); push with
-    /// [`Self::push_xyz`].
-    pub fn summed(
-        config: &crate::ratio::RatioConfig,
-        factors: [f64; 3],
-    ) -> Result<Self, crate::error::ConfigError> {
-        crate::comfort::axes::validate_factors(factors, "aw_factors")?;
-        let meter = crate::ratio::RatioMeter::new(config, &[1.0 / 3.0; 3])?;
-        let sum = SumAxes { x: 0, y: 1, factors };
-        let measure =
-            WindowMeasure::new(config.measure, (config.fs_hz, config.window_samples()), Some(2), Some(sum));
+        let measure = WindowMeasure::new(config.measure, window, Some(0), None);
         Ok(Self { meter, measure })
     }
 
     /// One sample; what became of the window it completed, if it did:
     /// [`WindowEnd::Ratio`](crate::ratio::WindowEnd::Ratio) carries the configured measure.
+    /// (A vector-sum meter takes [`Self::push_xyz`]: one value is a sample it rejects.)
     pub fn push(&mut self, value: f64) -> Option<crate::ratio::WindowEnd> {
         self.push_all(&[value])
     }
 
-    /// One sample of x, y and z, for a meter made [`summed`](Self::summed).
+    /// One sample of x, y and z, for a vector-sum meter (a meter of one signal rejects it).
     pub fn push_xyz(&mut self, xyz: [f64; 3]) -> Option<crate::ratio::WindowEnd> {
         self.push_all(&xyz)
     }

@@ -19,6 +19,7 @@
 pub mod curve;
 pub mod error;
 pub mod fit;
+pub mod imu_check;
 mod left_out;
 pub mod model;
 pub mod observe;

@@ -188,6 +188,15 @@ pub fn observe_summed(
     factors: Option<[f64; 3]>,
 ) -> Result<(Vec<WindowObs>, Lost), LogError> {
     let n = az.signals.len().max(1);
+    if factors.is_none() && n > 1 {
+        // Without the vector sum a_w is of one signal, the vertical: of several, the first
+        // would be weighted by Wk, whichever axis it is.
+        return Err(LogError::Config(lqri_core::ConfigError::new(
+            "signals",
+            n,
+            "one, the vertical, without the vector sum",
+        )));
+    }
     let weights = vec![1.0 / n as f64; n];
     let default = RatioConfig::default();
     let high = match factors {

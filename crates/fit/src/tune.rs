@@ -2,7 +2,7 @@
 //! power law fitted per group, and the set point, slope and sampling rate a controller needs.
 
 use lqri_core::Gravity;
-use lqri_core::config::{DEFAULT_IMU_RANGE_MPS2, STANDARD_GRAVITY_MPS2};
+use lqri_core::config::STANDARD_GRAVITY_MPS2;
 use serde::Serialize;
 
 use lqri_core::regulator::DEFAULT_SLOPE;
@@ -67,7 +67,7 @@ impl LogWindows {
             });
         }
         for (column, name) in log.az.signals.iter().zip(&log.az.signal_names).take(2) {
-            horizontal_check(column, name)
+            crate::imu_check::horizontal_check(column, name)
                 .map_err(|message| FitError::RunSpec { run: log.name.clone(), message })?;
         }
         Self::of_axes(log, label, lqri_core::Measure::Iso2631, Some(factors))
@@ -90,7 +90,7 @@ impl LogWindows {
         let fs_hz = (lqri_logs::median_rate_hz(&log.az)? * 1e3).round() / 1e3;
         // The vertical is the only signal, or the last of x, y, z.
         let column = log.az.signals.last().map_or(&[][..], Vec::as_slice);
-        let finite = in_range(column);
+        let finite = crate::imu_check::in_range(column);
         let mean_az_mps2 = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
         let gravity = gravity_of(mean_az_mps2).ok_or_else(|| FitError::RunSpec {
             run: log.name.clone(),
@@ -101,17 +101,14 @@ impl LogWindows {
             ),
         })?;
         let mut az = log.az.clone();
+        // The node takes a raw reading beyond the IMU's range on any axis for no measurement
+        // and drops its window (`imu.range_mps2`, the default in a tuned file), before it puts
+        // a removed gravity back: so does the fit.
+        let beyond_range_samples = crate::imu_check::mask_beyond_range(&mut az.signals);
         if gravity == Gravity::Removed
             && let Some(vertical) = az.signals.last_mut()
         {
             vertical.iter_mut().for_each(|v| *v += STANDARD_GRAVITY_MPS2);
-        }
-        // The node takes a reading beyond the IMU's range on any axis for no measurement and
-        // drops its window (`imu.range_mps2`, the default in a tuned file): so does the fit.
-        let mut beyond_range_samples = 0u64;
-        for v in az.signals.iter_mut().flatten().filter(|v| v.abs() > DEFAULT_IMU_RANGE_MPS2) {
-            *v = f64::NAN;
-            beyond_range_samples += 1;
         }
         let (windows, lost): (Vec<WindowObs>, Lost) = observe_summed(&az, &log.track, None, factors)?;
         let mut left_out = LeftOut { gaps: lost.gaps, non_finite_imu: lost.non_finite, ..LeftOut::default() };
@@ -353,39 +350,6 @@ fn group_tune(
         oracle_speed_mps: None,
         r_at_target: fit.ratio_at(target_speed_mps),
     })
-}
-
-/// The finite samples within the IMU's range (a spike must not move a mean), or all the finite
-/// ones if none is (a log in other units must be said as it is).
-fn in_range(column: &[f64]) -> Vec<f64> {
-    let finite = || column.iter().copied().filter(|v| v.is_finite());
-    let kept: Vec<f64> = finite().filter(|v| v.abs() <= DEFAULT_IMU_RANGE_MPS2).collect();
-    if kept.is_empty() { finite().collect() } else { kept }
-}
-
-/// A horizontal axis's column fit for the vector sum, or why not: one that never changes is a
-/// driver that does not publish it (the total would be the vertical's alone), and one whose mean
-/// is most of `g` is vertical (REP 103: z up), which Wk, not Wd, must weight.
-fn horizontal_check(column: &[f64], name: &str) -> Result<(), String> {
-    let kept = in_range(column);
-    let finite = || kept.iter().copied();
-    let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
-    let n = kept.len();
-    if n > 0 && lo == hi {
-        return Err(format!(
-            "`{name}` is {} in every sample: does the IMU publish it? The vector sum would be the vertical's alone",
-            lqri_core::error::measured(lo, 3)
-        ));
-    }
-    let mean = finite().sum::<f64>() / n.max(1) as f64;
-    if mean.abs() > 0.75 * STANDARD_GRAVITY_MPS2 {
-        return Err(format!(
-            "mean `{name}` acceleration {} m/s²: gravity is on a horizontal axis; the vector sum needs z up \
-             (REP 103), and the axes in the order x, y, z",
-            lqri_core::error::measured(mean, 3)
-        ));
-    }
-    Ok(())
 }
 
 /// The gravity setting every log agrees on.

@@ -113,15 +113,20 @@ impl RecordedGround {
     /// ([`lqri_fit::load_run_xyz`]): the same windows, speeds and `r` (of z), each window's
     /// `a_w` the vector sum with `factors`, and the horizontal samples kept beside the vertical.
     pub fn from_runs_summed(label: &str, runs: &[RunLog], factors: [f64; 3]) -> Result<Self, ReplayError> {
-        if let Some(run) = runs.iter().find(|r| r.az.signals.len() != 3) {
-            return Err(ReplayError::log(
-                &run.name,
-                lqri_logs::LogError::Config(lqri_core::ConfigError::new(
-                    "signals",
-                    run.az.signals.len(),
-                    "three, x, y and z, for the vector sum",
-                )),
-            ));
+        for run in runs {
+            let refused = |message: String| {
+                ReplayError::log(
+                    &run.name,
+                    lqri_logs::LogError::Config(lqri_core::ConfigError::new("signals", "x, y, z", message)),
+                )
+            };
+            if run.az.signals.len() != 3 {
+                return Err(refused("three, x, y and z, for the vector sum".into()));
+            }
+            // As `tune --vector-sum` refuses them: a dead or vertical horizontal axis.
+            for (column, name) in run.az.signals.iter().zip(&run.az.signal_names).take(2) {
+                lqri_fit::imu_check::horizontal_check(column, name).map_err(refused)?;
+            }
         }
         Self::of_runs(label, runs, Some(factors))
     }
@@ -144,57 +149,9 @@ impl RecordedGround {
                 None => fs_hz = Some(fs),
             }
             let fs = fs_hz.unwrap_or(fs);
-            let n = (fs.round() as usize).max(1);
-            // The windows, their speeds and `r` are the vertical's whichever the axes read.
-            let vertical = vertical_of(&run.az);
-            let (windows, _) = observe_counted(&vertical, &run.track, Some(fs))
-                .map_err(|e| ReplayError::log(&run.name, e))?;
-            let totals = match factors {
-                Some(k) => Some(
-                    observe_summed(&run.az, &run.track, Some(fs), Some(k))
-                        .map_err(|e| ReplayError::log(&run.name, e))?
-                        .0,
-                ),
-                None => None,
-            };
-            let times = sorted_times(&run.az.time_s);
-            let z = run.az.signals.len().saturating_sub(1);
-            for w in windows.iter().filter(|w| w.steady()) {
-                if w.r.is_nan() || w.r <= MIN_RATIO {
-                    still_windows += 1;
-                    continue;
-                }
-                let (Some(speed), Some(samples)) =
-                    (w.speed_mps, samples_of(run, &times, w.t_start_s, n, fs, z))
-                else {
-                    irregular_windows += 1;
-                    continue;
-                };
-                // With the vector sum: the window's total, and its x and y samples.
-                let (aw_mps2, horizontal) = match &totals {
-                    None => (w.aw_mps2, Vec::new()),
-                    Some(totals) => {
-                        let total =
-                            totals.iter().find(|o| o.t_start_s == w.t_start_s).and_then(|o| o.aw_mps2);
-                        let x = samples_of(run, &times, w.t_start_s, n, fs, 0);
-                        let y = samples_of(run, &times, w.t_start_s, n, fs, 1);
-                        let (Some(total), Some(x), Some(y)) = (total, x, y) else {
-                            irregular_windows += 1;
-                            continue;
-                        };
-                        (Some(total), x.into_iter().zip(y).map(|(a, b)| [a, b]).collect())
-                    }
-                };
-                taken.push(Taken {
-                    speed_mps: speed.abs(),
-                    log,
-                    t_start_s: w.t_start_s,
-                    r: w.r,
-                    aw_mps2,
-                    samples,
-                    horizontal,
-                });
-            }
+            let counts = take_windows(run, log, fs, factors, &mut taken)?;
+            irregular_windows += counts.irregular;
+            still_windows += counts.still;
         }
         let fs_hz = fs_hz.ok_or_else(|| ReplayError::NoRuns { label: label.into() })?;
         let window_samples = (fs_hz.round() as usize).max(1);
@@ -242,6 +199,79 @@ impl RecordedGround {
             .fold((0.0, 0usize), |(s, n), a| (s + a, n + 1));
         if n == 0 { 0.0 } else { sum / n as f64 }
     }
+}
+
+/// Windows of one run that [`take_windows`] left out, by why.
+#[derive(Debug, Clone, Copy, Default)]
+struct Dropped {
+    irregular: usize,
+    still: usize,
+}
+
+/// The steady windows of `run` (the `log`-th) at `fs` Hz, appended to `taken`: their speed,
+/// `r` and samples are the vertical's whichever the axes read; with `factors`, their `a_w` is
+/// the vector sum's total and their x and y samples are kept too.
+fn take_windows(
+    run: &RunLog,
+    log: usize,
+    fs: f64,
+    factors: Option<[f64; 3]>,
+    taken: &mut Vec<Taken>,
+) -> Result<Dropped, ReplayError> {
+    let n = (fs.round() as usize).max(1);
+    let vertical = vertical_of(&run.az);
+    let (windows, _) =
+        observe_counted(&vertical, &run.track, Some(fs)).map_err(|e| ReplayError::log(&run.name, e))?;
+    let totals = match factors {
+        Some(k) => {
+            observe_summed(&run.az, &run.track, Some(fs), Some(k))
+                .map_err(|e| ReplayError::log(&run.name, e))?
+                .0
+        }
+        None => Vec::new(),
+    };
+    // Both analyses lay the same grid on the same stamps: a window of one is at the same start
+    // in the other, unless the other dropped it (a non-finite x or y).
+    let mut totals = totals.iter().peekable();
+    let times = sorted_times(&run.az.time_s);
+    let z = run.az.signals.len().saturating_sub(1);
+    let mut dropped = Dropped::default();
+    for w in windows.iter().filter(|w| w.steady()) {
+        while totals.next_if(|o| o.t_start_s < w.t_start_s).is_some() {}
+        if w.r.is_nan() || w.r <= MIN_RATIO {
+            dropped.still += 1;
+            continue;
+        }
+        let (Some(speed), Some(samples)) = (w.speed_mps, samples_of(run, &times, w.t_start_s, n, fs, z))
+        else {
+            dropped.irregular += 1;
+            continue;
+        };
+        let (aw_mps2, horizontal) = match factors {
+            None => (w.aw_mps2, Vec::new()),
+            Some(_) => {
+                let total = totals.next_if(|o| o.t_start_s == w.t_start_s).and_then(|o| o.aw_mps2);
+                let x = samples_of(run, &times, w.t_start_s, n, fs, 0);
+                let y = samples_of(run, &times, w.t_start_s, n, fs, 1);
+                let (Some(total), Some(x), Some(y)) = (total, x, y) else {
+                    // The plant plays z, x and y together: a window without all three is not played.
+                    dropped.irregular += 1;
+                    continue;
+                };
+                (Some(total), x.into_iter().zip(y).map(|(a, b)| [a, b]).collect())
+            }
+        };
+        taken.push(Taken {
+            speed_mps: speed.abs(),
+            log,
+            t_start_s: w.t_start_s,
+            r: w.r,
+            aw_mps2,
+            samples,
+            horizontal,
+        });
+    }
+    Ok(dropped)
 }
 
 /// The log's stamps with their rows, sorted by stamp.

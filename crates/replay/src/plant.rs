@@ -71,22 +71,7 @@ impl ReplayPlant {
             })
             .collect();
         let horizontal_mean_mps2 = horizontal_means(ground);
-        // Only a ground read for the vector sum has them, at every speed.
-        let summed = ground.aw_factors.is_some();
-        let horizontal = ground
-            .speeds
-            .iter()
-            .filter(|_| summed)
-            .map(|s| {
-                let [mx, my] = horizontal_mean_mps2;
-                let axis = |pick: fn(&[f64; 2]) -> f64, mean: f64| {
-                    let centred: Vec<Vec<f64>> =
-                        s.horizontal.iter().map(|st| st.iter().map(|xy| pick(xy) - mean).collect()).collect();
-                    joined_loop(&centred, fade_samples)
-                };
-                [axis(|xy| xy[0], mx), axis(|xy| xy[1], my)]
-            })
-            .collect();
+        let horizontal = horizontal_loops(ground, fade_samples);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let cursor = loops.iter().map(|l| rng.random_range(0..l.len().max(1))).collect();
         Self {
@@ -220,6 +205,27 @@ fn horizontal_means(ground: &RecordedGround) -> [f64; 2] {
         n += 1;
     }
     if n == 0 { [0.0; 2] } else { sum.map(|s| s / n as f64) }
+}
+
+/// With the vector sum, each recorded speed's x and y loops. Each stretch is centred on its own
+/// mean: a tilt differs from run to run and heading to heading (snow's runs by up to 1.9 m/s²
+/// in x), and Wd, flat below 2 Hz, would read each join between two tilts as a step of
+/// vibration the recordings never had. The ground's mean is put back as one offset.
+fn horizontal_loops(ground: &RecordedGround, fade: usize) -> Vec<[Vec<f64>; 2]> {
+    if ground.aw_factors.is_none() {
+        return Vec::new();
+    }
+    let axis = |stretches: &[Vec<[f64; 2]>], pick: fn(&[f64; 2]) -> f64| {
+        let centred: Vec<Vec<f64>> = stretches
+            .iter()
+            .map(|st| {
+                let mean = st.iter().map(pick).sum::<f64>() / st.len().max(1) as f64;
+                st.iter().map(|xy| pick(xy) - mean).collect()
+            })
+            .collect();
+        joined_loop(&centred, fade)
+    };
+    ground.speeds.iter().map(|s| [axis(&s.horizontal, |xy| xy[0]), axis(&s.horizontal, |xy| xy[1])]).collect()
 }
 
 /// The stretches joined into one loop: each join (and the loop's own, last to first) is an

@@ -106,15 +106,15 @@ pub fn played(
     windows: usize,
     measure: Measure,
 ) -> Result<Vec<f64>, ReplayError> {
-    let config = RatioConfig { fs_hz: plant.fs_hz(), measure, ..RatioConfig::default() };
+    let mut config = RatioConfig { fs_hz: plant.fs_hz(), measure, ..RatioConfig::default() };
     // A ground read for the vector sum is measured in a_w over its three axes, as the node
-    // would; its r is the vertical's, as everywhere in the replay.
+    // measures it; in r it is measured on z alone, so that its r is the plant's own.
     let summed = plant.aw_factors().filter(|_| measure == Measure::Iso2631);
-    let mut meter = match summed {
-        Some(k) => MeasureMeter::summed(&config, k),
-        None => MeasureMeter::new(&config),
+    if let Some(k) = summed {
+        config.aw_axes = lqri_core::comfort::AwAxes::VectorSum;
+        config.aw_factors = k;
     }
-    .map_err(ReplayError::Meter)?;
+    let mut meter = MeasureMeter::new(&config).map_err(ReplayError::Meter)?;
     plant.start_at(speed_mps);
     let mut out = Vec::with_capacity(windows);
     // A window the meter drops (none on a plant's finite samples) ends the count all the same.

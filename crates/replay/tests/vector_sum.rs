@@ -58,7 +58,13 @@ fn at_a_recorded_speed_the_totals_are_the_recordings() {
             );
         }
     }
-    // A meter of one signal cannot take the vector sum's factors out of range either.
-    let config = RatioConfig { fs_hz: 100.0, measure: Measure::Iso2631, ..RatioConfig::default() };
-    assert!(lqri_core::MeasureMeter::summed(&config, [1.0, 0.0, 1.0]).is_err());
+    // The vector sum's meter refuses factors out of range, as the controller does.
+    let config = RatioConfig {
+        fs_hz: 100.0,
+        measure: Measure::Iso2631,
+        aw_axes: lqri_core::comfort::AwAxes::VectorSum,
+        aw_factors: [1.0, 0.0, 1.0],
+        ..RatioConfig::default()
+    };
+    assert!(lqri_core::MeasureMeter::new(&config).is_err());
 }

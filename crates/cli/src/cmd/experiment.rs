@@ -114,7 +114,7 @@ fn faults(args: &ExperimentArgs) -> Result<String, Failure> {
     {
         return Err(usage_error(
             "experiment faults takes --runs, --seed, --json and --out (not --seeds, --mcap, --vehicle, --regulator, \
-             --measure or --target-aw-mps2)",
+             --measure, --target-aw-mps2 or --vector-sum)",
         ));
     }
     if let Some(dir) = &args.out {
@@ -218,7 +218,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if args.vehicle.is_some() || args.regulator.is_some() || args.has_measure() {
         return Err(usage_error(
             "--vehicle, --regulator, --measure and --target-aw-mps2 are for experiment benchmark (and the last \
-             three for replay)",
+             three for replay, with --vector-sum)",
         ));
     }
     let experiment = Experiment::from_name(&args.name).ok_or_else(|| {

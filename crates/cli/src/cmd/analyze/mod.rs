@@ -53,7 +53,7 @@ pub enum TimeArg {
 pub struct AnalyzeArgs {
     /// CSV log with a header row (BorealTC's imu_XX.csv works as it is), a ROS 2 MCAP
     /// file with sensor_msgs/msg/Imu messages, or a rosbag2 folder (MCAP or SQLite storage).
-    /// (Required: checked in `run`, so that a bare --vector-sum that took it says so.)
+    // Required: checked in `run`, so that a bare --vector-sum that took it says so.
     #[arg(value_name = "FILE")]
     file: Option<PathBuf>,
     /// Signal column(s), comma-separated; several are combined by their spectra. In an MCAP

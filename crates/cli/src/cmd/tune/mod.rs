@@ -23,8 +23,8 @@ pub struct TuneArgs {
     /// Logs: a BorealTC-style pair IMU.csv,WHEELS.csv (columns found by name: time, az;
     /// time, velL, velR), an MCAP file with sensor_msgs/Imu and nav_msgs/Odometry, or a
     /// rosbag2 folder (metadata.yaml; MCAP or SQLite .db3 storage).
-    /// (At least one: checked in `run`, so that a bare --vector-sum that took the only LOG for
-    /// its factors says so.)
+    // At least one: checked in `run`, so that a bare --vector-sum that took the only LOG for
+    // its factors says so.
     #[arg(value_name = "LOG")]
     logs: Vec<String>,
     /// The robot: a vehicle preset (jackal, husky) or a TOML file of one (its track width and

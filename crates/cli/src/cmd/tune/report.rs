@@ -125,24 +125,7 @@ pub(super) fn table(
             format!("group {label}'s {} at {} m/s{how}", symbol(args), (target_mps * 1000.0).round() / 1000.0)
         }
     };
-    let slope = match t.slope_fit {
-        Some(fit) => format!(
-            "{}{}, fitted to the groups that span speeds, over ×{}",
-            fixed(c.regulator.slope, 3),
-            plus_minus(fit.std_error),
-            fixed(fit.span, 2)
-        ),
-        None => match t.not_rising_slope {
-            Some(fitted) => format!(
-                "{}, the default: the slope fitted to the groups that span speeds is {}, not above 0 \
-                 ({} does not grow with speed in these logs)",
-                fixed(c.regulator.slope, 3),
-                fixed(fitted, 3),
-                symbol(args)
-            ),
-            None => format!("{}, the default: no group spans speeds", fixed(c.regulator.slope, 3)),
-        },
-    };
+    let slope = slope_text(args, t, c.regulator.slope);
     let _ = writeln!(
         out,
         "r0 = {}: {whence}\nslope {slope}; sampling {} Hz, gravity {}\n",
@@ -189,6 +172,13 @@ pub(super) fn table(
             lqri_fit::observe::MAX_SPEED_SPREAD_MPS / 2.0
         );
     }
+    out += &notes(args, c);
+    out
+}
+
+/// The table's footnotes: what its words and columns mean.
+fn notes(args: &TuneArgs, c: &ControllerConfig) -> String {
+    let mut out = String::new();
     out += "\nwindows: straight, steady driving; left out: turning (a skid-steer robot turning scrubs its\n\
             tyres, a vibration of its own), changing speed, standing still, without a speed, without\n\
             vibration (r = 0) or lost to the log's gaps.\n\
@@ -206,6 +196,26 @@ pub(super) fn table(
         out += "a_w: ISO 2631-1's Wk-weighted r.m.s. of each 1 s window, m/s², in place of r throughout.\n";
     }
     out
+}
+
+/// Where the slope came from, as the table's second line says it.
+fn slope_text(args: &TuneArgs, t: &Tuning, slope: f64) -> String {
+    match (t.slope_fit, t.not_rising_slope) {
+        (Some(fit), _) => format!(
+            "{}{}, fitted to the groups that span speeds, over ×{}",
+            fixed(slope, 3),
+            plus_minus(fit.std_error),
+            fixed(fit.span, 2)
+        ),
+        (None, Some(fitted)) => format!(
+            "{}, the default: the slope fitted to the groups that span speeds is {}, not above 0 \
+             ({} does not grow with speed in these logs)",
+            fixed(slope, 3),
+            fixed(fitted, 3),
+            symbol(args)
+        ),
+        (None, None) => format!("{}, the default: no group spans speeds", fixed(slope, 3)),
+    }
 }
 
 /// The measure fitted, as the table names it: `r` or `a_w`.

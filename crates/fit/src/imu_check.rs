@@ -1,0 +1,49 @@
+//! What a log's IMU must be for the fit to stand for what the node will measure: readings
+//! within the range the node keeps, and for the vector sum, horizontal axes that are there and
+//! horizontal.
+
+use lqri_core::config::{DEFAULT_IMU_RANGE_MPS2, STANDARD_GRAVITY_MPS2};
+
+/// Sets every reading beyond the default range ±16 g to NaN (so its window is dropped, as the
+/// node drops it) and returns how many there were.
+pub fn mask_beyond_range(signals: &mut [Vec<f64>]) -> u64 {
+    let mut beyond = 0u64;
+    for v in signals.iter_mut().flatten().filter(|v| v.abs() > DEFAULT_IMU_RANGE_MPS2) {
+        *v = f64::NAN;
+        beyond += 1;
+    }
+    beyond
+}
+
+/// The finite samples within the IMU's range (a spike must not move a mean), or all the finite
+/// ones if none is (a log in other units must be said as it is).
+pub(crate) fn in_range(column: &[f64]) -> Vec<f64> {
+    let finite = || column.iter().copied().filter(|v| v.is_finite());
+    let kept: Vec<f64> = finite().filter(|v| v.abs() <= DEFAULT_IMU_RANGE_MPS2).collect();
+    if kept.is_empty() { finite().collect() } else { kept }
+}
+
+/// A horizontal axis's column fit for the vector sum, or why not: one that never changes is a
+/// driver that does not publish it (the total would be the vertical's alone), and one whose mean
+/// is most of `g` is vertical (REP 103: z up), which Wk, not Wd, must weight.
+pub fn horizontal_check(column: &[f64], name: &str) -> Result<(), String> {
+    let kept = in_range(column);
+    let finite = || kept.iter().copied();
+    let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let n = kept.len();
+    if n > 0 && lo == hi {
+        return Err(format!(
+            "`{name}` is {} in every sample: does the IMU publish it? The vector sum would be the vertical's alone",
+            lqri_core::error::measured(lo, 3)
+        ));
+    }
+    let mean = finite().sum::<f64>() / n.max(1) as f64;
+    if mean.abs() > 0.75 * STANDARD_GRAVITY_MPS2 {
+        return Err(format!(
+            "mean `{name}` acceleration {} m/s²: gravity is on a horizontal axis; the vector sum needs z up \
+             (REP 103), and the axes in the order x, y, z",
+            lqri_core::error::measured(mean, 3)
+        ));
+    }
+    Ok(())
+}
