@@ -216,16 +216,19 @@ fn horizontal_loops(ground: &RecordedGround, fade: usize) -> Vec<[Vec<f64>; 2]> 
         return Vec::new();
     }
     let axis = |stretches: &[Vec<[f64; 2]>], pick: fn(&[f64; 2]) -> f64| {
-        let centred: Vec<Vec<f64>> = stretches
-            .iter()
-            .map(|st| {
-                let mean = st.iter().map(pick).sum::<f64>() / st.len().max(1) as f64;
-                st.iter().map(|xy| pick(xy) - mean).collect()
-            })
-            .collect();
-        joined_loop(&centred, fade)
+        let each: Vec<Vec<f64>> = stretches.iter().map(|st| st.iter().map(pick).collect()).collect();
+        centred_loop(each, fade)
     };
     ground.speeds.iter().map(|s| [axis(&s.horizontal, |xy| xy[0]), axis(&s.horizontal, |xy| xy[1])]).collect()
+}
+
+/// The stretches, each less its own mean, joined into one loop.
+fn centred_loop(mut stretches: Vec<Vec<f64>>, fade: usize) -> Vec<f64> {
+    for st in &mut stretches {
+        let mean = st.iter().sum::<f64>() / st.len().max(1) as f64;
+        st.iter_mut().for_each(|a| *a -= mean);
+    }
+    joined_loop(&stretches, fade)
 }
 
 /// The stretches joined into one loop: each join (and the loop's own, last to first) is an
@@ -255,6 +258,19 @@ fn joined_loop(stretches: &[Vec<f64>], fade: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stretches_at_different_tilts_join_without_a_step() {
+        // Two stretches of a horizontal axis 2 m/s² apart (two runs, two tilts), each with a
+        // little vibration: the loop is the vibration alone, with no step at either join.
+        let wiggle = |offset: f64| (0..100).map(|i| offset + 0.05 * (f64::from(i) * 0.7).sin()).collect();
+        let l = centred_loop(vec![wiggle(1.0), wiggle(3.0)], 10);
+        assert!(
+            l.iter().all(|a| a.abs() < 0.15),
+            "{:?}",
+            l.iter().copied().fold(0.0, |m: f64, a| m.max(a.abs()))
+        );
+    }
 
     #[test]
     fn a_single_stretch_loops_without_a_step() {

@@ -40,7 +40,7 @@ fn reading_x_and_y_leaves_the_vertical_plant_as_it_was() {
 
 #[test]
 fn at_a_recorded_speed_the_totals_are_the_recordings() {
-    for terrain in ["ice", "sandy-loam"] {
+    for terrain in ["asphalt", "ice", "sandy-loam", "snow"] {
         let g = RecordedGround::from_runs_summed(terrain, &builtin::runs_xyz(terrain).unwrap(), K).unwrap();
         for (i, s) in g.speeds.iter().enumerate() {
             let mut plant = ReplayPlant::new(&g, 2.0, 7);
@@ -56,6 +56,9 @@ fn at_a_recorded_speed_the_totals_are_the_recordings() {
                 s.speed_mps,
                 bound.exp()
             );
+            // And their scatter: joins between stretches add no vibration of their own.
+            let played_sd = lqri_replay::ground::ln_sd(&totals);
+            assert!((played_sd - sd).abs() < 0.1, "{terrain} {}: scatter {played_sd} vs {sd}", s.speed_mps);
         }
     }
     // The vector sum's meter refuses factors out of range, as the controller does.
