@@ -2,6 +2,7 @@
 //! within the range the node keeps, and for the vector sum, horizontal axes that are there and
 //! horizontal.
 
+use lqri_core::Gravity;
 use lqri_core::config::{DEFAULT_IMU_RANGE_MPS2, STANDARD_GRAVITY_MPS2};
 
 /// Sets every reading beyond the default range ±16 g to NaN (so its window is dropped, as the
@@ -17,7 +18,7 @@ pub fn mask_beyond_range(signals: &mut [Vec<f64>]) -> u64 {
 
 /// The finite samples within the IMU's range (a spike must not move a mean), or all the finite
 /// ones if none is (a log in other units must be said as it is).
-pub(crate) fn in_range(column: &[f64]) -> Vec<f64> {
+pub fn in_range(column: &[f64]) -> Vec<f64> {
     let finite = || column.iter().copied().filter(|v| v.is_finite());
     let kept: Vec<f64> = finite().filter(|v| v.abs() <= DEFAULT_IMU_RANGE_MPS2).collect();
     if kept.is_empty() { finite().collect() } else { kept }
@@ -46,4 +47,20 @@ pub fn horizontal_check(column: &[f64], name: &str) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// A gravity-removed IMU's mean vertical acceleration is within this of 0, m/s²: an axis in
+/// g (mean about 1) is not.
+pub const REMOVED_WITHIN_MPS2: f64 = 0.5;
+
+/// Gravity included reads about +g (within a quarter of it: slopes up to about 40°); removed,
+/// about 0; anything else is neither.
+pub fn gravity_of(mean_az_mps2: f64) -> Option<Gravity> {
+    if (mean_az_mps2 - STANDARD_GRAVITY_MPS2).abs() < 0.25 * STANDARD_GRAVITY_MPS2 {
+        Some(Gravity::Included)
+    } else if mean_az_mps2.abs() < REMOVED_WITHIN_MPS2 {
+        Some(Gravity::Removed)
+    } else {
+        None
+    }
 }

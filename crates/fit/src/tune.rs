@@ -92,7 +92,7 @@ impl LogWindows {
         let column = log.az.signals.last().map_or(&[][..], Vec::as_slice);
         let finite = crate::imu_check::in_range(column);
         let mean_az_mps2 = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-        let gravity = gravity_of(mean_az_mps2).ok_or_else(|| FitError::RunSpec {
+        let gravity = crate::imu_check::gravity_of(mean_az_mps2).ok_or_else(|| FitError::RunSpec {
             run: log.name.clone(),
             message: format!(
                 "mean vertical acceleration {} m/s²: expected about +{STANDARD_GRAVITY_MPS2} \
@@ -141,22 +141,6 @@ impl LogWindows {
             fs_hz,
             mean_az_mps2,
         })
-    }
-}
-
-/// A gravity-removed IMU's mean vertical acceleration is within this of 0, m/s²: an axis in
-/// g (mean about 1) is not.
-const REMOVED_WITHIN_MPS2: f64 = 0.5;
-
-/// Gravity included reads about +g (within a quarter of it: slopes up to about 40°); removed,
-/// about 0; anything else is neither.
-fn gravity_of(mean_az_mps2: f64) -> Option<Gravity> {
-    if (mean_az_mps2 - STANDARD_GRAVITY_MPS2).abs() < 0.25 * STANDARD_GRAVITY_MPS2 {
-        Some(Gravity::Included)
-    } else if mean_az_mps2.abs() < REMOVED_WITHIN_MPS2 {
-        Some(Gravity::Removed)
-    } else {
-        None
     }
 }
 
@@ -354,7 +338,8 @@ fn group_tune(
 
 /// The gravity setting every log agrees on.
 fn common_gravity(logs: &[LogWindows]) -> Result<Gravity, FitError> {
-    let gravities: Vec<Option<Gravity>> = logs.iter().map(|l| gravity_of(l.mean_az_mps2)).collect();
+    let gravities: Vec<Option<Gravity>> =
+        logs.iter().map(|l| crate::imu_check::gravity_of(l.mean_az_mps2)).collect();
     match gravities.first().copied().flatten() {
         Some(g) if gravities.iter().all(|o| *o == Some(g)) => Ok(g),
         _ => Err(FitError::NothingToFit {

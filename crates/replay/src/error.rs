@@ -9,12 +9,14 @@ use crate::ground::SmallSpeed;
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
     /// A log could not be read or analysed.
-    #[error("{log}: {source}")]
+    // Not a `source`: the message holds it already, and a chain printed on one line ("outer:
+    // inner") said it twice.
+    #[error("{log}: {error}")]
     Log {
         /// The log.
         log: String,
         /// Why.
-        source: FitError,
+        error: FitError,
     },
     /// The logs of one terrain were sampled at different rates.
     #[error(
@@ -88,6 +90,6 @@ fn describe_lost(irregular: usize, still: usize) -> String {
 
 impl ReplayError {
     pub(crate) fn log(log: &str, source: impl Into<FitError>) -> Self {
-        Self::Log { log: log.into(), source: source.into() }
+        Self::Log { log: log.into(), error: source.into() }
     }
 }

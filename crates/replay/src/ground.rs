@@ -149,7 +149,8 @@ impl RecordedGround {
                 None => fs_hz = Some(fs),
             }
             let fs = fs_hz.unwrap_or(fs);
-            let counts = take_windows(run, log, fs, factors, &mut taken)?;
+            let run = with_gravity(run)?;
+            let counts = take_windows(&run, log, fs, factors, &mut taken)?;
             irregular_windows += counts.irregular;
             still_windows += counts.still;
         }
@@ -198,6 +199,35 @@ impl RecordedGround {
             .flat_map(|s| s.stretches.iter().flatten())
             .fold((0.0, 0usize), |(s, n), a| (s + a, n + 1));
         if n == 0 { 0.0 } else { sum / n as f64 }
+    }
+}
+
+/// `run` with gravity on z, as the plant plays it to a controller that takes it included: a
+/// driver's removed gravity put back, as `lqri tune` does (and the node, told `imu.gravity =
+/// "removed"`). Without it the ratio, whose DC is gravity's, was ×300 and no run arrived. A mean
+/// that is neither (an axis in g, or pointing down) is refused, as `tune` refuses it.
+fn with_gravity(run: &RunLog) -> Result<std::borrow::Cow<'_, RunLog>, ReplayError> {
+    use lqri_core::config::STANDARD_GRAVITY_MPS2;
+    let z = run.az.signals.last().map_or(&[][..], Vec::as_slice);
+    let kept = lqri_fit::imu_check::in_range(z);
+    let mean = kept.iter().sum::<f64>() / kept.len().max(1) as f64;
+    match lqri_fit::imu_check::gravity_of(mean) {
+        Some(lqri_core::Gravity::Included) => Ok(std::borrow::Cow::Borrowed(run)),
+        Some(lqri_core::Gravity::Removed) => {
+            let mut out = run.clone();
+            if let Some(z) = out.az.signals.last_mut() {
+                z.iter_mut().for_each(|a| *a += STANDARD_GRAVITY_MPS2);
+            }
+            Ok(std::borrow::Cow::Owned(out))
+        }
+        None => Err(ReplayError::log(
+            &run.name,
+            lqri_logs::LogError::Config(lqri_core::ConfigError::new(
+                "mean vertical acceleration (m/s²)",
+                lqri_core::error::measured(mean, 3),
+                format!("about +{STANDARD_GRAVITY_MPS2} (gravity included, REP 145) or about 0 (removed)"),
+            )),
+        )),
     }
 }
 

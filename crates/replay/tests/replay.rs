@@ -154,3 +154,29 @@ fn a_robot_at_constant_speed_covers_the_path_in_its_time() {
     assert!((40.0..44.0).contains(&t), "{t} s");
     assert!(run.windows.len() >= 39, "{} windows", run.windows.len());
 }
+
+#[test]
+fn a_drivers_removed_gravity_is_put_back_and_other_scales_are_refused() {
+    let g = lqri_core::config::STANDARD_GRAVITY_MPS2;
+    let shifted = |f: fn(f64, f64) -> f64| {
+        let mut runs = builtin::runs("sandy-loam").unwrap();
+        for run in &mut runs {
+            run.az.signals.iter_mut().flatten().for_each(|a| *a = f(*a, g));
+        }
+        runs
+    };
+    let original = RecordedGround::from_runs("s", &builtin::runs("sandy-loam").unwrap()).unwrap();
+    // Gravity removed by the driver: the plant's windows are the original's (r's DC is gravity).
+    let removed = RecordedGround::from_runs("s", &shifted(|a, g| a - g)).unwrap();
+    for (a, b) in original.speeds.iter().zip(&removed.speeds) {
+        assert_eq!(a.ratios.len(), b.ratios.len());
+        assert!(
+            a.ratios.iter().zip(&b.ratios).all(|(x, y)| (x - y).abs() <= 1e-9 * x),
+            "{} m/s",
+            a.speed_mps
+        );
+    }
+    // In g: neither +g nor 0, refused by name.
+    let e = RecordedGround::from_runs("s", &shifted(|a, g| a / g)).unwrap_err().to_string();
+    assert!(e.contains("mean vertical acceleration"), "{e}");
+}
