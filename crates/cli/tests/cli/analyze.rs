@@ -387,3 +387,21 @@ fn analyze_vector_sum_totals_three_axes_and_names_its_flag() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("took") && err.contains("it is a file"), "{err}");
 }
+
+#[test]
+fn a_configuration_that_regulates_a_w_is_said_when_the_flags_analyse_another_measure() {
+    let config =
+        temp("regulates_aw.toml", b"[ratio]\nmeasure = \"iso2631\"\nfs_hz = 100.0\n[regulator]\nr0 = 0.5\n");
+    let f = fixture();
+    let said = |extra: &[&str]| {
+        let mut all = vec!["analyze", s(&f), "--config", s(&config)];
+        all.extend(extra);
+        let out = lqri(&all);
+        assert!(out.status.success(), "{out:?}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    assert!(said(&[]).contains("--config regulates the vertical a_w: give --measure iso2631"));
+    assert!(!said(&["--measure", "iso2631"]).contains("--config regulates"));
+    let summed = said(&["--measure", "iso2631", "--signal", "ax,ay,az", "--vector-sum"]);
+    assert!(summed.contains("leave out --vector-sum"), "{summed}");
+}

@@ -9,10 +9,37 @@ use crate::config_file;
 use crate::failure::{Classify, Failure};
 use crate::parse::parse_numbers;
 
+/// The measure a configuration regulates is the flags' to choose here (`--measure`,
+/// `--vector-sum`): when the file's differs from what is analysed, say so rather than drop it
+/// without a word.
+fn said_measure(args: &AnalyzeArgs, file: &RatioConfig) {
+    use lqri_core::comfort::AwAxes;
+    if file.measure != lqri_core::Measure::Iso2631 {
+        return;
+    }
+    let iso = args.measure == super::MeasureArg::Iso2631;
+    let summed = args.vector_sum.is_some();
+    let [kx, ky, kz] = file.aw_factors;
+    let advice = match file.aw_axes {
+        AwAxes::VectorSum if !(iso && summed) => format!(
+            "a_w's vector sum (factors {kx}, {ky}, {kz}): give --measure iso2631 --vector-sum {kx},{ky},{kz} --signal ax,ay,az"
+        ),
+        AwAxes::Vertical if !iso => "the vertical a_w: give --measure iso2631".to_owned(),
+        AwAxes::Vertical if summed => "the vertical a_w: leave out --vector-sum".to_owned(),
+        _ => return,
+    };
+    crate::failure::note(&format!(
+        "warning: --config regulates {advice}; the measure analysed is the flags' (--measure, --vector-sum), not the file's"
+    ));
+}
+
 /// The ratio settings, the signal columns and their weights, every flag checked (the figure's
 /// name too, before any work is done).
 pub(super) fn settings(args: &AnalyzeArgs) -> Result<(RatioConfig, Vec<&str>, Vec<f64>), Failure> {
     let mut ratio = config_file::load(args.config.as_deref())?.ratio;
+    if args.config.is_some() {
+        said_measure(args, &ratio);
+    }
     if let Some(w) = args.window_s {
         ratio.window_s = w;
     }
