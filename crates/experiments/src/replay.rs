@@ -201,7 +201,24 @@ pub fn run(
 /// there.
 fn set_point(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> Result<SetPoint, ReplayError> {
     let ratios = played_at(ground, slope, v, measure)?;
-    set_point_with(ground, slope, v, lqri_core::stats::median(ratios.iter().copied()), &ratios)
+    let r0 = lqri_core::stats::median(ratios.iter().copied());
+    let (low, high) = measure.set_point_range();
+    let fits = match measure {
+        Measure::Ratio => r0 > low && r0 < high,
+        Measure::Iso2631 => (low..=high).contains(&r0),
+    };
+    if !fits {
+        return Err(ReplayError::SetPointRange {
+            terrain: ground.label.clone(),
+            speed_mps: v,
+            symbol: measure.symbol(),
+            unit: if measure.unit().is_empty() { String::new() } else { format!(" {}", measure.unit()) },
+            value: r0,
+            low,
+            high,
+        });
+    }
+    set_point_with(ground, slope, v, r0, &ratios)
 }
 
 /// The windows of a constant-speed play at `v` of the loop there, in `measure`.

@@ -32,7 +32,10 @@ pub fn horizontal_check(column: &[f64], name: &str) -> Result<(), String> {
     let finite = || kept.iter().copied();
     let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
     let n = kept.len();
-    if n > 0 && lo == hi {
+    if n == 0 {
+        return Err(format!("`{name}` has no finite sample: the vector sum needs it"));
+    }
+    if lo == hi {
         return Err(format!(
             "`{name}` is {} in every sample: does the IMU publish it? The vector sum would be the vertical's alone",
             lqri_core::error::measured(lo, 3)

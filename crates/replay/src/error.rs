@@ -18,6 +18,34 @@ pub enum ReplayError {
         /// Why.
         error: FitError,
     },
+    /// A log's IMU cannot stand for the ground (its axes, or its vertical's scale).
+    #[error("{log}: {message}")]
+    Imu {
+        /// The log.
+        log: String,
+        /// Why, in words.
+        message: String,
+    },
+    /// A speed asked for gives a set point the measure does not take.
+    #[error(
+        "terrain {terrain} at {speed_mps:.3} m/s: the plant's median {symbol} there is {value:.4}{unit}, beyond the set points {symbol} takes ({low} to {high}{unit}): ask a speed where it is within them"
+    )]
+    SetPointRange {
+        /// The terrain.
+        terrain: String,
+        /// The speed asked for, m/s.
+        speed_mps: f64,
+        /// The measure's symbol and unit.
+        symbol: &'static str,
+        /// Its unit, with a space before it (empty for `r`).
+        unit: String,
+        /// The median there.
+        value: f64,
+        /// The measure's set-point range.
+        low: f64,
+        /// Its top.
+        high: f64,
+    },
     /// The logs of one terrain were sampled at different rates.
     #[error(
         "terrain {label}: its logs have different IMU rates ({first_hz} Hz, and {hz} Hz in {log}): give each rate its own --label"
@@ -43,7 +71,7 @@ pub enum ReplayError {
         "terrain {label}: no speed with at least {min} straight, steady windows{small}{lost}",
         min = crate::ground::MIN_SPEED_WINDOWS,
         small = describe_small(.small),
-        lost = describe_lost(*.irregular_windows, *.still_windows)
+        lost = describe_lost(*.irregular_windows, *.still_windows, *.beyond_range_samples)
     )]
     NoSpeed {
         /// The terrain.
@@ -54,6 +82,8 @@ pub enum ReplayError {
         irregular_windows: usize,
         /// Steady windows left out for having no vibration.
         still_windows: usize,
+        /// Readings beyond the IMU's range, dropped with their windows.
+        beyond_range_samples: u64,
     },
     /// No terrain had two recorded speeds to fit the slope the plant extrapolates with.
     #[error(
@@ -77,8 +107,13 @@ fn describe_small(small: &[SmallSpeed]) -> String {
     format!(" (it had {})", each.join(", "))
 }
 
-fn describe_lost(irregular: usize, still: usize) -> String {
+fn describe_lost(irregular: usize, still: usize, beyond: u64) -> String {
     let mut parts = Vec::new();
+    if beyond > 0 {
+        parts.push(format!(
+            "those with {beyond} readings beyond ±16 g, the range the node keeps (it takes them for no measurement)"
+        ));
+    }
     if irregular > 0 {
         parts.push(format!("{irregular} lost to gaps or non-finite samples"));
     }

@@ -4,10 +4,11 @@
 
 use lqri_core::stats::{median, quantile_sorted};
 use lqri_fit::RunLog;
-use lqri_fit::observe::{GROUP_WIDTH_MPS, observe_counted, observe_summed};
+use lqri_fit::observe::GROUP_WIDTH_MPS;
 use serde::Serialize;
 
 use crate::error::ReplayError;
+use crate::windows::{Taken, as_played, take_windows};
 
 /// Fewest windows that make a recorded speed. The median of `n` windows whose `ln r` scatters
 /// by σ ≈ 0.5 (BorealTC's) is uncertain by about 1.25·σ/√n: ×1.32 at 5 windows, ×1.22 at 10;
@@ -90,17 +91,9 @@ pub struct RecordedGround {
     pub still_windows: usize,
     /// With the vector sum ([`Self::from_runs_summed`]): its factors `[k_x, k_y, k_z]`.
     pub aw_factors: Option<[f64; 3]>,
-}
-
-/// A steady window's samples and what the analysis said of it.
-struct Taken {
-    speed_mps: f64,
-    log: usize,
-    t_start_s: f64,
-    r: f64,
-    aw_mps2: Option<f64>,
-    samples: Vec<f64>,
-    horizontal: Vec<[f64; 2]>,
+    /// Readings beyond the IMU's range ±16 g, on any axis read: their windows are dropped
+    /// (among `irregular_windows`), as the node drops them.
+    pub beyond_range_samples: u64,
 }
 
 impl RecordedGround {
@@ -114,12 +107,7 @@ impl RecordedGround {
     /// `a_w` the vector sum with `factors`, and the horizontal samples kept beside the vertical.
     pub fn from_runs_summed(label: &str, runs: &[RunLog], factors: [f64; 3]) -> Result<Self, ReplayError> {
         for run in runs {
-            let refused = |message: String| {
-                ReplayError::log(
-                    &run.name,
-                    lqri_logs::LogError::Config(lqri_core::ConfigError::new("signals", "x, y, z", message)),
-                )
-            };
+            let refused = |message: String| ReplayError::Imu { log: run.name.clone(), message };
             if run.az.signals.len() != 3 {
                 return Err(refused("three, x, y and z, for the vector sum".into()));
             }
@@ -134,6 +122,7 @@ impl RecordedGround {
     fn of_runs(label: &str, runs: &[RunLog], factors: Option<[f64; 3]>) -> Result<Self, ReplayError> {
         let mut fs_hz: Option<f64> = None;
         let (mut taken, mut irregular_windows, mut still_windows) = (Vec::new(), 0, 0);
+        let mut beyond_range_samples = 0u64;
         for (log, run) in runs.iter().enumerate() {
             let fs = lqri_logs::median_rate_hz(&run.az).map_err(|e| ReplayError::log(&run.name, e))?;
             match fs_hz {
@@ -149,7 +138,8 @@ impl RecordedGround {
                 None => fs_hz = Some(fs),
             }
             let fs = fs_hz.unwrap_or(fs);
-            let run = with_gravity(run)?;
+            let (run, beyond) = as_played(run)?;
+            beyond_range_samples += beyond;
             let counts = take_windows(&run, log, fs, factors, &mut taken)?;
             irregular_windows += counts.irregular;
             still_windows += counts.still;
@@ -163,6 +153,7 @@ impl RecordedGround {
                 small,
                 irregular_windows,
                 still_windows,
+                beyond_range_samples,
             });
         }
         Ok(Self {
@@ -174,6 +165,7 @@ impl RecordedGround {
             irregular_windows,
             still_windows,
             aw_factors: factors,
+            beyond_range_samples,
         })
     }
 
@@ -200,146 +192,6 @@ impl RecordedGround {
             .fold((0.0, 0usize), |(s, n), a| (s + a, n + 1));
         if n == 0 { 0.0 } else { sum / n as f64 }
     }
-}
-
-/// `run` with gravity on z, as the plant plays it to a controller that takes it included: a
-/// driver's removed gravity put back, as `lqri tune` does (and the node, told `imu.gravity =
-/// "removed"`). Without it the ratio, whose DC is gravity's, was ×300 and no run arrived. A mean
-/// that is neither (an axis in g, or pointing down) is refused, as `tune` refuses it.
-fn with_gravity(run: &RunLog) -> Result<std::borrow::Cow<'_, RunLog>, ReplayError> {
-    use lqri_core::config::STANDARD_GRAVITY_MPS2;
-    let z = run.az.signals.last().map_or(&[][..], Vec::as_slice);
-    let kept = lqri_fit::imu_check::in_range(z);
-    let mean = kept.iter().sum::<f64>() / kept.len().max(1) as f64;
-    match lqri_fit::imu_check::gravity_of(mean) {
-        Some(lqri_core::Gravity::Included) => Ok(std::borrow::Cow::Borrowed(run)),
-        Some(lqri_core::Gravity::Removed) => {
-            let mut out = run.clone();
-            if let Some(z) = out.az.signals.last_mut() {
-                z.iter_mut().for_each(|a| *a += STANDARD_GRAVITY_MPS2);
-            }
-            Ok(std::borrow::Cow::Owned(out))
-        }
-        None => Err(ReplayError::log(
-            &run.name,
-            lqri_logs::LogError::Config(lqri_core::ConfigError::new(
-                "mean vertical acceleration (m/s²)",
-                lqri_core::error::measured(mean, 3),
-                format!("about +{STANDARD_GRAVITY_MPS2} (gravity included, REP 145) or about 0 (removed)"),
-            )),
-        )),
-    }
-}
-
-/// Windows of one run that [`take_windows`] left out, by why.
-#[derive(Debug, Clone, Copy, Default)]
-struct Dropped {
-    irregular: usize,
-    still: usize,
-}
-
-/// The steady windows of `run` (the `log`-th) at `fs` Hz, appended to `taken`: their speed,
-/// `r` and samples are the vertical's whichever the axes read; with `factors`, their `a_w` is
-/// the vector sum's total and their x and y samples are kept too.
-fn take_windows(
-    run: &RunLog,
-    log: usize,
-    fs: f64,
-    factors: Option<[f64; 3]>,
-    taken: &mut Vec<Taken>,
-) -> Result<Dropped, ReplayError> {
-    let n = (fs.round() as usize).max(1);
-    let vertical = vertical_of(&run.az);
-    let (windows, _) =
-        observe_counted(&vertical, &run.track, Some(fs)).map_err(|e| ReplayError::log(&run.name, e))?;
-    let totals = match factors {
-        Some(k) => {
-            observe_summed(&run.az, &run.track, Some(fs), Some(k))
-                .map_err(|e| ReplayError::log(&run.name, e))?
-                .0
-        }
-        None => Vec::new(),
-    };
-    // Both analyses lay the same grid on the same stamps: a window of one is at the same start
-    // in the other, unless the other dropped it (a non-finite x or y).
-    let mut totals = totals.iter().peekable();
-    let times = sorted_times(&run.az.time_s);
-    let z = run.az.signals.len().saturating_sub(1);
-    let mut dropped = Dropped::default();
-    for w in windows.iter().filter(|w| w.steady()) {
-        while totals.next_if(|o| o.t_start_s < w.t_start_s).is_some() {}
-        if w.r.is_nan() || w.r <= MIN_RATIO {
-            dropped.still += 1;
-            continue;
-        }
-        let (Some(speed), Some(samples)) = (w.speed_mps, samples_of(run, &times, w.t_start_s, n, fs, z))
-        else {
-            dropped.irregular += 1;
-            continue;
-        };
-        let (aw_mps2, horizontal) = match factors {
-            None => (w.aw_mps2, Vec::new()),
-            Some(_) => {
-                let total = totals.next_if(|o| o.t_start_s == w.t_start_s).and_then(|o| o.aw_mps2);
-                let x = samples_of(run, &times, w.t_start_s, n, fs, 0);
-                let y = samples_of(run, &times, w.t_start_s, n, fs, 1);
-                let (Some(total), Some(x), Some(y)) = (total, x, y) else {
-                    // The plant plays z, x and y together: a window without all three is not played.
-                    dropped.irregular += 1;
-                    continue;
-                };
-                (Some(total), x.into_iter().zip(y).map(|(a, b)| [a, b]).collect())
-            }
-        };
-        taken.push(Taken {
-            speed_mps: speed.abs(),
-            log,
-            t_start_s: w.t_start_s,
-            r: w.r,
-            aw_mps2,
-            samples,
-            horizontal,
-        });
-    }
-    Ok(dropped)
-}
-
-/// The log's stamps with their rows, sorted by stamp.
-fn sorted_times(time_s: &[f64]) -> Vec<(f64, usize)> {
-    let mut t: Vec<(f64, usize)> = time_s.iter().copied().enumerate().map(|(i, t)| (t, i)).collect();
-    t.retain(|(t, _)| t.is_finite());
-    t.sort_by(|a, b| a.0.total_cmp(&b.0));
-    t
-}
-
-/// The log's vertical acceleration alone (its last signal: z, or the only one).
-fn vertical_of(columns: &lqri_logs::CsvColumns) -> lqri_logs::CsvColumns {
-    let last = columns.signals.len().saturating_sub(1);
-    lqri_logs::CsvColumns {
-        source: columns.source.clone(),
-        time_s: columns.time_s.clone(),
-        signals: columns.signals.get(last).cloned().into_iter().collect(),
-        signal_names: columns.signal_names.get(last).cloned().into_iter().collect(),
-    }
-}
-
-/// The `n` samples of signal `signal` in the window starting at `t0`, if the log holds exactly
-/// that many there and every one is finite.
-fn samples_of(
-    run: &RunLog,
-    times: &[(f64, usize)],
-    t0: f64,
-    n: usize,
-    fs_hz: f64,
-    signal: usize,
-) -> Option<Vec<f64>> {
-    // Half a period either side: a sample belongs to the window its stamp rounds into.
-    let (lo, hi) = (t0 - 0.5 / fs_hz, t0 + (n as f64 - 0.5) / fs_hz);
-    let first = times.partition_point(|(t, _)| *t < lo);
-    let last = times.partition_point(|(t, _)| *t < hi);
-    let az = run.az.signals.get(signal)?;
-    let out: Vec<f64> = times.get(first..last)?.iter().filter_map(|&(_, i)| az.get(i).copied()).collect();
-    (out.len() == n && out.iter().all(|a| a.is_finite())).then_some(out)
 }
 
 /// The windows grouped by speed as [`lqri_fit::groups`] does (sorted, a group spans at most

@@ -3,6 +3,7 @@
 //! controller computes comes from real samples through the project's own meter.
 //!
 //! - [`ground`]: recorded runs of one terrain, their straight, steady windows grouped by speed;
+//! - `windows`: a run's steady windows as the plant plays them (range, gravity, axes);
 //! - [`curve`]: the median `r` against speed the plant follows between and beyond them;
 //! - [`plant`]: the plant, sample by sample;
 //! - [`validate`]: each recorded speed held out and predicted from the others;
@@ -18,6 +19,7 @@ pub mod error;
 pub mod ground;
 pub mod plant;
 pub mod validate;
+mod windows;
 
 pub use error::ReplayError;
 pub use ground::{RecordedGround, RecordedSpeed};

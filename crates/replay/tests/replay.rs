@@ -180,3 +180,19 @@ fn a_drivers_removed_gravity_is_put_back_and_other_scales_are_refused() {
     let e = RecordedGround::from_runs("s", &shifted(|a, g| a / g)).unwrap_err().to_string();
     assert!(e.contains("mean vertical acceleration"), "{e}");
 }
+
+#[test]
+fn a_reading_beyond_the_imus_range_is_dropped_with_its_window_and_counted() {
+    let original = RecordedGround::from_runs("s", &builtin::runs("sandy-loam").unwrap()).unwrap();
+    let mut runs = builtin::runs("sandy-loam").unwrap();
+    // One reading of 500 m/s² (51 g) in the middle of the first run.
+    let z = &mut runs[0].az.signals[0];
+    let middle = z.len() / 2;
+    z[middle] = 500.0;
+    let spiked = RecordedGround::from_runs("s", &runs).unwrap();
+    assert_eq!((original.beyond_range_samples, spiked.beyond_range_samples), (0, 1));
+    let windows = |g: &RecordedGround| g.speeds.iter().map(|s| s.windows()).sum::<usize>();
+    assert!(windows(&spiked) + 1 >= windows(&original) && windows(&spiked) <= windows(&original));
+    // No played sample is the spike: the loops hold recorded vibration only.
+    assert!(spiked.speeds.iter().flat_map(|s| s.stretches.iter().flatten()).all(|a| a.abs() < 100.0));
+}

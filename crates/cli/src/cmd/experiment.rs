@@ -217,8 +217,8 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
 
     if args.vehicle.is_some() || args.regulator.is_some() || args.has_measure() {
         return Err(usage_error(
-            "--vehicle, --regulator, --measure and --target-aw-mps2 are for experiment benchmark (and the last \
-             three for replay, with --vector-sum)",
+            "--regulator, --measure and --target-aw-mps2 are for experiment benchmark and replay, --vehicle for \
+             benchmark alone, --vector-sum for replay alone",
         ));
     }
     let experiment = Experiment::from_name(&args.name).ok_or_else(|| {

@@ -121,7 +121,16 @@ fn grounds(args: &ExperimentArgs, factors: Option<[f64; 3]>) -> Result<Vec<Recor
             None => RecordedGround::from_runs(label, runs),
         };
         match ground {
-            Ok(g) => grounds.push(g),
+            Ok(g) => {
+                if g.beyond_range_samples > 0 {
+                    crate::failure::note(&format!(
+                        "warning: terrain {label}: {} IMU readings beyond ±{} m/s² (16 g): the node takes them for no measurement, so their windows are left out",
+                        g.beyond_range_samples,
+                        lqri_core::error::fixed(lqri_core::config::DEFAULT_IMU_RANGE_MPS2, 1)
+                    ));
+                }
+                grounds.push(g);
+            }
             Err(e @ lqri_replay::ReplayError::NoSpeed { .. }) => {
                 crate::failure::note(&format!("warning: {e}: left out"));
                 first_missing.get_or_insert(e);
@@ -159,7 +168,8 @@ fn figure(dir: &std::path::Path, r: &Replay) -> Result<(), Failure> {
         r.measure.symbol(),
         r.runs.len()
     );
-    let tag = if r.aw_factors.is_some() { "-vector-sum" } else { "" };
+    // The factors in the name: a comfort and a health run into one folder keep both figures.
+    let tag = r.aw_factors.map_or(String::new(), |[kx, ky, kz]| format!("-vector-sum-{kx}-{ky}-{kz}"));
     let stem =
         dir.join(format!("replay-{}{}{tag}", r.regulator.as_str(), super::benchmark::file_tag(r.measure)));
     for ext in ["svg", "png"] {
