@@ -105,6 +105,17 @@ fn grounds(args: &ExperimentArgs, factors: Option<[f64; 3]>) -> Result<Vec<Recor
             None => lqri_fit::load_run(spec),
         }
         .data()?;
+        if let Some(same) = terrains.iter().flat_map(|(_, runs)| runs).find(|r| r.az.time_s == run.az.time_s)
+        {
+            // A copy under another name (gravity taken off, a bag beside its own MCAP) would
+            // count its windows twice, and a speed with too few could pass the minimum.
+            return Err(usage_error(format!(
+                "{} and {} hold one IMU recording (the same {} stamps): give it once",
+                same.name,
+                run.name,
+                run.az.time_s.len()
+            )));
+        }
         match terrains.iter_mut().find(|(l, _)| *l == label) {
             Some((_, runs)) => runs.push(run),
             None => terrains.push((label, vec![run])),

@@ -100,14 +100,19 @@ fn replay_takes_logs_grouped_by_label() {
     // not change with speed there: a slope of 0).
     let imu = fixture();
     let wheels = imu.with_file_name("sandy_loam_pro_06_excerpt.csv");
-    let slow_wheels = scaled_wheels(&wheels, 0.6, "replay_slow_pro.csv");
-    // A copy of the IMU file: the same file twice would be its windows counted twice.
-    let slow_imu = temp("replay_slow_imu.csv", &std::fs::read(&imu).unwrap());
+    let slow_wheels = shifted(&scaled_wheels(&wheels, 0.6, "replay_slow_pro0.csv"), "replay_slow_pro.csv");
+    // A copy of the IMU file, 100 s later: the same file twice, or a copy of it at the same
+    // stamps, would be its windows counted twice.
+    let slow_imu = shifted(&imu, "replay_slow_imu.csv");
     let fast = format!("{},{}", s(&imu), s(&wheels));
     let slow = format!("{},{}", s(&slow_imu), s(&slow_wheels));
     let (code, err) = failure(&["experiment", "replay", &fast, &format!("{},{}", s(&imu), s(&slow_wheels))]);
     assert_eq!(code, 2);
     assert!(err.contains("IMU is given twice"), "{err}");
+    let copy = temp("replay_copy_imu.csv", &std::fs::read(&imu).unwrap());
+    let (code, err) = failure(&["experiment", "replay", &fast, &format!("{},{}", s(&copy), s(&wheels))]);
+    assert_eq!(code, 2);
+    assert!(err.contains("hold one IMU recording"), "{err}");
     // One run alone gives one speed, and nothing to extrapolate with: refused by name, as the
     // data's fault.
     let (code, err) = failure(&["experiment", "replay", &fast, "--label", "sand", "--seeds", "1"]);
@@ -129,6 +134,21 @@ fn replay_takes_logs_grouped_by_label() {
     let (code, err) = failure(&["experiment", "replay", &fast, &slow, "--label", "sand"]);
     assert_eq!(code, 2);
     assert!(err.contains("1 labels for 2 logs"), "{err}");
+}
+
+/// A copy of the CSV `path` 100 s later (its first column, time, + 100), as the temporary file
+/// `name`: another recording, as far as the replay can tell.
+fn shifted(path: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        match line.split_once(',') {
+            Some((t, rest)) if i > 0 => out += &format!("{},{rest}", t.parse::<f64>().unwrap() + 100.0),
+            _ => out += line,
+        }
+        out += "\n";
+    }
+    temp(name, out.as_bytes())
 }
 
 /// A copy of the wheel log `wheels` with its wheel speeds × `factor`, as the temporary file `name`.
@@ -170,8 +190,8 @@ fn replay_refuses_an_imu_that_never_changes_by_name() {
     let good = format!("{},{}", s(&fixture()), s(&wheels));
     let slow = format!(
         "{},{}",
-        s(&temp("replay_flat_other_imu.csv", &std::fs::read(fixture()).unwrap())),
-        s(&scaled_wheels(&wheels, 0.6, "replay_flat_slow_pro.csv"))
+        s(&shifted(&fixture(), "replay_flat_other_imu.csv")),
+        s(&shifted(&scaled_wheels(&wheels, 0.6, "replay_flat_slow_pro0.csv"), "replay_flat_slow_pro.csv"))
     );
     let flat = format!("{},{}", s(&imu), s(&wheels));
     let out = lqri(&[
