@@ -88,15 +88,32 @@ fn tune_leaves_out_a_log_with_no_steady_window_and_says_so() {
     let text = std::fs::read_to_string(&pro).unwrap();
     let mut lines = text.lines();
     let mut out = format!("{}\n", lines.next().unwrap());
+    // 100 s later, both files: another recording (one file in two runs, or a copy of it at the
+    // same stamps, would count its windows twice, and is refused).
+    let later = |t: &str| t.parse::<f64>().unwrap() + 100.0;
     for line in lines {
         let t = line.split(',').next().unwrap();
-        out += &format!("{t},0,0,0,0\n");
+        out += &format!("{},0,0,0,0\n", later(t));
     }
     std::fs::write(&standing, out).unwrap();
     let good = format!("{},{}", imu.display(), pro.display());
-    // Its own copy of the IMU: one file in two runs would count its windows twice.
     let imu_copy = dir.join("standing_imu.csv");
-    std::fs::copy(&imu, &imu_copy).unwrap();
+    let text = std::fs::read_to_string(&imu).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for line in lines {
+        let (t, rest) = line.split_once(',').unwrap();
+        out += &format!("{},{rest}\n", later(t));
+    }
+    std::fs::write(&imu_copy, out).unwrap();
+    let copy = dir.join("copy_imu.csv");
+    std::fs::copy(&imu, &copy).unwrap();
+    let copy_pro = dir.join("copy_pro.csv");
+    std::fs::copy(&pro, &copy_pro).unwrap();
+    let twice = format!("{},{}", copy.display(), copy_pro.display());
+    let run = lqri(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.3", &good, &twice]);
+    assert_eq!(run.status.code(), Some(2), "{}", stderr(&run));
+    assert!(stderr(&run).contains("hold one IMU recording"), "{}", stderr(&run));
     let bad = format!("{},{}", imu_copy.display(), standing.display());
     let run = lqri(&["tune", "--vehicle", "husky", "--target-speed-mps", "0.3", &good, &bad]);
     assert!(run.status.success(), "{}", stderr(&run));

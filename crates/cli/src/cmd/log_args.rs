@@ -40,3 +40,19 @@ pub(crate) fn labels_fit(labels: &[String], logs: usize) -> Result<(), Failure> 
     }
     Ok(())
 }
+
+/// Refuses a log whose IMU stamps are all another's: one recording under two names (a copy
+/// with gravity taken off, a bag beside a copy of its MCAP), whose windows would count twice.
+pub(crate) fn once_per_recording<'a>(
+    seen: impl IntoIterator<Item = (&'a str, &'a [f64])>,
+    name: &str,
+    stamps: &[f64],
+) -> Result<(), Failure> {
+    match seen.into_iter().find(|(_, other)| *other == stamps) {
+        Some((first, _)) => Err(crate::failure::usage_error(format!(
+            "{first} and {name} hold one IMU recording (the same {} stamps): give it once",
+            stamps.len()
+        ))),
+        None => Ok(()),
+    }
+}

@@ -105,17 +105,10 @@ fn grounds(args: &ExperimentArgs, factors: Option<[f64; 3]>) -> Result<Vec<Recor
             None => lqri_fit::load_run(spec),
         }
         .data()?;
-        if let Some(same) = terrains.iter().flat_map(|(_, runs)| runs).find(|r| r.az.time_s == run.az.time_s)
-        {
-            // A copy under another name (gravity taken off, a bag beside its own MCAP) would
-            // count its windows twice, and a speed with too few could pass the minimum.
-            return Err(usage_error(format!(
-                "{} and {} hold one IMU recording (the same {} stamps): give it once",
-                same.name,
-                run.name,
-                run.az.time_s.len()
-            )));
-        }
+        // A copy would count its windows twice, and a speed with too few could pass the minimum.
+        let seen =
+            terrains.iter().flat_map(|(_, runs)| runs).map(|r| (r.name.as_str(), r.az.time_s.as_slice()));
+        crate::cmd::log_args::once_per_recording(seen, &run.name, &run.az.time_s)?;
         match terrains.iter_mut().find(|(l, _)| *l == label) {
             Some((_, runs)) => runs.push(run),
             None => terrains.push((label, vec![run])),

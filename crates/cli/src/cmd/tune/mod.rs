@@ -7,13 +7,13 @@ use clap::Args;
 use lqri_core::ControllerConfig;
 use lqri_core::regulator::RegulatorLaw;
 use lqri_fit::tune::{LogWindows, Tuning};
-use lqri_fit::{load_run, load_run_xyz};
 use serde::Serialize;
 
 use super::terrain::vehicle_ref;
 use crate::failure::{Classify, Failure, usage_error};
 use report::{table, warnings};
 
+mod logs;
 mod measure;
 mod report;
 
@@ -114,16 +114,7 @@ pub fn run(args: &TuneArgs) -> Result<String, Failure> {
     let m = measure::resolve(args)?;
     check_outputs(args)?;
     check_target_group(args)?;
-    let mut windows = Vec::with_capacity(args.logs.len());
-    for (i, spec) in args.logs.iter().enumerate() {
-        let label = args.label.get(i).unwrap_or(spec);
-        let of = match m.factors {
-            Some(k) => load_run_xyz(spec).and_then(|log| LogWindows::of_vector_sum(&log, label, k)),
-            None => load_run(spec).and_then(|log| LogWindows::of_measure(&log, label, m.measure)),
-        };
-        windows.push(of.with_context(|| spec.clone()).data()?);
-    }
-    let windows = usable(windows);
+    let windows = logs::read(args, m)?;
     let (tuning, target_mps) = measure::tune_for(&windows, args, m, vehicle.max_speed_mps)?;
     let given = args.r0.is_some() || m.aw_mps2.is_some();
     warnings(args, &tuning, (target_mps, given));
@@ -185,49 +176,6 @@ fn plot(
     lqri_plot::scatter::write_fit_figure(path, &title, quantity, &groups, tuning.r0).data()?;
     crate::failure::note(&format!("wrote {}", path.display()));
     Ok(())
-}
-
-/// The logs with a straight, steady window: one without (a run that only turns) says nothing
-/// of the ground at a speed, so it is left out and said, not allowed to refuse the others.
-/// If none has one, all are kept, for `tune` to refuse them naming why.
-fn usable(windows: Vec<LogWindows>) -> Vec<LogWindows> {
-    for w in windows.iter().filter(|w| w.rejected_speed_samples > 0) {
-        crate::failure::note(&format!(
-            "warning: {}: {} speed samples rejected (a non-finite stamp, speed or yaw rate)",
-            w.name, w.rejected_speed_samples
-        ));
-    }
-    for w in windows.iter().filter(|w| w.beyond_range_samples > 0) {
-        crate::failure::note(&format!(
-            "warning: {}: {} IMU samples beyond ±{} m/s², the IMU range the configuration keeps (16 g): the node takes them for no measurement, so their windows are left out here too",
-            w.name,
-            w.beyond_range_samples,
-            lqri_core::error::fixed(lqri_core::config::DEFAULT_IMU_RANGE_MPS2, 1)
-        ));
-    }
-    for w in windows.iter().filter(|w| w.reordered_stamps > 0) {
-        // A clock that jumps back leaves its samples sorted among others: the windows then
-        // mix two stretches of the run (a trial gave an r0 17 % off, without a word).
-        crate::failure::note(&format!(
-            "warning: {}: {} IMU samples with stamps out of order or repeated (sorted, or dropped): does its clock jump back? Its windows may mix two stretches of the run",
-            w.name, w.reordered_stamps
-        ));
-    }
-    let (usable, empty): (Vec<LogWindows>, Vec<LogWindows>) =
-        windows.into_iter().partition(|w| !w.steady.is_empty());
-    if usable.is_empty() {
-        return empty;
-    }
-    for w in &empty {
-        crate::failure::note(&format!(
-            "warning: {}: no straight, steady window with vibration in it (of {}: {}; {} speed samples rejected as non-finite): left out",
-            w.name,
-            w.windows_in_all(),
-            w.left_out.describe(),
-            w.rejected_speed_samples
-        ));
-    }
-    usable
 }
 
 /// Outputs that cannot be written, or would overwrite a log or each other, are refused
