@@ -41,17 +41,33 @@ pub(crate) fn labels_fit(labels: &[String], logs: usize) -> Result<(), Failure> 
     Ok(())
 }
 
-/// Refuses a log whose IMU stamps are all another's: one recording under two names (a copy
-/// with gravity taken off, a bag beside a copy of its MCAP), whose windows would count twice.
+/// Refuses a log that is another's recording under a second name: the same stamps, all of them,
+/// and the same vertical acceleration up to a constant (a copy with gravity taken off, a bag
+/// beside a copy of its MCAP), whose windows would count twice. Two simulated runs share their
+/// stamps, not their vibration.
 pub(crate) fn once_per_recording<'a>(
-    seen: impl IntoIterator<Item = (&'a str, &'a [f64])>,
+    seen: impl IntoIterator<Item = (&'a str, &'a lqri_logs::CsvColumns)>,
     name: &str,
-    stamps: &[f64],
+    imu: &lqri_logs::CsvColumns,
 ) -> Result<(), Failure> {
-    match seen.into_iter().find(|(_, other)| *other == stamps) {
+    fn vertical(c: &lqri_logs::CsvColumns) -> &[f64] {
+        c.signals.last().map_or(&[][..], Vec::as_slice)
+    }
+    let same = |other: &lqri_logs::CsvColumns| {
+        let (a, b) = (vertical(other), vertical(imu));
+        if other.time_s != imu.time_s || a.len() != b.len() || a.is_empty() {
+            return false;
+        }
+        let offset = a.first().zip(b.first()).map_or(0.0, |(x, y)| x - y);
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y - offset).abs() <= 1e-9 * (1.0 + x.abs()) || (x.is_nan() && y.is_nan()))
+    };
+    match seen.into_iter().find(|(_, other)| same(other)) {
         Some((first, _)) => Err(crate::failure::usage_error(format!(
-            "{first} and {name} hold one IMU recording (the same {} stamps): give it once",
-            stamps.len()
+            "{first} and {name} hold one IMU recording (the same {} stamps, and the same vertical acceleration \
+             up to a constant): give it once",
+            imu.time_s.len()
         ))),
         None => Ok(()),
     }

@@ -106,9 +106,8 @@ fn grounds(args: &ExperimentArgs, factors: Option<[f64; 3]>) -> Result<Vec<Recor
         }
         .data()?;
         // A copy would count its windows twice, and a speed with too few could pass the minimum.
-        let seen =
-            terrains.iter().flat_map(|(_, runs)| runs).map(|r| (r.name.as_str(), r.az.time_s.as_slice()));
-        crate::cmd::log_args::once_per_recording(seen, &run.name, &run.az.time_s)?;
+        let seen = terrains.iter().flat_map(|(_, runs)| runs).map(|r| (r.name.as_str(), &r.az));
+        crate::cmd::log_args::once_per_recording(seen, &run.name, &run.az)?;
         match terrains.iter_mut().find(|(l, _)| *l == label) {
             Some((_, runs)) => runs.push(run),
             None => terrains.push((label, vec![run])),
