@@ -41,8 +41,17 @@ pub fn read_csv<R: Read>(
     time_column: &str,
     signal_columns: &[&str],
 ) -> Result<CsvColumns, LogError> {
+    // The reader's own line count lags by one on a file with CRLF line ends (it counts a line at
+    // the `\n` it reads with the next record: rust-csv issue #395): lines are counted here, from
+    // the bytes, and a record's line is found from its byte offset.
+    let breaks = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let reader = Breaks { inner: reader, offset: 0, at: std::rc::Rc::clone(&breaks) };
+    let line_of = |end: &csv::Position| line_ending_at(&breaks.borrow(), end.byte());
     let mut csv = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(reader);
-    let header = csv.byte_headers().map_err(|e| csv_error(source, &e, 1))?.clone();
+    let header = match csv.byte_headers() {
+        Ok(h) => h.clone(),
+        Err(e) => return Err(csv_error(source, &e, Some(line_of(csv.position())))),
+    };
     if header.len() <= 1 && header.iter().all(<[u8]>::is_empty) {
         return Err(LogError::Empty { file: source.to_owned() });
     }
@@ -73,17 +82,13 @@ pub fn read_csv<R: Read>(
         signal_names: signal_columns.iter().map(|s| (*s).to_owned()).collect(),
     };
     let mut record = csv::ByteRecord::new();
-    // Records read so far. The reader's line numbers lag by one on a file with CRLF line ends
-    // (it counts a line at the `\n` it reads with the next record: rust-csv issue #395); a log's
-    // records are one line each, so a record's line is at least the header's 1 plus its count.
-    let mut records: u64 = 0;
     loop {
         match csv.read_byte_record(&mut record) {
             Ok(false) => break,
-            Ok(true) => records += 1,
-            Err(e) => return Err(csv_error(source, &e, records + 2)),
+            Ok(true) => {}
+            Err(e) => return Err(csv_error(source, &e, Some(line_of(csv.position())))),
         }
-        let line = record.position().map_or(0, |p| p.line()).max(records + 1);
+        let line = line_of(csv.position());
         let cell = |idx: usize, name: &str| -> Result<f64, LogError> {
             let raw = record.get(idx).unwrap_or_default();
             let text = std::str::from_utf8(raw).map_err(|_| LogError::BadNumber {
@@ -110,9 +115,8 @@ pub fn read_csv<R: Read>(
     Ok(out)
 }
 
-/// The reader's error, its line at least `least` (a record's line: see [`read_csv`]).
-fn csv_error(source: &str, e: &csv::Error, least: u64) -> LogError {
-    let line = e.position().map(|p| p.line().max(least));
+/// The reader's error, at `line` (counted from the bytes: see [`read_csv`]).
+fn csv_error(source: &str, e: &csv::Error, line: Option<u64>) -> LogError {
     let message = match e.kind() {
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
             format!("expected {expected_len} fields as in the header, found {len}")
@@ -132,6 +136,36 @@ fn printable(text: &str) -> String {
         out.push('…');
     }
     out
+}
+
+/// A reader that records the byte offset of every `\n` it passes.
+struct Breaks<R> {
+    inner: R,
+    offset: u64,
+    at: std::rc::Rc<std::cell::RefCell<Vec<u64>>>,
+}
+
+impl<R: Read> Read for Breaks<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        let mut at = self.at.borrow_mut();
+        for (i, &b) in buf.get(..n).unwrap_or(&[]).iter().enumerate() {
+            if b == b'\n' {
+                at.push(self.offset + i as u64);
+            }
+        }
+        self.offset += n as u64;
+        Ok(n)
+    }
+}
+
+/// The 1-based line of the record the reader has just read, from where it stopped, `end`: one
+/// more than the line breaks before `end`, less its own when the reader took it (a `\n` line
+/// end; of a CRLF it takes the `\r` alone). Blank lines before it are counted among the breaks.
+fn line_ending_at(breaks: &[u64], end: u64) -> u64 {
+    let before = breaks.partition_point(|&b| b < end) as u64;
+    let own = end.checked_sub(1).is_some_and(|last| breaks.binary_search(&last).is_ok());
+    1 + before - u64::from(own)
 }
 
 /// Longest line a CSV log may have, bytes: a row of numbers is a few hundred; a file padded

@@ -90,6 +90,11 @@ fn crlf_line_ends_name_the_same_lines() {
     assert!(e.contains("line 2,"), "{e}");
     let e = read(b"time,az\r\n0.0,9.8\r\n0.01\r\n").unwrap_err().to_string();
     assert_eq!(e, "log.csv line 3: expected 2 fields as in the header, found 1");
+    // Blank lines count, in either line end.
+    let e = read(b"time,az\r\n\r\n0.0,9.8\r\n\r\n0.01,abc\r\n").unwrap_err().to_string();
+    assert!(e.contains("line 5,"), "{e}");
+    let e = read(b"time,az\n\n0.0,9.8\n\n0.01,abc\n").unwrap_err().to_string();
+    assert!(e.contains("line 5,"), "{e}");
 }
 
 #[test]
