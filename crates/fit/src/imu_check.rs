@@ -41,11 +41,18 @@ pub fn horizontal_check(column: &[f64], name: &str) -> Result<(), String> {
             lqri_core::error::measured(lo, 3)
         ));
     }
-    let mean = finite().sum::<f64>() / n.max(1) as f64;
+    not_vertical(&kept, name)
+}
+
+/// A horizontal axis's column whose mean is not most of `g`: one that is, is vertical (REP 103:
+/// z up), and z then is not (a mounting on its side, or the axes out of order).
+pub fn not_vertical(column: &[f64], name: &str) -> Result<(), String> {
+    let kept = in_range(column);
+    let mean = kept.iter().sum::<f64>() / kept.len().max(1) as f64;
     if mean.abs() > 0.75 * STANDARD_GRAVITY_MPS2 {
         return Err(format!(
-            "mean `{name}` acceleration {} m/s²: gravity is on a horizontal axis; the vector sum needs z up \
-             (REP 103), and the axes in the order x, y, z",
+            "mean `{name}` acceleration {} m/s²: gravity is on a horizontal axis; z must be up (REP 103), \
+             and the axes in the order x, y, z",
             lqri_core::error::measured(mean, 3)
         ));
     }

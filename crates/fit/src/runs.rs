@@ -69,7 +69,16 @@ fn load_axes(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
                 message: "expected IMU.csv,WHEELS.csv (two files) or an MCAP file".into(),
             });
         }
-        let az = lqri_logs::read_csv_file(Path::new(imu), "time", axes.csv())?;
+        let az = match axes {
+            Axes::All => lqri_logs::read_csv_file(Path::new(imu), "time", axes.csv())?,
+            // With x and y, if the log has them: to see that z is the vertical.
+            // A log without them, or with one it cannot read, is read for z alone as before:
+            // its errors are then z's own.
+            Axes::Vertical => match lqri_logs::read_csv_file(Path::new(imu), "time", Axes::All.csv()) {
+                Ok(all) => vertical_of(all, spec)?,
+                Err(_) => lqri_logs::read_csv_file(Path::new(imu), "time", axes.csv())?,
+            },
+        };
         let OpenLog::Csv(reader) = lqri_logs::open_log(Path::new(wheels))? else {
             return Err(FitError::Log(LogError::NotALog {
                 file: wheels.to_owned(),
@@ -85,15 +94,35 @@ fn load_axes(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
             message: "not an MCAP file; give a BorealTC run as IMU.csv,WHEELS.csv".into(),
         });
     };
-    let az = lqri_logs::read_mcap_imu(&bytes, spec, None, TimeSource::Header, axes.message())?;
+    let all = lqri_logs::read_mcap_imu(&bytes, spec, None, TimeSource::Header, Axes::All.message())?;
+    let az = match axes {
+        Axes::All => all,
+        Axes::Vertical => vertical_of(all, spec)?,
+    };
     let track = lqri_logs::read_mcap_odometry(&bytes, spec, None)?;
     Ok(RunLog { name: spec.to_owned(), az, track })
+}
+
+/// The vertical of a log read with x, y and z, once neither x nor y is seen to carry gravity:
+/// a z that is not up would otherwise pass for one whose driver removed gravity.
+fn vertical_of(mut all: lqri_logs::CsvColumns, spec: &str) -> Result<lqri_logs::CsvColumns, FitError> {
+    for (column, name) in all.signals.iter().zip(&all.signal_names).take(2) {
+        crate::imu_check::not_vertical(column, name)
+            .map_err(|message| FitError::RunSpec { run: spec.to_owned(), message })?;
+    }
+    let z = all.signals.pop().unwrap_or_default();
+    let name = all.signal_names.pop().unwrap_or_default();
+    Ok(lqri_logs::CsvColumns { signals: vec![z], signal_names: vec![name], ..all })
 }
 
 /// A rosbag2 folder: its storage files one after the other (the logs' one bag reader).
 fn load_bag(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
     let log =
-        lqri_logs::bag::read_bag(Path::new(spec), None, TimeSource::Header, axes.message(), Some(None))?;
+        lqri_logs::bag::read_bag(Path::new(spec), None, TimeSource::Header, Axes::All.message(), Some(None))?;
     let track = log.odometry.unwrap_or_else(|| SpeedTrack::joined(&[]));
-    Ok(RunLog { name: spec.to_owned(), az: log.imu, track })
+    let az = match axes {
+        Axes::All => log.imu,
+        Axes::Vertical => vertical_of(log.imu, spec)?,
+    };
+    Ok(RunLog { name: spec.to_owned(), az, track })
 }

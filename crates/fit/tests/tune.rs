@@ -203,3 +203,38 @@ fn the_vector_sum_refuses_a_dead_or_vertical_horizontal_axis_and_drops_readings_
     assert_eq!(w.left_out.non_finite_imu, good.left_out.non_finite_imu + 1);
     assert_eq!(w.windows_in_all(), good.windows_in_all());
 }
+
+#[test]
+fn a_vertical_log_whose_x_carries_gravity_is_refused_not_read_as_gravity_removed() {
+    let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
+    let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
+    let spec = |a: &Path| format!("{},{}", a.display(), wheels.display());
+    // An IMU on its side: x up, z level (its mean about 0, which would pass for gravity removed).
+    let text = std::fs::read_to_string(&imu).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (x, z) =
+        (header.iter().position(|h| *h == "ax").unwrap(), header.iter().position(|h| *h == "az").unwrap());
+    let mut out = header.join(",") + "\n";
+    for line in lines {
+        let mut cells: Vec<&str> = line.split(',').collect();
+        cells.swap(x, z);
+        out += &(cells.join(",") + "\n");
+    }
+    let e = load_run(&spec(&write_temp("x_up.csv", &out))).unwrap_err();
+    assert!(e.to_string().contains("gravity is on a horizontal axis"), "{e}");
+    // A log with the vertical alone is read as before.
+    let z_only: String = text
+        .lines()
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            format!("{},{}\n", c[0], c[z])
+        })
+        .collect();
+    let run = load_run(&spec(&write_temp("z_only.csv", &z_only))).unwrap();
+    assert_eq!(run.az.signals.len(), 1);
+    assert_eq!(
+        LogWindows::of(&run, "g").unwrap().steady,
+        LogWindows::of(&load_run(&spec(&imu)).unwrap(), "g").unwrap().steady
+    );
+}
