@@ -21,6 +21,15 @@ pub enum FitError {
         /// What is wrong.
         message: String,
     },
+    /// A run's IMU cannot stand for what the node will measure (its axes, its gravity). Its
+    /// message names the run only through the caller's context (`tune` and the replay add it).
+    #[error("{message}")]
+    Imu {
+        /// The argument.
+        run: String,
+        /// What is wrong.
+        message: String,
+    },
     /// No run has enough steady, straight windows at one speed.
     #[error("no steady straight driving to fit: {detail}")]
     NothingToFit {

@@ -72,12 +72,11 @@ fn load_axes(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
         let az = match axes {
             Axes::All => lqri_logs::read_csv_file(Path::new(imu), "time", axes.csv())?,
             // With x and y, if the log has them: to see that z is the vertical.
-            // A log without them, or with one it cannot read, is read for z alone as before:
-            // its errors are then z's own.
-            Axes::Vertical => match lqri_logs::read_csv_file(Path::new(imu), "time", Axes::All.csv()) {
-                Ok(all) => vertical_of(all, spec)?,
-                Err(_) => lqri_logs::read_csv_file(Path::new(imu), "time", axes.csv())?,
-            },
+            // With x and y if the log has them (read once: a pipe too), to see that z is up.
+            Axes::Vertical => checked_vertical(
+                lqri_logs::read_csv_file_optional(Path::new(imu), "time", &["az"], &["ax", "ay"])?,
+                spec,
+            )?,
         };
         let OpenLog::Csv(reader) = lqri_logs::open_log(Path::new(wheels))? else {
             return Err(FitError::Log(LogError::NotALog {
@@ -97,21 +96,32 @@ fn load_axes(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
     let all = lqri_logs::read_mcap_imu(&bytes, spec, None, TimeSource::Header, Axes::All.message())?;
     let az = match axes {
         Axes::All => all,
-        Axes::Vertical => vertical_of(all, spec)?,
+        Axes::Vertical => checked_vertical(all, spec)?,
     };
     let track = lqri_logs::read_mcap_odometry(&bytes, spec, None)?;
     Ok(RunLog { name: spec.to_owned(), az, track })
 }
 
-/// The vertical of a log read with x, y and z, once neither x nor y is seen to carry gravity:
-/// a z that is not up would otherwise pass for one whose driver removed gravity.
-fn vertical_of(mut all: lqri_logs::CsvColumns, spec: &str) -> Result<lqri_logs::CsvColumns, FitError> {
+/// The vertical of a log read with x, y and z (or with z alone, which it returns as it is), once
+/// neither x nor y is seen to carry gravity: a z that is not up would otherwise pass for one
+/// whose driver removed gravity. A reading the node would take for no measurement on x or y
+/// (non-finite, or beyond ±16 g) is no measurement on z either.
+fn checked_vertical(mut all: lqri_logs::CsvColumns, spec: &str) -> Result<lqri_logs::CsvColumns, FitError> {
+    if all.signals.len() != 3 {
+        return Ok(all);
+    }
     for (column, name) in all.signals.iter().zip(&all.signal_names).take(2) {
         crate::imu_check::not_vertical(column, name)
-            .map_err(|message| FitError::RunSpec { run: spec.to_owned(), message })?;
+            .map_err(|message| FitError::Imu { run: spec.to_owned(), message })?;
     }
-    let z = all.signals.pop().unwrap_or_default();
+    let mut z = all.signals.pop().unwrap_or_default();
     let name = all.signal_names.pop().unwrap_or_default();
+    let unread = |v: f64| !v.is_finite() || v.abs() > lqri_core::config::DEFAULT_IMU_RANGE_MPS2;
+    for (i, a) in z.iter_mut().enumerate() {
+        if all.signals.iter().any(|c| c.get(i).is_some_and(|&v| unread(v))) {
+            *a = f64::NAN;
+        }
+    }
     Ok(lqri_logs::CsvColumns { signals: vec![z], signal_names: vec![name], ..all })
 }
 
@@ -122,7 +132,7 @@ fn load_bag(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
     let track = log.odometry.unwrap_or_else(|| SpeedTrack::joined(&[]));
     let az = match axes {
         Axes::All => log.imu,
-        Axes::Vertical => vertical_of(log.imu, spec)?,
+        Axes::Vertical => checked_vertical(log.imu, spec)?,
     };
     Ok(RunLog { name: spec.to_owned(), az, track })
 }

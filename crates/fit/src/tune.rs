@@ -61,14 +61,14 @@ impl LogWindows {
     /// log read by [`load_run_xyz`](crate::load_run_xyz), with the factors `[k_x, k_y, k_z]`.
     pub fn of_vector_sum(log: &RunLog, label: &str, factors: [f64; 3]) -> Result<Self, FitError> {
         if log.az.signals.len() != 3 {
-            return Err(FitError::RunSpec {
+            return Err(FitError::Imu {
                 run: log.name.clone(),
                 message: "the vector sum needs the x, y and z accelerations".into(),
             });
         }
         for (column, name) in log.az.signals.iter().zip(&log.az.signal_names).take(2) {
             crate::imu_check::horizontal_check(column, name)
-                .map_err(|message| FitError::RunSpec { run: log.name.clone(), message })?;
+                .map_err(|message| FitError::Imu { run: log.name.clone(), message })?;
         }
         Self::of_axes(log, label, lqri_core::Measure::Iso2631, Some(factors))
     }
@@ -92,7 +92,7 @@ impl LogWindows {
         let column = log.az.signals.last().map_or(&[][..], Vec::as_slice);
         let finite = crate::imu_check::in_range(column);
         let mean_az_mps2 = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-        let gravity = crate::imu_check::gravity_of(mean_az_mps2).ok_or_else(|| FitError::RunSpec {
+        let gravity = crate::imu_check::gravity_of(mean_az_mps2).ok_or_else(|| FitError::Imu {
             run: log.name.clone(),
             message: format!(
                 "mean vertical acceleration {} m/s²: expected about +{STANDARD_GRAVITY_MPS2} \

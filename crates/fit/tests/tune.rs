@@ -238,3 +238,15 @@ fn a_vertical_log_whose_x_carries_gravity_is_refused_not_read_as_gravity_removed
         LogWindows::of(&load_run(&spec(&imu)).unwrap(), "g").unwrap().steady
     );
 }
+
+#[test]
+fn a_reading_the_node_would_drop_on_x_drops_its_window_on_the_vertical_too() {
+    let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
+    let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
+    let spec = |a: &Path| format!("{},{}", a.display(), wheels.display());
+    let good = LogWindows::of(&load_run(&spec(&imu)).unwrap(), "g").unwrap();
+    // The node takes a reading with a NaN on any axis for no measurement, in vertical mode too.
+    let nan_x = with_column(&imu, "ax", |row, a| if row == 250 { f64::NAN } else { a }, "nan_x.csv");
+    let w = LogWindows::of(&load_run(&spec(&nan_x)).unwrap(), "g").unwrap();
+    assert_eq!(w.left_out.non_finite_imu, good.left_out.non_finite_imu + 1);
+}

@@ -41,12 +41,25 @@ pub fn read_csv<R: Read>(
     time_column: &str,
     signal_columns: &[&str],
 ) -> Result<CsvColumns, LogError> {
+    read_csv_optional(reader, source, time_column, signal_columns, &[])
+}
+
+/// [`read_csv`], with the columns `optional` before the signals when the header has every one
+/// of them once (else none of them): their cells are taken as numbers where they read as ones,
+/// NaN where they do not, so a log is read once (a pipe too) whether or not it has them.
+pub fn read_csv_optional<R: Read>(
+    reader: R,
+    source: &str,
+    time_column: &str,
+    signal_columns: &[&str],
+    optional: &[&str],
+) -> Result<CsvColumns, LogError> {
     // The reader's own line count lags by one on a file with CRLF line ends (it counts a line at
     // the `\n` it reads with the next record: rust-csv issue #395): lines are counted here, from
     // the bytes, and a record's line is found from its byte offset.
-    let breaks = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
-    let reader = Breaks { inner: reader, offset: 0, at: std::rc::Rc::clone(&breaks) };
-    let line_of = |end: &csv::Position| line_ending_at(&breaks.borrow(), end.byte());
+    let lines = std::rc::Rc::new(std::cell::RefCell::new(Lines::default()));
+    let reader = Breaks { inner: reader, lines: std::rc::Rc::clone(&lines) };
+    let line_of = |end: &csv::Position| lines.borrow_mut().ending_at(end.byte());
     let mut csv = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(reader);
     let header = match csv.byte_headers() {
         Ok(h) => h.clone(),
@@ -74,12 +87,13 @@ pub fn read_csv<R: Read>(
     };
     let time_idx = find(time_column)?;
     let signal_idx: Vec<usize> = signal_columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
-
+    let extra: Vec<usize> = optional.iter().map(|c| find(c)).collect::<Result<_, _>>().unwrap_or_default();
+    let extra_names: &[&str] = if extra.is_empty() { &[] } else { optional };
     let mut out = CsvColumns {
         source: source.to_owned(),
         time_s: Vec::new(),
-        signals: vec![Vec::new(); signal_columns.len()],
-        signal_names: signal_columns.iter().map(|s| (*s).to_owned()).collect(),
+        signals: vec![Vec::new(); extra.len() + signal_columns.len()],
+        signal_names: extra_names.iter().chain(signal_columns).map(|s| (*s).to_owned()).collect(),
     };
     let mut record = csv::ByteRecord::new();
     loop {
@@ -105,7 +119,11 @@ pub fn read_csv<R: Read>(
             })
         };
         out.time_s.push(cell(time_idx, time_column)?);
-        for ((col, &idx), name) in out.signals.iter_mut().zip(&signal_idx).zip(signal_columns) {
+        let (extra_cols, signal_cols) = out.signals.split_at_mut(extra.len());
+        for ((col, &idx), name) in extra_cols.iter_mut().zip(&extra).zip(extra_names) {
+            col.push(cell(idx, name).unwrap_or(f64::NAN));
+        }
+        for ((col, &idx), name) in signal_cols.iter_mut().zip(&signal_idx).zip(signal_columns) {
             col.push(cell(idx, name)?);
         }
     }
@@ -138,34 +156,54 @@ fn printable(text: &str) -> String {
     out
 }
 
-/// A reader that records the byte offset of every `\n` it passes.
+/// The line breaks a reader has passed: the offset of each `\r`, and of each `\n` not just
+/// after a `\r` (CRLF, LF and a lone CR each end one line), those before the reader's last
+/// position folded into a count (it only moves forward: memory stays a buffer's worth).
+#[derive(Debug, Default)]
+struct Lines {
+    breaks: Vec<u64>,
+    folded: u64,
+    offset: u64,
+    after_cr: bool,
+}
+
+impl Lines {
+    fn saw(&mut self, bytes: &[u8]) {
+        for (i, &b) in bytes.iter().enumerate() {
+            if b == b'\r' || (b == b'\n' && !self.after_cr) {
+                self.breaks.push(self.offset + i as u64);
+            }
+            self.after_cr = b == b'\r';
+        }
+        self.offset += bytes.len() as u64;
+    }
+
+    /// The 1-based line of the record the reader has just read, from where it stopped, `end`:
+    /// one more than the breaks before `end`, less its own when the reader took it (it stops
+    /// just past a record's `\n`, or past the `\r` of a CRLF or a lone CR). Blank lines before
+    /// it are among the breaks; a record with a quoted line break is named by its last line.
+    fn ending_at(&mut self, end: u64) -> u64 {
+        let k = self.breaks.partition_point(|&b| b < end);
+        let own = k > 0 && self.breaks.get(k - 1).is_some_and(|&b| b + 1 == end);
+        let line = 1 + self.folded + k as u64 - u64::from(own);
+        self.breaks.drain(..k);
+        self.folded += k as u64;
+        line
+    }
+}
+
+/// A reader that tells [`Lines`] every byte it passes.
 struct Breaks<R> {
     inner: R,
-    offset: u64,
-    at: std::rc::Rc<std::cell::RefCell<Vec<u64>>>,
+    lines: std::rc::Rc<std::cell::RefCell<Lines>>,
 }
 
 impl<R: Read> Read for Breaks<R> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.inner.read(buf)?;
-        let mut at = self.at.borrow_mut();
-        for (i, &b) in buf.get(..n).unwrap_or(&[]).iter().enumerate() {
-            if b == b'\n' {
-                at.push(self.offset + i as u64);
-            }
-        }
-        self.offset += n as u64;
+        self.lines.borrow_mut().saw(buf.get(..n).unwrap_or(&[]));
         Ok(n)
     }
-}
-
-/// The 1-based line of the record the reader has just read, from where it stopped, `end`: one
-/// more than the line breaks before `end`, less its own when the reader took it (a `\n` line
-/// end; of a CRLF it takes the `\r` alone). Blank lines before it are counted among the breaks.
-fn line_ending_at(breaks: &[u64], end: u64) -> u64 {
-    let before = breaks.partition_point(|&b| b < end) as u64;
-    let own = end.checked_sub(1).is_some_and(|last| breaks.binary_search(&last).is_ok());
-    1 + before - u64::from(own)
 }
 
 /// Longest line a CSV log may have, bytes: a row of numbers is a few hundred; a file padded

@@ -4,7 +4,7 @@
 use std::io::Read;
 use std::path::Path;
 
-use crate::csv_log::{CsvColumns, LineLimit, read_csv};
+use crate::csv_log::{CsvColumns, LineLimit};
 use crate::error::LogError;
 use crate::inputs::MAX_LOG_BYTES;
 
@@ -85,11 +85,26 @@ pub fn read_csv_file(
     time_column: &str,
     signal_columns: &[&str],
 ) -> Result<CsvColumns, LogError> {
+    read_csv_file_optional(path, time_column, signal_columns, &[])
+}
+
+/// [`read_csv_file`] with the columns `optional` too, if the header has them all
+/// ([`read_csv_optional`](crate::csv_log::read_csv_optional)); the file is read once.
+pub fn read_csv_file_optional(
+    path: &Path,
+    time_column: &str,
+    signal_columns: &[&str],
+    optional: &[&str],
+) -> Result<CsvColumns, LogError> {
     let source = path.display().to_string();
     match open_log(path)? {
-        OpenLog::Csv(reader) => {
-            read_csv(LineLimit::new(std::io::BufReader::new(reader)), &source, time_column, signal_columns)
-        }
+        OpenLog::Csv(reader) => crate::csv_log::read_csv_optional(
+            LineLimit::new(std::io::BufReader::new(reader)),
+            &source,
+            time_column,
+            signal_columns,
+            optional,
+        ),
         OpenLog::Mcap(_) => Err(LogError::NotALog {
             file: source,
             what: "an MCAP file, where a CSV log is expected".to_owned(),

@@ -41,33 +41,51 @@ pub(crate) fn labels_fit(labels: &[String], logs: usize) -> Result<(), Failure> 
     Ok(())
 }
 
-/// Refuses a log that is another's recording under a second name: the same stamps, all of them,
-/// and the same vertical acceleration up to a constant (a copy with gravity taken off, a bag
-/// beside a copy of its MCAP), whose windows would count twice. Two simulated runs share their
-/// stamps, not their vibration.
-pub(crate) fn once_per_recording<'a>(
-    seen: impl IntoIterator<Item = (&'a str, &'a lqri_logs::CsvColumns)>,
-    name: &str,
-    imu: &lqri_logs::CsvColumns,
-) -> Result<(), Failure> {
-    fn vertical(c: &lqri_logs::CsvColumns) -> &[f64] {
-        c.signals.last().map_or(&[][..], Vec::as_slice)
+/// What tells one IMU recording from another, kept small: a log's stamps (their count and a hash
+/// of their bits, NaN included) and the shape of its vertical acceleration (256 samples spread
+/// over it, less its first finite value, so a copy with gravity taken off has the same shape).
+/// Two simulated runs share their stamps, not their vibration.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Recording {
+    stamps: usize,
+    stamps_hash: u64,
+    shape: Vec<f64>,
+}
+
+impl Recording {
+    /// The recording `imu` is (its vertical the last signal).
+    pub(crate) fn of(imu: &lqri_logs::CsvColumns) -> Self {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        imu.time_s.iter().for_each(|t| t.to_bits().hash(&mut h));
+        let z = imu.signals.last().map_or(&[][..], Vec::as_slice);
+        let first = z.iter().copied().find(|v| v.is_finite()).unwrap_or(0.0);
+        let step = (z.len() / 256).max(1);
+        let shape = z.iter().step_by(step).take(256).map(|v| v - first).collect();
+        Self { stamps: imu.time_s.len(), stamps_hash: h.finish(), shape }
     }
-    let same = |other: &lqri_logs::CsvColumns| {
-        let (a, b) = (vertical(other), vertical(imu));
-        if other.time_s != imu.time_s || a.len() != b.len() || a.is_empty() {
-            return false;
-        }
-        let offset = a.first().zip(b.first()).map_or(0.0, |(x, y)| x - y);
-        a.iter()
-            .zip(b)
-            .all(|(x, y)| (x - y - offset).abs() <= 1e-9 * (1.0 + x.abs()) || (x.is_nan() && y.is_nan()))
-    };
-    match seen.into_iter().find(|(_, other)| same(other)) {
+
+    fn same(&self, other: &Self) -> bool {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs()) || (a.is_nan() && b.is_nan());
+        self.stamps == other.stamps
+            && self.stamps_hash == other.stamps_hash
+            && self.shape.len() == other.shape.len()
+            && self.shape.iter().zip(&other.shape).all(|(&a, &b)| close(a, b))
+    }
+}
+
+/// Refuses a log that is another's recording under a second name (a copy with gravity taken
+/// off, a bag beside a copy of its MCAP): its windows would count twice.
+pub(crate) fn once_per_recording<'a>(
+    seen: impl IntoIterator<Item = &'a (String, Recording)>,
+    name: &str,
+    this: &Recording,
+) -> Result<(), Failure> {
+    match seen.into_iter().find(|(_, other)| other.same(this)) {
         Some((first, _)) => Err(crate::failure::usage_error(format!(
             "{first} and {name} hold one IMU recording (the same {} stamps, and the same vertical acceleration \
              up to a constant): give it once",
-            imu.time_s.len()
+            this.stamps
         ))),
         None => Ok(()),
     }

@@ -98,6 +98,7 @@ fn grounds(args: &ExperimentArgs, factors: Option<[f64; 3]>) -> Result<Vec<Recor
         lqri_logs::inputs::resolved_files(l.split(',').next().unwrap_or(l))
     })?;
     let mut terrains: Vec<(&str, Vec<lqri_fit::RunLog>)> = Vec::new();
+    let mut recordings = Vec::with_capacity(args.logs.len());
     for (i, spec) in args.logs.iter().enumerate() {
         let label = args.label.get(i).unwrap_or(spec).as_str();
         let run = match factors {
@@ -106,8 +107,9 @@ fn grounds(args: &ExperimentArgs, factors: Option<[f64; 3]>) -> Result<Vec<Recor
         }
         .data()?;
         // A copy would count its windows twice, and a speed with too few could pass the minimum.
-        let seen = terrains.iter().flat_map(|(_, runs)| runs).map(|r| (r.name.as_str(), &r.az));
-        crate::cmd::log_args::once_per_recording(seen, &run.name, &run.az)?;
+        let this = crate::cmd::log_args::Recording::of(&run.az);
+        crate::cmd::log_args::once_per_recording(&recordings, &run.name, &this)?;
+        recordings.push((run.name.clone(), this));
         match terrains.iter_mut().find(|(l, _)| *l == label) {
             Some((_, runs)) => runs.push(run),
             None => terrains.push((label, vec![run])),

@@ -90,6 +90,9 @@ fn crlf_line_ends_name_the_same_lines() {
     assert!(e.contains("line 2,"), "{e}");
     let e = read(b"time,az\r\n0.0,9.8\r\n0.01\r\n").unwrap_err().to_string();
     assert_eq!(e, "log.csv line 3: expected 2 fields as in the header, found 1");
+    // A lone CR ends a line too.
+    let e = read(b"time,az\r0,9.8\r0.01,abc\r").unwrap_err().to_string();
+    assert!(e.contains("line 3,"), "{e}");
     // Blank lines count, in either line end.
     let e = read(b"time,az\r\n\r\n0.0,9.8\r\n\r\n0.01,abc\r\n").unwrap_err().to_string();
     assert!(e.contains("line 5,"), "{e}");

@@ -12,7 +12,7 @@ use crate::failure::{Classify, Failure};
 /// The windows of every LOG, the unusable ones left out (with a warning each).
 pub(super) fn read(args: &TuneArgs, m: TuneMeasure) -> Result<Vec<LogWindows>, Failure> {
     let mut windows = Vec::with_capacity(args.logs.len());
-    let mut seen: Vec<(String, lqri_logs::CsvColumns)> = Vec::with_capacity(args.logs.len());
+    let mut seen = Vec::with_capacity(args.logs.len());
     for (i, spec) in args.logs.iter().enumerate() {
         let label = args.label.get(i).unwrap_or(spec);
         let log = match m.factors {
@@ -21,14 +21,14 @@ pub(super) fn read(args: &TuneArgs, m: TuneMeasure) -> Result<Vec<LogWindows>, F
         }
         .with_context(|| spec.clone())
         .data()?;
-        let earlier = seen.iter().map(|(name, imu)| (name.as_str(), imu));
-        crate::cmd::log_args::once_per_recording(earlier, spec, &log.az)?;
+        let this = crate::cmd::log_args::Recording::of(&log.az);
+        crate::cmd::log_args::once_per_recording(&seen, spec, &this)?;
         let of = match m.factors {
             Some(k) => LogWindows::of_vector_sum(&log, label, k),
             None => LogWindows::of_measure(&log, label, m.measure),
         };
         windows.push(of.with_context(|| spec.clone()).data()?);
-        seen.push((spec.clone(), log.az));
+        seen.push((spec.clone(), this));
     }
     Ok(usable(windows))
 }
