@@ -74,3 +74,38 @@ pub fn gravity_of(mean_az_mps2: f64) -> Option<Gravity> {
         None
     }
 }
+
+/// A log's IMU readings as the node takes them in: what its vertical says of gravity, and how
+/// many readings were beyond the range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AsRead {
+    /// Whether the driver left gravity in.
+    pub gravity: Gravity,
+    /// The vertical's mean over its readings within the range, m/s², as recorded.
+    pub mean_az_mps2: f64,
+    /// Readings beyond ±16 g, on any axis, now NaN.
+    pub beyond_range_samples: u64,
+}
+
+/// `signals` (the vertical last) as the node takes them in: a raw reading beyond the IMU's range
+/// on any axis is no measurement (NaN here, so its window is dropped), then a removed gravity is
+/// put back on z (`imu.gravity = "removed"`). A vertical whose mean is neither about +g nor about
+/// 0 (an axis in g, or pointing down) is refused, its message naming the mean.
+pub fn as_the_node_reads(signals: &mut [Vec<f64>]) -> Result<AsRead, String> {
+    let kept = in_range(signals.last().map_or(&[][..], Vec::as_slice));
+    let mean_az_mps2 = kept.iter().sum::<f64>() / kept.len().max(1) as f64;
+    let gravity = gravity_of(mean_az_mps2).ok_or_else(|| {
+        format!(
+            "mean vertical acceleration {} m/s²: expected about +{STANDARD_GRAVITY_MPS2} (gravity included, \
+             REP 145) or about 0 (removed); an axis in g or pointing down is not read",
+            lqri_core::error::measured(mean_az_mps2, 3)
+        )
+    })?;
+    let beyond_range_samples = mask_beyond_range(signals);
+    if gravity == Gravity::Removed
+        && let Some(z) = signals.last_mut()
+    {
+        z.iter_mut().for_each(|a| *a += STANDARD_GRAVITY_MPS2);
+    }
+    Ok(AsRead { gravity, mean_az_mps2, beyond_range_samples })
+}

@@ -2,7 +2,6 @@
 //! power law fitted per group, and the set point, slope and sampling rate a controller needs.
 
 use lqri_core::Gravity;
-use lqri_core::config::STANDARD_GRAVITY_MPS2;
 use serde::Serialize;
 
 use lqri_core::regulator::DEFAULT_SLOPE;
@@ -88,28 +87,11 @@ impl LogWindows {
         // Stamps in floating-point seconds give 100.0000000000199 Hz for a 100 Hz driver: the
         // millihertz is far below what a rate is known to.
         let fs_hz = (lqri_logs::median_rate_hz(&log.az)? * 1e3).round() / 1e3;
-        // The vertical is the only signal, or the last of x, y, z.
-        let column = log.az.signals.last().map_or(&[][..], Vec::as_slice);
-        let finite = crate::imu_check::in_range(column);
-        let mean_az_mps2 = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-        let gravity = crate::imu_check::gravity_of(mean_az_mps2).ok_or_else(|| FitError::Imu {
-            run: log.name.clone(),
-            message: format!(
-                "mean vertical acceleration {} m/s²: expected about +{STANDARD_GRAVITY_MPS2} \
-                 (gravity included, REP 145) or about 0 (removed); an axis in g or pointing down is not read",
-                lqri_core::error::measured(mean_az_mps2, 3)
-            ),
-        })?;
+        // As the node takes them in: beyond the range no measurement, a removed gravity put back.
         let mut az = log.az.clone();
-        // The node takes a raw reading beyond the IMU's range on any axis for no measurement
-        // and drops its window (`imu.range_mps2`, the default in a tuned file), before it puts
-        // a removed gravity back: so does the fit.
-        let beyond_range_samples = crate::imu_check::mask_beyond_range(&mut az.signals);
-        if gravity == Gravity::Removed
-            && let Some(vertical) = az.signals.last_mut()
-        {
-            vertical.iter_mut().for_each(|v| *v += STANDARD_GRAVITY_MPS2);
-        }
+        let crate::imu_check::AsRead { mean_az_mps2, beyond_range_samples, .. } =
+            crate::imu_check::as_the_node_reads(&mut az.signals)
+                .map_err(|message| FitError::Imu { run: log.name.clone(), message })?;
         let (windows, lost): (Vec<WindowObs>, Lost) = observe_summed(&az, &log.track, None, factors)?;
         let mut left_out = LeftOut { gaps: lost.gaps, non_finite_imu: lost.non_finite, ..LeftOut::default() };
         let mut steady = Vec::with_capacity(windows.len());

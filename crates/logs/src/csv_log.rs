@@ -69,22 +69,7 @@ pub fn read_csv_optional<R: Read>(
         return Err(LogError::Empty { file: source.to_owned() });
     }
     let names: Vec<String> = header.iter().map(|h| String::from_utf8_lossy(h).into_owned()).collect();
-    let find = |col: &str| {
-        let count = names.iter().filter(|n| *n == col).count();
-        if count > 1 {
-            return Err(LogError::AmbiguousColumn {
-                file: source.to_owned(),
-                column: col.to_owned(),
-                count,
-                available: printable(&names.join(", ")),
-            });
-        }
-        names.iter().position(|n| n == col).ok_or_else(|| LogError::MissingColumn {
-            file: source.to_owned(),
-            column: col.to_owned(),
-            available: printable(&names.join(", ")),
-        })
-    };
+    let find = |col: &str| column_of(&names, col, source);
     let time_idx = find(time_column)?;
     let signal_idx: Vec<usize> = signal_columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
     let extra: Vec<usize> = optional.iter().map(|c| find(c)).collect::<Result<_, _>>().unwrap_or_default();
@@ -131,6 +116,24 @@ pub fn read_csv_optional<R: Read>(
         return Err(LogError::NoRows { file: source.to_owned() });
     }
     Ok(out)
+}
+
+/// Where `col` is among the header's `names`: refused when it is not there, or there twice.
+fn column_of(names: &[String], col: &str, source: &str) -> Result<usize, LogError> {
+    let count = names.iter().filter(|n| *n == col).count();
+    if count > 1 {
+        return Err(LogError::AmbiguousColumn {
+            file: source.to_owned(),
+            column: col.to_owned(),
+            count,
+            available: printable(&names.join(", ")),
+        });
+    }
+    names.iter().position(|n| n == col).ok_or_else(|| LogError::MissingColumn {
+        file: source.to_owned(),
+        column: col.to_owned(),
+        available: printable(&names.join(", ")),
+    })
 }
 
 /// The reader's error, at `line` (counted from the bytes: see [`read_csv`]).

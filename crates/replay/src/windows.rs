@@ -26,29 +26,10 @@ pub(crate) struct Taken {
 /// whose DC is gravity's, was ×300 and no run arrived. A mean that is neither (an axis in g, or
 /// pointing down) is refused, as `tune` refuses it.
 pub(crate) fn as_played(run: &RunLog) -> Result<(RunLog, u64), ReplayError> {
-    use lqri_core::config::STANDARD_GRAVITY_MPS2;
-    let z = run.az.signals.last().map_or(&[][..], Vec::as_slice);
-    let kept = lqri_fit::imu_check::in_range(z);
-    let mean = kept.iter().sum::<f64>() / kept.len().max(1) as f64;
     let mut out = run.clone();
-    let beyond = lqri_fit::imu_check::mask_beyond_range(&mut out.az.signals);
-    match lqri_fit::imu_check::gravity_of(mean) {
-        Some(lqri_core::Gravity::Included) => Ok((out, beyond)),
-        Some(lqri_core::Gravity::Removed) => {
-            if let Some(z) = out.az.signals.last_mut() {
-                z.iter_mut().for_each(|a| *a += STANDARD_GRAVITY_MPS2);
-            }
-            Ok((out, beyond))
-        }
-        None => Err(ReplayError::Imu {
-            log: run.name.clone(),
-            message: format!(
-                "mean vertical acceleration {} m/s²: expected about +{STANDARD_GRAVITY_MPS2} (gravity included, \
-                 REP 145) or about 0 (removed); an axis in g or pointing down is not read",
-                lqri_core::error::measured(mean, 3)
-            ),
-        }),
-    }
+    let read = lqri_fit::imu_check::as_the_node_reads(&mut out.az.signals)
+        .map_err(|message| ReplayError::Imu { log: run.name.clone(), message })?;
+    Ok((out, read.beyond_range_samples))
 }
 
 /// Windows of one run that [`take_windows`] left out, by why.

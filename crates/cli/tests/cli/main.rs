@@ -46,6 +46,7 @@ fn s(p: &Path) -> &str {
 }
 
 mod analyze;
+mod analyze_aw;
 #[path = "../shared/contract.rs"]
 mod contract;
 mod replay;

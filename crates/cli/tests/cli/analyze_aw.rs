@@ -1,0 +1,81 @@
+//! `lqri analyze --measure iso2631` over three axes (`--vector-sum`), and a configuration whose
+//! measure is not the one the flags analyse.
+
+use super::*;
+
+#[test]
+fn analyze_vector_sum_totals_three_axes_and_names_its_flag() {
+    let f = fixture();
+    let vertical = stdout_json(&lqri(&["analyze", s(&f), "--measure", "iso2631", "--json"]));
+    let summed = stdout_json(&lqri(&[
+        "analyze",
+        s(&f),
+        "--measure",
+        "iso2631",
+        "--vector-sum",
+        "1.4,1.4,1",
+        "--signal",
+        "ax,ay,az",
+        "--json",
+    ]));
+    let aw = |v: &serde_json::Value| -> Vec<f64> {
+        v["windows"].as_array().unwrap().iter().map(|w| w["aw_mps2"].as_f64().unwrap()).collect()
+    };
+    // The total is at least the vertical's, window by window (scipy checks the values in CI).
+    let (z, total) = (aw(&vertical), aw(&summed));
+    assert_eq!(z.len(), total.len());
+    assert!(z.iter().zip(&total).all(|(z, t)| t >= z), "{z:?} {total:?}");
+    assert_eq!(summed["comfort"]["aw_factors"], serde_json::json!([1.4, 1.4, 1.0]));
+    // The dose stays the vertical's.
+    assert_eq!(summed["comfort"]["vdv_ms175"], vertical["comfort"]["vdv_ms175"]);
+    // Its figure says what it is of.
+    let svg = std::env::temp_dir().join(format!("lqri-plot-vector-sum-{}.svg", std::process::id()));
+    lqri(&[
+        "analyze",
+        s(&f),
+        "--measure",
+        "iso2631",
+        "--vector-sum",
+        "--signal",
+        "ax,ay,az",
+        "--plot",
+        s(&svg),
+    ]);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("vector sum"));
+    for (args, says) in [
+        (vec!["--measure", "iso2631", "--vector-sum", "1,1", "--signal", "ax,ay,az"], "three factors"),
+        (vec!["--measure", "iso2631", "--vector-sum", "1,5,1", "--signal", "ax,ay,az"], "--vector-sum = 5"),
+        (vec!["--measure", "iso2631", "--vector-sum", "--signal", "az"], "--signal az names 1"),
+        (vec!["--vector-sum", "--signal", "ax,ay,az"], "needs --measure iso2631"),
+        (vec!["--measure", "iso2631", "--vector-sum", "--signal", "ax,ax,az"], "names ax twice"),
+    ] {
+        let mut all = vec!["analyze", s(&f)];
+        all.extend(args);
+        let (code, err) = failure(&all);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(says), "{err}");
+    }
+    // A bare --vector-sum before the log takes it for its factors, and says so.
+    let (code, err) =
+        failure(&["analyze", "--measure", "iso2631", "--signal", "ax,ay,az", "--vector-sum", s(&f)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("took") && err.contains("it is a file"), "{err}");
+}
+
+#[test]
+fn a_configuration_that_regulates_a_w_is_said_when_the_flags_analyse_another_measure() {
+    let config =
+        temp("regulates_aw.toml", b"[ratio]\nmeasure = \"iso2631\"\nfs_hz = 100.0\n[regulator]\nr0 = 0.5\n");
+    let f = fixture();
+    let said = |extra: &[&str]| {
+        let mut all = vec!["analyze", s(&f), "--config", s(&config)];
+        all.extend(extra);
+        let out = lqri(&all);
+        assert!(out.status.success(), "{out:?}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    assert!(said(&[]).contains("--config regulates the vertical a_w: give --measure iso2631"));
+    assert!(!said(&["--measure", "iso2631"]).contains("--config regulates"));
+    let summed = said(&["--measure", "iso2631", "--signal", "ax,ay,az", "--vector-sum"]);
+    assert!(summed.contains("leave out --vector-sum"), "{summed}");
+}
