@@ -1,5 +1,6 @@
-//! The ISO 2631-1 weightings against published values: ISO 8041's reference values (four
-//! figures) and ISO 2631-1's Table 3 (three figures); a window's `a_w` against Parseval.
+//! The ISO 2631-1 weightings against published values: ISO 8041's reference values and its
+//! design-goal table (four figures), ISO 2631-1's Table 3 (three figures); a window's `a_w`
+//! against Parseval.
 
 use lqri_core::comfort::{AwMeter, WD, WK};
 
@@ -44,13 +45,67 @@ fn the_weightings_meet_iso_8041s_reference_value_to_four_figures() {
     assert!((WK.magnitude(f) - 0.7718).abs() < 0.00005, "Wk {}", WK.magnitude(f));
 }
 
+/// ISO 8041-1:2017, Annex B, Tables B.8 (Wk) and B.3 (Wd): the design-goal weighting factors at
+/// the one-third-octave bands −10 … 20, at their exact frequencies 10^(n/10) Hz (0.1 … 100 Hz),
+/// to four significant figures. As transcribed in the `phonometry` project's reference data
+/// (jmrplens/phonometry on GitHub, `ISO8041_1_ANNEX_B_FACTORS`), which checked each row against
+/// the tables' own dB column.
+const ISO_8041_ANNEX_B: [(i32, f64, f64); 31] = [
+    (-10, 0.03121, 0.06242),
+    (-9, 0.04931, 0.09867),
+    (-8, 0.07756, 0.1553),
+    (-7, 0.1207, 0.242),
+    (-6, 0.1832, 0.3682),
+    (-5, 0.2644, 0.533),
+    (-4, 0.3504, 0.7097),
+    (-3, 0.4188, 0.854),
+    (-2, 0.4588, 0.9443),
+    (-1, 0.4767, 0.9914),
+    (0, 0.4825, 1.011),
+    (1, 0.4846, 1.007),
+    (2, 0.4935, 0.9707),
+    (3, 0.5308, 0.8913),
+    (4, 0.6335, 0.7733),
+    (5, 0.8071, 0.6398),
+    (6, 0.9648, 0.5143),
+    (7, 1.039, 0.4081),
+    (8, 1.054, 0.3226),
+    (9, 1.037, 0.255),
+    (10, 0.9884, 0.2017),
+    (11, 0.8989, 0.1597),
+    (12, 0.7743, 0.1266),
+    (13, 0.6373, 0.1004),
+    (14, 0.5103, 0.07958),
+    (15, 0.4031, 0.06299),
+    (16, 0.316, 0.04965),
+    (17, 0.2451, 0.03872),
+    (18, 0.1857, 0.02946),
+    (19, 0.1339, 0.0213),
+    (20, 0.08873, 0.01414),
+];
+
+#[test]
+fn the_weightings_meet_iso_8041s_design_goal_table_to_a_tenth_of_a_percent() {
+    // The bar is 0.1 % at every tabulated frequency from 0.1 to 100 Hz. Four figures
+    // round by at most 0.05 % (a value such as 0.1004), so the formulas must sit within that.
+    let (mut worst_k, mut worst_d) = (0.0f64, 0.0f64);
+    for (n, wk, wd) in ISO_8041_ANNEX_B {
+        let f = 10f64.powf(f64::from(n) / 10.0);
+        let (ek, ed) = ((WK.magnitude(f) / wk - 1.0).abs(), (WD.magnitude(f) / wd - 1.0).abs());
+        assert!(ek < 1e-3, "Wk at band {n} ({f:.4} Hz): {} against {wk}", WK.magnitude(f));
+        assert!(ed < 1e-3, "Wd at band {n} ({f:.4} Hz): {} against {wd}", WD.magnitude(f));
+        (worst_k, worst_d) = (worst_k.max(ek), worst_d.max(ed));
+    }
+    // Measured: 0.034 % (Wk) and 0.027 % (Wd) at worst, inside the table's own rounding.
+    assert!(worst_k < 5e-4 && worst_d < 5e-4, "worst Wk {worst_k}, Wd {worst_d}");
+}
+
 #[test]
 fn the_weightings_follow_iso_2631s_table_3() {
     // Table 3 is rounded to three figures and, at a few bands, departs from Annex A's formulas
     // by more than its rounding: at most 1.42 % for Wk (79.4 Hz; 0.82 % at 15.8 Hz) and 1.29 %
     // for Wd (15.8 Hz), measured. The formulas are what ISO 8041 specifies for instruments
-    // (the test above); the 0.1 % is against ISO 8041-1's design-goal table, which this
-    // project does not have yet.
+    // (the tests above, to ISO 8041-1's design-goal table within 0.1 %).
     let (mut worst_k, mut worst_d) = (0.0f64, 0.0f64);
     for (x, wk, wd) in TABLE_3 {
         let f = 10f64.powf(f64::from(x) / 10.0);
