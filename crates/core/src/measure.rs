@@ -323,6 +323,16 @@ impl MeasureMeter {
         self.push_all(&[value])
     }
 
+    /// One IMU sample of x, y and z, m/s², as the configuration reads it: the vertical alone,
+    /// or all three for a vector-sum meter.
+    pub fn push_accel(&mut self, accel_mps2: [f64; 3]) -> Option<crate::ratio::WindowEnd> {
+        if self.meter.config().aw_axes == AwAxes::VectorSum {
+            self.push_all(&accel_mps2)
+        } else {
+            self.push_all(&accel_mps2[2..])
+        }
+    }
+
     /// One sample of x, y and z, for a vector-sum meter (a meter of one signal rejects it).
     pub fn push_xyz(&mut self, xyz: [f64; 3]) -> Option<crate::ratio::WindowEnd> {
         self.push_all(&xyz)

@@ -42,11 +42,27 @@ pub struct BenchMeasure {
     /// The set point in the measure's unit; `None`: tuned as for `r` (the paper's `r0` on the
     /// Jackal, the asphalt fit's at 0.5 m/s on the Husky).
     pub set_point: Option<f64>,
+    /// With `a_w`: ISO 2631-1's vector sum over the IMU's x, y and z with these factors
+    /// `[k_x, k_y, k_z]`; `None`: the vertical alone.
+    pub aw_factors: Option<[f64; 3]>,
 }
 
 impl BenchMeasure {
     /// The paper's ratio, set points tuned per vehicle.
-    pub const RATIO: Self = Self { measure: Measure::Ratio, set_point: None };
+    pub const RATIO: Self = Self { measure: Measure::Ratio, set_point: None, aw_factors: None };
+
+    /// ISO 2631-1's `a_w` at `set_point_mps2`, on the vertical alone.
+    pub const fn iso2631(set_point_mps2: f64) -> Self {
+        Self { measure: Measure::Iso2631, set_point: Some(set_point_mps2), aw_factors: None }
+    }
+
+    /// The measure's settings in `config`: its measure, and the vector sum if asked for.
+    fn apply(&self, config: &mut ControllerConfig) {
+        config.ratio.measure = self.measure;
+        if let Some(k) = self.aw_factors.filter(|_| self.measure == Measure::Iso2631) {
+            lqri_core::comfort::axes::sum_over_axes(config, k);
+        }
+    }
 }
 
 /// The robots the benchmark knows.
@@ -137,6 +153,10 @@ pub struct Benchmark {
     pub regulator: RegulatorLaw,
     /// The measure the runs regulated.
     pub measure: Measure,
+    /// With `a_w`, the vector sum's factors `[k_x, k_y, k_z]`; `None` (absent in JSON): the
+    /// vertical alone.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aw_factors: Option<[f64; 3]>,
     /// The set point the runs used, in the measure's unit.
     pub r0: f64,
     /// Their start speed `V0`, m/s.
@@ -156,7 +176,7 @@ pub fn controller(
 ) -> Result<ControllerConfig, SimError> {
     let params = vehicle.preset().params()?;
     let mut c = ControllerConfig::default();
-    c.ratio.measure = tuned.measure;
+    tuned.bench_measure().apply(&mut c);
     if tuned.measure == Measure::Iso2631 {
         c.regulator.slope = AW_SLOPE;
     }
@@ -174,6 +194,8 @@ pub fn controller(
 pub struct Tuned {
     /// The measure tuned on.
     pub measure: Measure,
+    /// With `a_w`, the vector sum's factors; `None`: the vertical alone.
+    pub aw_factors: Option<[f64; 3]>,
     /// The set point.
     pub r0: f64,
     /// The speed the fit puts at `r0` on the tuning ground, within the robot's speeds: the
@@ -194,7 +216,7 @@ pub fn tune(vehicle: BenchVehicle, measure: BenchMeasure) -> Result<Tuned, SimEr
     let ground = SurfaceRef::Preset(vehicle.terrains().first().copied().unwrap_or("asphalt").into());
     let mut logs = Vec::new();
     let mut base = CurveSettings::default();
-    base.controller.ratio.measure = measure.measure;
+    measure.apply(&mut base.controller);
     for seed in TUNE_SEEDS {
         let settings = CurveSettings { duration_s: TUNE_LOG_S, seed, ..base.clone() };
         for v in TUNE_SPEEDS_MPS {
@@ -239,7 +261,20 @@ pub fn tune(vehicle: BenchVehicle, measure: BenchMeasure) -> Result<Tuned, SimEr
     // Within the robot's speeds, as every run takes it (a set point of 10 m/s² put the Jackal's
     // at 2.019 m/s, above its 2 m/s, and the report said so while the runs started at 2).
     let v0_mps = v0_mps.clamp(ControllerConfig::default().regulator.v_min_mps, params.max_speed_mps);
-    Ok(Tuned { measure: measure.measure, r0: tuning.r0, v0_mps, fit: group.fit })
+    Ok(Tuned {
+        measure: measure.measure,
+        aw_factors: measure.aw_factors,
+        r0: tuning.r0,
+        v0_mps,
+        fit: group.fit,
+    })
+}
+
+impl Tuned {
+    /// The measure it was tuned on, at its set point.
+    fn bench_measure(&self) -> BenchMeasure {
+        BenchMeasure { measure: self.measure, set_point: Some(self.r0), aw_factors: self.aw_factors }
+    }
 }
 
 /// Runs the benchmark of `vehicle` with `law` over `seeds`, on all cores; `progress` hears
@@ -268,6 +303,7 @@ pub fn run(
         vehicle,
         regulator: law,
         measure: tuned.measure,
+        aw_factors: tuned.aw_factors,
         r0: tuned.r0,
         v0_mps: tuned.v0_mps,
         slope: tuned.fit.slope,

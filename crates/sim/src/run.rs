@@ -145,7 +145,7 @@ pub struct ConstantSpeed {
 
 impl Driver for ConstantSpeed {
     fn push_imu(&mut self, _t_s: f64, accel_mps2: [f64; 3]) -> Option<WindowEnd> {
-        self.meter.push(accel_mps2[2])
+        self.meter.push_accel(accel_mps2)
     }
 
     fn window_limit_mps(&self) -> f64 {

@@ -19,13 +19,14 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         Some(name) => BenchVehicle::from_name(name)
             .ok_or_else(|| usage_error(format!("--vehicle {name}: the benchmark knows jackal and husky")))?,
     };
-    if args.vector_sum.is_some() {
-        return Err(usage_error(
-            "--vector-sum is for experiment replay: the simulator's IMU plays the vertical axis alone",
-        ));
-    }
     let law = law(args)?;
-    let measure = measure(args)?;
+    let mut measure = measure(args)?;
+    if let Some(text) = args.vector_sum.as_deref() {
+        if measure.measure != Measure::Iso2631 {
+            return Err(usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"));
+        }
+        measure.aw_factors = Some(crate::cmd::analyze::parse_vector_sum(text)?);
+    }
     law_fits(law, measure)?;
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
     if let Some(dir) = &args.out {
@@ -102,7 +103,7 @@ pub(crate) fn measure(args: &ExperimentArgs) -> Result<BenchMeasure, Failure> {
         (Measure::Ratio, None) => Ok(BenchMeasure::RATIO),
         (Measure::Iso2631, a) => {
             let a = a.map_or(Ok(DEFAULT_TARGET_AW_MPS2), aw_set_point)?;
-            Ok(BenchMeasure { measure, set_point: Some(a) })
+            Ok(BenchMeasure::iso2631(a))
         }
     }
 }
@@ -150,8 +151,13 @@ fn figure(dir: &std::path::Path, b: &Benchmark) -> Result<(), Failure> {
         b.runs.len(),
         set_point_text(b.measure, b.r0)
     );
-    let stem =
-        dir.join(format!("benchmark-{}-{}{}", b.vehicle.name(), b.regulator.as_str(), file_tag(b.measure)));
+    let summed = b.aw_factors.map_or(String::new(), |[kx, ky, kz]| format!("-vector-sum-{kx}-{ky}-{kz}"));
+    let stem = dir.join(format!(
+        "benchmark-{}-{}{}{summed}",
+        b.vehicle.name(),
+        b.regulator.as_str(),
+        file_tag(b.measure)
+    ));
     for ext in ["svg", "png"] {
         let path = lqri_files::with_ext(&stem, ext);
         lqri_plot::scatter::write_bench_figure(&path, &title, &points).data()?;
@@ -179,10 +185,13 @@ pub(crate) fn file_tag(measure: Measure) -> String {
 /// Per terrain: how many runs arrived, how many met each bar, and the median differences.
 fn table(b: &Benchmark) -> String {
     let mut out = format!(
-        "benchmark: {} with the {} law, {}, V0 = {} m/s, {} runs of {} m\n\n",
+        "benchmark: {} with the {} law, {}{}, V0 = {} m/s, {} runs of {} m\n\n",
         b.vehicle.name(),
         b.regulator.as_str(),
         set_point_text(b.measure, b.r0),
+        b.aw_factors.map_or(String::new(), |[kx, ky, kz]| format!(
+            " (ISO 2631-1's vector sum over the IMU's x, y and z, factors {kx}, {ky}, {kz})"
+        )),
         lqri_core::error::fixed(b.v0_mps, 3),
         b.runs.len(),
         benchmark::PATH_M
@@ -215,5 +224,11 @@ fn table(b: &Benchmark) -> String {
     }
     out += "\ntime ±10%: travel time within 10 % of the oracle's; exceed ok: share of windows above\n\
             1.2·r0 at most the oracle's + 10 points; diffs are medians, closed loop − oracle.\n";
+    if b.aw_factors.is_some() {
+        out += "the simulated IMU's x and y carry the body's pitch, its own accelerations and its\n\
+                turning, no roll and no lateral ground: at constant speed the Husky's total is at\n\
+                most 1.25 times its vertical (mostly within 1 %), where a real Husky's is 1.1-2.6\n\
+                times it (docs/COMFORT.md).\n";
+    }
     out
 }

@@ -65,8 +65,9 @@ pub struct ExperimentArgs {
     /// uncomfortable: 1.25, very-uncomfortable: 2) [default: 0.5].
     #[arg(long, value_name = "A", allow_hyphen_values = true)]
     pub(crate) target_aw_mps2: Option<String>,
-    /// `replay` with `--measure iso2631`: regulate ISO 2631-1's vector sum over the
-    /// recordings' x, y and z (Wd, Wd, Wk) with the factors KX,KY,KZ [default: 1,1,1, comfort].
+    /// `benchmark`, `replay` with `--measure iso2631`: regulate ISO 2631-1's vector sum over
+    /// the IMU's (or the recordings') x, y and z (Wd, Wd, Wk) with the factors KX,KY,KZ
+    /// [default: 1,1,1, comfort].
     #[arg(long, value_name = "KX,KY,KZ", num_args = 0..=1, default_missing_value = "1,1,1")]
     pub(crate) vector_sum: Option<String>,
 }
@@ -217,8 +218,8 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
 
     if args.vehicle.is_some() || args.regulator.is_some() || args.has_measure() {
         return Err(usage_error(
-            "--regulator, --measure and --target-aw-mps2 are for experiment benchmark and replay, --vehicle for \
-             benchmark alone, --vector-sum for replay alone",
+            "--regulator, --measure, --target-aw-mps2 and --vector-sum are for experiment benchmark and replay, \
+             --vehicle for benchmark alone",
         ));
     }
     let experiment = Experiment::from_name(&args.name).ok_or_else(|| {

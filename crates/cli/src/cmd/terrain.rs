@@ -45,6 +45,10 @@ pub struct CurveArgs {
     /// The window measure: ratio (the paper's r) or iso2631 (ISO 2631-1's a_w, m/s²).
     #[arg(long, default_value = "ratio")]
     measure: String,
+    /// With iso2631: ISO 2631-1's vector sum over the simulated IMU's x, y and z (Wd, Wd, Wk)
+    /// with the factors KX,KY,KZ [default: 1,1,1, comfort].
+    #[arg(long, value_name = "KX,KY,KZ", num_args = 0..=1, default_missing_value = "1,1,1")]
+    vector_sum: Option<String>,
     /// Simulated time per speed, s.
     #[arg(long, default_value_t = 60.0)]
     duration_s: f64,
@@ -71,6 +75,9 @@ struct CurveJson {
     vehicle: String,
     /// The measure the medians are of: `ratio` or `iso2631`.
     measure: &'static str,
+    /// With the vector sum, its factors `[k_x, k_y, k_z]` (absent: the vertical alone).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    aw_factors: Option<[f64; 3]>,
     r0: f64,
     points: Vec<PointJson>,
     oracle_speed_mps: Option<f64>,
@@ -115,6 +122,10 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
     let mut settings =
         CurveSettings { duration_s: args.duration_s, seed: args.seed, ..CurveSettings::default() };
     settings.controller.ratio.measure = measure;
+    let aw_factors = aw_factors(args, measure)?;
+    if let Some(k) = aw_factors {
+        lqri_core::comfort::axes::sum_over_axes(&mut settings.controller, k);
+    }
     let points = curve(&vehicle, &surface, &curve_speeds(params.max_speed_mps), &settings).usage()?;
     // Above r0 from the slowest speed with no crossing after it: no speed meets r0 (the
     // oracle is not that speed).
@@ -122,12 +133,21 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
     let first = points.first();
     let above_everywhere = first.is_some_and(|p| p.r_median >= r0 && oracle == Some(p.speed_mps));
     let oracle = oracle.filter(|_| !above_everywhere);
-    let curve =
-        Curve { measure, r0, points: &points, oracle, above_everywhere, top_mps: params.max_speed_mps };
+    let top_mps = params.max_speed_mps;
+    let curve = Curve { measure, aw_factors, r0, points: &points, oracle, above_everywhere, top_mps };
     if args.json {
         return curve_json(args, &curve);
     }
     Ok(curve_text(args, &curve))
+}
+
+/// `--vector-sum`'s factors, checked: a sum of `a_w` only.
+fn aw_factors(args: &CurveArgs, measure: lqri_core::Measure) -> Result<Option<[f64; 3]>, Failure> {
+    let Some(text) = args.vector_sum.as_deref() else { return Ok(None) };
+    if measure != lqri_core::Measure::Iso2631 {
+        return Err(crate::failure::usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"));
+    }
+    crate::cmd::analyze::parse_vector_sum(text).map(Some)
 }
 
 /// `--r0` in `measure`'s unit, or its default; checked against the range a configuration's
@@ -160,6 +180,7 @@ fn renamed(failure: Failure, from: &str, to: &str) -> Failure {
 /// A curve measured, for its outputs.
 struct Curve<'a> {
     measure: lqri_core::Measure,
+    aw_factors: Option<[f64; 3]>,
     r0: f64,
     points: &'a [lqri_fit::curve::CurvePoint],
     oracle: Option<f64>,
@@ -175,6 +196,7 @@ fn curve_json(args: &CurveArgs, c: &Curve<'_>) -> Result<String, Failure> {
         terrain: args.terrain.clone(),
         vehicle: args.vehicle.clone(),
         measure: measure.as_str(),
+        aw_factors: c.aw_factors,
         r0: c.r0,
         points: points
             .iter()
@@ -214,8 +236,15 @@ fn curve_text(args: &CurveArgs, c: &Curve<'_>) -> String {
         format!("{m}_p90"),
         "windows"
     );
-    if measure == lqri_core::Measure::Iso2631 {
-        outln!(out, "(a_w: ISO 2631-1 Wk-weighted r.m.s. of each 1 s window, m/s²)");
+    match c.aw_factors {
+        Some([kx, ky, kz]) => outln!(
+            out,
+            "(a_w: ISO 2631-1's vector sum of each 1 s window over x, y and z (Wd, Wd, Wk), factors {kx}, {ky}, {kz}, m/s²)"
+        ),
+        None if measure == lqri_core::Measure::Iso2631 => {
+            outln!(out, "(a_w: ISO 2631-1 Wk-weighted r.m.s. of each 1 s window, m/s²)");
+        }
+        None => {}
     }
     for p in points {
         outln!(

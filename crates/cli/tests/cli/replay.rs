@@ -86,11 +86,10 @@ fn replay_regulates_the_vector_sum_over_the_recordings_three_axes() {
         );
     }
     assert_eq!(v["runs"].as_array().unwrap().len(), 5);
-    // The simulator's IMU is vertical only.
-    let (code, err) =
-        failure(&["experiment", "benchmark", "--vehicle", "husky", "--measure", "iso2631", "--vector-sum"]);
+    // The benchmark sums the simulated IMU's axes only for a_w.
+    let (code, err) = failure(&["experiment", "benchmark", "--vehicle", "husky", "--vector-sum"]);
     assert_eq!(code, 2);
-    assert!(err.contains("the simulator's IMU plays the vertical axis alone"), "{err}");
+    assert!(err.contains("it needs --measure iso2631"), "{err}");
 }
 
 #[test]

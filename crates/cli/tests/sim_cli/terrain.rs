@@ -237,3 +237,44 @@ fn a_curve_of_a_w_takes_its_set_point_in_m_s2_or_as_a_class_and_says_so() {
         assert!(out.status.code() == Some(2) && err.contains(says), "{bad}: {err}");
     }
 }
+
+#[test]
+fn a_curve_of_the_vector_sum_is_at_least_the_vertical_at_every_speed() {
+    // The same seed drives the same ground: each window's total adds x and y to the same z, so
+    // no median can fall below the vertical's.
+    let curve = |extra: &[&str]| {
+        let mut args = vec!["terrain", "curve", "--terrain", "sandy-loam", "--vehicle", "husky"];
+        args.extend_from_slice(&["--measure", "iso2631", "--duration-s", "5", "--json"]);
+        args.extend_from_slice(extra);
+        ok_json(&lqri(&args))
+    };
+    let (vertical, total) = (curve(&[]), curve(&["--vector-sum"]));
+    assert!(vertical.get("aw_factors").is_none(), "{vertical}");
+    assert_eq!(total["aw_factors"], serde_json::json!([1.0, 1.0, 1.0]));
+    let (z, sum) = (vertical["points"].as_array().unwrap(), total["points"].as_array().unwrap());
+    assert_eq!(z.len(), sum.len());
+    let mut more = 0;
+    for (p, q) in z.iter().zip(sum) {
+        let (a, b) = (p["r_median"].as_f64().unwrap(), q["r_median"].as_f64().unwrap());
+        assert!(b >= a * (1.0 - 1e-12), "{p} {q}");
+        more += usize::from(b > 1.01 * a);
+    }
+    // The simulated pitch shows on sandy loam at its slowest speeds (24 % at 0.1 m/s).
+    assert!(more >= 1, "{total}");
+    // A sum of a_w only, and three factors in range.
+    let out = lqri(&["terrain", "curve", "--terrain", "asphalt", "--vehicle", "husky", "--vector-sum"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("it needs --measure iso2631"));
+    let out = lqri(&[
+        "terrain",
+        "curve",
+        "--terrain",
+        "asphalt",
+        "--vehicle",
+        "husky",
+        "--measure",
+        "iso2631",
+        "--vector-sum",
+        "1,1,9",
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("k_z"), "{}", String::from_utf8_lossy(&out.stderr));
+}
