@@ -261,13 +261,9 @@ pub fn tune(vehicle: BenchVehicle, measure: BenchMeasure) -> Result<Tuned, SimEr
     // Within the robot's speeds, as every run takes it (a set point of 10 m/s² put the Jackal's
     // at 2.019 m/s, above its 2 m/s, and the report said so while the runs started at 2).
     let v0_mps = v0_mps.clamp(ControllerConfig::default().regulator.v_min_mps, params.max_speed_mps);
-    Ok(Tuned {
-        measure: measure.measure,
-        aw_factors: measure.aw_factors,
-        r0: tuning.r0,
-        v0_mps,
-        fit: group.fit,
-    })
+    // The factors only sum a_w (`apply` ignores them otherwise), and are reported only then.
+    let aw_factors = measure.aw_factors.filter(|_| measure.measure == Measure::Iso2631);
+    Ok(Tuned { measure: measure.measure, aw_factors, r0: tuning.r0, v0_mps, fit: group.fit })
 }
 
 impl Tuned {

@@ -16,6 +16,12 @@
 //! - [`error`]: what a scenario that cannot be simulated reports.
 
 pub mod body;
+
+/// What the simulated IMU's horizontal axes carry, for a report of ISO 2631-1's vector sum on
+/// the simulator: its body moves in the vertical plane only.
+pub const SIMULATED_HORIZONTAL_NOTE: &str = "the simulated IMU's x and y carry the body's pitch, \
+its own accelerations and its turning,\nno roll and no lateral ground input: its total is nearly \
+its vertical, where a real robot's\nis not (docs/COMFORT.md, \"The vector sum on the simulator\").\n";
 pub mod constant;
 pub mod error;
 mod imu;

@@ -11,7 +11,8 @@ use crate::failure::{Classify, Failure, usage_error};
 pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if args.runs.is_some() || args.mcap.is_some() {
         return Err(usage_error(
-            "experiment benchmark takes --vehicle, --regulator, --seeds, --seed, --json and --out (not --runs or --mcap)",
+            "experiment benchmark takes --vehicle, --regulator, --measure, --target-aw-mps2, --vector-sum, --seeds, \
+             --seed, --json and --out (not --runs or --mcap)",
         ));
     }
     let vehicle = match args.vehicle.as_deref() {
@@ -129,7 +130,8 @@ pub(crate) fn law(args: &ExperimentArgs) -> Result<RegulatorLaw, Failure> {
     }
 }
 
-/// The runs against the oracle, as `DIR/benchmark-VEHICLE-LAW.svg` and `.png`.
+/// The runs against the oracle, as `DIR/benchmark-VEHICLE-LAW[-iso2631[-vector-sum-KX-KY-KZ]].svg`
+/// and `.png`.
 fn figure(dir: &std::path::Path, b: &Benchmark) -> Result<(), Failure> {
     use anyhow::Context;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display())).data()?;
@@ -150,7 +152,7 @@ fn figure(dir: &std::path::Path, b: &Benchmark) -> Result<(), Failure> {
         b.regulator.as_str(),
         b.runs.len(),
         set_point_text(b.measure, b.r0)
-    );
+    ) + if b.aw_factors.is_some() { " (vector sum)" } else { "" };
     let summed = b.aw_factors.map_or(String::new(), |[kx, ky, kz]| format!("-vector-sum-{kx}-{ky}-{kz}"));
     let stem = dir.join(format!(
         "benchmark-{}-{}{}{summed}",
@@ -225,10 +227,7 @@ fn table(b: &Benchmark) -> String {
     out += "\ntime ±10%: travel time within 10 % of the oracle's; exceed ok: share of windows above\n\
             1.2·r0 at most the oracle's + 10 points; diffs are medians, closed loop − oracle.\n";
     if b.aw_factors.is_some() {
-        out += "the simulated IMU's x and y carry the body's pitch, its own accelerations and its\n\
-                turning, no roll and no lateral ground: at constant speed the Husky's total is at\n\
-                most 1.25 times its vertical (mostly within 1 %), where a real Husky's is 1.1-2.6\n\
-                times it (docs/COMFORT.md).\n";
+        out += lqri_sim::SIMULATED_HORIZONTAL_NOTE;
     }
     out
 }

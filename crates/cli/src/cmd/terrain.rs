@@ -237,10 +237,13 @@ fn curve_text(args: &CurveArgs, c: &Curve<'_>) -> String {
         "windows"
     );
     match c.aw_factors {
-        Some([kx, ky, kz]) => outln!(
-            out,
-            "(a_w: ISO 2631-1's vector sum of each 1 s window over x, y and z (Wd, Wd, Wk), factors {kx}, {ky}, {kz}, m/s²)"
-        ),
+        Some([kx, ky, kz]) => {
+            outln!(
+                out,
+                "(a_w: ISO 2631-1's vector sum of each 1 s window over x, y and z (Wd, Wd, Wk), factors {kx}, {ky}, {kz}, m/s²)"
+            );
+            out += lqri_sim::SIMULATED_HORIZONTAL_NOTE;
+        }
         None if measure == lqri_core::Measure::Iso2631 => {
             outln!(out, "(a_w: ISO 2631-1 Wk-weighted r.m.s. of each 1 s window, m/s²)");
         }

@@ -86,18 +86,20 @@ const ISO_8041_ANNEX_B: [(i32, f64, f64); 31] = [
 
 #[test]
 fn the_weightings_meet_iso_8041s_design_goal_table_to_a_tenth_of_a_percent() {
-    // The bar is 0.1 % at every tabulated frequency from 0.1 to 100 Hz. Four figures
-    // round by at most 0.05 % (a value such as 0.1004), so the formulas must sit within that.
+    // The bar is 0.1 % at every tabulated frequency from 0.1 to 100 Hz. Each row must
+    // also round to the table's four figures: within half a unit of its last digit (a few
+    // rows print three, their trailing zero dropped; 0.242 is 0.2420).
+    let half_unit = |v: f64| 0.5 * 10f64.powf(v.log10().floor() - 3.0) * (1.0 + 1e-9);
     let (mut worst_k, mut worst_d) = (0.0f64, 0.0f64);
     for (n, wk, wd) in ISO_8041_ANNEX_B {
         let f = 10f64.powf(f64::from(n) / 10.0);
-        let (ek, ed) = ((WK.magnitude(f) / wk - 1.0).abs(), (WD.magnitude(f) / wd - 1.0).abs());
-        assert!(ek < 1e-3, "Wk at band {n} ({f:.4} Hz): {} against {wk}", WK.magnitude(f));
-        assert!(ed < 1e-3, "Wd at band {n} ({f:.4} Hz): {} against {wd}", WD.magnitude(f));
-        (worst_k, worst_d) = (worst_k.max(ek), worst_d.max(ed));
+        let (k, d) = (WK.magnitude(f), WD.magnitude(f));
+        assert!((k - wk).abs() <= half_unit(wk), "Wk at band {n} ({f:.4} Hz): {k} against {wk}");
+        assert!((d - wd).abs() <= half_unit(wd), "Wd at band {n} ({f:.4} Hz): {d} against {wd}");
+        (worst_k, worst_d) = (worst_k.max((k / wk - 1.0).abs()), worst_d.max((d / wd - 1.0).abs()));
     }
-    // Measured: 0.034 % (Wk) and 0.027 % (Wd) at worst, inside the table's own rounding.
-    assert!(worst_k < 5e-4 && worst_d < 5e-4, "worst Wk {worst_k}, Wd {worst_d}");
+    // Measured: 0.034 % (Wk, 6.31 Hz) and 0.027 % (Wd) at worst.
+    assert!(worst_k < 1e-3 && worst_d < 1e-3, "worst Wk {worst_k}, Wd {worst_d}");
 }
 
 #[test]
