@@ -262,36 +262,18 @@ fn a_curve_of_the_vector_sum_is_at_least_the_vertical_at_every_speed() {
     // The simulated pitch shows on sandy loam at its slowest speeds (24 % at 0.1 m/s).
     assert!(more >= 1, "{total}");
     // A sum of a_w only, and three factors in range.
-    let out = lqri(&["terrain", "curve", "--terrain", "asphalt", "--vehicle", "husky", "--vector-sum"]);
+    let asphalt = |extra: &[&str]| {
+        let mut args = vec!["terrain", "curve", "--terrain", "asphalt", "--vehicle", "husky"];
+        args.extend_from_slice(extra);
+        lqri(&args)
+    };
+    let out = asphalt(&["--vector-sum"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("it needs --measure iso2631"));
-    let out = lqri(&[
-        "terrain",
-        "curve",
-        "--terrain",
-        "asphalt",
-        "--vehicle",
-        "husky",
-        "--measure",
-        "iso2631",
-        "--vector-sum",
-        "1,1,9",
-    ]);
+    let out = asphalt(&["--measure", "iso2631", "--vector-sum", "1,1,9"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("k_z"), "{}", String::from_utf8_lossy(&out.stderr));
     // The text says what the simulated horizontal axes lack.
-    let out = lqri(&[
-        "terrain",
-        "curve",
-        "--terrain",
-        "asphalt",
-        "--vehicle",
-        "husky",
-        "--measure",
-        "iso2631",
-        "--vector-sum",
-        "--duration-s",
-        "5",
-    ]);
+    let out = asphalt(&["--measure", "iso2631", "--vector-sum", "--duration-s", "5"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("no roll and no lateral ground input"));
 }
