@@ -68,6 +68,17 @@ impl Measure {
         }
     }
 
+    /// Whether `set_point` is one the measure takes: finite and within
+    /// [`Self::set_point_range`], open for the ratio, closed for `a_w`.
+    pub fn admits_set_point(self, set_point: f64) -> bool {
+        let (low, high) = self.set_point_range();
+        set_point.is_finite()
+            && match self {
+                Measure::Ratio => set_point > low && set_point < high,
+                Measure::Iso2631 => (low..=high).contains(&set_point),
+            }
+    }
+
     /// What an IMU at `fs_hz` leaves out of the measure, if anything, as a configuration
     /// names it: `a_w`'s band reaches 100 Hz, and above the Nyquist frequency `fs_hz / 2` no
     /// content is seen where it is.
@@ -300,12 +311,12 @@ pub struct MeasureMeter {
 
 impl MeasureMeter {
     /// A meter of `config`'s windows: of one signal, the vertical; with `config.aw_axes =
-    /// "vector-sum"`, of x, y and z (push with [`Self::push_xyz`]), whose `a_w` is ISO 2631-1's
+    /// "vector-sum"`, of x, y and z (push with [`Self::push_accel`]), whose `a_w` is ISO 2631-1's
     /// total with `config.aw_factors` and whose `r` is the three's, weighted equally.
     pub fn new(config: &crate::ratio::RatioConfig) -> Result<Self, crate::error::ConfigError> {
         let window = (config.fs_hz, config.window_samples());
         if config.aw_axes == AwAxes::VectorSum {
-            crate::comfort::axes::validate_factors(config.aw_factors, "aw_factors")?;
+            // `RatioMeter::new` validates the configuration, its factors with it.
             let meter = crate::ratio::RatioMeter::new(config, &[1.0 / 3.0; 3])?;
             let sum = SumAxes { x: 0, y: 1, factors: config.aw_factors };
             let measure = WindowMeasure::new(config.measure, window, Some(2), Some(sum));
@@ -318,7 +329,7 @@ impl MeasureMeter {
 
     /// One sample; what became of the window it completed, if it did:
     /// [`WindowEnd::Ratio`](crate::ratio::WindowEnd::Ratio) carries the configured measure.
-    /// (A vector-sum meter takes [`Self::push_xyz`]: one value is a sample it rejects.)
+    /// (A vector-sum meter takes [`Self::push_accel`]: one value is a sample it rejects.)
     pub fn push(&mut self, value: f64) -> Option<crate::ratio::WindowEnd> {
         self.push_all(&[value])
     }
@@ -331,11 +342,6 @@ impl MeasureMeter {
         } else {
             self.push_all(&accel_mps2[2..])
         }
-    }
-
-    /// One sample of x, y and z, for a vector-sum meter (a meter of one signal rejects it).
-    pub fn push_xyz(&mut self, xyz: [f64; 3]) -> Option<crate::ratio::WindowEnd> {
-        self.push_all(&xyz)
     }
 
     fn push_all(&mut self, values: &[f64]) -> Option<crate::ratio::WindowEnd> {

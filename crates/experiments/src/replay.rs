@@ -202,12 +202,8 @@ pub fn run(
 fn set_point(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> Result<SetPoint, ReplayError> {
     let ratios = played_at(ground, slope, v, measure)?;
     let r0 = lqri_core::stats::median(ratios.iter().copied());
-    let (low, high) = measure.set_point_range();
-    let fits = match measure {
-        Measure::Ratio => r0 > low && r0 < high,
-        Measure::Iso2631 => (low..=high).contains(&r0),
-    };
-    if !fits {
+    if !measure.admits_set_point(r0) {
+        let (low, high) = measure.set_point_range();
         return Err(ReplayError::SetPointRange {
             terrain: ground.label.clone(),
             speed_mps: v,

@@ -5,6 +5,11 @@
 use lqri_core::Gravity;
 use lqri_core::config::{DEFAULT_IMU_RANGE_MPS2, STANDARD_GRAVITY_MPS2};
 
+/// A reading the node takes for no measurement: not finite, or beyond the default range ±16 g.
+pub fn unread(v: f64) -> bool {
+    !v.is_finite() || v.abs() > DEFAULT_IMU_RANGE_MPS2
+}
+
 /// Sets every reading beyond the default range ±16 g to NaN (so its window is dropped, as the
 /// node drops it) and returns how many there were.
 pub fn mask_beyond_range(signals: &mut [Vec<f64>]) -> u64 {
@@ -24,13 +29,25 @@ pub fn in_range(column: &[f64]) -> Vec<f64> {
     if kept.is_empty() { finite().collect() } else { kept }
 }
 
+/// A log's columns fit for the vector sum, or why not: x, y and z, in that order, with x and y
+/// each passing [`horizontal_check`].
+pub fn vector_sum_axes(imu: &lqri_logs::CsvColumns) -> Result<(), String> {
+    if imu.signals.len() != 3 {
+        return Err("the vector sum needs the x, y and z accelerations".into());
+    }
+    for (column, name) in imu.signals.iter().zip(&imu.signal_names).take(2) {
+        horizontal_check(column, name)?;
+    }
+    Ok(())
+}
+
 /// A horizontal axis's column fit for the vector sum, or why not: one that never changes is a
 /// driver that does not publish it (the total would be the vertical's alone), and one whose mean
 /// is most of `g` is vertical (REP 103: z up), which Wk, not Wd, must weight.
 pub fn horizontal_check(column: &[f64], name: &str) -> Result<(), String> {
     let kept = in_range(column);
-    let finite = || kept.iter().copied();
-    let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (lo, hi) =
+        kept.iter().copied().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
     let n = kept.len();
     if n == 0 {
         return Err(format!("`{name}` has no finite sample: the vector sum needs it"));
@@ -41,13 +58,17 @@ pub fn horizontal_check(column: &[f64], name: &str) -> Result<(), String> {
             lqri_core::error::measured(lo, 3)
         ));
     }
-    not_vertical(&kept, name)
+    mean_not_vertical(&kept, name)
 }
 
 /// A horizontal axis's column whose mean is not most of `g`: one that is, is vertical (REP 103:
 /// z up), and z then is not (a mounting on its side, or the axes out of order).
 pub fn not_vertical(column: &[f64], name: &str) -> Result<(), String> {
-    let kept = in_range(column);
+    mean_not_vertical(&in_range(column), name)
+}
+
+/// [`not_vertical`] of samples already kept by [`in_range`].
+fn mean_not_vertical(kept: &[f64], name: &str) -> Result<(), String> {
     let mean = kept.iter().sum::<f64>() / kept.len().max(1) as f64;
     if mean.abs() > 0.75 * STANDARD_GRAVITY_MPS2 {
         return Err(format!(

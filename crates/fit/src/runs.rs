@@ -71,7 +71,6 @@ fn load_axes(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
         }
         let az = match axes {
             Axes::All => lqri_logs::read_csv_file(Path::new(imu), "time", axes.csv())?,
-            // With x and y, if the log has them: to see that z is the vertical.
             // With x and y if the log has them (read once: a pipe too), to see that z is up.
             Axes::Vertical => checked_vertical(
                 lqri_logs::read_csv_file_optional(Path::new(imu), "time", &["az"], &["ax", "ay"])?,
@@ -116,9 +115,8 @@ fn checked_vertical(mut all: lqri_logs::CsvColumns, spec: &str) -> Result<lqri_l
     }
     let mut z = all.signals.pop().unwrap_or_default();
     let name = all.signal_names.pop().unwrap_or_default();
-    let unread = |v: f64| !v.is_finite() || v.abs() > lqri_core::config::DEFAULT_IMU_RANGE_MPS2;
     for (i, a) in z.iter_mut().enumerate() {
-        if all.signals.iter().any(|c| c.get(i).is_some_and(|&v| unread(v))) {
+        if all.signals.iter().any(|c| c.get(i).is_some_and(|&v| crate::imu_check::unread(v))) {
             *a = f64::NAN;
         }
     }

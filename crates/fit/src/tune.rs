@@ -59,16 +59,8 @@ impl LogWindows {
     /// [`Self::of`] with each window's ISO 2631-1 vector sum (m/s²) over the three axes of a
     /// log read by [`load_run_xyz`](crate::load_run_xyz), with the factors `[k_x, k_y, k_z]`.
     pub fn of_vector_sum(log: &RunLog, label: &str, factors: [f64; 3]) -> Result<Self, FitError> {
-        if log.az.signals.len() != 3 {
-            return Err(FitError::Imu {
-                run: log.name.clone(),
-                message: "the vector sum needs the x, y and z accelerations".into(),
-            });
-        }
-        for (column, name) in log.az.signals.iter().zip(&log.az.signal_names).take(2) {
-            crate::imu_check::horizontal_check(column, name)
-                .map_err(|message| FitError::Imu { run: log.name.clone(), message })?;
-        }
+        crate::imu_check::vector_sum_axes(&log.az)
+            .map_err(|message| FitError::Imu { run: log.name.clone(), message })?;
         Self::of_axes(log, label, lqri_core::Measure::Iso2631, Some(factors))
     }
 
@@ -249,13 +241,13 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
             .ok_or_else(|| FitError::NoSuchGroup { label: label.to_owned(), groups: labels.join(", ") })?,
     };
     let common = PowerLaw::common_slope(&slices).filter(|c| c.slope.is_finite());
-    let slope_fit = common.filter(|c| c.slope > 0.0);
-    let not_rising_slope = common.filter(|c| c.slope <= 0.0).map(|c| c.slope);
-    let (slope, slope_source) = match (slope_fit, not_rising_slope) {
-        (Some(c), _) => (c.slope, SlopeSource::Fitted),
-        (None, Some(_)) => (DEFAULT_SLOPE, SlopeSource::NotRising),
-        (None, None) => (DEFAULT_SLOPE, SlopeSource::Default),
+    let (slope, slope_source) = match common {
+        Some(c) if c.slope > 0.0 => (c.slope, SlopeSource::Fitted),
+        Some(_) => (DEFAULT_SLOPE, SlopeSource::NotRising),
+        None => (DEFAULT_SLOPE, SlopeSource::Default),
     };
+    let slope_fit = common.filter(|_| slope_source == SlopeSource::Fitted);
+    let not_rising_slope = common.filter(|_| slope_source == SlopeSource::NotRising).map(|c| c.slope);
     let mut groups = labels
         .iter()
         .zip(&pooled)

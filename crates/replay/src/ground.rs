@@ -106,15 +106,10 @@ impl RecordedGround {
     /// ([`lqri_fit::load_run_xyz`]): the same windows, speeds and `r` (of z), each window's
     /// `a_w` the vector sum with `factors`, and the horizontal samples kept beside the vertical.
     pub fn from_runs_summed(label: &str, runs: &[RunLog], factors: [f64; 3]) -> Result<Self, ReplayError> {
+        // As `tune --vector-sum` refuses them: too few axes, a dead or vertical horizontal one.
         for run in runs {
-            let refused = |message: String| ReplayError::Imu { log: run.name.clone(), message };
-            if run.az.signals.len() != 3 {
-                return Err(refused("three, x, y and z, for the vector sum".into()));
-            }
-            // As `tune --vector-sum` refuses them: a dead or vertical horizontal axis.
-            for (column, name) in run.az.signals.iter().zip(&run.az.signal_names).take(2) {
-                lqri_fit::imu_check::horizontal_check(column, name).map_err(refused)?;
-            }
+            lqri_fit::imu_check::vector_sum_axes(&run.az)
+                .map_err(|message| ReplayError::Imu { log: run.name.clone(), message })?;
         }
         Self::of_runs(label, runs, Some(factors))
     }

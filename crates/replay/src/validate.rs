@@ -120,11 +120,7 @@ pub fn played(
     // A window the meter drops (none on a plant's finite samples) ends the count all the same.
     let mut ended = 0;
     while ended < windows {
-        let end = match summed {
-            Some(_) => meter.push_xyz(plant.sample_xyz(speed_mps)),
-            None => meter.push(plant.sample(speed_mps)),
-        };
-        if let Some(end) = end {
+        if let Some(end) = meter.push_accel(plant.sample_xyz(speed_mps)) {
             ended += 1;
             if let WindowEnd::Ratio(r) = end {
                 out.push(r);

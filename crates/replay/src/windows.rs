@@ -51,7 +51,7 @@ pub(crate) fn take_windows(
 ) -> Result<Dropped, ReplayError> {
     let n = (fs.round() as usize).max(1);
     let vertical = vertical_of(&run.az);
-    let (windows, _) =
+    let (windows, lost) =
         observe_counted(&vertical, &run.track, Some(fs)).map_err(|e| ReplayError::log(&run.name, e))?;
     let totals = match factors {
         Some(k) => {
@@ -66,7 +66,8 @@ pub(crate) fn take_windows(
     let mut totals = totals.iter().peekable();
     let times = sorted_times(&run.az.time_s);
     let z = run.az.signals.len().saturating_sub(1);
-    let mut dropped = Dropped::default();
+    // The grid's own losses (a gap, a non-finite or out-of-range sample) are irregular too.
+    let mut dropped = Dropped { irregular: lost.gaps + lost.non_finite, ..Dropped::default() };
     for w in windows.iter().filter(|w| w.steady()) {
         while totals.next_if(|o| o.t_start_s < w.t_start_s).is_some() {}
         if w.r.is_nan() || w.r <= MIN_RATIO {
@@ -114,14 +115,17 @@ fn sorted_times(time_s: &[f64]) -> Vec<(f64, usize)> {
 }
 
 /// The log's vertical acceleration alone (its last signal: z, or the only one).
-fn vertical_of(columns: &lqri_logs::CsvColumns) -> lqri_logs::CsvColumns {
-    let last = columns.signals.len().saturating_sub(1);
-    lqri_logs::CsvColumns {
+fn vertical_of(columns: &lqri_logs::CsvColumns) -> std::borrow::Cow<'_, lqri_logs::CsvColumns> {
+    if columns.signals.len() <= 1 {
+        return std::borrow::Cow::Borrowed(columns);
+    }
+    let last = columns.signals.len() - 1;
+    std::borrow::Cow::Owned(lqri_logs::CsvColumns {
         source: columns.source.clone(),
         time_s: columns.time_s.clone(),
         signals: columns.signals.get(last).cloned().into_iter().collect(),
         signal_names: columns.signal_names.get(last).cloned().into_iter().collect(),
-    }
+    })
 }
 
 /// The `n` samples of signal `signal` in the window starting at `t0`, if the log holds exactly

@@ -192,7 +192,10 @@ fn a_reading_beyond_the_imus_range_is_dropped_with_its_window_and_counted() {
     let spiked = RecordedGround::from_runs("s", &runs).unwrap();
     assert_eq!((original.beyond_range_samples, spiked.beyond_range_samples), (0, 1));
     let windows = |g: &RecordedGround| g.speeds.iter().map(|s| s.windows()).sum::<usize>();
-    assert!(windows(&spiked) + 1 >= windows(&original) && windows(&spiked) <= windows(&original));
+    // Its window is lost to the grid, as a non-finite sample's is.
+    // Its window is lost to the grid, as a non-finite sample's is, and counted so.
+    assert_eq!(windows(&spiked) + 1, windows(&original));
+    assert_eq!(spiked.irregular_windows, original.irregular_windows + 1);
     // No played sample is the spike: the loops hold recorded vibration only.
     assert!(spiked.speeds.iter().flat_map(|s| s.stretches.iter().flatten()).all(|a| a.abs() < 100.0));
 }

@@ -22,12 +22,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     };
     let law = law(args)?;
     let mut measure = measure(args)?;
-    if let Some(text) = args.vector_sum.as_deref() {
-        if measure.measure != Measure::Iso2631 {
-            return Err(usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"));
-        }
-        measure.aw_factors = Some(crate::cmd::analyze::parse_vector_sum(text)?);
-    }
+    measure.aw_factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure.measure)?;
     law_fits(law, measure)?;
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
     if let Some(dir) = &args.out {
@@ -85,8 +80,8 @@ pub(crate) fn aw_set_point(text: &str) -> Result<f64, Failure> {
             known.join(", ")
         )));
     };
-    let (low, high) = Measure::Iso2631.set_point_range();
-    if !(a.is_finite() && (low..=high).contains(&a)) {
+    if !Measure::Iso2631.admits_set_point(a) {
+        let (low, high) = Measure::Iso2631.set_point_range();
         return Err(lqri_core::ConfigError::new("--target-aw-mps2", a, format!("[{low}, {high}] m/s²")))
             .usage();
     }
@@ -153,12 +148,11 @@ fn figure(dir: &std::path::Path, b: &Benchmark) -> Result<(), Failure> {
         b.runs.len(),
         set_point_text(b.measure, b.r0)
     ) + if b.aw_factors.is_some() { " (vector sum)" } else { "" };
-    let summed = b.aw_factors.map_or(String::new(), |[kx, ky, kz]| format!("-vector-sum-{kx}-{ky}-{kz}"));
     let stem = dir.join(format!(
-        "benchmark-{}-{}{}{summed}",
+        "benchmark-{}-{}{}",
         b.vehicle.name(),
         b.regulator.as_str(),
-        file_tag(b.measure)
+        file_tag(b.measure, b.aw_factors)
     ));
     for ext in ["svg", "png"] {
         let path = lqri_files::with_ext(&stem, ext);
@@ -176,11 +170,13 @@ pub(crate) fn set_point_text(measure: Measure, r0: f64) -> String {
     }
 }
 
-/// What a figure's file name adds for the measure: nothing for `r`, `-iso2631` for `a_w`.
-pub(crate) fn file_tag(measure: Measure) -> String {
+/// What a figure's file name adds for the measure: nothing for `r`, `-iso2631` for `a_w`, and
+/// `-vector-sum-KX-KY-KZ` after it for the vector sum.
+pub(crate) fn file_tag(measure: Measure, aw_factors: Option<[f64; 3]>) -> String {
+    let summed = aw_factors.map_or(String::new(), |[kx, ky, kz]| format!("-vector-sum-{kx}-{ky}-{kz}"));
     match measure {
         Measure::Ratio => String::new(),
-        Measure::Iso2631 => format!("-{}", measure.as_str()),
+        Measure::Iso2631 => format!("-{}{summed}", measure.as_str()),
     }
 }
 

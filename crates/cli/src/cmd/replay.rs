@@ -49,10 +49,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if let Some(dir) = &args.out {
         crate::failure::require_out_folder(dir)?;
     }
-    let factors = args.vector_sum.as_deref().map(crate::cmd::analyze::parse_vector_sum).transpose()?;
-    if factors.is_some() && measure.measure != lqri_core::Measure::Iso2631 {
-        return Err(usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"));
-    }
+    let factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure.measure)?;
     let grounds = grounds(args, factors)?;
     let bar = progress_bar("experiment replay", "runs");
     let settings = ReplaySettings { at_speeds_mps: &args.at_speed_mps, law, measure, seeds: &seeds };
@@ -174,9 +171,8 @@ fn figure(dir: &std::path::Path, r: &Replay) -> Result<(), Failure> {
         r.runs.len()
     );
     // The factors in the name: a comfort and a health run into one folder keep both figures.
-    let tag = r.aw_factors.map_or(String::new(), |[kx, ky, kz]| format!("-vector-sum-{kx}-{ky}-{kz}"));
-    let stem =
-        dir.join(format!("replay-{}{}{tag}", r.regulator.as_str(), super::benchmark::file_tag(r.measure)));
+    let tag = super::benchmark::file_tag(r.measure, r.aw_factors);
+    let stem = dir.join(format!("replay-{}{tag}", r.regulator.as_str()));
     for ext in ["svg", "png"] {
         let path = lqri_files::with_ext(&stem, ext);
         lqri_plot::scatter::write_bench_figure(&path, &title, &points).data()?;

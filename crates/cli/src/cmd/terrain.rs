@@ -122,7 +122,7 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
     let mut settings =
         CurveSettings { duration_s: args.duration_s, seed: args.seed, ..CurveSettings::default() };
     settings.controller.ratio.measure = measure;
-    let aw_factors = aw_factors(args, measure)?;
+    let aw_factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure)?;
     if let Some(k) = aw_factors {
         lqri_core::comfort::axes::sum_over_axes(&mut settings.controller, k);
     }
@@ -139,15 +139,6 @@ pub fn run(command: &TerrainCommand) -> Result<String, Failure> {
         return curve_json(args, &curve);
     }
     Ok(curve_text(args, &curve))
-}
-
-/// `--vector-sum`'s factors, checked: a sum of `a_w` only.
-fn aw_factors(args: &CurveArgs, measure: lqri_core::Measure) -> Result<Option<[f64; 3]>, Failure> {
-    let Some(text) = args.vector_sum.as_deref() else { return Ok(None) };
-    if measure != lqri_core::Measure::Iso2631 {
-        return Err(crate::failure::usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"));
-    }
-    crate::cmd::analyze::parse_vector_sum(text).map(Some)
 }
 
 /// `--r0` in `measure`'s unit, or its default; checked against the range a configuration's

@@ -138,12 +138,8 @@ impl RegulatorConfig {
                 "a speed above 0 m/s (inf: no anti-windup)",
             ));
         }
-        let (low, high) = measure.set_point_range();
-        let inside = match measure {
-            Measure::Ratio => self.r0 > low && self.r0 < high,
-            Measure::Iso2631 => self.r0 >= low && self.r0 <= high,
-        };
-        if !(self.r0.is_finite() && inside) {
+        if !measure.admits_set_point(self.r0) {
+            let (low, high) = measure.set_point_range();
             let allowed = match measure {
                 Measure::Ratio => "(0, 1)".to_owned(),
                 Measure::Iso2631 => {

@@ -102,28 +102,32 @@ fn its_settings_are_checked_by_name() {
 
 #[test]
 fn a_meter_takes_an_imu_sample_as_its_configuration_reads_it() {
-    // The simulator's constant-speed runs (terrain curves, the benchmark's oracle) give each
-    // meter the IMU's three axes: a vector-sum meter sums them, a vertical one reads z alone.
+    // The simulator's constant-speed runs (terrain curves, the benchmark's oracle) and the
+    // replay's check give each meter the IMU's three axes: a vector-sum meter sums them, a
+    // vertical one reads z alone. Each against the weighted sines' r.m.s.
     use lqri_core::MeasureMeter;
     let tones = [(0.6, 2.0), (0.4, 3.0), (0.8, 5.0)];
     let summed = summing([1.0, 1.0, 1.0]).ratio;
     let vertical = lqri_core::RatioConfig { aw_axes: AwAxes::Vertical, ..summed.clone() };
-    let (mut sum, mut xyz) = (MeasureMeter::new(&summed).unwrap(), MeasureMeter::new(&summed).unwrap());
-    let (mut z_only, mut z) = (MeasureMeter::new(&vertical).unwrap(), MeasureMeter::new(&vertical).unwrap());
+    let (mut sum, mut z_only) = (MeasureMeter::new(&summed).unwrap(), MeasureMeter::new(&vertical).unwrap());
+    let r = std::f64::consts::FRAC_1_SQRT_2;
+    let [(ax, fx), (ay, fy), (az, fz)] = tones;
+    let heave = az * WK.magnitude(fz) * r;
+    let total =
+        ((ax * WD.magnitude(fx) * r).powi(2) + (ay * WD.magnitude(fy) * r).powi(2) + heave.powi(2)).sqrt();
     let mut windows = 0;
     for i in 0..300u32 {
         let t = f64::from(i) / 100.0;
         let [x, y, h] = tones.map(|(a, f)| a * (std::f64::consts::TAU * f * t).sin());
         let sample = [x, y, 9.81 + h];
-        let (a, b) = (sum.push_accel(sample), xyz.push_xyz(sample));
-        assert_eq!(a, b);
-        let (c, d) = (z_only.push_accel(sample), z.push(sample[2]));
-        assert_eq!(c, d);
-        if let (Some(WindowEnd::Ratio(total)), Some(WindowEnd::Ratio(vertical))) = (a, c) {
-            windows += 1;
-            let heave = 0.8 * WK.magnitude(5.0) * std::f64::consts::FRAC_1_SQRT_2;
-            assert!((vertical - heave).abs() < 1e-9 * heave, "{vertical} against {heave}");
-            assert!(total > 1.2 * vertical, "the total has the horizontal axes: {total}");
+        match (sum.push_accel(sample), z_only.push_accel(sample)) {
+            (Some(WindowEnd::Ratio(s)), Some(WindowEnd::Ratio(v))) => {
+                windows += 1;
+                assert!((v - heave).abs() < 1e-9 * heave, "{v} against {heave}");
+                assert!((s - total).abs() < 1e-9 * total, "{s} against {total}");
+            }
+            (None, None) => {}
+            other => panic!("the two meters part at sample {i}: {other:?}"),
         }
     }
     assert_eq!(windows, 3);

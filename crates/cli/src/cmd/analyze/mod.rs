@@ -122,7 +122,20 @@ fn vector_sum_factors(args: &AnalyzeArgs) -> Result<Option<[f64; 3]>, Failure> {
     args.vector_sum.as_deref().map(parse_vector_sum).transpose()
 }
 
-/// `--vector-sum KX,KY,KZ` (of `analyze` and `tune`): exactly three factors, each from 0.1 to 2.
+/// `--vector-sum`'s factors, if given, for a command that regulates or fits `measure`: a sum
+/// of `a_w` only.
+pub(crate) fn vector_sum_for(
+    text: Option<&str>,
+    measure: lqri_core::Measure,
+) -> Result<Option<[f64; 3]>, Failure> {
+    let Some(text) = text else { return Ok(None) };
+    if measure != lqri_core::Measure::Iso2631 {
+        return Err(crate::failure::usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"));
+    }
+    parse_vector_sum(text).map(Some)
+}
+
+/// `--vector-sum KX,KY,KZ`: exactly three factors, each from 0.1 to 2.
 pub(crate) fn parse_vector_sum(text: &str) -> Result<[f64; 3], Failure> {
     let parsed: Vec<f64> = text.split(',').filter_map(|k| k.trim().parse().ok()).collect();
     match <[f64; 3]>::try_from(parsed.as_slice()) {

@@ -23,11 +23,8 @@ pub(super) struct TuneMeasure {
 pub(super) fn resolve(args: &TuneArgs) -> Result<TuneMeasure, Failure> {
     let measure = crate::cmd::benchmark::measure_named(args.measure.as_deref())?;
     let aw_mps2 = args.target_aw_mps2.as_deref().map(crate::cmd::benchmark::aw_set_point).transpose()?;
-    let factors = args.vector_sum.as_deref().map(crate::cmd::analyze::parse_vector_sum).transpose()?;
+    let factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure)?;
     match measure {
-        Measure::Ratio if factors.is_some() => {
-            Err(usage_error("--vector-sum is a sum of a_w: it needs --measure iso2631"))
-        }
         Measure::Ratio if aw_mps2.is_some() => {
             Err(usage_error("--target-aw-mps2 is the set point of --measure iso2631"))
         }
