@@ -180,6 +180,17 @@ pub(crate) fn file_tag(measure: Measure, aw_factors: Option<[f64; 3]>) -> String
     }
 }
 
+/// Whether a run's oracle is at the floor `v_min` or the top speed `V_lim`: the set point met
+/// at no speed between them.
+fn at_a_limit(b: &Benchmark) -> impl Fn(&BenchRun) -> bool {
+    let v_min = lqri_core::ControllerConfig::default().regulator.v_min_mps;
+    let v_lim =
+        lqri_sim::vehicle::VehicleParams::preset(b.vehicle.name()).map_or(f64::INFINITY, |p| p.max_speed_mps);
+    move |r: &BenchRun| {
+        r.oracle_speed_mps <= v_min * (1.0 + 1e-9) || r.oracle_speed_mps >= v_lim * (1.0 - 1e-9)
+    }
+}
+
 /// Per terrain: how many runs arrived, how many met each bar, and the median differences.
 fn table(b: &Benchmark) -> String {
     let mut out = format!(
@@ -198,8 +209,12 @@ fn table(b: &Benchmark) -> String {
         "{:<12} {:>5} {:>8} {:>10} {:>10} {:>14} {:>12} {:>12}\n",
         "terrain", "runs", "reached", "time ±10%", "exceed ok", "oracle m/s", "time diff", "exceed diff"
     );
+    let pinned = at_a_limit(b);
+    let mut any_pinned = false;
     for terrain in b.vehicle.terrains() {
         let runs: Vec<&BenchRun> = b.runs.iter().filter(|r| r.terrain == *terrain).collect();
+        let mark = if runs.iter().any(|r| pinned(r)) { "*" } else { " " };
+        any_pinned |= mark == "*";
         let count = |f: fn(&BenchRun) -> bool| runs.iter().filter(|r| f(r)).count();
         let median = |mut v: Vec<f64>| {
             v.sort_by(f64::total_cmp);
@@ -209,19 +224,23 @@ fn table(b: &Benchmark) -> String {
         let exceed = median(runs.iter().map(|r| r.exceed_fraction - r.oracle_exceed_fraction).collect());
         let speed = median(runs.iter().map(|r| r.oracle_speed_mps).collect());
         out += &format!(
-            "{:<12} {:>5} {:>8} {:>10} {:>10} {:>14.3} {:>+11.1}% {:>+9.1} pt\n",
+            "{:<12} {:>5} {:>8} {:>10} {:>10} {:>14} {:>+11.1}% {:>+9.1} pt\n",
             terrain,
             runs.len(),
             count(|r| r.reached),
             count(BenchRun::time_ok),
             count(BenchRun::exceed_ok),
-            speed,
+            format!("{}{mark}", lqri_core::error::fixed(speed, 3)),
             100.0 * time,
             100.0 * exceed
         );
     }
     out += "\ntime ±10%: travel time within 10 % of the oracle's; exceed ok: share of windows above\n\
             1.2·r0 at most the oracle's + 10 points; diffs are medians, closed loop − oracle.\n";
+    if any_pinned {
+        out += "* some oracles are at the floor or the top speed: no speed between meets the set point\n  \
+                there, and those runs show only that the law holds the limit.\n";
+    }
     if b.aw_factors.is_some() {
         out += lqri_sim::SIMULATED_HORIZONTAL_NOTE;
     }

@@ -277,3 +277,34 @@ fn a_curve_of_the_vector_sum_is_at_least_the_vertical_at_every_speed() {
     let out = asphalt(&["--measure", "iso2631", "--vector-sum", "--duration-s", "5"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("no roll and no lateral ground input"));
 }
+
+#[test]
+fn a_benchmark_whose_oracles_sit_at_a_limit_says_so() {
+    // 10 m/s² is met at no Husky speed: every oracle is the top speed, and the runs then pass
+    // the bars at +0.0 % by holding it. The table marks them, the sensible set point does not.
+    let table = |a: &str| {
+        let out = lqri(&[
+            "experiment",
+            "benchmark",
+            "--vehicle",
+            "husky",
+            "--measure",
+            "iso2631",
+            "--target-aw-mps2",
+            a,
+            "--seeds",
+            "1",
+            "--out",
+            std::env::temp_dir().join("lqri-pinned").to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let pinned = table("10");
+    assert!(
+        pinned.contains("1.000*") && pinned.contains("some oracles are at the floor or the top speed"),
+        "{pinned}"
+    );
+    let sensible = table("0.5");
+    assert!(!sensible.contains('*') && !sensible.contains("some oracles"), "{sensible}");
+}
