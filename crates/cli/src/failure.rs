@@ -112,15 +112,29 @@ pub fn require_mcap_name(path: &std::path::Path, out_dir: &std::path::Path) -> R
     }
 }
 
-/// The folder an output goes in must be one, or not exist yet (then it is made): checked
-/// before any work, so that a run is not lost to a typo in its output path.
-/// An `--out` folder: refused when it is a file, or when a file stands where one of its
-/// parents should be (checked before any work is done).
+/// An `--out` folder, checked before any work so that a run is not lost to its output path:
+/// refused when it is a file, when a file stands where one of its parents should be, or when
+/// it cannot be made or written to. Nothing is left behind by the check: a folder it had to
+/// make is removed again (the command makes it when it writes).
 pub fn require_out_folder(dir: &std::path::Path) -> Result<(), Failure> {
     if dir.exists() && !dir.is_dir() {
         return Err(usage_error(format!("--out {}: not a folder", dir.display())));
     }
-    require_folder_for(dir, "--out")
+    require_folder_for(dir, "--out")?;
+    let made: Vec<&std::path::Path> =
+        dir.ancestors().filter(|a| !a.as_os_str().is_empty()).take_while(|a| !a.exists()).collect();
+    std::fs::create_dir_all(dir)
+        .map_err(|e| usage_error(format!("--out {}: cannot create: {e}", dir.display())))?;
+    // A folder that exists may still refuse files (read-only, another user's): try one.
+    let probe = dir.join(format!(".lqri-write-check-{}", std::process::id()));
+    let written = std::fs::File::create(&probe).map(drop);
+    // Best effort: the probe and the folders made for it are empty, and a failed removal
+    // leaves only an empty file or folder where the output was going anyway.
+    let _ = std::fs::remove_file(&probe);
+    for folder in made {
+        let _ = std::fs::remove_dir(folder);
+    }
+    written.map_err(|e| usage_error(format!("--out {}: cannot write there: {e}", dir.display())))
 }
 
 /// Refuses `path` when a file stands where one of its parent folders should be.

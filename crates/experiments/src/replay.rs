@@ -77,7 +77,9 @@ pub struct Replay {
     pub speeds: Vec<TerrainSpeed>,
     /// The plant's leave-one-out check.
     pub validation: Validation,
-    /// With the vector sum: its factors `[k_x, k_y, k_z]` (each window's `a_w` the total).
+    /// With the vector sum: its factors `[k_x, k_y, k_z]` (each window's `a_w` the total);
+    /// left out of the JSON without it, as in the benchmark's.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub aw_factors: Option<[f64; 3]>,
     /// The set points.
     pub set_points: Vec<SetPoint>,

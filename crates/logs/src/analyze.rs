@@ -25,7 +25,9 @@
 //!   skipped and counted (`short_windows`).
 
 use lqri_core::ConfigError;
-use lqri_core::comfort::{Exposure, VectorSum, WeighedExposure, Weighting};
+use lqri_core::comfort::{Exposure, Weighting};
+
+use crate::comfort_pass::ComfortPass;
 use lqri_core::ratio::{RatioConfig, RatioMeter};
 use lqri_core::stats::quantile_sorted;
 
@@ -93,44 +95,6 @@ pub struct Analysis {
     /// With the vector sum ([`analyze_summed`]): its factors `[k_x, k_y, k_z]`; each window's
     /// `aw_mps2` is then the total over three axes, and the exposure the vertical's.
     pub vector_sum_factors: Option<[f64; 3]>,
-}
-
-/// The comfort measure alongside the ratio: each window weighted, its samples added to the
-/// run's exposure (the running r.m.s. starting over where windows do not follow each other).
-pub(crate) struct ComfortPass {
-    weighed: WeighedExposure,
-    last_index: Option<u64>,
-    /// With the vector sum: the horizontal axes' meters (signals 0 and 1; the vertical is 2).
-    sum: Option<VectorSum>,
-}
-
-impl ComfortPass {
-    fn new(fs_hz: f64, n: usize, weighting: Weighting, factors: Option<[f64; 3]>) -> Result<Self, LogError> {
-        let sum = factors.map(|k| VectorSum::new(fs_hz, n, k)).transpose()?;
-        Ok(Self { weighed: WeighedExposure::new(fs_hz, n, weighting)?, last_index: None, sum })
-    }
-
-    /// The signal the exposure is kept of: the vertical.
-    pub(crate) fn vertical(&self) -> usize {
-        if self.sum.is_some() { 2 } else { 0 }
-    }
-
-    /// Window `index`'s samples of each signal: its `a_w` (with the vector sum, the total).
-    pub(crate) fn window<'a>(
-        &mut self,
-        index: u64,
-        samples: impl Fn(usize) -> Option<&'a [f64]>,
-    ) -> Option<f64> {
-        if self.last_index.is_none_or(|last| last + 1 != index) {
-            self.weighed.restart();
-        }
-        self.last_index = Some(index);
-        let aw = self.weighed.window(samples(self.vertical())?)?;
-        match &mut self.sum {
-            Some(sum) => sum.total(samples(0)?, samples(1)?, aw),
-            None => Some(aw),
-        }
-    }
 }
 
 impl Analysis {

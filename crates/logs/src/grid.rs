@@ -4,7 +4,8 @@
 use lqri_core::grid::{GridMeter, GridStep};
 use lqri_core::ratio::WindowEnd;
 
-use crate::analyze::{ComfortPass, TimingReport, WindowRatio};
+use crate::analyze::{TimingReport, WindowRatio};
+use crate::comfort_pass::ComfortPass;
 use crate::csv_log::CsvColumns;
 
 /// The value of `column` at the `k`-th sample in time order. Every column is as long as the

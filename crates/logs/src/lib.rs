@@ -13,6 +13,7 @@
 
 pub mod analyze;
 pub mod bag;
+mod comfort_pass;
 pub mod csv_log;
 pub mod error;
 mod grid;

@@ -25,7 +25,10 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     measure.aw_factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure.measure)?;
     law_fits(law, measure)?;
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
-    if let Some(dir) = &args.out {
+    // The figure's folder, checked before the runs (with --json alone there is none).
+    let figure_dir = (!args.json || args.out.is_some())
+        .then(|| args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("benchmark")));
+    if let Some(dir) = &figure_dir {
         crate::failure::require_out_folder(dir)?;
     }
     let bar = progress_bar(&format!("experiment benchmark {}", vehicle.name()), "runs");
@@ -36,9 +39,8 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         b.finish_and_clear();
     }
     let result = result.usage()?;
-    if !args.json || args.out.is_some() {
-        let dir = args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("benchmark"));
-        figure(&dir, &result)?;
+    if let Some(dir) = &figure_dir {
+        figure(dir, &result)?;
     }
     if args.json {
         return Ok(format!("{}\n", serde_json::to_string(&result).data()?));

@@ -46,7 +46,10 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         }
     }
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
-    if let Some(dir) = &args.out {
+    // The figure's folder, checked before the runs (with --json alone there is none).
+    let figure_dir = (!args.json || args.out.is_some())
+        .then(|| args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("replay")));
+    if let Some(dir) = &figure_dir {
         crate::failure::require_out_folder(dir)?;
     }
     let factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure.measure)?;
@@ -61,9 +64,8 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     }
     // The settings were checked above: what fails now is in the recordings.
     let result = result.data()?;
-    if !args.json || args.out.is_some() {
-        let dir = args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("replay"));
-        figure(&dir, &result)?;
+    if let Some(dir) = &figure_dir {
+        figure(dir, &result)?;
     }
     if args.json {
         return Ok(format!("{}\n", serde_json::to_string(&result).data()?));

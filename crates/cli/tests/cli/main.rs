@@ -307,6 +307,20 @@ fn output_paths_that_cannot_be_written_are_refused_before_any_work() {
         assert!(err.contains("is a file, not a folder"), "{err}");
     }
     assert!(!out.exists(), "nothing was written before the refusal");
+    // A folder that cannot be made (here under /proc, which takes no new entries) is refused
+    // by the check before any work (its message; the write after the runs words it otherwise):
+    // the benchmark had run for minutes before saying so.
+    if std::path::Path::new("/proc/self").is_dir() {
+        for name in ["benchmark", "replay", "concrete"] {
+            let mut args = vec!["experiment", name, "--out", "/proc/lqri-no-such/out"];
+            if name == "benchmark" {
+                args.extend(["--vehicle", "husky", "--seeds", "40"]);
+            }
+            let (code, err) = failure(&args);
+            assert_eq!(code, 2, "{args:?}: {err}");
+            assert!(err.contains("--out /proc/lqri-no-such/out: cannot create"), "{err}");
+        }
+    }
     // A wheel file that is an MCAP log is named as one, not parsed as CSV.
     let mcap = dir.join("run.mcap");
     let ok = lqri(&["simulate", "--out", s(&out), "--mcap", s(&mcap)]);

@@ -75,7 +75,7 @@ fn replay_regulates_the_vector_sum_over_the_recordings_three_axes() {
     let v = stdout_json(&lqri(&["experiment", "replay", "--measure", "iso2631", "--vector-sum", "--json"]));
     assert_eq!(v["aw_factors"], serde_json::json!([1.0, 1.0, 1.0]));
     let vertical = stdout_json(&lqri(&["experiment", "replay", "--measure", "iso2631", "--json"]));
-    assert_eq!(vertical["aw_factors"], serde_json::Value::Null);
+    assert!(vertical.get("aw_factors").is_none(), "left out without the vector sum, as in the benchmark");
     // The total is above the vertical alone, so its oracle at 0.5 m/s² is slower everywhere.
     let points = v["set_points"].as_array().unwrap();
     for (summed, z) in points.iter().zip(vertical["set_points"].as_array().unwrap()) {

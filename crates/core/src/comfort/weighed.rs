@@ -34,9 +34,10 @@ impl WeighedExposure {
     }
 
     /// The `a_w` of `samples`, m/s², their weighted signal kept for [`Self::add_weighed`]
-    /// (a window judged afterwards: a controller's, whose IMU may turn out faulty); `None`
+    /// (a window judged afterwards: a controller's, whose IMU may turn out faulty; a log's
+    /// vector sum, whose horizontal axes may not measure); `None`
     /// for a window that cannot be measured, which breaks the weighted signal as a gap does.
-    pub(crate) fn weigh(&mut self, samples: &[f64]) -> Option<f64> {
+    pub fn weigh(&mut self, samples: &[f64]) -> Option<f64> {
         let aw = self.meter.weigh(samples, &mut self.weighted);
         if aw.is_none() {
             self.exposure.restart();
@@ -46,7 +47,7 @@ impl WeighedExposure {
 
     /// The last window [weighed](Self::weigh) into the exposure (once: the caller adds each
     /// window it keeps, and [restarts](Self::restart) for one it does not).
-    pub(crate) fn add_weighed(&mut self) {
+    pub fn add_weighed(&mut self) {
         self.weighted.iter().for_each(|&a| self.exposure.push(a));
     }
 
