@@ -89,7 +89,11 @@ impl Physics {
             samples.push(ImuRecord {
                 t_s: t,
                 accel_mps2: a,
-                gyro_radps: [0.0, self.world.pitch_rate_radps(), self.world.yaw_rate_radps()],
+                gyro_radps: [
+                    self.world.roll_rate_radps(),
+                    self.world.pitch_rate_radps(),
+                    self.world.yaw_rate_radps(),
+                ],
             });
         }
     }

@@ -6,6 +6,7 @@
 //! - [`vehicle`]: the vehicle's parameters and the presets `jackal` and `husky`;
 //! - [`body`]: its dynamics, lagging wheels and a rigid body on its tyres (heave and pitch, no
 //!   suspension);
+//! - [`roll`]: the body's roll, from the left and right tracks' difference;
 //! - [`tread`]: the lugged tyres' own periodic excitation;
 //! - [`run`]: physics, IMU and controller on their own clocks;
 //! - [`robot`]: the simulator driven from outside (a ROS 2 stand-in robot);
@@ -18,15 +19,16 @@
 pub mod body;
 
 /// What the simulated IMU's horizontal axes carry, for a report of ISO 2631-1's vector sum on
-/// the simulator: its body moves in the vertical plane only.
-pub const SIMULATED_HORIZONTAL_NOTE: &str = "the simulated IMU's x and y carry the body's pitch, \
-its own accelerations and its turning,\nno roll and no lateral ground input: its total is nearly \
-its vertical, where a real robot's\nis not (docs/COMFORT.md, \"The vector sum on the simulator\").\n";
+/// the simulator: the body's tilt and swing, none of the translation a real robot's tyres give.
+pub const SIMULATED_HORIZONTAL_NOTE: &str = "the simulated IMU's x and y carry the body's pitch and \
+roll, its own accelerations and its turning,\nnone of the push and scrub of a real robot's tyres: its \
+total is nearly its vertical, where a real robot's\nis not (docs/COMFORT.md, \"The vector sum on the simulator\").\n";
 pub mod constant;
 pub mod error;
 mod imu;
 pub mod presets;
 pub mod robot;
+pub mod roll;
 pub mod run;
 pub mod scenario;
 pub mod surface;

@@ -79,12 +79,20 @@ impl LugTables {
     /// Mean hub height per unit amplitude of one axle's two wheels, and its rate, m/s per
     /// unit, after rolling `rolled_m` (left, right) at `speeds_mps` (left, right).
     pub(crate) fn axle(&self, rear: bool, rolled_m: [f64; 2], speeds_mps: [f64; 2]) -> (f64, f64) {
+        let [(zl, dzl), (zr, dzr)] = self.wheels(rear, rolled_m, speeds_mps);
+        (0.5 * (zl + zr), 0.5 * (dzl + dzr))
+    }
+
+    /// Hub height per unit amplitude of one axle's left and right wheels, and their rates.
+    pub(crate) fn wheels(&self, rear: bool, rolled_m: [f64; 2], speeds_mps: [f64; 2]) -> [(f64, f64); 2] {
         let [front_left, front_right, rear_left, rear_right] = &self.tables;
-        let wheels = if rear { [rear_left, rear_right] } else { [front_left, front_right] };
-        wheels.into_iter().zip(rolled_m).zip(speeds_mps).fold((0.0, 0.0), |(z, dz), ((table, rolled), v)| {
+        let tables = if rear { [rear_left, rear_right] } else { [front_left, front_right] };
+        let mut out = [(0.0, 0.0); 2];
+        for (((o, table), rolled), v) in out.iter_mut().zip(tables).zip(rolled_m).zip(speeds_mps) {
             let (h, slope) = self.at(table, rolled);
-            (z + 0.5 * h, dz + 0.5 * slope * v)
-        })
+            *o = (h, slope * v);
+        }
+        out
     }
 
     /// Hub height per unit amplitude, and its derivative per metre rolled, of the wheel with

@@ -23,6 +23,10 @@ pub struct VehicleParams {
     pub mass_kg: f64,
     /// Pitch moment of inertia about the centre of mass, kg·m².
     pub pitch_inertia_kgm2: f64,
+    /// Roll moment of inertia about the centre of mass, kg·m² (0: the body does not roll, its
+    /// IMU's y then only the turn's).
+    #[serde(default)]
+    pub roll_inertia_kgm2: f64,
     /// Height of the centre of mass above the axles, m.
     pub cg_height_m: f64,
     /// Vertical stiffness of one axle (two tyres), N/m.
@@ -39,6 +43,10 @@ pub struct VehicleParams {
     pub max_speed_mps: f64,
     /// IMU position ahead of the centre of mass, m.
     pub imu_offset_x_m: f64,
+    /// IMU height above the centre of mass, m: pitch and roll accelerations move it fore and
+    /// aft and from side to side.
+    #[serde(default)]
+    pub imu_height_m: f64,
     /// The IMU.
     pub imu: ImuParams,
     /// The tyres' tread (none unless given).
@@ -88,6 +96,7 @@ impl VehicleParams {
             wheel_radius_m: 0.098,
             mass_kg: mass,
             pitch_inertia_kgm2: mass * (0.51f64.powi(2) + 0.25f64.powi(2)) / 12.0,
+            roll_inertia_kgm2: mass * (0.43f64.powi(2) + 0.25f64.powi(2)) / 12.0,
             cg_height_m: 0.1,
             axle_stiffness_n_per_m: k,
             axle_damping_ns_per_m: c,
@@ -96,6 +105,7 @@ impl VehicleParams {
             wheel_accel_limit_mps2: 10.0,
             max_speed_mps: 2.0,
             imu_offset_x_m: 0.1,
+            imu_height_m: 0.0,
             imu: ImuParams {
                 rate_hz: 60.0,
                 noise_std_mps2: 0.05,
@@ -144,6 +154,7 @@ impl VehicleParams {
             wheel_radius_m: 0.165,
             mass_kg: mass,
             pitch_inertia_kgm2: mass * (0.99f64.powi(2) + 0.39f64.powi(2)) / 12.0,
+            roll_inertia_kgm2: mass * (0.67f64.powi(2) + 0.39f64.powi(2)) / 12.0,
             cg_height_m: 0.15,
             axle_stiffness_n_per_m: k,
             axle_damping_ns_per_m: c,
@@ -152,6 +163,7 @@ impl VehicleParams {
             wheel_accel_limit_mps2: 2.0,
             max_speed_mps: 1.0,
             imu_offset_x_m: 0.0,
+            imu_height_m: 0.0,
             imu: ImuParams {
                 rate_hz: 100.0,
                 noise_std_mps2: 0.06,
@@ -197,6 +209,7 @@ impl VehicleParams {
         check("wheel_radius_m", self.wheel_radius_m, 0.0, 2.0, true)?;
         check("mass_kg", self.mass_kg, 0.0, 1e5, true)?;
         check("pitch_inertia_kgm2", self.pitch_inertia_kgm2, 0.0, 1e6, true)?;
+        check("roll_inertia_kgm2", self.roll_inertia_kgm2, 0.0, 1e6, false)?;
         check("cg_height_m", self.cg_height_m, 0.0, 5.0, false)?;
         check("axle_stiffness_n_per_m", self.axle_stiffness_n_per_m, 0.0, 1e9, true)?;
         check("axle_damping_ns_per_m", self.axle_damping_ns_per_m, 0.0, 1e7, false)?;
@@ -205,6 +218,7 @@ impl VehicleParams {
         check("wheel_accel_limit_mps2", self.wheel_accel_limit_mps2, 0.0, 100.0, true)?;
         check("max_speed_mps", self.max_speed_mps, 0.0, 50.0, true)?;
         check("imu_offset_x_m", self.imu_offset_x_m, -10.0, 10.0, false)?;
+        check("imu_height_m", self.imu_height_m, -10.0, 10.0, false)?;
         // At least twice the 10 Hz Nyquist rate of the paper's 5 Hz threshold; at most half
         // the ratio's 10 kHz limit, so a rate measured from the samples stays under it.
         check("imu.rate_hz", self.imu.rate_hz, 20.0, 5_000.0, false)?;

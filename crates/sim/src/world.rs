@@ -4,7 +4,8 @@
 use lqri_core::{DiffDrive, Pose2, Twist2, WheelSpeeds};
 
 use crate::error::SimError;
-use crate::terrain::RoadProfile;
+use crate::roll::{RollInput, RollModel, RollState};
+use crate::terrain::{RoadProfile, Side};
 use crate::tread::LugTables;
 use crate::vehicle::{BodyInput, BodyModel, BodyState, Contact, G_MPS2, VehicleParams, WheelDrive};
 
@@ -17,6 +18,11 @@ pub(crate) struct World {
     /// The wheels' geometry: wheel speeds to body twist.
     geometry: DiffDrive,
     imu_x_m: f64,
+    imu_height_m: f64,
+    /// The body's roll (`None`: a vehicle with no roll inertia), its state and input.
+    roll: Option<RollModel>,
+    roll_x: RollState,
+    roll_w: RollInput,
     dt_s: f64,
     pub(crate) x: BodyState,
     contact: Contact,
@@ -53,6 +59,10 @@ impl World {
                 SimError::range("vehicle.track_width_m", vehicle.track_width_m, e.to_string())
             })?,
             imu_x_m: vehicle.imu_offset_x_m,
+            imu_height_m: vehicle.imu_height_m,
+            roll: RollModel::new(vehicle, dt_s)?,
+            roll_x: RollState::zeros(),
+            roll_w: RollInput::zeros(),
             dt_s,
             x: BodyState::zeros(),
             contact: Contact::BOTH,
@@ -74,6 +84,8 @@ impl World {
         };
         world.w = world.road_input(0.0, 0.0);
         world.x = world.body.equilibrium(&world.w, vehicle.wheelbase_m);
+        world.roll_w = world.roll_input(0.0);
+        world.roll_x = RollModel::equilibrium(&world.roll_w, vehicle.track_width_m);
         Ok(world)
     }
 
@@ -102,6 +114,42 @@ impl World {
         BodyInput::new(uf, duf, ur, dur, a_x)
     }
 
+    /// The tracks' height difference, left less right, averaged over the axles, and its rate
+    /// at body speed `v` (lugs included: each wheel has its own phase).
+    fn roll_input(&self, v_mps: f64) -> RollInput {
+        if self.roll.is_none() {
+            return RollInput::zeros();
+        }
+        let speeds = [self.wheels.left_mps, self.wheels.right_mps];
+        let mut w = RollInput::zeros();
+        for (s, rear) in
+            [(self.distance_m + self.half_base_m, false), (self.distance_m - self.half_base_m, true)]
+        {
+            let (zl, sl) = self.profile.height_and_slope(Side::Left, s);
+            let (zr, sr) = self.profile.height_and_slope(Side::Right, s);
+            let (mut d, mut dd) = (zl - zr, (sl - sr) * v_mps);
+            if let Some(lugs) = &self.lugs {
+                let relief = self.profile.lug_relief_m(s);
+                if relief > 0.0 {
+                    let [(hl, dhl), (hr, dhr)] = lugs.wheels(rear, self.rolled_m, speeds);
+                    d += relief * (hl - hr);
+                    dd += relief * (dhl - dhr);
+                }
+            }
+            w += RollInput::new(0.5 * d, 0.5 * dd);
+        }
+        w
+    }
+
+    /// The body's roll over one step to the inputs at speed `v`: `(ψ, ψ̈)`, rad and rad/s².
+    fn step_roll(&mut self, v_mps: f64) -> (f64, f64) {
+        let w1 = self.roll_input(v_mps);
+        let Some(roll) = &self.roll else { return (0.0, 0.0) };
+        let (x, psi_dd) = roll.step(&self.roll_x, &self.roll_w, &w1);
+        (self.roll_x, self.roll_w) = (x, w1);
+        (x.x, psi_dd)
+    }
+
     pub(crate) fn step(&mut self, command: WheelSpeeds) {
         let v_old = self.speed_mps();
         self.wheels = WheelSpeeds {
@@ -128,9 +176,14 @@ impl World {
         (self.x, self.contact) = (step.x, step.contact);
         let (z_dd, phi_dd) = (step.z_dd_mps2, step.phi_dd_radps2);
         let phi = self.x.z;
-        // Gravity's body-frame components (small pitch), unless the driver removes them.
+        let (psi, psi_dd) = self.step_roll(v);
+        // Specific force in the body frame (small angles; pitch φ nose up, roll ψ left side
+        // up): gravity's components unless the driver removes them, and the IMU's own motion
+        // at its height above the centre of mass (nose up swings it back, left up to the right).
         let g = G_MPS2 * self.gravity_scale;
-        let raw = [a_x - g * phi, v * omega, g + z_dd + self.imu_x_m * phi_dd];
+        let h = self.imu_height_m;
+        let raw =
+            [a_x + g * phi - h * phi_dd, v * omega + g * psi - h * psi_dd, g + z_dd + self.imu_x_m * phi_dd];
         self.prev_accel = self.accel;
         match self.alias_alpha {
             Some(alpha) => {
@@ -144,6 +197,11 @@ impl World {
 
     pub(crate) fn speed_mps(&self) -> f64 {
         self.geometry.twist(self.wheels).linear_mps
+    }
+
+    /// The body's roll rate `ψ̇` (left side up), rad/s.
+    pub(crate) fn roll_rate_radps(&self) -> f64 {
+        self.roll_x.y
     }
 
     /// The body's pitch rate `φ̇`, rad/s.

@@ -161,3 +161,64 @@ fn scenario_toml_round_trips_and_is_validated() {
     bad.terrain[1].from_m = -1.0;
     assert!(bad.resolve().unwrap_err().to_string().contains("terrain[1].from_m"));
 }
+
+/// A Husky with a noiseless IMU, driven straight at 1 m/s from rest on `surface` for `seconds`.
+fn noiseless_husky_run(vehicle: VehicleParams, surface: Surface, seconds: f64) -> Vec<lqri_sim::ImuRecord> {
+    let mut v = vehicle;
+    v.imu.noise_std_mps2 = 0.0;
+    v.imu.bias_std_mps2 = 0.0;
+    let mut settings = CurveSettings { duration_s: seconds, seed: 4, ..CurveSettings::default() };
+    settings.controller.ratio.fs_hz = v.imu.rate_hz;
+    let (run, _) =
+        constant_speed_run(&VehicleRef::Params(Box::new(v)), &SurfaceRef::Inline(surface), 1.0, &settings)
+            .unwrap();
+    run.imu
+}
+
+fn smooth() -> Surface {
+    Surface {
+        name: "smooth".into(),
+        roughness: Roughness { class: None, gd_n0_m3: Some(1e-12), waviness: 2.0 },
+        features: vec![],
+        lug_relief_m: 0.0,
+    }
+}
+
+#[test]
+fn an_accelerating_body_squats_and_its_imu_reads_gravity_along_its_raised_nose() {
+    // At the wheels' 2 m/s² limit the body pitches nose up by m·h·a_x / (2k·a²): its IMU's x
+    // reads the acceleration plus g·sin φ. (It had read minus: the sign of gravity's share.)
+    let v = VehicleParams::husky();
+    let (a, k) = (v.wheelbase_m / 2.0, v.axle_stiffness_n_per_m);
+    let phi = v.mass_kg * v.cg_height_m * v.wheel_accel_limit_mps2 / (2.0 * k * a * a);
+    let imu = noiseless_husky_run(v.clone(), smooth(), 1.0);
+    // Past the pitch mode's transient, before the lag takes over from the acceleration limit.
+    let ramp: Vec<f64> =
+        imu.iter().filter(|s| (0.15..0.25).contains(&s.t_s)).map(|s| s.accel_mps2[0]).collect();
+    assert!(ramp.len() >= 8);
+    for x in ramp {
+        assert_close!(x, v.wheel_accel_limit_mps2 + 9.80665 * phi, 0.1 * 9.80665 * phi);
+    }
+}
+
+#[test]
+fn the_tracks_difference_rolls_the_body_and_leaves_heave_as_it_was() {
+    let rough = Surface {
+        roughness: Roughness { class: Some(IsoClass::C), gd_n0_m3: None, waviness: 2.0 },
+        ..smooth()
+    };
+    let rolling = VehicleParams { imu_height_m: 0.2, ..VehicleParams::husky() };
+    let rigid = VehicleParams { roll_inertia_kgm2: 0.0, ..rolling.clone() };
+    let (with, without) =
+        (noiseless_husky_run(rolling, rough.clone(), 10.0), noiseless_husky_run(rigid, rough, 10.0));
+    let steady = |imu: &[lqri_sim::ImuRecord], axis: usize| -> Vec<f64> {
+        imu.iter().filter(|s| s.t_s > 2.0).map(|s| s.accel_mps2[axis]).collect()
+    };
+    // Driving straight, a body that does not roll feels nothing sideways; one that rolls does.
+    assert!(steady(&without, 1).iter().all(|&y| y == 0.0));
+    let rms = |v: &[f64]| (v.iter().map(|a| a * a).sum::<f64>() / v.len() as f64).sqrt();
+    assert!(rms(&steady(&with, 1)) > 0.05, "{}", rms(&steady(&with, 1)));
+    assert!(with.iter().any(|s| s.gyro_radps[0] != 0.0) && without.iter().all(|s| s.gyro_radps[0] == 0.0));
+    // Roll is apart from heave and pitch: z is the same sample for sample.
+    assert_eq!(steady(&with, 2), steady(&without, 2));
+}

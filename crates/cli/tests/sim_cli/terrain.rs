@@ -259,7 +259,7 @@ fn a_curve_of_the_vector_sum_is_at_least_the_vertical_at_every_speed() {
         assert!(b >= a * (1.0 - 1e-12), "{p} {q}");
         more += usize::from(b > 1.01 * a);
     }
-    // The simulated pitch shows on sandy loam at its slowest speeds (24 % at 0.1 m/s).
+    // The simulated roll shows on sandy loam at its slowest speeds (46 % at 0.1 m/s on seed 1).
     assert!(more >= 1, "{total}");
     // A sum of a_w only, and three factors in range.
     let asphalt = |extra: &[&str]| {
@@ -275,7 +275,7 @@ fn a_curve_of_the_vector_sum_is_at_least_the_vertical_at_every_speed() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("k_z"), "{}", String::from_utf8_lossy(&out.stderr));
     // The text says what the simulated horizontal axes lack.
     let out = asphalt(&["--measure", "iso2631", "--vector-sum", "--duration-s", "5"]);
-    assert!(String::from_utf8_lossy(&out.stdout).contains("no roll and no lateral ground input"));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("none of the push and scrub of a real robot"));
 }
 
 #[test]
