@@ -2,8 +2,8 @@
 the median over its 1 s windows at speed of the Wd-weighted a_w of x and y (ISO 2631-1, as
 `lqri analyze --measure iso2631` weighs them), beside the part that gravity's share through
 the body's tilt would give (g times the roll and pitch angles the gyro shows, integrated over
-the window; the window's mean is removed, so only the tilt's change counts) and the part the
-turn gives (v times the yaw rate). docs/COMFORT.md ("The vector sum on the simulator") quotes
+the window with its straight-line trend taken off, so that a gyro's bias or a slow lean over
+the window does not count as vibration) and the part the turn gives (v times the yaw rate). docs/COMFORT.md ("The vector sum on the simulator") quotes
 these figures and the share of x's weighted power below 5 Hz.
 
 Usage: python3 scripts/horizontal_sources.py --data DIR   (DIR holds ASPHALT/imu_01.csv ...)
@@ -27,17 +27,22 @@ def load(data, run):
     return imu, speed
 
 
-def low_share(signal, fs, below_hz):
-    """Share of the signal's Wd-weighted power below `below_hz`, over its 1 s windows."""
-    n = int(fs)
-    freqs = np.fft.rfftfreq(n, 1 / fs)
+def low_share(windows, fs, below_hz):
+    """Share of the windows' Wd-weighted power below `below_hz`."""
+    freqs = np.fft.rfftfreq(len(windows[0]), 1 / fs)
     weight = magnitude(WD, np.maximum(freqs, 1e-3)) ** 2
     weight[0] = 0.0
     power = np.zeros(len(freqs))
-    for i in range(0, len(signal) - n, n):
-        w = signal[i:i + n] - signal[i:i + n].mean()
-        power += np.abs(np.fft.rfft(w)) ** 2 * weight
+    for w in windows:
+        power += np.abs(np.fft.rfft(w - w.mean())) ** 2 * weight
     return power[freqs < below_hz].sum() / power.sum()
+
+
+def tilt_of(rate, fs):
+    """g times the angle a window's rate integrates to, its straight-line trend taken off."""
+    angle = np.cumsum(rate) / fs
+    t = np.arange(len(angle))
+    return G * (angle - np.polyval(np.polyfit(t, angle, 1), t))
 
 
 def main():
@@ -50,13 +55,15 @@ def main():
     for run in RUNS:
         imu, speed = load(args.data, run)
         rows = {"y": ([], [], []), "x": ([], [], [])}
+        moving_x = []
         for i in range(0, len(imu) - n, n):
             window = slice(i, i + n)
             if np.median(np.abs(speed[window])) < 0.15:
                 continue  # standing or turning in place
+            moving_x.append(imu["ax"][window])
             turn = speed[window] * imu["wz"][window]
             for axis, acc, rate in (("y", "ay", "wx"), ("x", "ax", "wy")):
-                tilt = G * np.cumsum(imu[rate][window]) / fs
+                tilt = tilt_of(imu[rate][window], fs)
                 measured, tilted, turned = rows[axis]
                 measured.append(aw_of(imu[acc][window], fs, WD))
                 tilted.append(aw_of(tilt, fs, WD))
@@ -64,7 +71,7 @@ def main():
         for axis, (measured, tilted, turned) in rows.items():
             a, t, v = np.median(measured), np.median(tilted), np.median(turned)
             print(f"{run:14s} {axis}     {a:.3f}     {t:.3f} ({t / a:5.1%})    {v:.3f} ({v / a:5.1%})")
-        print(f"{run:14s} x's weighted power below 5 Hz: {low_share(imu['ax'], fs, 5.0):.0%}")
+        print(f"{run:14s} x's weighted power below 5 Hz: {low_share(moving_x, fs, 5.0):.0%}")
 
 
 if __name__ == "__main__":

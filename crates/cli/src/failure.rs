@@ -114,27 +114,64 @@ pub fn require_mcap_name(path: &std::path::Path, out_dir: &std::path::Path) -> R
 
 /// An `--out` folder, checked before any work so that a run is not lost to its output path:
 /// refused when it is a file, when a file stands where one of its parents should be, or when
-/// it cannot be made or written to. Nothing is left behind by the check: a folder it had to
-/// make is removed again (the command makes it when it writes).
+/// it cannot be made or written to. Nothing is left behind by the check: the folders it made
+/// itself (and only those) are removed again, and the command makes them when it writes.
 pub fn require_out_folder(dir: &std::path::Path) -> Result<(), Failure> {
+    require_output_folder(dir, &format!("--out {}", dir.display()))
+}
+
+/// The folder a command writes to when no `--out` is given, checked as [`require_out_folder`]
+/// checks one that is.
+pub fn require_default_out_folder(dir: &std::path::Path) -> Result<(), Failure> {
+    require_output_folder(dir, &format!("{} (the default output folder; --out gives another)", dir.display()))
+}
+
+fn require_output_folder(dir: &std::path::Path, label: &str) -> Result<(), Failure> {
     if dir.exists() && !dir.is_dir() {
-        return Err(usage_error(format!("--out {}: not a folder", dir.display())));
+        return Err(usage_error(format!("{label}: not a folder")));
     }
     require_folder_for(dir, "--out")?;
-    let made: Vec<&std::path::Path> =
-        dir.ancestors().filter(|a| !a.as_os_str().is_empty()).take_while(|a| !a.exists()).collect();
-    std::fs::create_dir_all(dir)
-        .map_err(|e| usage_error(format!("--out {}: cannot create: {e}", dir.display())))?;
-    // A folder that exists may still refuse files (read-only, another user's): try one.
-    let probe = dir.join(format!(".lqri-write-check-{}", std::process::id()));
-    let written = std::fs::File::create(&probe).map(drop);
-    // Best effort: the probe and the folders made for it are empty, and a failed removal
-    // leaves only an empty file or folder where the output was going anyway.
-    let _ = std::fs::remove_file(&probe);
-    for folder in made {
+    let mut made = Vec::new();
+    let result = probe_folder(dir, label, &mut made);
+    // Deepest first; a folder that is not empty is not removed (remove_dir refuses it).
+    for folder in made.iter().rev() {
         let _ = std::fs::remove_dir(folder);
     }
-    written.map_err(|e| usage_error(format!("--out {}: cannot write there: {e}", dir.display())))
+    result
+}
+
+/// Makes `dir` one level at a time, recording in `made` each folder this call created (a
+/// path through `..` or a link can name a folder that exists, which must not be recorded),
+/// then writes a new file there and removes it.
+fn probe_folder(
+    dir: &std::path::Path,
+    label: &str,
+    made: &mut Vec<std::path::PathBuf>,
+) -> Result<(), Failure> {
+    let mut path = std::path::PathBuf::new();
+    for part in dir.components() {
+        path.push(part);
+        match std::fs::create_dir(&path) {
+            Ok(()) => made.push(path.clone()),
+            Err(_) if path.is_dir() => {}
+            Err(e) => return Err(usage_error(format!("{label}: cannot create: {e}"))),
+        }
+    }
+    // A folder that exists may still refuse files (read-only, another user's). The probe is a
+    // new file: an existing one of that name (or a link) is neither opened nor removed.
+    for attempt in 0..16 {
+        let probe = dir.join(format!(".lqri-write-check-{}-{attempt}", std::process::id()));
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(&probe) {
+            Ok(file) => {
+                drop(file);
+                let _ = std::fs::remove_file(&probe);
+                return Ok(());
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => return Err(usage_error(format!("{label}: cannot write there: {e}"))),
+        }
+    }
+    Err(usage_error(format!("{label}: cannot write there: its probe files already exist")))
 }
 
 /// Refuses `path` when a file stands where one of its parent folders should be.

@@ -40,7 +40,12 @@ impl ComfortPass {
             self.weighed.restart();
         }
         self.last_index = Some(index);
-        let aw = self.weighed.weigh(samples(self.vertical())?)?;
+        let Some(vertical) = samples(self.vertical()) else {
+            // A window without its vertical breaks the weighted signal, as the controller's do.
+            self.weighed.restart();
+            return None;
+        };
+        let aw = self.weighed.weigh(vertical)?;
         // The dose takes the vertical of the windows the analysis keeps: with the vector sum,
         // those whose horizontal axes measure too (as the controller's windows do).
         let kept = match &mut self.sum {

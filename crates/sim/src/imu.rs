@@ -89,9 +89,11 @@ impl Physics {
             samples.push(ImuRecord {
                 t_s: t,
                 accel_mps2: a,
+                // Right-handed about x forward, y left, z up (REP 103): the body's pitch is
+                // nose up, a rotation about y taken negative.
                 gyro_radps: [
                     self.world.roll_rate_radps(),
-                    self.world.pitch_rate_radps(),
+                    -self.world.pitch_rate_radps(),
                     self.world.yaw_rate_radps(),
                 ],
             });

@@ -108,6 +108,11 @@ mod tests {
         }
         // Quasi-static: ψ = Δ/t.
         assert!((b[(1, 0)] / wn2 - 1.0 / v.track_width_m).abs() < 1e-12);
+        // The Husky's roll mode by hand: k = 166.8 kN/m and c = 1634 N·s/m an axle (its 13 Hz,
+        // 40 % heave), t = 0.555 m, I_x = 50·(0.67² + 0.39²)/12 = 2.504 kg·m²: K = k·t²/2 =
+        // 25.69 kN·m/rad, ω_n = √(K/I_x) = 101.3 rad/s (16.1 Hz), ζ = (c·t²/2)/(2√(K·I_x)) = 0.50.
+        let (f_n, zeta) = (wn2.sqrt() / std::f64::consts::TAU, two_zeta_wn / (2.0 * wn2.sqrt()));
+        assert!((f_n - 16.12).abs() < 0.02 && (zeta - 0.496).abs() < 0.002, "{f_n} Hz, ζ {zeta}");
     }
 
     #[test]

@@ -51,7 +51,9 @@ pub struct ImuRecord {
     pub t_s: f64,
     /// Body-frame linear acceleration `[x, y, z]`, m/s², gravity, noise and bias included.
     pub accel_mps2: [f64; 3],
-    /// Body-frame angular velocity `[roll, pitch, yaw]` rates, rad/s (no noise modelled).
+    /// Body-frame angular velocity, rad/s, right-handed about x forward, y left and z up
+    /// (REP 103: the roll rate left side up, minus the nose-up pitch rate, the yaw rate to the
+    /// left); no noise modelled.
     pub gyro_radps: [f64; 3],
 }
 

@@ -85,7 +85,9 @@ impl VehicleParams {
     ///   regulator wander far more than the paper's figures show); contact patch 2 cm;
     /// - wheels: 80 ms speed lag and a 10 m/s² traction limit (friction ≈ 1 on concrete; the
     ///   Jackal's own velocity controller allows 20 m/s²);
-    /// - IMU noise 0.05 m/s² and bias 0.02 m/s²: a low-cost MEMS board.
+    /// - IMU noise 0.05 m/s² and bias 0.02 m/s²: a low-cost MEMS board;
+    /// - roll inertia of a uniform 0.43 × 0.25 m box (the data sheet's width and height); the
+    ///   IMU at the centre of mass's height (`imu_height_m` 0: no source gives the board's).
     pub fn jackal() -> Self {
         let mass = 17.0;
         let (k, c) = axle_for_mode(mass, 15.0, 0.25);
@@ -142,6 +144,11 @@ impl VehicleParams {
     /// - wheels: a 2 m/s² acceleration limit (the fastest change in the wheel files is
     ///   1.84 m/s², averaged over their 0.154 s steps) and a 0.2 s lag (an estimate: the wheel
     ///   files are too coarse to show it).
+    ///
+    /// - roll inertia of a uniform 0.67 × 0.39 m box (Clearpath's width and height, as the
+    ///   pitch inertia takes its length and height); the IMU at the centre of mass's height
+    ///   (`imu_height_m` 0: BorealTC does not say where its IMU sits). The roll mode is then
+    ///   16.1 Hz with 50 % damping.
     ///
     /// A Husky scenario must set `controller.ratio.fs_hz = 100` and a `V_lim` of at most 1 m/s.
     pub fn husky() -> Self {
@@ -209,7 +216,16 @@ impl VehicleParams {
         check("wheel_radius_m", self.wheel_radius_m, 0.0, 2.0, true)?;
         check("mass_kg", self.mass_kg, 0.0, 1e5, true)?;
         check("pitch_inertia_kgm2", self.pitch_inertia_kgm2, 0.0, 1e6, true)?;
-        check("roll_inertia_kgm2", self.roll_inertia_kgm2, 0.0, 1e6, false)?;
+        if self.roll_inertia_kgm2 != 0.0 {
+            // A vanishing inertia is not a rigid body but a model that cannot be stepped.
+            check("roll_inertia_kgm2", self.roll_inertia_kgm2, 1e-6, 1e6, false).map_err(|_| {
+                SimError::range(
+                    format!("{prefix}.roll_inertia_kgm2"),
+                    self.roll_inertia_kgm2,
+                    "0 (no roll) or [1e-6, 1e6]",
+                )
+            })?;
+        }
         check("cg_height_m", self.cg_height_m, 0.0, 5.0, false)?;
         check("axle_stiffness_n_per_m", self.axle_stiffness_n_per_m, 0.0, 1e9, true)?;
         check("axle_damping_ns_per_m", self.axle_damping_ns_per_m, 0.0, 1e7, false)?;

@@ -221,4 +221,28 @@ fn the_tracks_difference_rolls_the_body_and_leaves_heave_as_it_was() {
     assert!(with.iter().any(|s| s.gyro_radps[0] != 0.0) && without.iter().all(|s| s.gyro_radps[0] == 0.0));
     // Roll is apart from heave and pitch: z is the same sample for sample.
     assert_eq!(steady(&with, 2), steady(&without, 2));
+    // Signs, against the gyro's roll rate ψ̇ (left side up): an IMU 0.2 m above the centre of
+    // mass swings to the right as the left side rises (y ≈ −h·ψ̈ at the 16 Hz roll mode); one
+    // at its height reads gravity's share across the roll (dy/dt = g·ψ̇).
+    let correlation = |a: &[f64], b: &[f64]| {
+        let dot = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(x, y)| x * y).sum::<f64>();
+        dot(a, b) / (dot(a, a) * dot(b, b)).sqrt()
+    };
+    let derivative =
+        |v: &[f64], dt: f64| -> Vec<f64> { v.windows(3).map(|w| (w[2] - w[0]) / (2.0 * dt)).collect() };
+    let dt = 0.01;
+    let rate: Vec<f64> = with.iter().filter(|s| s.t_s > 2.0).map(|s| s.gyro_radps[0]).collect();
+    let swing: Vec<f64> = derivative(&rate, dt).iter().map(|a| -0.2 * a).collect();
+    assert!(correlation(&steady(&with, 1)[1..rate.len() - 1], &swing) > 0.9);
+    let level = VehicleParams { imu_height_m: 0.0, ..VehicleParams::husky() };
+    let at_cg = noiseless_husky_run(
+        level,
+        Surface {
+            roughness: Roughness { class: Some(IsoClass::C), gd_n0_m3: None, waviness: 2.0 },
+            ..smooth()
+        },
+        10.0,
+    );
+    let tilt: Vec<f64> = at_cg.iter().filter(|s| s.t_s > 2.0).map(|s| 9.80665 * s.gyro_radps[0]).collect();
+    assert!(correlation(&derivative(&steady(&at_cg, 1), dt), &tilt[1..tilt.len() - 1]) > 0.9);
 }

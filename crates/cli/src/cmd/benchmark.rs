@@ -28,8 +28,10 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     // The figure's folder, checked before the runs (with --json alone there is none).
     let figure_dir = (!args.json || args.out.is_some())
         .then(|| args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("benchmark")));
-    if let Some(dir) = &figure_dir {
-        crate::failure::require_out_folder(dir)?;
+    match (&args.out, &figure_dir) {
+        (Some(given), _) => crate::failure::require_out_folder(given)?,
+        (None, Some(default)) => crate::failure::require_default_out_folder(default)?,
+        (None, None) => {}
     }
     let bar = progress_bar(&format!("experiment benchmark {}", vehicle.name()), "runs");
     let result = benchmark::run(vehicle, law, measure, &seeds, &|done, total| {

@@ -287,7 +287,13 @@ fn one_seed(
         }
     };
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
-    crate::failure::require_out_folder(&dir)?;
+    // With --json the output is the JSON: files only where --out says.
+    let write_files = !args.json || args.out.is_some();
+    match &args.out {
+        Some(given) => crate::failure::require_out_folder(given)?,
+        None if write_files => crate::failure::require_default_out_folder(&dir)?,
+        None => {}
+    }
     if let Some(mcap) = &args.mcap {
         crate::failure::require_mcap_name(mcap, &dir)?;
     }
@@ -295,8 +301,6 @@ fn one_seed(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    // With --json the output is the JSON: files only where --out says.
-    let write_files = !args.json || args.out.is_some();
     if write_files {
         output::write_all(&outcome, &dir).with_context(|| format!("writing {}", dir.display())).data()?;
         crate::failure::note(&format!("wrote figures, CSV series and report.md to {}", dir.display()));

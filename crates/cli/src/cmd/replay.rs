@@ -49,8 +49,10 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     // The figure's folder, checked before the runs (with --json alone there is none).
     let figure_dir = (!args.json || args.out.is_some())
         .then(|| args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("replay")));
-    if let Some(dir) = &figure_dir {
-        crate::failure::require_out_folder(dir)?;
+    match (&args.out, &figure_dir) {
+        (Some(given), _) => crate::failure::require_out_folder(given)?,
+        (None, Some(default)) => crate::failure::require_default_out_folder(default)?,
+        (None, None) => {}
     }
     let factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure.measure)?;
     let grounds = grounds(args, factors)?;

@@ -321,6 +321,14 @@ fn output_paths_that_cannot_be_written_are_refused_before_any_work() {
             assert!(err.contains("--out /proc/lqri-no-such/out: cannot create"), "{err}");
         }
     }
+    // The check removes only what it made: an empty folder of the user's, reached through a
+    // folder that does not exist yet and `..`, is still there after a run refused later on.
+    let kept = dir.join("kept");
+    std::fs::create_dir_all(&kept).unwrap();
+    let through = dir.join("not-yet").join("..").join("kept");
+    let (code, _) = failure(&["experiment", "replay", s(&dir.join("no-such-log.csv")), "--out", s(&through)]);
+    assert_ne!(code, 0);
+    assert!(kept.is_dir() && !dir.join("not-yet").exists(), "the user's folder kept, the made one gone");
     // A wheel file that is an MCAP log is named as one, not parsed as CSV.
     let mcap = dir.join("run.mcap");
     let ok = lqri(&["simulate", "--out", s(&out), "--mcap", s(&mcap)]);

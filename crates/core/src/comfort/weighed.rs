@@ -11,6 +11,8 @@ pub struct WeighedExposure {
     meter: AwMeter,
     weighted: Vec<f64>,
     exposure: Exposure,
+    /// The last window weighed measured and is not in the exposure yet.
+    pending: bool,
 }
 
 impl WeighedExposure {
@@ -20,6 +22,7 @@ impl WeighedExposure {
             meter: AwMeter::new(fs_hz, window_samples, weighting)?,
             weighted: vec![0.0; window_samples],
             exposure: Exposure::new(fs_hz),
+            pending: false,
         })
     }
 
@@ -42,18 +45,23 @@ impl WeighedExposure {
         if aw.is_none() {
             self.exposure.restart();
         }
+        self.pending = aw.is_some();
         aw
     }
 
-    /// The last window [weighed](Self::weigh) into the exposure (once: the caller adds each
-    /// window it keeps, and [restarts](Self::restart) for one it does not).
+    /// The last window [weighed](Self::weigh) into the exposure: the caller adds each window
+    /// it keeps, and [restarts](Self::restart) for one it does not. Only a window that measured
+    /// is added, and only once.
     pub fn add_weighed(&mut self) {
-        self.weighted.iter().for_each(|&a| self.exposure.push(a));
+        if std::mem::take(&mut self.pending) {
+            self.weighted.iter().for_each(|&a| self.exposure.push(a));
+        }
     }
 
     /// The next window does not follow the last (a gap, a window dropped): the running
     /// r.m.s. starts over; the dose goes on.
     pub fn restart(&mut self) {
+        self.pending = false;
         self.exposure.restart();
     }
 
