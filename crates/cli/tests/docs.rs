@@ -325,6 +325,7 @@ fn other_pages() {
     for doc in [
         "docs/COMFORT.md",
         "docs/REGULATOR.md",
+        "docs/REGULATOR_TRIALS.md",
         "docs/REPLAY.md",
         "docs/SAFETY.md",
         "docs/SIMULATOR.md",
@@ -350,6 +351,7 @@ fn every_page_is_checked() {
         "EXPERIMENTS.md",
         "LIBRARY.md",
         "REGULATOR.md",
+        "REGULATOR_TRIALS.md",
         "REPLAY.md",
         "ROS2.md",
         "SAFETY.md",
