@@ -4,7 +4,8 @@ the median over its 1 s windows at speed of the Wd-weighted a_w of x and y (ISO 
 the body's tilt would give (g times the roll and pitch angles the gyro shows, integrated over
 the window with its straight-line trend taken off, so that a gyro's bias or a slow lean over
 the window does not count as vibration) and the part the turn gives (v times the yaw rate). docs/COMFORT.md ("The vector sum on the simulator") quotes
-these figures and the share of x's weighted power below 5 Hz.
+these figures, the share of x's weighted power below 5 Hz, and the strongest lines of x and y
+beside the lug frequency.
 
 Usage: python3 scripts/horizontal_sources.py --data DIR   (DIR holds ASPHALT/imu_01.csv ...)
 """
@@ -16,6 +17,8 @@ import numpy as np
 from iso2631_check import WD, aw_of, magnitude
 
 G = 9.80665
+# The Husky's lug pitch (crates/sim/src/vehicle.rs: the lines of BorealTC's runs).
+LUG_PITCH_M = 0.058
 RUNS = ["ASPHALT/01", "ASPHALT/04", "ICE/03", "SNOW/20", "SANDY_LOAM/05", "SANDY_LOAM/06"]
 
 
@@ -38,6 +41,16 @@ def low_share(windows, fs, below_hz):
     return power[freqs < below_hz].sum() / power.sum()
 
 
+def strongest_lines(windows, fs, count=4):
+    """The frequencies of the `count` strongest bins of the windows' mean power spectrum (the
+    mean removed, unweighted), above 3 Hz: where the lugs show."""
+    freqs = np.fft.rfftfreq(len(windows[0]), 1 / fs)
+    power = sum(np.abs(np.fft.rfft(w - w.mean())) ** 2 for w in windows)
+    above = np.flatnonzero(freqs > 3.0)
+    top = above[np.argsort(power[above])[::-1][:count]]
+    return sorted(float(freqs[i]) for i in top)
+
+
 def tilt_of(rate, fs):
     """g times the angle a window's rate integrates to, its straight-line trend taken off."""
     angle = np.cumsum(rate) / fs
@@ -55,12 +68,13 @@ def main():
     for run in RUNS:
         imu, speed = load(args.data, run)
         rows = {"y": ([], [], []), "x": ([], [], [])}
-        moving_x = []
+        moving = {"x": [], "y": []}
         for i in range(0, len(imu) - n, n):
             window = slice(i, i + n)
             if np.median(np.abs(speed[window])) < 0.15:
                 continue  # standing or turning in place
-            moving_x.append(imu["ax"][window])
+            moving["x"].append(imu["ax"][window])
+            moving["y"].append(imu["ay"][window])
             turn = speed[window] * imu["wz"][window]
             for axis, acc, rate in (("y", "ay", "wx"), ("x", "ax", "wy")):
                 tilt = tilt_of(imu[rate][window], fs)
@@ -71,7 +85,11 @@ def main():
         for axis, (measured, tilted, turned) in rows.items():
             a, t, v = np.median(measured), np.median(tilted), np.median(turned)
             print(f"{run:14s} {axis}     {a:.3f}     {t:.3f} ({t / a:5.1%})    {v:.3f} ({v / a:5.1%})")
-        print(f"{run:14s} x's weighted power below 5 Hz: {low_share(moving_x, fs, 5.0):.0%}")
+        print(f"{run:14s} x's weighted power below 5 Hz: {low_share(moving['x'], fs, 5.0):.0%}")
+        lug_hz = np.median(np.abs(speed[np.abs(speed) > 0.15])) / LUG_PITCH_M
+        for axis in ("x", "y"):
+            lines = ", ".join(f"{f:.0f}" for f in strongest_lines(moving[axis], fs))
+            print(f"{run:14s} {axis}'s strongest lines above 3 Hz: {lines} Hz (lug frequency {lug_hz:.1f} Hz)")
 
 
 if __name__ == "__main__":
