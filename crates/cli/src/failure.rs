@@ -103,12 +103,19 @@ pub fn require_mcap_name(path: &std::path::Path, out_dir: &std::path::Path) -> R
     // The MCAP file goes in a folder that is there already, or in `--out`, which is made.
     let made = |parent: &std::path::Path| lqri_files::overwrites_input(parent, [out_dir]).is_some();
     match path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        Some(parent) if !parent.is_dir() && !made(parent) => Err(usage_error(format!(
+        // The --out folder is checked as such.
+        Some(parent) if made(parent) => Ok(()),
+        Some(parent) if !parent.is_dir() => Err(usage_error(format!(
             "--mcap {}: the folder {} does not exist",
             path.display(),
             parent.display()
         ))),
-        _ => Ok(()),
+        // A folder that is there may still refuse the file (read-only, /proc): tried now, not
+        // after the run.
+        parent => require_output_folder(
+            parent.unwrap_or(std::path::Path::new(".")),
+            &format!("--mcap {}", path.display()),
+        ),
     }
 }
 

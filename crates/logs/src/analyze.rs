@@ -26,11 +26,10 @@
 
 use lqri_core::ConfigError;
 use lqri_core::comfort::{Exposure, Weighting};
-
-use crate::comfort_pass::ComfortPass;
 use lqri_core::ratio::{RatioConfig, RatioMeter};
 use lqri_core::stats::quantile_sorted;
 
+use crate::comfort_pass::ComfortPass;
 use crate::csv_log::CsvColumns;
 use crate::error::LogError;
 

@@ -81,6 +81,7 @@ impl Drive<'_> {
             r: self.pending_r.take(),
             distance_m: self.body.distance_m,
             surface: 0,
+            status: Some((out.status.state, out.status.counts)),
         });
         out.status.state == DriveState::Arrived
     }

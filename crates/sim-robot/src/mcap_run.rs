@@ -61,21 +61,22 @@ pub fn write_run<W: Write + Seek>(
         mcap.write(cmd_topic, t, &cmd)?;
         last_r = row.r.unwrap_or(last_r);
         let arrived = run.reached_at_s.is_some_and(|a| row.t_s >= a);
+        // The controller's own state and counters; a run no controller drove (a constant
+        // speed) has none to count, and is tracking until it arrives.
+        let (state, counts) = row.status.unwrap_or((
+            if arrived { DriveState::Arrived } else { DriveState::Tracking },
+            lqri_core::Counts::default(),
+        ));
         let status = Status {
             header: header(row.t_s, ""),
             ratio: last_r,
             v_max: row.v_max_mps,
             mode: run.mode.as_str().into(),
-            state: lqri_node::task::state_text(if arrived {
-                DriveState::Arrived
-            } else {
-                DriveState::Tracking
-            })
-            .into(),
+            state: lqri_node::task::state_text(state).into(),
             surface: run.surfaces.get(row.surface).cloned().unwrap_or_default(),
-            rejected_imu_samples: 0,
-            rejected_poses: 0,
-            discarded_windows: 0,
+            rejected_imu_samples: counts.rejected_imu,
+            rejected_poses: counts.rejected_pose,
+            discarded_windows: counts.discarded_windows,
             warning: String::new(),
             // The run's rows keep the regulator's measure, not the person's exposure:
             // `lqri analyze --measure iso2631` takes it from the file's IMU.

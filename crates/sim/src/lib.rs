@@ -22,7 +22,8 @@ pub mod body;
 /// the simulator: the body's tilt and swing, none of the translation a real robot's tyres give.
 pub const SIMULATED_HORIZONTAL_NOTE: &str = "the simulated IMU's x and y carry the body's pitch and \
 roll, its own accelerations and its turning,\nnone of the push and scrub of a real robot's tyres: its \
-total is nearly its vertical, where a real robot's\nis not (docs/COMFORT.md, \"The vector sum on the simulator\").\n";
+total is close to its vertical but at the slowest speeds,\nwhere a real robot's is not (docs/COMFORT.md, \
+\"The vector sum on the simulator\").\n";
 pub mod constant;
 pub mod error;
 mod imu;

@@ -4,7 +4,7 @@
 
 use lqri_core::MeasureMeter;
 use lqri_core::ratio::WindowEnd;
-use lqri_core::{DiffDrive, DriveState, LqriController, Mode, Pose2, WheelSpeeds};
+use lqri_core::{Counts, DiffDrive, DriveState, LqriController, Mode, Pose2, WheelSpeeds};
 
 use crate::error::SimError;
 use crate::imu::{Imu, Physics};
@@ -42,6 +42,9 @@ pub struct Row {
     pub distance_m: f64,
     /// Index of the surface under the vehicle.
     pub surface: usize,
+    /// The controller's state and counters after the tick; `None` where no controller drives
+    /// (a constant speed).
+    pub status: Option<(DriveState, Counts)>,
 }
 
 /// One IMU sample as the controller received it.
@@ -104,10 +107,23 @@ pub trait Driver {
     /// The limit a completed window is recorded with, m/s.
     fn window_limit_mps(&self) -> f64;
     /// A tick at `t_s` with the robot at `pose` and `speed_mps`: the wheel command, `V_max`,
-    /// and whether it has arrived.
-    fn tick(&mut self, t_s: f64, pose: Pose2, speed_mps: f64) -> (WheelSpeeds, f64, bool);
+    /// and whether it has arrived, with the controller's state and counters if one drives.
+    fn tick(&mut self, t_s: f64, pose: Pose2, speed_mps: f64) -> Tick;
     /// Length of terrain the run drives, m, for `resolved` (beyond it the terrain repeats).
     fn profile_length_m(&self, resolved: &Resolved) -> f64;
+}
+
+/// What a driver did in one tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// The wheel command.
+    pub wheels: WheelSpeeds,
+    /// The speed limit `V_max`, m/s.
+    pub v_max_mps: f64,
+    /// Every waypoint reached.
+    pub arrived: bool,
+    /// The controller's state and counters; `None` where no controller drives.
+    pub status: Option<(DriveState, Counts)>,
 }
 
 /// The LQR-I controller (closed or open loop, as configured) drives as on a robot.
@@ -120,11 +136,17 @@ impl Driver for LqriController {
         self.target_limit_mps()
     }
 
-    fn tick(&mut self, t_s: f64, pose: Pose2, speed_mps: f64) -> (WheelSpeeds, f64, bool) {
+    fn tick(&mut self, t_s: f64, pose: Pose2, speed_mps: f64) -> Tick {
         self.update_pose(t_s, pose);
         self.update_speed(t_s, speed_mps);
         let out = LqriController::tick(self, t_s);
-        (out.wheels, out.status.v_max_mps, out.status.state == DriveState::Arrived)
+        let s = out.status;
+        Tick {
+            wheels: out.wheels,
+            v_max_mps: s.v_max_mps,
+            arrived: s.state == DriveState::Arrived,
+            status: Some((s.state, s.counts)),
+        }
     }
 
     fn profile_length_m(&self, resolved: &Resolved) -> f64 {
@@ -154,8 +176,13 @@ impl Driver for ConstantSpeed {
         self.speed_mps
     }
 
-    fn tick(&mut self, _t_s: f64, _pose: Pose2, _speed_mps: f64) -> (WheelSpeeds, f64, bool) {
-        (WheelSpeeds { left_mps: self.speed_mps, right_mps: self.speed_mps }, self.speed_mps, false)
+    fn tick(&mut self, _t_s: f64, _pose: Pose2, _speed_mps: f64) -> Tick {
+        Tick {
+            wheels: WheelSpeeds { left_mps: self.speed_mps, right_mps: self.speed_mps },
+            v_max_mps: self.speed_mps,
+            arrived: false,
+            status: None,
+        }
     }
 
     fn profile_length_m(&self, resolved: &Resolved) -> f64 {
@@ -312,7 +339,8 @@ impl Recorder {
         world: &World,
         run: &mut RunResult,
     ) -> WheelSpeeds {
-        let (cmd, v_max_mps, arrived) = driver.tick(t_tick, world.pose, world.speed_mps());
+        let Tick { wheels: cmd, v_max_mps, arrived, status } =
+            driver.tick(t_tick, world.pose, world.speed_mps());
         if arrived && run.reached_at_s.is_none() {
             run.reached_at_s = Some(t_tick);
         }
@@ -329,6 +357,7 @@ impl Recorder {
             r: self.pending_r.take(),
             distance_m: world.distance_m,
             surface: world.profile.surface_index(world.distance_m),
+            status,
         });
         cmd
     }

@@ -40,27 +40,21 @@ pub enum SurfaceRef {
 }
 
 /// A name or a table, told apart before the table is read, so that a table's error names its
-/// missing or bad field (serde's untagged enums say only "did not match any variant").
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum NameOrTable {
-    Name(String),
-    Table(toml::Table),
-}
-
+/// missing or bad field (serde's untagged enums say only "did not match any variant"), and a
+/// value TOML cannot read (a number that overflows) is said as TOML says it.
 fn table_as<'de, D: serde::Deserializer<'de>, T: serde::de::DeserializeOwned>(
     d: D,
     what: &str,
 ) -> Result<Result<String, T>, D::Error> {
     use serde::de::Error;
-    match NameOrTable::deserialize(d)
-        .map_err(|_| D::Error::custom(format!("{what}: expected a preset name or a table")))?
-    {
-        NameOrTable::Name(n) => Ok(Ok(n)),
-        NameOrTable::Table(t) => toml::Value::Table(t)
-            .try_into()
-            .map(Err)
-            .map_err(|e: toml::de::Error| D::Error::custom(format!("{what}: {}", e.message().trim()))),
+    match toml::Value::deserialize(d)? {
+        toml::Value::String(n) => Ok(Ok(n)),
+        table @ toml::Value::Table(_) => serde_path_to_error::deserialize(table).map(Err).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { what.to_owned() } else { format!("{what}.{path}") };
+            D::Error::custom(format!("{field}: {}", e.into_inner().message().trim()))
+        }),
+        _ => Err(D::Error::custom(format!("{what}: expected a preset name or a table"))),
     }
 }
 

@@ -54,3 +54,15 @@ fn the_papers_controller_creeps_into_corners_and_bursts_after_them() {
     let (crawl, burst) = crawl_and_burst(&square(ControllerConfig::paper()));
     assert!(crawl > 3.0 && burst > 1.5, "{crawl:.2} s, {burst:.3} m/s");
 }
+
+#[test]
+fn each_row_carries_the_controllers_own_state_and_counts() {
+    // What an MCAP file's /lqri/status reports: the controller's, not made up from the run.
+    let run = square(ControllerConfig::default());
+    let statuses: Vec<_> = run.rows.iter().map(|r| r.status.expect("a controller drives")).collect();
+    let (state, counts) = statuses.last().copied().unwrap();
+    assert_eq!(state, lqri_core::DriveState::Arrived);
+    assert_eq!(counts.completed_windows as usize, run.windows.len());
+    assert!(statuses.windows(2).all(|w| w[0].1.completed_windows <= w[1].1.completed_windows));
+    assert!(statuses.iter().any(|s| s.0 == lqri_core::DriveState::Tracking));
+}

@@ -233,7 +233,6 @@ fn curve_text(args: &CurveArgs, c: &Curve<'_>) -> String {
                 out,
                 "(a_w: ISO 2631-1's vector sum of each 1 s window over x, y and z (Wd, Wd, Wk), factors {kx}, {ky}, {kz}, m/s²)"
             );
-            out += lqri_sim::SIMULATED_HORIZONTAL_NOTE;
         }
         None if measure == lqri_core::Measure::Iso2631 => {
             outln!(out, "(a_w: ISO 2631-1 Wk-weighted r.m.s. of each 1 s window, m/s²)");
@@ -250,6 +249,10 @@ fn curve_text(args: &CurveArgs, c: &Curve<'_>) -> String {
             p.r_p90,
             p.windows
         );
+    }
+    // Under the table, as the benchmark's is.
+    if c.aw_factors.is_some() {
+        out += lqri_sim::SIMULATED_HORIZONTAL_NOTE;
     }
     let (m, unit) = if measure == lqri_core::Measure::Ratio { ("r", "") } else { ("a_w", " m/s²") };
     let r0 = format!("{}{unit}", echo(c.r0));

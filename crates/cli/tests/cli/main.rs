@@ -274,6 +274,20 @@ fn a_partial_vehicle_table_names_its_missing_field() {
     assert_eq!(code, 2);
     assert!(err.contains("vehicle: missing field"), "{err}");
     assert!(!err.contains("did not match any variant"), "{err}");
+    // A value of the wrong kind names its field; one TOML cannot read is said where it is.
+    for (value, says) in [
+        ("\"abc\"", "vehicle.track_width_m: invalid type: string"),
+        ("1e400", "line 2, column 17: floating-point number overflowed"),
+    ] {
+        let text = format!(
+            "[vehicle]\ntrack_width_m = {value}\n\n[[terrain]]\nfrom_m = 0.0\nsurface = \"concrete\"\n"
+        );
+        std::fs::write(&path, text).unwrap();
+        let (code, err) =
+            failure(&["simulate", "--scenario", path.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+        assert_eq!(code, 2);
+        assert!(err.contains(says), "{err}");
+    }
 }
 
 #[test]
@@ -311,6 +325,16 @@ fn output_paths_that_cannot_be_written_are_refused_before_any_work() {
     // by the check before any work (its message; the write after the runs words it otherwise):
     // the benchmark had run for minutes before saying so.
     if std::path::Path::new("/proc/self").is_dir() {
+        // An MCAP file in a folder that takes no files, likewise (it was tried after the run).
+        for args in [
+            vec!["simulate", "--out", s(&out), "--mcap", "/proc/lqri-run.mcap"],
+            vec!["experiment", "concrete", "--out", s(&out), "--mcap", "/proc/lqri-run.mcap"],
+        ] {
+            let (code, err) = failure(&args);
+            assert_eq!(code, 2, "{args:?}: {err}");
+            assert!(err.contains("--mcap /proc/lqri-run.mcap: cannot write there"), "{err}");
+            assert!(!out.exists(), "nothing was written before the refusal");
+        }
         for name in ["benchmark", "replay", "concrete"] {
             let mut args = vec!["experiment", name, "--out", "/proc/lqri-no-such/out"];
             if name == "benchmark" {
