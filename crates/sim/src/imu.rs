@@ -10,9 +10,11 @@ use crate::run::ImuRecord;
 use crate::vehicle::VehicleParams;
 use crate::world::World;
 
-/// The IMU's sampling: interpolation between physics steps, then bias and white noise.
+/// The IMU's sampling: interpolation between physics steps, then bias and white noise, then
+/// its full scale.
 pub(crate) struct Imu {
     rate_hz: f64,
+    range_mps2: f64,
     next: u64,
     bias: [f64; 3],
     noise: Option<Normal<f64>>,
@@ -30,6 +32,7 @@ impl Imu {
         }
         Self {
             rate_hz: vehicle.imu.rate_hz,
+            range_mps2: vehicle.imu.range_mps2,
             next: 0,
             bias,
             noise: Normal::new(0.0, vehicle.imu.noise_std_mps2).ok(),
@@ -47,7 +50,7 @@ impl Imu {
         let mut out = [0.0; 3];
         for (((o, p), q), b) in out.iter_mut().zip(a0).zip(a1).zip(self.bias) {
             let noise = self.noise.map_or(0.0, |n| n.sample(&mut self.rng));
-            *o = p + (q - p) * f + b + noise;
+            *o = (p + (q - p) * f + b + noise).clamp(-self.range_mps2, self.range_mps2);
         }
         self.next += 1;
         out

@@ -67,11 +67,20 @@ pub struct ImuParams {
     /// A first-order anti-aliasing low-pass at 0.4·rate before sampling (cheap IMUs have none).
     #[serde(default)]
     pub anti_alias: bool,
+    /// Full scale of each axis, m/s²: a reading beyond it is clipped there, as an
+    /// accelerometer saturates (default ±16 g, the controller's `imu.range_mps2`, so that it
+    /// sees the saturation).
+    #[serde(default = "default_range_mps2")]
+    pub range_mps2: f64,
     /// Whether the driver publishes gravity (`included`, raw, the default) or subtracts it
     /// (`removed`, as some drivers do), so that both settings of the controller's
     /// `imu.gravity` can be tried end to end.
     #[serde(default)]
     pub gravity: lqri_core::Gravity,
+}
+
+fn default_range_mps2() -> f64 {
+    lqri_core::config::DEFAULT_IMU_RANGE_MPS2
 }
 
 impl VehicleParams {
@@ -113,6 +122,7 @@ impl VehicleParams {
                 noise_std_mps2: 0.05,
                 bias_std_mps2: 0.02,
                 anti_alias: false,
+                range_mps2: default_range_mps2(),
                 gravity: lqri_core::Gravity::Included,
             },
             tread: Tread::default(),
@@ -176,6 +186,7 @@ impl VehicleParams {
                 noise_std_mps2: 0.06,
                 bias_std_mps2: 0.02,
                 anti_alias: false,
+                range_mps2: default_range_mps2(),
                 gravity: lqri_core::Gravity::Included,
             },
             tread: Tread { lug_pitch_m: 0.058, harmonic_decay: 0.5, harmonics: 6 },
@@ -240,6 +251,7 @@ impl VehicleParams {
         check("imu.rate_hz", self.imu.rate_hz, 20.0, 5_000.0, false)?;
         check("imu.noise_std_mps2", self.imu.noise_std_mps2, 0.0, 10.0, false)?;
         check("imu.bias_std_mps2", self.imu.bias_std_mps2, 0.0, 10.0, false)?;
+        check("imu.range_mps2", self.imu.range_mps2, 0.0, 10_000.0, true)?;
         check("tread.lug_pitch_m", self.tread.lug_pitch_m, 0.0, 1.0, false)?;
         check("tread.harmonic_decay", self.tread.harmonic_decay, 0.0, 4.0, false)?;
         let harmonics = self.tread.harmonics as f64;

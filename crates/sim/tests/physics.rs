@@ -246,3 +246,19 @@ fn the_tracks_difference_rolls_the_body_and_leaves_heave_as_it_was() {
     let tilt: Vec<f64> = at_cg.iter().filter(|s| s.t_s > 2.0).map(|s| 9.80665 * s.gyro_radps[0]).collect();
     assert!(correlation(&derivative(&steady(&at_cg, 1), dt), &tilt[1..tilt.len() - 1]) > 0.9);
 }
+
+#[test]
+fn the_imu_saturates_at_its_full_scale() {
+    // As an accelerometer does, so that the controller's range check sees a saturated window
+    // (a reading beyond the range is no measurement to it and is dropped).
+    let mut v = VehicleParams::husky();
+    v.imu.range_mps2 = 12.0;
+    let rough = Surface {
+        roughness: Roughness { class: Some(IsoClass::C), gd_n0_m3: None, waviness: 2.0 },
+        ..smooth()
+    };
+    let imu = noiseless_husky_run(v, rough, 10.0);
+    let z: Vec<f64> = imu.iter().map(|s| s.accel_mps2[2]).collect();
+    assert!(z.iter().all(|a| a.abs() <= 12.0));
+    assert!(z.iter().filter(|&&a| a == 12.0).count() > 10, "the ground shakes it beyond 12 m/s²");
+}
