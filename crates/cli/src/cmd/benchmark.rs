@@ -26,13 +26,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     law_fits(law, measure)?;
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
     // The figure's folder, checked before the runs (with --json alone there is none).
-    let figure_dir = (!args.json || args.out.is_some())
-        .then(|| args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("benchmark")));
-    match (&args.out, &figure_dir) {
-        (Some(given), _) => crate::failure::require_out_folder(given)?,
-        (None, Some(default)) => crate::failure::require_default_out_folder(default)?,
-        (None, None) => {}
-    }
+    let figure_dir = super::experiment::output_folder(args, "benchmark")?;
     let bar = progress_bar(&format!("experiment benchmark {}", vehicle.name()), "runs");
     let result = benchmark::run(vehicle, law, measure, &seeds, &|done, total| {
         super::experiment::advance(bar.as_ref(), done, total)

@@ -79,6 +79,19 @@ impl ExperimentArgs {
     }
 }
 
+/// The folder `experiment NAME` writes its files to, checked before any work: `--out`, or
+/// `out/NAME` unless `--json` alone says the output is the JSON (then `None`).
+pub(crate) fn output_folder(args: &ExperimentArgs, name: &str) -> Result<Option<PathBuf>, Failure> {
+    match &args.out {
+        Some(given) => crate::failure::require_out_folder(given).map(|()| Some(given.clone())),
+        None if args.json => Ok(None),
+        None => {
+            let default = PathBuf::from("out").join(name);
+            crate::failure::require_default_out_folder(&default).map(|()| Some(default))
+        }
+    }
+}
+
 pub(crate) fn progress_bar(what: &str, unit: &str) -> Option<indicatif::ProgressBar> {
     std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new(0);
@@ -286,14 +299,10 @@ fn one_seed(
             b.set_position(done as u64);
         }
     };
-    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
     // With --json the output is the JSON: files only where --out says.
-    let write_files = !args.json || args.out.is_some();
-    match &args.out {
-        Some(given) => crate::failure::require_out_folder(given)?,
-        None if write_files => crate::failure::require_default_out_folder(&dir)?,
-        None => {}
-    }
+    let written = output_folder(args, experiment.name())?;
+    let write_files = written.is_some();
+    let dir = written.unwrap_or_else(|| PathBuf::from("out").join(experiment.name()));
     if let Some(mcap) = &args.mcap {
         crate::failure::require_mcap_name(mcap, &dir)?;
     }

@@ -47,13 +47,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     }
     let seeds: Vec<u64> = super::experiment::seed_range(args.seed, args.seeds.unwrap_or(1))?.collect();
     // The figure's folder, checked before the runs (with --json alone there is none).
-    let figure_dir = (!args.json || args.out.is_some())
-        .then(|| args.out.clone().unwrap_or_else(|| std::path::PathBuf::from("out").join("replay")));
-    match (&args.out, &figure_dir) {
-        (Some(given), _) => crate::failure::require_out_folder(given)?,
-        (None, Some(default)) => crate::failure::require_default_out_folder(default)?,
-        (None, None) => {}
-    }
+    let figure_dir = super::experiment::output_folder(args, "replay")?;
     let factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure.measure)?;
     let grounds = grounds(args, factors)?;
     let bar = progress_bar("experiment replay", "runs");
