@@ -161,7 +161,7 @@ fn probe_folder(
         match std::fs::create_dir(&path) {
             Ok(()) => made.push(path.clone()),
             Err(_) if path.is_dir() => {}
-            Err(e) => return Err(usage_error(format!("{label}: cannot create: {e}"))),
+            Err(e) => return Err(usage_error(format!("{label}: cannot create: {}", in_the_way(&path, &e)))),
         }
     }
     // A folder that exists may still refuse files (read-only, another user's). The probe is a
@@ -179,6 +179,19 @@ fn probe_folder(
         }
     }
     Err(usage_error(format!("{label}: cannot write there: its probe files already exist")))
+}
+
+/// Why a folder could not be made at `path`: a link to nothing or a file in its place is named
+/// as such ("File exists" alone sends the user looking for a folder that is not there).
+fn in_the_way(path: &std::path::Path, e: &std::io::Error) -> String {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => match std::fs::read_link(path) {
+            Ok(to) => format!("{} is a link to {}, which is not a folder", path.display(), to.display()),
+            Err(_) => format!("{} is a link that does not lead to a folder", path.display()),
+        },
+        Ok(m) if !m.is_dir() => format!("{} is a file, not a folder", path.display()),
+        _ => e.to_string(),
+    }
 }
 
 /// Refuses `path` when a file stands where one of its parent folders should be.

@@ -353,6 +353,16 @@ fn output_paths_that_cannot_be_written_are_refused_before_any_work() {
     let (code, _) = failure(&["experiment", "replay", s(&dir.join("no-such-log.csv")), "--out", s(&through)]);
     assert_ne!(code, 0);
     assert!(kept.is_dir() && !dir.join("not-yet").exists(), "the user's folder kept, the made one gone");
+    // A link to nothing where the folder should be is named as one ("File exists" had said).
+    #[cfg(unix)]
+    {
+        let link = dir.join("dangling");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(dir.join("gone"), &link).unwrap();
+        let (code, err) = failure(&["simulate", "--out", s(&link)]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("is a link to") && err.contains("gone, which is not a folder"), "{err}");
+    }
     // A wheel file that is an MCAP log is named as one, not parsed as CSV.
     let mcap = dir.join("run.mcap");
     let ok = lqri(&["simulate", "--out", s(&out), "--mcap", s(&mcap)]);
