@@ -217,6 +217,8 @@ impl Scenario {
     fn derived_name(&self) -> String {
         let vehicle = match &self.vehicle {
             VehicleRef::Preset(name) => name.as_str(),
+            // A [vehicle] table (or file) by its own name, as a surface table is.
+            VehicleRef::Params(p) if !p.name.trim().is_empty() => p.name.trim(),
             VehicleRef::Params(_) => "vehicle",
         };
         let surfaces: Vec<&str> = self
