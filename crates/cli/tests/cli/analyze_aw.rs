@@ -79,3 +79,34 @@ fn a_configuration_that_regulates_a_w_is_said_when_the_flags_analyse_another_mea
     let summed = said(&["--measure", "iso2631", "--signal", "ax,ay,az", "--vector-sum"]);
     assert!(summed.contains("leave out --vector-sum"), "{summed}");
 }
+
+#[test]
+fn a_log_that_cannot_give_an_a_w_is_refused_by_its_column() {
+    // 3 s at 100 Hz; the vertical as `az(i)` gives it.
+    let log = |name: &str, az: &dyn Fn(f64) -> f64| {
+        let mut text = String::from("time,ax,ay,az\n");
+        for i in 0..300 {
+            let t = i as f64 / 100.0;
+            text.push_str(&format!("{t},{},{},{}\n", 0.1 * (7.0 * t).sin(), 0.1 * (9.0 * t).cos(), az(t)));
+        }
+        temp(name, text.as_bytes())
+    };
+    let stuck = log("aw_stuck.csv", &|_| 9.81);
+    let in_g = log("aw_in_g.csv", &|t| 1.0 + 0.05 * (40.0 * t).sin());
+    let fine = log("aw_fine.csv", &|t| 9.81 + 0.5 * (40.0 * t).sin());
+    for (file, says) in
+        [(&stuck, "`az` is 9.810 in every sample"), (&in_g, "mean vertical acceleration 1.000")]
+    {
+        let (code, err) = failure(&["analyze", s(file), "--measure", "iso2631"]);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains(says) && err.contains("needs accelerations in m/s²"), "{err}");
+        // r is a ratio: the same log is analysed by it.
+        assert!(lqri(&["analyze", s(file)]).status.success());
+    }
+    assert!(lqri(&["analyze", s(&fine), "--measure", "iso2631"]).status.success());
+    // The axes out of order put gravity on x, which Wd would weight.
+    let (code, err) =
+        failure(&["analyze", s(&fine), "--measure", "iso2631", "--vector-sum", "--signal", "az,ay,ax"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("gravity is on a horizontal axis"), "{err}");
+}

@@ -10,6 +10,7 @@ use crate::failure::{Classify, Failure};
 
 mod input;
 mod report;
+mod sense;
 mod settings;
 
 /// Taper before the DFT.
@@ -245,6 +246,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<String, Failure> {
     check_aw_settings(args, &signals)?;
     let factors = vector_sum_factors(args)?;
     let (columns, source) = input::read_log(args, &signals)?;
+    sense::check_imu(args, &columns)?;
     let analysed = match (args.measure, factors) {
         (MeasureArg::R, _) => analyze(&columns, &weights, &ratio, args.fs),
         (MeasureArg::Iso2631, Some(k)) => lqri_logs::analyze_summed(&columns, &weights, &ratio, args.fs, k),
