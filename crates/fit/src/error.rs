@@ -36,6 +36,21 @@ pub enum FitError {
         /// Windows seen per run.
         detail: String,
     },
+    /// The logs were sampled at different rates: a configuration is for one IMU, and `r` (its
+    /// band above `f_th` against the whole) depends on the rate.
+    #[error(
+        "the logs have different IMU rates ({first_hz} Hz in {first}, {hz} Hz in {log}): a configuration is for one IMU's rate; tune each rate on its own"
+    )]
+    Rates {
+        /// The first log, and its rate.
+        first: String,
+        /// Its rate, Hz.
+        first_hz: f64,
+        /// A log at another rate.
+        log: String,
+        /// That log's rate, Hz.
+        hz: f64,
+    },
     /// The group asked to set `r0` on is not among the logs' labels.
     #[error("target group {label}: no log has that label; the groups are {groups}")]
     NoSuchGroup {

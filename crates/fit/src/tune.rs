@@ -261,6 +261,15 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
         g.oracle_speed_mps = g.fit.speed_at(r0);
     }
     let fs_hz = logs.first().map_or(f64::NAN, |l| l.fs_hz);
+    // Within 1 %, as the replay groups a terrain's logs: one IMU's logs differ by its clock.
+    if let (Some(first), Some(other)) = (logs.first(), logs.iter().find(|l| (l.fs_hz / fs_hz - 1.0).abs() > 0.01)) {
+        return Err(FitError::Rates {
+            first: first.name.clone(),
+            first_hz: first.fs_hz,
+            log: other.name.clone(),
+            hz: other.fs_hz,
+        });
+    }
     let gravity = common_gravity(logs)?;
     if !(0.1..=20.0).contains(&slope) {
         return Err(FitError::NothingToFit {

@@ -250,3 +250,19 @@ fn a_reading_the_node_would_drop_on_x_drops_its_window_on_the_vertical_too() {
     let w = LogWindows::of(&load_run(&spec(&nan_x)).unwrap(), "g").unwrap();
     assert_eq!(w.left_out.non_finite_imu, good.left_out.non_finite_imu + 1);
 }
+
+#[test]
+fn logs_at_different_imu_rates_are_refused_not_pooled() {
+    let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
+    let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
+    let text = std::fs::read_to_string(&imu).unwrap();
+    // Every other sample: the same run at 50 Hz.
+    let half: String = text.lines().enumerate().filter(|(i, _)| i % 2 == 0).map(|(_, l)| format!("{l}\n")).collect();
+    let half = write_temp("imu_50hz.csv", &half);
+    let of = |a: &Path| {
+        LogWindows::of(&load_run(&format!("{},{}", a.display(), wheels.display())).unwrap(), "g").unwrap()
+    };
+    let e = tune(&[of(&imu), of(&half)], &at(0.55)).unwrap_err().to_string();
+    assert!(e.contains("different IMU rates (100 Hz in") && e.contains("50 Hz in"), "{e}");
+    assert!(tune(&[of(&imu), of(&imu)], &at(0.55)).is_ok());
+}
