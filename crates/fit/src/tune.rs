@@ -262,7 +262,9 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
     }
     let fs_hz = logs.first().map_or(f64::NAN, |l| l.fs_hz);
     // Within 1 %, as the replay groups a terrain's logs: one IMU's logs differ by its clock.
-    if let (Some(first), Some(other)) = (logs.first(), logs.iter().find(|l| (l.fs_hz / fs_hz - 1.0).abs() > 0.01)) {
+    if let (Some(first), Some(other)) =
+        (logs.first(), logs.iter().find(|l| (l.fs_hz / fs_hz - 1.0).abs() > 0.01))
+    {
         return Err(FitError::Rates {
             first: first.name.clone(),
             first_hz: first.fs_hz,

@@ -257,7 +257,8 @@ fn logs_at_different_imu_rates_are_refused_not_pooled() {
     let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
     let text = std::fs::read_to_string(&imu).unwrap();
     // Every other sample: the same run at 50 Hz.
-    let half: String = text.lines().enumerate().filter(|(i, _)| i % 2 == 0).map(|(_, l)| format!("{l}\n")).collect();
+    let half: String =
+        text.lines().enumerate().filter(|(i, _)| i % 2 == 0).map(|(_, l)| format!("{l}\n")).collect();
     let half = write_temp("imu_50hz.csv", &half);
     let of = |a: &Path| {
         LogWindows::of(&load_run(&format!("{},{}", a.display(), wheels.display())).unwrap(), "g").unwrap()

@@ -50,6 +50,7 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     let figure_dir = super::experiment::output_folder(args, "replay")?;
     let factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure.measure)?;
     let grounds = grounds(args, factors)?;
+    band_warnings(&grounds, measure.measure);
     let bar = progress_bar("experiment replay", "runs");
     let settings = ReplaySettings { at_speeds_mps: &args.at_speed_mps, law, measure, seeds: &seeds };
     let result = replay::run(&grounds, &settings, &|done, total| {
@@ -67,6 +68,25 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         return Ok(format!("{}\n", serde_json::to_string(&result).data()?));
     }
     Ok(crate::cmd::replay_table::table(&result))
+}
+
+/// What each IMU rate among the grounds leaves out of `a_w`'s band, said once a rate, with the
+/// terrains recorded at it (as `analyze`, `tune`, `config` and the node say it).
+fn band_warnings(grounds: &[RecordedGround], measure: lqri_core::Measure) {
+    // A rate estimated from stamps (100.000000000002 Hz) is one IMU's rate to the 0.01 Hz.
+    let rate = |g: &RecordedGround| (g.fs_hz * 100.0).round() / 100.0;
+    let mut said: Vec<f64> = Vec::new();
+    for g in grounds {
+        let hz = rate(g);
+        if said.contains(&hz) {
+            continue;
+        }
+        said.push(hz);
+        if let Some(w) = measure.band_left_out(g.fs_hz) {
+            let at: Vec<&str> = grounds.iter().filter(|o| rate(o) == hz).map(|o| o.label.as_str()).collect();
+            crate::failure::note(&format!("warning: the recordings of {} at {hz} Hz: {w}", at.join(", ")));
+        }
+    }
 }
 
 /// The recorded grounds: the built-in ones without LOGs; else the LOGs grouped by `--label`

@@ -62,7 +62,12 @@ fn replay_in_a_w_takes_one_set_point_on_every_terrain() {
     let points = v["set_points"].as_array().unwrap();
     assert_eq!(points.len(), 5);
     // The oracle at 0.315 m/s² is slower than at the default 0.5 on every terrain.
-    let default = stdout_json(&lqri(&["experiment", "replay", "--measure", "iso2631", "--json"]));
+    let out = lqri(&["experiment", "replay", "--measure", "iso2631", "--json"]);
+    // The recordings' 100 Hz leave out the top of Wk's band: said once, for all five.
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(said.matches("Nyquist limit of 50 Hz").count(), 1, "{said}");
+    assert!(said.contains("asphalt, flooring, ice, sandy-loam, snow at 100 Hz"), "{said}");
+    let default = stdout_json(&out);
     for (low, mid) in points.iter().zip(default["set_points"].as_array().unwrap()) {
         assert_eq!(low["r0"], 0.315);
         assert_eq!(mid["r0"], 0.5);

@@ -220,20 +220,22 @@ fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
         all.extend(extra);
         all.push(&fast);
         all.push(&slow);
-        tune_json(&all).0
+        tune_json(&all)
     };
-    let at_speed = with(&["--target-speed-mps", "0.55"]);
+    let (at_speed, said) = with(&["--target-speed-mps", "0.55"]);
+    // The logs' 100 Hz leave out the top of Wk's band, which the configuration is warned of.
+    assert!(said.contains("Nyquist limit of 50 Hz leaves out 50-100 Hz"), "{said}");
     let aw = at_speed["r0"].as_f64().unwrap();
     // A chassis IMU's a_w on sandy loam at 0.55 m/s: about 1.5 m/s² (docs/COMFORT.md).
     assert!((0.5..3.0).contains(&aw), "{aw}");
     assert!((at_speed["slope"].as_f64().unwrap() - 1.0).abs() < 0.05, "{}", at_speed["slope"]);
     assert_eq!(at_speed["config"]["ratio"]["measure"], "iso2631");
     // That a_w as the set point gives back that speed as V0.
-    let given = with(&["--target-aw-mps2", &aw.to_string()]);
+    let (given, _) = with(&["--target-aw-mps2", &aw.to_string()]);
     let v0 = given["config"]["regulator"]["v0_mps"].as_f64().unwrap();
     assert!((v0 - 0.55).abs() < 0.01, "{v0}");
     // A class: below "not uncomfortable"'s end, 0.315 m/s², slower still.
-    let class = with(&["--target-aw-mps2", "not-uncomfortable"]);
+    let (class, _) = with(&["--target-aw-mps2", "not-uncomfortable"]);
     assert_eq!(class["r0"], 0.315);
     assert!(class["config"]["regulator"]["v0_mps"].as_f64().unwrap() < v0);
     // Far beyond the logs' speeds: the power law extrapolated, V0 held to the top speed, both
@@ -246,7 +248,11 @@ fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
     let aw_text = aw.to_string();
     let mut all: Vec<&str> = base.to_vec();
     all.extend(["--target-aw-mps2", aw_text.as_str(), fast.as_str(), slow.as_str()]);
-    assert!(!tune_json(&all).1.contains("warning"), "within the logs' speeds");
+    let said = tune_json(&all).1;
+    assert!(
+        !said.contains("outside its logs' speeds") && !said.contains("held"),
+        "within the logs' speeds: {said}"
+    );
     // --r0 is r's; a_w has --target-aw-mps2.
     let e = lqri(&["tune", "--vehicle", "husky", "--measure", "iso2631", "--r0", "0.01", &fast]);
     assert_eq!(e.status.code(), Some(2));

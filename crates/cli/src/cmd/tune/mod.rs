@@ -270,6 +270,10 @@ fn configuration(
     c.tracking.waypoints = Vec::new();
     c.ratio.fs_hz = tuning.fs_hz;
     c.imu.gravity = tuning.gravity;
+    // As `lqri config` and the node say it of a configuration: a_w's band reaches 100 Hz.
+    if let Some(w) = c.ratio.measure.band_warning(c.ratio.fs_hz) {
+        crate::failure::note(&format!("warning: {w}"));
+    }
     c.validate().context("the tuned configuration").usage()?;
     Ok(c)
 }
