@@ -118,6 +118,14 @@ pub enum LogError {
         /// What went wrong.
         message: String,
     },
+    /// A log whose values no robot gives: their units are not the ones read.
+    #[error("{file}: {message}")]
+    Implausible {
+        /// The file.
+        file: String,
+        /// What is wrong, with the value.
+        message: String,
+    },
     /// Analysis settings out of range.
     #[error(transparent)]
     Config(#[from] ConfigError),

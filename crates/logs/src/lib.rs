@@ -29,4 +29,4 @@ pub use csv_log::{CsvColumns, read_csv, read_csv_optional};
 pub use error::LogError;
 pub use mcap_in::{TimeSource, is_mcap, read_mcap_imu};
 pub use open::{OpenLog, not_a_log, open_log, read_csv_file, read_csv_file_optional};
-pub use speed::{SpeedTrack, read_mcap_odometry, read_wheels_csv};
+pub use speed::{MAX_GROUND_SPEED_MPS, SpeedTrack, read_mcap_odometry, read_wheels_csv};

@@ -21,6 +21,10 @@ pub struct SpeedTrack {
     pub out_of_order: u64,
 }
 
+/// A log's median speed above this, m/s, is in another unit (mm/s gives 1000 times m/s):
+/// 72 km/h, beyond any ground robot this controller is for.
+pub const MAX_GROUND_SPEED_MPS: f64 = 20.0;
+
 /// Track width of BorealTC's robot, a Clearpath Husky A200, m: turns the wheel file's
 /// `velR − velL` into a yaw rate.
 pub const BOREALTC_TRACK_M: f64 = 0.555;
@@ -68,6 +72,25 @@ impl SpeedTrack {
             rejected,
             out_of_order,
         }
+    }
+
+    /// The track, or an error naming `file` when its median speed is beyond
+    /// [`MAX_GROUND_SPEED_MPS`]: speeds in mm/s (or any unit but m/s) would otherwise be read
+    /// as a robot at hundreds of m/s, and a tuning or a replay built on them.
+    pub fn plausible(self, file: &str) -> Result<Self, LogError> {
+        let mut speeds: Vec<f64> = self.speed_mps.iter().map(|v| v.abs()).collect();
+        speeds.sort_unstable_by(f64::total_cmp);
+        let median = speeds.get(speeds.len() / 2).copied().unwrap_or(0.0);
+        if median > MAX_GROUND_SPEED_MPS {
+            return Err(LogError::Implausible {
+                file: file.to_owned(),
+                message: format!(
+                    "median speed {} m/s, beyond the {MAX_GROUND_SPEED_MPS} m/s of any ground robot: the speeds must be in m/s",
+                    lqri_core::error::measured(median, 4)
+                ),
+            });
+        }
+        Ok(self)
     }
 
     /// Samples kept.
@@ -137,7 +160,7 @@ pub fn read_wheels_csv(text: impl std::io::Read, source: &str) -> Result<SpeedTr
         .collect();
     let speed_mps: Vec<f64> = twists.iter().map(|t| t.linear_mps).collect();
     let yaw_rate_radps: Vec<f64> = twists.iter().map(|t| t.angular_radps).collect();
-    Ok(SpeedTrack::new(&time_s, &speed_mps, &yaw_rate_radps))
+    SpeedTrack::new(&time_s, &speed_mps, &yaw_rate_radps).plausible(source)
 }
 
 /// `twist.twist.linear.x` and `angular.z` of the `nav_msgs/msg/Odometry` messages on `topic`
@@ -179,5 +202,5 @@ pub fn read_mcap_odometry(bytes: &[u8], source: &str, topic: Option<&str>) -> Re
             None => format!("no {} topic", Odometry::NAME),
         }));
     }
-    Ok(SpeedTrack::new(&time_s, &speed_mps, &yaw_rate_radps))
+    SpeedTrack::new(&time_s, &speed_mps, &yaw_rate_radps).plausible(source)
 }

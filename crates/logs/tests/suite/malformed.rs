@@ -174,3 +174,24 @@ fn fuzz_seed(default: u64) -> proptest::test_runner::RngSeed {
         std::env::var("LQRI_FUZZ_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(default),
     )
 }
+
+#[test]
+fn wheel_speeds_no_ground_robot_gives_are_refused_by_their_median() {
+    let wheels = |scale: f64| {
+        let mut text = String::from("time,curL,curR,velL,velR\n");
+        for i in 0..50 {
+            let v = scale * (0.5 + 0.01 * f64::from(i % 3));
+            text.push_str(&format!("{},1.0,1.0,{v},{v}\n", f64::from(i) * 0.05));
+        }
+        text
+    };
+    let track = lqri_logs::read_wheels_csv(wheels(1.0).as_bytes(), "pro.csv").unwrap();
+    assert_eq!(track.len(), 50);
+    // In mm/s: 500 "m/s".
+    let e = lqri_logs::read_wheels_csv(wheels(1000.0).as_bytes(), "pro.csv").unwrap_err().to_string();
+    assert!(e.starts_with("pro.csv: median speed 510") && e.contains("must be in m/s"), "{e}");
+    // One glitch among sane samples is not the file's unit.
+    let mut glitch = wheels(1.0);
+    glitch.push_str("2.5,1.0,1.0,900.0,900.0\n");
+    assert_eq!(lqri_logs::read_wheels_csv(glitch.as_bytes(), "pro.csv").unwrap().len(), 51);
+}
