@@ -189,7 +189,7 @@ fn a_window_that_does_not_fit_a_given_rate_is_refused_naming_where_it_came_from(
     let (code, err) = failure(&["analyze", s(&f), "--fs", "100.5", "--window-s", "1"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.starts_with("lqri: --window-s = 1 "), "{err}");
-    // A measured rate too low for any window names the window asked for, not a rounded one.
+    // A measured rate too low for any IMU says the stamps' unit, the log's fault.
     let mut slow = String::from("time,az\n");
     for i in 0..40 {
         slow.push_str(&format!("{},{}\n", f64::from(i) * 2.0, 9.8 + f64::from(i % 3)));
@@ -197,7 +197,7 @@ fn a_window_that_does_not_fit_a_given_rate_is_refused_naming_where_it_came_from(
     let log = temp("slow.csv", slow.as_bytes());
     let (code, err) = failure(&["analyze", s(&log)]);
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("a window of 1 s holds 0.5 samples"), "{err}");
+    assert!(err.contains("a rate of 0.5 Hz, under the 4 Hz of any IMU log"), "{err}");
 }
 
 #[test]

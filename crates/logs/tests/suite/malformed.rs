@@ -195,3 +195,27 @@ fn wheel_speeds_no_ground_robot_gives_are_refused_by_their_median() {
     glitch.push_str("2.5,1.0,1.0,900.0,900.0\n");
     assert_eq!(lqri_logs::read_wheels_csv(glitch.as_bytes(), "pro.csv").unwrap().len(), 51);
 }
+
+#[test]
+fn stamps_a_double_cannot_place_on_a_grid_are_refused_not_read_as_no_window() {
+    let log = |start: f64, step: f64| {
+        let text: String = std::iter::once("time,az\n".to_owned())
+            .chain(
+                (0..300)
+                    .map(|i| format!("{},{}\n", start + step * f64::from(i), 9.8 + 0.1 * f64::from(i % 7))),
+            )
+            .collect();
+        analyze(&read(text.as_bytes()).unwrap(), &[1.0], &RatioConfig::default(), None)
+    };
+    assert!(log(0.0, 0.01).is_ok());
+    // 1.2e11 s at 100 Hz: every stamp beyond the bound the grid drops them at. 1e15 s: its
+    // steps round to 0.125 s, which had read as an 8 Hz log ("f_threshold_hz = 5 is out of range").
+    for start in [1.2e11, 1e15] {
+        let e = log(start, 0.01).unwrap_err();
+        assert!(matches!(e, LogError::Timing { .. }) && !e.is_config(), "{e:?}");
+        assert!(e.to_string().contains("give the stamps from the log's start"), "{e}");
+    }
+    // Nanoseconds: a rate under any IMU's, said as the stamps' unit, with no rate to give.
+    let e = log(1.7e18, 1e7).unwrap_err().to_string();
+    assert!(e.contains("stamps must be in seconds") && !e.contains("give the sampling rate"), "{e}");
+}
