@@ -135,7 +135,7 @@ fn rate_of(order: &[usize], columns: &CsvColumns) -> Result<f64, LogError> {
     let rate_hz = 1.0 / quantile_sorted(&steps, 0.5);
     // No IMU log is sampled at under 4 Hz: its stamps are in another unit. Said here, for
     // every reader of a log's rate (replay had said "window_s = 1 is out of range").
-    if !(rate_hz >= MIN_LOG_RATE_HZ) {
+    if rate_hz.is_nan() || rate_hz < MIN_LOG_RATE_HZ {
         let short = lqri_core::error::short;
         return Err(LogError::Timing {
             file: columns.source.clone(),
