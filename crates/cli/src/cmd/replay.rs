@@ -59,8 +59,14 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    // The settings were checked above: what fails now is in the recordings.
-    let result = result.data()?;
+    // The settings were checked above: what fails now is in the recordings, but for a speed
+    // asked for whose set point the measure does not take (the flag's value to change).
+    let result = match result {
+        Err(e @ lqri_replay::ReplayError::SetPointRange { .. }) if !args.at_speed_mps.is_empty() => {
+            return Err(e).usage();
+        }
+        other => other.data()?,
+    };
     if let Some(dir) = &figure_dir {
         figure(dir, &result)?;
     }
