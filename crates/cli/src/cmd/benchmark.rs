@@ -48,13 +48,12 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
 /// uncomfortable" band (0.315–0.63 m/s²), near its middle.
 pub(crate) const DEFAULT_TARGET_AW_MPS2: f64 = 0.5;
 
-/// `--measure NAME` [default: ratio].
+/// `--measure NAME` [default: ratio]; `r` names the ratio too, as `analyze --measure r` does.
 pub(crate) fn measure_named(name: Option<&str>) -> Result<Measure, Failure> {
     match name {
-        None => Ok(Measure::Ratio),
-        Some(name) => {
-            Measure::from_name(name).ok_or_else(|| usage_error(format!("--measure {name}: ratio or iso2631")))
-        }
+        None | Some("r") => Ok(Measure::Ratio),
+        Some(name) => Measure::from_name(name)
+            .ok_or_else(|| usage_error(format!("--measure {name}: ratio (or r) or iso2631"))),
     }
 }
 

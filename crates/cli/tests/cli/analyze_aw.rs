@@ -110,3 +110,13 @@ fn a_log_that_cannot_give_an_a_w_is_refused_by_its_column() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("gravity is on a horizontal axis"), "{err}");
 }
+
+#[test]
+fn the_ratio_is_named_r_or_ratio_by_every_command() {
+    let f = fixture();
+    let by = |name: &str| stdout_json(&lqri(&["analyze", s(&f), "--measure", name, "--json"]));
+    assert_eq!(by("r"), by("ratio"));
+    let by = |name: &str| stdout_json(&lqri(&["experiment", "replay", "--measure", name, "--json"]));
+    assert_eq!(by("r")["measure"], "ratio");
+    assert_eq!(by("r"), by("ratio"));
+}

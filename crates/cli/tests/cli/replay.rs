@@ -232,7 +232,7 @@ fn replay_bad_settings_are_usage_errors() {
         (vec!["--vehicle", "jackal"], "not --runs, --mcap or --vehicle"),
         (vec!["--label", "ice"], "--label"),
         (vec!["--seeds", "0"], "--seeds"),
-        (vec!["--measure", "rms"], "--measure rms: ratio or iso2631"),
+        (vec!["--measure", "rms"], "--measure rms: ratio (or r) or iso2631"),
         (vec!["--target-aw-mps2", "0.5"], "set point of --measure iso2631"),
         (vec!["--measure", "iso2631", "--target-aw-mps2", "20"], "[0.01, 10] m/s²"),
         (vec!["--measure", "iso2631", "--target-aw-mps2", "-1"], "[0.01, 10] m/s²"),

@@ -34,7 +34,8 @@ pub enum ScalingArg {
 /// What each window is measured by.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MeasureArg {
-    /// The paper's ratio r alone.
+    /// The paper's ratio r alone (`ratio` too, as the other commands name it).
+    #[value(alias = "ratio")]
     R,
     /// r, and the ISO 2631-1 Wk-weighted r.m.s. acceleration a_w of the (one, vertical) signal.
     Iso2631,
