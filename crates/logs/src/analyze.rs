@@ -286,6 +286,17 @@ fn meter_for(
     if fs_hz.is_finite() && fs_hz > 0.0 {
         check_resolvable(columns, fs_hz)?;
     }
+    // A measured 100.000000000002 Hz is a 100 Hz IMU: f_th = 50 Hz is its Nyquist frequency,
+    // refused as a configuration at 100 Hz refuses it, not taken for just below it.
+    let nominal_hz = (fs_hz * 1e3).round() / 1e3;
+    if measured && nominal_hz > 0.0 && config.f_threshold_hz >= 0.5 * nominal_hz {
+        return Err(lqri_core::ConfigError::new(
+            "f_threshold_hz",
+            config.f_threshold_hz,
+            format!("(0, f_s/2) = (0, {}) Hz at the log's {nominal_hz} Hz", 0.5 * nominal_hz),
+        )
+        .into());
+    }
     let asked_window_s = config.window_s;
     let mut config = RatioConfig { fs_hz, ..config.clone() };
     // A measured rate is never exact: snap the window to whole samples rather than refuse it.

@@ -219,3 +219,20 @@ fn stamps_a_double_cannot_place_on_a_grid_are_refused_not_read_as_no_window() {
     let e = log(1.7e18, 1e7).unwrap_err().to_string();
     assert!(e.contains("stamps must be in seconds") && !e.contains("give the sampling rate"), "{e}");
 }
+
+#[test]
+fn a_threshold_at_a_measured_rates_nyquist_frequency_is_refused_as_a_setting() {
+    // Stamps 0.01·i measure a rate a hair off 100 Hz, whichever way it rounds.
+    let text: String = std::iter::once("time,az\n".to_owned())
+        .chain(
+            (0..300).map(|i| format!("{},{}\n", 0.01 * f64::from(i) + 1700.0, 9.8 + 0.1 * f64::from(i % 7))),
+        )
+        .collect();
+    let columns = read(text.as_bytes()).unwrap();
+    let at = |f: f64| {
+        analyze(&columns, &[1.0], &RatioConfig { f_threshold_hz: f, ..RatioConfig::default() }, None)
+    };
+    let e = at(50.0).unwrap_err();
+    assert!(e.is_config() && e.to_string().contains("(0, 50) Hz"), "{e}");
+    assert!(at(49.9).is_ok());
+}
