@@ -20,6 +20,7 @@ mod grid;
 pub mod inputs;
 pub mod mcap_in;
 pub mod open;
+mod rate;
 pub mod speed;
 
 pub use analyze::{

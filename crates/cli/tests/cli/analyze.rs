@@ -189,6 +189,10 @@ fn a_window_that_does_not_fit_a_given_rate_is_refused_naming_where_it_came_from(
     let (code, err) = failure(&["analyze", s(&f), "--fs", "100.5", "--window-s", "1"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.starts_with("lqri: --window-s = 1 "), "{err}");
+    // A window too short at the measured rate is echoed as asked, not as snapped to that rate.
+    let (code, err) = failure(&["analyze", s(&f), "--window-s", "0.01"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.starts_with("lqri: --window-s = 0.01 is out of range"), "{err}");
     // A measured rate too low for any IMU says the stamps' unit, the log's fault.
     let mut slow = String::from("time,az\n");
     for i in 0..40 {
