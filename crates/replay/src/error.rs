@@ -71,7 +71,7 @@ pub enum ReplayError {
         "terrain {label}: no speed with at least {min} straight, steady windows{small}{lost}",
         min = crate::ground::MIN_SPEED_WINDOWS,
         small = describe_small(.small),
-        lost = describe_lost(*.irregular_windows, *.still_windows, *.beyond_range_samples)
+        lost = describe_lost(*.irregular_windows, *.still_windows, *.no_speed_windows, *.beyond_range_samples)
     )]
     NoSpeed {
         /// The terrain.
@@ -82,6 +82,8 @@ pub enum ReplayError {
         irregular_windows: usize,
         /// Steady windows left out for having no vibration.
         still_windows: usize,
+        /// Windows with no speed sample in them.
+        no_speed_windows: usize,
         /// Readings beyond the IMU's range, dropped with their windows.
         beyond_range_samples: u64,
     },
@@ -107,7 +109,7 @@ fn describe_small(small: &[SmallSpeed]) -> String {
     format!(" (it had {})", each.join(", "))
 }
 
-fn describe_lost(irregular: usize, still: usize, beyond: u64) -> String {
+fn describe_lost(irregular: usize, still: usize, no_speed: usize, beyond: u64) -> String {
     let mut parts = Vec::new();
     if beyond > 0 {
         parts.push(format!(
@@ -119,6 +121,11 @@ fn describe_lost(irregular: usize, still: usize, beyond: u64) -> String {
     }
     if still > 0 {
         parts.push(format!("{still} without vibration (an IMU that does not change)"));
+    }
+    if no_speed > 0 {
+        parts.push(format!(
+            "{no_speed} with no speed sample in them (do the IMU's and the speed's stamps overlap?)"
+        ));
     }
     if parts.is_empty() { String::new() } else { format!("; windows left out: {}", parts.join(", ")) }
 }

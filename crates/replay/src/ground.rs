@@ -116,7 +116,8 @@ impl RecordedGround {
 
     fn of_runs(label: &str, runs: &[RunLog], factors: Option<[f64; 3]>) -> Result<Self, ReplayError> {
         let mut fs_hz: Option<f64> = None;
-        let (mut taken, mut irregular_windows, mut still_windows) = (Vec::new(), 0, 0);
+        let (mut taken, mut irregular_windows, mut still_windows, mut no_speed_windows) =
+            (Vec::new(), 0, 0, 0);
         let mut beyond_range_samples = 0u64;
         for (log, run) in runs.iter().enumerate() {
             let fs = lqri_logs::median_rate_hz(&run.az).map_err(|e| ReplayError::log(&run.name, e))?;
@@ -138,6 +139,7 @@ impl RecordedGround {
             let counts = take_windows(&run, log, fs, factors, &mut taken)?;
             irregular_windows += counts.irregular;
             still_windows += counts.still;
+            no_speed_windows += counts.no_speed;
         }
         let fs_hz = fs_hz.ok_or_else(|| ReplayError::NoRuns { label: label.into() })?;
         let window_samples = (fs_hz.round() as usize).max(1);
@@ -148,6 +150,7 @@ impl RecordedGround {
                 small,
                 irregular_windows,
                 still_windows,
+                no_speed_windows,
                 beyond_range_samples,
             });
         }

@@ -37,6 +37,8 @@ pub(crate) fn as_played(run: &RunLog) -> Result<(RunLog, u64), ReplayError> {
 pub(crate) struct Dropped {
     pub(crate) irregular: usize,
     pub(crate) still: usize,
+    /// Windows with no speed sample in them (the speed's stamps do not reach them).
+    pub(crate) no_speed: usize,
 }
 
 /// The steady windows of `run` (the `log`-th) at `fs` Hz, appended to `taken`: their speed,
@@ -68,6 +70,8 @@ pub(crate) fn take_windows(
     let z = run.az.signals.len().saturating_sub(1);
     // The grid's own losses (a gap, a non-finite or out-of-range sample) are irregular too.
     let mut dropped = Dropped { irregular: lost.gaps + lost.non_finite, ..Dropped::default() };
+    dropped.no_speed =
+        windows.iter().filter(|w| w.left_out == Some(lqri_fit::observe::LeftOutReason::NoSpeed)).count();
     for w in windows.iter().filter(|w| w.steady()) {
         while totals.next_if(|o| o.t_start_s < w.t_start_s).is_some() {}
         if w.r.is_nan() || w.r <= MIN_RATIO {

@@ -135,6 +135,12 @@ fn a_ground_with_no_steady_speed_is_refused_by_name() {
     run.track = SpeedTrack::new(&times, &vec![0.4; times.len()], &vec![0.5; times.len()]);
     let e = RecordedGround::from_runs("spinning", &[run]).unwrap_err().to_string();
     assert!(e.contains("spinning") && e.contains("no speed with at least 10"), "{e}");
+    // A speed log whose stamps do not reach the IMU's windows says so.
+    let mut run = synthetic_run(0.4, "elsewhere");
+    let times: Vec<f64> = (0..=400).map(|i| 1e4 + f64::from(i) * 0.15).collect();
+    run.track = SpeedTrack::new(&times, &vec![0.4; times.len()], &vec![0.0; times.len()]);
+    let e = RecordedGround::from_runs("late", &[run]).unwrap_err().to_string();
+    assert!(e.contains("with no speed sample in them (do the IMU's and the speed's stamps overlap?)"), "{e}");
 }
 
 #[test]

@@ -38,6 +38,12 @@ pub(crate) fn labels_fit(labels: &[String], logs: usize) -> Result<(), Failure> 
     if labels.iter().any(String::is_empty) {
         return Err(usage_error("--label: a label cannot be empty"));
     }
+    // A label is a row of a table and a key of the JSON: a newline in it would break the row.
+    if let Some(label) = labels.iter().find(|l| l.chars().any(char::is_control)) {
+        return Err(usage_error(format!(
+            "--label {label:?}: a label is shown in tables, so it cannot hold a control character (a newline, a tab)"
+        )));
+    }
     Ok(())
 }
 

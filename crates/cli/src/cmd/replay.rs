@@ -14,7 +14,8 @@ const MAX_AT_SPEED_MPS: f64 = 1.0;
 pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     if args.runs.is_some() || args.mcap.is_some() || args.vehicle.is_some() {
         return Err(usage_error(
-            "experiment replay takes LOGs, --label, --at-speed-mps, --regulator, --seeds, --seed, --json and --out \
+            "experiment replay takes LOGs, --label, --at-speed-mps, --regulator, --measure, --target-aw-mps2, \
+             --vector-sum, --seeds, --seed, --json and --out \
              (not --runs, --mcap or --vehicle: the robot is the recordings' Husky)",
         ));
     }

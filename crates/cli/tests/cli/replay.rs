@@ -122,6 +122,10 @@ fn replay_takes_logs_grouped_by_label() {
     let (code, err) = failure(&["experiment", "replay", &fast, "--label", "sand", "--seeds", "1"]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("two recorded speeds"), "{err}");
+    // A label is a table's row: a newline in it would break the table.
+    let (code, err) = failure(&["experiment", "replay", &fast, "--label", "sand\nice"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("cannot hold a control character"), "{err}");
     let out = lqri(&["experiment", "replay", &fast, &slow, "--label", "sand", "--label", "sand", "--json"]);
     let v = stdout_json(&out);
     let points = v["set_points"].as_array().unwrap();
