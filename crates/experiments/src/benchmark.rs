@@ -125,6 +125,11 @@ pub struct BenchRun {
     pub oracle_exceed_fraction: f64,
     /// The closed loop reached the end of the path.
     pub reached: bool,
+    /// Median `r/r0` of the closed loop's windows after the first 5 s (`None`: none).
+    pub median_over_set_point: Option<f64>,
+    /// Median `r/r0` of the oracle's windows, over which its share is counted: 1 where the
+    /// oracle's speed puts the median at the set point.
+    pub oracle_median_over_set_point: Option<f64>,
 }
 
 impl BenchRun {
@@ -356,5 +361,8 @@ fn one(
         exceed_fraction: metrics::exceed_fraction(&closed, r0),
         oracle_exceed_fraction,
         reached: closed.reached_at_s.is_some(),
+        median_over_set_point: metrics::median_over_set_point(&closed, r0),
+        oracle_median_over_set_point: (!ratios.is_empty())
+            .then(|| metrics::median(ratios.iter().map(|r| r / r0))),
     })
 }

@@ -54,6 +54,15 @@ pub fn exceed_fraction(run: &RunResult, r0: f64) -> f64 {
     share(&w, |w| w.r > EXCEED_FACTOR * r0)
 }
 
+/// Median of `r/r0` over the windows [`exceed_fraction`] counts (`None` when there are none):
+/// 1 where the run balances the set point's median, as the oracle should.
+pub fn median_over_set_point(run: &RunResult, r0: f64) -> Option<f64> {
+    let end = run.reached_at_s.unwrap_or(f64::INFINITY);
+    let r: Vec<f64> =
+        run.windows.iter().filter(|w| w.t_s > EXCEED_AFTER_S && w.t_s <= end).map(|w| w.r / r0).collect();
+    (!r.is_empty()).then(|| median(r))
+}
+
 /// Windows while cruising: after the start-up and before the approach to the last waypoint.
 pub fn cruise_windows(run: &RunResult, path_m: f64) -> Vec<&WindowRecord> {
     let end = run.reached_at_s.unwrap_or(f64::INFINITY);

@@ -306,6 +306,8 @@ fn one(
             exceed_fraction: metrics::exceed_fraction(&closed, sp.r0),
             oracle_exceed_fraction: sp.oracle_exceed_fraction,
             reached: closed.reached_at_s.is_some(),
+            median_over_set_point: metrics::median_over_set_point(&closed, sp.r0),
+            oracle_median_over_set_point: metrics::median_over_set_point(&oracle, sp.r0),
         },
         at_speed_mps: sp.at_speed_mps,
     })

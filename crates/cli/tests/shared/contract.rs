@@ -2,7 +2,7 @@
 //! `experiment replay`'s with `at_speed_mps` beside): later checks read these keys.
 
 /// Every run's keys.
-pub const BENCH_RUN_FIELDS: [&str; 8] = [
+pub const BENCH_RUN_FIELDS: [&str; 10] = [
     "terrain",
     "seed",
     "time_s",
@@ -11,4 +11,6 @@ pub const BENCH_RUN_FIELDS: [&str; 8] = [
     "exceed_fraction",
     "oracle_exceed_fraction",
     "reached",
+    "median_over_set_point",
+    "oracle_median_over_set_point",
 ];

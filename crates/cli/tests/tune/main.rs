@@ -249,6 +249,9 @@ fn benchmark_json_contract() {
         // what a constant speed can differ from a regulated one.
         let ratio = run["time_s"].as_f64().unwrap() / run["oracle_time_s"].as_f64().unwrap();
         assert!((0.7..1.3).contains(&ratio), "{run}");
+        // The oracle's windows have their median near the set point, by its definition.
+        let oracle = run["oracle_median_over_set_point"].as_f64().unwrap();
+        assert!((0.85..1.15).contains(&oracle), "{run}");
     }
     assert!(dir.join("benchmark-jackal-scale-free.svg").is_file());
     let e = lqri(&["experiment", "benchmark", "--vehicle", "rover"]);
