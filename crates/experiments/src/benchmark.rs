@@ -342,9 +342,13 @@ fn one(
     };
     let (preset, surface) = (vehicle.preset(), SurfaceRef::Preset(terrain.into()));
     let speeds = lqri_fit::curve::curve_speeds(v_lim);
-    let oracle_speed_mps = oracle_speed_on(&preset, &surface, &speeds, &settings, r0)?.unwrap_or(v_lim);
-    let long = CurveSettings { duration_s: ORACLE_SHARE_S, ..settings };
-    let ratios = constant_speed_ratios(&preset, &surface, oracle_speed_mps, &long)?;
+    let long = CurveSettings { duration_s: ORACLE_SHARE_S, ..settings.clone() };
+    let (oracle_speed_mps, ratios) = match oracle_speed_on(&preset, &surface, &speeds, &settings, r0)? {
+        Some(v) => {
+            crate::oracle::refined(v, v_lim, r0, |v| constant_speed_ratios(&preset, &surface, v, &long))?
+        }
+        None => (v_lim, constant_speed_ratios(&preset, &surface, v_lim, &long)?),
+    };
     let oracle_exceed_fraction = metrics::share(&ratios, |r| *r > EXCEED_FACTOR * r0);
     let mut open = scenario.clone();
     open.controller.mode = Mode::OpenLoop;

@@ -7,6 +7,7 @@ pub mod benchmark;
 pub mod claims;
 pub mod definitions;
 pub mod metrics;
+mod oracle;
 pub mod output;
 pub mod quality;
 pub mod replay;

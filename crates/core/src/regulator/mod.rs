@@ -219,7 +219,8 @@ impl SpeedRegulator {
         // asphalt's bumps, real ice's smooth stretches) rests at the oracle's speed; the fast
         // way down reads the window as it is.
         let balanced = if fast { y } else { y - self.skew.offset() };
-        self.skew.push(y, sigma);
+        // Its ground part: what is left of y once the limit it was driven under is taken off.
+        self.skew.push(y, y - c.slope * self.ln_v, sigma);
         // From a start, the n-th window (from 0) moves at least 1/(n+1) of the way: the limit
         // is the running mean of the windows' estimates of where r meets r0 until that falls
         // below the gain, as a recursive mean learns. A start from V0 far from the oracle's
