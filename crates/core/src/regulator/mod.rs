@@ -63,9 +63,10 @@ pub use skew::{SKEW_CAP, SKEW_FIRST_WINDOWS, SKEW_REST_SIGMAS, SKEW_STEP, SKEW_W
 /// The speed limit, window after window. With the paper's law, eq. 6:
 /// `I ← proj_[V_min−V0, V_lim−V0](I + K_i·(r0 − r)·Δt_win)`, `V_max = V0 + I`. With the
 /// scale-free law: `ln V ← proj_[ln V_min, ln V_lim](ln V + (g_n/s)·(ln(r0/r) + b))`, `b` the
-/// recent windows' mean less median of `ln(r/r0)` measured at rest (`skew`; not on the fast
-/// way down), `g_n = max(g, 1/(n+1))` at its `n`-th window since the start. Either way with
-/// the anti-windup bound of [`RegulatorConfig::windup_headroom_mps`].
+/// recent windows' mean less median of their ground parts `ln(r/r0) − s·ln V`, measured at
+/// rest (`skew`; not on the fast way down), `g_n = max(g, 1/(n+1))` at its `n`-th window since
+/// the start. Either way with the anti-windup bound of
+/// [`RegulatorConfig::windup_headroom_mps`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedRegulator {
     config: RegulatorConfig,

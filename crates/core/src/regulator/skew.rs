@@ -47,7 +47,7 @@ impl Skew {
     pub(crate) const EMPTY: Self =
         Self { recent: [0.0; SKEW_WINDOWS], ground: [0.0; SKEW_WINDOWS], len: 0, next: 0, offset: 0.0 };
 
-    /// Mean less median of `ln(r/r0)` at rest, as far as measured (0 at first).
+    /// Mean less median of the windows' ground parts at rest, as far as measured (0 at first).
     pub(crate) fn offset(&self) -> f64 {
         self.offset
     }
