@@ -11,7 +11,7 @@ const REFINE_WITHIN: f64 = 0.005;
 
 /// The oracle's speed made to meet its own definition on its own long run: the curve's points
 /// are 0.05 m/s apart and read linearly between, and on the Jackal's concrete the median of
-/// the long run at that speed was 2.9 % below `r0` (its joints come at a fixed pitch). From
+/// the long run at that speed was 2.9 % below `r0` (over seeds 2–41). From
 /// the curve's speed `v`, each step moves `ln v` by `ln(r0/median)/2`, as for a ground of
 /// slope 2 (on a ground of local slope `S` the error shrinks by `|1 − S/2|` a step, so any
 /// slope under 4 converges), within ±10 % of `v` and under `v_lim`; the speed whose median is
