@@ -46,20 +46,22 @@ pub fn mean_speed_mps(run: &RunResult) -> f64 {
     if time > 0.0 { distance / time } else { 0.0 }
 }
 
+/// The windows a run is judged on: after the first 5 s and up to arrival.
+fn judged_windows(run: &RunResult) -> impl Iterator<Item = &WindowRecord> {
+    let end = run.reached_at_s.unwrap_or(f64::INFINITY);
+    run.windows.iter().filter(move |w| w.t_s > EXCEED_AFTER_S && w.t_s <= end)
+}
+
 /// Share of windows after the first 5 s and up to arrival whose `r` exceeds `1.2·r0`.
 pub fn exceed_fraction(run: &RunResult, r0: f64) -> f64 {
-    let end = run.reached_at_s.unwrap_or(f64::INFINITY);
-    let w: Vec<&WindowRecord> =
-        run.windows.iter().filter(|w| w.t_s > EXCEED_AFTER_S && w.t_s <= end).collect();
+    let w: Vec<&WindowRecord> = judged_windows(run).collect();
     share(&w, |w| w.r > EXCEED_FACTOR * r0)
 }
 
 /// Median of `r/r0` over the windows [`exceed_fraction`] counts (`None` when there are none):
 /// 1 where the run balances the set point's median, as the oracle should.
 pub fn median_over_set_point(run: &RunResult, r0: f64) -> Option<f64> {
-    let end = run.reached_at_s.unwrap_or(f64::INFINITY);
-    let r: Vec<f64> =
-        run.windows.iter().filter(|w| w.t_s > EXCEED_AFTER_S && w.t_s <= end).map(|w| w.r / r0).collect();
+    let r: Vec<f64> = judged_windows(run).map(|w| w.r / r0).collect();
     (!r.is_empty()).then(|| median(r))
 }
 

@@ -88,6 +88,14 @@ impl Skew {
 mod tests {
     use super::*;
 
+    /// The mean less the median of the last `n` of `values`, the slow obvious way.
+    fn mean_less_median_of_last(values: &[f64], n: usize) -> f64 {
+        let mut last: Vec<f64> = values.iter().rev().take(n).copied().collect();
+        let mean = last.iter().sum::<f64>() / last.len() as f64;
+        last.sort_by(f64::total_cmp);
+        mean - 0.5 * (last[(n - 1) / 2] + last[n / 2])
+    }
+
     /// A skewed stationary series: most windows a little below 0, one in eight far above.
     fn skewed(i: usize) -> f64 {
         if i % 8 == 0 { 1.4 } else { -0.2 + 0.01 * (i % 3) as f64 }
@@ -103,12 +111,8 @@ mod tests {
             ring.push(y);
             s.push(y, y, 0.5);
         }
-        let last: Vec<f64> = ring.iter().rev().take(SKEW_WINDOWS).copied().collect();
-        let mean = last.iter().sum::<f64>() / last.len() as f64;
-        let mut sorted = last.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = 0.5 * (sorted[15] + sorted[16]);
-        assert!((s.offset() - (mean - median)).abs() < 0.01, "{} against {}", s.offset(), mean - median);
+        let want = mean_less_median_of_last(&ring, SKEW_WINDOWS);
+        assert!((s.offset() - want).abs() < 0.01, "{} against {want}", s.offset());
         assert!(s.offset() > 0.1, "skewed to the rough side: {}", s.offset());
     }
 
@@ -122,11 +126,8 @@ mod tests {
         s.push(skewed(SKEW_FIRST_WINDOWS - 1), skewed(SKEW_FIRST_WINDOWS - 1), 0.5);
         // Twelve windows: 1.4 twice, the rest about −0.2; the mean lies above the median.
         let held: Vec<f64> = (0..SKEW_FIRST_WINDOWS).map(skewed).collect();
-        let mean = held.iter().sum::<f64>() / held.len() as f64;
-        let mut sorted = held.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = 0.5 * (sorted[5] + sorted[6]);
-        assert!((s.offset() - SKEW_STEP * (mean - median)).abs() < 1e-12, "{}", s.offset());
+        let want = SKEW_STEP * mean_less_median_of_last(&held, SKEW_FIRST_WINDOWS);
+        assert!((s.offset() - want).abs() < 1e-12, "{} against {want}", s.offset());
     }
 
     #[test]
@@ -165,11 +166,7 @@ mod tests {
             ground.push(part);
             s.push(part + s_slope * ln_v, part, 0.5);
         }
-        let last: Vec<f64> = ground.iter().rev().take(SKEW_WINDOWS).copied().collect();
-        let mean = last.iter().sum::<f64>() / last.len() as f64;
-        let mut sorted = last.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = 0.5 * (sorted[15] + sorted[16]);
-        assert!((s.offset() - (mean - median)).abs() < 0.01, "{} against {}", s.offset(), mean - median);
+        let want = mean_less_median_of_last(&ground, SKEW_WINDOWS);
+        assert!((s.offset() - want).abs() < 0.01, "{} against {want}", s.offset());
     }
 }
