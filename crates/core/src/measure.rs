@@ -38,6 +38,18 @@ impl Measure {
         }
     }
 
+    /// The slope `d ln m / d ln v` the scale-free law is given for this measure when no log
+    /// fits one: the regulator's default 2 for `r`, half that for `a_w`, an amplitude where
+    /// `r` is (nearly) a power (`r` grows as `a_w²` when the spectrum keeps its shape). With 2
+    /// on `a_w`, the simulated Husky's flooring and ice met the time bar in 26 and 37 of 40
+    /// runs; with 1, 34 and 40 (docs/COMFORT.md).
+    pub const fn default_slope(self) -> f64 {
+        match self {
+            Measure::Ratio => crate::regulator::DEFAULT_SLOPE,
+            Measure::Iso2631 => 1.0,
+        }
+    }
+
     /// The measure named `name` in a configuration (`ratio`, `iso2631`).
     pub fn from_name(name: &str) -> Option<Self> {
         [Measure::Ratio, Measure::Iso2631].into_iter().find(|m| m.as_str() == name)

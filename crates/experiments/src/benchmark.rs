@@ -21,11 +21,9 @@ use crate::{ORACLE_CURVE_S, ORACLE_SHARE_S};
 pub const PATH_M: f64 = 50.0;
 /// The Husky's set point is tuned for this speed on asphalt, m/s.
 pub const HUSKY_TARGET_MPS: f64 = 0.5;
-/// The slope `d ln a_w / d ln v` the scale-free law assumes with `a_w`, on every robot: half
-/// the default for `r`, as `a_w` is an amplitude where `r` is (nearly) a power (`r` grows
-/// as `a_w²` when the spectrum keeps its shape). With the default 2, the Husky's flooring and
-/// ice met the time bar in 26 and 37 of 40 runs; with 1, 34 and 40 (docs/COMFORT.md).
-pub const AW_SLOPE: f64 = 1.0;
+/// The slope `d ln a_w / d ln v` the scale-free law assumes with `a_w`, on every robot
+/// ([`Measure::default_slope`]).
+pub const AW_SLOPE: f64 = Measure::Iso2631.default_slope();
 /// Speeds of the simulated logs a vehicle is tuned on, m/s.
 const TUNE_SPEEDS_MPS: [f64; 6] = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8];
 /// Seeds of those logs: ground the benchmark's runs (seeds from 1 up) do not drive.
@@ -255,7 +253,12 @@ pub fn tune(vehicle: BenchVehicle, measure: BenchMeasure) -> Result<Tuned, SimEr
         .or_else(|| (vehicle == BenchVehicle::Jackal).then(|| ControllerConfig::paper().regulator.r0));
     let tuning = lqri_fit::tune::tune(
         &logs,
-        &lqri_fit::tune::Target { speed_mps: HUSKY_TARGET_MPS, r0: given, group: None },
+        &lqri_fit::tune::Target {
+            speed_mps: HUSKY_TARGET_MPS,
+            r0: given,
+            group: None,
+            measure: measure.measure,
+        },
     )
     .map_err(|e| SimError::field("benchmark", format!("simulated logs to tune on ({e})")))?;
     let group = tuning.groups.first().ok_or_else(|| SimError::field("benchmark", "a tuning group"))?;

@@ -4,8 +4,6 @@
 use lqri_core::Gravity;
 use serde::Serialize;
 
-use lqri_core::regulator::DEFAULT_SLOPE;
-
 use crate::error::FitError;
 use crate::observe::{Lost, WindowObs, observe_summed};
 use crate::power_law::{CommonSlope, PowerLaw};
@@ -214,6 +212,8 @@ pub struct Target<'a> {
     pub r0: Option<f64>,
     /// The label of the group `r0` is set on (`None`: the first).
     pub group: Option<&'a str>,
+    /// The measure the logs' windows are of: its slope is taken when no group spans speeds.
+    pub measure: lqri_core::Measure,
 }
 
 /// Tunes on `logs` (grouped by label, in order of first appearance): `r0` given, or the target
@@ -243,8 +243,8 @@ pub fn tune(logs: &[LogWindows], target: &Target<'_>) -> Result<Tuning, FitError
     let common = PowerLaw::common_slope(&slices).filter(|c| c.slope.is_finite());
     let (slope, slope_source) = match common {
         Some(c) if c.slope > 0.0 => (c.slope, SlopeSource::Fitted),
-        Some(_) => (DEFAULT_SLOPE, SlopeSource::NotRising),
-        None => (DEFAULT_SLOPE, SlopeSource::Default),
+        Some(_) => (target.measure.default_slope(), SlopeSource::NotRising),
+        None => (target.measure.default_slope(), SlopeSource::Default),
     };
     let slope_fit = common.filter(|_| slope_source == SlopeSource::Fitted);
     let not_rising_slope = common.filter(|_| slope_source == SlopeSource::NotRising).map(|c| c.slope);

@@ -13,7 +13,7 @@ const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../logs/tests/fixtu
 
 /// The set point at `speed_mps` on the first group.
 fn at(speed_mps: f64) -> Target<'static> {
-    Target { speed_mps, r0: None, group: None }
+    Target { speed_mps, r0: None, group: None, measure: lqri_core::Measure::Ratio }
 }
 
 /// `text` written as `name` in this test run's folder.

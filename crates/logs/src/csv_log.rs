@@ -81,6 +81,7 @@ pub fn read_csv_optional<R: Read>(
         signal_names: extra_names.iter().chain(signal_columns).map(|s| (*s).to_owned()).collect(),
     };
     let mut record = csv::ByteRecord::new();
+    let mut last_line = 0;
     loop {
         match csv.read_byte_record(&mut record) {
             Ok(false) => break,
@@ -88,6 +89,7 @@ pub fn read_csv_optional<R: Read>(
             Err(e) => return Err(csv_error(source, &e, Some(line_of(csv.position())))),
         }
         let line = line_of(csv.position());
+        last_line = line;
         let cell = |idx: usize, name: &str| -> Result<f64, LogError> {
             let raw = record.get(idx).unwrap_or_default();
             let text = std::str::from_utf8(raw).map_err(|_| LogError::BadNumber {
@@ -114,6 +116,11 @@ pub fn read_csv_optional<R: Read>(
     }
     if out.time_s.is_empty() {
         return Err(LogError::NoRows { file: source.to_owned() });
+    }
+    // A logger writes a row and its line end together: a last row without one was cut (a
+    // truncated `…,9.81` read as `…,9`), and a row of numbers cannot say so itself.
+    if lines.borrow().ends_open() {
+        return Err(LogError::CutShort { file: source.to_owned(), line: last_line });
     }
     Ok(out)
 }
@@ -168,6 +175,8 @@ struct Lines {
     folded: u64,
     offset: u64,
     after_cr: bool,
+    /// The last byte passed was not a line break (nor was there one).
+    open: bool,
 }
 
 impl Lines {
@@ -178,7 +187,15 @@ impl Lines {
             }
             self.after_cr = b == b'\r';
         }
+        if let Some(&last) = bytes.last() {
+            self.open = last != b'\n' && last != b'\r';
+        }
         self.offset += bytes.len() as u64;
+    }
+
+    /// The text ended without a line break after its last byte.
+    fn ends_open(&self) -> bool {
+        self.open
     }
 
     /// The 1-based line of the record the reader has just read, from where it stopped, `end`:

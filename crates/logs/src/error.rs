@@ -77,6 +77,17 @@ pub enum LogError {
         /// The header's columns.
         available: String,
     },
+    /// The last row has no line end: the file may have been cut in the middle of a number.
+    #[error(
+        "{file} line {line}: the last line has no line end, as a file cut short while it was written \
+         has (its last number may be cut too); if the file is whole, end it with a newline"
+    )]
+    CutShort {
+        /// The file.
+        file: String,
+        /// 1-based line number of the last row.
+        line: u64,
+    },
     /// A cell that is not a number.
     #[error("{file} line {line}, column `{column}`: `{text}` is not a number")]
     BadNumber {

@@ -186,6 +186,21 @@ impl GoalRefusal {
 
 /// What the IMU's gravity says and which setting fits.
 pub fn describe_gravity(g: &GravityFault) -> String {
+    if let Some(h) = g.horizontal {
+        let axis = match h.axis {
+            lqri_core::config::Axis::X => "x",
+            lqri_core::config::Axis::Y => "y",
+            lqri_core::config::Axis::Z => "z",
+        };
+        return format!(
+            "the IMU's mean acceleration on {axis} is {} m/s², on z {} m/s²: gravity is not on its z axis \
+             (is it mounted turned, or its messages in another frame than the robot's?); the robot is \
+             stopped, whichever controller.imu.gravity says (\"{}\")",
+            lqri_core::error::measured(h.mean_mps2, 2),
+            lqri_core::error::measured(g.mean_z_mps2, 2),
+            g.setting.as_str()
+        );
+    }
     let fix = match g.fits {
         Some(fit) => format!("set controller.imu.gravity = \"{}\"", fit.as_str()),
         None => "neither setting fits: is the IMU's z axis up, and in m/s²?".into(),
@@ -222,7 +237,12 @@ mod tests {
 
     #[test]
     fn one_step_can_tell_every_kind_at_once() {
-        let g = GravityFault { mean_z_mps2: 0.0, setting: lqri_core::Gravity::Included, fits: None };
+        let g = GravityFault {
+            mean_z_mps2: 0.0,
+            setting: lqri_core::Gravity::Included,
+            fits: None,
+            horizontal: None,
+        };
         let out = OutputNotice { verdict: OutputMatch::NoSubscriber, field: "f", ours: "t", other: None };
         let all = [
             Notice::State("tracking"),
@@ -258,10 +278,29 @@ mod tests {
 
     #[test]
     fn an_absurd_gravity_reading_prints_short() {
-        let g = GravityFault { mean_z_mps2: 1e308, setting: lqri_core::Gravity::Included, fits: None };
+        let g = GravityFault {
+            mean_z_mps2: 1e308,
+            setting: lqri_core::Gravity::Included,
+            fits: None,
+            horizontal: None,
+        };
         let text = describe_gravity(&g);
         assert!(text.contains("is 1e308 m/s²"), "{text}");
         let g = GravityFault { mean_z_mps2: 0.123, ..g };
         assert!(describe_gravity(&g).contains("is 0.12 m/s²"));
+    }
+
+    #[test]
+    fn gravity_on_a_horizontal_axis_is_named_and_no_setting_advised() {
+        let h = lqri_core::HorizontalGravity { axis: lqri_core::config::Axis::X, mean_mps2: 9.818 };
+        let g = GravityFault {
+            mean_z_mps2: 0.06,
+            setting: lqri_core::Gravity::Removed,
+            fits: None,
+            horizontal: Some(h),
+        };
+        let text = describe_gravity(&g);
+        assert!(text.contains("on x is 9.82 m/s², on z 0.06 m/s²: gravity is not on its z axis"), "{text}");
+        assert!(!text.contains("set controller.imu.gravity"), "{text}");
     }
 }

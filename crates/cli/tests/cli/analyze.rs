@@ -170,7 +170,7 @@ fn analyze_with_wheel_speeds_and_plot() {
     lines.swap(10, 11);
     let nan_row = lines[20].rsplit_once(',').map(|(head, _)| format!("{head},nan")).unwrap();
     lines[20] = &nan_row;
-    let hostile = temp("pro_hostile.csv", lines.join("\n").as_bytes());
+    let hostile = temp("pro_hostile.csv", (lines.join("\n") + "\n").as_bytes());
     let h = stdout_json(&lqri(&["analyze", s(&fixture()), "--wheels", s(&hostile), "--json"]));
     assert_eq!((h["speed"]["rejected"].as_u64(), h["speed"]["out_of_order"].as_u64()), (Some(1), Some(1)));
     assert_eq!(h["speed"]["samples"].as_u64().unwrap() + 1, v["speed"]["samples"].as_u64().unwrap());

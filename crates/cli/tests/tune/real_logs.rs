@@ -253,6 +253,10 @@ fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
         !said.contains("outside its logs' speeds") && !said.contains("held"),
         "within the logs' speeds: {said}"
     );
+    // One speed alone spans none: the slope is a_w's default, 1, not r's 2.
+    let (one, said) = tune_json(&["--measure", "iso2631", "--target-speed-mps", "0.55", &fast]);
+    assert_eq!(one["slope"], 1.0, "{said}");
+    assert_eq!(one["config"]["regulator"]["slope"], 1.0);
     // --r0 is r's; a_w has --target-aw-mps2.
     let e = lqri(&["tune", "--vehicle", "husky", "--measure", "iso2631", "--r0", "0.01", &fast]);
     assert_eq!(e.status.code(), Some(2));

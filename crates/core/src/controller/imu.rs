@@ -51,7 +51,7 @@ impl LqriController {
         let values = values.get(..used).unwrap_or(&[]);
         if values.iter().chain(&[accel[2]]).all(|v| v.is_finite()) {
             self.last_good_imu_s = Some(t_s);
-            self.window_z.push(accel[2]);
+            self.window_z.push(accel, self.grid.meter().window_samples() / 2);
         } else {
             self.rejected_imu += 1;
         }

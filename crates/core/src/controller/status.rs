@@ -137,6 +137,18 @@ pub struct GravityFault {
     /// The setting the data fit, if either does (`None`: the z axis does not point up, or
     /// the unit is not m/s²).
     pub fits: Option<Gravity>,
+    /// Gravity found on x or y instead (in the window, or in either half of it): the IMU's z
+    /// axis is not the vertical, whichever the setting.
+    pub horizontal: Option<HorizontalGravity>,
+}
+
+/// Gravity on a horizontal axis of the IMU.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HorizontalGravity {
+    /// The axis, x or y.
+    pub axis: crate::config::Axis,
+    /// Its mean acceleration, m/s², as published.
+    pub mean_mps2: f64,
 }
 
 #[cfg(test)]

@@ -1,14 +1,17 @@
-//! The checks on each window's raw vertical acceleration: that its mean fits the configured
-//! gravity convention, and that the sensor is not stuck on one value.
+//! The checks on each window's raw acceleration: that its mean fits the configured gravity
+//! convention, with gravity on the z axis, and that the sensor is not stuck on one value.
 
-use super::status::GravityFault;
-use crate::config::{Gravity, STANDARD_GRAVITY_MPS2};
+use super::status::{GravityFault, HorizontalGravity};
+use crate::config::{Axis, Gravity, STANDARD_GRAVITY_MPS2};
 
-/// Running sum of the current window's vertical acceleration, and its longest run of one
-/// value repeated, for the gravity and stuck-sensor checks.
+/// Running sums of the current window's acceleration (z with gravity, as the check reads it;
+/// x and y as published), over its first half and over all of it, and its longest run of one
+/// vertical value repeated, for the gravity and stuck-sensor checks.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct WindowMean {
-    sum: f64,
+    first: [f64; 3],
+    n_first: u32,
+    sum: [f64; 3],
     n: u32,
     last: Option<f64>,
     run: u32,
@@ -29,19 +32,29 @@ pub(super) enum Verdict {
 }
 
 impl WindowMean {
-    /// A good sample's vertical acceleration, m/s² (gravity included).
-    pub(super) fn push(&mut self, az_mps2: f64) {
-        self.sum += az_mps2;
+    /// A good sample's acceleration, m/s², with gravity on z (added back if the driver removed
+    /// it), `half` the samples in the first half of a window.
+    pub(super) fn push(&mut self, accel_mps2: [f64; 3], half: usize) {
+        let az = accel_mps2[2];
+        for (s, a) in self.sum.iter_mut().zip(accel_mps2) {
+            *s += a;
+        }
+        if (self.n as usize) < half {
+            for (s, a) in self.first.iter_mut().zip(accel_mps2) {
+                *s += a;
+            }
+            self.n_first += 1;
+        }
         self.n += 1;
-        self.run = if self.last == Some(az_mps2) { self.run + 1 } else { 1 };
+        self.run = if self.last == Some(az) { self.run + 1 } else { 1 };
         self.longest_run = self.longest_run.max(self.run);
-        self.last = Some(az_mps2);
+        self.last = Some(az);
     }
 
-    /// The window's verdict under the `gravity` convention (its mean within g/2 of g once
-    /// corrected).
+    /// The window's verdict under the `gravity` convention: gravity on z, in each half of the
+    /// window, and its mean within g/2 of g once corrected.
     pub(super) fn judge(self, gravity: Gravity) -> Verdict {
-        let WindowMean { sum, n, longest_run, .. } = self;
+        let WindowMean { first, n_first, sum, n, longest_run, .. } = self;
         if n == 0 {
             return Verdict::Empty;
         }
@@ -49,14 +62,29 @@ impl WindowMean {
             return Verdict::Frozen;
         }
         let g = STANDARD_GRAVITY_MPS2;
-        let mean = sum / f64::from(n);
-        if (0.5 * g..=1.5 * g).contains(&mean) {
+        let mean = |s: [f64; 3], k: u32| s.map(|a| a / f64::from(k.max(1)));
+        let second = [sum[0] - first[0], sum[1] - first[1], sum[2] - first[2]];
+        // Each half on its own: a window in which the IMU turned (or its frame changed) is half
+        // one and half the other, and its mean may pass for either. A shock on an upright
+        // robot cannot trip it: a horizontal mean 0.75 g beyond z's (about g) is beyond 1.5 g
+        // in all, which is motion, not gravity.
+        let halves = [(first, n_first), (second, n - n_first), (sum, n)];
+        for (part, k) in halves.into_iter().filter(|(_, k)| *k > 0) {
+            if let Some(horizontal) = horizontal_gravity(mean(part, k), gravity) {
+                let fault = GravityFault {
+                    mean_z_mps2: published_z(mean(part, k)[2], gravity),
+                    setting: gravity,
+                    fits: None,
+                    horizontal: Some(horizontal),
+                };
+                return Verdict::Contradicts(fault);
+            }
+        }
+        let mean_z = mean(sum, n)[2];
+        if (0.5 * g..=1.5 * g).contains(&mean_z) {
             return Verdict::Fits;
         }
-        let published = match gravity {
-            Gravity::Included => mean,
-            Gravity::Removed => mean - g,
-        };
+        let published = published_z(mean_z, gravity);
         let fits = if published.abs() < 0.25 * g {
             Some(Gravity::Removed)
         } else if (0.5 * g..=1.5 * g).contains(&published) {
@@ -64,8 +92,46 @@ impl WindowMean {
         } else {
             None
         };
-        Verdict::Contradicts(GravityFault { mean_z_mps2: published, setting: gravity, fits })
+        Verdict::Contradicts(GravityFault {
+            mean_z_mps2: published,
+            setting: gravity,
+            fits,
+            horizontal: None,
+        })
     }
+}
+
+/// The mean z as the driver published it, from the mean with gravity on z.
+fn published_z(mean_z_mps2: f64, gravity: Gravity) -> f64 {
+    match gravity {
+        Gravity::Included => mean_z_mps2,
+        Gravity::Removed => mean_z_mps2 - STANDARD_GRAVITY_MPS2,
+    }
+}
+
+/// How far beyond z's a horizontal mean must be, in g, for gravity to be on it: the z axis
+/// then more than 77° from the vertical (a 30° slope puts g/2 on x; the simulator's roughest
+/// ground, ISO class H, rolls its robots past 45° for a second at a time).
+const TURNED_MARGIN_G: f64 = 0.75;
+
+/// Gravity on x or y: the mean's magnitude within g/2 of g (else the mean is the body's own
+/// motion, not gravity), beyond g/2 on that axis, and with gravity included beyond z's by
+/// [`TURNED_MARGIN_G`]. With gravity removed every axis's mean should be near 0.
+fn horizontal_gravity(mean_mps2: [f64; 3], gravity: Gravity) -> Option<HorizontalGravity> {
+    let g = STANDARD_GRAVITY_MPS2;
+    let [x, y, _] = mean_mps2;
+    let z = published_z(mean_mps2[2], gravity);
+    if !(0.5 * g..=1.5 * g).contains(&(x * x + y * y + z * z).sqrt()) {
+        return None;
+    }
+    let beyond = |m: f64| {
+        m.abs() > 0.5 * g && (gravity == Gravity::Removed || m.abs() - z.abs() > TURNED_MARGIN_G * g)
+    };
+    [(Axis::X, x), (Axis::Y, y)]
+        .into_iter()
+        .filter(|(_, m)| beyond(*m))
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .map(|(axis, mean_mps2)| HorizontalGravity { axis, mean_mps2 })
 }
 
 /// A window in which the accelerometer saturated counts as at least this multiple of `r0`

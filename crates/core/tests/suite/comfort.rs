@@ -219,6 +219,34 @@ fn windows_the_imu_checks_refuse_stay_out_of_the_dose() {
 }
 
 #[test]
+fn a_window_in_which_the_imu_turned_stays_out_of_the_dose() {
+    // 2 s of a 4 Hz sine on gravity; at 2.5 s gravity moves to x (the IMU turned, or its
+    // frame changed) for good. The window from 2 to 3 s is half each: its mean z (about g/2)
+    // passed the check, and the step in it read as "extremely uncomfortable" for the rest of
+    // the run's MTVV.
+    let (amplitude, f) = (0.8, 4.0);
+    let b = amplitude * WK.magnitude(f);
+    let mut ctl = aw_controller();
+    let mut last = Vec::new();
+    for i in 0..500u32 {
+        let t = f64::from(i) / 100.0;
+        let sine = amplitude * (std::f64::consts::TAU * f * t).sin();
+        let a = if i < 250 { [0.0, 0.0, 9.81 + sine] } else { [9.81, 0.0, sine] };
+        if ctl.push_imu(t, a).is_some() {
+            last.push((ctl.last_aw_mps2(), ctl.exposure().unwrap().vdv()));
+        }
+    }
+    assert_eq!(last.len(), 5);
+    let vdv_two_s = (0.375 * b.powi(4) * 2.0).powf(0.25);
+    for (k, (aw, vdv)) in last.iter().enumerate().skip(2) {
+        assert!(aw.is_none() && (vdv - vdv_two_s).abs() < 1e-9, "{k}: {aw:?} {vdv}");
+    }
+    let mtvv = ctl.exposure().unwrap().mtvv_mps2().unwrap();
+    assert!((mtvv - b / std::f64::consts::SQRT_2).abs() < 1e-9, "MTVV {mtvv}");
+    assert!(ctl.gravity_fault().and_then(|g| g.horizontal).is_some());
+}
+
+#[test]
 fn a_w_settings_are_checked_by_name_and_a_slow_imu_is_warned_of() {
     let mut c = lqri_core::ControllerConfig::default();
     c.ratio.measure = lqri_core::Measure::Iso2631;

@@ -95,6 +95,48 @@ fn a_stuck_imu_stops_the_robot() {
     assert_eq!(ctl.tick(2.0).status.state, DriveState::Tracking);
 }
 
+/// One second of 60 Hz samples from `t0_s`, `a(t)` on x, y and z.
+fn window_xyz(ctl: &mut LqriController, t0_s: f64, a: impl Fn(f64) -> [f64; 3]) {
+    for k in 0..60 {
+        let t = t0_s + f64::from(k) / 60.0;
+        ctl.push_imu(t, a(t));
+    }
+}
+
+#[test]
+fn an_imu_mounted_turned_stops_the_robot_whichever_the_gravity_setting() {
+    // Gravity on x: with "included" the mean z (0) fits "removed", and the node used to say
+    // so; a driver that kept gravity, with "removed" set, drove on with Wk on a horizontal axis.
+    let turned = |t: f64| [G + vibration(t), 0.0, 0.05 + 0.5 * vibration(t + 0.01)];
+    for gravity in [Gravity::Included, Gravity::Removed] {
+        let mut config = ControllerConfig::default();
+        config.imu.gravity = gravity;
+        let mut ctl = controller(&config);
+        window_xyz(&mut ctl, 0.0, turned);
+        ctl.update_pose(1.0, Pose2::default());
+        assert_eq!(ctl.tick(1.0).status.state, DriveState::Stopped(StopReason::ImuGravity), "{gravity:?}");
+        let fault = ctl.gravity_fault().expect("a fault");
+        let h = fault.horizontal.expect("gravity found on x");
+        assert!(h.axis == Axis::X && (h.mean_mps2 - G).abs() < 0.1 && fault.fits.is_none(), "{fault:?}");
+    }
+    // Level, on a 30° slope (g/2 on x), and over a 25 cm drop (free fall, then the impact),
+    // gravity is on z: each window fits.
+    let mut ctl = controller(&ControllerConfig::default());
+    let slope = 30f64.to_radians();
+    window_xyz(&mut ctl, 0.0, |t| [G * slope.sin(), 0.0, G * slope.cos() + vibration(t)]);
+    assert_eq!(ctl.gravity_fault(), None);
+    // 0.226 s of free fall reach 2.2 m/s; 50 ms later the ground takes it back.
+    window_xyz(&mut ctl, 1.0, |t| {
+        let z = match t - 1.0 {
+            s if (0.3..0.526).contains(&s) => 0.0,
+            s if (0.526..0.576).contains(&s) => G + 2.2 / 0.05,
+            _ => G,
+        };
+        [0.0, 0.0, z + vibration(t)]
+    });
+    assert_eq!(ctl.gravity_fault(), None);
+}
+
 #[test]
 fn a_regulator_at_its_floor_is_reported_and_holds_the_floor() {
     let mut config = ControllerConfig::paper();

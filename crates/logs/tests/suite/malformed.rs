@@ -22,6 +22,20 @@ fn header_only() {
 }
 
 #[test]
+fn a_file_cut_short_is_refused_at_its_last_line() {
+    // A log cut while it was written: its last number, 9.81, reads as 9 (a probe's
+    // `head -c` of a real log went through `analyze` and `tune` with exit 0).
+    let e = read(b"time,az\n0,9.8\n0.01,9").unwrap_err();
+    assert!(matches!(e, LogError::CutShort { line: 3, .. }), "{e:?}");
+    assert!(e.to_string().starts_with("log.csv line 3: the last line has no line end"), "{e}");
+    // Every line end ends a last line: LF, CRLF and a lone CR.
+    for end in ["\n", "\r\n", "\r"] {
+        let text = format!("time,az{end}0,9.8{end}0.01,9.81{end}");
+        assert_eq!(read(text.as_bytes()).unwrap().len(), 2, "{end:?}");
+    }
+}
+
+#[test]
 fn missing_column_lists_the_header() {
     let e = read(b"time,ax\n0,1\n").unwrap_err().to_string();
     assert_eq!(e, "log.csv: no column `az` in the header (columns: time, ax)");

@@ -52,11 +52,11 @@ pub(super) fn tune_for(
     let r0 = m.aw_mps2.or(args.r0);
     let group = args.target_group.as_deref();
     if let Some(v) = args.target_speed_mps {
-        return Ok((tune(windows, &Target { speed_mps: v, r0, group }).data()?, v));
+        return Ok((tune(windows, &Target { speed_mps: v, r0, group, measure: m.measure }).data()?, v));
     }
     // Any speed finds the groups' comfort speeds; then the target group's is the target.
-    let first = tune(windows, &Target { speed_mps: top_mps, r0, group }).data()?;
+    let first = tune(windows, &Target { speed_mps: top_mps, r0, group, measure: m.measure }).data()?;
     let comfort = first.target().and_then(|g| g.oracle_speed_mps).unwrap_or(top_mps);
     let v = comfort.clamp(lqri_core::regulator::MIN_FLOOR_MPS, top_mps);
-    Ok((tune(windows, &Target { speed_mps: v, r0, group }).data()?, v))
+    Ok((tune(windows, &Target { speed_mps: v, r0, group, measure: m.measure }).data()?, v))
 }
