@@ -29,6 +29,17 @@ pub(super) fn warnings(args: &TuneArgs, t: &Tuning, (target_mps, given): (f64, b
     if given && args.target_speed_mps.is_none() {
         comfort_speed_warnings(t, target_mps);
     }
+    let few = lqri_replay::ground::MIN_SPEED_WINDOWS;
+    if target.windows < few {
+        // A log of 8 s behind a set point said nothing of it (a probe's, cut from a real one).
+        say(format!(
+            "warning: group {}'s fit rests on {} straight, steady window{} (a replay plays a speed from {} or more): is a log short, or cut?",
+            target.label,
+            target.windows,
+            if target.windows == 1 { "" } else { "s" },
+            few
+        ));
+    }
     if args.label.is_empty() && t.groups.len() > 1 {
         // A forgotten --label changed r0 by 55 % in a trial: the fit's levels are per group.
         say(format!(
