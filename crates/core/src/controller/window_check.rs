@@ -109,14 +109,15 @@ fn published_z(mean_z_mps2: f64, gravity: Gravity) -> f64 {
     }
 }
 
-/// How far beyond z's a horizontal mean must be, in g, for gravity to be on it: the z axis
-/// then more than 77° from the vertical (a 30° slope puts g/2 on x; the simulator's roughest
-/// ground, ISO class H, rolls its robots past 45° for a second at a time).
+/// How far beyond z's (as published) a horizontal mean must be, in g, for gravity to be on
+/// it: with gravity included the z axis then more than 77° from the vertical (a 30° slope puts
+/// g/2 on x; the simulator's roughest ground, ISO class H, rolls its robots past 45° for a
+/// second at a time); with gravity removed, z near 0, beyond what a hard turn puts on y (a
+/// spin at 4 rad/s, 0.3 m off its axis: 4.8 m/s²).
 const TURNED_MARGIN_G: f64 = 0.75;
 
 /// Gravity on x or y: the mean's magnitude within g/2 of g (else the mean is the body's own
-/// motion, not gravity), beyond g/2 on that axis, and with gravity included beyond z's by
-/// [`TURNED_MARGIN_G`]. With gravity removed every axis's mean should be near 0.
+/// motion, not gravity), and that axis's mean [`TURNED_MARGIN_G`] beyond z's.
 fn horizontal_gravity(mean_mps2: [f64; 3], gravity: Gravity) -> Option<HorizontalGravity> {
     let g = STANDARD_GRAVITY_MPS2;
     let [x, y, _] = mean_mps2;
@@ -124,12 +125,9 @@ fn horizontal_gravity(mean_mps2: [f64; 3], gravity: Gravity) -> Option<Horizonta
     if !(0.5 * g..=1.5 * g).contains(&(x * x + y * y + z * z).sqrt()) {
         return None;
     }
-    let beyond = |m: f64| {
-        m.abs() > 0.5 * g && (gravity == Gravity::Removed || m.abs() - z.abs() > TURNED_MARGIN_G * g)
-    };
     [(Axis::X, x), (Axis::Y, y)]
         .into_iter()
-        .filter(|(_, m)| beyond(*m))
+        .filter(|(_, m)| m.abs() - z.abs() > TURNED_MARGIN_G * g)
         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
         .map(|(axis, mean_mps2)| HorizontalGravity { axis, mean_mps2 })
 }

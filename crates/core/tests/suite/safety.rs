@@ -119,6 +119,13 @@ fn an_imu_mounted_turned_stops_the_robot_whichever_the_gravity_setting() {
         let h = fault.horizontal.expect("gravity found on x");
         assert!(h.axis == Axis::X && (h.mean_mps2 - G).abs() < 0.1 && fault.fits.is_none(), "{fault:?}");
     }
+    // A hard turn puts 5 m/s² on y (a spin at 4 rad/s, 0.3 m off its axis): with gravity
+    // removed, z near 0, that is not gravity either.
+    let mut config = ControllerConfig::default();
+    config.imu.gravity = Gravity::Removed;
+    let mut ctl = controller(&config);
+    window_xyz(&mut ctl, 0.0, |t| [0.0, 5.0, vibration(t)]);
+    assert_eq!(ctl.gravity_fault(), None);
     // Level, on a 30° slope (g/2 on x), and over a 25 cm drop (free fall, then the impact),
     // gravity is on z: each window fits.
     let mut ctl = controller(&ControllerConfig::default());
