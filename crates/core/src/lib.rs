@@ -44,8 +44,8 @@ pub mod tracking;
 
 pub use config::{ControllerConfig, Gravity, J100_TRACK_WIDTH_M, Mode, ValidConfig};
 pub use controller::{
-    Command, Counts, DriveState, GravityFault, HorizontalGravity, LiveConfig, LqriController, NoProgress,
-    Status, StopReason,
+    Command, Counts, DriveState, GravityFault, HorizontalAxis, HorizontalGravity, LiveConfig, LqriController,
+    NoProgress, Status, StopReason,
 };
 pub use error::{ConfigError, LqrError};
 pub use measure::{Measure, MeasureMeter};

@@ -144,10 +144,10 @@ pub struct GroupTune {
 pub enum SlopeSource {
     /// Fitted to the groups that span speeds.
     Fitted,
-    /// No group spans speeds: the regulator's default.
+    /// No group spans speeds: the measure's default ([`lqri_core::Measure::default_slope`]).
     Default,
     /// The groups span speeds, but the slope fitted to them is not above 0 (the measure does
-    /// not grow with speed in these logs): the regulator's default.
+    /// not grow with speed in these logs): the measure's default.
     NotRising,
 }
 

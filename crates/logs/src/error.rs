@@ -79,8 +79,8 @@ pub enum LogError {
     },
     /// The last row has no line end: the file may have been cut in the middle of a number.
     #[error(
-        "{file} line {line}: the last line has no line end, as a file cut short while it was written \
-         has (its last number may be cut too); if the file is whole, end it with a newline"
+        "{file} line {line}: the last line has no line end: the file may have been cut short while it \
+         was written (its last number cut too); if it is whole, end it with a newline"
     )]
     CutShort {
         /// The file.

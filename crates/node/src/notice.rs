@@ -187,15 +187,11 @@ impl GoalRefusal {
 /// What the IMU's gravity says and which setting fits.
 pub fn describe_gravity(g: &GravityFault) -> String {
     if let Some(h) = g.horizontal {
-        let axis = match h.axis {
-            lqri_core::config::Axis::X => "x",
-            lqri_core::config::Axis::Y => "y",
-            lqri_core::config::Axis::Z => "z",
-        };
         return format!(
-            "the IMU's mean acceleration on {axis} is {} m/s², on z {} m/s²: gravity is not on its z axis \
-             (is it mounted turned, or its messages in another frame than the robot's?); the robot is \
-             stopped, whichever controller.imu.gravity says (\"{}\")",
+            "the IMU's mean acceleration on {} is {} m/s², on z {} m/s²: gravity is not on its z axis \
+             (is it mounted turned, or its messages in another frame than the robot's? republish them in \
+             the robot's frame); the robot is stopped, whichever controller.imu.gravity says (\"{}\")",
+            h.axis.as_str(),
             lqri_core::error::measured(h.mean_mps2, 2),
             lqri_core::error::measured(g.mean_z_mps2, 2),
             g.setting.as_str()
@@ -292,7 +288,7 @@ mod tests {
 
     #[test]
     fn gravity_on_a_horizontal_axis_is_named_and_no_setting_advised() {
-        let h = lqri_core::HorizontalGravity { axis: lqri_core::config::Axis::X, mean_mps2: 9.818 };
+        let h = lqri_core::HorizontalGravity { axis: lqri_core::HorizontalAxis::X, mean_mps2: 9.818 };
         let g = GravityFault {
             mean_z_mps2: 0.06,
             setting: lqri_core::Gravity::Removed,

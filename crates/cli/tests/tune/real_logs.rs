@@ -258,7 +258,7 @@ fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
     assert_eq!(one["slope"], 1.0, "{said}");
     assert_eq!(one["config"]["regulator"]["slope"], 1.0);
     assert!(!said.contains("straight, steady window"), "{said}");
-    // 8 s of it: a fit on 3 windows, said.
+    // 8 s of it: a fit on 8 windows, said.
     let short = dir.join("short.csv");
     let text = std::fs::read_to_string(fast.split(',').next().unwrap()).unwrap();
     let head: Vec<&str> = text.lines().take(801).collect();
@@ -266,7 +266,7 @@ fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
     let wheels = fast.split(',').nth(1).unwrap();
     let short_log = format!("{},{wheels}", short.display());
     let (_, said) = tune_json(&["--measure", "iso2631", "--target-speed-mps", "0.55", &short_log]);
-    assert!(said.contains("straight, steady windows (a replay plays a speed from 10 or more)"), "{said}");
+    assert!(said.contains("rests on only 8 straight, steady windows, fewer than 10"), "{said}");
     // --r0 is r's; a_w has --target-aw-mps2.
     let e = lqri(&["tune", "--vehicle", "husky", "--measure", "iso2631", "--r0", "0.01", &fast]);
     assert_eq!(e.status.code(), Some(2));

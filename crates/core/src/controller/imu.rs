@@ -51,7 +51,8 @@ impl LqriController {
         let values = values.get(..used).unwrap_or(&[]);
         if values.iter().chain(&[accel[2]]).all(|v| v.is_finite()) {
             self.last_good_imu_s = Some(t_s);
-            self.window_z.push(accel, self.grid.meter().window_samples() / 2);
+            let meter = self.grid.meter();
+            self.window_z.push(accel, 2 * meter.filled() < meter.window_samples());
         } else {
             self.rejected_imu += 1;
         }
@@ -123,7 +124,9 @@ impl LqriController {
     /// The gravity and stuck-sensor check of a window that just ended: true when it lets the
     /// regulator learn from the window.
     fn check_gravity(&mut self) -> bool {
-        match std::mem::take(&mut self.window_z).judge(self.gravity) {
+        // A half of under a quarter of a window's samples (most of it lost) is not judged.
+        let min_half = u32::try_from(self.grid.meter().window_samples() / 4).unwrap_or(u32::MAX);
+        match std::mem::take(&mut self.window_z).judge(self.gravity, min_half) {
             Verdict::Empty => self.gravity_fault.is_none() && !self.frozen,
             Verdict::Frozen => {
                 self.frozen = true;
@@ -140,8 +143,8 @@ impl LqriController {
         }
     }
 
-    /// Why the last window's vertical acceleration contradicts `imu.gravity`, if it does;
-    /// while it does, the closed loop is stopped ([`StopReason::ImuGravity`]).
+    /// Why the last window's acceleration contradicts `imu.gravity` (or puts gravity on x or
+    /// y), if it does; while it does, the closed loop is stopped ([`StopReason::ImuGravity`]).
     pub fn gravity_fault(&self) -> Option<GravityFault> {
         self.gravity_fault
     }

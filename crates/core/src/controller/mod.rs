@@ -29,7 +29,9 @@ pub use pose_check::{PoseTrack, PoseVerdict};
 pub use progress::NoProgress;
 use progress::ProgressWatch;
 
-pub use status::{Command, Counts, DriveState, GravityFault, HorizontalGravity, Status, StopReason};
+pub use status::{
+    Command, Counts, DriveState, GravityFault, HorizontalAxis, HorizontalGravity, Status, StopReason,
+};
 pub use window_check::SATURATED_RATIO;
 use window_check::WindowMean;
 

@@ -127,10 +127,11 @@ pub struct Command {
     pub status: Status,
 }
 
-/// A window whose mean vertical acceleration contradicts `imu.gravity`.
+/// A window whose mean acceleration contradicts `imu.gravity`, or puts gravity on x or y.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GravityFault {
-    /// The window's mean z acceleration as the driver published it, m/s².
+    /// The mean z acceleration as the driver published it, m/s²: the window's, or with
+    /// [`Self::horizontal`] that of the part (the window or a half of it) gravity was found in.
     pub mean_z_mps2: f64,
     /// The setting in force.
     pub setting: Gravity,
@@ -142,11 +143,30 @@ pub struct GravityFault {
     pub horizontal: Option<HorizontalGravity>,
 }
 
+/// A horizontal axis of the IMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HorizontalAxis {
+    /// Forward.
+    X,
+    /// Left.
+    Y,
+}
+
+impl HorizontalAxis {
+    /// Its name: `x` or `y`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            HorizontalAxis::X => "x",
+            HorizontalAxis::Y => "y",
+        }
+    }
+}
+
 /// Gravity on a horizontal axis of the IMU.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HorizontalGravity {
-    /// The axis, x or y.
-    pub axis: crate::config::Axis,
+    /// The axis.
+    pub axis: HorizontalAxis,
     /// Its mean acceleration, m/s², as published.
     pub mean_mps2: f64,
 }

@@ -1,8 +1,8 @@
 //! The checks on each window's raw acceleration: that its mean fits the configured gravity
 //! convention, with gravity on the z axis, and that the sensor is not stuck on one value.
 
-use super::status::{GravityFault, HorizontalGravity};
-use crate::config::{Axis, Gravity, STANDARD_GRAVITY_MPS2};
+use super::status::{GravityFault, HorizontalAxis, HorizontalGravity};
+use crate::config::{Gravity, STANDARD_GRAVITY_MPS2};
 
 /// Running sums of the current window's acceleration (z with gravity, as the check reads it;
 /// x and y as published), over its first half and over all of it, and its longest run of one
@@ -33,13 +33,14 @@ pub(super) enum Verdict {
 
 impl WindowMean {
     /// A good sample's acceleration, m/s², with gravity on z (added back if the driver removed
-    /// it), `half` the samples in the first half of a window.
-    pub(super) fn push(&mut self, accel_mps2: [f64; 3], half: usize) {
+    /// it); `first_half`: the window's grid had not yet filled half its slots (so the halves
+    /// are halves in time, whatever the IMU's rate or its lost samples).
+    pub(super) fn push(&mut self, accel_mps2: [f64; 3], first_half: bool) {
         let az = accel_mps2[2];
         for (s, a) in self.sum.iter_mut().zip(accel_mps2) {
             *s += a;
         }
-        if (self.n as usize) < half {
+        if first_half {
             for (s, a) in self.first.iter_mut().zip(accel_mps2) {
                 *s += a;
             }
@@ -51,9 +52,10 @@ impl WindowMean {
         self.last = Some(az);
     }
 
-    /// The window's verdict under the `gravity` convention: gravity on z, in each half of the
-    /// window, and its mean within g/2 of g once corrected.
-    pub(super) fn judge(self, gravity: Gravity) -> Verdict {
+    /// The window's verdict under the `gravity` convention: gravity on z, in the window and in
+    /// each half of it that holds at least `min_half` samples, and its mean within g/2 of g
+    /// once corrected.
+    pub(super) fn judge(self, gravity: Gravity, min_half: u32) -> Verdict {
         let WindowMean { first, n_first, sum, n, longest_run, .. } = self;
         if n == 0 {
             return Verdict::Empty;
@@ -65,11 +67,16 @@ impl WindowMean {
         let mean = |s: [f64; 3], k: u32| s.map(|a| a / f64::from(k.max(1)));
         let second = [sum[0] - first[0], sum[1] - first[1], sum[2] - first[2]];
         // Each half on its own: a window in which the IMU turned (or its frame changed) is half
-        // one and half the other, and its mean may pass for either. A shock on an upright
-        // robot cannot trip it: a horizontal mean 0.75 g beyond z's (about g) is beyond 1.5 g
-        // in all, which is motion, not gravity.
-        let halves = [(first, n_first), (second, n - n_first), (sum, n)];
-        for (part, k) in halves.into_iter().filter(|(_, k)| *k > 0) {
+        // one and half the other, and its mean may pass for either. A turn in its first half
+        // or so leaves the second turned enough to tell; a later one is told by the next
+        // window. A shock on an upright robot cannot trip it: a horizontal mean 0.75 g beyond
+        // z's (about g) is beyond 1.5 g in all, which is motion, not gravity. A half of a few
+        // samples (a window mostly lost) says too little to stop the robot on.
+        let parts = [(sum, n), (first, n_first), (second, n - n_first)];
+        for (i, (part, k)) in parts.into_iter().enumerate() {
+            if k == 0 || (i > 0 && k < min_half) {
+                continue;
+            }
             if let Some(horizontal) = horizontal_gravity(mean(part, k), gravity) {
                 let fault = GravityFault {
                     mean_z_mps2: published_z(mean(part, k)[2], gravity),
@@ -80,12 +87,14 @@ impl WindowMean {
                 return Verdict::Contradicts(fault);
             }
         }
-        let mean_z = mean(sum, n)[2];
+        let [x, y, mean_z] = mean(sum, n);
         if (0.5 * g..=1.5 * g).contains(&mean_z) {
             return Verdict::Fits;
         }
         let published = published_z(mean_z, gravity);
-        let fits = if published.abs() < 0.25 * g {
+        // "Removed" only if nothing else carries gravity either: an IMU 76° from upright has
+        // z near 0 and most of g on x, and no setting fits it.
+        let fits = if published.abs() < 0.25 * g && x.hypot(y) < 0.25 * g {
             Some(Gravity::Removed)
         } else if (0.5 * g..=1.5 * g).contains(&published) {
             Some(Gravity::Included)
@@ -125,7 +134,7 @@ fn horizontal_gravity(mean_mps2: [f64; 3], gravity: Gravity) -> Option<Horizonta
     if !(0.5 * g..=1.5 * g).contains(&(x * x + y * y + z * z).sqrt()) {
         return None;
     }
-    [(Axis::X, x), (Axis::Y, y)]
+    [(HorizontalAxis::X, x), (HorizontalAxis::Y, y)]
         .into_iter()
         .filter(|(_, m)| m.abs() - z.abs() > TURNED_MARGIN_G * g)
         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))

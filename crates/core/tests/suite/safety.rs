@@ -117,8 +117,18 @@ fn an_imu_mounted_turned_stops_the_robot_whichever_the_gravity_setting() {
         assert_eq!(ctl.tick(1.0).status.state, DriveState::Stopped(StopReason::ImuGravity), "{gravity:?}");
         let fault = ctl.gravity_fault().expect("a fault");
         let h = fault.horizontal.expect("gravity found on x");
-        assert!(h.axis == Axis::X && (h.mean_mps2 - G).abs() < 0.1 && fault.fits.is_none(), "{fault:?}");
+        assert!(
+            h.axis == lqri_core::HorizontalAxis::X && (h.mean_mps2 - G).abs() < 0.1 && fault.fits.is_none(),
+            "{fault:?}"
+        );
     }
+    // 76° from upright: z near 0 (under g/4) and most of g on x, short of the margin. The z
+    // check refuses it, and must not advise "removed".
+    let mut ctl = controller(&ControllerConfig::default());
+    let tilt = 76f64.to_radians();
+    window_xyz(&mut ctl, 0.0, |t| [G * tilt.sin(), 0.0, G * tilt.cos() + vibration(t)]);
+    let fault = ctl.gravity_fault().expect("a fault");
+    assert!(fault.horizontal.is_none() && fault.fits.is_none(), "{fault:?}");
     // A hard turn puts 5 m/s² on y (a spin at 4 rad/s, 0.3 m off its axis): with gravity
     // removed, z near 0, that is not gravity either.
     let mut config = ControllerConfig::default();

@@ -9,8 +9,8 @@ use lqri_fit::tune::Tuning;
 use super::TuneArgs;
 
 /// The warnings about the tuning, on stderr (they hold with `--json` too): a target beyond the
-/// target group's speeds, logs each their own group, groups that disagree on `r0`, a slope
-/// fitted over a narrow span of speeds.
+/// target group's speeds, a target group of few windows, logs each their own group, groups
+/// that disagree on `r0`, a slope fitted over a narrow span of speeds.
 pub(super) fn warnings(args: &TuneArgs, t: &Tuning, (target_mps, given): (f64, bool)) {
     let Some(target) = t.target() else { return };
     let say = |text: String| crate::failure::note(&text);
@@ -33,7 +33,7 @@ pub(super) fn warnings(args: &TuneArgs, t: &Tuning, (target_mps, given): (f64, b
     if target.windows < few {
         // A log of 8 s behind a set point said nothing of it (a probe's, cut from a real one).
         say(format!(
-            "warning: group {}'s fit rests on {} straight, steady window{} (a replay plays a speed from {} or more): is a log short, or cut?",
+            "warning: group {}'s fit rests on only {} straight, steady window{}, fewer than {}: is a log short, or cut?",
             target.label,
             target.windows,
             if target.windows == 1 { "" } else { "s" },
