@@ -105,7 +105,10 @@ fn load_axes(spec: &str, axes: Axes) -> Result<RunLog, FitError> {
 /// neither x nor y is seen to carry gravity: a z that is not up would otherwise pass for one
 /// whose driver removed gravity. A reading the node would take for no measurement on x or y
 /// (non-finite, or beyond ±16 g) is no measurement on z either.
-fn checked_vertical(mut all: lqri_logs::CsvColumns, spec: &str) -> Result<lqri_logs::CsvColumns, FitError> {
+pub fn checked_vertical(
+    mut all: lqri_logs::CsvColumns,
+    spec: &str,
+) -> Result<lqri_logs::CsvColumns, FitError> {
     if all.signals.len() != 3 {
         return Ok(all);
     }

@@ -109,6 +109,20 @@ fn a_log_that_cannot_give_an_a_w_is_refused_by_its_column() {
         failure(&["analyze", s(&fine), "--measure", "iso2631", "--vector-sum", "--signal", "az,ay,ax"]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("gravity is on a horizontal axis"), "{err}");
+    // An IMU mounted turned, gravity on x and z near 0: z passed for a gravity-removed
+    // vertical, and Wk weighed a horizontal axis. It is refused by x's mean, as `tune` does.
+    let mut text = String::from("time,ax,ay,az\n");
+    for i in 0..300 {
+        let t = i as f64 / 100.0;
+        text.push_str(&format!("{t},{},0.01,{}\n", 9.81 + 0.5 * (40.0 * t).sin(), 0.1 * (7.0 * t).sin()));
+    }
+    let turned = temp("aw_turned.csv", text.as_bytes());
+    let (code, err) = failure(&["analyze", s(&turned), "--measure", "iso2631"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("mean `ax` acceleration 9.8") && err.contains("gravity is on a horizontal axis"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -48,10 +48,33 @@ pub(super) fn speed_track(
 }
 
 /// The log's time and signal columns, from CSV or MCAP (told apart by the file's first bytes)
-/// or a rosbag2 folder; and where they came from, for the odometry.
+/// or a rosbag2 folder; and where they came from, for the odometry. With `--measure iso2631`
+/// on the vertical alone, x and y are read too where the log has them, and a log in which
+/// either carries gravity (an IMU mounted turned) is refused, as `tune` and `replay` refuse
+/// it: its z, near 0, would pass for a gravity-removed vertical, and Wk weigh a horizontal axis.
 pub(super) fn read_log(
     args: &AnalyzeArgs,
     signals: &[&str],
+) -> Result<(lqri_logs::CsvColumns, Source), Failure> {
+    let turned = args.measure == super::MeasureArg::Iso2631 && args.vector_sum.is_none() && signals == ["az"];
+    if !turned {
+        return read_axes(args, signals, &[]);
+    }
+    let (all, source) = read_axes(args, &["ax", "ay", "az"], &["ax", "ay"])?;
+    let name = args.file().display().to_string();
+    let vertical = lqri_fit::runs::checked_vertical(all, &name).map_err(|e| Failure {
+        code: crate::failure::EXIT_DATA,
+        error: anyhow::anyhow!("{name}: {e} (--measure iso2631 weighs z as the vertical)"),
+    })?;
+    Ok((vertical, source))
+}
+
+/// [`read_log`] of `signals`; a CSV's `optional` columns (the first of `signals`) are read only
+/// where its header has them all.
+fn read_axes(
+    args: &AnalyzeArgs,
+    signals: &[&str],
+    optional: &[&str],
 ) -> Result<(lqri_logs::CsvColumns, Source), Failure> {
     let name = args.file().display().to_string();
     // A flag for the other format would be ignored: say so rather than answer without it.
@@ -83,7 +106,10 @@ pub(super) fn read_log(
             }
             let time_column = args.time_column.as_deref().unwrap_or("time");
             let reader = lqri_logs::csv_log::LineLimit::new(std::io::BufReader::new(reader));
-            return lqri_logs::read_csv(reader, &name, time_column, signals).data().map(|c| (c, Source::Csv));
+            let required = signals.get(optional.len()..).unwrap_or(signals);
+            return lqri_logs::read_csv_optional(reader, &name, time_column, required, optional)
+                .data()
+                .map(|c| (c, Source::Csv));
         }
         lqri_logs::OpenLog::Mcap(bytes) => bytes,
     };
