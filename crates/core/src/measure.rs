@@ -41,10 +41,10 @@ impl Measure {
     /// The slope `d ln m / d ln v` `lqri tune` writes for this measure when no log fits one,
     /// and the benchmark and the replay use with `a_w` (a hand-written configuration keeps
     /// `regulator.slope`'s own default, 2, whatever its measure): the regulator's default 2
-    /// for `r`, half that for `a_w`, an amplitude where
-    /// `r` is (nearly) a power (`r` grows as `a_w²` when the spectrum keeps its shape). With 2
-    /// on `a_w`, the simulated Husky's flooring and ice met the time bar in 26 and 37 of 40
-    /// runs; with 1, 34 and 40 (docs/COMFORT.md).
+    /// for `r`, half that for `a_w`, an amplitude where `r` is (nearly) a power (`r` grows as
+    /// `a_w²` when the spectrum keeps its shape). With 2 on `a_w`, the simulated Husky's
+    /// flooring and ice met the time bar in 26 and 37 of 40 runs; with 1, 34 and 40
+    /// (docs/COMFORT.md).
     pub const fn default_slope(self) -> f64 {
         match self {
             Measure::Ratio => crate::regulator::DEFAULT_SLOPE,
