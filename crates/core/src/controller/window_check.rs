@@ -77,9 +77,10 @@ impl WindowMean {
             if k == 0 || (i > 0 && k < min_half) {
                 continue;
             }
-            if let Some(horizontal) = horizontal_gravity(mean(part, k), gravity) {
+            let m = mean(part, k);
+            if let Some(horizontal) = horizontal_gravity(m, gravity) {
                 let fault = GravityFault {
-                    mean_z_mps2: published_z(mean(part, k)[2], gravity),
+                    mean_z_mps2: published_z(m[2], gravity),
                     setting: gravity,
                     fits: None,
                     horizontal: Some(horizontal),

@@ -172,50 +172,74 @@ fn the_controller_regulates_a_w_of_its_windows_and_keeps_the_dose() {
     assert!((exposure.mtvv_mps2().unwrap() - expected).abs() < 1e-9);
 }
 
+/// The 4 Hz sine of 0.8 m/s² the dose tests play: its weighted amplitude `b`.
+const SINE: (f64, f64) = (0.8, 4.0);
+
+/// `samples` at 100 Hz into an `a_w` controller, `accel(i, sine)` each (the sine's value at
+/// sample `i`): the controller, and each window's `a_w` and the VDV after it.
+fn dose_run(
+    samples: u32,
+    accel: impl Fn(u32, f64) -> [f64; 3],
+) -> (lqri_core::LqriController, Vec<(Option<f64>, f64)>) {
+    let (amplitude, f) = SINE;
+    let mut ctl = aw_controller();
+    let mut last = Vec::new();
+    for i in 0..samples {
+        let t = f64::from(i) / 100.0;
+        let sine = amplitude * (std::f64::consts::TAU * f * t).sin();
+        if ctl.push_imu(t, accel(i, sine)).is_some() {
+            last.push((ctl.last_aw_mps2(), ctl.exposure().unwrap().vdv()));
+        }
+    }
+    (ctl, last)
+}
+
+/// The sine's VDV over `seconds`: (∫ b⁴ sin⁴ dt)^¼ = (3/8·b⁴·seconds)^¼.
+fn sine_vdv(seconds: f64) -> f64 {
+    (0.375 * (SINE.0 * WK.magnitude(SINE.1)).powi(4) * seconds).powf(0.25)
+}
+
+/// The run's MTVV is the sine's r.m.s.: nothing refused entered it.
+fn assert_mtvv_is_the_sines(ctl: &lqri_core::LqriController) {
+    let mtvv = ctl.exposure().unwrap().mtvv_mps2().unwrap();
+    let rms = SINE.0 * WK.magnitude(SINE.1) / std::f64::consts::SQRT_2;
+    assert!((mtvv - rms).abs() < 1e-9, "MTVV {mtvv}");
+}
+
 #[test]
 fn windows_the_imu_checks_refuse_stay_out_of_the_dose() {
     // 2 s of a 4 Hz sine on gravity, then 3 s of the same sine with spikes that lift the
     // window's mean z to 15 m/s² (gravity contradicted), then 3 s of a stuck z, then the sine.
-    let (amplitude, f) = (0.8, 4.0);
-    let b = amplitude * WK.magnitude(f);
-    let mut ctl = aw_controller();
-    let mut last = Vec::new();
-    for i in 0..1000u32 {
-        let t = f64::from(i) / 100.0;
-        let sine = amplitude * (std::f64::consts::TAU * f * t).sin();
+    let (ctl, last) = dose_run(1000, |i, sine| {
         let az = match i {
             200..500 if i % 20 == 0 => 120.0,
             200..500 => 15.0 + sine,
             500..800 => 9.81,
             _ => 9.81 + sine,
         };
-        if ctl.push_imu(t, [0.0, 0.0, az]).is_some() {
-            last.push((ctl.last_aw_mps2(), ctl.exposure().unwrap().vdv()));
-        }
-    }
+        [0.0, 0.0, az]
+    });
     assert_eq!(last.len(), 10);
-    let vdv_of = |seconds: f64| (0.375 * b.powi(4) * seconds).powf(0.25);
     // The refused windows give no a_w and add nothing to the dose.
     for (k, (aw, vdv)) in last.iter().enumerate() {
         match k {
             0 | 1 => {
-                assert!(aw.is_some() && (vdv - vdv_of(k as f64 + 1.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}")
+                assert!(aw.is_some() && (vdv - sine_vdv(k as f64 + 1.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}")
             }
-            2..8 => assert!(aw.is_none() && (vdv - vdv_of(2.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}"),
+            2..8 => assert!(aw.is_none() && (vdv - sine_vdv(2.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}"),
             // The sine again: its seconds add on to the first two.
             _ => {
                 let good = k as f64 - 5.0;
                 assert!(
-                    aw.is_some() && (vdv - vdv_of(good)).abs() < 1e-9,
+                    aw.is_some() && (vdv - sine_vdv(good)).abs() < 1e-9,
                     "{k}: {aw:?} {vdv} against {}",
-                    vdv_of(good)
+                    sine_vdv(good)
                 );
             }
         }
     }
-    // The largest running r.m.s. is the sine's: the spikes never entered it.
-    let mtvv = ctl.exposure().unwrap().mtvv_mps2().unwrap();
-    assert!((mtvv - b / std::f64::consts::SQRT_2).abs() < 1e-9, "MTVV {mtvv}");
+    // The spikes never entered the largest running r.m.s.
+    assert_mtvv_is_the_sines(&ctl);
 }
 
 #[test]
@@ -224,25 +248,13 @@ fn a_window_in_which_the_imu_turned_stays_out_of_the_dose() {
     // frame changed) for good. The window from 2 to 3 s is half each: its mean z (about g/2)
     // passed the check, and the step in it read as "extremely uncomfortable" for the rest of
     // the run's MTVV.
-    let (amplitude, f) = (0.8, 4.0);
-    let b = amplitude * WK.magnitude(f);
-    let mut ctl = aw_controller();
-    let mut last = Vec::new();
-    for i in 0..500u32 {
-        let t = f64::from(i) / 100.0;
-        let sine = amplitude * (std::f64::consts::TAU * f * t).sin();
-        let a = if i < 250 { [0.0, 0.0, 9.81 + sine] } else { [9.81, 0.0, sine] };
-        if ctl.push_imu(t, a).is_some() {
-            last.push((ctl.last_aw_mps2(), ctl.exposure().unwrap().vdv()));
-        }
-    }
+    let (ctl, last) =
+        dose_run(500, |i, sine| if i < 250 { [0.0, 0.0, 9.81 + sine] } else { [9.81, 0.0, sine] });
     assert_eq!(last.len(), 5);
-    let vdv_two_s = (0.375 * b.powi(4) * 2.0).powf(0.25);
     for (k, (aw, vdv)) in last.iter().enumerate().skip(2) {
-        assert!(aw.is_none() && (vdv - vdv_two_s).abs() < 1e-9, "{k}: {aw:?} {vdv}");
+        assert!(aw.is_none() && (vdv - sine_vdv(2.0)).abs() < 1e-9, "{k}: {aw:?} {vdv}");
     }
-    let mtvv = ctl.exposure().unwrap().mtvv_mps2().unwrap();
-    assert!((mtvv - b / std::f64::consts::SQRT_2).abs() < 1e-9, "MTVV {mtvv}");
+    assert_mtvv_is_the_sines(&ctl);
     assert!(ctl.gravity_fault().and_then(|g| g.horizontal).is_some());
 }
 
