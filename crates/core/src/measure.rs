@@ -41,14 +41,18 @@ impl Measure {
     /// The slope `d ln m / d ln v` `lqri tune` writes for this measure when no log fits one,
     /// and the benchmark and the replay use with `a_w` (a hand-written configuration keeps
     /// `regulator.slope`'s own default, 2, whatever its measure): the regulator's default 2
-    /// for `r`, half that for `a_w`, an amplitude where `r` is (nearly) a power (`r` grows as
-    /// `a_w²` when the spectrum keeps its shape). With 2 on `a_w`, the simulated Husky's
-    /// flooring and ice met the time bar in 26 and 37 of 40 runs; with 1, 34 and 40
+    /// for `r`; for `a_w` 0.8, measured. `a_w` is an amplitude where `r` is (nearly) a power,
+    /// so a spectrum that kept its shape would give half of `r`'s; but as a robot speeds up its
+    /// vibration moves to frequencies where Wk falls, and `a_w` grows more slowly still: 0.6–0.95
+    /// on the real Husky's asphalt, ice and snow (BorealTC), about 0.9 on the simulated Husky,
+    /// 1.3 on the simulated Jackal. Among 0.7, 0.8 and 1, 0.8 is the one whose runs met the
+    /// benchmark's and the replay's bars at 0.5 m/s² on both robots and the real ground: with
+    /// 1 the replay's ice missed its share bar, with 0.7 the Jackal's grass and mulch theirs
     /// (docs/COMFORT.md).
     pub const fn default_slope(self) -> f64 {
         match self {
             Measure::Ratio => crate::regulator::DEFAULT_SLOPE,
-            Measure::Iso2631 => 1.0,
+            Measure::Iso2631 => 0.8,
         }
     }
 

@@ -1,5 +1,5 @@
 //! `lqri experiment replay`: the regulator on real recorded ground. For each terrain and each
-//! speed asked for, the set point is the median `r` the replay plant gives at that speed (so
+//! speed asked for, the set point is the median measure the replay plant gives at that speed (so
 //! the oracle is that speed), and 50 m runs with the Husky's robot defaults are judged against
 //! it seed by seed, as `experiment benchmark` judges them on the simulator.
 
@@ -118,6 +118,7 @@ pub fn controller(
     if measure == Measure::Iso2631 {
         c.regulator.slope = AW_SLOPE;
     }
+
     c.regulator.r0 = r0;
     c.vehicle.track_width_m = vehicle.track_width_m;
     c.regulator.v_lim_mps = vehicle.max_speed_mps;
@@ -141,9 +142,9 @@ pub fn run(
     for (g, ground) in grounds.iter().enumerate() {
         let others: Vec<&RecordedGround> =
             grounds.iter().enumerate().filter(|(j, _)| *j != g).map(|(_, x)| x).collect();
-        let slope = slope_beyond(ground, &others)?;
-        slopes.push(slope);
         let measure = settings.measure.measure;
+        let slope = slope_beyond(ground, &others, measure)?;
+        slopes.push(slope);
         if let Some(a) = settings.measure.set_point {
             set_points.push((ground, slope, set_point_of(ground, slope, a, measure)?));
             continue;
@@ -216,12 +217,12 @@ fn set_point(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> R
             high,
         });
     }
-    set_point_with(ground, slope, v, r0, &ratios)
+    set_point_with(ground, (measure, slope), v, r0, &ratios)
 }
 
 /// The windows of a constant-speed play at `v` of the loop there, in `measure`.
 fn played_at(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> Result<Vec<f64>, ReplayError> {
-    let mut plant = ReplayPlant::new(ground, slope, 0);
+    let mut plant = ReplayPlant::new(ground, measure, slope, 0)?;
     let n = windows_to_play(plant.loop_samples(plant.nearest(v)), ground.window_samples);
     played(&mut plant, v, n, measure)
 }
@@ -248,18 +249,18 @@ fn set_point_of(
     }
     let oracle = oracle_speed(&points, a).unwrap_or_else(|| speeds.last().copied().unwrap_or(1.0));
     let windows = played_at(ground, slope, oracle, measure)?;
-    set_point_with(ground, slope, oracle, a, &windows)
+    set_point_with(ground, (measure, slope), oracle, a, &windows)
 }
 
 /// The set point `r0` at `v` with the oracle's windows `ratios` there.
 fn set_point_with(
     ground: &RecordedGround,
-    slope: f64,
+    (measure, slope): (Measure, f64),
     v: f64,
     r0: f64,
     ratios: &[f64],
 ) -> Result<SetPoint, ReplayError> {
-    let plant = ReplayPlant::new(ground, slope, 0);
+    let plant = ReplayPlant::new(ground, measure, slope, 0)?;
     let above = ratios.iter().filter(|r| **r > EXCEED_FACTOR * r0).count();
     Ok(SetPoint {
         terrain: ground.label.clone(),
@@ -288,14 +289,25 @@ fn one(
     }
     let limit_s = 2.0 * PATH_M / c.regulator.v_min_mps.max(0.05);
     let name = format!("{}-{:.2}-{seed}", ground.label, sp.at_speed_mps);
-    let closed = closed_loop::drive(&name, &mut ReplayPlant::new(ground, slope, seed), &c, vehicle, limit_s)?;
+    let closed = closed_loop::drive(
+        &name,
+        &mut ReplayPlant::new(ground, measure, slope, seed)?,
+        &c,
+        vehicle,
+        limit_s,
+    )?;
     let mut open = c.clone();
     open.mode = Mode::OpenLoop;
     open.regulator.v0_mps = sp.at_speed_mps;
     open.regulator.v_lim_mps = open.regulator.v_lim_mps.max(sp.at_speed_mps);
     open.regulator.v_min_mps = open.regulator.v_min_mps.min(sp.at_speed_mps);
-    let oracle =
-        closed_loop::drive(&name, &mut ReplayPlant::new(ground, slope, seed), &open, vehicle, limit_s)?;
+    let oracle = closed_loop::drive(
+        &name,
+        &mut ReplayPlant::new(ground, measure, slope, seed)?,
+        &open,
+        vehicle,
+        limit_s,
+    )?;
     Ok(ReplayRun {
         run: BenchRun {
             terrain: ground.label.clone(),

@@ -1,32 +1,36 @@
-//! The plant's median `r` against speed: straight lines in log–log between the recorded speeds'
-//! medians, and beyond the slowest and the fastest a line of a given slope (the slope the
-//! recordings share, [`lqri_fit::power_law::PowerLaw::common_slope`]).
+//! The plant's median measure (`r`, or `a_w`) against speed: straight lines in log–log between
+//! the recorded speeds' medians, and beyond the slowest and the fastest a line of a given slope
+//! (the slope the recordings share, [`lqri_fit::power_law::PowerLaw::common_slope`]).
+
+use lqri_core::Measure;
 
 use crate::ground::RecordedGround;
 
-/// `ln r` against `ln v`, piecewise linear.
+/// `ln m` against `ln v`, piecewise linear, for the measure `m` the plant follows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MedianCurve {
-    /// `(ln v, ln r)` of each recorded speed, slowest first.
+    /// `(ln v, ln m)` of each recorded speed, slowest first.
     points: Vec<(f64, f64)>,
-    /// `d ln r / d ln v` beyond the recorded speeds.
+    /// `d ln m / d ln v` beyond the recorded speeds.
     slope_beyond: f64,
 }
 
 impl MedianCurve {
-    /// The curve through `ground`'s recorded medians, with `slope_beyond` outside them.
-    pub fn of(ground: &RecordedGround, slope_beyond: f64) -> Self {
+    /// The curve through `ground`'s recorded medians of `measure`, with `slope_beyond` outside
+    /// them.
+    pub fn of(ground: &RecordedGround, measure: Measure, slope_beyond: f64) -> Self {
         let points = ground
             .speeds
             .iter()
-            .filter(|s| s.speed_mps > 0.0 && s.r_median() > 0.0)
-            .map(|s| (s.speed_mps.ln(), s.r_median().ln()))
+            .map(|s| (s.speed_mps, s.median(measure)))
+            .filter(|&(v, m)| v > 0.0 && m > 0.0)
+            .map(|(v, m)| (v.ln(), m.ln()))
             .collect();
         Self { points, slope_beyond }
     }
 
-    /// The median `r` at `speed_mps` (> 0), as its logarithm.
-    pub fn ln_r_at(&self, speed_mps: f64) -> f64 {
+    /// The median measure at `speed_mps` (> 0), as its logarithm.
+    pub fn ln_at(&self, speed_mps: f64) -> f64 {
         let x = speed_mps.ln();
         let (Some(&first), Some(&last)) = (self.points.first(), self.points.last()) else {
             return f64::NAN;

@@ -48,6 +48,11 @@ impl RecordedSpeed {
         median(self.ratios.iter().copied())
     }
 
+    /// Median of its windows' `measure`.
+    pub fn median(&self, measure: lqri_core::Measure) -> f64 {
+        median(self.values(measure).iter().copied())
+    }
+
     /// Standard deviation of `ln r` over its windows: the scatter a plant must keep.
     pub fn ln_r_sd(&self) -> f64 {
         ln_sd(&self.ratios)
@@ -176,9 +181,9 @@ impl RecordedGround {
         out
     }
 
-    /// Every window as `(speed m/s, r)`: what a slope is fitted to.
-    pub fn windows(&self) -> Vec<(f64, f64)> {
-        self.speeds.iter().flat_map(|s| s.ratios.iter().map(|&r| (s.speed_mps, r))).collect()
+    /// Every window as `(speed m/s, its measure)`: what a slope is fitted to.
+    pub fn windows(&self, measure: lqri_core::Measure) -> Vec<(f64, f64)> {
+        self.speeds.iter().flat_map(|s| s.values(measure).iter().map(|&m| (s.speed_mps, m))).collect()
     }
 
     /// Mean vertical acceleration over every kept sample, m/s²: the gravity the plant adds back.

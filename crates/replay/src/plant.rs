@@ -2,17 +2,22 @@
 //!
 //! The mapping (docs/REPLAY.md says why this one): at speed `v` the plant plays the recorded
 //! speed nearest to `v` (in `ln v`), its stretches one after the other in recorded order, with
-//! the vibration (the sample minus the recordings' mean, gravity) scaled by
-//! `k = √(r̃(v) / r̃ᵢ)`, where `r̃ᵢ` is that speed's recorded median `r` and `r̃(v)` the
-//! [`MedianCurve`] at `v`. `r` is the share of a window's power at or above 5 Hz, gravity's DC
-//! included, and that DC is almost all of the power, so `r` scales with `k²`: the plant's
-//! median follows the curve, and each window keeps its real spectrum and its real scatter
-//! about the median. At a recorded speed `k = 1`: the recording itself.
+//! the vibration (the sample minus the recordings' mean, gravity) scaled by `k`, so that the
+//! measure the regulator reads has the [`MedianCurve`]'s median `m̃(v)` there. `a_w` is linear
+//! in the vibration: `k = m̃(v) / m̂ᵢ`. `r` is the share of a window's power at or above 5 Hz,
+//! gravity's DC included, and that DC is almost all of the power, so `r` scales with `k²`:
+//! `k = √(m̃(v) / m̂ᵢ)`. `m̂ᵢ` is the median of that speed's loop as the meter reads it played
+//! (its windows fall elsewhere than the recording's did): at a recorded speed the plant's median
+//! is the recording's, and where the plant moves from one recorded speed to the next its median
+//! does not step. Each window keeps its real spectrum and its real scatter about the median.
 
+use lqri_core::ratio::{RatioConfig, WindowEnd};
+use lqri_core::{Measure, MeasureMeter};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::curve::MedianCurve;
+use crate::error::ReplayError;
 use crate::ground::RecordedGround;
 
 /// Length of a cross-fade, s: where two stretches of a recording are joined (baked into the
@@ -25,6 +30,9 @@ pub const MIN_DRIVING_MPS: f64 = lqri_fit::observe::MIN_SPEED_MPS;
 /// How much nearer (in `ln v`) another recorded speed must be before the plant moves to it:
 /// a speed wavering about the midpoint does not flip between two recordings.
 const SWITCH_MARGIN_LN: f64 = 0.02;
+/// Window starts per window length at which a loop's played median is taken: every place a
+/// run's windows can fall in the loop, to a tenth of a window.
+const MEDIAN_PHASES: usize = 10;
 
 /// A cross-fade from one recorded speed's loop to the current one, under way.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,7 +55,10 @@ pub struct ReplayPlant {
     horizontal_mean_mps2: [f64; 2],
     aw_factors: Option<[f64; 3]>,
     ln_speed: Vec<f64>,
-    ln_r_recorded: Vec<f64>,
+    /// Per recorded speed: the logarithm of its loop's median measure, played as it is.
+    ln_played: Vec<f64>,
+    /// `r` is a power (`k²`), `a_w` an amplitude (`k`).
+    power: f64,
     curve: MedianCurve,
     cursor: Vec<usize>,
     current: usize,
@@ -56,9 +67,15 @@ pub struct ReplayPlant {
 }
 
 impl ReplayPlant {
-    /// The plant of `ground`, with `slope_beyond` past its recorded speeds; `seed` picks where
-    /// in each recorded speed's loop the replay starts.
-    pub fn new(ground: &RecordedGround, slope_beyond: f64, seed: u64) -> Self {
+    /// The plant of `ground` following the median of `measure`, with `slope_beyond` (in
+    /// `measure`) past its recorded speeds; `seed` picks where in each recorded speed's loop the
+    /// replay starts.
+    pub fn new(
+        ground: &RecordedGround,
+        measure: Measure,
+        slope_beyond: f64,
+        seed: u64,
+    ) -> Result<Self, ReplayError> {
         let gravity_mps2 = ground.gravity_mps2();
         let fade_samples = ((FADE_S * ground.fs_hz).round() as usize).max(1);
         let loops: Vec<Vec<f64>> = ground
@@ -74,7 +91,7 @@ impl ReplayPlant {
         let horizontal = horizontal_loops(ground, fade_samples);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let cursor = loops.iter().map(|l| rng.random_range(0..l.len().max(1))).collect();
-        Self {
+        let mut plant = Self {
             fs_hz: ground.fs_hz,
             gravity_mps2,
             loops,
@@ -82,13 +99,57 @@ impl ReplayPlant {
             horizontal_mean_mps2,
             aw_factors: ground.aw_factors,
             ln_speed: ground.speeds.iter().map(|s| s.speed_mps.ln()).collect(),
-            ln_r_recorded: ground.speeds.iter().map(|s| s.r_median().ln()).collect(),
-            curve: MedianCurve::of(ground, slope_beyond),
+            ln_played: Vec::new(),
+            power: if measure == Measure::Ratio { 2.0 } else { 1.0 },
+            curve: MedianCurve::of(ground, measure, slope_beyond),
             cursor,
             current: 0,
             fade: None,
             fade_samples,
+        };
+        let config = meter_config(ground.fs_hz, measure, ground.aw_factors);
+        plant.ln_played = (ground.speeds.iter().enumerate())
+            .map(|(i, s)| {
+                let m = plant.loop_median(i, &config, ground.window_samples)?;
+                // A loop the meter reads no window of keeps the recording's median.
+                Ok(if m > 0.0 { m } else { s.median(measure) }.ln())
+            })
+            .collect::<Result<_, ReplayError>>()?;
+        Ok(plant)
+    }
+
+    /// Median `measure` of loop `index` played as it is (`k = 1`), over a window starting at
+    /// every [`MEDIAN_PHASES`]-th of a window around it, the loop's end wrapping to its start as a
+    /// run's windows do (0 without a window).
+    fn loop_median(&self, index: usize, config: &RatioConfig, window: usize) -> Result<f64, ReplayError> {
+        let Some(l) = self.loops.get(index).filter(|l| l.len() >= window && window > 0) else {
+            return Ok(0.0);
+        };
+        let [mx, my] = self.horizontal_mean_mps2;
+        let xy = |axis: usize, at: usize| {
+            self.horizontal
+                .get(index)
+                .and_then(|h| h.get(axis))
+                .and_then(|a| a.get(at))
+                .copied()
+                .unwrap_or(0.0)
+        };
+        // One meter: its windows are the pushed samples, one window's worth per start, and a
+        // window's measure is of its own samples alone.
+        let mut meter = MeasureMeter::new(config).map_err(ReplayError::Meter)?;
+        let hop = (window / MEDIAN_PHASES).max(1);
+        let mut values = Vec::with_capacity(l.len() / hop + 1);
+        for start in (0..l.len()).step_by(hop) {
+            for (at, z) in
+                (start..start + window).map(|j| j % l.len()).filter_map(|at| Some((at, *l.get(at)?)))
+            {
+                let sample = [mx + xy(0, at), my + xy(1, at), self.gravity_mps2 + z];
+                if let Some(WindowEnd::Ratio(m)) = meter.push_accel(sample) {
+                    values.push(m);
+                }
+            }
         }
+        Ok(if values.is_empty() { 0.0 } else { lqri_core::stats::median(values.iter().copied()) })
     }
 
     /// The IMU's sampling rate, Hz: one [`Self::sample`] per period.
@@ -138,13 +199,13 @@ impl ReplayPlant {
     pub fn sample_xyz(&mut self, speed_mps: f64) -> [f64; 3] {
         let v = if speed_mps.is_finite() { speed_mps.abs() } else { 0.0 }.max(MIN_DRIVING_MPS);
         self.follow(v);
-        let ln_r = self.curve.ln_r_at(v);
-        let mut vibration = self.next_of(self.current, ln_r);
+        let ln_m = self.curve.ln_at(v);
+        let mut vibration = self.next_of(self.current, ln_m);
         if let Some(mut fade) = self.fade {
             // Equal power: the two loops are unrelated signals.
             let x = (fade.done as f64 + 0.5) / self.fade_samples as f64;
             let (out, inn) = ((0.5 * std::f64::consts::PI * x).cos(), (0.5 * std::f64::consts::PI * x).sin());
-            let from = self.next_of(fade.from, ln_r);
+            let from = self.next_of(fade.from, ln_m);
             for (v, f) in vibration.iter_mut().zip(from) {
                 *v = inn * *v + out * f;
             }
@@ -169,17 +230,17 @@ impl ReplayPlant {
     }
 
     /// Loop `index`'s next sample of x, y and z (x and y 0 without them), scaled from its
-    /// recorded median to `ln_r`.
-    fn next_of(&mut self, index: usize, ln_r: f64) -> [f64; 3] {
+    /// played median to `ln_m`.
+    fn next_of(&mut self, index: usize, ln_m: f64) -> [f64; 3] {
         let (Some(l), Some(c), Some(&own)) =
-            (self.loops.get(index), self.cursor.get_mut(index), self.ln_r_recorded.get(index))
+            (self.loops.get(index), self.cursor.get_mut(index), self.ln_played.get(index))
         else {
             return [0.0; 3];
         };
         let at = *c;
         let Some(&a) = l.get(at) else { return [0.0; 3] };
         *c = (*c + 1) % l.len();
-        let k = (0.5 * (ln_r - own)).exp();
+        let k = ((ln_m - own) / self.power).exp();
         if !k.is_finite() {
             return [0.0; 3];
         }
@@ -193,6 +254,18 @@ impl ReplayPlant {
         };
         [k * xy(0), k * xy(1), k * a]
     }
+}
+
+/// The meter's settings for `measure` at `fs_hz`. A ground read for the vector sum
+/// (`aw_factors`) is measured in `a_w` over its three axes, as the node measures it; in `r` it is
+/// measured on z alone, so that its `r` is the plant's own.
+pub fn meter_config(fs_hz: f64, measure: Measure, aw_factors: Option<[f64; 3]>) -> RatioConfig {
+    let mut config = RatioConfig { fs_hz, measure, ..RatioConfig::default() };
+    if let Some(k) = aw_factors.filter(|_| measure == Measure::Iso2631) {
+        config.aw_axes = lqri_core::comfort::AwAxes::VectorSum;
+        config.aw_factors = k;
+    }
+    config
 }
 
 /// The mean x and y over every kept sample of `ground` (0 without them): a tilted IMU's share

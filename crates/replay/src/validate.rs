@@ -3,7 +3,7 @@
 //! its windows' median measure (`r`, or `a_w` when that is what the regulator reads) and
 //! scatter are compared with the held-out recording's.
 
-use lqri_core::ratio::{RatioConfig, WindowEnd};
+use lqri_core::ratio::WindowEnd;
 use lqri_core::{Measure, MeasureMeter};
 use lqri_fit::power_law::PowerLaw;
 use serde::Serialize;
@@ -12,7 +12,7 @@ use crate::error::ReplayError;
 use lqri_core::stats::median;
 
 use crate::ground::{RecordedGround, ln_sd};
-use crate::plant::ReplayPlant;
+use crate::plant::{ReplayPlant, meter_config};
 
 /// A held-out prediction passes within this factor of the recorded median.
 pub const WITHIN_FACTOR: f64 = 1.5;
@@ -67,26 +67,31 @@ pub struct Validation {
     pub passes: bool,
 }
 
-/// The slope the grounds share (`d ln r / d ln v` fitted within each ground with two speeds
-/// or more), as `lqri tune` fits it.
-pub fn common_slope(grounds: &[&RecordedGround]) -> Option<f64> {
-    let windows: Vec<Vec<(f64, f64)>> = grounds.iter().map(|g| g.windows()).collect();
+/// The slope the grounds share in `measure` (`d ln m / d ln v` fitted within each ground with
+/// two speeds or more), as `lqri tune` fits it.
+pub fn common_slope(grounds: &[&RecordedGround], measure: Measure) -> Option<f64> {
+    let windows: Vec<Vec<(f64, f64)>> = grounds.iter().map(|g| g.windows(measure)).collect();
     let refs: Vec<&[(f64, f64)]> = windows.iter().map(Vec::as_slice).collect();
     PowerLaw::common_slope(&refs).map(|c| c.slope).filter(|s| s.is_finite())
 }
 
-/// The slope `ground`'s plant goes beyond its recorded speeds with: with two speeds or more
-/// its own, the least-squares line through its speeds' medians (the curve's own points, each
-/// speed one point: a fit to the windows leans on the speed with the most of them), since a
-/// terrain's own evidence says most of how it shakes; else the slope `others` share.
-pub fn slope_beyond(ground: &RecordedGround, others: &[&RecordedGround]) -> Result<f64, ReplayError> {
-    let medians: Vec<(f64, f64)> = ground.speeds.iter().map(|s| (s.speed_mps, s.r_median())).collect();
+/// The slope `ground`'s plant goes beyond its recorded speeds with, in `measure`: with two
+/// speeds or more its own, the least-squares line through its speeds' medians (the curve's own
+/// points, each speed one point: a fit to the windows leans on the speed with the most of
+/// them), since a terrain's own evidence says most of how it shakes; else the slope `others`
+/// share.
+pub fn slope_beyond(
+    ground: &RecordedGround,
+    others: &[&RecordedGround],
+    measure: Measure,
+) -> Result<f64, ReplayError> {
+    let medians: Vec<(f64, f64)> = ground.speeds.iter().map(|s| (s.speed_mps, s.median(measure))).collect();
     if medians.len() >= 2
         && let Some(own) = PowerLaw::common_slope(&[&medians]).map(|c| c.slope).filter(|s| s.is_finite())
     {
         return Ok(own);
     }
-    common_slope(others).ok_or(ReplayError::NoSlope)
+    common_slope(others, measure).ok_or(ReplayError::NoSlope)
 }
 
 /// The windows' `r` of `plant` driven at a constant `speed_mps` for `windows` windows, through
@@ -106,14 +111,7 @@ pub fn played(
     windows: usize,
     measure: Measure,
 ) -> Result<Vec<f64>, ReplayError> {
-    let mut config = RatioConfig { fs_hz: plant.fs_hz(), measure, ..RatioConfig::default() };
-    // A ground read for the vector sum is measured in a_w over its three axes, as the node
-    // measures it; in r it is measured on z alone, so that its r is the plant's own.
-    let summed = plant.aw_factors().filter(|_| measure == Measure::Iso2631);
-    if let Some(k) = summed {
-        config.aw_axes = lqri_core::comfort::AwAxes::VectorSum;
-        config.aw_factors = k;
-    }
+    let config = meter_config(plant.fs_hz(), measure, plant.aw_factors());
     let mut meter = MeasureMeter::new(&config).map_err(ReplayError::Meter)?;
     plant.start_at(speed_mps);
     let mut out = Vec::with_capacity(windows);
@@ -147,11 +145,11 @@ pub fn leave_one_out(grounds: &[RecordedGround], measure: Measure) -> Result<Val
             let rest = ground.without(i);
             let others: Vec<&RecordedGround> =
                 grounds.iter().enumerate().filter(|(j, _)| *j != g).map(|(_, x)| x).collect();
-            let Ok(slope) = slope_beyond(&rest, &others) else {
+            let Ok(slope) = slope_beyond(&rest, &others, measure) else {
                 unpredictable += 1;
                 continue;
             };
-            let mut plant = ReplayPlant::new(&rest, slope, 0);
+            let mut plant = ReplayPlant::new(&rest, measure, slope, 0)?;
             let from = plant.nearest(held.speed_mps);
             let n = windows_to_play(plant.loop_samples(from), rest.window_samples);
             let predicted = played(&mut plant, held.speed_mps, n, measure)?;

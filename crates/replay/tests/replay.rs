@@ -3,10 +3,10 @@
 #![cfg(test)]
 
 use lqri_core::stats::median;
-use lqri_core::{ControllerConfig, Mode};
+use lqri_core::{ControllerConfig, Measure, Mode};
 use lqri_fit::RunLog;
 use lqri_logs::{CsvColumns, SpeedTrack};
-use lqri_replay::validate::{leave_one_out, played_ratios};
+use lqri_replay::validate::{leave_one_out, played, played_ratios};
 use lqri_replay::{RecordedGround, ReplayPlant, builtin};
 
 fn ground(terrain: &str) -> RecordedGround {
@@ -35,7 +35,7 @@ fn at_a_recorded_speed_the_plant_is_the_recording() {
     for terrain in ["ice", "sandy-loam"] {
         let g = ground(terrain);
         for (i, s) in g.speeds.iter().enumerate() {
-            let mut plant = ReplayPlant::new(&g, 2.0, 7);
+            let mut plant = ReplayPlant::new(&g, Measure::Ratio, 2.0, 7).unwrap();
             let n = plant.loop_samples(i) / g.window_samples;
             let played = played_ratios(&mut plant, s.speed_mps, n).unwrap();
             // The plant's windows do not fall where the recording's did, and its joins are
@@ -56,14 +56,51 @@ fn at_a_recorded_speed_the_plant_is_the_recording() {
 }
 
 #[test]
+fn over_many_windows_the_plants_median_at_a_recorded_speed_is_the_recordings() {
+    // Each loop is scaled by its median as played: over ten laps its windows fall all over it,
+    // and their median is the recording's, in the measure the plant follows (before it was
+    // scaled by the recording's median, ×0.90–1.13 here).
+    for terrain in ["asphalt", "ice", "sandy-loam", "snow"] {
+        let g = ground(terrain);
+        for (measure, slope) in [(Measure::Ratio, 2.0), (Measure::Iso2631, 1.0)] {
+            for (i, s) in g.speeds.iter().enumerate() {
+                let mut plant = ReplayPlant::new(&g, measure, slope, 11).unwrap();
+                let n = 10 * plant.loop_samples(i) / g.window_samples;
+                let m = median(played(&mut plant, s.speed_mps, n, measure).unwrap().iter().copied());
+                let factor = m / s.median(measure);
+                assert!((factor - 1.0).abs() < 0.05, "{terrain} {measure:?} {}: ×{factor}", s.speed_mps);
+            }
+        }
+    }
+}
+
+#[test]
 fn between_recorded_speeds_the_median_follows_the_curve() {
     let g = ground("ice");
-    let mut plant = ReplayPlant::new(&g, 2.0, 3);
+    let mut plant = ReplayPlant::new(&g, Measure::Ratio, 2.0, 3).unwrap();
     for v in [0.3, 0.5, 0.6, 0.7, 0.9] {
         let played = played_ratios(&mut plant, v, 120).unwrap();
-        let want = plant.curve().ln_r_at(v).exp();
+        let want = plant.curve().ln_at(v).exp();
         let factor = median(played.iter().copied()) / want;
         assert!((0.85..1.18).contains(&factor), "ice at {v}: ×{factor}");
+    }
+}
+
+#[test]
+fn where_the_plant_moves_to_the_next_recorded_speed_its_median_does_not_step() {
+    // Shared asphalt moves from its 0.469 to its 0.787 m/s recordings at 0.607 m/s. A loop's
+    // windows fall elsewhere than the recording's did, and a loop scaled by the recording's
+    // median kept that error: the plant's median stepped there, ×0.88 against the curve in `r`
+    // and in `a_w` (0.636 → 0.557 m/s²). Scaled by its own played median, in the measure read.
+    let g = ground("asphalt");
+    for (measure, slope) in [(Measure::Ratio, 2.0), (Measure::Iso2631, 1.0)] {
+        let plant = || ReplayPlant::new(&g, measure, slope, 2).unwrap();
+        let median_at = |v: f64| median(played(&mut plant(), v, 600, measure).unwrap().iter().copied());
+        let (below, above) = (median_at(0.60), median_at(0.62));
+        assert_ne!(plant().nearest(0.60), plant().nearest(0.62), "the two speeds play two recordings");
+        let curve = (plant().curve().ln_at(0.62) - plant().curve().ln_at(0.60)).exp();
+        let step = above / below / curve;
+        assert!(step.ln().abs() < 0.05, "{measure:?}: {below} → {above}, the curve ×{curve}: step ×{step}");
     }
 }
 
@@ -71,7 +108,7 @@ fn between_recorded_speeds_the_median_follows_the_curve() {
 fn the_plant_is_a_function_of_its_seed() {
     let g = ground("sandy-loam");
     let draw = |seed| {
-        let mut p = ReplayPlant::new(&g, 2.0, seed);
+        let mut p = ReplayPlant::new(&g, Measure::Ratio, 2.0, seed).unwrap();
         (0..2000).map(|i| p.sample(0.3 + 1e-4 * f64::from(i))).collect::<Vec<f64>>()
     };
     assert_eq!(draw(5), draw(5));
@@ -146,7 +183,7 @@ fn a_ground_with_no_steady_speed_is_refused_by_name() {
 #[test]
 fn a_robot_at_constant_speed_covers_the_path_in_its_time() {
     let g = ground("ice");
-    let mut plant = ReplayPlant::new(&g, 2.0, 1);
+    let mut plant = ReplayPlant::new(&g, Measure::Ratio, 2.0, 1).unwrap();
     let vehicle = lqri_sim::vehicle::VehicleParams::preset("husky").unwrap();
     let mut c = ControllerConfig { mode: Mode::OpenLoop, ..ControllerConfig::default() };
     c.vehicle.track_width_m = vehicle.track_width_m;

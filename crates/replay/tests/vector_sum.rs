@@ -26,7 +26,8 @@ fn reading_x_and_y_leaves_the_vertical_plant_as_it_was() {
             // Each window's total is above its vertical a_w alone (k_z = 1).
             assert!(b.aw_mps2.iter().zip(&a.aw_mps2).all(|(t, z)| t > z), "{terrain}");
         }
-        let (mut p, mut q) = (ReplayPlant::new(&vertical, 2.0, 5), ReplayPlant::new(&summed, 2.0, 5));
+        let plant = |g: &RecordedGround| ReplayPlant::new(g, Measure::Ratio, 2.0, 5).unwrap();
+        let (mut p, mut q) = (plant(&vertical), plant(&summed));
         assert_eq!((p.aw_factors(), q.aw_factors()), (None, Some(K)));
         // A speed that wanders across the recorded ones: z is the same sample for sample.
         for i in 0..20_000 {
@@ -43,7 +44,7 @@ fn at_a_recorded_speed_the_totals_are_the_recordings() {
     for terrain in ["asphalt", "ice", "sandy-loam", "snow"] {
         let g = RecordedGround::from_runs_summed(terrain, &builtin::runs_xyz(terrain).unwrap(), K).unwrap();
         for (i, s) in g.speeds.iter().enumerate() {
-            let mut plant = ReplayPlant::new(&g, 2.0, 7);
+            let mut plant = ReplayPlant::new(&g, Measure::Iso2631, 1.0, 7).unwrap();
             let n = plant.loop_samples(i) / g.window_samples;
             let totals = played(&mut plant, s.speed_mps, n, Measure::Iso2631).unwrap();
             // As the vertical plant's check: within two standard errors of a median.

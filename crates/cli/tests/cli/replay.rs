@@ -252,6 +252,11 @@ fn replay_bad_settings_are_usage_errors() {
         (vec!["--measure", "iso2631", "--regulator", "paper"], "a_w takes the scale-free law"),
         (vec!["--vector-sum"], "needs --measure iso2631"),
         (vec!["--measure", "iso2631", "--vector-sum", "1,3,1"], "this is k_y"),
+        // The plant's median where the set point is asked for must be one the measure takes.
+        (
+            vec!["--measure", "iso2631", "--vector-sum", "2,2,2", "--at-speed-mps", "1"],
+            "terrain sandy-loam at 1.000 m/s: the plant's median a_w there is",
+        ),
     ] {
         let mut all = vec!["experiment", "replay"];
         all.extend(args.iter());

@@ -253,10 +253,11 @@ fn tuning_in_a_w_takes_a_set_point_in_m_s2_or_a_class_and_finds_its_speed() {
         !said.contains("outside its logs' speeds") && !said.contains("held"),
         "within the logs' speeds: {said}"
     );
-    // One speed alone spans none: the slope is a_w's default, 1, not r's 2.
+    // One speed alone spans none: the slope is a_w's default, 0.8, not r's 2.
     let (one, said) = tune_json(&["--measure", "iso2631", "--target-speed-mps", "0.55", &fast]);
-    assert_eq!(one["slope"], 1.0, "{said}");
-    assert_eq!(one["config"]["regulator"]["slope"], 1.0);
+    assert_eq!(one["slope"], lqri_core::Measure::Iso2631.default_slope(), "{said}");
+    assert_eq!(one["slope"], 0.8, "{said}");
+    assert_eq!(one["config"]["regulator"]["slope"], 0.8);
     assert!(!said.contains("straight, steady window"), "{said}");
     // 8 s of it: a fit on 8 windows, said.
     let short = dir.join("short.csv");
