@@ -4,7 +4,8 @@
 //!
 //! - [`ground`]: recorded runs of one terrain, their straight, steady windows grouped by speed;
 //! - `windows`: a run's steady windows as the plant plays them (range, gravity, axes);
-//! - [`curve`]: the median `r` against speed the plant follows between and beyond them;
+//! - [`curve`]: the median measure (`r`, or `a_w`) against speed the plant follows between and
+//!   beyond them;
 //! - [`plant`]: the plant, sample by sample;
 //! - [`validate`]: each recorded speed held out and predicted from the others;
 //! - [`closed_loop`]: the core's controller driving a kinematic robot on the plant;
