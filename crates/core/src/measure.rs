@@ -42,12 +42,12 @@ impl Measure {
     /// and the benchmark and the replay use with `a_w` (a hand-written configuration keeps
     /// `regulator.slope`'s own default, 2, whatever its measure): the regulator's default 2
     /// for `r`; for `a_w` 0.8, measured. `a_w` is an amplitude where `r` is (nearly) a power,
-    /// so a spectrum that kept its shape would give half of `r`'s; but as a robot speeds up its
-    /// vibration moves to frequencies where Wk falls, and `a_w` grows more slowly still: 0.6–0.95
-    /// on the real Husky's asphalt, ice and snow (BorealTC), about 0.9 on the simulated Husky,
-    /// 1.3 on the simulated Jackal. Among 0.7, 0.8 and 1, 0.8 is the one whose runs met the
-    /// benchmark's and the replay's bars at 0.5 m/s² on both robots and the real ground: with
-    /// 1 the replay's ice missed its share bar, with 0.7 the Jackal's grass and mulch theirs
+    /// so a spectrum that kept its shape would give half of `r`'s; a robot's vibration moves
+    /// to where Wk falls as it speeds up, and `a_w` grows more slowly still: 0.60–0.82 on the
+    /// real Husky's asphalt, ice and snow (BorealTC; sandy loam 2.1), about 0.9 on the simulated
+    /// Husky's asphalt and ice, 1.3 on the simulated Jackal's concrete. At 0.5 m/s² with 1,
+    /// the replay's ice missed its share bar; with 0.7, the simulated Jackal's grass and mulch
+    /// theirs; 0.8 met both, and costs the replay's vector sum on asphalt its share bar
     /// (docs/COMFORT.md).
     pub const fn default_slope(self) -> f64 {
         match self {

@@ -32,7 +32,7 @@ pub struct SetPoint {
     pub terrain: String,
     /// The speed, m/s.
     pub at_speed_mps: f64,
-    /// The plant's median `r` at that speed: the set point.
+    /// The plant's median measure at that speed (`r`, or `a_w` in m/s²): the set point.
     pub r0: f64,
     /// Share of those windows above 1.2·r0: the oracle's.
     pub oracle_exceed_fraction: f64,
@@ -118,7 +118,6 @@ pub fn controller(
     if measure == Measure::Iso2631 {
         c.regulator.slope = AW_SLOPE;
     }
-
     c.regulator.r0 = r0;
     c.vehicle.track_width_m = vehicle.track_width_m;
     c.regulator.v_lim_mps = vehicle.max_speed_mps;
@@ -217,14 +216,14 @@ fn set_point(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> R
             high,
         });
     }
-    set_point_with(ground, (measure, slope), v, r0, &ratios)
+    Ok(set_point_with(ground, (measure, slope), v, r0, &ratios))
 }
 
 /// The windows of a constant-speed play at `v` of the loop there, in `measure`.
 fn played_at(ground: &RecordedGround, slope: f64, v: f64, measure: Measure) -> Result<Vec<f64>, ReplayError> {
     let mut plant = ReplayPlant::new(ground, measure, slope, 0)?;
     let n = windows_to_play(plant.loop_samples(plant.nearest(v)), ground.window_samples);
-    played(&mut plant, v, n, measure)
+    played(&mut plant, v, n)
 }
 
 /// The set point `a` on `ground`: the oracle is the speed at which the plant's median
@@ -249,7 +248,7 @@ fn set_point_of(
     }
     let oracle = oracle_speed(&points, a).unwrap_or_else(|| speeds.last().copied().unwrap_or(1.0));
     let windows = played_at(ground, slope, oracle, measure)?;
-    set_point_with(ground, (measure, slope), oracle, a, &windows)
+    Ok(set_point_with(ground, (measure, slope), oracle, a, &windows))
 }
 
 /// The set point `r0` at `v` with the oracle's windows `ratios` there.
@@ -259,18 +258,18 @@ fn set_point_with(
     v: f64,
     r0: f64,
     ratios: &[f64],
-) -> Result<SetPoint, ReplayError> {
-    let plant = ReplayPlant::new(ground, measure, slope, 0)?;
+) -> SetPoint {
+    let curve = lqri_replay::curve::MedianCurve::of(ground, measure, slope);
     let above = ratios.iter().filter(|r| **r > EXCEED_FACTOR * r0).count();
-    Ok(SetPoint {
+    SetPoint {
         terrain: ground.label.clone(),
         at_speed_mps: v,
         r0,
         oracle_exceed_fraction: above as f64 / ratios.len().max(1) as f64,
         windows: ratios.len(),
-        inside: plant.curve().inside(v),
+        inside: curve.inside(v),
         slope_beyond: slope,
-    })
+    }
 }
 
 /// One seed at one set point: the closed loop, and the oracle's constant speed on the same

@@ -98,6 +98,14 @@ pub fn drive(
     time_limit_s: f64,
 ) -> Result<RunResult, ReplayError> {
     let valid = config.validate().map_err(ReplayError::Setting)?;
+    if config.ratio.measure != plant.measure() {
+        // The plant's median follows its own measure's curve: read in another, it would not.
+        return Err(ReplayError::Setting(lqri_core::ConfigError::new(
+            "ratio.measure",
+            config.ratio.measure.as_str(),
+            format!("the measure the plant follows, {}", plant.measure().as_str()),
+        )));
+    }
     let geometry = DiffDrive::new(vehicle.track_width_m).map_err(|e| {
         ReplayError::Setting(lqri_core::ConfigError::new(
             "vehicle.track_width_m",

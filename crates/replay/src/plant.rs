@@ -41,8 +41,8 @@ struct Fade {
     done: usize,
 }
 
-/// Real ground as a plant. Deterministic: a pure function of the ground, the slope and the
-/// seed, and of the speeds asked for.
+/// Real ground as a plant. Deterministic: a pure function of the ground, the measure, the slope
+/// and the seed, and of the speeds asked for.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReplayPlant {
     fs_hz: f64,
@@ -57,6 +57,8 @@ pub struct ReplayPlant {
     ln_speed: Vec<f64>,
     /// Per recorded speed: the logarithm of its loop's median measure, played as it is.
     ln_played: Vec<f64>,
+    /// The measure whose median curve it follows.
+    measure: Measure,
     /// `r` is a power (`k²`), `a_w` an amplitude (`k`).
     power: f64,
     curve: MedianCurve,
@@ -100,7 +102,11 @@ impl ReplayPlant {
             aw_factors: ground.aw_factors,
             ln_speed: ground.speeds.iter().map(|s| s.speed_mps.ln()).collect(),
             ln_played: Vec::new(),
-            power: if measure == Measure::Ratio { 2.0 } else { 1.0 },
+            measure,
+            power: match measure {
+                Measure::Ratio => 2.0,
+                Measure::Iso2631 => 1.0,
+            },
             curve: MedianCurve::of(ground, measure, slope_beyond),
             cursor,
             current: 0,
@@ -110,7 +116,7 @@ impl ReplayPlant {
         let config = meter_config(ground.fs_hz, measure, ground.aw_factors);
         plant.ln_played = (ground.speeds.iter().enumerate())
             .map(|(i, s)| {
-                let m = plant.loop_median(i, &config, ground.window_samples)?;
+                let m = plant.loop_median(i, &config)?;
                 // A loop the meter reads no window of keeps the recording's median.
                 Ok(if m > 0.0 { m } else { s.median(measure) }.ln())
             })
@@ -121,7 +127,9 @@ impl ReplayPlant {
     /// Median `measure` of loop `index` played as it is (`k = 1`), over a window starting at
     /// every [`MEDIAN_PHASES`]-th of a window around it, the loop's end wrapping to its start as a
     /// run's windows do (0 without a window).
-    fn loop_median(&self, index: usize, config: &RatioConfig, window: usize) -> Result<f64, ReplayError> {
+    fn loop_median(&self, index: usize, config: &RatioConfig) -> Result<f64, ReplayError> {
+        // The meter's own window, so that each window pushed is one start's.
+        let window = config.window_samples();
         let Some(l) = self.loops.get(index).filter(|l| l.len() >= window && window > 0) else {
             return Ok(0.0);
         };
@@ -155,6 +163,11 @@ impl ReplayPlant {
     /// The IMU's sampling rate, Hz: one [`Self::sample`] per period.
     pub fn fs_hz(&self) -> f64 {
         self.fs_hz
+    }
+
+    /// The measure it follows.
+    pub fn measure(&self) -> Measure {
+        self.measure
     }
 
     /// Its median curve.
@@ -194,8 +207,9 @@ impl ReplayPlant {
     }
 
     /// The next sample of x, y and z, m/s², with the robot at `speed_mps`: x and y (0 unless
-    /// [`Self::aw_factors`] says the ground has them) from the same instant of the same recording as z, scaled
-    /// by the same factor (the vertical `r`'s curve: docs/REPLAY.md).
+    /// [`Self::aw_factors`] says the ground has them) from the same instant of the same
+    /// recording as z, scaled by the same factor (the curve of the measure it follows:
+    /// docs/REPLAY.md).
     pub fn sample_xyz(&mut self, speed_mps: f64) -> [f64; 3] {
         let v = if speed_mps.is_finite() { speed_mps.abs() } else { 0.0 }.max(MIN_DRIVING_MPS);
         self.follow(v);

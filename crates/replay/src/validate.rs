@@ -68,7 +68,7 @@ pub struct Validation {
 }
 
 /// The slope the grounds share in `measure` (`d ln m / d ln v` fitted within each ground with
-/// two speeds or more), as `lqri tune` fits it.
+/// two speeds or more), as `lqri tune` fits it, rising or not.
 pub fn common_slope(grounds: &[&RecordedGround], measure: Measure) -> Option<f64> {
     let windows: Vec<Vec<(f64, f64)>> = grounds.iter().map(|g| g.windows(measure)).collect();
     let refs: Vec<&[(f64, f64)]> = windows.iter().map(Vec::as_slice).collect();
@@ -79,38 +79,36 @@ pub fn common_slope(grounds: &[&RecordedGround], measure: Measure) -> Option<f64
 /// speeds or more its own, the least-squares line through its speeds' medians (the curve's own
 /// points, each speed one point: a fit to the windows leans on the speed with the most of
 /// them), since a terrain's own evidence says most of how it shakes; else the slope `others`
-/// share.
+/// share. A slope that does not rise is not taken: beyond the recorded speeds it would make the
+/// ground rougher the slower the robot drives (the shared snow's total falls from 0.394 to
+/// 0.551 m/s, −0.30). Where every slope fitted is such, the measure's default is taken, as
+/// `lqri tune` keeps it; with no slope to fit at all, none.
 pub fn slope_beyond(
     ground: &RecordedGround,
     others: &[&RecordedGround],
     measure: Measure,
 ) -> Result<f64, ReplayError> {
     let medians: Vec<(f64, f64)> = ground.speeds.iter().map(|s| (s.speed_mps, s.median(measure))).collect();
-    if medians.len() >= 2
-        && let Some(own) = PowerLaw::common_slope(&[&medians]).map(|c| c.slope).filter(|s| s.is_finite())
-    {
-        return Ok(own);
+    let own = (medians.len() >= 2)
+        .then(|| PowerLaw::common_slope(&[&medians]).map(|c| c.slope))
+        .flatten()
+        .filter(|s| s.is_finite());
+    let shared = common_slope(others, measure);
+    let rising = |s: &f64| *s > 0.0;
+    if let Some(s) = own.filter(rising).or(shared.filter(rising)) {
+        return Ok(s);
     }
-    common_slope(others, measure).ok_or(ReplayError::NoSlope)
+    if own.is_none() && shared.is_none() {
+        return Err(ReplayError::NoSlope);
+    }
+    Ok(measure.default_slope())
 }
 
-/// The windows' `r` of `plant` driven at a constant `speed_mps` for `windows` windows, through
-/// the robot's meter at the plant's rate.
-pub fn played_ratios(
-    plant: &mut ReplayPlant,
-    speed_mps: f64,
-    windows: usize,
-) -> Result<Vec<f64>, ReplayError> {
-    played(plant, speed_mps, windows, Measure::Ratio)
-}
-
-/// [`played_ratios`] in `measure`: each window's `r`, or its `a_w` (m/s²).
-pub fn played(
-    plant: &mut ReplayPlant,
-    speed_mps: f64,
-    windows: usize,
-    measure: Measure,
-) -> Result<Vec<f64>, ReplayError> {
+/// The windows of `plant` driven at a constant `speed_mps` for `windows` windows, through the
+/// robot's meter at the plant's rate, in the measure the plant follows: each window's `r`, or its
+/// `a_w` (m/s²). (A plant read in another measure than it follows would not follow its curve.)
+pub fn played(plant: &mut ReplayPlant, speed_mps: f64, windows: usize) -> Result<Vec<f64>, ReplayError> {
+    let measure = plant.measure();
     let config = meter_config(plant.fs_hz(), measure, plant.aw_factors());
     let mut meter = MeasureMeter::new(&config).map_err(ReplayError::Meter)?;
     plant.start_at(speed_mps);
@@ -152,7 +150,7 @@ pub fn leave_one_out(grounds: &[RecordedGround], measure: Measure) -> Result<Val
             let mut plant = ReplayPlant::new(&rest, measure, slope, 0)?;
             let from = plant.nearest(held.speed_mps);
             let n = windows_to_play(plant.loop_samples(from), rest.window_samples);
-            let predicted = played(&mut plant, held.speed_mps, n, measure)?;
+            let predicted = played(&mut plant, held.speed_mps, n)?;
             let recorded = held.values(measure);
             let (p, r) = (median(predicted.iter().copied()), median(recorded.iter().copied()));
             let factor = p / r;

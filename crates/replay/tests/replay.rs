@@ -6,7 +6,7 @@ use lqri_core::stats::median;
 use lqri_core::{ControllerConfig, Measure, Mode};
 use lqri_fit::RunLog;
 use lqri_logs::{CsvColumns, SpeedTrack};
-use lqri_replay::validate::{leave_one_out, played, played_ratios};
+use lqri_replay::validate::{leave_one_out, played};
 use lqri_replay::{RecordedGround, ReplayPlant, builtin};
 
 fn ground(terrain: &str) -> RecordedGround {
@@ -37,7 +37,7 @@ fn at_a_recorded_speed_the_plant_is_the_recording() {
         for (i, s) in g.speeds.iter().enumerate() {
             let mut plant = ReplayPlant::new(&g, Measure::Ratio, 2.0, 7).unwrap();
             let n = plant.loop_samples(i) / g.window_samples;
-            let played = played_ratios(&mut plant, s.speed_mps, n).unwrap();
+            let played = played(&mut plant, s.speed_mps, n).unwrap();
             // The plant's windows do not fall where the recording's did, and its joins are
             // faded: the median and the scatter are the recording's, not its windows. Within
             // two standard errors of a median (1.25·σ/√n in ln r).
@@ -62,13 +62,16 @@ fn over_many_windows_the_plants_median_at_a_recorded_speed_is_the_recordings() {
     // scaled by the recording's median, ×0.90–1.13 here).
     for terrain in ["asphalt", "ice", "sandy-loam", "snow"] {
         let g = ground(terrain);
-        for (measure, slope) in [(Measure::Ratio, 2.0), (Measure::Iso2631, 1.0)] {
+        for measure in [Measure::Ratio, Measure::Iso2631] {
+            let slope = measure.default_slope();
             for (i, s) in g.speeds.iter().enumerate() {
                 let mut plant = ReplayPlant::new(&g, measure, slope, 11).unwrap();
                 let n = 10 * plant.loop_samples(i) / g.window_samples;
-                let m = median(played(&mut plant, s.speed_mps, n, measure).unwrap().iter().copied());
+                let m = median(played(&mut plant, s.speed_mps, n).unwrap().iter().copied());
                 let factor = m / s.median(measure);
-                assert!((factor - 1.0).abs() < 0.05, "{terrain} {measure:?} {}: ×{factor}", s.speed_mps);
+                // `a_w` is linear in the vibration, `r` only nearly a power of it.
+                let bound = if measure == Measure::Ratio { 0.05 } else { 0.02 };
+                assert!((factor - 1.0).abs() < bound, "{terrain} {measure:?} {}: ×{factor}", s.speed_mps);
             }
         }
     }
@@ -79,7 +82,7 @@ fn between_recorded_speeds_the_median_follows_the_curve() {
     let g = ground("ice");
     let mut plant = ReplayPlant::new(&g, Measure::Ratio, 2.0, 3).unwrap();
     for v in [0.3, 0.5, 0.6, 0.7, 0.9] {
-        let played = played_ratios(&mut plant, v, 120).unwrap();
+        let played = played(&mut plant, v, 120).unwrap();
         let want = plant.curve().ln_at(v).exp();
         let factor = median(played.iter().copied()) / want;
         assert!((0.85..1.18).contains(&factor), "ice at {v}: ×{factor}");
@@ -87,15 +90,31 @@ fn between_recorded_speeds_the_median_follows_the_curve() {
 }
 
 #[test]
+fn in_a_w_between_and_beyond_recorded_speeds_the_median_follows_a_ws_curve() {
+    // a_w is an amplitude: the plant scales by the curve's ratio itself, not its square root
+    // (which would put 0.3 m/s ×1.1 above the curve and 0.9 m/s ×0.95 below it here).
+    let g = ground("ice");
+    let slope = lqri_replay::validate::slope_beyond(&g, &[], Measure::Iso2631).unwrap();
+    let mut plant = ReplayPlant::new(&g, Measure::Iso2631, slope, 3).unwrap();
+    for v in [0.3, 0.5, 0.6, 0.7, 0.9] {
+        let m = median(played(&mut plant, v, 600).unwrap().iter().copied());
+        let factor = m / plant.curve().ln_at(v).exp();
+        assert!((factor - 1.0).abs() < 0.03, "ice at {v}: ×{factor}");
+    }
+}
+
+#[test]
 fn where_the_plant_moves_to_the_next_recorded_speed_its_median_does_not_step() {
     // Shared asphalt moves from its 0.469 to its 0.787 m/s recordings at 0.607 m/s. A loop's
     // windows fall elsewhere than the recording's did, and a loop scaled by the recording's
-    // median kept that error: the plant's median stepped there, ×0.88 against the curve in `r`
-    // and in `a_w` (0.636 → 0.557 m/s²). Scaled by its own played median, in the measure read.
+    // median kept that error: the plant's median stepped there, ×0.87 against the curve in `r`
+    // (600 windows) and in `a_w` 0.636 → 0.557 m/s² (300 windows, following `r`'s curve).
+    // Scaled by its own played median, in the measure read.
     let g = ground("asphalt");
-    for (measure, slope) in [(Measure::Ratio, 2.0), (Measure::Iso2631, 1.0)] {
+    for measure in [Measure::Ratio, Measure::Iso2631] {
+        let slope = measure.default_slope();
         let plant = || ReplayPlant::new(&g, measure, slope, 2).unwrap();
-        let median_at = |v: f64| median(played(&mut plant(), v, 600, measure).unwrap().iter().copied());
+        let median_at = |v: f64| median(played(&mut plant(), v, 600).unwrap().iter().copied());
         let (below, above) = (median_at(0.60), median_at(0.62));
         assert_ne!(plant().nearest(0.60), plant().nearest(0.62), "the two speeds play two recordings");
         let curve = (plant().curve().ln_at(0.62) - plant().curve().ln_at(0.60)).exp();
@@ -118,12 +137,17 @@ fn the_plant_is_a_function_of_its_seed() {
 /// A synthetic run at `v`: a 20 Hz vibration of amplitude `v` m/s² (so `r ∝ v²`) on gravity,
 /// 100 Hz, 60 s, straight and steady.
 fn synthetic_run(v: f64, name: &str) -> RunLog {
+    shaken_run(v, v, name)
+}
+
+/// A minute at `v` m/s with a 20 Hz vibration of amplitude `amplitude_mps2`.
+fn shaken_run(v: f64, amplitude_mps2: f64, name: &str) -> RunLog {
     let n = 6000;
     let time_s: Vec<f64> = (0..n).map(|i| f64::from(i) / 100.0).collect();
     let az: Vec<f64> = time_s
         .iter()
         .map(|t| {
-            9.81 + v * (2.0 * std::f64::consts::PI * 20.0 * t).sin()
+            9.81 + amplitude_mps2 * (2.0 * std::f64::consts::PI * 20.0 * t).sin()
                 + 0.02 * (2.0 * std::f64::consts::PI * 1.3 * t).sin()
         })
         .collect();
@@ -133,6 +157,25 @@ fn synthetic_run(v: f64, name: &str) -> RunLog {
         az: CsvColumns { source: name.into(), time_s, signals: vec![az], signal_names: vec!["az".into()] },
         track: SpeedTrack::new(&wheel_t, &vec![v; wheel_t.len()], &vec![0.0; wheel_t.len()]),
     }
+}
+
+#[test]
+fn a_slope_that_does_not_rise_is_not_taken_beyond_the_recorded_speeds() {
+    use lqri_replay::validate::slope_beyond;
+    // Vibration that falls as the robot speeds up: r as v^-2 through the medians.
+    let falling: Vec<RunLog> =
+        [0.3, 0.6].iter().map(|&v| shaken_run(v, 0.3 / v, &format!("f-{v}"))).collect();
+    let falling = RecordedGround::from_runs("falling", &falling).unwrap();
+    let rising: Vec<RunLog> = [0.3, 0.6].iter().map(|&v| synthetic_run(v, &format!("r-{v}"))).collect();
+    let rising = RecordedGround::from_runs("rising", &rising).unwrap();
+    // Its own slope is refused for the others' rising one, else the measure's default.
+    let with_others = slope_beyond(&falling, &[&rising], Measure::Ratio).unwrap();
+    assert!((with_others - 2.0).abs() < 0.05, "{with_others}");
+    assert_eq!(slope_beyond(&falling, &[], Measure::Ratio).unwrap(), Measure::Ratio.default_slope());
+    assert_eq!(slope_beyond(&falling, &[], Measure::Iso2631).unwrap(), Measure::Iso2631.default_slope());
+    // A rising one is its own; with no slope anywhere, none.
+    assert!((slope_beyond(&rising, &[&falling], Measure::Ratio).unwrap() - 2.0).abs() < 0.05);
+    assert!(slope_beyond(&falling.without(1), &[], Measure::Ratio).is_err());
 }
 
 #[test]

@@ -44,9 +44,10 @@ fn at_a_recorded_speed_the_totals_are_the_recordings() {
     for terrain in ["asphalt", "ice", "sandy-loam", "snow"] {
         let g = RecordedGround::from_runs_summed(terrain, &builtin::runs_xyz(terrain).unwrap(), K).unwrap();
         for (i, s) in g.speeds.iter().enumerate() {
-            let mut plant = ReplayPlant::new(&g, Measure::Iso2631, 1.0, 7).unwrap();
+            let mut plant =
+                ReplayPlant::new(&g, Measure::Iso2631, Measure::Iso2631.default_slope(), 7).unwrap();
             let n = plant.loop_samples(i) / g.window_samples;
-            let totals = played(&mut plant, s.speed_mps, n, Measure::Iso2631).unwrap();
+            let totals = played(&mut plant, s.speed_mps, n).unwrap();
             // As the vertical plant's check: within two standard errors of a median.
             let sd = lqri_replay::ground::ln_sd(&s.aw_mps2);
             let factor = median(totals.iter().copied()) / median(s.aw_mps2.iter().copied());

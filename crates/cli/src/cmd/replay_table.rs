@@ -65,7 +65,7 @@ pub fn table(r: &Replay) -> String {
     if let Some([kx, ky, kz]) = r.aw_factors {
         out += &format!(
             "a_w: ISO 2631-1's vector sum over the recordings' x, y and z (Wd, Wd, Wk), factors {kx}, {ky}, {kz};\n\
-             x and y scaled with z by the vertical r's curve.\n"
+             x and y scaled with z by the total's curve.\n"
         );
     }
     out += "\n";
