@@ -42,6 +42,21 @@ pub struct SetPoint {
     pub inside: bool,
     /// The slope the plant goes beyond its recorded speeds with.
     pub slope_beyond: f64,
+    /// The oracle's windows' median over the set point: 1 where the set point is met, far
+    /// from it where no speed the robot drives meets it (the oracle is then the slowest or the
+    /// fastest speed tried, and its runs test little).
+    pub median_over_set_point: f64,
+}
+
+/// How far a set point's oracle may have its median from it and still meet it: beyond, the
+/// command warns (a set point of 0.01 m/s² put every oracle at the floor, its median ×4–26).
+pub const MET_WITHIN: f64 = 1.1;
+
+impl SetPoint {
+    /// Whether the oracle meets the set point (its median within ×/÷ [`MET_WITHIN`]).
+    pub fn met(&self) -> bool {
+        (1.0 / MET_WITHIN..=MET_WITHIN).contains(&self.median_over_set_point)
+    }
 }
 
 /// A terrain's recorded speeds, as the plant holds them.
@@ -90,8 +105,12 @@ pub struct Replay {
 /// What to run.
 #[derive(Debug, Clone, Copy)]
 pub struct ReplaySettings<'a> {
-    /// Speeds to choose set points for, m/s (empty: each terrain's recorded speeds).
+    /// Speeds to choose set points for, m/s (empty: each terrain's recorded speeds within
+    /// `speed_range_mps`).
     pub at_speeds_mps: &'a [f64],
+    /// The speeds a set point can be chosen at, m/s: the robot's floor to its top speed. A
+    /// recorded speed beyond them is one neither the law nor the oracle can drive.
+    pub speed_range_mps: (f64, f64),
     /// The regulator's law.
     pub law: RegulatorLaw,
     /// The measure regulated (over three axes if the grounds were read for the vector sum);
@@ -148,8 +167,9 @@ pub fn run(
             set_points.push((ground, slope, set_point_of(ground, slope, a, measure)?));
             continue;
         }
+        let (low, high) = settings.speed_range_mps;
         let speeds: Vec<f64> = if settings.at_speeds_mps.is_empty() {
-            ground.speeds.iter().map(|s| s.speed_mps).collect()
+            ground.speeds.iter().map(|s| s.speed_mps).filter(|v| (low..=high).contains(v)).collect()
         } else {
             settings.at_speeds_mps.to_vec()
         };
@@ -269,6 +289,7 @@ fn set_point_with(
         windows: ratios.len(),
         inside: curve.inside(v),
         slope_beyond: slope,
+        median_over_set_point: lqri_core::stats::median(ratios.iter().copied()) / r0,
     }
 }
 

@@ -12,6 +12,10 @@ pub const MAX_SPEED_SPREAD_MPS: f64 = 0.05;
 pub const MAX_YAW_RATE_RADPS: f64 = 0.1;
 /// Slowest speed that counts as driving, m/s.
 pub const MIN_SPEED_MPS: f64 = 0.05;
+/// A window's `r` at or below this is no vibration at all: an IMU that never changes gives `r`
+/// at the FFT's rounding (1e-32 to 1e-13), real ground 1e-4 and more. `lqri tune` had fitted
+/// such windows, and written `r0 = 8e-14`.
+pub const MIN_RATIO: f64 = 1e-12;
 /// Width of a speed group, m/s.
 pub const GROUP_WIDTH_MPS: f64 = 0.05;
 /// Fewest windows that make a group.

@@ -89,7 +89,9 @@ impl LogWindows {
             match (w.left_out, w.speed_mps) {
                 (Some(why), _) => left_out.count(why),
                 (None, Some(v)) => match measure {
-                    lqri_core::Measure::Ratio if w.r > 0.0 && w.r.is_finite() => steady.push((v.abs(), w.r)),
+                    lqri_core::Measure::Ratio if w.r > crate::observe::MIN_RATIO && w.r.is_finite() => {
+                        steady.push((v.abs(), w.r))
+                    }
                     lqri_core::Measure::Iso2631 => match w.aw_mps2.filter(|a| a.is_finite() && *a > 1e-9) {
                         Some(a) => steady.push((v.abs(), a)),
                         None => left_out.no_vibration += 1,

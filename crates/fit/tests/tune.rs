@@ -82,6 +82,21 @@ fn with_column(source: &Path, column: &str, f: impl Fn(usize, f64) -> f64, name:
 }
 
 #[test]
+fn an_imu_that_never_changes_gives_no_window_to_fit() {
+    // A constant az reads r at the FFT's rounding, not 0: it was fitted, and r0 = 8e-14 written.
+    let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
+    let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");
+    let live =
+        LogWindows::of(&load_run(&format!("{},{}", imu.display(), wheels.display())).unwrap(), "g").unwrap();
+    let still_file = with_az(&imu, |_| 9.81, "still.csv");
+    let still =
+        LogWindows::of(&load_run(&format!("{},{}", still_file.display(), wheels.display())).unwrap(), "g")
+            .unwrap();
+    assert!(still.steady.is_empty(), "{:?}", still.steady);
+    assert_eq!(still.left_out.no_vibration, live.steady.len() + live.left_out.no_vibration);
+}
+
+#[test]
 fn gravity_removed_is_put_back_and_other_scales_are_refused() {
     let imu = Path::new(FIXTURES).join("sandy_loam_imu_06_excerpt.csv");
     let wheels = Path::new(FIXTURES).join("sandy_loam_pro_06_excerpt.csv");

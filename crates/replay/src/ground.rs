@@ -15,9 +15,8 @@ use crate::windows::{Taken, as_played, take_windows};
 /// a speed held for a few seconds is not a level to regulate on.
 pub const MIN_SPEED_WINDOWS: usize = 10;
 
-/// A window's `r` at or below this is no vibration at all (an IMU that never changes gives
-/// `r` at the FFT's rounding, about 1e-32): left out, as `lqri tune` leaves out `r = 0`.
-pub const MIN_RATIO: f64 = 1e-12;
+/// A window's `r` at or below this is no vibration at all: left out, as `lqri tune` leaves it out.
+pub const MIN_RATIO: f64 = lqri_fit::observe::MIN_RATIO;
 
 /// The windows of a ground at about one speed.
 #[derive(Debug, Clone, PartialEq)]

@@ -75,14 +75,33 @@ pub fn run(args: &ConfigArgs) -> Result<String, Failure> {
 }
 
 /// With `a_w` as the measure, what an IMU slower than 200 Hz leaves out of Wk's band, and a
-/// set point that is the ratio's default left in place, on stderr (warnings: the measure
-/// still works).
+/// set point or a slope that is the ratio's default left in place, on stderr (warnings: the
+/// measure still works).
 pub(crate) fn measure_warnings(config: &lqri_core::ControllerConfig) {
     let measure = config.ratio.measure;
-    let warnings = [measure.band_warning(config.ratio.fs_hz), measure.set_point_warning(config.regulator.r0)];
+    let warnings = [
+        measure.band_warning(config.ratio.fs_hz),
+        measure.set_point_warning(config.regulator.r0),
+        slope_warning(config),
+    ];
     for w in warnings.into_iter().flatten() {
         crate::failure::note(&format!("warning: {w}"));
     }
+}
+
+/// `regulator.slope` left at `r`'s default with `a_w` the measure: `a_w` grows about half as
+/// fast with speed, or slower (docs/COMFORT.md), and a law that takes 2 moves the limit by less
+/// than half of what the ground asks. Said, not refused: a robot's logs may say 2.
+fn slope_warning(config: &lqri_core::ControllerConfig) -> Option<String> {
+    let (measure, slope) = (config.ratio.measure, config.regulator.slope);
+    (measure == lqri_core::Measure::Iso2631 && slope == lqri_core::Measure::Ratio.default_slope()).then(|| {
+        format!(
+            "regulator.slope = {slope} is the ratio's default, and with ratio.measure = \"iso2631\" a_w grows more \
+             slowly with speed (0.6-0.95 on BorealTC's asphalt, ice and snow): `lqri tune --measure iso2631` fits it, and {} is what it \
+             writes when no log can",
+            measure.default_slope()
+        )
+    })
 }
 
 /// Which way the gain follows the heading with these weights, as a closing comment.

@@ -52,8 +52,13 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
     let factors = crate::cmd::analyze::vector_sum_for(args.vector_sum.as_deref(), measure.measure)?;
     let grounds = grounds(args, factors)?;
     band_warnings(&grounds, measure.measure);
+    let speed_range_mps = (floor, MAX_AT_SPEED_MPS);
+    if args.at_speed_mps.is_empty() && measure.set_point.is_none() {
+        unreachable_speed_warnings(&grounds, speed_range_mps);
+    }
     let bar = progress_bar("experiment replay", "runs");
-    let settings = ReplaySettings { at_speeds_mps: &args.at_speed_mps, law, measure, seeds: &seeds };
+    let settings =
+        ReplaySettings { at_speeds_mps: &args.at_speed_mps, speed_range_mps, law, measure, seeds: &seeds };
     let result = replay::run(&grounds, &settings, &|done, total| {
         super::experiment::advance(bar.as_ref(), done, total)
     });
@@ -68,6 +73,16 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         }
         other => other.data()?,
     };
+    for sp in result.set_points.iter().filter(|sp| !sp.met()) {
+        crate::failure::note(&format!(
+            "warning: terrain {}: at {:.3} m/s, the speed the oracle was given, the plant's median {} is {:.2} times \
+             the set point: no speed from 0.1 to 1 m/s meets it there, so its runs test little",
+            sp.terrain,
+            sp.at_speed_mps,
+            result.measure.symbol(),
+            sp.median_over_set_point
+        ));
+    }
     if let Some(dir) = &figure_dir {
         figure(dir, &result)?;
     }
@@ -75,6 +90,22 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         return Ok(format!("{}\n", serde_json::to_string(&result).data()?));
     }
     Ok(crate::cmd::replay_table::table(&result))
+}
+
+/// Each recorded speed no set point is chosen at, said: beyond the robot's floor or top speed
+/// (`range`), neither the law nor the oracle can drive it. (It was run, and the oracle drove
+/// the top speed where its set point was at 1.5 m/s.)
+fn unreachable_speed_warnings(grounds: &[RecordedGround], (low, high): (f64, f64)) {
+    for g in grounds {
+        for s in g.speeds.iter().filter(|s| !(low..=high).contains(&s.speed_mps)) {
+            crate::failure::note(&format!(
+                "warning: terrain {}: its recorded speed {:.3} m/s is beyond the {low}-{high} m/s the robot defaults \
+                 drive (regulator.v_min_mps to the Husky's top speed), so no set point is chosen there (its \
+                 windows still play, and the plant's check holds it out)",
+                g.label, s.speed_mps
+            ));
+        }
+    }
 }
 
 /// What each IMU rate among the grounds leaves out of `a_w`'s band, said once a rate, with the

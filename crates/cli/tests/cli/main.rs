@@ -136,14 +136,19 @@ fn config_round_trip_and_errors() {
 }
 
 #[test]
-fn config_with_a_w_warns_of_a_slow_imu_and_of_the_ratios_set_point_left_in_place() {
+fn config_with_a_w_warns_of_a_slow_imu_and_of_the_ratios_set_point_and_slope_left_in_place() {
     let toml = b"[ratio]\nmeasure = \"iso2631\"\nfs_hz = 60.0\n";
     let out = lqri(&["config", "--config", s(&temp("aw60.toml", toml))]);
     assert!(out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("leaves out 30-100 Hz") && err.contains("may read high"), "{err}");
     assert!(err.contains("regulator.r0 = 0.1 is the ratio's default"), "{err}");
-    let toml = b"[ratio]\nmeasure = \"iso2631\"\nfs_hz = 200.0\n[regulator]\nr0 = 0.5\n";
+    // r's slope left in place too: a_w grows about half as fast, or slower.
+    assert!(
+        err.contains("regulator.slope = 2 is the ratio's default") && err.contains("0.8 is what it"),
+        "{err}"
+    );
+    let toml = b"[ratio]\nmeasure = \"iso2631\"\nfs_hz = 200.0\n[regulator]\nr0 = 0.5\nslope = 0.8\n";
     let out = lqri(&["config", "--config", s(&temp("aw200.toml", toml))]);
     assert!(out.status.success() && out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
 }

@@ -76,6 +76,27 @@ fn replay_in_a_w_takes_one_set_point_on_every_terrain() {
 }
 
 #[test]
+fn replay_says_when_no_speed_meets_the_set_point() {
+    // 0.01 m/s² is below every terrain's a_w even at the floor: each oracle is the floor, and
+    // its median many times the set point.
+    let out = lqri(&["experiment", "replay", "--measure", "iso2631", "--target-aw-mps2", "0.01", "--json"]);
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(said.matches("no speed from 0.1 to 1 m/s meets it there").count(), 5, "{said}");
+    let v = stdout_json(&out);
+    for p in v["set_points"].as_array().unwrap() {
+        assert_eq!(p["at_speed_mps"], 0.1, "{p}");
+        assert!(p["median_over_set_point"].as_f64().unwrap() > 1.1, "{p}");
+    }
+    // At the default, every oracle meets its set point, and nothing is said.
+    let out = lqri(&["experiment", "replay", "--measure", "iso2631", "--json"]);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("meets it there"));
+    let v = stdout_json(&out);
+    for p in v["set_points"].as_array().unwrap() {
+        assert!((p["median_over_set_point"].as_f64().unwrap() - 1.0).abs() < 0.1, "{p}");
+    }
+}
+
+#[test]
 fn replay_regulates_the_vector_sum_over_the_recordings_three_axes() {
     let v = stdout_json(&lqri(&["experiment", "replay", "--measure", "iso2631", "--vector-sum", "--json"]));
     assert_eq!(v["aw_factors"], serde_json::json!([1.0, 1.0, 1.0]));
@@ -138,6 +159,18 @@ fn replay_takes_logs_grouped_by_label() {
     assert_eq!(v["validation"]["held_out"].as_array().unwrap().len(), 0);
     assert_eq!(v["validation"]["unpredictable"], 2);
     assert_eq!(v["validation"]["passes"], false);
+    // A run recorded beyond the robot's top speed (×3: 1.65 m/s) is no set point, and said.
+    let beyond_imu = shifted(&imu, "replay_beyond_imu.csv");
+    let beyond_wheels =
+        shifted(&scaled_wheels(&wheels, 3.0, "replay_beyond_pro0.csv"), "replay_beyond_pro.csv");
+    let beyond = format!("{},{}", s(&beyond_imu), s(&beyond_wheels));
+    let out = lqri(&["experiment", "replay", &fast, &beyond, "--label", "sand", "--label", "sand", "--json"]);
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("its recorded speed 1.6") && said.contains("beyond the 0.1-1 m/s"), "{said}");
+    let v = stdout_json(&out);
+    let points = v["set_points"].as_array().unwrap();
+    assert_eq!(points.len(), 1, "{points:?}");
+    assert!(points[0]["at_speed_mps"].as_f64().unwrap() < 1.0);
     // --label counts must match the LOGs.
     let (code, err) = failure(&["experiment", "replay", &fast, &slow, "--label", "sand"]);
     assert_eq!(code, 2);
