@@ -98,6 +98,9 @@ pub struct RecordedGround {
     /// Readings beyond the IMU's range ±16 g, on any axis read: their windows are dropped
     /// (among `irregular_windows`), as the node drops them.
     pub beyond_range_samples: u64,
+    /// The logs that gave no straight, steady window with vibration in it: left out, as
+    /// `lqri tune` leaves them out.
+    pub unused_logs: Vec<String>,
 }
 
 impl RecordedGround {
@@ -123,6 +126,7 @@ impl RecordedGround {
         let (mut taken, mut irregular_windows, mut still_windows, mut no_speed_windows) =
             (Vec::new(), 0, 0, 0);
         let mut beyond_range_samples = 0u64;
+        let mut unused_logs = Vec::new();
         for (log, run) in runs.iter().enumerate() {
             let fs = lqri_logs::median_rate_hz(&run.az).map_err(|e| ReplayError::log(&run.name, e))?;
             match fs_hz {
@@ -140,7 +144,11 @@ impl RecordedGround {
             let fs = fs_hz.unwrap_or(fs);
             let (run, beyond) = as_played(run)?;
             beyond_range_samples += beyond;
+            let before = taken.len();
             let counts = take_windows(&run, log, fs, factors, &mut taken)?;
+            if taken.len() == before {
+                unused_logs.push(run.name.clone());
+            }
             irregular_windows += counts.irregular;
             still_windows += counts.still;
             no_speed_windows += counts.no_speed;
@@ -168,6 +176,7 @@ impl RecordedGround {
             still_windows,
             aw_factors: factors,
             beyond_range_samples,
+            unused_logs,
         })
     }
 

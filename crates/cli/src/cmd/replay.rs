@@ -187,6 +187,11 @@ fn grounds(args: &ExperimentArgs, factors: Option<[f64; 3]>) -> Result<Vec<Recor
                         lqri_core::error::fixed(lqri_core::config::DEFAULT_IMU_RANGE_MPS2, 1)
                     ));
                 }
+                for log in &g.unused_logs {
+                    crate::failure::note(&format!(
+                        "warning: terrain {label}: {log} has no straight, steady window with vibration in it: left out"
+                    ));
+                }
                 grounds.push(g);
             }
             Err(e @ lqri_replay::ReplayError::NoSpeed { .. }) => {

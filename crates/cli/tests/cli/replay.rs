@@ -253,6 +253,24 @@ fn replay_refuses_an_imu_that_never_changes_by_name() {
     assert!(err.contains("warning: terrain flat") && err.contains("left out"), "{err}");
     let v = stdout_json(&out);
     assert!(v["set_points"].as_array().unwrap().iter().all(|p| p["terrain"] == "sand"), "{v}");
+    // Within a terrain the plant can play, that log is left out by name: it had been dropped
+    // without a word.
+    let out = lqri(&[
+        "experiment",
+        "replay",
+        &good,
+        &slow,
+        &flat,
+        "--label",
+        "sand",
+        "--label",
+        "sand",
+        "--label",
+        "sand",
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(&format!("warning: terrain sand: {flat} has no straight, steady window")), "{err}");
 }
 
 #[test]
