@@ -73,6 +73,19 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
         }
         other => other.data()?,
     };
+    unmet_set_point_warnings(&result);
+    if let Some(dir) = &figure_dir {
+        figure(dir, &result)?;
+    }
+    if args.json {
+        return Ok(format!("{}\n", serde_json::to_string(&result).data()?));
+    }
+    Ok(crate::cmd::replay_table::table(&result))
+}
+
+/// Each set point whose oracle does not meet it, said: no speed the robot drives meets it there
+/// (at 0.01 m/s² every oracle was the floor, its median ×4–26, and every run "passed").
+fn unmet_set_point_warnings(result: &Replay) {
     for sp in result.set_points.iter().filter(|sp| !sp.met()) {
         crate::failure::note(&format!(
             "warning: terrain {}: at {:.3} m/s, the speed the oracle was given, the plant's median {} is {:.2} times \
@@ -83,13 +96,6 @@ pub fn run(args: &ExperimentArgs) -> Result<String, Failure> {
             sp.median_over_set_point
         ));
     }
-    if let Some(dir) = &figure_dir {
-        figure(dir, &result)?;
-    }
-    if args.json {
-        return Ok(format!("{}\n", serde_json::to_string(&result).data()?));
-    }
-    Ok(crate::cmd::replay_table::table(&result))
 }
 
 /// Each recorded speed no set point is chosen at, said: beyond the robot's floor or top speed
