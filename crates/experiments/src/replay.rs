@@ -309,25 +309,23 @@ fn one(
     }
     let limit_s = 2.0 * PATH_M / c.regulator.v_min_mps.max(0.05);
     let name = format!("{}-{:.2}-{seed}", ground.label, sp.at_speed_mps);
-    let closed = closed_loop::drive(
-        &name,
-        &mut ReplayPlant::new(ground, measure, slope, seed)?,
-        &c,
-        vehicle,
-        limit_s,
-    )?;
+    // The law and the oracle on the same plant, from the same place in the recordings.
+    let on_the_plant = |config: &ControllerConfig| {
+        closed_loop::drive(
+            &name,
+            &mut ReplayPlant::new(ground, measure, slope, seed)?,
+            config,
+            vehicle,
+            limit_s,
+        )
+    };
+    let closed = on_the_plant(&c)?;
     let mut open = c.clone();
     open.mode = Mode::OpenLoop;
     open.regulator.v0_mps = sp.at_speed_mps;
     open.regulator.v_lim_mps = open.regulator.v_lim_mps.max(sp.at_speed_mps);
     open.regulator.v_min_mps = open.regulator.v_min_mps.min(sp.at_speed_mps);
-    let oracle = closed_loop::drive(
-        &name,
-        &mut ReplayPlant::new(ground, measure, slope, seed)?,
-        &open,
-        vehicle,
-        limit_s,
-    )?;
+    let oracle = on_the_plant(&open)?;
     Ok(ReplayRun {
         run: BenchRun {
             terrain: ground.label.clone(),

@@ -134,14 +134,7 @@ impl ReplayPlant {
             return Ok(0.0);
         };
         let [mx, my] = self.horizontal_mean_mps2;
-        let xy = |axis: usize, at: usize| {
-            self.horizontal
-                .get(index)
-                .and_then(|h| h.get(axis))
-                .and_then(|a| a.get(at))
-                .copied()
-                .unwrap_or(0.0)
-        };
+        let xy = |axis: usize, at: usize| self.horizontal_at(index, axis, at);
         // One meter: its windows are the pushed samples, one window's worth per start, and a
         // window's measure is of its own samples alone.
         let mut meter = MeasureMeter::new(config).map_err(ReplayError::Meter)?;
@@ -258,15 +251,13 @@ impl ReplayPlant {
         if !k.is_finite() {
             return [0.0; 3];
         }
-        let xy = |axis: usize| {
-            self.horizontal
-                .get(index)
-                .and_then(|h| h.get(axis))
-                .and_then(|l| l.get(at))
-                .copied()
-                .unwrap_or(0.0)
-        };
-        [k * xy(0), k * xy(1), k * a]
+        [k * self.horizontal_at(index, 0, at), k * self.horizontal_at(index, 1, at), k * a]
+    }
+
+    /// Loop `index`'s sample `at` of horizontal `axis` (0: x, 1: y), less its mean; 0 without
+    /// the vector sum's axes.
+    fn horizontal_at(&self, index: usize, axis: usize, at: usize) -> f64 {
+        (self.horizontal.get(index).and_then(|h| h.get(axis)).and_then(|l| l.get(at)).copied()).unwrap_or(0.0)
     }
 }
 

@@ -235,40 +235,31 @@ fn replay_refuses_an_imu_that_never_changes_by_name() {
         s(&shifted(&scaled_wheels(&wheels, 0.6, "replay_flat_slow_pro0.csv"), "replay_flat_slow_pro.csv"))
     );
     let flat = format!("{},{}", s(&imu), s(&wheels));
-    let out = lqri(&[
-        "experiment",
-        "replay",
-        &good,
-        &slow,
-        &flat,
-        "--label",
-        "sand",
-        "--label",
-        "sand",
-        "--label",
-        "flat",
-        "--json",
-    ]);
+    // The two good runs as sand, the flat one under `label`.
+    let with_flat_as = |label: &str| {
+        lqri(&[
+            "experiment",
+            "replay",
+            &good,
+            &slow,
+            &flat,
+            "--label",
+            "sand",
+            "--label",
+            "sand",
+            "--label",
+            label,
+            "--json",
+        ])
+    };
+    let out = with_flat_as("flat");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("warning: terrain flat") && err.contains("left out"), "{err}");
     let v = stdout_json(&out);
     assert!(v["set_points"].as_array().unwrap().iter().all(|p| p["terrain"] == "sand"), "{v}");
     // Within a terrain the plant can play, that log is left out by name: it had been dropped
     // without a word.
-    let out = lqri(&[
-        "experiment",
-        "replay",
-        &good,
-        &slow,
-        &flat,
-        "--label",
-        "sand",
-        "--label",
-        "sand",
-        "--label",
-        "sand",
-        "--json",
-    ]);
+    let out = with_flat_as("sand");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains(&format!("warning: terrain sand: {flat} has no straight, steady window")), "{err}");
 }
